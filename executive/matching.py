@@ -1,0 +1,440 @@
+"""Matching the robot's incomplete observations to learned states, and deciding (paper section 3.3).
+
+**Static matching** (Algorithm 2) with entities bound by *type*, not by name. A learned state speaks of its own
+entities (``panel_0``); the scene has others (``panel_3``, a dozen nails). For each state the matcher looks for a
+*binding*: learned entities mapped one-to-one to observed entities of the same type. The rule:
+
+1. *As many as can be seen.* For each type T, min(#learned of T in the state, #observed of T) learned entities
+   are bound; a learned entity stays unbound (taken as out of view) only when too few of its type are observed.
+   Observed entities of types the model does not know are dropped first.
+2. *Algorithm 2 on every bound pair.* Between two bound entities, a relation in both the state and the
+   observation, or in neither, is fine; one in the state but not observed is fine only when it is undetectable
+   (R_u, see :mod:`executive.observability`); anything else refutes the binding.
+3. *Nothing unexplained on agents and movables.* Observed entities bound to nothing are ignored, except that a
+   perceptible relation between one of them and a bound agent or movable refutes the binding: the state would
+   leave what that agent or object is doing unexplained. (Static entities such as the floor touch everything and
+   are exempt.)
+4. A state matches when some binding satisfies 1-3. The search is depth-first, most constrained entity first,
+   candidates in sorted id order, so the binding reported is deterministic: the first in that order.
+
+**Dynamic matching** keeps a current static match s only when some static match p of the previous key
+observation leads to it: either p = s and the observation's semantic difference is empty, or a transition p → s
+exists and the difference between the observations equals the states' difference. Differences are compared as
+multisets of typed relations (relation type, entity types), over entities seen in both observations and
+relations the robot can perceive. When dynamic matching filters out every static match, the decision at that
+key observation is ``wait`` and the next key observation is matched statically only.
+
+**Deciding.** Each candidate state maps to its robot behaviour; a state with no robot transition maps to
+``wait`` (another agent acts there). One behaviour for every candidate is the decision; several, or no
+candidate, is ``wait``.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+
+from executive.esec import ESECModel, Transition
+from executive.observability import Observability
+from executive.world import Category, Relation, RelationKind, SemanticGraph, Vocabulary
+
+WAIT = "wait"
+
+Label = tuple[str, int]
+"""A relation seen from an ordered pair (u, v): (type, 0 = u holds v | 1 = v holds u | 2 = spatial)."""
+
+_EMPTY: frozenset[Label] = frozenset()
+
+
+def _pair_labels(relations: Iterable[Relation], kinds: Mapping[str, RelationKind]) -> dict[tuple[str, str], frozenset[Label]]:
+    out: dict[tuple[str, str], set[Label]] = {}
+    for rtype, a, b in relations:
+        if kinds.get(rtype) is RelationKind.KINEMATIC:
+            out.setdefault((a, b), set()).add((rtype, 0))
+            out.setdefault((b, a), set()).add((rtype, 1))
+        else:
+            out.setdefault((a, b), set()).add((rtype, 2))
+            out.setdefault((b, a), set()).add((rtype, 2))
+    return {k: frozenset(v) for k, v in out.items()}
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What the robot perceives at one instant: the entities in view and the perceptible relations among them.
+
+    ``types`` and ``categories`` describe every entity in view (from the scene's vocabulary).
+    """
+
+    t: float
+    graph: SemanticGraph
+    types: Mapping[str, str]
+    categories: Mapping[str, Category]
+
+    @classmethod
+    def build(
+        cls,
+        t: float,
+        relations: Iterable[Relation],
+        vocabulary: Vocabulary,
+        observability: Observability,
+        observed: Iterable[str] | None = None,
+    ) -> Observation:
+        """An observation from raw relations: relations the robot cannot perceive, or that touch an entity not
+        in view, are dropped. ``observed`` defaults to every entity taking part in a relation."""
+        rels = list(relations)
+        if observed is None:
+            view = {e for _, a, b in rels for e in (a, b)}
+        else:
+            view = set(observed)
+        ents = vocabulary.entities
+        kept = [
+            (r, a, b)
+            for r, a, b in rels
+            if a in view and b in view and observability.perceptible(r, ents[a].type, ents[b].type)
+        ]
+        return cls(
+            t,
+            SemanticGraph.of(kept, view),
+            {e: ents[e].type for e in view},
+            {e: ents[e].category for e in view},
+        )
+
+    def key(self) -> tuple[frozenset[str], frozenset[Relation]]:
+        return (self.graph.entities, self.graph.relations)
+
+
+@dataclass(frozen=True)
+class StaticResult:
+    state: str
+    matched: bool
+    binding: Mapping[str, str]
+    """learned entity -> observed entity (unbound learned entities are absent)."""
+    reason: str = ""
+
+
+@dataclass
+class _CompiledState:
+    id: str
+    entities: tuple[str, ...]  # search order
+    types: dict[str, str]
+    labels: dict[tuple[str, str], frozenset[Label]]  # allowed relations per ordered learned pair
+    required: dict[tuple[str, str], frozenset[Label]]  # the perceptible ones: must be observed
+    count_by_type: Counter[str]
+    degree: dict[str, int]
+
+
+def _describe(labels: Iterable[Label], u: str, v: str) -> str:
+    parts = []
+    for rtype, d in sorted(labels):
+        parts.append(f"{rtype}({u}, {v})" if d in (0, 2) else f"{rtype}({v}, {u})")
+    return ", ".join(parts)
+
+
+class StaticMatcher:
+    """Algorithm 2 with typed binding, for every state of one ESEC model."""
+
+    def __init__(self, model: ESECModel, observability: Observability) -> None:
+        self.model = model
+        self.observability = observability
+        vocab = model.vocabulary
+        self._kinds = vocab.relation_kinds
+        self._model_types = model.entity_types()
+        self._categories = {e.id: e.category for e in vocab.entities.values()}
+        self._states = [self._compile(sid) for sid in model.states]
+
+    def _compile(self, state_id: str) -> _CompiledState:
+        vocab = self.model.vocabulary
+        graph = self.model.states[state_id].graph
+        types = {e: vocab.type_of(e) for e in graph.entities}
+        labels = _pair_labels(graph.relations, self._kinds)
+        required: dict[tuple[str, str], frozenset[Label]] = {}
+        for (u, v), labs in labels.items():
+            req = set()
+            for rtype, d in labs:
+                holder, other = (u, v) if d in (0, 2) else (v, u)
+                if self.observability.perceptible(rtype, types[holder], types[other]):
+                    req.add((rtype, d))
+            required[(u, v)] = frozenset(req)
+        degree = Counter(u for (u, _v) in labels)
+        counts = Counter(types.values())
+        # Search order: agents first, then breadth-first over relations, rarer types first among equals.
+        order: list[str] = []
+        remaining = set(graph.entities)
+
+        def rank(e: str) -> tuple[int, int, int, str]:
+            agent = 0 if self._categories[e] is Category.AGENT else 1
+            return (agent, counts[types[e]], -degree[e], e)
+
+        while remaining:
+            frontier = [e for e in remaining if any((o, e) in labels for o in order)]
+            pick = min(frontier or remaining, key=rank)
+            order.append(pick)
+            remaining.discard(pick)
+        return _CompiledState(state_id, tuple(order), types, labels, required, counts, dict(degree))
+
+    # -------------------------------------------------------------------------------------------- matching
+
+    def match(self, obs: Observation) -> list[StaticResult]:
+        """The static match of every state against ``obs`` (matched or not, with a binding or a reason)."""
+        view = [e for e in sorted(obs.graph.entities) if obs.types[e] in self._model_types]
+        view_set = set(view)
+        by_type: dict[str, list[str]] = {}
+        for e in view:
+            by_type.setdefault(obs.types[e], []).append(e)
+        obs_rels = [r for r in obs.graph.relations if r[1] in view_set and r[2] in view_set]
+        obs_labels = _pair_labels(obs_rels, self._kinds)
+        neighbours: dict[str, set[str]] = {}
+        for (a, b) in obs_labels:
+            neighbours.setdefault(a, set()).add(b)
+        return [self._match_state(cs, obs, by_type, obs_labels, neighbours) for cs in self._states]
+
+    def _match_state(
+        self,
+        cs: _CompiledState,
+        obs: Observation,
+        by_type: dict[str, list[str]],
+        obs_labels: dict[tuple[str, str], frozenset[Label]],
+        neighbours: dict[str, set[str]],
+    ) -> StaticResult:
+        slack = {t: max(0, n - len(by_type.get(t, ()))) for t, n in cs.count_by_type.items()}
+        binding: dict[str, str] = {}
+        used: set[str] = set()
+        unbound: Counter[str] = Counter()
+        order = cs.entities
+        best: list[object] = [-1, ""]  # deepest failure: (depth, reason)
+        categories = obs.categories
+
+        def fail(depth: int, reason: str) -> None:
+            if depth > best[0]:  # type: ignore[operator]
+                best[0], best[1] = depth, reason
+
+        def consistent(u: str, o: str, depth: int) -> bool:
+            # Rule 3 (pruning): a non-static observed entity cannot have more observed neighbours than the
+            # learned one has neighbours in the state.
+            if categories[o] is not Category.STATIC and len(neighbours.get(o, ())) > cs.degree.get(u, 0):
+                extra = sorted(neighbours.get(o, ()))
+                fail(depth, f"{o} (as {u}) is observed with {', '.join(extra)}: more than the state can explain "
+                            f"({u} has {cs.degree.get(u, 0)} neighbour(s) there)")
+                return False
+            for v, p in binding.items():
+                seen = obs_labels.get((o, p), _EMPTY)
+                allowed = cs.labels.get((u, v), _EMPTY)
+                if not seen <= allowed:
+                    fail(depth, f"observed {_describe(seen - allowed, o, p)} is not in the state "
+                                f"(binding {u}->{o}, {v}->{p})")
+                    return False
+                required = cs.required.get((u, v), _EMPTY)
+                if not required <= seen:
+                    fail(depth, f"{_describe(required - seen, u, v)} expected but not observed "
+                                f"(binding {u}->{o}, {v}->{p})")
+                    return False
+            return True
+
+        def explained(depth: int) -> bool:
+            for u, o in binding.items():
+                if categories[o] is Category.STATIC:
+                    continue
+                loose = [p for p in neighbours.get(o, ()) if p not in used]
+                if loose:
+                    fail(depth, f"observed relation between {o} (as {u}) and {', '.join(sorted(loose))} is not "
+                                "explained by the state (the state does not explain it)")
+                    return False
+            return True
+
+        def search(k: int) -> bool:
+            if k == len(order):
+                return explained(k)
+            u = order[k]
+            t = cs.types[u]
+            for o in by_type.get(t, ()):
+                if o in used or not consistent(u, o, k):
+                    continue
+                binding[u] = o
+                used.add(o)
+                if search(k + 1):
+                    return True
+                del binding[u]
+                used.discard(o)
+            if unbound[t] < slack.get(t, 0):
+                unbound[t] += 1
+                if search(k + 1):
+                    return True
+                unbound[t] -= 1
+            elif not by_type.get(t):
+                fail(k, f"no observed entity of type {t!r} for {u}")
+            return False
+
+        if search(0):
+            return StaticResult(cs.id, True, dict(binding))
+        return StaticResult(cs.id, False, {}, str(best[1]) or "no binding")
+
+
+# ------------------------------------------------------------------------------------------------ deciding
+
+
+@dataclass(frozen=True)
+class Decision:
+    """One decision, explaining itself."""
+
+    t: float
+    static: tuple[str, ...]
+    dynamic: tuple[str, ...]
+    behaviour: str
+    """The behaviour to run, or ``"wait"``."""
+    transitions: tuple[str, ...]
+    """Robot transitions that lead to the behaviour (for guards attached to one transition)."""
+    reasons: Mapping[str, str]
+    """Why each non-candidate state was rejected."""
+    bindings: Mapping[str, Mapping[str, str]]
+    note: str = ""
+    keyframe: bool = True
+
+    @property
+    def is_wait(self) -> bool:
+        return self.behaviour == WAIT
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "t": self.t,
+            "static": list(self.static),
+            "dynamic": list(self.dynamic),
+            "decision": self.behaviour,
+            "transitions": list(self.transitions),
+            "note": self.note,
+            "keyframe": self.keyframe,
+            "rejected": dict(self.reasons),
+        }
+
+
+def _typed_difference(diff: Iterable[Relation], types: Mapping[str, str], kinds: Mapping[str, RelationKind]) -> Counter[tuple[str, str, str]]:
+    out: Counter[tuple[str, str, str]] = Counter()
+    for rtype, a, b in diff:
+        ta, tb = types[a], types[b]
+        if kinds.get(rtype) is not RelationKind.KINEMATIC and tb < ta:
+            ta, tb = tb, ta
+        out[(rtype, ta, tb)] += 1
+    return out
+
+
+@dataclass
+class DecisionMaker:
+    """Static then dynamic matching over a stream of observations, for one ESEC model."""
+
+    model: ESECModel
+    observability: Observability
+    matcher: StaticMatcher = field(init=False)
+    _prev_obs: Observation | None = field(default=None, init=False)
+    _prev_static: dict[str, StaticResult] = field(default_factory=dict, init=False)
+    _skip_dynamic: bool = field(default=False, init=False)
+    _last: Decision | None = field(default=None, init=False)
+
+    def __post_init__(self) -> None:
+        self.matcher = StaticMatcher(self.model, self.observability)
+        self._learned_types = {e.id: e.type for e in self.model.vocabulary.entities.values()}
+        self._kinds = self.model.vocabulary.relation_kinds
+
+    def reset(self) -> None:
+        self._prev_obs = None
+        self._prev_static = {}
+        self._skip_dynamic = False
+        self._last = None
+
+    def decide(self, obs: Observation) -> Decision:
+        if self._last is not None and self._prev_obs is not None and obs.key() == self._prev_obs.key():
+            last = self._last
+            return Decision(obs.t, last.static, last.dynamic, last.behaviour, last.transitions, last.reasons,
+                            last.bindings, last.note, keyframe=False)
+        results = self.matcher.match(obs)
+        static = {r.state: r for r in results if r.matched}
+        reasons = {r.state: f"static: {r.reason}" for r in results if not r.matched}
+        note = ""
+        if self._prev_obs is None or self._skip_dynamic or not self._prev_static:
+            # Nothing to reason from: the first observation, one after dynamic matching filtered out every
+            # candidate, or one after an observation that matched no state at all.
+            dynamic = list(static)
+            if self._skip_dynamic:
+                note = "dynamic matching skipped after it filtered out every candidate"
+            self._skip_dynamic = False
+        else:
+            dynamic = []
+            for sid, res in static.items():
+                why = self._dynamic_reason(sid, res, obs)
+                if why is None:
+                    dynamic.append(sid)
+                else:
+                    reasons[sid] = f"dynamic: {why}"
+            if static and not dynamic:
+                self._skip_dynamic = True
+                note = "dynamic matching filtered out every static match; matching statically at the next key frame"
+        behaviour, transitions = self._behaviour_of(dynamic)
+        if not dynamic and not note:
+            note = "no learned state matches the observation"
+        elif behaviour == WAIT and len(dynamic) > 0 and not note:
+            note = "candidates map to different behaviours" if transitions else "no robot behaviour from the candidates"
+        decision = Decision(
+            obs.t,
+            tuple(static),
+            tuple(dynamic),
+            behaviour,
+            tuple(transitions),
+            reasons,
+            {sid: static[sid].binding for sid in dynamic},
+            note,
+        )
+        self._prev_obs = obs
+        self._prev_static = static
+        self._last = decision
+        return decision
+
+    def _dynamic_reason(self, sid: str, res: StaticResult, obs: Observation) -> str | None:
+        prev_obs = self._prev_obs
+        assert prev_obs is not None
+        both = prev_obs.graph.entities & obs.graph.entities
+        obs_diff_all = prev_obs.graph.difference(obs.graph)
+        failures = []
+        for pid, pres in self._prev_static.items():
+            if pid != sid and not self.model.has_transition(pid, sid):
+                continue
+            # Compare only what was seen at both times: learned entities bound in both observations.
+            visible = _both_bound(res.binding, pres.binding, both)
+            images = {res.binding[u] for u in visible} | {pres.binding[u] for u in visible}
+            obs_diff = [r for r in obs_diff_all if r[1] in images and r[2] in images]
+            state_diff = [
+                r
+                for r in self.model.difference(pid, sid)
+                if r[1] in visible
+                and r[2] in visible
+                and self.observability.perceptible(r[0], self._learned_types[r[1]], self._learned_types[r[2]])
+            ]
+            d_obs = _typed_difference(obs_diff, obs.types | prev_obs.types, self._kinds)
+            d_state = _typed_difference(state_diff, self._learned_types, self._kinds)
+            if d_obs == d_state:
+                return None
+            failures.append(pid)
+        if not failures:
+            return f"no transition from a previous candidate ({', '.join(self._prev_static)})"
+        return f"observed change differs from the change from {', '.join(failures)}"
+
+    def _behaviour_of(self, candidates: list[str]) -> tuple[str, list[str]]:
+        behaviours: set[str] = set()
+        transitions: list[str] = []
+        for sid in candidates:
+            robot = self.model.robot_transitions_from(sid)
+            if not robot:
+                behaviours.add(WAIT)
+            for t in robot:
+                behaviours.add(t.behaviour or WAIT)
+                transitions.append(t.id)
+        if len(behaviours) == 1 and WAIT not in behaviours:
+            return behaviours.pop(), transitions
+        return WAIT, transitions if len(behaviours) > 1 else []
+
+
+def _both_bound(cur: Mapping[str, str], prev: Mapping[str, str], both: frozenset[str]) -> set[str]:
+    """Learned entities seen in both observations under both bindings."""
+    return {u for u, o in cur.items() if o in both and u in prev and prev[u] in both}
+
+
+def transitions_by_id(model: ESECModel) -> dict[str, Transition]:
+    return {t.id: t for t in model.transitions}

@@ -1,0 +1,84 @@
+"""Which relations the robot can perceive (R_p) and which it cannot (R_u), from YAML (paper section 3.3.1).
+
+```yaml
+perceptible:
+  - relation: contact            # every contact the camera sees
+  - relation: attached           # the force sensor tells robot-panel attachment
+    between: [robot, panel]      # entity types, holder first for kinematic relations
+```
+
+A relation not listed, or listed for other types, is undetectable (in R_u): its absence from an observation
+neither confirms nor refutes a state.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from executive.yamlfile import YamlFileError, line_of, load_yaml
+
+
+class ObservabilityError(ValueError):
+    pass
+
+
+@dataclass(frozen=True)
+class PerceptibleRule:
+    relation: str
+    between: tuple[str, str] | None = None
+
+    def covers(self, rtype: str, type_a: str, type_b: str) -> bool:
+        if rtype != self.relation:
+            return False
+        if self.between is None:
+            return True
+        return (type_a, type_b) == self.between or (type_b, type_a) == self.between
+
+
+@dataclass(frozen=True)
+class Observability:
+    rules: tuple[PerceptibleRule, ...]
+
+    @classmethod
+    def everything(cls, relation_types: Iterable[str]) -> Observability:
+        """Perfect perception: every relation perceptible (R_u empty)."""
+        return cls(tuple(PerceptibleRule(r) for r in relation_types))
+
+    def perceptible(self, rtype: str, type_a: str, type_b: str) -> bool:
+        return any(rule.covers(rtype, type_a, type_b) for rule in self.rules)
+
+
+def load_observability(path: str | os.PathLike[str]) -> Observability:
+    try:
+        raw = load_yaml(path)
+    except YamlFileError as err:
+        raise ObservabilityError(str(err)) from err
+    problems: list[str] = []
+    if not isinstance(raw, dict) or not isinstance(raw.get("perceptible"), list):
+        raise ObservabilityError(f"{path}:{line_of(raw)}: perceptible: expected a list of {{relation, between}}")
+    for key in raw:
+        if key != "perceptible":
+            problems.append(f"{path}:{line_of(raw, key)}: {key}: expected only the key 'perceptible'")
+    rules: list[PerceptibleRule] = []
+    items = raw["perceptible"]
+    for i, item in enumerate(items):
+        line = line_of(items, i)
+        if not isinstance(item, dict) or not isinstance(item.get("relation"), str):
+            problems.append(f"{path}:{line}: perceptible[{i}]: expected {{relation: NAME, between: [type, type]}}")
+            continue
+        unknown = set(item) - {"relation", "between"}
+        if unknown:
+            problems.append(f"{path}:{line}: perceptible[{i}]: unknown key(s) {', '.join(sorted(unknown))}; "
+                            "expected relation, between")
+        between = item.get("between")
+        if between is not None and not (
+            isinstance(between, list) and len(between) == 2 and all(isinstance(x, str) for x in between)
+        ):
+            problems.append(f"{path}:{line}: perceptible[{i}].between: expected two entity types, found {between!r}")
+            continue
+        rules.append(PerceptibleRule(item["relation"], tuple(between) if between else None))  # type: ignore[arg-type]
+    if problems:
+        raise ObservabilityError("\n".join(problems))
+    return Observability(tuple(rules))

@@ -1,0 +1,288 @@
+"""The policy file (YAML, ``wrc-policy/1``): learned ESEC models a person can read and diff.
+
+Writing is deterministic (sorted relations, states in tree order) so two learnings of one recording give the same
+file. Loading validates as strictly as the recording reader: every problem is reported as
+``FILE:LINE: field: expected ..., found ...`` and nothing is built from a bad file.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from executive.esec import ESECModel, Policy, Provenance, SkillCall, State, Transition
+from executive.world import Category, Entity, RelationKind, SemanticGraph, Vocabulary
+from executive.yamlfile import YamlFileError, line_of, load_yaml
+
+FORMAT = "wrc-policy/1"
+
+
+class PolicyError(ValueError):
+    def __init__(self, path: str, problems: list[str]) -> None:
+        self.path = path
+        self.problems = problems
+        super().__init__(f"{path}: {len(problems)} problem(s) in policy:\n" + "\n".join(problems[:50]))
+
+
+# --------------------------------------------------------------------------------------------------- writing
+
+
+def _model_to_dict(model: ESECModel) -> dict[str, Any]:
+    vocab = model.vocabulary
+    relation_kind = {name: kind.value for name, kind in vocab.relation_kinds.items()}
+    states: dict[str, Any] = {}
+    for state in model.states.values():
+        states[state.id] = {
+            "parent": state.parent,
+            "first_seen": round(state.provenance.t, 4),
+            "relations": [list(r) for r in sorted(state.graph.relations)],
+        }
+    transitions = []
+    for t in model.transitions:
+        diff_added = sorted(model.states[t.target].graph.relations - model.states[t.source].graph.relations)
+        diff_removed = sorted(model.states[t.source].graph.relations - model.states[t.target].graph.relations)
+        transitions.append(
+            {
+                "id": t.id,
+                "from": t.source,
+                "to": t.target,
+                "behaviour": t.behaviour,
+                "calls": [{"name": c.name, "params": dict(c.params)} for c in t.calls],
+                "guard": t.guard,
+                "provenance": {"recording": t.provenance.recording, "t": round(t.provenance.t, 4)},
+                "added": [list(r) for r in diff_added],
+                "removed": [list(r) for r in diff_removed],
+            }
+        )
+    return {
+        "name": model.name,
+        "task": model.task,
+        "robot": model.robot,
+        "source": model.source,
+        "entities": {e.id: {"category": e.category.value, "type": e.type} for e in vocab.entities.values()},
+        "relations": relation_kind,
+        "variables": dict(model.variables),
+        "initial": model.initial,
+        "final": model.final,
+        "behaviours": model.behaviours,
+        "states": states,
+        "transitions": transitions,
+    }
+
+
+class _FlowListDumper(yaml.SafeDumper):
+    pass
+
+
+def _represent_list(dumper: yaml.SafeDumper, data: list[Any]) -> yaml.Node:
+    # Relations ([type, a, b]) read best on one line.
+    flow = len(data) <= 3 and all(isinstance(x, str) for x in data)
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+_FlowListDumper.add_representer(list, _represent_list)
+
+
+def dump_policy(policy: Policy) -> str:
+    doc = {"format": FORMAT, "models": [_model_to_dict(m) for m in policy.models]}
+    header = (
+        "# wrc-executive policy: ESEC models learned from demonstrations (see docs/policy-format.md).\n"
+        "# Guards are not learned: attach them in a guards file (wrc guards check).\n"
+    )
+    return header + yaml.dump(doc, Dumper=_FlowListDumper, sort_keys=False, width=120, allow_unicode=True)
+
+
+def save_policy(policy: Policy, path: str | os.PathLike[str]) -> None:
+    """Write atomically: the old file stays whole until the new one is complete."""
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = target.with_name(target.name + ".tmp")
+    tmp.write_text(dump_policy(policy), encoding="utf-8")
+    os.replace(tmp, target)
+
+
+# --------------------------------------------------------------------------------------------------- loading
+
+
+class _Checker:
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.problems: list[str] = []
+
+    def add(self, line: int, fieldname: str, expected: str, found: Any) -> None:
+        shown = found if isinstance(found, str) else json.dumps(found, default=str)
+        self.problems.append(f"{self.path}:{line}: {fieldname}: expected {expected}, found {shown}")
+
+    def get(self, container: Mapping[str, Any], key: str, where: str, expected: str, kind: type | tuple[type, ...]) -> Any:
+        if key not in container:
+            self.add(line_of(container), f"{where}{key}", f"{expected} (the key is missing)", "nothing")
+            return None
+        value = container[key]
+        if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
+            self.add(line_of(container, key), f"{where}{key}", expected, value)
+            return None
+        return value
+
+
+_MODEL_KEYS = {"name", "task", "robot", "source", "entities", "relations", "variables", "initial", "final",
+               "behaviours", "states", "transitions"}
+_TRANSITION_KEYS = {"id", "from", "to", "behaviour", "calls", "guard", "provenance", "added", "removed"}
+
+
+def _load_model(raw: Any, where: str, chk: _Checker) -> ESECModel | None:
+    if not isinstance(raw, Mapping):
+        chk.add(line_of(raw), where, "a model mapping", raw)
+        return None
+    n_before = len(chk.problems)
+    for key in raw:
+        if key not in _MODEL_KEYS:
+            chk.add(line_of(raw, key), f"{where}{key}", f"one of {', '.join(sorted(_MODEL_KEYS))}", key)
+    name = chk.get(raw, "name", where, "a model name", str)
+    task = chk.get(raw, "task", where, "the task name", str)
+    robot = chk.get(raw, "robot", where, "the robot's entity id", str)
+    source = raw.get("source", "")
+    ents = chk.get(raw, "entities", where, "a mapping {id: {category, type}}", Mapping) or {}
+    entities: list[Entity] = []
+    for eid, spec in ents.items():
+        w = f"{where}entities.{eid}"
+        if not isinstance(spec, Mapping):
+            chk.add(line_of(ents, eid), w, "{category, type}", spec)
+            continue
+        cat = spec.get("category")
+        if cat not in [c.value for c in Category]:
+            chk.add(line_of(spec, "category"), f"{w}.category", "one of agent, movable, static", cat)
+            continue
+        etype = spec.get("type")
+        if not isinstance(etype, str) or not etype:
+            chk.add(line_of(spec, "type"), f"{w}.type", "a type name", etype)
+            continue
+        entities.append(Entity(str(eid), Category(cat), etype))
+    rels = chk.get(raw, "relations", where, 'a mapping {type: "spatial" | "kinematic"}', Mapping) or {}
+    kinds: dict[str, RelationKind] = {}
+    for rname, kind in rels.items():
+        if kind not in ("spatial", "kinematic"):
+            chk.add(line_of(rels, rname), f"{where}relations.{rname}", '"spatial" or "kinematic"', kind)
+        else:
+            kinds[str(rname)] = RelationKind(kind)
+    variables = chk.get(raw, "variables", where, "a mapping {name: unit}", Mapping) or {}
+    if len(chk.problems) > n_before:
+        return None
+    vocab = Vocabulary.build(entities, kinds)
+    if robot not in vocab.entities:
+        chk.add(line_of(raw, "robot"), f"{where}robot", "a declared entity", robot)
+
+    states: dict[str, State] = {}
+    raw_states = chk.get(raw, "states", where, "a mapping of states", Mapping) or {}
+    for sid, spec in raw_states.items():
+        w = f"{where}states.{sid}"
+        if not isinstance(spec, Mapping):
+            chk.add(line_of(raw_states, sid), w, "a state mapping", spec)
+            continue
+        relations = []
+        raw_rels = spec.get("relations", [])
+        if not isinstance(raw_rels, list):
+            chk.add(line_of(spec, "relations"), f"{w}.relations", "a list of [type, a, b]", raw_rels)
+            continue
+        for i, item in enumerate(raw_rels):
+            line = line_of(raw_rels, i)
+            if not (isinstance(item, list) and len(item) == 3 and all(isinstance(x, str) for x in item)):
+                chk.add(line, f"{w}.relations[{i}]", "[type, entity a, entity b]", item)
+                continue
+            if item[0] not in kinds:
+                chk.add(line, f"{w}.relations[{i}][0]", "a declared relation type", item[0])
+                continue
+            missing = [x for x in item[1:] if x not in vocab.entities]
+            if missing:
+                chk.add(line, f"{w}.relations[{i}]", "declared entities", ", ".join(missing))
+                continue
+            relations.append(vocab.relation(*item))
+        parent = spec.get("parent")
+        t = spec.get("first_seen", 0.0)
+        states[str(sid)] = State(str(sid), SemanticGraph.of(relations), parent, Provenance(str(source), float(t)))
+    for sid, state in states.items():
+        if state.parent is not None and state.parent not in states:
+            chk.add(line_of(raw_states, sid), f"{where}states.{sid}.parent", "a declared state", state.parent)
+
+    transitions: list[Transition] = []
+    raw_tr = chk.get(raw, "transitions", where, "a list of transitions", list) or []
+    seen_ids: set[str] = set()
+    for i, spec in enumerate(raw_tr):
+        w = f"{where}transitions[{i}]"
+        if not isinstance(spec, Mapping):
+            chk.add(line_of(raw_tr, i), w, "a transition mapping", spec)
+            continue
+        for key in spec:
+            if key not in _TRANSITION_KEYS:
+                chk.add(line_of(spec, key), f"{w}.{key}", f"one of {', '.join(sorted(_TRANSITION_KEYS))}", key)
+        tid = chk.get(spec, "id", w + ".", "a transition id", str)
+        src = chk.get(spec, "from", w + ".", "a state id", str)
+        dst = chk.get(spec, "to", w + ".", "a state id", str)
+        if tid in seen_ids:
+            chk.add(line_of(spec, "id"), f"{w}.id", "a unique transition id", tid)
+        seen_ids.add(tid)
+        for key, sid in (("from", src), ("to", dst)):
+            if sid is not None and sid not in states:
+                chk.add(line_of(spec, key), f"{w}.{key}", "a declared state", sid)
+        calls: list[SkillCall] = []
+        raw_calls = spec.get("calls", [])
+        if not isinstance(raw_calls, list):
+            chk.add(line_of(spec, "calls"), f"{w}.calls", "a list of {name, params}", raw_calls)
+            raw_calls = []
+        for j, call in enumerate(raw_calls):
+            if not (isinstance(call, Mapping) and isinstance(call.get("name"), str)
+                    and isinstance(call.get("params", {}), Mapping)):
+                chk.add(line_of(raw_calls, j), f"{w}.calls[{j}]", "{name: skill, params: {...}}", call)
+                continue
+            calls.append(SkillCall(call["name"], dict(call.get("params", {}))))
+        behaviour = spec.get("behaviour")
+        expected_behaviour = "+".join(c.name for c in calls) if calls else None
+        if behaviour != expected_behaviour:
+            chk.add(line_of(spec, "behaviour"), f"{w}.behaviour",
+                    f"{expected_behaviour!r} (the calls joined by '+')", behaviour)
+        guard = spec.get("guard")
+        if guard is not None and not isinstance(guard, str):
+            chk.add(line_of(spec, "guard"), f"{w}.guard", "a guard name or null", guard)
+        prov = spec.get("provenance", {})
+        prov_t = prov.get("t", 0.0) if isinstance(prov, Mapping) else 0.0
+        prov_rec = prov.get("recording", source) if isinstance(prov, Mapping) else source
+        if tid is not None and src is not None and dst is not None:
+            transitions.append(Transition(tid, src, dst, tuple(calls), guard, Provenance(str(prov_rec), float(prov_t))))
+    initial = chk.get(raw, "initial", where, "the initial state id", str)
+    final = chk.get(raw, "final", where, "the final state id", str)
+    for key, sid in (("initial", initial), ("final", final)):
+        if sid is not None and sid not in states:
+            chk.add(line_of(raw, key), f"{where}{key}", "a declared state", sid)
+    if len(chk.problems) > n_before:
+        return None
+    return ESECModel(name, task, robot, vocab, {str(k): str(v) for k, v in variables.items()}, states,
+                     transitions, initial, final, str(source))
+
+
+def load_policy(path: str | os.PathLike[str]) -> Policy:
+    """Read and validate a policy file; raises :class:`PolicyError` listing every problem."""
+    path_str = str(path)
+    try:
+        raw = load_yaml(path)
+    except YamlFileError as err:
+        raise PolicyError(path_str, [str(err)]) from err
+    chk = _Checker(path_str)
+    if not isinstance(raw, Mapping):
+        raise PolicyError(path_str, [f"{path_str}:1: document: expected a mapping with format and models, found {type(raw).__name__}"])
+    if raw.get("format") != FORMAT:
+        chk.add(line_of(raw, "format"), "format", f'"{FORMAT}"', raw.get("format"))
+    models_raw = chk.get(raw, "models", "", "a list of models", list) or []
+    models = []
+    for i, m in enumerate(models_raw):
+        model = _load_model(m, f"models[{i}].", chk)
+        if model is not None:
+            models.append(model)
+    if not models_raw and not chk.problems:
+        chk.add(line_of(raw, "models"), "models", "at least one model", [])
+    if chk.problems:
+        raise PolicyError(path_str, chk.problems)
+    return Policy(models, path_str)

@@ -1,0 +1,389 @@
+"""The demonstration recording format ``wrc-demo/1``: JSON Lines, read and written record by record.
+
+See ``docs/recording-format.md``. The writer appends and flushes every record, so a crash loses at most the line
+being written. The reader checks the whole file and reports every problem as ``FILE:LINE: field: expected ...,
+found ...``; a truncated last line is a warning and the rest of the file is used.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+from executive.world import Category, Entity, Relation, RelationKind, Vocabulary, WorldModelError
+
+FORMAT = "wrc-demo/1"
+KNOWN_KINDS = ("header", "frame", "behaviour")
+
+
+class RecordingError(ValueError):
+    """A recording that cannot be used; ``problems`` holds one ``FILE:LINE: field: ...`` line per problem."""
+
+    def __init__(self, path: str | os.PathLike[str], problems: list[str]) -> None:
+        self.path = str(path)
+        self.problems = problems
+        shown = "\n".join(problems[:50])
+        more = f"\n... and {len(problems) - 50} more" if len(problems) > 50 else ""
+        super().__init__(f"{path}: {len(problems)} problem(s) in recording:\n{shown}{more}")
+
+
+@dataclass(frozen=True)
+class Header:
+    task: str
+    robot: str
+    vocabulary: Vocabulary
+    variables: Mapping[str, str]
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Frame:
+    """The whole relation set at instant ``t``; ``observed`` lists the entities in view, when given."""
+
+    t: float
+    relations: frozenset[Relation]
+    variables: Mapping[str, Any]
+    line: int
+    observed: frozenset[str] | None = None
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class BehaviourCall:
+    """A robot behaviour call starting at ``t``."""
+
+    t: float
+    name: str
+    params: Mapping[str, Any]
+    line: int
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Recording:
+    path: str
+    header: Header
+    frames: list[Frame]
+    behaviours: list[BehaviourCall]
+    others: list[dict[str, Any]]
+    """Records of other kinds (an episode outcome, notes), kept as read."""
+    warnings: list[str]
+
+
+# --------------------------------------------------------------------------------------------------- writing
+
+
+class RecordingWriter:
+    """Appends records to a recording, flushing each one.
+
+    >>> with RecordingWriter(path, task="demo", robot="robot", entities=[...], relations={"contact": "spatial"},
+    ...                      variables={"distance": "m"}) as rec:
+    ...     rec.frame(0.0, [("contact", "a", "b")], {"distance": 1.2})
+    ...     rec.behaviour(0.5, "grasp", {})
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        task: str,
+        robot: str,
+        entities: Iterable[Entity],
+        relations: Mapping[str, str | RelationKind],
+        variables: Mapping[str, str],
+        **extra: Any,
+    ) -> None:
+        self.path = Path(path)
+        self.vocabulary = Vocabulary.build(entities, relations)
+        if robot not in self.vocabulary.entities:
+            raise WorldModelError(f"robot {robot!r} is not among the declared entities")
+        self._variables = dict(variables)
+        self._last_t = -math.inf
+        self._file: IO[str] | None = open(self.path, "w", encoding="utf-8")
+        header = {
+            "kind": "header",
+            "format": FORMAT,
+            "task": task,
+            "robot": robot,
+            "entities": [
+                {"id": e.id, "category": e.category.value, "type": e.type} for e in self.vocabulary.entities.values()
+            ],
+            "relations": {name: kind.value for name, kind in self.vocabulary.relation_kinds.items()},
+            "variables": self._variables,
+            **extra,
+        }
+        self._write(header)
+
+    def frame(
+        self,
+        t: float,
+        relations: Iterable[tuple[str, str, str]],
+        variables: Mapping[str, Any] | None = None,
+        *,
+        observed: Iterable[str] | None = None,
+        **extra: Any,
+    ) -> None:
+        rels = sorted({self.vocabulary.relation(r, a, b) for r, a, b in relations})
+        record: dict[str, Any] = {"kind": "frame", "t": self._time(t), "relations": [list(r) for r in rels]}
+        record["variables"] = dict(variables or {})
+        if observed is not None:
+            record["observed"] = sorted(observed)
+        record.update(extra)
+        self._write(record)
+
+    def behaviour(self, t: float, name: str, params: Mapping[str, Any] | None = None, **extra: Any) -> None:
+        self._write({"kind": "behaviour", "t": self._time(t), "name": name, "params": dict(params or {}), **extra})
+
+    def record(self, kind: str, t: float, **fields: Any) -> None:
+        """Any other record (e.g. ``outcome``); kept by readers as it is."""
+        if kind in KNOWN_KINDS:
+            raise ValueError(f"use the dedicated method for {kind!r} records")
+        self._write({"kind": kind, "t": self._time(t), **fields})
+
+    def _time(self, t: float) -> float:
+        t = float(t)
+        if not math.isfinite(t) or t < self._last_t:
+            raise ValueError(f"record time {t} goes backwards (last was {self._last_t})")
+        self._last_t = t
+        return round(t, 6)
+
+    def _write(self, record: Mapping[str, Any]) -> None:
+        if self._file is None:
+            raise ValueError(f"recording {self.path} is closed")
+        self._file.write(json.dumps(record, separators=(",", ":")) + "\n")
+        self._file.flush()
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+    def __enter__(self) -> RecordingWriter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+# --------------------------------------------------------------------------------------------------- reading
+
+
+class _Problems:
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.items: list[str] = []
+
+    def add(self, line: int, fieldname: str, expected: str, found: Any) -> None:
+        shown = json.dumps(found) if not isinstance(found, str) or len(found) < 80 else json.dumps(found[:77] + "...")
+        self.items.append(f"{self.path}:{line}: {fieldname}: expected {expected}, found {shown}")
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _parse_header(rec: dict[str, Any], line: int, problems: _Problems) -> Header | None:
+    ok = True
+    if rec.get("format") != FORMAT:
+        problems.add(line, "format", f'"{FORMAT}"', rec.get("format"))
+        ok = False
+    for key in ("task", "robot"):
+        if not isinstance(rec.get(key), str) or not rec.get(key):
+            problems.add(line, key, "a non-empty string", rec.get(key))
+            ok = False
+    entities: list[Entity] = []
+    raw_entities = rec.get("entities")
+    if not isinstance(raw_entities, list) or not raw_entities:
+        problems.add(line, "entities", "a non-empty list of {id, category, type}", raw_entities)
+        ok = False
+        raw_entities = []
+    seen: set[str] = set()
+    for i, item in enumerate(raw_entities):
+        where = f"entities[{i}]"
+        if not isinstance(item, dict):
+            problems.add(line, where, "an object {id, category, type}", item)
+            ok = False
+            continue
+        eid, cat, etype = item.get("id"), item.get("category"), item.get("type")
+        if not isinstance(eid, str) or not eid:
+            problems.add(line, f"{where}.id", "a non-empty string", eid)
+            ok = False
+            continue
+        if eid in seen:
+            problems.add(line, f"{where}.id", "a unique entity id", eid)
+            ok = False
+        seen.add(eid)
+        if cat not in [c.value for c in Category]:
+            problems.add(line, f"{where}.category", "one of agent, movable, static", cat)
+            ok = False
+            continue
+        if not isinstance(etype, str) or not etype:
+            problems.add(line, f"{where}.type", "a non-empty string", etype)
+            ok = False
+            continue
+        entities.append(Entity(eid, Category(cat), etype))
+    kinds: dict[str, RelationKind] = {}
+    raw_rel = rec.get("relations")
+    if not isinstance(raw_rel, dict) or not raw_rel:
+        problems.add(line, "relations", 'an object {relation type: "spatial" | "kinematic"}', raw_rel)
+        ok = False
+        raw_rel = {}
+    for name, kind in raw_rel.items():
+        if kind not in ("spatial", "kinematic"):
+            problems.add(line, f"relations.{name}", '"spatial" or "kinematic"', kind)
+            ok = False
+        else:
+            kinds[name] = RelationKind(kind)
+    variables = rec.get("variables", {})
+    if not isinstance(variables, dict) or not all(isinstance(v, str) for v in variables.values()):
+        problems.add(line, "variables", "an object {name: unit string}", variables)
+        ok = False
+        variables = {}
+    if ok and rec["robot"] not in seen:
+        problems.add(line, "robot", "the id of a declared entity", rec["robot"])
+        ok = False
+    if not ok:
+        return None
+    extra = {k: v for k, v in rec.items() if k not in ("kind", "format", "task", "robot", "entities", "relations",
+                                                        "variables")}
+    return Header(rec["task"], rec["robot"], Vocabulary.build(entities, kinds), dict(variables), extra)
+
+
+def _parse_relations(
+    raw: Any, line: int, header: Header, problems: _Problems, fieldname: str = "relations"
+) -> frozenset[Relation] | None:
+    if not isinstance(raw, list):
+        problems.add(line, fieldname, "a list of [type, entity a, entity b]", raw)
+        return None
+    vocab = header.vocabulary
+    out: set[Relation] = set()
+    ok = True
+    for i, item in enumerate(raw):
+        where = f"{fieldname}[{i}]"
+        if not (isinstance(item, list) and len(item) == 3 and all(isinstance(x, str) for x in item)):
+            problems.add(line, where, "[type, entity a, entity b] as three strings", item)
+            ok = False
+            continue
+        rtype, a, b = item
+        if rtype not in vocab.relation_kinds:
+            problems.add(line, f"{where}[0]", f"a relation type declared in the header ({', '.join(sorted(vocab.relation_kinds))})", rtype)
+            ok = False
+            continue
+        bad = False
+        for pos, end in ((1, a), (2, b)):
+            if end not in vocab.entities:
+                problems.add(line, f"{where}[{pos}]", "an entity declared in the header", end)
+                bad = True
+        if not bad and a == b:
+            problems.add(line, where, "two different entities", item)
+            bad = True
+        if bad:
+            ok = False
+            continue
+        out.add(vocab.relation(rtype, a, b))
+    return frozenset(out) if ok else None
+
+
+def read_recording(path: str | os.PathLike[str]) -> Recording:
+    """Read and check a whole recording; raises :class:`RecordingError` listing every problem."""
+    path_str = str(path)
+    problems = _Problems(path_str)
+    warnings: list[str] = []
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as err:
+        raise RecordingError(path_str, [f"{path_str}: cannot read: {err.strerror or err}"]) from err
+    except UnicodeDecodeError as err:
+        raise RecordingError(path_str, [f"{path_str}: not UTF-8 text: {err}"]) from err
+    lines = text.split("\n")
+    truncated_last = not text.endswith("\n")
+    header: Header | None = None
+    header_seen = False
+    frames: list[Frame] = []
+    behaviours: list[BehaviourCall] = []
+    others: list[dict[str, Any]] = []
+    last_t = -math.inf
+    for number, raw_line in enumerate(lines, start=1):
+        if not raw_line.strip():
+            continue
+        is_last = number == len(lines) or (number == len(lines) - 1 and not lines[-1])
+        try:
+            rec = json.loads(raw_line)
+        except json.JSONDecodeError as err:
+            if is_last and truncated_last:
+                warnings.append(f"{path_str}:{number}: truncated last line ignored (the recording was interrupted)")
+                continue
+            problems.add(number, "line", "one JSON object", f"invalid JSON ({err.msg} at column {err.colno})")
+            continue
+        if not isinstance(rec, dict):
+            problems.add(number, "line", "a JSON object", rec)
+            continue
+        kind = rec.get("kind")
+        if not isinstance(kind, str):
+            problems.add(number, "kind", "a string naming the record kind", kind)
+            continue
+        if not header_seen:
+            header_seen = True
+            if kind != "header":
+                problems.add(number, "kind", '"header" on the first record', kind)
+                break
+            header = _parse_header(rec, number, problems)
+            if header is None:
+                break
+            continue
+        if kind == "header":
+            problems.add(number, "kind", "a single header, on the first line", kind)
+            continue
+        assert header is not None
+        t = rec.get("t")
+        if not _is_number(t):
+            problems.add(number, "t", "a finite number of seconds", t)
+            continue
+        if t < last_t:
+            problems.add(number, "t", f"time not going backwards (>= {last_t})", t)
+        last_t = max(last_t, float(t))
+        if kind == "frame":
+            relations = _parse_relations(rec.get("relations"), number, header, problems)
+            variables = rec.get("variables", {})
+            if not isinstance(variables, dict):
+                problems.add(number, "variables", "an object {name: value}", variables)
+                variables = {}
+            for name in variables:
+                if name not in header.variables:
+                    problems.add(number, f"variables.{name}", "a variable declared in the header", name)
+            observed = rec.get("observed")
+            observed_set: frozenset[str] | None = None
+            if observed is not None:
+                if not isinstance(observed, list) or not all(isinstance(x, str) for x in observed):
+                    problems.add(number, "observed", "a list of entity ids", observed)
+                else:
+                    unknown = [x for x in observed if x not in header.vocabulary.entities]
+                    for x in unknown:
+                        problems.add(number, "observed", "entities declared in the header", x)
+                    observed_set = frozenset(observed)
+            if relations is not None:
+                extra = {k: v for k, v in rec.items() if k not in ("kind", "t", "relations", "variables", "observed")}
+                frames.append(Frame(float(t), relations, variables, number, observed_set, extra))
+        elif kind == "behaviour":
+            name, params = rec.get("name"), rec.get("params", {})
+            if not isinstance(name, str) or not name:
+                problems.add(number, "name", "a non-empty skill name", name)
+                continue
+            if not isinstance(params, dict):
+                problems.add(number, "params", "an object", params)
+                continue
+            extra = {k: v for k, v in rec.items() if k not in ("kind", "t", "name", "params")}
+            behaviours.append(BehaviourCall(float(t), name, params, number, extra))
+        else:
+            others.append(rec)
+    if not header_seen:
+        problems.items.append(f"{path_str}:1: kind: expected a header record first, found an empty file")
+    if problems.items:
+        raise RecordingError(path_str, problems.items)
+    assert header is not None
+    return Recording(path_str, header, frames, behaviours, others, warnings)

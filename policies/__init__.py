@@ -1,0 +1,1 @@
+"""Shipped policies (learned ESEC models, their recordings and guards) as package data."""

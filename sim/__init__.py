@@ -1,0 +1,1 @@
+"""The PyBullet simulation: robot, panel-installation scene, simulated workers, perception and recorder."""

@@ -1,0 +1,219 @@
+"""`SimRobot`: the mobile manipulator in PyBullet, implementing `skills.interface.RobotInterface`.
+
+Joints are position-controlled (POSITION_CONTROL, motor force = the YAML `effort`). The suction cup is modelled
+as a fixed constraint welded at the tool frame: while the vacuum is on and a dynamic body touches the cup face
+(within `contact_distance`), it is welded with maxForce = holding force and cup↔body collisions are filtered.
+If the held body is pulled more than `tear_distance` off the weld (overload), it drops.
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+import pybullet as p
+
+from robot_models.model import RobotModel
+from sim.physics import Physics
+
+
+class SimRobot:
+    """The robot of `model` loaded into `physics`, its chassis at `base_location`, its arm at `arm_configuration`.
+
+    Args:
+        physics: The world.
+        model: The robot description.
+        base_location: A named location of the model or (x, y, yaw).
+        arm_configuration: A named configuration of the model or 6 joint positions.
+        holding_force: Override of the model's suction holding force (N).
+        control_period: Seconds per set-point; default: the physics timestep (one skill step per physics step).
+        position_gain / velocity_gain: PyBullet motor gains.
+    Attributes:
+        body_id: PyBullet body id.  held_body: id of the body the cup holds, or None.
+    """
+
+    def __init__(self, physics: Physics, model: RobotModel, base_location: str | Sequence[float] = "receiving",
+                 arm_configuration: str | Sequence[float] = "home", *, holding_force: float | None = None,
+                 control_period: float | None = None, position_gain: float = 0.3, velocity_gain: float = 1.0,
+                 contact_distance: float = 0.005, tear_distance: float = 0.02) -> None:
+        self.physics = physics
+        self.model = model
+        self._c = physics.client
+        self.body_id: int = p.loadURDF(str(model.urdf_path), useFixedBase=True,
+                                       flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self._c)
+        by_name: dict[str, int] = {}
+        links: dict[str, int] = {}
+        for j in range(p.getNumJoints(self.body_id, physicsClientId=self._c)):
+            info = p.getJointInfo(self.body_id, j, physicsClientId=self._c)
+            by_name[info[1].decode()] = j
+            links[info[12].decode()] = j
+        missing = [n for n in model.joint_names if n not in by_name]
+        if missing:
+            raise ValueError(f"{model.urdf_path}: joints {missing} of {model.yaml_path} not found")
+        self._links = links
+        self._joints = [by_name[n] for n in model.joint_names]
+        if model.tool_frame not in links or "suction_cup" not in links:
+            raise ValueError(f"{model.urdf_path}: needs links {model.tool_frame!r} and 'suction_cup'")
+        self.tool_link = links[model.tool_frame]
+        self.cup_link = links["suction_cup"]
+        self.holding_force = float(model.holding_force if holding_force is None else holding_force)
+        self._period = physics.timestep if control_period is None else float(control_period)
+        self._forces = model.effort.astype(float).copy()
+        self._kp, self._kd = position_gain, velocity_gain
+        self._contact_distance = contact_distance
+        self._tear_distance = tear_distance
+        self._suction = False
+        self.held_body: int | None = None
+        self._held_link = -1
+        self._constraint: int | None = None
+        self._child_frame: tuple[Sequence[float], Sequence[float]] | None = None
+        q = np.zeros(len(self._joints))
+        base = model.location(base_location) if isinstance(base_location, str) else tuple(base_location)
+        arm = (model.configuration(arm_configuration) if isinstance(arm_configuration, str)
+               else np.asarray(arm_configuration, float))
+        q[model.base_indices] = base
+        q[model.arm_indices] = arm
+        self.reset(q)
+        physics.add_post_step_hook(self._after_step)
+
+    # -- RobotInterface ---------------------------------------------------------------------------------------
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The model's joint names (joint vectors follow this order)."""
+        return self.model.joint_names
+
+    @property
+    def control_period(self) -> float:
+        """Seconds per set-point."""
+        return self._period
+
+    @property
+    def suction_active(self) -> bool:
+        """True while the vacuum is on."""
+        return self._suction
+
+    def time(self) -> float:
+        """Simulated time (s)."""
+        return self.physics.time
+
+    def joint_positions(self) -> np.ndarray:
+        """Measured joint positions."""
+        states = p.getJointStates(self.body_id, self._joints, physicsClientId=self._c)
+        return np.fromiter((s[0] for s in states), float, len(self._joints))
+
+    def joint_velocities(self) -> np.ndarray:
+        """Measured joint velocities."""
+        states = p.getJointStates(self.body_id, self._joints, physicsClientId=self._c)
+        return np.fromiter((s[1] for s in states), float, len(self._joints))
+
+    def set_joint_targets(self, positions: np.ndarray, velocities: np.ndarray | None = None) -> None:
+        """Position set-points (and optional feed-forward velocities) for all joints."""
+        q = np.asarray(positions, float)
+        if q.shape != (len(self._joints),):
+            raise ValueError(f"positions must have shape ({len(self._joints)},), got {q.shape}")
+        qd = np.zeros_like(q) if velocities is None else np.asarray(velocities, float)
+        n = len(self._joints)
+        p.setJointMotorControlArray(self.body_id, self._joints, p.POSITION_CONTROL, targetPositions=q.tolist(),
+                                    targetVelocities=qd.tolist(), forces=self._forces.tolist(),
+                                    positionGains=[self._kp] * n, velocityGains=[self._kd] * n,
+                                    physicsClientId=self._c)
+
+    def suction_on(self) -> None:
+        """Vacuum on: the next step welds a body touching the cup face."""
+        self._suction = True
+
+    def suction_off(self) -> None:
+        """Vacuum off: releases the held body at once."""
+        self._suction = False
+        self._detach()
+
+    def suction_holding(self) -> bool:
+        """True while a body is held."""
+        return self.held_body is not None
+
+    def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Tool frame (URDF link frame, not the COM) position and quaternion xyzw."""
+        s = p.getLinkState(self.body_id, self.tool_link, computeForwardKinematics=True, physicsClientId=self._c)
+        return np.asarray(s[4]), np.asarray(s[5])
+
+    # -- simulation extras ------------------------------------------------------------------------------------
+    def reset(self, q: np.ndarray) -> None:
+        """Teleport the joints to `q` at rest and hold there (drops anything held)."""
+        self._detach()
+        for j, v in zip(self._joints, np.asarray(q, float)):
+            p.resetJointState(self.body_id, j, float(v), 0.0, physicsClientId=self._c)
+        self.set_joint_targets(np.asarray(q, float))
+
+    def set_effort_limit(self, joint: str, effort: float) -> None:
+        """Change one joint's motor force limit (fault injection: a weak or blocked joint)."""
+        self._forces[self.model.indices([joint])[0]] = float(effort)
+
+    def link_index(self, name: str) -> int:
+        """PyBullet link index of a URDF link."""
+        if name not in self._links:
+            raise KeyError(f"link {name!r} not in {self.model.urdf_path}; links: {', '.join(self._links)}")
+        return self._links[name]
+
+    def _frame_of(self, body: int, link: int) -> tuple[Sequence[float], Sequence[float]]:
+        if link < 0:
+            pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=self._c)
+            return pos, orn
+        s = p.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=self._c)
+        return s[0], s[1]
+
+    def _after_step(self, physics: Physics) -> None:
+        if not self._suction:
+            return
+        if self.held_body is None:
+            self._try_attach()
+        else:
+            self._check_tear()
+
+    def _try_attach(self) -> None:
+        tool_pos, tool_orn = self.tool_pose()
+        inv_pos, inv_orn = p.invertTransform(tool_pos.tolist(), tool_orn.tolist())
+        for i in range(p.getNumBodies(physicsClientId=self._c)):
+            body = p.getBodyUniqueId(i, physicsClientId=self._c)
+            if body == self.body_id:
+                continue
+            for pt in p.getClosestPoints(self.body_id, body, self._contact_distance, linkIndexA=self.cup_link,
+                                         physicsClientId=self._c):
+                link = pt[4]
+                if p.getDynamicsInfo(body, link, physicsClientId=self._c)[0] <= 0:
+                    continue  # static or kinematic: nothing to lift
+                on_cup = p.multiplyTransforms(inv_pos, inv_orn, pt[5], [0, 0, 0, 1])[0]
+                if on_cup[2] >= -self._contact_distance:  # the contact is on the cup face, not its side
+                    self._attach(body, link, tool_pos.tolist(), tool_orn.tolist())
+                    return
+
+    def _attach(self, body: int, link: int, tool_pos: list[float], tool_orn: list[float]) -> None:
+        com_pos, com_orn = self._frame_of(self.body_id, self.tool_link)
+        inv = p.invertTransform(com_pos, com_orn)
+        parent = p.multiplyTransforms(inv[0], inv[1], tool_pos, tool_orn)
+        c_pos, c_orn = self._frame_of(body, link)
+        inv_c = p.invertTransform(c_pos, c_orn)
+        child = p.multiplyTransforms(inv_c[0], inv_c[1], tool_pos, tool_orn)
+        self._constraint = p.createConstraint(
+            self.body_id, self.tool_link, body, link, p.JOINT_FIXED, [0, 0, 0], parentFramePosition=parent[0],
+            childFramePosition=child[0], parentFrameOrientation=parent[1], childFrameOrientation=child[1],
+            physicsClientId=self._c)
+        p.changeConstraint(self._constraint, maxForce=self.holding_force, physicsClientId=self._c)
+        for cup_link in (self.cup_link, self.tool_link):
+            p.setCollisionFilterPair(self.body_id, body, cup_link, link, 0, physicsClientId=self._c)
+        self.held_body, self._held_link, self._child_frame = body, link, child
+
+    def _check_tear(self) -> None:
+        assert self.held_body is not None and self._child_frame is not None
+        c_pos, c_orn = self._frame_of(self.held_body, self._held_link)
+        weld = p.multiplyTransforms(c_pos, c_orn, self._child_frame[0], self._child_frame[1])[0]
+        if np.linalg.norm(np.asarray(weld) - self.tool_pose()[0]) > self._tear_distance:
+            self._detach()
+
+    def _detach(self) -> None:
+        if self._constraint is not None:
+            p.removeConstraint(self._constraint, physicsClientId=self._c)
+            self._constraint = None
+        if self.held_body is not None:
+            for cup_link in (self.cup_link, self.tool_link):
+                p.setCollisionFilterPair(self.body_id, self.held_body, cup_link, self._held_link, 1,
+                                         physicsClientId=self._c)
+        self.held_body, self._held_link, self._child_frame = None, -1, None

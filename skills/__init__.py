@@ -1,0 +1,1 @@
+"""Robot skills built on Pinocchio kinematics and Ruckig trajectories, driving any `RobotInterface`."""

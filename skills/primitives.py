@@ -1,0 +1,232 @@
+"""Primitive skills: suction attach/detach, arm to a configuration or tool pose, chassis to a location or pose."""
+from __future__ import annotations
+
+from typing import Any, ClassVar, Mapping
+
+import numpy as np
+
+from skills.kinematics import Kinematics, UnreachablePoseError, quat_to_matrix
+from skills.skill import Skill, SkillError, SkillStatus
+from skills.trajectory import JointTrajectory, TrajectoryError
+
+
+class MotionSkill(Skill):
+    """Moves one joint group (arm or base) along a Ruckig trajectory and verifies the MEASURED end state.
+
+    Parameters:
+        position_tolerance: Final |measured - target| allowed per joint (rad or m).
+        tracking_tolerance: |measured - set-point| during the motion beyond which the skill fails at once.
+        settle_time: Time after the trajectory ends for the joints to settle within tolerance (s).
+        rest_velocity: Measured speed below which a joint counts as at rest.
+    """
+
+    group: ClassVar[str] = "arm"
+    parameters: ClassVar[Mapping[str, Any]] = {
+        "position_tolerance": 0.002, "tracking_tolerance": 0.05, "settle_time": 1.0, "rest_velocity": 0.01,
+    }
+
+    def _group_indices(self) -> np.ndarray:
+        return self.model.arm_indices if self.group == "arm" else self.model.base_indices
+
+    @property
+    def _group_names(self) -> list[str]:
+        return [self.model.joint_names[i] for i in self._group_indices()]
+
+    def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
+        """The group's target positions and a label for messages."""
+        raise NotImplementedError
+
+    def _on_start(self, goal: dict[str, Any]) -> None:
+        assert self.robot is not None
+        idx = self._group_indices()
+        target, self._label = self._target(goal)
+        m = self.model
+        self._traj = JointTrajectory(m.velocity[idx], m.acceleration[idx], m.jerk[idx], self.robot.control_period,
+                                     m.position_lower[idx], m.position_upper[idx])
+        self._hold = self._q()
+        try:
+            self._traj.start(self._hold[idx], target)
+        except TrajectoryError as exc:
+            raise SkillError(f"skill {self.name!r}: cannot plan to {self._label}: {exc}") from exc
+        self._target_q = np.asarray(target, float)
+        self._setpoint = self._hold[idx].copy()
+        self._finished_at: float | None = None
+        self.feedback_message = f"moving to {self._label}"
+
+    def _send(self, position: np.ndarray, velocity: np.ndarray) -> None:
+        idx = self._group_indices()
+        q = self._hold.copy()
+        q[idx] = position
+        qd = np.zeros_like(q)
+        qd[idx] = velocity
+        self._setpoint = np.asarray(position, float).copy()
+        self._command(q, qd)
+
+    def _worst(self, error: np.ndarray) -> tuple[str, float]:
+        i = int(np.argmax(np.abs(error)))
+        return self._group_names[i], float(error[i])
+
+    def _unit(self, joint: str) -> str:
+        return "m" if joint in ("base_x", "base_y") else "rad"
+
+    def _on_step(self) -> SkillStatus:
+        assert self.robot is not None
+        idx = self._group_indices()
+        measured = self._q()[idx]
+        lag = measured - self._setpoint
+        if np.max(np.abs(lag)) > self.params["tracking_tolerance"]:
+            joint, err = self._worst(lag)
+            self._send(measured, np.zeros(len(idx)))  # hold where it is
+            self.feedback_message = (f"joint {joint!r} does not track its set-point: error {err:+.4f} "
+                                     f"{self._unit(joint)} (tolerance {self.params['tracking_tolerance']}) "
+                                     f"moving to {self._label}")
+            return SkillStatus.FAILURE
+        if not self._traj.finished:
+            point = self._traj.step()
+            self._send(point.position, point.velocity)
+            return SkillStatus.RUNNING
+        self._send(self._target_q, np.zeros(len(idx)))
+        now = self.robot.time()
+        if self._finished_at is None:
+            self._finished_at = now
+        error = measured - self._target_q
+        speed = np.abs(self._qd()[idx])
+        if np.max(np.abs(error)) <= self.params["position_tolerance"] and np.max(speed) <= self.params["rest_velocity"]:
+            self.feedback_message = f"reached {self._label}"
+            return SkillStatus.SUCCESS
+        if now - self._finished_at > self.params["settle_time"]:
+            joint, err = self._worst(error)
+            self.feedback_message = (f"joint {joint!r} did not reach {self._label}: error {err:+.4f} "
+                                     f"{self._unit(joint)} (tolerance {self.params['position_tolerance']})")
+            return SkillStatus.FAILURE
+        self.feedback_message = f"settling at {self._label}"
+        return SkillStatus.RUNNING
+
+    def _on_stop(self) -> None:
+        self._traj.brake()
+
+    def _on_brake(self) -> bool:
+        point = self._traj.step()
+        self._send(point.position, point.velocity)
+        return bool(point.finished and np.max(np.abs(self._qd()[self._group_indices()])) <= self.params["rest_velocity"])
+
+
+class ArmToConfiguration(MotionSkill):
+    """Arm to a named configuration (goal or parameter `configuration`)."""
+
+    name = "arm_to_configuration"
+    description = "move the arm to a named configuration (goal: configuration)"
+    group = "arm"
+    parameters = {**MotionSkill.parameters, "configuration": None}
+
+    def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
+        name = goal.get("configuration", self.params["configuration"])
+        if name is None:
+            raise SkillError(f"skill {self.name!r}: goal needs 'configuration'; known: {sorted(self.model.configurations)}")
+        try:
+            return self.model.configuration(str(name)), f"arm configuration {name!r}"
+        except KeyError as exc:
+            raise SkillError(f"skill {self.name!r}: {exc.args[0]}") from exc
+
+
+class ArmToPose(MotionSkill):
+    """Arm (only) to a tool pose via IK: goal `position` (3,) and `quaternion` (x, y, z, w)."""
+
+    name = "arm_to_pose"
+    description = "move the arm so the tool reaches a pose, via IK (goal: position, quaternion xyzw)"
+    group = "arm"
+
+    def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
+        if "position" not in goal or "quaternion" not in goal:
+            raise SkillError(f"skill {self.name!r}: goal needs 'position' and 'quaternion', got {sorted(goal)}")
+        m = self.model
+        kin = Kinematics(m.urdf_path, m.joint_names, m.position_lower, m.position_upper)
+        label = f"tool pose {np.round(np.asarray(goal['position'], float), 3).tolist()}"
+        try:
+            sol = kin.ik(goal["position"], quat_to_matrix(goal["quaternion"]), self._q(), joints=m.arm_indices,
+                         frame=m.tool_frame)
+        except UnreachablePoseError as exc:
+            raise SkillError(f"skill {self.name!r}: {exc}") from exc
+        return sol.q[m.arm_indices], label
+
+
+class ChassisToLocation(MotionSkill):
+    """Chassis to a named base location (goal or parameter `location`)."""
+
+    name = "chassis_to_location"
+    description = "drive the chassis to a named location (goal: location)"
+    group = "base"
+    parameters = {**MotionSkill.parameters, "location": None}
+
+    def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
+        name = goal.get("location", self.params["location"])
+        if name is None:
+            raise SkillError(f"skill {self.name!r}: goal needs 'location'; known: {sorted(self.model.locations)}")
+        try:
+            return np.asarray(self.model.location(str(name)), float), f"location {name!r}"
+        except KeyError as exc:
+            raise SkillError(f"skill {self.name!r}: {exc.args[0]}") from exc
+
+
+class ChassisToPose(MotionSkill):
+    """Chassis to a pose: goal `pose` = (x, y, yaw)."""
+
+    name = "chassis_to_pose"
+    description = "drive the chassis to a pose (goal: pose = x, y, yaw)"
+    group = "base"
+
+    def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
+        pose = np.asarray(goal.get("pose", ()), float)
+        if pose.shape != (3,):
+            raise SkillError(f"skill {self.name!r}: goal 'pose' must be (x, y, yaw), got {goal.get('pose')!r}")
+        return pose, f"base pose {np.round(pose, 3).tolist()}"
+
+
+class Attach(Skill):
+    """Switch the vacuum on; SUCCESS once the cup holds something, FAILURE if nothing is at the cup."""
+
+    name = "attach"
+    description = "switch the suction on and wait until it holds (fails if nothing is at the cup)"
+    parameters = {"timeout": 0.5}
+
+    def _on_start(self, goal: dict[str, Any]) -> None:
+        assert self.robot is not None
+        self._t0 = self.robot.time()
+        self.robot.suction_on()
+        self.feedback_message = "suction on, waiting for vacuum"
+
+    def _on_step(self) -> SkillStatus:
+        assert self.robot is not None
+        if self.robot.suction_holding():
+            self.feedback_message = "holding"
+            return SkillStatus.SUCCESS
+        if self.robot.time() - self._t0 > self.params["timeout"]:
+            self.robot.suction_off()
+            self.feedback_message = (f"nothing at the cup: no vacuum after {self.params['timeout']:.2f} s "
+                                     f"(suction switched off)")
+            return SkillStatus.FAILURE
+        return SkillStatus.RUNNING
+
+
+class Detach(Skill):
+    """Switch the vacuum off; SUCCESS once the cup no longer holds anything."""
+
+    name = "detach"
+    description = "switch the suction off and wait until nothing is held"
+    parameters = {"timeout": 0.5}
+
+    def _on_start(self, goal: dict[str, Any]) -> None:
+        assert self.robot is not None
+        self._t0 = self.robot.time()
+        self.robot.suction_off()
+        self.feedback_message = "suction off"
+
+    def _on_step(self) -> SkillStatus:
+        assert self.robot is not None
+        if not self.robot.suction_holding():
+            self.feedback_message = "released"
+            return SkillStatus.SUCCESS
+        if self.robot.time() - self._t0 > self.params["timeout"]:
+            self.feedback_message = f"still holding {self.params['timeout']:.2f} s after suction off"
+            return SkillStatus.FAILURE
+        return SkillStatus.RUNNING

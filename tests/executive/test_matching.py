@@ -1,0 +1,244 @@
+from pathlib import Path
+
+import pytest
+
+from executive.esec import ESECModel, Provenance, SkillCall, State, Transition
+from executive.learning import learn_model
+from executive.matching import WAIT, DecisionMaker, Observation, StaticMatcher
+from executive.observability import Observability, PerceptibleRule
+from executive.recording import read_recording
+from executive.world import Category, Entity, SemanticGraph, Vocabulary
+from tests.demo_builder import RELATIONS, entities, write_demo
+
+PANEL_PERCEPTION = Observability((PerceptibleRule("contact"), PerceptibleRule("attached", ("robot", "panel"))))
+
+# --------------------------------------------------------------------------- the paper's Figure 4 case
+
+FIG_VOCAB = Vocabulary.build(
+    [Entity("worker", Category.AGENT, "worker"), Entity("robot", Category.AGENT, "robot"),
+     Entity("box", Category.MOVABLE, "box"), Entity("shelf", Category.STATIC, "shelf")],
+    {"contact": "spatial", "holding": "kinematic"},
+)
+CONTACT_ONLY = Observability((PerceptibleRule("contact"),))
+
+
+def fig4_model() -> ESECModel:
+    g = {
+        "s1": [("contact", "box", "robot"), ("holding", "robot", "box")],
+        "s2": [("contact", "box", "shelf"), ("holding", "robot", "box")],
+        "s3": [("contact", "box", "worker"), ("holding", "worker", "box")],
+        "s4": [("contact", "box", "worker")],
+        "s5": [("contact", "box", "shelf")],
+    }
+    prov = Provenance("fig4", 0.0)
+    states = {k: State(k, SemanticGraph.of(v), None, prov) for k, v in g.items()}
+    transitions = [
+        Transition("t0", "s1", "s2", (SkillCall("place"),), None, prov),
+        Transition("t1", "s3", "s4", (), None, prov),
+        Transition("t2", "s4", "s5", (), None, prov),
+        Transition("t3", "s5", "s1", (SkillCall("pick"),), None, prov),
+    ]
+    return ESECModel("fig4", "t", "robot", FIG_VOCAB, {}, states, transitions, "s1", "s5", "fig4")
+
+
+def fig_obs(t: float, relations: list[tuple[str, str, str]]) -> Observation:
+    return Observation.build(t, relations, FIG_VOCAB, CONTACT_ONLY, observed=["worker", "robot", "box", "shelf"])
+
+
+def test_figure_4_dynamic_matching_leaves_s5() -> None:
+    maker = DecisionMaker(fig4_model(), CONTACT_ONLY)
+    before = maker.decide(fig_obs(0.0, [("contact", "box", "worker"), ("holding", "worker", "box")]))
+    assert set(before.static) == {"s3", "s4"}
+    after = maker.decide(fig_obs(1.0, [("contact", "box", "shelf")]))
+    assert set(after.static) == {"s2", "s5"}
+    assert after.dynamic == ("s5",)
+    assert "no transition from a previous candidate" in after.reasons["s2"]
+    # s5 leads to the robot's pick: one candidate, one behaviour.
+    assert after.behaviour == "pick"
+
+
+def test_an_undetectable_relation_neither_confirms_nor_refutes() -> None:
+    matcher = StaticMatcher(fig4_model(), CONTACT_ONLY)
+    # holding is in R_u: s3 (with holding) and s4 (without) both match an observation showing only the contact.
+    results = {r.state: r.matched for r in matcher.match(fig_obs(0.0, [("contact", "box", "worker")]))}
+    assert results == {"s1": False, "s2": False, "s3": True, "s4": True, "s5": False}
+    # With perfect perception the same observation refutes s3.
+    perfect = StaticMatcher(fig4_model(), Observability.everything(["contact", "holding"]))
+    results = {r.state: r.matched for r in perfect.match(fig_obs(0.0, [("contact", "box", "worker")]))}
+    assert results["s3"] is False and results["s4"] is True
+
+
+def test_a_perceptible_relation_expected_but_not_seen_refutes() -> None:
+    matcher = StaticMatcher(fig4_model(), CONTACT_ONLY)
+    (s4,) = [r for r in matcher.match(fig_obs(0.0, [])) if r.state == "s4"]
+    assert not s4.matched and "contact(box, worker) expected but not observed" in s4.reason
+
+
+def test_an_entity_out_of_view_is_unconstrained() -> None:
+    matcher = StaticMatcher(fig4_model(), CONTACT_ONLY)
+    obs = Observation.build(0.0, [], FIG_VOCAB, CONTACT_ONLY, observed=["shelf"])
+    matched = {r.state for r in matcher.match(obs) if r.matched}
+    # The box is out of view: its relations with the shelf can neither confirm nor refute a state.
+    assert matched == {"s1", "s2", "s3", "s4", "s5"}
+    in_view = Observation.build(0.0, [], FIG_VOCAB, CONTACT_ONLY, observed=["shelf", "box"])
+    # With the box in view but touching nothing, states with the box on the shelf are refuted.
+    assert {r.state for r in matcher.match(in_view) if r.matched} == {"s1", "s3", "s4"}
+
+
+def test_ambiguity_between_behaviours_means_wait() -> None:
+    maker = DecisionMaker(fig4_model(), CONTACT_ONLY)
+    # Box on the shelf, robot out of view: s2 (robot holds it: place) or s5 (pick).
+    decision = maker.decide(fig_obs(0.0, [("contact", "box", "shelf")]))
+    assert set(decision.dynamic) == {"s2", "s5"}
+    assert decision.behaviour == WAIT and decision.is_wait
+    assert "different behaviours" in decision.note
+
+
+def test_no_match_means_wait_and_says_why() -> None:
+    maker = DecisionMaker(fig4_model(), CONTACT_ONLY)
+    decision = maker.decide(fig_obs(0.0, [("contact", "robot", "shelf")]))
+    assert decision.dynamic == () and decision.behaviour == WAIT
+    assert set(decision.reasons) == {"s1", "s2", "s3", "s4", "s5"}
+
+
+def test_a_state_where_only_the_worker_acts_conflicts_with_a_robot_behaviour() -> None:
+    maker = DecisionMaker(fig4_model(), CONTACT_ONLY)
+    decision = maker.decide(fig_obs(0.0, [("contact", "box", "worker")]))
+    assert set(decision.dynamic) == {"s3", "s4"} and decision.behaviour == WAIT
+
+
+def test_when_dynamic_matching_filters_everything_the_next_key_frame_is_static() -> None:
+    maker = DecisionMaker(fig4_model(), CONTACT_ONLY)
+    maker.decide(fig_obs(0.0, [("contact", "box", "worker")]))  # s3, s4
+    jump = maker.decide(fig_obs(1.0, [("contact", "box", "robot")]))  # s1: no transition from s3/s4
+    assert jump.static == ("s1",) and jump.dynamic == () and jump.behaviour == WAIT
+    assert "filtered out every static match" in jump.note
+    again = maker.decide(fig_obs(2.0, [("contact", "box", "robot"), ("contact", "robot", "shelf")]))
+    assert again.dynamic == () or "skipped" in again.note
+    recover = maker.decide(fig_obs(3.0, [("contact", "box", "robot")]))
+    assert recover.dynamic == ("s1",) and recover.behaviour == "place"
+
+
+def test_an_unchanged_observation_is_not_a_new_key_frame() -> None:
+    maker = DecisionMaker(fig4_model(), CONTACT_ONLY)
+    first = maker.decide(fig_obs(0.0, [("contact", "box", "shelf")]))
+    second = maker.decide(fig_obs(0.5, [("contact", "box", "shelf")]))
+    assert first.keyframe and not second.keyframe
+    assert second.dynamic == first.dynamic and second.t == 0.5
+
+
+# --------------------------------------------------------------------------- typed binding, four panels
+
+SCENE = Vocabulary.build(
+    [Entity("worker", Category.AGENT, "worker"), Entity("robot", Category.AGENT, "robot"),
+     Entity("nail_gun", Category.MOVABLE, "nail_gun")]
+    + [Entity(f"p{i}", Category.MOVABLE, "panel") for i in range(4)]
+    + [Entity(f"n{i}", Category.MOVABLE, "nail") for i in range(16)]
+    + [Entity(n, Category.STATIC, n) for n in ("table", "wall", "floor")]
+    + [Entity("ladder", Category.MOVABLE, "ladder")],
+    RELATIONS,
+)
+
+
+@pytest.fixture(scope="module")
+def panel_model(tmp_path_factory: pytest.TempPathFactory) -> ESECModel:
+    path = write_demo(tmp_path_factory.mktemp("demo") / "demo.jsonl")
+    model, _ = learn_model(read_recording(path))
+    return model
+
+
+def installed(panel: str, first_nail: int) -> list[tuple[str, str, str]]:
+    rels = [("contact", panel, "wall")]
+    for n in range(first_nail, first_nail + 4):
+        rels += [("fixed", f"n{n}", panel), ("fixed", f"n{n}", "wall"), ("contact", f"n{n}", panel)]
+    return rels
+
+
+BACKGROUND = [("contact", "floor", "table"), ("contact", "floor", "wall"), ("contact", "floor", "worker"),
+              ("contact", "floor", "robot"), ("contact", "nail_gun", "table"), ("contact", "ladder", "wall")]
+
+
+def scene_obs(t: float, relations: list[tuple[str, str, str]]) -> Observation:
+    everything = [e for e in SCENE.entities if not e.startswith("n") or e == "nail_gun"]
+    seen = {e for _, a, b in relations for e in (a, b)}
+    return Observation.build(t, relations, SCENE, PANEL_PERCEPTION, observed=sorted(set(everything) | seen))
+
+
+def robot_state(model: ESECModel, behaviour: str) -> str:
+    return next(t.source for t in model.robot_transitions if t.behaviour == behaviour)
+
+
+def test_four_panels_bind_the_learned_panel_to_the_one_at_the_cup(panel_model: ESECModel) -> None:
+    rels = BACKGROUND + installed("p0", 0) + installed("p1", 4) + [
+        ("contact", "p3", "table"),
+        ("holding", "worker", "p2"), ("contact", "p2", "worker"), ("contact", "p2", "robot"),
+    ]
+    decision = DecisionMaker(panel_model, PANEL_PERCEPTION).decide(scene_obs(0.0, rels))
+    grasp_state = robot_state(panel_model, "grasp")
+    assert decision.dynamic == (grasp_state,)
+    assert decision.behaviour == "grasp"
+    assert decision.bindings[grasp_state]["panel_0"] == "p2"
+    # The initial state (panel on the table) could bind panel_0 to p3, but the worker's contact with p2 would
+    # then be unexplained.
+    assert "explain" in decision.reasons[panel_model.initial]
+
+
+def test_four_panels_release_binds_the_four_nails_of_the_held_panel(panel_model: ESECModel) -> None:
+    rels = BACKGROUND + installed("p0", 0) + installed("p1", 4) + installed("p2", 8) + [
+        ("contact", "p3", "table"), ("attached", "robot", "p2"), ("contact", "p2", "robot"),
+        ("holding", "worker", "nail_gun"), ("contact", "nail_gun", "worker"),
+    ]
+    rels.remove(("contact", "nail_gun", "table"))
+    decision = DecisionMaker(panel_model, PANEL_PERCEPTION).decide(scene_obs(0.0, rels))
+    release_state = robot_state(panel_model, "release")
+    assert decision.dynamic == (release_state,) and decision.behaviour == "release"
+    binding = decision.bindings[release_state]
+    assert binding["panel_0"] == "p2"
+    assert sorted(binding[f"nail_{i}"] for i in range(4)) == ["n10", "n11", "n8", "n9"]
+
+
+def test_two_of_four_nails_is_ambiguous_until_dynamic_matching_sees_them_all(panel_model: ESECModel) -> None:
+    base = BACKGROUND + installed("p0", 0) + [("contact", "p1", "wall"), ("attached", "robot", "p1"),
+                                               ("contact", "p1", "robot"), ("holding", "worker", "nail_gun"),
+                                               ("contact", "nail_gun", "worker")]
+    base.remove(("contact", "nail_gun", "table"))
+
+    def nails(k: int) -> list[tuple[str, str, str]]:
+        out = []
+        for n in range(4, 4 + k):
+            out += [("fixed", f"n{n}", "p1"), ("fixed", f"n{n}", "wall"), ("contact", f"n{n}", "p1")]
+        return out
+
+    maker = DecisionMaker(panel_model, PANEL_PERCEPTION)
+    decisions = [maker.decide(scene_obs(float(k), base + nails(k))) for k in range(5)]
+    assert [d.behaviour for d in decisions[:4]] == [WAIT] * 4
+    assert decisions[4].behaviour == "release"
+
+
+def test_an_entity_of_a_type_the_policy_never_saw_is_ignored(panel_model: ESECModel) -> None:
+    rels = BACKGROUND + [("contact", "p0", "table"), ("holding", "worker", "p1"), ("contact", "p1", "worker"),
+                         ("contact", "p1", "robot"), ("contact", "ladder", "worker")]
+    decision = DecisionMaker(panel_model, PANEL_PERCEPTION).decide(scene_obs(0.0, rels))
+    assert decision.behaviour == "grasp"
+
+
+def test_binding_is_deterministic(panel_model: ESECModel) -> None:
+    rels = BACKGROUND + [("contact", "p0", "table"), ("contact", "p1", "table"), ("contact", "p2", "table")]
+    a = DecisionMaker(panel_model, PANEL_PERCEPTION).decide(scene_obs(0.0, rels))
+    b = DecisionMaker(panel_model, PANEL_PERCEPTION).decide(scene_obs(0.0, list(reversed(rels))))
+    assert a.bindings == b.bindings
+    # The rule: candidates in sorted id order, the first consistent one wins.
+    assert a.bindings[panel_model.initial]["panel_0"] == "p0"
+
+
+def test_replaying_the_demonstration_decides_each_behaviour_at_its_state(tmp_path: Path) -> None:
+    path = write_demo(tmp_path / "demo.jsonl")
+    rec = read_recording(path)
+    model, _ = learn_model(rec)
+    maker = DecisionMaker(model, PANEL_PERCEPTION)
+    decided = []
+    for f in rec.frames:
+        d = maker.decide(Observation.build(f.t, f.relations, rec.header.vocabulary, PANEL_PERCEPTION))
+        if d.behaviour != WAIT and (not decided or decided[-1] != d.behaviour):
+            decided.append(d.behaviour)
+    assert decided == ["grasp", "position", "release", "reposition"]

@@ -1,0 +1,152 @@
+"""The task skills in PyBullet: grasp, position, release, reposition; stop mid-motion; failures reported honestly."""
+from __future__ import annotations
+
+import numpy as np
+import pybullet as p
+import pytest
+from scene_helpers import add_box, add_wall, panel_in_tool, present_panel, run
+
+from robot_models.model import RobotModel
+from sim.physics import Physics
+from sim.robot import SimRobot
+from skills import registry
+from skills.kinematics import Kinematics, quat_to_matrix
+from skills.skill import SkillError, SkillStatus
+
+
+def _holding_at_receiving(physics: Physics, model: RobotModel) -> tuple[SimRobot, int]:
+    """Robot at receiving, the worker has presented a panel and the robot grasped it; the worker let go."""
+    add_wall(physics)
+    robot = SimRobot(physics, model, "receiving", "receiving")
+    panel, hold = present_panel(physics, robot)
+    grasp = registry.make("grasp", model=model)
+    grasp.setup(robot)
+    grasp.start({})
+    assert run(grasp, physics) is SkillStatus.SUCCESS
+    p.removeConstraint(hold, physicsClientId=physics.client)
+    return robot, panel
+
+
+def test_grasp_presented_panel(physics: Physics, model: RobotModel) -> None:
+    robot, panel = _holding_at_receiving(physics, model)
+    assert robot.suction_holding() and robot.held_body == panel
+
+
+def test_grasp_with_nothing_at_cup_fails_saying_so(physics: Physics, model: RobotModel) -> None:
+    robot = SimRobot(physics, model, "receiving", "receiving")
+    grasp = registry.make("grasp", model=model)
+    grasp.setup(robot)
+    grasp.start({})
+    assert grasp.step() is SkillStatus.RUNNING
+    assert run(grasp, physics) is SkillStatus.FAILURE
+    assert "nothing at the cup" in grasp.feedback_message
+    assert not robot.suction_active and not robot.suction_holding()
+
+
+@pytest.mark.parametrize("slot", range(4))
+def test_position_carries_panel_to_slot(physics: Physics, model: RobotModel, slot: int) -> None:
+    robot, panel = _holding_at_receiving(physics, model)
+    before = panel_in_tool(physics, robot, panel)
+    skill = registry.make("position", model=model)
+    skill.setup(robot)
+    skill.start({"slot": slot})
+    assert run(skill, physics) is SkillStatus.SUCCESS, skill.feedback_message
+    assert "installation_" + str(slot) in skill.feedback_message
+    kin = Kinematics(model.urdf_path, model.joint_names)
+    target_pos, target_quat = kin.pose(model.full_configuration("installation", f"installation_{slot}"))
+    pos, quat = robot.tool_pose()
+    assert np.linalg.norm(pos - target_pos) < 5e-3
+    rel = quat_to_matrix(target_quat).T @ quat_to_matrix(quat)
+    assert np.degrees(np.arccos(np.clip((np.trace(rel) - 1) / 2, -1, 1))) < 1.0
+    assert robot.held_body == panel
+    assert np.linalg.norm(panel_in_tool(physics, robot, panel) - before) < 5e-3
+    centre = np.asarray(p.getBasePositionAndOrientation(panel, physicsClientId=physics.client)[0])
+    assert np.linalg.norm(centre - [2.99, -1.5 + slot, 1.3]) < 5e-3
+
+
+def test_position_bad_slot(physics: Physics, model: RobotModel) -> None:
+    skill = registry.make("position", model=model)
+    skill.setup(SimRobot(physics, model))
+    with pytest.raises(SkillError, match="bad or missing goal 'slot' 7; known slots: 0, 1, 2, 3"):
+        skill.start({"slot": 7})
+
+
+def test_release_then_reposition(physics: Physics, model: RobotModel) -> None:
+    add_wall(physics)
+    robot = SimRobot(physics, model, "installation_1", "installation")
+    panel, hold = present_panel(physics, robot)  # stands in for a panel held against the wall
+    robot.suction_on()
+    physics.step(2)
+    assert robot.held_body == panel
+    release = registry.make("release", model=model)
+    release.setup(robot)
+    release.start({})
+    assert run(release, physics) is SkillStatus.SUCCESS and not robot.suction_holding()
+    reposition = registry.make("reposition", model=model)
+    reposition.setup(robot)
+    reposition.start({})
+    assert run(reposition, physics) is SkillStatus.SUCCESS, reposition.feedback_message
+    error = robot.joint_positions() - model.full_configuration("receiving", "receiving")
+    assert np.max(np.abs(error)) < 2e-3
+    assert np.allclose(p.getBasePositionAndOrientation(panel, physicsClientId=physics.client)[0],
+                       [2.99, -0.5, 1.3], atol=5e-3)  # the panel stayed (the worker holds it)
+
+
+@pytest.mark.parametrize("stop_after", [150, 900])  # during the arm motion / during the chassis motion
+def test_stop_mid_motion_comes_to_rest_within_limits(physics: Physics, model: RobotModel, stop_after: int) -> None:
+    robot, panel = _holding_at_receiving(physics, model)
+    skill = registry.make("position", model=model)
+    skill.setup(robot)
+    skill.start({"slot": 3})
+    for _ in range(stop_after):
+        assert skill.step() is SkillStatus.RUNNING
+        physics.step()
+    assert np.max(np.abs(robot.joint_velocities())) > 0.05  # really moving
+    skill.stop()
+    peak = np.zeros(len(model.joint_names))
+    steps = 0
+    while skill.step() is SkillStatus.RUNNING:
+        physics.step()
+        peak = np.maximum(peak, np.abs(robot.joint_velocities()))
+        steps += 1
+        assert steps < 2000
+    assert skill.status is SkillStatus.FAILURE and skill.at_rest
+    assert "stopped" in skill.feedback_message
+    assert np.all(peak <= model.velocity * 1.05)
+    assert np.max(np.abs(robot.joint_velocities())) < 0.01
+    assert robot.held_body == panel
+    resting = robot.joint_positions()
+    physics.step(120)  # holds
+    assert np.max(np.abs(robot.joint_positions() - resting)) < 2e-3
+
+
+def test_weak_joint_makes_skill_fail_naming_it(physics: Physics, model: RobotModel) -> None:
+    robot = SimRobot(physics, model, "receiving", "receiving")
+    robot.set_effort_limit("shoulder_lift", 5.0)  # cannot hold the arm up
+    skill = registry.make("arm_to_configuration", model=model)
+    skill.setup(robot)
+    skill.start({"configuration": "installation"})
+    assert run(skill, physics) is SkillStatus.FAILURE
+    assert "'shoulder_lift'" in skill.feedback_message and "error" in skill.feedback_message
+
+
+def test_blocked_chassis_makes_skill_fail(physics: Physics, model: RobotModel) -> None:
+    robot = SimRobot(physics, model, "receiving", "home")
+    add_box(physics, (0.05, 0.5, 0.2), (1.85, -1.0, 0.25))  # a static block in front of the chassis
+    skill = registry.make("chassis_to_location", model=model)
+    skill.setup(robot)
+    skill.start({"location": "installation_1"})
+    assert run(skill, physics) is SkillStatus.FAILURE
+    assert "'base_x'" in skill.feedback_message
+    assert skill.status is not SkillStatus.SUCCESS
+
+
+def test_life_cycle_errors(physics: Physics, model: RobotModel) -> None:
+    skill = registry.make("arm_to_configuration", model=model)
+    with pytest.raises(SkillError, match="before setup"):
+        skill.start({"configuration": "home"})
+    skill.setup(SimRobot(physics, model))
+    with pytest.raises(SkillError, match="step\\(\\) before start"):
+        skill.step()
+    with pytest.raises(SkillError, match="unknown arm configuration 'dance'"):
+        skill.start({"configuration": "dance"})
