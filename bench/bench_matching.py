@@ -1,0 +1,140 @@
+"""Decision time per observation: a policy of the paper's size on a four-panel scene, and a synthetic large one.
+
+    python bench/bench_matching.py [--repeat N]
+
+Prints the median and 95th percentile time of `DecisionMaker.decide` over distinct observations (every one a new
+key frame, so nothing is answered from the unchanged-observation shortcut). Targets: 1 ms and 20 ms.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from executive.esec import ESECModel, Provenance, SkillCall, State, Transition  # noqa: E402
+from executive.learning import learn_model  # noqa: E402
+from executive.matching import DecisionMaker, Observation  # noqa: E402
+from executive.observability import Observability, PerceptibleRule  # noqa: E402
+from executive.recording import read_recording  # noqa: E402
+from executive.world import Category, Entity, SemanticGraph, Vocabulary  # noqa: E402
+from tests.demo_builder import PANEL_FIRST, RELATIONS, write_demo  # noqa: E402
+
+PERCEPTION = Observability((PerceptibleRule("contact"), PerceptibleRule("attached", ("robot", "panel"))))
+
+
+def paper_sized_steps() -> list:
+    """The panel demo with the nail gun touching the panel around each nail: about 28 states."""
+    steps = []
+    for step in PANEL_FIRST:
+        if step[0].startswith("nail "):
+            steps.append(("gun on panel", {("contact", "nail_gun", "panel_0")}, set(), None))
+            steps.append(step)
+            steps.append(("gun off panel", set(), {("contact", "nail_gun", "panel_0")}, None))
+        else:
+            steps.append(step)
+    steps.insert(3, ("worker touches robot", {("contact", "robot", "worker")}, set(), None))
+    steps.insert(5, ("worker steps back", set(), {("contact", "robot", "worker")}, None))
+    return steps
+
+
+def four_panel_observations(model_path: Path) -> tuple[Vocabulary, list[Observation]]:
+    rec = read_recording(model_path)
+    ents = [Entity("worker", Category.AGENT, "worker"), Entity("robot", Category.AGENT, "robot"),
+            Entity("nail_gun", Category.MOVABLE, "nail_gun")]
+    ents += [Entity(f"p{i}", Category.MOVABLE, "panel") for i in range(4)]
+    ents += [Entity(f"n{i}", Category.MOVABLE, "nail") for i in range(16)]
+    ents += [Entity(n, Category.STATIC, n) for n in ("table", "wall", "floor")]
+    vocab = Vocabulary.build(ents, RELATIONS)
+    rename = {"panel_0": "p2"} | {f"nail_{i}": f"n{8 + i}" for i in range(4)}
+    installed = [("contact", "p3", "table")]
+    for p, first in (("p0", 0), ("p1", 4)):
+        installed.append(("contact", p, "wall"))
+        for n in range(first, first + 4):
+            installed += [("fixed", f"n{n}", p), ("fixed", f"n{n}", "wall"), ("contact", f"n{n}", p)]
+    out, last = [], None
+    for f in rec.frames:
+        rels = [vocab.relation(r, rename.get(a, a), rename.get(b, b)) for r, a, b in f.relations] + [
+            vocab.relation(*r) for r in installed]
+        obs = Observation.build(f.t, rels, vocab, PERCEPTION)
+        if obs.key() != last:
+            out.append(obs)
+            last = obs.key()
+    return vocab, out
+
+
+def synthetic(n_states: int, n_entities: int, seed: int = 1) -> tuple[ESECModel, Vocabulary, list[Observation]]:
+    rng = random.Random(seed)
+    types = ["worker", "robot"] + [f"type{k}" for k in range(8)] + ["floor", "wall"]
+    ents = [Entity("worker", Category.AGENT, "worker"), Entity("robot", Category.AGENT, "robot"),
+            Entity("floor", Category.STATIC, "floor"), Entity("wall", Category.STATIC, "wall")]
+    ents += [Entity(f"e{i}", Category.MOVABLE, types[2 + i % 8]) for i in range(n_entities - len(ents))]
+    vocab = Vocabulary.build(ents, {"contact": "spatial", "holding": "kinematic"})
+    ids = [e.id for e in ents]
+    rels = {vocab.relation("contact", e, "floor") for e in ids[4:]} | {vocab.relation("contact", "worker", "floor"),
+                                                                       vocab.relation("contact", "robot", "floor")}
+    states, transitions, prov = {}, [], Provenance("synthetic", 0.0)
+    graphs = []
+    for i in range(n_states):
+        a, b = rng.sample(ids[:2] + ids[4:], 2)
+        r = vocab.relation(rng.choice(["contact", "holding"]) if a in ("worker", "robot") else "contact", a, b)
+        rels = set(rels) ^ {r}
+        graphs.append(SemanticGraph.of(rels))
+        states[f"s{i}"] = State(f"s{i}", graphs[-1], f"s{i - 1}" if i else None, prov)
+        if i:
+            calls = (SkillCall(rng.choice(["a", "b", "c"])),) if rng.random() < 0.3 else ()
+            transitions.append(Transition(f"t{i}", f"s{i - 1}", f"s{i}", calls, None, prov))
+    model = ESECModel("synthetic", "t", "robot", vocab, {}, states, transitions, "s0", f"s{n_states - 1}", "synthetic")
+    perception = Observability((PerceptibleRule("contact"),))
+    observations = []
+    for i in rng.sample(range(n_states), 40):
+        view = set(rng.sample(ids, int(0.6 * len(ids))))
+        observations.append(Observation.build(float(i), graphs[i].relations, vocab, perception, observed=view))
+    return model, vocab, observations
+
+
+def time_decisions(maker: DecisionMaker, observations: list[Observation], repeat: int) -> list[float]:
+    times = []
+    for _ in range(repeat):
+        maker.reset()
+        for obs in observations:
+            t0 = time.perf_counter()
+            maker.decide(obs)
+            times.append(time.perf_counter() - t0)
+    return times
+
+
+def report(label: str, times: list[float], target_ms: float) -> None:
+    times = sorted(times)
+    med = statistics.median(times) * 1e3
+    p95 = times[int(0.95 * (len(times) - 1))] * 1e3
+    verdict = "ok" if p95 <= target_ms else "OVER TARGET"
+    print(f"{label:<58} median {med:7.3f} ms   p95 {p95:7.3f} ms   (target {target_ms} ms: {verdict})")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=20)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write_demo(Path(tmp) / "paper.jsonl", paper_sized_steps())
+        model, _ = learn_model(read_recording(path))
+        _, observations = four_panel_observations(path)
+    n_entities = len({e for s in model.states.values() for e in s.graph.entities})
+    maker = DecisionMaker(model, PERCEPTION)
+    report(f"paper-sized: {len(model.states)} states, {n_entities} entities, 4-panel scene "
+           f"({len(observations)} obs)", time_decisions(maker, observations, args.repeat), 1.0)
+    big, _, big_obs = synthetic(1000, 50)
+    maker = DecisionMaker(big, Observability((PerceptibleRule("contact"),)))
+    report(f"synthetic: {len(big.states)} states, 50 entities ({len(big_obs)} obs)",
+           time_decisions(maker, big_obs, max(1, args.repeat // 10)), 20.0)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,44 @@
+# Default guards for the panel-installation policy (wrc-executive guard file, see docs/guards.md).
+# Numbers carry units and are converted to SI; every name below is checked against the policy before a run.
+version: 1
+
+parameters:
+  # Speed and separation monitoring, ISO/TS 15066:2016 clause 5.5.4 (distance terms from ISO 13855):
+  #
+  #   S_p = S_h + S_r + S_s + C + Z_d + Z_r            protective separation distance
+  #   S_h = v_h * (T_r + T_s)    the worker keeps walking while the robot reacts and stops
+  #   S_r = v_r * T_r            the robot keeps moving at its current speed until it reacts
+  #   S_s = v_r * T_s / 2        the robot's stopping distance, for a constant deceleration from v_r to 0
+  #                              in T_s (replace by a measured stopping-distance variable where there is one)
+  #   C                          intrusion distance: how far a body part reaches past the sensed position
+  #   Z_d + Z_r                  position uncertainty of the worker (sensing) and of the robot (measurement)
+  #
+  # The robot may move only while the measured worker-robot distance is at least S_p.
+  human_speed: 1.6 m/s          # v_h: ISO 13855 walking speed; use 2.0 m/s where hands reach within 0.5 m
+  reaction_time: 0.1 s          # T_r: sensing + executive tick + controller latency
+  stopping_time: 0.3 s          # T_s: from the stop command to standstill at the current speed
+  intrusion_distance: 0.2 m     # C
+  uncertainty: 0.1 m            # Z_d + Z_r
+  min_nails: 2                  # nails that must fix a panel before the robot lets go of it
+
+guards:
+  separation:
+    description: >-
+      No chassis or arm motion while the worker is closer than the protective separation distance
+      S_p = v_h (T_r + T_s) + v_r T_r + v_r T_s / 2 + C + Z_d + Z_r.
+    expr: >-
+      worker_robot_distance >=
+        human_speed * (reaction_time + stopping_time)
+        + robot_speed * reaction_time
+        + robot_speed * stopping_time / 2
+        + intrusion_distance + uncertainty
+  nailed_before_release:
+    description: The held panel is fixed by enough nails to carry itself before the robot releases it
+    expr: nails_on_held_panel >= min_nails
+
+attach:                         # every guard listed for a behaviour (or transition id) must hold
+  behaviours:
+    position: [separation]
+    reposition: [separation]
+    release: [nailed_before_release]
+  transitions: {}

@@ -1,0 +1,275 @@
+"""`Episode`: one run of the panel-installation task — physics, scene, robot, worker, semantics, perception, outcome.
+
+The world is built once per :class:`Episode` and saved; :meth:`Episode.reset` restores it (pitfall 12) and starts a
+subject. The episode advances in fixed physics steps (:meth:`step_physics`); before each step it moves the worker and
+calls the ``pre_step_hooks`` (where a controller steps its running skill, one skill step per physics step). At the
+monitor rate (the task's ``record_hz``) it checks safety (ISO/TS 15066 SSM), collisions and dropped panels.
+
+The API the demonstration recorder and the executive use::
+
+    episode = Episode("panels", panels=1)
+    episode.reset(Subject.draw(0, seed=1), seed=1)
+    episode.pre_step_hooks.append(my_controller)      # called before every physics step
+    while not episode.finished:
+        episode.step_physics(8)
+        graph = episode.ground_truth()                # SemanticGraph of the true relations
+        obs = episode.observe()                       # the robot's Observation (entities, relations)
+        ... episode.robot ...                         # SimRobot for skills (RobotInterface)
+    print(episode.outcome())
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from executive.world import Entity, SemanticGraph
+from robot_models.model import RobotModel, load
+from sim.outcome import Outcome, Reason, SafetyLog
+from sim.perception import Noise, Observation, Perception
+from sim.physics import Physics
+from sim.robot import SimRobot
+from sim.scene import NAILS_PER_PANEL, RELATION_KINDS, Scene, entities
+from sim.semantics import VARIABLES, Semantics
+from sim.task import Task, load_task
+from sim.worker import Strategy, Subject, Worker, load_strategy
+
+_COLLIDERS = ("worker", "table", "wall", "floor")
+"""Entities the robot must never touch (contact robot–X is a collision)."""
+
+
+class Episode:
+    """One world for repeated episodes.
+
+    Args:
+        task: A :class:`Task`, a task name or a YAML path.
+        panels: Number of panels (default: the task's).
+        gui: Open the PyBullet GUI.
+        perception: ``segmentation`` or ``frustum`` (default: the task's camera mode).
+        noise: Perception noise.
+        stop_on_violation: End the episode at the first safety violation (default: record it and go on; the
+            outcome is ``safety_stop`` either way).
+    Attributes:
+        task, physics, scene, robot (SimRobot), worker, semantics, perception, model (RobotModel), strategy, subject.
+        pre_step_hooks: callables ``fn(episode)`` run before every physics step.
+    """
+
+    def __init__(self, task: Task | str = "panels", *, panels: int | None = None, gui: bool = False,
+                 perception: str | None = None, noise: Noise | None = None,
+                 stop_on_violation: bool = False) -> None:
+        base = task if isinstance(task, Task) else load_task(task)
+        self.task: Task = base.with_panels(panels) if panels is not None else base
+        self.model: RobotModel = load(self.task.robot)
+        self.physics = Physics(gui=gui, timestep=1.0 / self.task.physics_hz)
+        self.scene = Scene(self.physics, self.task)
+        self.robot = SimRobot(self.physics, self.model, "receiving", "receiving")
+        self.scene.register(self.robot.body_id, "robot")
+        self.worker = Worker(self.scene, self.robot)
+        self.semantics = Semantics(self.scene, self.robot, self.worker)
+        self.perception = Perception(self.scene, self.robot, self.task.camera, mode=perception, noise=noise)
+        self.stop_on_violation = stop_on_violation
+        self.pre_step_hooks: list[Callable[[Episode], None]] = []
+        self._receiving_q = self.model.full_configuration("receiving", "receiving")
+        self.scene.settle(0.5)
+        self._saved = self.physics.save()
+        self.subject: Subject | None = None
+        self.strategy: Strategy | None = None
+        self._monitor_every = max(1, int(round(self.task.physics_hz / self.task.record_hz)))
+        self._reset_bookkeeping()
+
+    # -- vocabulary -----------------------------------------------------------------------------------------------
+    @property
+    def entities(self) -> list[Entity]:
+        """The entities of this world (for a recording header)."""
+        return entities(self.task.panels)
+
+    @property
+    def relation_kinds(self) -> dict[str, str]:
+        """Relation type -> ``spatial`` | ``kinematic``."""
+        return dict(RELATION_KINDS)
+
+    @property
+    def variables_units(self) -> dict[str, str]:
+        """Monitored variable -> unit."""
+        return dict(VARIABLES)
+
+    # -- life cycle -----------------------------------------------------------------------------------------------
+    def _reset_bookkeeping(self) -> None:
+        self._t0 = self.physics.time
+        self._steps = 0
+        self.safety = SafetyLog()
+        self._failure: Outcome | None = None
+        self._cache_step = -1
+        self._cache: frozenset[tuple[str, str, str]] = frozenset()
+        self._last_vars: dict[str, Any] = {}
+        self._complete_since: float | None = None
+        self._separation: float | None = None
+        self._approach = 0.0
+
+    def reset(self, subject: Subject, seed: int = 0, strategy: Strategy | str | None = None) -> None:
+        """Restore the built world, draw this episode's randomness from ``seed`` and start ``subject``."""
+        self.pre_step_hooks.clear()
+        self.robot.suction_off()
+        self.worker.reset_grips()
+        self.scene.clear()
+        self.physics.restore(self._saved)
+        self.robot.reset(self._receiving_q)
+        rng_scene, rng_worker, rng_noise = (np.random.default_rng(s) for s in
+                                            np.random.SeedSequence([seed, subject.index, 11]).spawn(3))
+        self.scene.arrange(rng_scene)
+        self.perception.rng = rng_noise
+        if strategy is None:
+            strategy = subject.strategy
+        self.strategy = strategy if isinstance(strategy, Strategy) else load_strategy(
+            strategy, places=list(self.task.places))
+        self.subject = subject
+        self.worker.reset(subject, self.strategy, rng_worker)
+        self.scene.settle(0.25)
+        self._reset_bookkeeping()
+
+    # -- stepping -------------------------------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        """Seconds of simulated time since the episode started."""
+        return self.physics.time - self._t0
+
+    def step_physics(self, n: int = 1) -> None:
+        """Advance ``n`` physics steps (worker, pre-step hooks, physics), monitoring at the record rate."""
+        for _ in range(n):
+            if self.finished:
+                return
+            self.worker.update()
+            for hook in list(self.pre_step_hooks):
+                hook(self)
+            self.physics.step()
+            self._steps += 1
+            if self._steps % self._monitor_every == 0:
+                self._monitor()
+
+    def _monitor(self) -> None:
+        t = self.time
+        relations = self.ground_truth().relations
+        separation = self.semantics.worker_robot_distance()
+        if self._separation is not None:
+            dt = self._monitor_every * self.physics.timestep
+            self._approach = max(0.0, (self._separation - separation) / dt)
+        self._separation = separation
+        variables = self.variables()
+        safety = self.task.safety
+        violated = self.safety.check(t, variables["worker_robot_distance"], variables["protective_distance"],
+                                     variables["robot_speed"], safety.moving_speed)
+        if violated and self.stop_on_violation:
+            self.fail(Reason.SAFETY_STOP, separation=variables["worker_robot_distance"],
+                      protective_distance=variables["protective_distance"])
+        for other in _COLLIDERS:
+            if ("contact", *sorted(("robot", other))) in relations:
+                self.fail(Reason.COLLISION, entity=other)
+        for i, body in enumerate(self.scene.panel_ids):
+            z = self.scene.pose(body)[0][2]
+            if z < 0.5 and self.scene.nails_in(i) == 0 and body not in self.worker.held() \
+                    and body != self.robot.held_body:
+                self.fail(Reason.PANEL_DROPPED, panel=f"panel_{i}")
+        if self._task_complete():
+            if self._complete_since is None:
+                self._complete_since = t
+        else:
+            self._complete_since = None
+
+    def fail(self, reason: Reason, **details: Any) -> None:
+        """End the episode with a failure (the first failure wins). Controllers report skill failures here."""
+        if self._failure is None:
+            self._failure = Outcome(False, reason, round(self.time, 6), details)
+
+    # -- observation ----------------------------------------------------------------------------------------------
+    def ground_truth(self) -> SemanticGraph:
+        """The true semantic graph now (cached per physics step)."""
+        if self._cache_step != self.physics.steps:
+            self._cache = self.semantics.relations()
+            self._cache_step = self.physics.steps
+        return SemanticGraph.of(self._cache)
+
+    def observe(self) -> Observation:
+        """The robot's observation now (camera + force sensor)."""
+        return self.perception.observe(self.ground_truth().relations, RELATION_KINDS)
+
+    def next_slot(self) -> int:
+        """Index of the next free slot (the first panel without a nail)."""
+        for i in range(self.task.panels):
+            if self.scene.nails_in(i) == 0:
+                return i
+        return self.task.panels
+
+    def current_panel(self) -> int | None:
+        """The panel the robot holds, else the last one nailed (None before any)."""
+        held = self.robot.held_body
+        if held in self.scene.panel_ids:
+            return self.scene.panel_ids.index(held)
+        nailed = [i for i in range(self.task.panels) if self.scene.nails_in(i)]
+        return nailed[-1] if nailed else None
+
+    def variables(self) -> dict[str, Any]:
+        """The monitored variables now."""
+        return self.semantics.variables(self.next_slot(), self.current_panel(), self._approach)
+
+    # -- outcome --------------------------------------------------------------------------------------------------
+    def _panels_installed(self) -> list[dict[str, Any]]:
+        out = []
+        for i in range(self.task.panels):
+            dist, angle = self.scene.panel_error(i, i)
+            out.append({"panel": f"panel_{i}", "error": round(dist, 4), "angle": round(angle, 3),
+                        "nails": self.scene.nails_in(i),
+                        "ok": dist <= self.task.position_tolerance and angle <= self.task.angle_tolerance
+                        and self.scene.nails_in(i) == NAILS_PER_PANEL})
+        return out
+
+    def _robot_home(self) -> bool:
+        q = self.robot.joint_positions()
+        base = q[self.model.base_indices]
+        target = self._receiving_q[self.model.base_indices]
+        return (math.hypot(base[0] - target[0], base[1] - target[1]) <= self.task.receiving_tolerance
+                and self.semantics.robot_speed() <= self.task.safety.moving_speed
+                and self.robot.held_body is None)
+
+    def _task_complete(self) -> bool:
+        return self.worker.finished and all(p["ok"] for p in self._panels_installed()) and self._robot_home()
+
+    @property
+    def timed_out(self) -> bool:
+        return self.time > self.task.timeout * self.task.panels
+
+    @property
+    def finished(self) -> bool:
+        """True once the task is complete (for 0.5 s), a failure happened or time ran out."""
+        return (self._failure is not None or self.timed_out
+                or (self._complete_since is not None and self.time - self._complete_since >= 0.5))
+
+    def outcome(self) -> Outcome:
+        """The outcome as of now (a failure so far, success, timeout, or ``incomplete``)."""
+        t = round(self.time, 6)
+        panels = self._panels_installed()
+        details: dict[str, Any] = {"panels": panels, "safety_violations": self.safety.violations}
+        if self.safety.min_margin != float("inf"):
+            details["min_safety_margin"] = round(self.safety.min_margin, 4)
+        if self._failure is not None:
+            return Outcome(False, self._failure.reason, self._failure.t, {**details, **self._failure.details})
+        if self._task_complete():
+            if self.safety.violations:
+                return Outcome(False, Reason.SAFETY_STOP, t,
+                               {**details, "first_violation": round(self.safety.first_violation or 0.0, 4)})
+            return Outcome(True, Reason.SUCCESS, t, details)
+        if self.timed_out:
+            return Outcome(False, Reason.TIMEOUT, t, {**details, "worker": self.worker.activity})
+        return Outcome(False, Reason.INCOMPLETE, t, {**details, "worker": self.worker.activity})
+
+    def close(self) -> None:
+        """Disconnect the physics client."""
+        self.physics.close()
+
+    def __enter__(self) -> Episode:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

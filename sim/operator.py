@@ -1,0 +1,215 @@
+"""Operators for demonstrations: who calls the robot's skills while a simulated worker does their half.
+
+:class:`ScriptedOperator` calls a skill when a competent person would, after the subject's reaction delay: grasp
+when the worker presents the panel at the cup, position (slot) once the worker has let go and stepped back, release
+once the panel holds the strategy's number of nails, reposition after the release (robot motions only
+once the worker is clear of the robot). Some subjects' operators call the
+primitives one by one (arm, then chassis). :class:`InteractiveOperator` takes the same calls from stdin lines
+(``g`` grasp, ``p`` position, ``r`` release, ``b`` reposition / back, ``q`` quit).
+
+Both run one skill at a time, stepping it before every physics step (an ``Episode.pre_step_hooks`` entry), and
+report each call through ``on_call(t, name, params)`` at its start time (the recorder writes a behaviour record).
+"""
+
+from __future__ import annotations
+
+import queue
+import sys
+import threading
+from collections.abc import Callable, Mapping
+from typing import Any, TextIO
+
+from executive.world import SemanticGraph
+from sim.episode import Episode
+from sim.outcome import Reason
+from skills.skill import Skill, SkillStatus
+
+OnCall = Callable[[float, str, dict[str, Any]], None]
+
+_SAFE_START = 0.5
+"""A competent operator starts the robot only when the worker is at least this far from it (m)."""
+
+
+def make_skill(name: str, episode: Episode) -> Skill:
+    """A skill by registered name for this episode's robot (falls back to the shipped classes while the
+    ``wrc.skills`` entry points are not installed)."""
+    from skills import registry
+
+    try:
+        return registry.make(name, model=episode.model)
+    except registry.UnknownSkillError:
+        from skills import primitives, tasks
+
+        shipped: dict[str, type[Skill]] = {
+            "grasp": tasks.Grasp, "position": tasks.Position, "release": tasks.Release,
+            "reposition": tasks.Reposition, "attach": primitives.Attach, "detach": primitives.Detach,
+            "arm_to_configuration": primitives.ArmToConfiguration,
+            "chassis_to_location": primitives.ChassisToLocation,
+        }
+        if name not in shipped:
+            raise
+        return shipped[name](episode.model)
+
+
+class SkillRunner:
+    """Runs a queue of skill calls one after another on an episode's robot (a pre-step hook)."""
+
+    def __init__(self, episode: Episode, on_call: OnCall | None = None) -> None:
+        self.episode = episode
+        self.on_call = on_call
+        self.queue: list[tuple[str, dict[str, Any]]] = []
+        self.active: Skill | None = None
+        self.active_name = ""
+        self.last: tuple[str, SkillStatus] | None = None
+        episode.pre_step_hooks.append(self._step)
+
+    @property
+    def busy(self) -> bool:
+        return self.active is not None or bool(self.queue)
+
+    def call(self, *calls: tuple[str, Mapping[str, Any]]) -> None:
+        """Queue skill calls (started on the next physics step, in order)."""
+        self.queue.extend((name, dict(params)) for name, params in calls)
+
+    def _step(self, episode: Episode) -> None:
+        if self.active is None:
+            if not self.queue:
+                return
+            name, params = self.queue.pop(0)
+            skill = make_skill(name, episode)
+            skill.setup(episode.robot)
+            if self.on_call is not None:
+                self.on_call(episode.time, name, params)
+            skill.start(params)
+            self.active, self.active_name = skill, name
+        status = self.active.step()
+        if status is SkillStatus.RUNNING:
+            return
+        self.last = (self.active_name, status)
+        if status is SkillStatus.FAILURE:
+            episode.fail(Reason.SKILL_FAILURE, skill=self.active_name, message=self.active.feedback_message)
+            self.queue.clear()
+        self.active = None
+
+
+class ScriptedOperator:
+    """A competent operator following the episode's subject and strategy.
+
+    Call :meth:`tick` with the current ground truth at the operator's rate (the recorder does it every frame).
+    """
+
+    def __init__(self, episode: Episode, on_call: OnCall | None = None) -> None:
+        if episode.subject is None or episode.strategy is None:
+            raise ValueError("reset the episode with a subject before creating its operator")
+        self.episode = episode
+        self.subject = episode.subject
+        self.release_after = episode.strategy.release_after_nails
+        self.runner = SkillRunner(episode, on_call)
+        self.panel = 0
+        self.phase = "grasp"
+        self._since: float | None = None
+
+    def _want(self, graph: SemanticGraph) -> bool:
+        e, k = self.episode, self.panel
+        panel = f"panel_{k}"
+        rels = graph.relations
+        worker_on = ("holding", "worker", panel) in rels or ("contact", *sorted(("worker", panel))) in rels
+        if self.phase == "grasp":
+            return ("holding", "worker", panel) in rels and ("contact", *sorted(("robot", panel))) in rels
+        if self.phase == "position":
+            return (("attached", "robot", panel) in rels and not worker_on
+                    and e.semantics.worker_robot_distance() >= _SAFE_START)
+        if self.phase == "release":
+            return e.scene.nails_in(k) >= self.release_after
+        if self.phase == "reposition":
+            return e.robot.held_body is None and e.semantics.worker_robot_distance() >= _SAFE_START
+        return False
+
+    def _calls(self) -> list[tuple[str, dict[str, Any]]]:
+        k, prim = self.panel, self.subject.primitives
+        if self.phase == "grasp":
+            return [("grasp", {})]
+        if self.phase == "position":
+            if prim:
+                return [("arm_to_configuration", {"configuration": "installation"}),
+                        ("chassis_to_location", {"location": f"installation_{k}"})]
+            return [("position", {"slot": k})]
+        if self.phase == "release":
+            return [("release", {})]
+        if prim:
+            return [("chassis_to_location", {"location": "receiving"}),
+                    ("arm_to_configuration", {"configuration": "receiving"})]
+        return [("reposition", {})]
+
+    _NEXT = {"grasp": "position", "position": "release", "release": "reposition", "reposition": "grasp"}
+
+    def tick(self, graph: SemanticGraph) -> None:
+        """Decide (non-blocking) whether to call the next skill."""
+        if self.runner.busy or self.panel >= self.episode.task.panels:
+            return
+        if self.runner.last is not None and self.runner.last[1] is SkillStatus.FAILURE:
+            return
+        t = self.episode.time
+        if not self._want(graph):
+            self._since = None
+            return
+        if self._since is None:
+            self._since = t
+        delay = self.subject.reaction_delay if self.phase != "reposition" else self.subject.reaction_delay * 0.5
+        if t - self._since < delay:
+            return
+        self.runner.call(*self._calls())
+        self._since = None
+        if self.phase == "reposition":
+            self.panel += 1
+        self.phase = self._NEXT[self.phase]
+
+    def status(self) -> str:
+        return f"operator: next {self.phase} (panel {self.panel})"
+
+
+class InteractiveOperator:
+    """Skill calls typed on stdin, one per line: g, p, r, b; q quits. Works with piped input and over ssh."""
+
+    KEYS = {"g": "grasp", "p": "position", "r": "release", "b": "reposition"}
+
+    def __init__(self, episode: Episode, on_call: OnCall | None = None, stream: TextIO | None = None,
+                 out: TextIO | None = None) -> None:
+        self.episode = episode
+        self.runner = SkillRunner(episode, on_call)
+        self.quit = False
+        self.out = out or sys.stdout
+        self._lines: queue.Queue[str | None] = queue.Queue()
+        source = stream or sys.stdin
+        threading.Thread(target=self._read, args=(source,), daemon=True).start()
+
+    def _read(self, stream: TextIO) -> None:
+        for line in stream:
+            self._lines.put(line.strip().lower())
+        self._lines.put(None)
+
+    def tick(self, graph: SemanticGraph) -> None:
+        """Take the keys typed since the last tick."""
+        while True:
+            try:
+                line = self._lines.get_nowait()
+            except queue.Empty:
+                return
+            if line is None:
+                return
+            for key in line:
+                if key == "q":
+                    self.quit = True
+                    return
+                if key in self.KEYS:
+                    name = self.KEYS[key]
+                    params = {"slot": self.episode.next_slot()} if name == "position" else {}
+                    self.runner.call((name, params))
+                    print(f"[{self.episode.time:7.2f}] -> {name} {params or ''}", file=self.out, flush=True)
+                elif key.strip():
+                    print(f"unknown key {key!r}: g grasp, p position, r release, b reposition, q quit",
+                          file=self.out, flush=True)
+
+    def status(self) -> str:
+        running = self.runner.active_name if self.runner.active is not None else "idle"
+        return f"robot: {running}; worker: {self.episode.worker.activity}"

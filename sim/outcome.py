@@ -1,0 +1,65 @@
+"""Episode outcomes: success, or failure with a reason, and the safety (SSM) monitor that feeds them."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import Any
+
+
+class Reason(str, enum.Enum):
+    """Why an episode ended the way it did."""
+
+    SUCCESS = "success"
+    """Every panel within tolerance of its slot with four nails, the robot back at receiving, no violation."""
+    PANEL_DROPPED = "panel_dropped"
+    """A panel fell (below table height while nobody held it and no nail fixed it)."""
+    TIMEOUT = "timeout"
+    """The task did not finish within the task's time budget."""
+    COLLISION = "collision"
+    """The robot touched the worker, the table, the wall or the floor."""
+    SAFETY_STOP = "safety_stop"
+    """The robot moved while the worker was inside the protective separation distance (ISO/TS 15066 SSM)."""
+    SKILL_FAILURE = "skill_failure"
+    """A robot skill reported FAILURE."""
+    INCOMPLETE = "incomplete"
+    """Evaluated before the task was finished (no failure so far)."""
+    INTERRUPTED = "interrupted"
+    """The run was stopped by the user (Ctrl-C or ``q``)."""
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """The result of an episode; ``details`` is JSON-ready."""
+
+    success: bool
+    reason: Reason
+    t: float
+    details: dict[str, Any] = field(default_factory=dict)
+
+    def record_fields(self) -> dict[str, Any]:
+        """Fields of the recording's ``outcome`` record."""
+        return {"success": self.success, "reason": self.reason.value, **self.details}
+
+
+@dataclass
+class SafetyLog:
+    """Speed-and-separation monitoring over an episode."""
+
+    violations: int = 0
+    first_violation: float | None = None
+    min_margin: float = float("inf")
+    """Smallest (separation - protective distance) seen while the robot moved (m)."""
+
+    def check(self, t: float, separation: float, protective: float, robot_speed: float, moving_speed: float) -> bool:
+        """Record one check; True when it is a violation."""
+        if robot_speed <= moving_speed:
+            return False
+        margin = separation - protective
+        self.min_margin = min(self.min_margin, margin)
+        if margin < 0:
+            self.violations += 1
+            if self.first_violation is None:
+                self.first_violation = t
+            return True
+        return False

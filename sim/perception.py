@@ -1,0 +1,156 @@
+"""The robot's perception (paper section 4.2): a tool camera plus the suction force sensor.
+
+The camera rides on the tool (offset and pitch from the task's ``camera`` section). In ``segmentation`` mode it
+renders a small TinyRenderer segmentation image and sees the bodies whose id appears in it (occlusion included,
+pitfall 13); ``frustum`` mode tests the entities' bounding boxes against the view frustum (cheaper, no occlusion).
+Of the ground truth, the robot perceives the spatial relations among the entities it sees and, from the force
+sensor, ``attached`` robot→panel; every other kinematic relation is undetectable. The robot itself is always
+"observed" (it knows its own body). Optional seeded noise drops true relations and adds false contacts.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from executive.world import Relation
+from sim.scene import Scene
+from sim.task import Camera
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What the robot perceives at one instant."""
+
+    entities: frozenset[str]
+    relations: frozenset[Relation]
+
+
+@dataclass(frozen=True)
+class Noise:
+    """Perception errors: each perceived relation is missed with probability ``miss``; with probability
+    ``false`` per observation a contact between two seen, untouching entities is reported."""
+
+    miss: float = 0.0
+    false: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("miss", "false"):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise ValueError(f"noise rate {name!r} must be within [0, 1], got {value}")
+
+
+class Perception:
+    """The robot's tool camera and force sensor.
+
+    Args:
+        scene: The scene (``entity_of`` maps bodies to entities).
+        robot: The robot (``tool_pose()``, ``suction_holding()``, ``held_body``).
+        camera: Camera parameters; ``mode`` overrides ``camera.mode``.
+        noise: Perception errors; ``rng`` draws them (seed it for repeatable runs).
+    """
+
+    def __init__(self, scene: Scene, robot: object, camera: Camera, *, mode: str | None = None,
+                 noise: Noise | None = None, rng: np.random.Generator | None = None) -> None:
+        self.scene = scene
+        self.robot = robot
+        self.camera = camera
+        self.mode = mode or camera.mode
+        if self.mode not in ("segmentation", "frustum"):
+            raise ValueError(f"perception mode must be 'segmentation' or 'frustum', got {self.mode!r}")
+        self.noise = noise or Noise()
+        self.rng = rng or np.random.default_rng(0)
+        self._c = scene.physics.client
+        self._aspect = camera.width / camera.height
+        self._projection = p.computeProjectionMatrixFOV(camera.fov, self._aspect, camera.near, camera.far,
+                                                        physicsClientId=self._c)
+
+    # -- camera -------------------------------------------------------------------------------------------------
+    def camera_frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Camera eye, unit view direction and unit up vector in the world."""
+        tool_pos, tool_orn = self.robot.tool_pose()  # type: ignore[attr-defined]
+        rot = np.array(p.getMatrixFromQuaternion(list(tool_orn))).reshape(3, 3)
+        eye = np.asarray(tool_pos) + rot @ np.asarray(self.camera.offset)
+        pitch = math.radians(self.camera.pitch)
+        forward = math.cos(pitch) * rot[:, 2] + math.sin(pitch) * rot[:, 1]
+        up = -(math.cos(pitch) * rot[:, 1] - math.sin(pitch) * rot[:, 2])
+        return eye, forward / np.linalg.norm(forward), up / np.linalg.norm(up)
+
+    def view_matrix(self) -> list[float]:
+        eye, forward, up = self.camera_frame()
+        return list(p.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), up.tolist(),
+                                        physicsClientId=self._c))
+
+    def render(self, width: int | None = None, height: int | None = None,
+               segmentation: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+        """RGB image (h, w, 3) uint8 and, when asked, the body-id segmentation mask (h, w) of the camera view."""
+        w, h = width or self.camera.width, height or self.camera.height
+        projection = self._projection if (w, h) == (self.camera.width, self.camera.height) else \
+            p.computeProjectionMatrixFOV(self.camera.fov, w / h, self.camera.near, self.camera.far,
+                                         physicsClientId=self._c)
+        flags = 0 if segmentation else p.ER_NO_SEGMENTATION_MASK
+        _, _, rgb, _, seg = p.getCameraImage(w, h, self.view_matrix(), projection, shadow=0,
+                                             renderer=p.ER_TINY_RENDERER, flags=flags, physicsClientId=self._c)
+        image = np.asarray(rgb, dtype=np.uint8).reshape(h, w, 4)[:, :, :3]
+        mask = np.asarray(seg, dtype=np.int64).reshape(h, w) if segmentation else None
+        return image, mask
+
+    def visible_entities(self) -> set[str]:
+        """Entities in the camera's view (by the selected mode)."""
+        entity_of = self.scene.entity_of
+        if self.mode == "segmentation":
+            _, mask = self.render()
+            assert mask is not None
+            ids = np.unique(mask)
+            return {entity_of[int(b)] for b in ids if int(b) in entity_of}
+        return self._frustum()
+
+    def _frustum(self) -> set[str]:
+        eye, forward, up = self.camera_frame()
+        right = np.cross(forward, up)
+        tan_v = math.tan(math.radians(self.camera.fov) / 2)
+        tan_h = tan_v * self._aspect
+        seen: set[str] = set()
+        for body, entity in self.scene.entity_of.items():
+            if entity in seen:
+                continue
+            lo, hi = p.getAABB(body, -1, physicsClientId=self._c)
+            corners = np.array(list(itertools.product(*zip(lo, hi))) + [np.add(lo, hi) / 2])
+            rel = corners - eye
+            depth = rel @ forward
+            ok = (depth > self.camera.near) & (depth < self.camera.far)
+            ok &= np.abs(rel @ right) <= tan_h * depth
+            ok &= np.abs(rel @ up) <= tan_v * depth
+            if ok.any():
+                seen.add(entity)
+        return seen
+
+    # -- observation --------------------------------------------------------------------------------------------
+    def observe(self, ground_truth: Iterable[Relation], kinds: dict[str, str]) -> Observation:
+        """The robot's observation of a ground-truth relation set (``kinds``: relation type -> spatial/kinematic)."""
+        seen = self.visible_entities()
+        seen.add("robot")
+        held = getattr(self.robot, "held_body", None)
+        relations: set[Relation] = set()
+        if self.robot.suction_holding() and held in self.scene.entity_of:  # type: ignore[attr-defined]
+            entity = self.scene.entity_of[held]
+            seen.add(entity)
+            relations.add(("attached", "robot", entity))
+        for rel in ground_truth:
+            if kinds.get(rel[0]) == "spatial" and rel[1] in seen and rel[2] in seen:
+                relations.add(rel)
+        if self.noise.miss:
+            relations = {r for r in sorted(relations) if self.rng.uniform() >= self.noise.miss}
+        if self.noise.false and self.rng.uniform() < self.noise.false:
+            touching = {(a, b) for _, a, b in relations}
+            free = [(a, b) for a, b in itertools.combinations(sorted(seen), 2) if (a, b) not in touching]
+            if free:
+                a, b = free[int(self.rng.integers(len(free)))]
+                relations.add(("contact", a, b))
+        return Observation(frozenset(seen), frozenset(relations))

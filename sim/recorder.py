@@ -1,0 +1,94 @@
+"""Recording demonstrations: runs an episode with an operator and writes a ``wrc-demo/1`` recording as it goes.
+
+Every record is flushed when written (:class:`executive.recording.RecordingWriter`), so a crash leaves a valid
+recording of everything before it; Ctrl-C (KeyboardInterrupt) writes an ``interrupted`` outcome and closes.
+Frames carry the ground-truth relations and the monitored variables; with ``observe`` every perception instant also
+carries the robot's view: ``observed`` (entity ids) and ``observed_relations``.
+"""
+
+from __future__ import annotations
+
+import os
+import time as wallclock
+from collections.abc import Callable
+from typing import Any, Protocol, TextIO
+
+from executive.recording import RecordingWriter
+from executive.world import SemanticGraph
+from sim.episode import Episode
+from sim.outcome import Outcome, Reason
+
+
+class Operator(Protocol):
+    def tick(self, graph: SemanticGraph) -> None: ...
+
+
+def open_writer(path: str | os.PathLike[str], episode: Episode, **extra: Any) -> RecordingWriter:
+    """A recording writer with this episode's header (entities, relation kinds, variables, subject)."""
+    assert episode.subject is not None and episode.strategy is not None
+    return RecordingWriter(
+        path, task=episode.task.name, robot="robot", entities=episode.entities, relations=episode.relation_kinds,
+        variables=episode.variables_units, subject=episode.subject.describe(), strategy=episode.strategy.name,
+        panels=episode.task.panels, rates={"record_hz": episode.task.record_hz,
+                                           "perception_hz": episode.task.perception_hz}, **extra)
+
+
+def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: Callable[..., Operator], *,
+                   observe: bool = True, realtime: bool = False, status: TextIO | None = None,
+                   max_time: float | None = None) -> Outcome:
+    """Run the (already reset) episode to its end, writing frames, behaviour calls and the outcome.
+
+    Args:
+        operator_factory: ``f(episode, on_call)`` returning an operator (scripted or interactive).
+        observe: Also record the robot's observation at the perception rate.
+        realtime: Pace the simulation to the wall clock (for interactive operators).
+        status: Where to print a one-line status once a second of sim time (None: silent).
+        max_time: Stop (as ``incomplete``) after this much sim time.
+    """
+    def on_call(t: float, name: str, params: dict[str, Any]) -> None:
+        writer.behaviour(t, name, params)
+
+    operator = operator_factory(episode, on_call)
+    task = episode.task
+    steps_per_frame = max(1, int(round(task.physics_hz / task.record_hz)))
+    frames_per_view = max(1, int(round(task.record_hz / task.perception_hz)))
+    start = wallclock.monotonic()
+    frame = 0
+    outcome: Outcome | None = None
+    try:
+        while not episode.finished and not getattr(operator, "quit", False):
+            if max_time is not None and episode.time >= max_time:
+                break
+            graph = episode.ground_truth()
+            extra: dict[str, Any] = {}
+            observed = None
+            if observe and frame % frames_per_view == 0:
+                view = episode.observe()
+                observed = view.entities
+                extra["observed_relations"] = [list(r) for r in sorted(view.relations)]
+            writer.frame(episode.time, graph.relations, episode.variables(), observed=observed, **extra)
+            operator.tick(graph)
+            if status is not None and frame % int(task.record_hz) == 0:
+                line = getattr(operator, "status", lambda: "")()
+                print(f"\r[{episode.time:7.2f} s] {episode.worker.activity:<28} {line:<50}", end="", file=status,
+                      flush=True)
+            episode.step_physics(steps_per_frame)
+            frame += 1
+            if realtime:
+                ahead = episode.time - (wallclock.monotonic() - start)
+                if ahead > 0:
+                    wallclock.sleep(ahead)
+        if getattr(operator, "quit", False):
+            outcome = Outcome(False, Reason.INTERRUPTED, round(episode.time, 6), {"by": "operator"})
+        else:
+            outcome = episode.outcome()
+    except KeyboardInterrupt:
+        outcome = Outcome(False, Reason.INTERRUPTED, round(episode.time, 6), {"by": "keyboard"})
+    finally:
+        if outcome is not None:
+            writer.frame(episode.time, episode.ground_truth().relations, episode.variables())
+            writer.record("outcome", episode.time, **outcome.record_fields())
+        writer.close()
+        if status is not None:
+            print(file=status)
+    return outcome

@@ -1,0 +1,1 @@
+"""Worker strategy YAML files (package data)."""

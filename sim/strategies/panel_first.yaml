@@ -1,0 +1,25 @@
+# The paper's most common strategy: hand the panel over, fetch the gun, nail all four corners, the robot releases.
+# Steps run once per panel (panel p goes to slot p); `walk` takes a place or a list of places (a route).
+name: panel_first
+description: panel to the cup, then the gun, four nails, then the robot releases
+release_after_nails: 4          # the operator releases once the held panel has this many nails
+steps:
+  - walk: [aisle, table]
+  - pick: {object: panel, hand: right}
+  - walk: [aisle, turn]
+  - sidestep: [pre_present, present]
+  - present: {hand: right}
+  - wait: robot_attached
+  - let_go: {hand: right}
+  - walk: watch
+  - wait: panel_at_slot
+  - walk: gun
+  - pick: {object: gun, hand: right}
+  - walk: nail
+  - nail: 4
+  - walk: watch
+  - wait: robot_released
+  - walk: gun
+  - place: {hand: right}
+finally:
+  - walk: [aisle, idle]

@@ -1,0 +1,1 @@
+"""Task YAML files (package data)."""

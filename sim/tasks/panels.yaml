@@ -1,0 +1,70 @@
+# The wall-panel installation task (GitHub issue 4): scene geometry, rates, tolerances, safety and the ranges from
+# which each episode draws its randomness. Units: m, s, deg, kg, N, Hz. World z up, floor top at z = 0.
+name: wall_panels
+robot: mobile_manipulator
+panels: 1                       # default number of panels to install (1..4); `wrc record --panels K` overrides
+rates:
+  physics_hz: 240
+  record_hz: 20                 # ground-truth frames written per second of sim time
+  perception_hz: 10             # robot observations per second of sim time
+timeout: 150.0                  # s of sim time per panel before the episode fails with `timeout`
+contact_tolerance: 0.005        # closest-point distance below which two entities are in `contact`
+wall:
+  front_x: 3.0                  # the wall's room-side face is the plane x = front_x
+  thickness: 0.2
+  width: 5.0                    # along y, centred on y = 0
+  height: 2.6
+panel:
+  size: [0.02, 0.9, 0.6]        # thickness (x when installed), width (y), height (z)
+  mass: 8.0
+  nail_inset: 0.05              # nails go this far in from each panel edge
+slots:                          # installed panel centres; panel i goes to slot i
+  - [2.99, -1.5, 1.3]
+  - [2.99, -0.5, 1.3]
+  - [2.99, 0.5, 1.3]
+  - [2.99, 1.5, 1.3]
+table:
+  x: [-0.1, 1.1]
+  y: [-3.0, -2.2]
+  height: 0.75
+stack_centre: [0.42, -2.6]      # panels lie flat on the table, stacked here (panel_0 on top)
+nail_gun:
+  position: [1.02, -2.6]        # on the table top, beside the stack
+  yaw: 180.0                    # its muzzle (local +x) points away from the worker
+  size: [0.25, 0.08, 0.12]      # length (x), width, height
+  mass: 2.0
+places:                         # where the worker stands: [x, y, yaw]; `nail` is relative to the current slot
+  table: [0.42, -1.93, -90.0]
+  gun: [1.45, -2.6, 180.0]      # east of the table, facing the gun
+  aisle: [1.45, -1.93, 0.0]     # the walkway between the table and the robot's receiving location
+  watch: [2.3, -2.6, 90.0]      # out of the robot's way while it positions a panel
+  turn: [2.2, -2.2, 180.0]      # room to turn round with a panel before sidestepping to the cup
+  pre_present: [2.65, -1.75, 180.0]
+  present: [2.65, -1.0, 180.0]  # in front of the cup of the robot at its receiving location
+  nail: [2.5, -0.62, 0.0]       # + the current slot's y (the aisle side of the slot)
+  idle: [0.0, -1.5, 0.0]
+tolerance:
+  position: 0.01                # an installed panel within 1 cm ...
+  angle: 1.0                    # ... and 1 degree of its slot
+  receiving: 0.05               # the robot back within 5 cm of its receiving location at the end
+safety:                         # ISO/TS 15066 speed and separation monitoring (protective separation distance)
+  reaction_time: 0.1            # T_r: robot system reaction time
+  stopping_time: 0.3            # T_s: robot stopping time
+  intrusion: 0.0                # C: intrusion distance (the worker's hands are measured, so no reach allowance)
+  position_uncertainty: 0.05    # Z_d + Z_r
+  human_speed: 0.0              # minimum human approach speed assumed (m/s); the measured one is used if larger
+  moving_speed: 0.02            # the robot counts as moving above this Cartesian speed (m/s)
+camera:
+  width: 64
+  height: 48
+  fov: 75.0                     # vertical field of view
+  near: 0.05
+  far: 6.0
+  offset: [0.0, -0.45, -0.05]   # camera position in the tool frame (tool y points down in the receiving posture)
+  pitch: 12.0                   # looks this much below the tool's +z axis (towards the cup's line of sight)
+  mode: segmentation            # segmentation (rendered, occlusion included) | frustum (cheap, no occlusion)
+randomness:                     # per-episode draws (uniform in [-r, r] unless given as [lo, hi])
+  stack_xy: 0.02                # stack centre jitter
+  stack_yaw: 3.0                # stack yaw jitter
+  gun_xy: 0.03
+  gun_yaw: 10.0

@@ -1,0 +1,597 @@
+"""Simulated workers: a kinematic body with two hands, driven by a strategy (data) and a subject's human variety.
+
+A *strategy* is a YAML step list (``sim/strategies/*.yaml``) interpreted by one small engine (:class:`Worker`);
+its steps run once per panel, then its ``finally`` steps once. Steps:
+
+``walk: PLACE | [PLACE, ...]``   walk a route of task places (``nail`` is relative to the current slot)
+``sidestep: PLACE | [PLACE, ...]``   the same without turning first (keeps facing the way it faces)
+``pick: {object: panel|gun, hand: right|left}``   reach, grip (fixed constraint hand <-> object), lift
+``present: {hand}``   bring the held panel's room-side face to the robot's cup
+``let_go: {hand}``   open the hand (remove the constraint) and pull it back
+``place: {hand}``   put the held object back where it was picked from, and let go
+``wait: robot_attached | panel_at_slot | robot_released | robot_left``   wait, reactively, on the robot
+``nail: N``   drive the next N nails into the current panel with the gun held in either hand
+``pause: SECONDS``
+
+A :class:`Subject` is a strategy plus a seeded draw of human variety: walking and reaching speeds, pauses,
+hesitations, where they stand, the corner order, a rollback (picks something up and puts it back), standing close
+to the robot while it moves, and an occasional mistake (pulling the panel back from the cup once). The same
+``Subject.draw(index, seed)`` always gives the same behaviour.
+
+The worker is kinematic (pitfall 6): its bodies have no mass and collide with nothing; objects in a hand are made
+collision-free too while carried (semantics still sees their contacts, since closest points ignore filters).
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import math
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+import pybullet as p
+import yaml
+
+from sim.scene import NAILS_PER_PANEL, Pose, Scene
+
+STRATEGIES = ("panel_first", "panel_and_gun", "two_then_two")
+"""The shipped strategies; subject ``i`` uses ``STRATEGIES[i % 3]`` unless told otherwise."""
+CONDITIONS = ("robot_attached", "panel_at_slot", "robot_released", "robot_left")
+CORNER_ORDERS: tuple[tuple[str, ...], ...] = tuple(
+    tuple(ring[(start + k * d) % 4] for k in range(4))
+    for ring in (("tl", "tr", "br", "bl"),) for start in range(4) for d in (1, -1)
+)
+"""Corner orders going round the panel's edges (no diagonals across the cup)."""
+
+HAND_RADIUS = 0.05
+BODY_RADIUS = 0.2
+BODY_HEIGHT = 1.7
+_REST = {"right": ((0.1, -0.22, 0.85), (0.0, 0.0, 0.0, 1.0)), "left": ((0.1, 0.22, 0.85), (0.0, 0.0, 0.0, 1.0))}
+_CARRY_PANEL = (0.28, 0.0, 1.0)
+"""Where a carried panel's centre is, in the body frame (upright, its room-side face forward)."""
+_LOW = 0.95
+"""Height (m) at which the gun moves between the hip and the panel: below the robot's arm."""
+_CARRY_GUN = {"right": (0.1, -0.36, 0.95), "left": (0.1, 0.36, 0.95)}
+
+
+class StrategyError(ValueError):
+    """A strategy file with a bad step (the message names the file, the step and the key)."""
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """A worker strategy loaded from YAML."""
+
+    name: str
+    description: str
+    release_after_nails: int
+    steps: tuple[Mapping[str, Any], ...]
+    final: tuple[Mapping[str, Any], ...]
+    path: str
+
+
+_STEP_KEYS = ("walk", "sidestep", "pick", "present", "let_go", "place", "wait", "nail", "pause")
+
+
+def _check_step(step: Any, where: str, path: Path, places: Sequence[str] | None) -> Mapping[str, Any]:
+    if not isinstance(step, Mapping) or len(step) != 1:
+        raise StrategyError(f"{path}: {where}: a step is a one-key mapping ({', '.join(_STEP_KEYS)}), got {step!r}")
+    (name, arg), = step.items()
+    if name not in _STEP_KEYS:
+        raise StrategyError(f"{path}: {where}: unknown step {name!r}; known: {', '.join(_STEP_KEYS)}")
+    if name in ("walk", "sidestep"):
+        route = arg if isinstance(arg, list) else [arg]
+        if not route or not all(isinstance(r, str) for r in route):
+            raise StrategyError(f"{path}: {where}.walk: a place name or a list of them, got {arg!r}")
+        if places is not None:
+            for r in route:
+                if r not in places:
+                    raise StrategyError(f"{path}: {where}.walk: unknown place {r!r}; known: {', '.join(places)}")
+    elif name in ("pick", "present", "let_go", "place"):
+        if not isinstance(arg, Mapping) or arg.get("hand") not in ("right", "left"):
+            raise StrategyError(f"{path}: {where}.{name}.hand: 'right' or 'left', got {arg!r}")
+        if name == "pick" and arg.get("object") not in ("panel", "gun"):
+            raise StrategyError(f"{path}: {where}.pick.object: 'panel' or 'gun', got {arg.get('object')!r}")
+    elif name == "wait":
+        if arg not in CONDITIONS:
+            raise StrategyError(f"{path}: {where}.wait: one of {', '.join(CONDITIONS)}, got {arg!r}")
+    elif name == "nail":
+        if isinstance(arg, bool) or not isinstance(arg, int) or not 1 <= arg <= NAILS_PER_PANEL:
+            raise StrategyError(f"{path}: {where}.nail: a count 1..{NAILS_PER_PANEL}, got {arg!r}")
+    elif name == "pause":
+        if isinstance(arg, bool) or not isinstance(arg, (int, float)) or arg < 0:
+            raise StrategyError(f"{path}: {where}.pause: seconds >= 0, got {arg!r}")
+    return {name: arg}
+
+
+def load_strategy(name_or_path: str | Path, places: Sequence[str] | None = None) -> Strategy:
+    """Load a strategy by shipped name or path; checks every step (and the places, when given)."""
+    text = str(name_or_path)
+    if text.endswith((".yaml", ".yml")):
+        path = Path(text)
+    else:
+        folder = importlib.resources.files("sim") / "strategies"
+        path = Path(str(folder / f"{text}.yaml"))
+        if not path.is_file():
+            known = sorted(q.name[:-5] for q in folder.iterdir() if q.name.endswith(".yaml"))
+            raise StrategyError(f"unknown strategy {text!r}; known: {', '.join(known)} (or pass a path to a YAML)")
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as exc:
+        raise StrategyError(f"{path}: cannot read strategy YAML: {exc}") from exc
+    if not isinstance(data, Mapping):
+        raise StrategyError(f"{path}: the top level must be a mapping")
+    for key in ("name", "release_after_nails", "steps"):
+        if key not in data:
+            raise StrategyError(f"{path}: missing key '{key}'")
+    release = data["release_after_nails"]
+    if isinstance(release, bool) or not isinstance(release, int) or not 1 <= release <= NAILS_PER_PANEL:
+        raise StrategyError(f"{path}: key 'release_after_nails' must be 1..{NAILS_PER_PANEL}, got {release!r}")
+    raw_steps, raw_final = data["steps"], data.get("finally", [])
+    if not isinstance(raw_steps, list) or not raw_steps or not isinstance(raw_final, list):
+        raise StrategyError(f"{path}: keys 'steps' (non-empty) and 'finally' must be lists of steps")
+    steps = tuple(_check_step(s, f"steps[{i}]", path, places) for i, s in enumerate(raw_steps))
+    final = tuple(_check_step(s, f"finally[{i}]", path, places) for i, s in enumerate(raw_final))
+    return Strategy(str(data["name"]), str(data.get("description", "")), release, steps, final, str(path))
+
+
+@dataclass(frozen=True)
+class Subject:
+    """One simulated person: a strategy and their human variety (all drawn from ``(index, seed)``)."""
+
+    index: int
+    seed: int
+    strategy: str
+    walk_speed: float = 1.2
+    reach_speed: float = 0.8
+    pause: float = 0.4
+    """Typical pause (s) between actions."""
+    hesitation: float = 0.0
+    """Probability of an extra 0.5–2 s hesitation before a step."""
+    corner_order: tuple[str, ...] = ("tl", "tr", "br", "bl")
+    offsets: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    """Per place, where this person stands relative to the task's place (dx, dy)."""
+    rollback: str | None = None
+    """``gun`` or ``panel``: picks it up the first time, puts it back and picks it again."""
+    stand_close: bool = False
+    """Walks to the nailing place while the robot still moves (does not wait for it)."""
+    mistake: bool = False
+    """Pulls the panel back from the cup once before presenting it again."""
+    reaction_delay: float = 0.5
+    """The operator's reaction delay (s) when this subject is demonstrated."""
+    primitives: bool = False
+    """The operator calls the primitive skills one by one for position/reposition."""
+
+    @classmethod
+    def draw(cls, index: int, seed: int = 0, strategy: str | None = None) -> Subject:
+        """The subject ``index`` of the population with seed ``seed``; same arguments, same subject."""
+        if index < 0:
+            raise ValueError(f"subject index must be >= 0, got {index}")
+        rng = np.random.default_rng([index, seed, 7])
+        name = strategy or STRATEGIES[index % len(STRATEGIES)]
+        offsets = {place: (float(rng.uniform(-0.06, 0.06)), float(rng.uniform(-0.08, 0.08)))
+                   for place in ("table", "gun", "present", "nail", "watch")}
+        offsets["present"] = (float(rng.uniform(-0.03, 0.03)), offsets["present"][1] * 0.5)
+        roll = rng.uniform()
+        return cls(
+            index=index, seed=seed, strategy=name,
+            walk_speed=float(rng.uniform(1.0, 1.5)), reach_speed=float(rng.uniform(0.6, 1.0)),
+            pause=float(rng.uniform(0.2, 0.9)), hesitation=float(rng.choice([0.0, 0.0, 0.1, 0.25])),
+            corner_order=CORNER_ORDERS[int(rng.integers(len(CORNER_ORDERS)))], offsets=offsets,
+            rollback=("gun" if roll < 0.15 else "panel" if roll < 0.25 else None),
+            stand_close=bool(rng.uniform() < 0.15), mistake=bool(rng.uniform() < 0.1),
+            reaction_delay=float(rng.uniform(0.3, 1.0)), primitives=bool(rng.uniform() < 0.15),
+        )
+
+    def plain(self) -> Subject:
+        """This subject without rollbacks, mistakes, hesitation or standing close (a clean demonstration)."""
+        return replace(self, rollback=None, mistake=False, hesitation=0.0, stand_close=False, primitives=False)
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready parameters (written into recording headers)."""
+        return {"index": self.index, "seed": self.seed, "strategy": self.strategy,
+                "walk_speed": round(self.walk_speed, 3), "reach_speed": round(self.reach_speed, 3),
+                "pause": round(self.pause, 3), "hesitation": self.hesitation, "corner_order": list(self.corner_order),
+                "rollback": self.rollback, "stand_close": self.stand_close, "mistake": self.mistake,
+                "reaction_delay": round(self.reaction_delay, 3), "primitives": self.primitives}
+
+
+class RobotView(Protocol):
+    """What the worker sees of the robot."""
+
+    body_id: int
+    held_body: int | None
+
+    def tool_pose(self) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def joint_velocities(self) -> np.ndarray: ...
+
+
+def _mul(a: Pose, b: Pose) -> Pose:
+    pos, orn = p.multiplyTransforms(a[0], a[1], b[0], b[1])
+    return tuple(pos), tuple(orn)  # type: ignore[return-value]
+
+
+def _inv(a: Pose) -> Pose:
+    pos, orn = p.invertTransform(a[0], a[1])
+    return tuple(pos), tuple(orn)  # type: ignore[return-value]
+
+
+def _yaw_q(yaw: float) -> tuple[float, float, float, float]:
+    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+
+
+class Worker:
+    """A kinematic worker in a scene, acting out a subject's strategy reactively.
+
+    Args:
+        scene: The scene (the worker registers its bodies there as entity ``worker``).
+        robot: The robot it works with.
+    Call :meth:`reset` with a subject, then :meth:`update` once per physics step.
+    Attributes:
+        bodies: The worker's body ids (body, right hand, left hand). slot: the current panel/slot index.
+        finished: True once the whole program ran.  activity: a short label of what it is doing.
+    """
+
+    def __init__(self, scene: Scene, robot: RobotView) -> None:
+        self.scene = scene
+        self.robot = robot
+        c = self._c = scene.physics.client
+        self.dt = scene.physics.timestep
+        body_shape = p.createCollisionShape(p.GEOM_CAPSULE, radius=BODY_RADIUS,
+                                            height=BODY_HEIGHT - 2 * BODY_RADIUS, physicsClientId=c)
+        body_visual = p.createVisualShape(p.GEOM_CAPSULE, radius=BODY_RADIUS, length=BODY_HEIGHT - 2 * BODY_RADIUS,
+                                          rgbaColor=[0.2, 0.6, 0.3, 1], physicsClientId=c)
+        hand_shape = p.createCollisionShape(p.GEOM_SPHERE, radius=HAND_RADIUS, physicsClientId=c)
+        hand_visual = p.createVisualShape(p.GEOM_SPHERE, radius=HAND_RADIUS, rgbaColor=[0.9, 0.7, 0.5, 1],
+                                          physicsClientId=c)
+        self.body_id = p.createMultiBody(0, body_shape, body_visual, basePosition=[0, 0, BODY_HEIGHT / 2],
+                                         physicsClientId=c)
+        self.hand_ids = {h: p.createMultiBody(0, hand_shape, hand_visual, basePosition=[0, 0, 1], physicsClientId=c)
+                         for h in ("right", "left")}
+        self.bodies: tuple[int, ...] = (self.body_id, self.hand_ids["right"], self.hand_ids["left"])
+        for b in self.bodies:
+            p.setCollisionFilterGroupMask(b, -1, 0, 0, physicsClientId=c)
+            scene.register(b, "worker")
+        self._grips: dict[str, tuple[int, int, Pose]] = {}
+        self.subject: Subject | None = None
+        self.finished = True
+        self.activity = "idle"
+        self._program: Iterator[None] | None = None
+        self._speed = 0.0
+
+    # -- state --------------------------------------------------------------------------------------------------
+    def held(self) -> list[int]:
+        """Bodies held in a hand now."""
+        return [body for body, _, _ in self._grips.values()]
+
+    @property
+    def speed(self) -> float:
+        """Speed (m/s) of the worker's fastest part over the last step."""
+        return self._speed
+
+    def position(self) -> tuple[float, float]:
+        """Body position on the floor."""
+        return self._x, self._y
+
+    def reset_grips(self) -> None:
+        """Open both hands (removes the hand constraints)."""
+        for hand in list(self._grips):
+            self._release(hand)
+
+    def reset(self, subject: Subject, strategy: Strategy, rng: np.random.Generator) -> None:
+        """Start ``subject``'s program from the beginning (drops anything held; the scene must be reset too)."""
+        self.reset_grips()
+        self.subject = subject
+        self.strategy = strategy
+        self.rng = rng
+        self.slot = 0
+        self.finished = False
+        self.activity = "starting"
+        start = self._place("idle")
+        self._x, self._y, self._yaw = start
+        self._local: dict[str, Pose] = dict(_REST)
+        self._rolled_back = False
+        self._mistaken = False
+        self._pick_pose: dict[str, Pose] = {}
+        self._last_parts = self._part_positions()
+        self._apply()
+        self._last_parts = self._part_positions()
+        self._program = self._run()
+
+    def update(self) -> None:
+        """Advance the worker by one physics step."""
+        if self._program is not None:
+            try:
+                next(self._program)
+            except StopIteration:
+                self._program = None
+                self.finished = True
+                self.activity = "done"
+        self._apply()
+        parts = self._part_positions()
+        self._speed = max(float(np.linalg.norm(a - b)) for a, b in zip(parts, self._last_parts)) / self.dt
+        self._last_parts = parts
+
+    # -- geometry -----------------------------------------------------------------------------------------------
+    def _body_pose(self) -> Pose:
+        return (self._x, self._y, 0.0), _yaw_q(self._yaw)
+
+    def _hand_world(self, hand: str) -> Pose:
+        return _mul(self._body_pose(), self._local[hand])
+
+    def _part_positions(self) -> list[np.ndarray]:
+        return [np.array([self._x, self._y, 0.0])] + [np.array(self._hand_world(h)[0]) for h in ("right", "left")]
+
+    def _apply(self) -> None:
+        c = self._c
+        p.resetBasePositionAndOrientation(self.body_id, [self._x, self._y, BODY_HEIGHT / 2], _yaw_q(self._yaw),
+                                          physicsClientId=c)
+        for hand, body in self.hand_ids.items():
+            pos, orn = self._hand_world(hand)
+            p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)
+            if hand in self._grips:  # carried objects follow the hand exactly (the weld alone lags)
+                held, _, in_hand = self._grips[hand]
+                obj = _mul((tuple(pos), tuple(orn)), in_hand)  # type: ignore[arg-type]
+                p.resetBasePositionAndOrientation(held, obj[0], obj[1], physicsClientId=c)
+                p.resetBaseVelocity(held, [0, 0, 0], [0, 0, 0], physicsClientId=c)
+
+    def _place(self, name: str) -> tuple[float, float, float]:
+        x, y, yaw = self.scene.task.places[name]
+        if name == "nail":
+            y += self.scene.task.slots[min(self.slot, len(self.scene.task.slots) - 1)][1]
+        dx, dy = (self.subject.offsets.get(name, (0.0, 0.0)) if self.subject else (0.0, 0.0))
+        return x + dx, y + dy, math.radians(yaw)
+
+    # -- program ------------------------------------------------------------------------------------------------
+    def _run(self) -> Iterator[None]:
+        assert self.subject is not None
+        for slot in range(self.scene.task.panels):
+            self.slot = slot
+            for step in self.strategy.steps:
+                yield from self._step(step)
+        for step in self.strategy.final:
+            yield from self._step(step)
+
+    def _step(self, step: Mapping[str, Any]) -> Iterator[None]:
+        assert self.subject is not None
+        (name, arg), = step.items()
+        if self.subject.hesitation and self.rng.uniform() < self.subject.hesitation:
+            self.activity = "hesitating"
+            yield from self._wait_for(float(self.rng.uniform(0.5, 2.0)))
+        if name in ("walk", "sidestep"):
+            for place in arg if isinstance(arg, list) else [arg]:
+                yield from self._walk(place, turn=name == "walk")
+        elif name == "pick":
+            yield from self._pick(arg["object"], arg["hand"])
+            if self.subject.rollback == arg["object"] and not self._rolled_back:
+                self._rolled_back = True
+                self.activity = f"putting the {arg['object']} back"
+                yield from self._wait_for(self.subject.pause)
+                yield from self._put_back(arg["hand"])
+                yield from self._wait_for(self.subject.pause * 2)
+                yield from self._pick(arg["object"], arg["hand"])
+        elif name == "present":
+            yield from self._present(arg["hand"])
+        elif name == "let_go":
+            self.activity = "letting go"
+            self._release(arg["hand"])
+            yield from self._wait_for(0.2)
+            yield from self._reach(arg["hand"], _REST[arg["hand"]])
+        elif name == "place":
+            yield from self._put_back(arg["hand"])
+        elif name == "wait":
+            if arg == "panel_at_slot" and self.subject.stand_close:
+                return
+            self.activity = f"waiting: {arg}"
+            while not self.condition(arg):
+                yield
+            yield from self._wait_for(self.subject.pause * 0.5)
+        elif name == "nail":
+            yield from self._nail(int(arg))
+        elif name == "pause":
+            yield from self._wait_for(float(arg))
+        yield from self._wait_for(self.subject.pause * float(self.rng.uniform(0.3, 1.0)))
+
+    def condition(self, name: str) -> bool:
+        """Whether a ``wait`` condition holds now (what the worker sees of the robot)."""
+        panel = self.scene.panel_ids[self.slot]
+        if name == "robot_attached":
+            return self.robot.held_body == panel
+        if name == "robot_released":
+            return self.robot.held_body != panel
+        if name == "panel_at_slot":
+            at_rest = float(np.max(np.abs(self.robot.joint_velocities()))) < 0.02
+            return at_rest and self.scene.panel_error(self.slot, self.slot)[0] < 0.02
+        if name == "robot_left":  # gone from the panel and at rest
+            at_rest = float(np.max(np.abs(self.robot.joint_velocities()))) < 0.02
+            return at_rest and not p.getClosestPoints(self.robot.body_id, panel, 0.6, physicsClientId=self._c)
+        raise ValueError(f"unknown condition {name!r}; known: {', '.join(CONDITIONS)}")
+
+    def _wait_for(self, seconds: float) -> Iterator[None]:
+        for _ in range(int(round(seconds / self.dt))):
+            yield
+
+    def _walk(self, place: str, turn: bool = True) -> Iterator[None]:
+        """Turn towards the place (unless sidestepping), walk there (smooth start and stop), turn to the place's
+        heading."""
+        assert self.subject is not None
+        self.activity = f"walking to {place}"
+        x, y, yaw = self._place(place)
+        x0, y0 = self._x, self._y
+        dist = math.hypot(x - x0, y - y0)
+        if dist > 0.05:
+            if turn:
+                yield from self._turn(math.atan2(y - y0, x - x0))
+            n = max(1, int(dist / self.subject.walk_speed / self.dt))
+            for i in range(1, n + 1):
+                s = i / n
+                s = s * s * (3 - 2 * s)
+                self._x, self._y = x0 + (x - x0) * s, y0 + (y - y0) * s
+                yield
+        yield from self._turn(yaw)
+
+    def _turn(self, yaw: float) -> Iterator[None]:
+        yaw0 = self._yaw
+        dyaw = (yaw - yaw0 + math.pi) % (2 * math.pi) - math.pi
+        n = int(abs(dyaw) / 3.0 / self.dt)
+        for i in range(1, n + 1):
+            self._yaw = yaw0 + dyaw * i / n
+            yield
+        self._yaw = yaw0 + dyaw
+
+    def _reach(self, hand: str, local_target: Pose) -> Iterator[None]:
+        """Move a hand (and what it holds) to a pose in the body frame."""
+        assert self.subject is not None
+        start = self._local[hand]
+        dist = float(np.linalg.norm(np.subtract(local_target[0], start[0])))
+        n = max(int(0.3 / self.dt), int(dist / self.subject.reach_speed / self.dt))
+        for i in range(1, n + 1):
+            s = i / n
+            s = s * s * (3 - 2 * s)
+            pos = tuple(a + (b - a) * s for a, b in zip(start[0], local_target[0]))
+            orn = tuple(p.getQuaternionSlerp(start[1], local_target[1], s))
+            self._local[hand] = (pos, orn)  # type: ignore[assignment]
+            yield
+
+    def _reach_world(self, hand: str, world_target: Pose) -> Iterator[None]:
+        yield from self._reach(hand, _mul(_inv(self._body_pose()), world_target))
+
+    def _object_to(self, hand: str, world_target: Pose) -> Iterator[None]:
+        """Move the held object of ``hand`` to a world pose."""
+        _, _, in_hand = self._grips[hand]
+        yield from self._reach_world(hand, _mul(world_target, _inv(in_hand)))
+
+    def _grip(self, hand: str, body: int) -> None:
+        c = self._c
+        hand_pose = self._hand_world(hand)
+        obj_pose = self.scene.pose(body)
+        in_hand = _mul(_inv(hand_pose), obj_pose)
+        constraint = p.createConstraint(self.hand_ids[hand], -1, body, -1, p.JOINT_FIXED, [0, 0, 0],
+                                        parentFramePosition=in_hand[0], childFramePosition=[0, 0, 0],
+                                        parentFrameOrientation=in_hand[1], childFrameOrientation=[0, 0, 0, 1],
+                                        physicsClientId=c)
+        p.changeConstraint(constraint, maxForce=3000.0, physicsClientId=c)
+        p.setCollisionFilterGroupMask(body, -1, 0, 0, physicsClientId=c)
+        p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP, physicsClientId=c)
+        p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
+        self._grips[hand] = (body, constraint, in_hand)
+
+    def _release(self, hand: str) -> None:
+        if hand not in self._grips:
+            return
+        body, constraint, _ = self._grips.pop(hand)
+        p.removeConstraint(constraint, physicsClientId=self._c)
+        p.setCollisionFilterGroupMask(body, -1, 1, -1, physicsClientId=self._c)
+        p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=self._c)
+        p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP, physicsClientId=self._c)
+
+    def _grip_point(self, body: int) -> Pose:
+        """Where a hand grips an object (world): a panel on its upper face, the gun behind its rear."""
+        t = self.scene.task
+        if body == self.scene.gun_id:
+            local = (-(t.gun_size[0] / 2 + HAND_RADIUS + 0.001), 0.0, 0.0)
+        else:
+            local = (t.panel_size[0] / 2 + HAND_RADIUS + 0.001, 0.0, 0.0)
+        pose = self.scene.pose(body)
+        return _mul(pose, (local, (0.0, 0.0, 0.0, 1.0)))[0], pose[1]
+
+    def _pick(self, what: str, hand: str) -> Iterator[None]:
+        self.activity = f"picking the {what}"
+        body = self.scene.gun_id if what == "gun" else self.scene.panel_ids[self.slot]
+        self._pick_pose[hand] = self.scene.pose(body)
+        grip_pos, grip_orn = self._grip_point(body)
+        above = (grip_pos[0], grip_pos[1], grip_pos[2] + 0.15)
+        yield from self._reach_world(hand, (above, grip_orn))
+        yield from self._reach_world(hand, (grip_pos, grip_orn))
+        self._grip(hand, body)
+        yield from self._wait_for(0.2)
+        lifted = self.scene.pose(body)
+        yield from self._object_to(hand, ((lifted[0][0], lifted[0][1], lifted[0][2] + 0.12), lifted[1]))
+        if what == "panel":
+            carry = ((_CARRY_PANEL[0], _CARRY_PANEL[1], _CARRY_PANEL[2]), _yaw_q(math.pi))
+        else:
+            carry = (_CARRY_GUN[hand], (0.0, 0.0, 0.0, 1.0))
+        yield from self._object_to(hand, _mul(self._body_pose(), carry))  # type: ignore[arg-type]
+
+    def _put_back(self, hand: str) -> Iterator[None]:
+        if hand not in self._grips:
+            return
+        body = self._grips[hand][0]
+        what = "gun" if body == self.scene.gun_id else "panel"
+        self.activity = f"putting the {what} down"
+        pos, orn = self._pick_pose[hand]
+        yield from self._object_to(hand, ((pos[0], pos[1], pos[2] + 0.12), orn))
+        yield from self._object_to(hand, ((pos[0], pos[1], pos[2] + 0.001), orn))
+        self._release(hand)
+        yield from self._wait_for(0.2)
+        hand_pos, hand_orn = self._hand_world(hand)
+        yield from self._reach_world(hand, ((hand_pos[0], hand_pos[1], hand_pos[2] + 0.12), hand_orn))
+        yield from self._reach(hand, _REST[hand])
+
+    def _cup_pose_for_panel(self) -> Pose:
+        """Where the panel must be to touch the cup (room-side face on the cup face, long edge horizontal)."""
+        tool_pos, tool_orn = self.robot.tool_pose()
+        t = self.scene.task
+        # panel axes in the tool frame: x (thickness) = tool z, y = -tool x, z = -tool y
+        m = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])
+        quat = _matrix_quat(m)
+        return _mul((tuple(tool_pos), tuple(tool_orn)), ((0.0, 0.0, t.panel_size[0] / 2 + 0.002), quat))
+
+    def _present(self, hand: str) -> Iterator[None]:
+        assert self.subject is not None
+        self.activity = "presenting the panel"
+        target = self._cup_pose_for_panel()
+        near = _mul(target, ((0.12, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)))
+        yield from self._object_to(hand, near)
+        if self.subject.mistake and not self._mistaken:
+            self._mistaken = True
+            yield from self._object_to(hand, target)
+            yield from self._wait_for(0.15)
+            self.activity = "pulling the panel back"
+            yield from self._object_to(hand, near)
+            yield from self._wait_for(self.subject.pause + 1.0)
+            self.activity = "presenting the panel"
+        yield from self._object_to(hand, target)
+
+    def _gun_hand(self) -> str:
+        for hand, (body, _, _) in self._grips.items():
+            if body == self.scene.gun_id:
+                return hand
+        raise RuntimeError("the strategy nails without holding the nail gun (add a 'pick: {object: gun}' step)")
+
+    def _nail(self, count: int) -> Iterator[None]:
+        assert self.subject is not None
+        hand = self._gun_hand()
+        t = self.scene.task
+        done = self.scene.nails_in(self.slot)
+        order = [c for c in self.subject.corner_order]
+        panel_orn = self.scene.pose(self.scene.panel_ids[self.slot])[1]
+        for k in range(done, min(NAILS_PER_PANEL, done + count)):
+            corner = order[k]
+            self.activity = f"nailing corner {corner}"
+            point = self.scene.corner(self.slot, corner)
+            on = _mul((point, panel_orn), ((-(t.gun_size[0] / 2 + 0.002), 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)))
+            back = _mul(on, ((-0.12, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)))
+            if k == done:  # from the hip: below the robot's arm first, then up to the corner
+                yield from self._object_to(hand, ((back[0][0], back[0][1], _LOW), back[1]))
+            yield from self._object_to(hand, back)
+            yield from self._object_to(hand, on)
+            yield from self._wait_for(0.15)
+            self.scene.fire_nail(self.slot, corner)
+            yield from self._wait_for(0.25)
+            yield from self._object_to(hand, back)
+        yield from self._object_to(hand, ((back[0][0], back[0][1], _LOW), back[1]))
+        yield from self._object_to(hand, _mul(self._body_pose(), (_CARRY_GUN[hand], (0.0, 0.0, 0.0, 1.0))))
+
+
+def _matrix_quat(m: np.ndarray) -> tuple[float, float, float, float]:
+    """Quaternion (x, y, z, w) of a rotation matrix."""
+    w = math.sqrt(max(0.0, 1 + m[0, 0] + m[1, 1] + m[2, 2])) / 2
+    x = math.copysign(math.sqrt(max(0.0, 1 + m[0, 0] - m[1, 1] - m[2, 2])) / 2, m[2, 1] - m[1, 2])
+    y = math.copysign(math.sqrt(max(0.0, 1 - m[0, 0] + m[1, 1] - m[2, 2])) / 2, m[0, 2] - m[2, 0])
+    z = math.copysign(math.sqrt(max(0.0, 1 - m[0, 0] - m[1, 1] + m[2, 2])) / 2, m[1, 0] - m[0, 1])
+    return (x, y, z, w)
