@@ -93,7 +93,7 @@ def synthetic(n_states: int, n_entities: int, seed: int = 1) -> tuple[ESECModel,
     model = ESECModel("synthetic", "t", "robot", vocab, {}, states, transitions, "s0", f"s{n_states - 1}", "synthetic")
     perception = Observability((PerceptibleRule("contact"),))
     observations = []
-    for i in rng.sample(range(n_states), 40):
+    for i in rng.sample(range(n_states), min(40, n_states)):
         view = set(rng.sample(ids, int(0.6 * len(ids))))
         observations.append(Observation.build(float(i), graphs[i].relations, vocab, perception, observed=view))
     return model, vocab, observations
@@ -121,6 +121,7 @@ def report(label: str, times: list[float], target_ms: float) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=20)
+    parser.add_argument("--states", type=int, default=1000, help="states of the synthetic policy")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         path = write_demo(Path(tmp) / "paper.jsonl", paper_sized_steps())
@@ -130,7 +131,7 @@ def main() -> None:
     maker = DecisionMaker(model, PERCEPTION)
     report(f"paper-sized: {len(model.states)} states, {n_entities} entities, 4-panel scene "
            f"({len(observations)} obs)", time_decisions(maker, observations, args.repeat), 1.0)
-    big, _, big_obs = synthetic(1000, 50)
+    big, _, big_obs = synthetic(args.states, 50)
     maker = DecisionMaker(big, Observability((PerceptibleRule("contact"),)))
     report(f"synthetic: {len(big.states)} states, 50 entities ({len(big_obs)} obs)",
            time_decisions(maker, big_obs, max(1, args.repeat // 10)), 20.0)

@@ -184,7 +184,8 @@ def build_parser() -> argparse.ArgumentParser:
     for module, function in (
         ("executive.guards", "add_guards_parser"),
         ("sim.cli_commands", "add_parsers"),
-        ("executive.runtime_cli", "add_parsers"),
+        ("sim.run", "add_parsers"),
+        ("executive.viz_cli", "add_parsers"),
     ):
         hook = _optional(module, function)
         if hook is not None:

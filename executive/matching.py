@@ -32,7 +32,7 @@ candidate, is ``wait``.
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 
 from executive.esec import ESECModel, Transition
@@ -122,6 +122,7 @@ class _CompiledState:
     required: dict[tuple[str, str], frozenset[Label]]  # the perceptible ones: must be observed
     count_by_type: Counter[str]
     degree: dict[str, int]
+    required_neighbours: dict[str, tuple[str, ...]]  # learned entity -> those it must be seen related to
 
 
 def _describe(labels: Iterable[Label], u: str, v: str) -> str:
@@ -158,7 +159,7 @@ class StaticMatcher:
             required[(u, v)] = frozenset(req)
         degree = Counter(u for (u, _v) in labels)
         counts = Counter(types.values())
-        # Search order: agents first, then breadth-first over relations, rarer types first among equals.
+        # Search order: breadth-first over relations; among the frontier agents first, then rarer types.
         order: list[str] = []
         remaining = set(graph.entities)
 
@@ -171,7 +172,12 @@ class StaticMatcher:
             pick = min(frontier or remaining, key=rank)
             order.append(pick)
             remaining.discard(pick)
-        return _CompiledState(state_id, tuple(order), types, labels, required, counts, dict(degree))
+        required_neighbours: dict[str, list[str]] = {}
+        for (u, v), req in required.items():
+            if req:
+                required_neighbours.setdefault(u, []).append(v)
+        return _CompiledState(state_id, tuple(order), types, labels, required, counts, dict(degree),
+                              {u: tuple(vs) for u, vs in required_neighbours.items()})
 
     # -------------------------------------------------------------------------------------------- matching
 
@@ -205,28 +211,42 @@ class StaticMatcher:
         best: list[object] = [-1, ""]  # deepest failure: (depth, reason)
         categories = obs.categories
 
-        def fail(depth: int, reason: str) -> None:
+        def fail(depth: int, reason: Callable[[], str]) -> None:
+            # Reasons are formatted only for the deepest failure: the search rejects many candidates.
             if depth > best[0]:  # type: ignore[operator]
                 best[0], best[1] = depth, reason
+
+        inverse: dict[str, str] = {}  # observed -> learned, for the bound ones
 
         def consistent(u: str, o: str, depth: int) -> bool:
             # Rule 3 (pruning): a non-static observed entity cannot have more observed neighbours than the
             # learned one has neighbours in the state.
-            if categories[o] is not Category.STATIC and len(neighbours.get(o, ())) > cs.degree.get(u, 0):
-                extra = sorted(neighbours.get(o, ()))
-                fail(depth, f"{o} (as {u}) is observed with {', '.join(extra)}: more than the state can explain "
+            o_neighbours = neighbours.get(o, ())
+            if categories[o] is not Category.STATIC and len(o_neighbours) > cs.degree.get(u, 0):
+                extra = sorted(o_neighbours)
+                fail(depth, lambda: f"{o} (as {u}) is observed with {', '.join(extra)}: more than the state can explain "
                             f"({u} has {cs.degree.get(u, 0)} neighbour(s) there)")
                 return False
-            for v, p in binding.items():
-                seen = obs_labels.get((o, p), _EMPTY)
+            # Algorithm 2 against the bound entities. Only related pairs can disagree: the observed neighbours
+            # of o must be related so in the state, and the state's perceptible relations of u must be observed.
+            for p in o_neighbours:
+                v = inverse.get(p)
+                if v is None:
+                    continue
+                seen = obs_labels[(o, p)]
                 allowed = cs.labels.get((u, v), _EMPTY)
                 if not seen <= allowed:
-                    fail(depth, f"observed {_describe(seen - allowed, o, p)} is not in the state "
+                    fail(depth, lambda: f"observed {_describe(seen - allowed, o, p)} is not in the state "
                                 f"(binding {u}->{o}, {v}->{p})")
                     return False
-                required = cs.required.get((u, v), _EMPTY)
+            for v in cs.required_neighbours.get(u, ()):
+                p = binding.get(v)
+                if p is None:
+                    continue
+                required = cs.required[(u, v)]
+                seen = obs_labels.get((o, p), _EMPTY)
                 if not required <= seen:
-                    fail(depth, f"{_describe(required - seen, u, v)} expected but not observed "
+                    fail(depth, lambda: f"{_describe(required - seen, u, v)} expected but not observed "
                                 f"(binding {u}->{o}, {v}->{p})")
                     return False
             return True
@@ -237,7 +257,7 @@ class StaticMatcher:
                     continue
                 loose = [p for p in neighbours.get(o, ()) if p not in used]
                 if loose:
-                    fail(depth, f"observed relation between {o} (as {u}) and {', '.join(sorted(loose))} is not "
+                    fail(depth, lambda: f"observed relation between {o} (as {u}) and {', '.join(sorted(loose))} is not "
                                 "explained by the state (the state does not explain it)")
                     return False
             return True
@@ -251,10 +271,12 @@ class StaticMatcher:
                 if o in used or not consistent(u, o, k):
                     continue
                 binding[u] = o
+                inverse[o] = u
                 used.add(o)
                 if search(k + 1):
                     return True
                 del binding[u]
+                del inverse[o]
                 used.discard(o)
             if unbound[t] < slack.get(t, 0):
                 unbound[t] += 1
@@ -262,12 +284,13 @@ class StaticMatcher:
                     return True
                 unbound[t] -= 1
             elif not by_type.get(t):
-                fail(k, f"no observed entity of type {t!r} for {u}")
+                fail(k, lambda: f"no observed entity of type {t!r} for {u}")
             return False
 
         if search(0):
             return StaticResult(cs.id, True, dict(binding))
-        return StaticResult(cs.id, False, {}, str(best[1]) or "no binding")
+        reason = best[1]
+        return StaticResult(cs.id, False, {}, reason() if callable(reason) else "no binding")
 
 
 # ------------------------------------------------------------------------------------------------ deciding
@@ -333,6 +356,10 @@ class DecisionMaker:
         self.matcher = StaticMatcher(self.model, self.observability)
         self._learned_types = {e.id: e.type for e in self.model.vocabulary.entities.values()}
         self._kinds = self.model.vocabulary.relation_kinds
+        self._edges = {(t.source, t.target) for t in self.model.transitions}
+        self._robot_from: dict[str, list[Transition]] = {}
+        for t in self.model.robot_transitions:
+            self._robot_from.setdefault(t.source, []).append(t)
 
     def reset(self) -> None:
         self._prev_obs = None
@@ -394,7 +421,7 @@ class DecisionMaker:
         obs_diff_all = prev_obs.graph.difference(obs.graph)
         failures = []
         for pid, pres in self._prev_static.items():
-            if pid != sid and not self.model.has_transition(pid, sid):
+            if pid != sid and (pid, sid) not in self._edges:
                 continue
             # Compare only what was seen at both times: learned entities bound in both observations.
             visible = _both_bound(res.binding, pres.binding, both)
@@ -420,7 +447,7 @@ class DecisionMaker:
         behaviours: set[str] = set()
         transitions: list[str] = []
         for sid in candidates:
-            robot = self.model.robot_transitions_from(sid)
+            robot = self._robot_from.get(sid, [])
             if not robot:
                 behaviours.add(WAIT)
             for t in robot:

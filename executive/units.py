@@ -2,7 +2,7 @@
 
 A :class:`Dim` is a vector of exponents over four base dimensions (length, time, angle, mass). Angle is kept as
 its own dimension (SI calls it dimensionless) so that ``10 deg`` cannot be compared with a distance by mistake.
-``count`` and ``1`` are dimensionless. A unit is written as factors joined by ``*`` or ``/`` with optional integer
+``count``, ``index``, ``bool`` and ``1`` are dimensionless. A unit is written as factors joined by ``*`` or ``/`` with optional integer
 exponents: ``m``, ``mm``, ``m/s``, ``m/s^2``, ``deg/s``, ``km/h``, ``N*m``. At most one ``/``; every factor after
 it is in the denominator (``kg/m*s`` is ``kg / (m*s)``).
 """
@@ -72,6 +72,8 @@ UNITS: dict[str, Unit] = {
     "g": Unit(1e-3, MASS),
     "N": Unit(1.0, Dim(length=1, time=-2, mass=1)),
     "count": Unit(1.0, DIMENSIONLESS),
+    "index": Unit(1.0, DIMENSIONLESS),
+    "bool": Unit(1.0, DIMENSIONLESS),
 }
 """Every unit name the language knows. ``min`` (minute) is left out on purpose: it is the ``min()`` function."""
 

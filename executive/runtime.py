@@ -1,0 +1,196 @@
+"""The runtime loop: tick the compiled tree at a fixed rate, step the skills every control cycle, log each tick.
+
+The loop knows nothing of any simulator: it drives a :class:`World` (the simulator implements it, a real robot's
+driver could too) and writes a run log (JSON Lines, ``wrc-run/1``)::
+
+    {"kind": "runlog", "format": "wrc-run/1", ...}                 first line: what ran
+    {"kind": "tick", "t": ..., "observed": [...], "relations": [...], "static": [...], "dynamic": [...],
+     "decision": ..., "note": ..., "active": ..., "guards": {...}, "statuses": {...}, "feedback": ...,
+     "worker": ...}                                               one per tree tick
+    {"kind": "event", "t": ..., "event": "skill_started" | ..., "behaviour": ..., "detail": ...}
+    {"kind": "outcome", "t": ..., "success": ..., "reason": ...}   last line
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import IO, Any, Protocol
+
+import py_trees
+from py_trees.common import Status
+
+from executive.compiler import CompiledPolicy
+from executive.matching import Observation
+
+RUNLOG_FORMAT = "wrc-run/1"
+
+
+class World(Protocol):
+    """What the runtime needs of the robot's world."""
+
+    @property
+    def robot(self) -> Any:
+        """A ``skills.interface.RobotInterface``."""
+
+    @property
+    def time(self) -> float:
+        """Seconds since the episode started."""
+
+    @property
+    def control_period(self) -> float:
+        """Seconds per control cycle (one skill step)."""
+
+    @property
+    def finished(self) -> bool:
+        """The episode has ended (success, failure or timeout)."""
+
+    def perceive(self) -> tuple[Observation, Mapping[str, Any]]:
+        """The robot's observation and the monitored variables now."""
+
+    def step(self) -> None:
+        """Advance one control cycle."""
+
+    def outcome(self) -> Mapping[str, Any]:
+        """How the episode ended (``success``, ``reason``, details)."""
+
+    def activity(self) -> str | None:
+        """What the other agents are doing, for the log (free text), or None."""
+
+
+class SkillDriver:
+    """Steps the skill that owns the robot once per control cycle, including while it brakes after a halt."""
+
+    def __init__(self) -> None:
+        self.current: Any = None
+
+    @property
+    def busy(self) -> bool:
+        return self.current is not None
+
+    def run(self, skill: Any) -> None:
+        if self.busy:
+            raise RuntimeError(f"skill {self.current.name!r} still owns the robot; cannot start {skill.name!r}")
+        self.current = skill
+
+    def step(self) -> None:
+        skill = self.current
+        if skill is None:
+            return
+        if skill.status is not None and skill.status.value == "RUNNING":
+            skill.step()
+        if skill.status is None or (skill.status.value != "RUNNING" and skill.at_rest):
+            self.current = None
+
+
+class RunLog:
+    """Appends run-log records, flushing each (a crash keeps everything up to it)."""
+
+    def __init__(self, path: str | os.PathLike[str] | None, **header: Any) -> None:
+        self._file: IO[str] | None = open(path, "w", encoding="utf-8") if path is not None else None
+        self.write({"kind": "runlog", "format": RUNLOG_FORMAT, **header})
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        if self._file is not None:
+            self._file.write(json.dumps(record, separators=(",", ":"), default=str) + "\n")
+            self._file.flush()
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+
+def statuses(root: py_trees.behaviour.Behaviour) -> dict[str, str]:
+    """Node name -> status, for every node of the tree."""
+    return {node.name: node.status.value for node in root.iterate()}
+
+
+@dataclass
+class RunResult:
+    success: bool
+    outcome: Mapping[str, Any]
+    ticks: int
+    sim_time: float
+    tree_status: str
+    events: list[dict[str, Any]] = field(default_factory=list)
+
+
+class Runtime:
+    """Runs a compiled policy in a world: tree at ``tick_hz``, skills at the world's control rate."""
+
+    def __init__(self, compiled: CompiledPolicy, world: World, *, tick_hz: float = 30.0,
+                 log: RunLog | None = None, on_tick: Callable[[Runtime], None] | None = None,
+                 skill_factory: Callable[[str, str], Any] | None = None) -> None:
+        if tick_hz <= 0:
+            raise ValueError(f"tick rate must be positive, got {tick_hz}")
+        self.compiled = compiled
+        self.world = world
+        self.tick_hz = tick_hz
+        self.steps_per_tick = max(1, int(round(1.0 / (tick_hz * world.control_period))))
+        self.log = log or RunLog(None)
+        self.on_tick = on_tick
+        self.driver = SkillDriver()
+        self.ticks = 0
+        self._logged_events = 0
+        compiled.root.setup_with_descendants()
+        for node in compiled.root.iterate():
+            node.setup(robot=world.robot, driver=self.driver, perceive=world.perceive, skill_factory=skill_factory)
+
+    @property
+    def root(self) -> py_trees.behaviour.Behaviour:
+        return self.compiled.root
+
+    def tick(self) -> Status:
+        """One tree tick, logged."""
+        self.root.tick_once()
+        self.ticks += 1
+        ctx = self.compiled.context
+        d = ctx.decision
+        obs = ctx.observation
+        record: dict[str, Any] = {
+            "kind": "tick",
+            "t": round(self.world.time, 4),
+            "observed": sorted(obs.graph.entities) if obs is not None else [],
+            "relations": [list(r) for r in sorted(obs.graph.relations)] if obs is not None else [],
+            "static": list(d.static) if d else [],
+            "dynamic": list(d.dynamic) if d else [],
+            "decision": d.behaviour if d else None,
+            "note": d.note if d else "",
+            "active": ctx.active,
+            "guards": dict(ctx.guard_values),
+            "statuses": statuses(self.root),
+            "feedback": self._feedback(),
+            "worker": self.world.activity(),
+        }
+        self.log.write(record)
+        for event in ctx.events[self._logged_events:]:
+            self.log.write(event)
+        self._logged_events = len(ctx.events)
+        if self.on_tick is not None:
+            self.on_tick(self)
+        return self.root.status
+
+    def _feedback(self) -> str:
+        tip = self.root.tip()
+        return f"{tip.name}: {tip.feedback_message}" if tip is not None else ""
+
+    def run(self, max_time: float | None = None) -> RunResult:
+        """Tick until the world's episode ends (or ``max_time`` simulated seconds)."""
+        status = Status.INVALID
+        try:
+            while not self.world.finished and (max_time is None or self.world.time < max_time):
+                status = self.tick()
+                for _ in range(self.steps_per_tick):
+                    self.driver.step()
+                    self.world.step()
+                    if self.world.finished:
+                        break
+            outcome = dict(self.world.outcome())
+            self.log.write({"kind": "outcome", "t": round(self.world.time, 4), **outcome})
+        finally:
+            self.log.close()
+        return RunResult(bool(outcome.get("success")), outcome, self.ticks, self.world.time, status.value,
+                         list(self.compiled.context.events))

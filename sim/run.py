@@ -1,0 +1,191 @@
+"""Run the executive against the simulated world: ``wrc run``.
+
+:class:`SimWorld` adapts an :class:`~sim.episode.Episode` to the runtime's :class:`executive.runtime.World`: the
+robot's observation (tool camera + force sensor, refreshed at the camera rate), the monitored variables, one
+physics step per control cycle, and the episode's outcome.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from executive.compiler import CompiledPolicy, compile_tree
+from executive.guards import load_guards
+from executive.matching import Observation
+from executive.observability import Observability, load_observability
+from executive.policy import load_policy
+from executive.runtime import RunLog, RunResult, Runtime
+from executive.world import Vocabulary
+from sim.episode import Episode
+from sim.worker import STRATEGIES, Subject
+
+SHIPPED = "panel_installation"
+
+
+def shipped(name: str) -> Path:
+    """A file of the shipped panel-installation policy (policy.yaml, guards.yaml, perception.yaml)."""
+    path = resources.files("policies") / SHIPPED / name
+    return Path(str(path))
+
+
+class SimWorld:
+    """An episode as the runtime sees it."""
+
+    def __init__(self, episode: Episode, observability: Observability, *, camera_hz: float = 10.0) -> None:
+        self.episode = episode
+        self.observability = observability
+        self.vocabulary = Vocabulary.build(episode.entities, episode.relation_kinds)
+        self._camera_period = 1.0 / camera_hz
+        self._next_camera = 0.0
+        self._view: frozenset[str] = frozenset()
+        self._attached: set[tuple[str, str, str]] = set()
+
+    @property
+    def robot(self) -> Any:
+        return self.episode.robot
+
+    @property
+    def time(self) -> float:
+        return self.episode.time
+
+    @property
+    def control_period(self) -> float:
+        return float(self.episode.robot.control_period)
+
+    @property
+    def finished(self) -> bool:
+        return self.episode.finished
+
+    def perceive(self) -> tuple[Observation, Mapping[str, Any]]:
+        t = self.episode.time
+        truth = self.episode.ground_truth().relations
+        if t >= self._next_camera:
+            # The camera renders at its own rate; between renders the same entities are taken as in view.
+            seen = self.episode.perception.observe(truth, self.episode.relation_kinds)
+            self._view = seen.entities
+            self._next_camera = t + self._camera_period
+        view = set(self._view) | {"robot"}
+        relations = [r for r in truth if r[1] in view and r[2] in view]
+        if self.episode.robot.suction_holding():
+            held = self.episode.scene.entity_of.get(self.episode.robot.held_body)
+            if held is not None:
+                view.add(held)
+                relations.append(("attached", "robot", held))
+        obs = Observation.build(t, relations, self.vocabulary, self.observability, view)
+        return obs, self.episode.variables()
+
+    def step(self) -> None:
+        self.episode.step_physics(1)
+
+    def outcome(self) -> Mapping[str, Any]:
+        return self.episode.outcome().record_fields()
+
+    def activity(self) -> str | None:
+        doing = getattr(self.episode.worker, "doing", None)
+        return str(doing) if doing else None
+
+
+def compile_for(policy: str | Path, guards: str | Path | None, perception: str | Path | None,
+                model: str | None = None) -> CompiledPolicy:
+    loaded = load_policy(policy)
+    esec = loaded.model(model)
+    observability = load_observability(perception if perception else shipped("perception.yaml"))
+    guard_set = load_guards(guards) if guards else None
+    return compile_tree(esec, guard_set, observability)
+
+
+def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels: int = 1, task: str = "panels",
+                tick_hz: float = 30.0, camera_hz: float = 10.0, log_path: str | Path | None = None,
+                gui: bool = False, perception: str | None = None, episode: Episode | None = None,
+                max_time: float | None = None, on_tick: Any = None, **log_header: Any) -> RunResult:
+    """One episode of the executive in the sim (a given ``episode`` is reset and reused: much cheaper)."""
+    own = episode is None
+    ep = episode or Episode(task, panels=panels, gui=gui, perception=perception)
+    try:
+        ep.reset(subject, seed=seed)
+        world = SimWorld(ep, compiled.maker.observability, camera_hz=camera_hz)
+        compiled.maker.reset()
+        log = RunLog(log_path, task=task, panels=ep.task.panels, subject=subject.index, seed=seed,
+                     strategy=subject.strategy, tick_hz=tick_hz, **log_header)
+        runtime = Runtime(compiled, world, tick_hz=tick_hz, log=log, on_tick=on_tick)
+        return runtime.run(max_time=max_time)
+    finally:
+        if own:
+            ep.close()
+
+
+# ------------------------------------------------------------------------------------------------ CLI
+
+
+def add_parsers(subparsers: Any) -> None:
+    p = subparsers.add_parser("run", help="run the executive against the simulated world (headless by default)")
+    p.add_argument("--policy", help="policy file (default: the shipped panel-installation policy)")
+    p.add_argument("--guards", help="guard file (default: the shipped guards.yaml)")
+    p.add_argument("--no-guards", action="store_true", help="run without guards (unsafe: for experiments only)")
+    p.add_argument("--perception", help="perceptible relations YAML (default: the shipped perception.yaml)")
+    p.add_argument("--model", help="which model of the policy (default: the first)")
+    p.add_argument("--panels", type=int, default=1, help="number of panels (1..4)")
+    p.add_argument("--subject", type=int, default=0, help="subject index of the simulated worker")
+    p.add_argument("--strategy", choices=STRATEGIES, help="override the subject's strategy")
+    p.add_argument("--plain", action="store_true", help="a clean subject: no rollback, mistake or hesitation")
+    p.add_argument("--seed", type=int, default=0, help="seed of the episode's randomness")
+    p.add_argument("--tick-hz", type=float, default=30.0, help="tree tick rate (default 30)")
+    p.add_argument("--camera", choices=("segmentation", "frustum"), help="camera model")
+    p.add_argument("--log", default="out/run.jsonl", help="run log to write (default out/run.jsonl)")
+    p.add_argument("--picture", help="also draw the tree (PNG/SVG/DOT) with its final statuses")
+    p.add_argument("--tree", action="store_true", help="print the tree with statuses at every decision change")
+    p.add_argument("--gui", action="store_true", help="open the PyBullet GUI")
+    p.add_argument("--quiet", action="store_true", help="no live progress line")
+    p.set_defaults(func=run_main)
+
+
+def run_main(args: argparse.Namespace) -> int:
+    """Exit 0 when the task succeeded, 1 when it did not, 2 on bad input."""
+    import py_trees
+
+    policy = args.policy or shipped("policy.yaml")
+    guards = None if args.no_guards else (args.guards or shipped("guards.yaml"))
+    compiled = compile_for(policy, guards, args.perception, args.model)
+    subject = Subject.draw(args.subject, args.seed, args.strategy)
+    if args.plain:
+        subject = subject.plain()
+    Path(args.log).parent.mkdir(parents=True, exist_ok=True)
+    last_line = [""]
+    last_decision: list[Any] = [None]
+    start = time.perf_counter()
+
+    def on_tick(rt: Runtime) -> None:
+        ctx = rt.compiled.context
+        d = ctx.decision
+        if args.tree and d is not None and (d.behaviour, ctx.active) != last_decision[0]:
+            last_decision[0] = (d.behaviour, ctx.active)
+            print(py_trees.display.unicode_tree(rt.root, show_status=True))
+        if not args.quiet and sys.stdout.isatty() and rt.ticks % 5 == 0:
+            line = (f"\rt={rt.world.time:6.1f}s  decision={d.behaviour if d else '-':<11} "
+                    f"active={ctx.active or '-':<11} {rt._feedback()[:60]:<60}")
+            if line != last_line[0]:
+                sys.stdout.write(line)
+                sys.stdout.flush()
+                last_line[0] = line
+
+    result = run_episode(compiled, subject=subject, seed=args.seed, panels=args.panels, tick_hz=args.tick_hz,
+                         log_path=args.log, gui=args.gui, perception=args.camera, on_tick=on_tick,
+                         policy=str(policy), guards=str(guards) if guards else None)
+    if not args.quiet and sys.stdout.isatty():
+        sys.stdout.write("\n")
+    wall = time.perf_counter() - start
+    verdict = "success" if result.success else f"failure ({result.outcome.get('reason')})"
+    print(f"{verdict}: {args.panels} panel(s), subject {args.subject} ({subject.strategy}), seed {args.seed}, "
+          f"{result.sim_time:.1f} s simulated in {wall:.1f} s, {result.ticks} ticks; run log {args.log}")
+    if args.picture:
+        from executive.display import render_tree
+
+        written = render_tree(compiled.root, args.picture)
+        print(f"tree picture {written}")
+    return 0 if result.success else 1

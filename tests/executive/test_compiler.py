@@ -1,0 +1,279 @@
+"""The compiled tree, ticked against a fake world with fake skills: the status of every node that matters.
+
+Legend per tick: decision (from the observation), then the expected status of the nodes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import pytest
+from py_trees.common import Status
+
+from executive.compiler import Activity, compile_tree, guard_schema
+from executive.esec import ESECModel
+from executive.guards import load_guards
+from executive.learning import learn_model
+from executive.matching import Observation
+from executive.observability import Observability, PerceptibleRule
+from executive.recording import read_recording
+from executive.runtime import Runtime
+from executive.world import Vocabulary
+from tests.demo_builder import write_demo
+
+PERCEPTION = Observability((PerceptibleRule("contact"), PerceptibleRule("attached", ("robot", "panel"))))
+GUARDS = Path(__file__).resolve().parents[2] / "policies" / "panel_installation" / "guards.yaml"
+SAFE = {"worker_robot_distance": 3.0, "robot_speed": 0.0, "nails_on_held_panel": 0}
+
+
+class FakeStatus:
+    def __init__(self, value: str) -> None:
+        self.value = value
+
+
+class FakeSkill:
+    """Takes ``cycles`` control cycles; ``stop()`` brakes for ``brake`` cycles; can be told to fail."""
+
+    def __init__(self, name: str, cycles: int = 20, brake: int = 5, fail: bool = False) -> None:
+        self.name = name
+        self.cycles, self.brake, self.fail = cycles, brake, fail
+        self.status: FakeStatus | None = None
+        self.feedback_message = ""
+        self.at_rest = True
+        self.starts: list[Mapping[str, Any]] = []
+        self.stops = 0
+
+    def setup(self, robot: object) -> None:
+        pass
+
+    def start(self, goal: Mapping[str, Any]) -> None:
+        self.starts.append(dict(goal))
+        self.status, self.at_rest, self._left, self._braking = FakeStatus("RUNNING"), False, self.cycles, None
+
+    def step(self) -> FakeStatus:
+        assert self.status is not None
+        if self._braking is not None:
+            self._braking -= 1
+            if self._braking <= 0:
+                self.status, self.at_rest, self.feedback_message = FakeStatus("FAILURE"), True, "stopped"
+            return self.status
+        self._left -= 1
+        if self._left <= 0:
+            self.at_rest = True
+            self.status = FakeStatus("FAILURE" if self.fail else "SUCCESS")
+            self.feedback_message = "no panel at the cup" if self.fail else "done"
+        return self.status
+
+    def stop(self) -> None:
+        self.stops += 1
+        self._braking = self.brake
+
+
+class FakeWorld:
+    control_period = 1.0 / 240.0
+    robot = object()
+    finished = False
+
+    def __init__(self, vocabulary: Vocabulary) -> None:
+        self.vocabulary = vocabulary
+        self.time = 0.0
+        self.relations: frozenset = frozenset()
+        self.variables = dict(SAFE)
+
+    def show(self, relations: frozenset, **variables: float) -> None:
+        self.relations = relations
+        self.variables = {**SAFE, **variables}
+
+    def perceive(self) -> tuple[Observation, Mapping[str, Any]]:
+        return Observation.build(self.time, self.relations, self.vocabulary, PERCEPTION), self.variables
+
+    def step(self) -> None:
+        self.time += self.control_period
+
+    def outcome(self) -> Mapping[str, Any]:
+        return {"success": False, "reason": "incomplete"}
+
+    def activity(self) -> str | None:
+        return None
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory: pytest.TempPathFactory) -> tuple[ESECModel, Vocabulary]:
+    rec = read_recording(write_demo(tmp_path_factory.mktemp("demo") / "demo.jsonl"))
+    return learn_model(rec)[0], rec.header.vocabulary
+
+
+class Harness:
+    def __init__(self, model: ESECModel, vocab: Vocabulary, **skill_options: Any) -> None:
+        self.model = model
+        self.world = FakeWorld(vocab)
+        self.skills: dict[str, FakeSkill] = {}
+        guards = load_guards(GUARDS, guard_schema(model))
+        self.compiled = compile_tree(model, guards, PERCEPTION)
+
+        def factory(name: str, robot_model: str) -> FakeSkill:
+            self.skills[name] = FakeSkill(name, **skill_options.get(name, {}))
+            return self.skills[name]
+
+        self.runtime = Runtime(self.compiled, self.world, tick_hz=30.0, skill_factory=factory)
+        self.nodes = {n.name: n for n in self.compiled.root.iterate()}
+
+    def state(self, behaviour: str, after: bool = False) -> frozenset:
+        t = next(t for t in self.model.robot_transitions if t.behaviour == behaviour)
+        return self.model.states[t.target if after else t.source].graph.relations
+
+    def tick(self, cycles: int | None = None) -> Status:
+        status = self.runtime.tick()
+        for _ in range(self.runtime.steps_per_tick if cycles is None else cycles):
+            self.runtime.driver.step()
+            self.world.step()
+        return status
+
+    def status(self, name: str) -> Status:
+        return self.nodes[name].status
+
+
+def test_the_tree_reads_like_the_policy(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo)
+    act = h.nodes["act"]
+    assert [c.name for c in act.children] == ["done?", "grasp", "position", "release", "reposition", "wait"]
+    assert h.nodes["guard: separation (position)"].expression.startswith("(worker_robot_distance >=")
+    assert h.nodes["guard: nailed_before_release (release)"].parent.name == "release"
+    assert [c.name for c in h.nodes["grasp"].children] == ["decided: grasp", "grasp()"]
+    names = [n.name for n in h.compiled.root.iterate()]
+    assert len(names) == len(set(names))  # names key the run log's statuses
+
+
+def test_decision_starts_the_skill_and_ambiguity_does_not_drop_it(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo, grasp={"cycles": 100})
+    h.world.show(h.state("grasp"))
+    # tick 1: decision grasp -> decided: grasp SUCCESS, grasp RUNNING, wait not ticked, root RUNNING
+    assert h.tick() == Status.RUNNING
+    assert h.status("decided: grasp") == Status.SUCCESS
+    assert h.status("grasp()") == Status.RUNNING
+    assert h.status("wait") == Status.INVALID
+    assert h.skills["grasp"].starts == [{}]
+    # tick 2: the observation is momentarily ambiguous (nothing matches) -> grasp keeps running
+    h.world.show(frozenset())
+    assert h.tick() == Status.RUNNING
+    assert h.compiled.context.decision.behaviour == "wait"
+    assert h.status("grasp()") == Status.RUNNING and h.status("wait") == Status.INVALID
+    assert h.skills["grasp"].stops == 0
+    # ticks until the skill succeeds: the event is logged and nothing owns the robot
+    h.world.show(h.state("grasp", after=True))
+    for _ in range(20):
+        h.tick()
+    assert [e["event"] for e in h.compiled.context.events] == ["skill_started", "skill_succeeded"]
+    assert h.compiled.context.active is None
+    assert h.status("wait") == Status.RUNNING
+
+
+def test_a_guard_turning_false_halts_the_skill_and_the_tree_waits_then_resumes(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo, position={"cycles": 200, "brake": 10})
+    h.world.show(h.state("position"))
+    assert h.tick() == Status.RUNNING and h.status("position()") == Status.RUNNING
+    # The worker steps close: separation false -> guard FAILURE, skill halted, wait RUNNING, root RUNNING.
+    h.world.show(h.state("position"), worker_robot_distance=0.4, robot_speed=0.5)
+    assert h.tick() == Status.RUNNING
+    assert h.status("position") == Status.FAILURE
+    assert h.status("wait") == Status.RUNNING
+    assert h.skills["position"].stops == 1
+    assert h.compiled.context.activity is Activity.HALTED and h.compiled.context.active == "position"
+    assert "separation" in h.nodes["wait"].feedback_message
+    # While halted, a decision for another behaviour cannot take the robot.
+    h.world.show(h.state("grasp"), worker_robot_distance=0.4)
+    h.tick()
+    assert h.status("decided: grasp") == Status.FAILURE
+    # The worker steps back: the guard holds, position resumes (started again from where the robot is).
+    h.world.show(h.state("position"))
+    assert h.tick() == Status.RUNNING
+    assert h.status("guard: separation (position)") == Status.RUNNING and h.status("position()") == Status.RUNNING
+    assert len(h.skills["position"].starts) == 2
+    events = [e["event"] for e in h.compiled.context.events]
+    assert events == ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
+
+
+def test_a_halted_skill_brakes_to_rest_before_it_is_started_again(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo, position={"cycles": 200, "brake": 30})
+    h.world.show(h.state("position"))
+    h.tick()
+    h.world.show(h.state("position"), worker_robot_distance=0.4, robot_speed=0.5)
+    h.tick(cycles=1)  # halted, braking takes 30 cycles
+    h.world.show(h.state("position"))
+    h.tick(cycles=1)
+    assert h.status("position()") == Status.RUNNING
+    assert "come to rest" in h.nodes["position()"].feedback_message
+    assert len(h.skills["position"].starts) == 1
+    for _ in range(5):
+        h.tick()
+    assert len(h.skills["position"].starts) == 2
+
+
+def test_release_waits_for_the_nails(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo)
+    h.world.show(h.state("release"), nails_on_held_panel=1)
+    h.tick()
+    assert h.compiled.context.decision.behaviour == "release"
+    assert h.status("release") == Status.FAILURE and h.status("wait") == Status.RUNNING
+    assert "nails_on_held_panel" in h.nodes["wait"].feedback_message
+    assert "release" not in h.skills or h.skills["release"].starts == []
+    h.world.show(h.state("release"), nails_on_held_panel=4)
+    h.tick()
+    assert h.status("release()") == Status.RUNNING
+
+
+@pytest.mark.parametrize("relations", [frozenset(), None], ids=["no match", "ambiguous"])
+def test_no_match_or_ambiguity_means_wait(demo: tuple[ESECModel, Vocabulary], relations: frozenset | None) -> None:
+    h = Harness(*demo)
+    if relations is None:
+        # 3 of 4 nails seen: the 3-nail state (the worker acts) and the 4-nail state (release) both match.
+        release = h.state("release")
+        relations = frozenset(r for r in release if "nail_3" not in r)
+    h.world.show(relations)
+    assert h.tick() == Status.RUNNING
+    assert h.compiled.context.decision.behaviour == "wait"
+    assert h.status("wait") == Status.RUNNING
+    assert all(s.starts == [] for s in h.skills.values())
+
+
+def test_a_skill_failure_is_reported_and_not_repeated_blindly(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo, grasp={"cycles": 3, "fail": True})
+    h.world.show(h.state("grasp"))
+    h.tick()
+    for _ in range(5):
+        h.tick()
+    ctx = h.compiled.context
+    assert [e["event"] for e in ctx.events] == ["skill_started", "skill_failed"]
+    assert "no panel at the cup" in ctx.events[-1]["detail"]
+    assert h.status("wait") == Status.RUNNING and "grasp failed" in h.nodes["wait"].feedback_message
+    assert len(h.skills["grasp"].starts) == 1
+    # A new observation of the same state is a new key frame: the robot may try again.
+    h.world.show(frozenset())
+    h.tick()
+    h.world.show(h.state("grasp"))
+    h.tick()
+    assert len(h.skills["grasp"].starts) == 2
+
+
+def test_the_root_succeeds_when_only_the_final_state_matches(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo)
+    h.world.show(h.model.states[h.model.final].graph.relations)
+    assert h.tick() == Status.SUCCESS
+    assert h.status("done?") == Status.SUCCESS
+
+
+def test_parameters_named_like_variables_take_their_value(demo: tuple[ESECModel, Vocabulary]) -> None:
+    model, vocab = demo
+    model.variables = {**model.variables, "slot": "index"}
+    h = Harness(model, vocab)
+    h.world.show(h.state("position"), slot=2)
+    h.tick()
+    assert h.skills["position"].starts == [{"slot": 2}]
+
+
+def test_a_tree_can_be_built_without_a_robot(demo: tuple[ESECModel, Vocabulary]) -> None:
+    compiled = compile_tree(demo[0], None, PERCEPTION)
+    assert compiled.root.name == "wrc executive"
+    assert [c.name for c in compiled.root.children] == ["perceive", "decide", "act"]
