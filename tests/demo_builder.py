@@ -13,7 +13,7 @@ from executive.recording import RecordingWriter
 from executive.world import Category, Entity
 
 RELATIONS = {"contact": "spatial", "holding": "kinematic", "attached": "kinematic", "fixed": "kinematic"}
-VARIABLES = {"worker_robot_distance": "m", "robot_speed": "m/s", "nails_on_held_panel": "count"}
+VARIABLES = {"worker_robot_distance": "m", "robot_speed": "m/s", "approach_speed": "m/s", "nails_on_held_panel": "count"}
 
 
 def entities(panels: int = 1, nails: int = 4) -> list[Entity]:
@@ -87,7 +87,8 @@ def write_demo(
                 if flicker and frame_no % 17 == 5:
                     shown.discard(("contact", "floor", "worker"))
                 nails = sum(1 for r in rels if r[0] == "fixed" and r[2] == "panel_0")
-                rec.frame(t, shown, {"worker_robot_distance": 1.5, "robot_speed": 0.0, "nails_on_held_panel": nails})
+                rec.frame(t, shown, {"worker_robot_distance": 1.5, "robot_speed": 0.0, "approach_speed": 0.0,
+                                     "nails_on_held_panel": nails})
                 t = round(t + dt, 6)
                 frame_no += 1
 

@@ -31,6 +31,7 @@ PANEL_SCHEMA = GuardSchema(
         "worker_robot_distance": "m",
         "robot_speed": "m/s",
         "worker_speed": "m/s",
+        "approach_speed": "m/s",
         "nails_on_held_panel": "count",
         "panel_pose_error": "m",
         "slot": "count",
@@ -590,9 +591,9 @@ def test_unknown_shipped_policy() -> None:
         shipped_guards("bricklaying")
 
 
-def protective_distance(v_r: float) -> float:
+def protective_distance(v_r: float, v_approach: float = 1.6) -> float:
     """ISO/TS 15066 S_p with the shipped parameters, computed independently of the guard file."""
-    v_h, t_r, t_s, c, z = 1.6, 0.1, 0.3, 0.2, 0.1
+    v_h, t_r, t_s, c, z = max(v_approach, 0.5), 0.1, 0.3, 0.2, 0.1
     return v_h * (t_r + t_s) + v_r * t_r + v_r * t_s / 2 + c + z
 
 
@@ -603,17 +604,28 @@ def protective_distance(v_r: float) -> float:
      (1.15, 1.0, False), (1.2, 1.0, True)],
 )
 def test_separation(shipped: GuardSet, distance: float, speed: float, expected: bool) -> None:
-    context = GuardContext({"worker_robot_distance": distance, "robot_speed": speed})
+    context = GuardContext({"worker_robot_distance": distance, "robot_speed": speed, "approach_speed": 1.6})
+    assert shipped.evaluate("separation", context) is expected
+
+
+@pytest.mark.parametrize(("distance", "approach", "expected"),
+                         [(0.6, 0.0, True), (0.45, 0.0, False), (0.6, 1.0, False), (0.75, 1.0, True)])
+def test_separation_uses_the_measured_approach_speed_with_a_floor(
+    shipped: GuardSet, distance: float, approach: float, expected: bool
+) -> None:
+    assert protective_distance(0.0, approach) < distance if expected else protective_distance(0.0, approach) > distance
+    context = GuardContext({"worker_robot_distance": distance, "robot_speed": 0.0, "approach_speed": approach})
     assert shipped.evaluate("separation", context) is expected
 
 
 def test_separation_explains_why_it_is_false(shipped: GuardSet) -> None:
-    context = GuardContext({"worker_robot_distance": 0.5, "robot_speed": 0.5})
+    context = GuardContext({"worker_robot_distance": 0.5, "robot_speed": 0.5, "approach_speed": 1.6})
     explanation = shipped.explain("separation", context)
     assert not explanation.value
     assert explanation.terms == ("worker_robot_distance = 0.5 m < 1.065 m",)
     assert str(explanation) == "separation: false: worker_robot_distance = 0.5 m < 1.065 m"
-    assert shipped.explain("separation", GuardContext({"worker_robot_distance": 3, "robot_speed": 0.5})).value
+    assert shipped.explain("separation", GuardContext({"worker_robot_distance": 3, "robot_speed": 0.5,
+                                                        "approach_speed": 1.6})).value
 
 
 def test_nailed_before_release(shipped: GuardSet) -> None:
@@ -623,7 +635,8 @@ def test_nailed_before_release(shipped: GuardSet) -> None:
 
 
 def test_failing(shipped: GuardSet) -> None:
-    context = GuardContext({"worker_robot_distance": 3.0, "robot_speed": 0.5, "nails_on_held_panel": 0})
+    context = GuardContext({"worker_robot_distance": 3.0, "robot_speed": 0.5, "approach_speed": 1.6,
+                            "nails_on_held_panel": 0})
     assert shipped.failing(shipped.attached("position"), context) == []
     (failed,) = shipped.failing(shipped.attached("release"), context)
     assert failed.guard == "nailed_before_release"

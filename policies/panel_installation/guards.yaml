@@ -6,7 +6,10 @@ parameters:
   # Speed and separation monitoring, ISO/TS 15066:2016 clause 5.5.4 (distance terms from ISO 13855):
   #
   #   S_p = S_h + S_r + S_s + C + Z_d + Z_r            protective separation distance
-  #   S_h = v_h * (T_r + T_s)    the worker keeps walking while the robot reacts and stops
+  #   S_h = v_h * (T_r + T_s)    the worker keeps walking while the robot reacts and stops; v_h is the measured
+  #                              speed at which the worker closes in (approach_speed), never taken below
+  #                              min_human_speed (dynamic SSM; use the constant 1.6 m/s of ISO 13855 where the
+  #                              worker's speed is not measured)
   #   S_r = v_r * T_r            the robot keeps moving at its current speed until it reacts
   #   S_s = v_r * T_s / 2        the robot's stopping distance, for a constant deceleration from v_r to 0
   #                              in T_s (replace by a measured stopping-distance variable where there is one)
@@ -14,7 +17,7 @@ parameters:
   #   Z_d + Z_r                  position uncertainty of the worker (sensing) and of the robot (measurement)
   #
   # The robot may move only while the measured worker-robot distance is at least S_p.
-  human_speed: 1.6 m/s          # v_h: ISO 13855 walking speed; use 2.0 m/s where hands reach within 0.5 m
+  min_human_speed: 0.5 m/s      # floor on v_h: a worker standing still may start walking
   reaction_time: 0.1 s          # T_r: sensing + executive tick + controller latency
   stopping_time: 0.3 s          # T_s: from the stop command to standstill at the current speed
   intrusion_distance: 0.2 m     # C
@@ -25,10 +28,10 @@ guards:
   separation:
     description: >-
       No chassis or arm motion while the worker is closer than the protective separation distance
-      S_p = v_h (T_r + T_s) + v_r T_r + v_r T_s / 2 + C + Z_d + Z_r.
+      S_p = v_h (T_r + T_s) + v_r T_r + v_r T_s / 2 + C + Z_d + Z_r, v_h = max(approach speed, 0.5 m/s).
     expr: >-
       worker_robot_distance >=
-        human_speed * (reaction_time + stopping_time)
+        max(approach_speed, min_human_speed) * (reaction_time + stopping_time)
         + robot_speed * reaction_time
         + robot_speed * stopping_time / 2
         + intrusion_distance + uncertainty
