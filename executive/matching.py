@@ -123,6 +123,7 @@ class _CompiledState:
     count_by_type: Counter[str]
     degree: dict[str, int]
     required_neighbours: dict[str, tuple[str, ...]]  # learned entity -> those it must be seen related to
+    done_at: dict[str, int]  # type -> search position of its last learned entity
 
 
 def _describe(labels: Iterable[Label], u: str, v: str) -> str:
@@ -176,8 +177,9 @@ class StaticMatcher:
         for (u, v), req in required.items():
             if req:
                 required_neighbours.setdefault(u, []).append(v)
+        done_at = {types[e]: k for k, e in enumerate(order)}
         return _CompiledState(state_id, tuple(order), types, labels, required, counts, dict(degree),
-                              {u: tuple(vs) for u, vs in required_neighbours.items()})
+                              {u: tuple(vs) for u, vs in required_neighbours.items()}, done_at)
 
     # -------------------------------------------------------------------------------------------- matching
 
@@ -262,25 +264,51 @@ class StaticMatcher:
                     return False
             return True
 
+        def loose_neighbour(o: str, k: int) -> bool:
+            """Rule 3, early: o (just bound, not static) touches an unbound entity of a type already done."""
+            for x in neighbours.get(o, ()):
+                if x not in used and cs.done_at.get(obs.types[x], -1) < k:
+                    fail(k, lambda: f"observed relation between {o} and {x} is not explained by the state "
+                                    f"(the state does not explain it)")
+                    return True
+            return False
+
+        def type_done_loose(t: str, k: int) -> bool:
+            """Rule 3, early: once every learned entity of type t is placed, its unbound observed entities must
+            not touch a bound agent or movable."""
+            for x in by_type.get(t, ()):
+                if x in used:
+                    continue
+                for p in neighbours.get(x, ()):
+                    if p in used and categories[p] is not Category.STATIC:
+                        as_u = inverse[p]
+                        fail(k, lambda: f"observed relation between {p} (as {as_u}) and {x} is not "
+                                        "explained by the state (the state does not explain it)")
+                        return True
+            return False
+
         def search(k: int) -> bool:
             if k == len(order):
                 return explained(k)
             u = order[k]
             t = cs.types[u]
+            last_of_type = cs.done_at[t] == k
             for o in by_type.get(t, ()):
                 if o in used or not consistent(u, o, k):
                     continue
                 binding[u] = o
                 inverse[o] = u
                 used.add(o)
-                if search(k + 1):
+                ok = not (categories[o] is not Category.STATIC and loose_neighbour(o, k))
+                ok = ok and not (last_of_type and type_done_loose(t, k))
+                if ok and search(k + 1):
                     return True
                 del binding[u]
                 del inverse[o]
                 used.discard(o)
             if unbound[t] < slack.get(t, 0):
                 unbound[t] += 1
-                if search(k + 1):
+                if not (last_of_type and type_done_loose(t, k)) and search(k + 1):
                     return True
                 unbound[t] -= 1
             elif not by_type.get(t):

@@ -753,6 +753,7 @@ def test_cli_with_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str], mon
 
     fake.load_policy = lambda path: Policy()  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, "executive.policy", fake)
+    monkeypatch.setattr("executive.policy", fake)
     path = tmp_path / "g.yaml"
     path.write_text(guard_file({"g": "slto > 1"}))
     assert guards_check_main([str(path), "--policy", "p"]) == 1

@@ -1,0 +1,331 @@
+"""The run log format ``wrc-run/1``: what the executive saw, decided and did at every tick (JSON Lines).
+
+The runtime writes it; :func:`read_runlog` reads it back for pictures (``wrc viz run``, ``wrc viz tree --runlog``)
+and checks the whole file first, reporting every problem as ``FILE:LINE: field: expected ..., found ...`` like the
+recording reader. A truncated last line (the run was interrupted) is a warning and the rest of the file is used.
+
+::
+
+    {"kind": "runlog", "format": "wrc-run/1", "policy": PATH, "guards": PATH, "task": ..., "subject": N, "seed": S,
+     "tick_hz": 30}
+    {"kind": "tick", "t": 1.23, "observed": [ids], "relations": [[type, a, b], ...], "static": [state ids],
+     "dynamic": [state ids], "decision": "grasp" | "wait", "note": "...", "active": "grasp" | null,
+     "guards": {"separation": true, ...}, "statuses": {"<node name>": "RUNNING" | "SUCCESS" | "FAILURE" | "INVALID"},
+     "feedback": "...", "worker": "<what the worker is doing>" | null}
+    {"kind": "event", "t": ..., "event": "skill_started" | "skill_succeeded" | "skill_failed" | "skill_halted"
+     | "guard_false" | ..., "behaviour": ..., "detail": ...}
+    {"kind": "outcome", "t": ..., "success": true | false, "reason": ..., ...}
+"""
+
+from __future__ import annotations
+
+import bisect
+import json
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+FORMAT = "wrc-run/1"
+STATUSES = ("RUNNING", "SUCCESS", "FAILURE", "INVALID")
+"""The py_trees statuses a tick record may give a node."""
+EVENTS = ("skill_started", "skill_resumed", "skill_succeeded", "skill_failed", "skill_halted", "guard_false")
+"""The events the pictures know; other event names are read and kept, and drawn as plain marks."""
+
+
+class RunLogError(ValueError):
+    """A run log that cannot be used; ``problems`` holds one ``FILE:LINE: field: ...`` line per problem."""
+
+    def __init__(self, path: str | os.PathLike[str], problems: list[str]) -> None:
+        self.path = str(path)
+        self.problems = problems
+        shown = "\n".join(problems[:50])
+        more = f"\n... and {len(problems) - 50} more" if len(problems) > 50 else ""
+        super().__init__(f"{path}: {len(problems)} problem(s) in run log:\n{shown}{more}")
+
+
+@dataclass(frozen=True)
+class RunHeader:
+    policy: str | None
+    guards: str | None
+    task: str | None
+    tick_hz: float | None
+    extra: Mapping[str, Any] = field(default_factory=dict)
+    """Everything else in the header (subject, seed, ...), as read."""
+
+
+@dataclass(frozen=True)
+class Tick:
+    t: float
+    decision: str
+    line: int
+    note: str | None = None
+    active: str | None = None
+    guards: Mapping[str, bool] = field(default_factory=dict)
+    statuses: Mapping[str, str] = field(default_factory=dict)
+    feedback: str | None = None
+    worker: str | None = None
+    observed: tuple[str, ...] = ()
+    relations: tuple[tuple[str, str, str], ...] = ()
+    static: tuple[str, ...] = ()
+    dynamic: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Event:
+    t: float
+    event: str
+    behaviour: str | None
+    detail: str
+    line: int
+
+
+@dataclass(frozen=True)
+class Outcome:
+    t: float
+    success: bool
+    reason: str
+    line: int
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RunLog:
+    path: str
+    header: RunHeader
+    ticks: list[Tick]
+    events: list[Event]
+    outcome: Outcome | None
+    others: list[dict[str, Any]]
+    """Records of other kinds, kept as read."""
+    warnings: list[str]
+
+    @property
+    def start(self) -> float:
+        times = [x.t for x in self.ticks] + [e.t for e in self.events]
+        return min(times) if times else 0.0
+
+    @property
+    def end(self) -> float:
+        times = [x.t for x in self.ticks] + [e.t for e in self.events]
+        if self.outcome is not None:
+            times.append(self.outcome.t)
+        return max(times) if times else 0.0
+
+    def tick_at(self, t: float) -> Tick:
+        """The last tick at or before ``t`` (the first tick when ``t`` is earlier); raises ``ValueError`` for a run
+        log without ticks."""
+        if not self.ticks:
+            raise ValueError(f"{self.path}: the run log has no tick records")
+        times = [x.t for x in self.ticks]
+        index = bisect.bisect_right(times, t) - 1
+        return self.ticks[max(index, 0)]
+
+    def guard_names(self) -> list[str]:
+        """Every guard named in any tick, in order of first appearance."""
+        seen: dict[str, None] = {}
+        for tick in self.ticks:
+            for name in tick.guards:
+                seen.setdefault(name, None)
+        return list(seen)
+
+
+# --------------------------------------------------------------------------------------------------- reading
+
+
+class _Problems:
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.items: list[str] = []
+
+    def add(self, line: int, fieldname: str, expected: str, found: Any) -> None:
+        shown = json.dumps(found) if not isinstance(found, str) or len(found) < 80 else json.dumps(found[:77] + "...")
+        self.items.append(f"{self.path}:{line}: {fieldname}: expected {expected}, found {shown}")
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _optional_str(rec: Mapping[str, Any], key: str, line: int, problems: _Problems) -> str | None:
+    value = rec.get(key)
+    if value is not None and not isinstance(value, str):
+        problems.add(line, key, "a string or null", value)
+        return None
+    return value
+
+
+def _str_list(rec: Mapping[str, Any], key: str, line: int, problems: _Problems) -> tuple[str, ...]:
+    value = rec.get(key, [])
+    if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
+        problems.add(line, key, "a list of strings", value)
+        return ()
+    return tuple(value)
+
+
+def _parse_header(rec: Mapping[str, Any], line: int, problems: _Problems) -> RunHeader | None:
+    n = len(problems.items)
+    if rec.get("format") != FORMAT:
+        problems.add(line, "format", f'"{FORMAT}"', rec.get("format"))
+    policy = _optional_str(rec, "policy", line, problems)
+    guards = _optional_str(rec, "guards", line, problems)
+    task = _optional_str(rec, "task", line, problems)
+    tick_hz = rec.get("tick_hz")
+    if tick_hz is not None and not (_is_number(tick_hz) and tick_hz > 0):
+        problems.add(line, "tick_hz", "a positive number of ticks per second", tick_hz)
+    if len(problems.items) > n:
+        return None
+    extra = {k: v for k, v in rec.items() if k not in ("kind", "format", "policy", "guards", "task", "tick_hz")}
+    return RunHeader(policy, guards, task, float(tick_hz) if tick_hz is not None else None, extra)
+
+
+def _parse_tick(rec: Mapping[str, Any], t: float, line: int, problems: _Problems) -> Tick | None:
+    n = len(problems.items)
+    decision = rec.get("decision")
+    if not isinstance(decision, str) or not decision:
+        problems.add(line, "decision", 'a behaviour name or "wait"', decision)
+    note = _optional_str(rec, "note", line, problems)
+    active = _optional_str(rec, "active", line, problems)
+    feedback = _optional_str(rec, "feedback", line, problems)
+    worker = _optional_str(rec, "worker", line, problems)
+    guards = rec.get("guards", {})
+    if not isinstance(guards, dict) or not all(isinstance(v, bool) for v in guards.values()):
+        problems.add(line, "guards", "an object {guard name: true | false}", guards)
+        guards = {}
+    statuses = rec.get("statuses", {})
+    if not isinstance(statuses, dict):
+        problems.add(line, "statuses", f"an object {{node name: {' | '.join(STATUSES)}}}", statuses)
+        statuses = {}
+    for name, status in statuses.items():
+        if status not in STATUSES:
+            problems.add(line, f"statuses.{name}", f"one of {', '.join(STATUSES)}", status)
+    relations: list[tuple[str, str, str]] = []
+    raw_relations = rec.get("relations", [])
+    if not isinstance(raw_relations, list):
+        problems.add(line, "relations", "a list of [type, entity a, entity b]", raw_relations)
+        raw_relations = []
+    for i, item in enumerate(raw_relations):
+        if not (isinstance(item, list) and len(item) == 3 and all(isinstance(x, str) for x in item)):
+            problems.add(line, f"relations[{i}]", "[type, entity a, entity b] as three strings", item)
+            continue
+        relations.append((item[0], item[1], item[2]))
+    observed = _str_list(rec, "observed", line, problems)
+    static = _str_list(rec, "static", line, problems)
+    dynamic = _str_list(rec, "dynamic", line, problems)
+    if len(problems.items) > n:
+        return None
+    return Tick(t, decision, line, note, active, dict(guards), dict(statuses), feedback, worker, observed,
+                tuple(relations), static, dynamic)
+
+
+def _parse_event(rec: Mapping[str, Any], t: float, line: int, problems: _Problems) -> Event | None:
+    n = len(problems.items)
+    name = rec.get("event")
+    if not isinstance(name, str) or not name:
+        problems.add(line, "event", f"an event name ({', '.join(EVENTS)})", name)
+    behaviour = _optional_str(rec, "behaviour", line, problems)
+    detail = rec.get("detail")
+    if detail is not None and not isinstance(detail, str):
+        detail = json.dumps(detail)
+    if len(problems.items) > n:
+        return None
+    return Event(t, name, behaviour, detail or "", line)
+
+
+def _parse_outcome(rec: Mapping[str, Any], t: float, line: int, problems: _Problems) -> Outcome | None:
+    n = len(problems.items)
+    success = rec.get("success")
+    if not isinstance(success, bool):
+        problems.add(line, "success", "true or false", success)
+    reason = rec.get("reason")
+    if reason is not None and not isinstance(reason, str):
+        problems.add(line, "reason", "a string", reason)
+    if len(problems.items) > n:
+        return None
+    extra = {k: v for k, v in rec.items() if k not in ("kind", "t", "success", "reason")}
+    return Outcome(t, bool(success), reason or "", line, extra)
+
+
+def read_runlog(path: str | os.PathLike[str]) -> RunLog:
+    """Read and check a whole run log; raises :class:`RunLogError` listing every problem, ``FileNotFoundError``
+    when there is no such file."""
+    path_str = str(path)
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"{path_str}: no such run log")
+    problems = _Problems(path_str)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as err:
+        raise RunLogError(path_str, [f"{path_str}: cannot read: {err.strerror or err}"]) from err
+    except UnicodeDecodeError as err:
+        raise RunLogError(path_str, [f"{path_str}: not UTF-8 text: {err}"]) from err
+    lines = text.split("\n")
+    truncated_last = not text.endswith("\n")
+    warnings: list[str] = []
+    header: RunHeader | None = None
+    header_seen = False
+    ticks: list[Tick] = []
+    events: list[Event] = []
+    outcome: Outcome | None = None
+    others: list[dict[str, Any]] = []
+    last_t = -math.inf
+    for number, raw_line in enumerate(lines, start=1):
+        if not raw_line.strip():
+            continue
+        try:
+            rec = json.loads(raw_line)
+        except json.JSONDecodeError as err:
+            if number == len(lines) and truncated_last:
+                warnings.append(f"{path_str}:{number}: truncated last line ignored (the run was interrupted)")
+                continue
+            problems.add(number, "line", "one JSON object", f"invalid JSON ({err.msg} at column {err.colno})")
+            continue
+        if not isinstance(rec, dict):
+            problems.add(number, "line", "a JSON object", rec)
+            continue
+        kind = rec.get("kind")
+        if not isinstance(kind, str):
+            problems.add(number, "kind", "a string naming the record kind", kind)
+            continue
+        if not header_seen:
+            header_seen = True
+            if kind != "runlog":
+                problems.add(number, "kind", '"runlog" on the first record', kind)
+                break
+            header = _parse_header(rec, number, problems)
+            if header is None:
+                break
+            continue
+        if kind == "runlog":
+            problems.add(number, "kind", "a single runlog header, on the first line", kind)
+            continue
+        t = rec.get("t")
+        if not _is_number(t):
+            problems.add(number, "t", "a finite number of seconds", t)
+            continue
+        if t < last_t:
+            problems.add(number, "t", f"time not going backwards (>= {last_t})", t)
+        last_t = max(last_t, float(t))
+        if kind == "tick":
+            tick = _parse_tick(rec, float(t), number, problems)
+            if tick is not None:
+                ticks.append(tick)
+        elif kind == "event":
+            event = _parse_event(rec, float(t), number, problems)
+            if event is not None:
+                events.append(event)
+        elif kind == "outcome":
+            if outcome is not None:
+                problems.add(number, "kind", f"a single outcome (the first is on line {outcome.line})", kind)
+                continue
+            outcome = _parse_outcome(rec, float(t), number, problems)
+        else:
+            others.append(rec)
+    if not header_seen:
+        problems.items.append(f"{path_str}:1: kind: expected a runlog header first, found an empty file")
+    if problems.items:
+        raise RunLogError(path_str, problems.items)
+    assert header is not None
+    return RunLog(path_str, header, ticks, events, outcome, others, warnings)

@@ -1,0 +1,193 @@
+"""``wrc viz tree|esec|run`` and ``wrc export``: pictures of a policy and a run, and the tree as BehaviorTree.CPP XML.
+
+Self-contained: :func:`add_parsers` adds the sub-commands to the ``wrc`` parser; each sets ``func`` taking the
+parsed arguments and returning an exit code. A user's mistake (a missing file, an unknown extension, a bad run log)
+raises ``ValueError``/``FileNotFoundError`` with a message for the CLI to print. See ``docs/visualisation.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from executive.display import FORMATS, RENDERERS, picture_format
+
+SHIPPED_POLICY = ("panel_installation", "policy.yaml")
+
+
+def shipped_policy() -> Path:
+    """The policy shipped in the ``policies`` package (``policies/panel_installation/policy.yaml``)."""
+    path = Path(str(resources.files("policies").joinpath(*SHIPPED_POLICY)))
+    if not path.is_file():
+        raise FileNotFoundError(f"no shipped policy at {path}; give a policy file (wrc learn RECORDING -o POLICY)")
+    return path
+
+
+def _existing(path: str, what: str) -> str:
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"{path}: no such {what}")
+    return path
+
+
+def _load_model(policy: str | None, model: str | None) -> Any:
+    from executive.policy import load_policy
+
+    path = _existing(policy, "policy file") if policy else str(shipped_policy())
+    return load_policy(path).model(model)
+
+
+def _load_guards(path: str | None, model: Any, no_guards: bool, policy: str | None) -> Any:
+    """The guard file given; else ``guards.yaml`` beside the policy, else the one shipped for the model's task; checked
+    against the model. ``None`` with ``--no-guards`` or when there is none (said on standard error)."""
+    from executive.compiler import guard_schema
+    from executive.guards import load_guards, shipped_guards
+
+    if no_guards:
+        return None
+    if path is None:
+        beside = Path(policy).with_name("guards.yaml") if policy else shipped_policy().with_name("guards.yaml")
+        if beside.is_file():
+            path = str(beside)
+        else:
+            try:
+                path = str(shipped_guards(model.task))
+            except FileNotFoundError:
+                print(f"note: no guards (none beside the policy, none shipped for task {model.task!r}); "
+                      "give --guards FILE", file=sys.stderr)
+                return None
+    return load_guards(_existing(path, "guard file"), guard_schema(model))
+
+
+def _compile(model: Any, guards: Any) -> Any:
+    from executive.compiler import compile_tree
+
+    compiled = compile_tree(model, guards)
+    return getattr(compiled, "root", compiled)
+
+
+def _check_output(path: str, allowed: tuple[str, ...] = FORMATS) -> Path:
+    picture_format(path, allowed)
+    target = Path(path)
+    if not target.parent.is_dir():
+        raise FileNotFoundError(f"cannot write {target}: no directory {target.parent}")
+    return target
+
+
+def _report(rendered: Any) -> None:
+    print(f"wrote {rendered.path} ({rendered.renderer})")
+
+
+def cmd_viz_tree(args: argparse.Namespace) -> int:
+    from executive import display
+
+    target = _check_output(args.output)
+    model = _load_model(args.policy, args.model)
+    guards = _load_guards(args.guards, model, args.no_guards, args.policy)
+    root = _compile(model, guards)
+    statuses = None
+    title = f"{model.name}: compiled behaviour tree"
+    if args.at is not None and args.runlog is None:
+        raise ValueError("--at needs --runlog: the statuses come from a run log")
+    if args.runlog is not None:
+        from executive.runlog import read_runlog
+
+        log = read_runlog(args.runlog)
+        for warning in log.warnings:
+            print(f"warning: {warning}", file=sys.stderr)
+        at = args.at if args.at is not None else log.ticks[-1].t if log.ticks else 0.0
+        tick = log.tick_at(at)
+        statuses = dict(tick.statuses)
+        title += f" at t = {tick.t:g} s (decision {tick.decision}" + (f", active {tick.active})" if tick.active
+                                                                          else ")")
+    _report(display.render_tree(root, target, statuses=statuses, title=title, renderer=args.renderer))
+    return 0
+
+
+def cmd_viz_esec(args: argparse.Namespace) -> int:
+    from executive import display
+
+    target = _check_output(args.output)
+    model = _load_model(args.policy, args.model)
+    guards = _load_guards(args.guards, model, args.no_guards, args.policy)
+    _report(display.render_esec(model, target, guards=guards, renderer=args.renderer))
+    return 0
+
+
+def cmd_viz_run(args: argparse.Namespace) -> int:
+    from executive import display
+    from executive.runlog import read_runlog
+
+    target = _check_output(args.output, ("png", "svg"))
+    log = read_runlog(args.runlog)
+    for warning in log.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    _report(display.render_run(log, target))
+    return 0
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from executive.export import to_btcpp
+
+    if args.output is not None:
+        target = Path(args.output)
+        if not target.parent.is_dir():
+            raise FileNotFoundError(f"cannot write {target}: no directory {target.parent}")
+    model = _load_model(args.policy, args.model)
+    guards = _load_guards(args.guards, model, args.no_guards, args.policy)
+    root = _compile(model, guards)
+    xml = to_btcpp(root, tree_id=model.name, guards=guards, variables=model.variables)
+    if args.output is None:
+        sys.stdout.write(xml)
+    else:
+        Path(args.output).write_text(xml, encoding="utf-8")
+        print(f"wrote {args.output}", file=sys.stderr)
+    return 0
+
+
+def _policy_options(p: argparse.ArgumentParser, policy_optional: bool) -> None:
+    if policy_optional:
+        p.add_argument("policy", nargs="?", help="policy file (default: the shipped panel_installation policy)")
+    else:
+        p.add_argument("policy", help="policy file (YAML)")
+    p.add_argument("--model", help="which model of the policy (default: the first)")
+    p.add_argument("--guards", help="guard file (default: guards.yaml beside the policy, else the one shipped "
+                                    "for the policy's task)")
+    p.add_argument("--no-guards", action="store_true", help="compile without guards")
+
+
+def add_parsers(subparsers: Any) -> None:
+    """Add ``viz`` (``tree``, ``esec``, ``run``) and ``export`` to the ``wrc`` sub-command collection."""
+    viz = subparsers.add_parser("viz", help="draw the compiled tree, the ESEC graph or a run (PNG, SVG, DOT)")
+    pictures = viz.add_subparsers(dest="viz_command", metavar="PICTURE")
+    pictures.required = True
+    formats = ", ".join(f".{f}" for f in FORMATS)
+
+    p = pictures.add_parser("tree", help="the compiled behaviour tree, with guard expressions; statuses from a run")
+    _policy_options(p, policy_optional=True)
+    p.add_argument("-o", "--output", required=True, help=f"picture to write ({formats}, by extension)")
+    p.add_argument("--runlog", help="colour the nodes by their statuses in this run log (wrc-run/1)")
+    p.add_argument("--at", type=float, metavar="T", help="the time in the run log, seconds (default: its last tick)")
+    p.add_argument("--renderer", choices=RENDERERS, default="auto",
+                   help="auto (Graphviz when installed, else matplotlib), graphviz or matplotlib")
+    p.set_defaults(func=cmd_viz_tree)
+
+    p = pictures.add_parser("esec", help="the learned state graph: states, relations, transitions")
+    _policy_options(p, policy_optional=False)
+    p.add_argument("-o", "--output", required=True, help=f"picture to write ({formats}, by extension)")
+    p.add_argument("--renderer", choices=RENDERERS, default="auto",
+                   help="auto (Graphviz when installed, else matplotlib), graphviz or matplotlib")
+    p.set_defaults(func=cmd_viz_esec)
+
+    p = pictures.add_parser("run", help="a run's timeline: worker, robot, waits and why, guards, outcome")
+    p.add_argument("runlog", help="run log (wrc-run/1 JSON Lines)")
+    p.add_argument("-o", "--output", required=True, help="picture to write (.png or .svg)")
+    p.set_defaults(func=cmd_viz_run)
+
+    p = subparsers.add_parser("export", help="the compiled tree as BehaviorTree.CPP v4 XML (opens in Groot2)")
+    _policy_options(p, policy_optional=False)
+    p.add_argument("--format", choices=("btcpp",), default="btcpp", help="btcpp: BehaviorTree.CPP v4 XML")
+    p.add_argument("-o", "--output", help="file to write (default: standard output)")
+    p.set_defaults(func=cmd_export)

@@ -1,0 +1,292 @@
+"""Pictures of the tree, the ESEC graph and a run: each comes out in the format its extension names, with and
+without Graphviz; bad inputs fail with a message."""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+from pathlib import Path
+from typing import Any
+
+import py_trees
+import pytest
+from py_trees.common import Status
+
+from executive import display
+from executive.esec import ESECModel
+from executive.learning import learn_model
+from executive.policy import Policy, save_policy
+from executive.recording import read_recording
+from executive.runlog import read_runlog
+from executive.viz_cli import add_parsers
+from tests.demo_builder import write_demo
+from tests.test_runlog import RUNLOG_TEXT
+
+PNG = b"\x89PNG\r\n\x1a\n"
+NO_GRAPHVIZ = pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz's dot is not installed")
+GUARDS_TEXT = """\
+version: 1
+parameters:
+  reaction_time: 100 ms
+  margin: 50 cm
+guards:
+  separation:
+    expr: worker_robot_distance >= robot_speed * reaction_time + margin
+  nailed:
+    expr: nails_on_held_panel >= 2 and not holds(worker, panel)
+attach:
+  behaviours:
+    position: [separation]
+    reposition: [separation]
+    release: [nailed]
+"""
+
+
+# ------------------------------------------------------------------------------ a tree of the compiler's shape
+
+
+class GuardDecorator(py_trees.decorators.Decorator):
+    def __init__(self, child: py_trees.behaviour.Behaviour, name: str, expression: str) -> None:
+        super().__init__(name=name, child=child)
+        self.expression = expression
+
+    def update(self) -> Status:
+        return self.decorated.status
+
+
+class SkillLeaf(py_trees.behaviour.Behaviour):
+    def __init__(self, name: str, skill: str, goal: dict[str, Any]) -> None:
+        super().__init__(name)
+        self.skill_name = skill
+        self.goal = goal
+
+    def update(self) -> Status:
+        return Status.RUNNING
+
+
+class Decided(py_trees.behaviour.Behaviour):
+    def __init__(self, behaviour: str) -> None:
+        super().__init__(f"decided: {behaviour}")
+        self.behaviour = behaviour
+
+    def update(self) -> Status:
+        return Status.SUCCESS
+
+
+def leaf(name: str) -> py_trees.behaviour.Behaviour:
+    return py_trees.behaviours.Success(name)
+
+
+def example_tree() -> py_trees.behaviour.Behaviour:
+    """perceive, decide, then a selector: grasp | guarded position | wait."""
+    grasp = py_trees.composites.Sequence("grasp", memory=False, children=[
+        Decided("grasp"), SkillLeaf("grasp()", "grasp", {})])
+    position = py_trees.composites.Sequence("position", memory=False, children=[
+        Decided("position"),
+        GuardDecorator(SkillLeaf("position()", "position", {"slot": 2, "speed": 0.25}), "guard: separation",
+                       "worker_robot_distance >= robot_speed * reaction_time + 0.5 m")])
+    act = py_trees.composites.Selector("act", memory=False, children=[grasp, position, leaf("wait")])
+    return py_trees.composites.Sequence("wrc executive", memory=False, children=[
+        leaf("perceive"), leaf("decide"), act])
+
+
+STATUSES = {"wrc executive": "RUNNING", "perceive": "SUCCESS", "decide": "SUCCESS", "act": "RUNNING",
+            "grasp": "FAILURE", "decided: grasp": "FAILURE", "position": "RUNNING", "decided: position": "SUCCESS",
+            "guard: separation": "RUNNING", "position()": "RUNNING"}
+
+
+def is_svg(path: Path) -> bool:
+    text = path.read_text(encoding="utf-8")
+    return "<svg" in text and text.rstrip().endswith("</svg>")
+
+
+# ---------------------------------------------------------------------------------------------- the tree
+
+
+@pytest.mark.parametrize("renderer", ["matplotlib", pytest.param("graphviz", marks=NO_GRAPHVIZ)])
+def test_the_tree_as_png_and_svg(tmp_path: Path, renderer: str) -> None:
+    png = display.render_tree(example_tree(), tmp_path / "tree.png", title="example", renderer=renderer)
+    assert png.renderer == renderer
+    assert png.path.read_bytes().startswith(PNG) and png.path.stat().st_size > 5000
+    svg = display.render_tree(example_tree(), tmp_path / "tree.svg", renderer=renderer)
+    assert is_svg(svg.path)
+
+
+def test_auto_uses_graphviz_only_when_installed(tmp_path: Path) -> None:
+    rendered = display.render_tree(example_tree(), tmp_path / "tree.png")
+    assert rendered.renderer == ("graphviz" if shutil.which("dot") else "matplotlib")
+
+
+def test_the_tree_as_dot_shows_behaviours_guards_and_goals(tmp_path: Path) -> None:
+    rendered = display.render_tree(example_tree(), tmp_path / "tree.dot")
+    text = rendered.path.read_text(encoding="utf-8")
+    assert rendered.renderer == "dot-source" and text.startswith("digraph tree {")
+    assert "guard: separation\\nworker_robot_distance >=" in text
+    assert "worker_robot_distance >= robot_speed * reaction_time + 0.5 m" in text.replace("\\n", " ")
+    assert "shape=hexagon" in text and "shape=octagon" in text  # the guard, the selector
+    assert "position()\\nskill: position\\nslot = 2\\nspeed = 0.25" in text
+    assert text.count(" -> ") == 11  # every edge of the 12 nodes
+
+
+def test_statuses_colour_the_nodes(tmp_path: Path) -> None:
+    dot = display.tree_dot(example_tree(), STATUSES)
+    running, failure, invalid = (display.STATUS_COLOURS[s] for s in ("RUNNING", "FAILURE", "INVALID"))
+    position_line = next(line for line in dot.splitlines() if 'label="position()' in line)
+    assert f'fillcolor="{running}"' in position_line and "[RUNNING]" in position_line
+    grasp_line = next(line for line in dot.splitlines() if 'label="→ grasp' in line)
+    assert f'fillcolor="{failure}"' in grasp_line
+    wait_line = next(line for line in dot.splitlines() if 'label="wait' in line)
+    assert f'fillcolor="{invalid}"' in wait_line  # not in the statuses: not ticked
+    svg = display.render_tree(example_tree(), tmp_path / "status.svg", statuses=STATUSES, renderer="matplotlib")
+    text = svg.path.read_text(encoding="utf-8")
+    assert running in text and failure in text
+
+
+def test_guard_expressions_are_wrapped_and_unparenthesised() -> None:
+    tree = py_trees.composites.Selector("s", memory=False, children=[
+        GuardDecorator(leaf("x"), "guard: a and b", "(a_long_variable_name >= 2 m) and (another_one < 3 s)")])
+    view = display.tree_view(tree)
+    guard = view.children[0]
+    assert guard.kind == "guard"
+    assert " ".join(guard.detail) == "(a_long_variable_name >= 2 m) and (another_one < 3 s)"
+    single = display.tree_view(GuardDecorator(leaf("x"), "g", "(d >= 2 m)"))
+    assert single.detail == ["d >= 2 m"]
+
+
+def test_node_kinds() -> None:
+    view = display.tree_view(example_tree())
+    kinds = {n.name: n.kind for n in view.walk()}
+    assert kinds == {"wrc executive": "sequence", "perceive": "action", "decide": "action", "act": "selector",
+                     "grasp": "sequence", "decided: grasp": "condition", "grasp()": "skill",
+                     "position": "sequence", "decided: position": "condition", "guard: separation": "guard",
+                     "position()": "skill", "wait": "action"}
+
+
+# ---------------------------------------------------------------------------------------- the ESEC graph
+
+
+@pytest.fixture(scope="module")
+def panel_model(tmp_path_factory: pytest.TempPathFactory) -> ESECModel:
+    path = write_demo(tmp_path_factory.mktemp("demo") / "demo.jsonl")
+    model, _ = learn_model(read_recording(path))
+    return model
+
+
+@pytest.fixture()
+def files(tmp_path: Path, panel_model: ESECModel) -> dict[str, Path]:
+    policy = tmp_path / "policy.yaml"
+    save_policy(Policy([panel_model]), policy)
+    guards = tmp_path / "guards.yaml"
+    guards.write_text(GUARDS_TEXT, encoding="utf-8")
+    runlog = tmp_path / "run.jsonl"
+    runlog.write_text(RUNLOG_TEXT, encoding="utf-8")
+    return {"policy": policy, "guards": guards, "runlog": runlog}
+
+
+@pytest.mark.parametrize("renderer", ["matplotlib", pytest.param("graphviz", marks=NO_GRAPHVIZ)])
+def test_the_esec_graph_as_png_and_svg(tmp_path: Path, panel_model: ESECModel, renderer: str) -> None:
+    png = display.render_esec(panel_model, tmp_path / "esec.png", renderer=renderer)
+    assert png.renderer == renderer and png.path.read_bytes().startswith(PNG)
+    svg = display.render_esec(panel_model, tmp_path / "esec.svg", renderer=renderer)
+    assert is_svg(svg.path)
+
+
+def test_the_esec_graph_as_dot_highlights_robot_transitions(tmp_path: Path, panel_model: ESECModel) -> None:
+    text = display.render_esec(panel_model, tmp_path / "esec.dot").path.read_text(encoding="utf-8")
+    assert text.startswith("digraph esec {") and "layout=neato" in text
+    robot_edges = [line for line in text.splitlines() if "->" in line and display.ROBOT_COLOUR in line]
+    other_edges = [line for line in text.splitlines() if "->" in line and "style=dashed" in line]
+    assert len(robot_edges) == len(panel_model.robot_transitions) == 4
+    assert len(other_edges) == len(panel_model.transitions) - 4
+    assert any('label="grasp"' in line for line in robot_edges)
+    assert "in every state: contact(floor, robot)" in text or "in every state: contact(" in text
+
+
+def test_relations_are_summarised() -> None:
+    rels = [("fixed", f"nail_{i}", "panel_0") for i in range(4)] + [("contact", "panel_0", "robot"),
+                                                                   ("fixed", "nail_7", "panel_0")]
+    assert display.relation_summary(rels) == ["contact(panel_0, robot)", "fixed({nail_0..3, nail_7}, panel_0)"]
+    assert display.relation_summary([("fixed", "nail_0", "wall"), ("fixed", "nail_1", "wall")]) == [
+        "fixed(nail_0..1, wall)"]
+
+
+# ----------------------------------------------------------------------------------------- the timeline
+
+
+def test_the_run_timeline(tmp_path: Path, files: dict[str, Path]) -> None:
+    log = read_runlog(files["runlog"])
+    png = display.render_run(log, tmp_path / "run.png")
+    assert png.path.read_bytes().startswith(PNG) and png.path.stat().st_size > 10000
+    svg = display.render_run(log, tmp_path / "run.svg").path.read_text(encoding="utf-8")
+    assert "position halted: guard separation false" in svg  # the cause of the wait, in the legend
+    assert "the worker acts here" in svg and "success: panel installed" in svg
+
+
+def test_a_timeline_is_not_dot(tmp_path: Path, files: dict[str, Path]) -> None:
+    with pytest.raises(ValueError, match=r"run.dot: expected a file name ending in .png, .svg, found '.dot'"):
+        display.render_run(read_runlog(files["runlog"]), tmp_path / "run.dot")
+
+
+# ----------------------------------------------------------------------------------------- bad inputs
+
+
+def test_an_unknown_extension_or_directory(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=r"tree.jpg: expected a file name ending in .png, .svg, .dot, found '.jpg'"):
+        display.render_tree(example_tree(), tmp_path / "tree.jpg")
+    with pytest.raises(ValueError, match="found no extension"):
+        display.render_tree(example_tree(), tmp_path / "tree")
+    with pytest.raises(FileNotFoundError, match="no directory"):
+        display.render_tree(example_tree(), tmp_path / "missing" / "tree.png")
+
+
+@pytest.mark.skipif(shutil.which("dot") is not None, reason="Graphviz is installed")
+def test_asking_for_graphviz_without_it(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="Graphviz's 'dot' is not installed"):
+        display.render_tree(example_tree(), tmp_path / "tree.png", renderer="graphviz")
+
+
+# ------------------------------------------------------------------------------------------- the commands
+
+
+def run(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="wrc")
+    add_parsers(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return int(args.func(args))
+
+
+def test_wrc_viz_tree_with_statuses_from_a_run_log(tmp_path: Path, files: dict[str, Path],
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "tree.dot"
+    assert run(["viz", "tree", str(files["policy"]), "--guards", str(files["guards"]), "-o", str(out),
+                "--runlog", str(files["runlog"]), "--at", "2.2"]) == 0
+    text = out.read_text(encoding="utf-8")
+    assert "at t = 2 s (decision position, active position)" in text
+    assert "worker_robot_distance >= robot_speed * reaction_time + margin" in text.replace("\\n", " ")
+    assert display.STATUS_COLOURS["FAILURE"] in text  # guard: separation was FAILURE at t = 2
+    assert f"wrote {out} (dot-source)" in capsys.readouterr().out
+    png = tmp_path / "tree.png"
+    assert run(["viz", "tree", str(files["policy"]), "--guards", str(files["guards"]), "-o", str(png),
+                "--renderer", "matplotlib"]) == 0
+    assert png.read_bytes().startswith(PNG)
+
+
+def test_wrc_viz_esec_and_run(tmp_path: Path, files: dict[str, Path]) -> None:
+    assert run(["viz", "esec", str(files["policy"]), "--guards", str(files["guards"]), "-o",
+                str(tmp_path / "esec.svg"), "--renderer", "matplotlib"]) == 0
+    assert is_svg(tmp_path / "esec.svg")
+    assert run(["viz", "run", str(files["runlog"]), "-o", str(tmp_path / "run.png")]) == 0
+    assert (tmp_path / "run.png").read_bytes().startswith(PNG)
+
+
+def test_wrc_viz_bad_inputs(tmp_path: Path, files: dict[str, Path]) -> None:
+    with pytest.raises(FileNotFoundError, match="nope.yaml: no such policy file"):
+        run(["viz", "esec", str(tmp_path / "nope.yaml"), "-o", str(tmp_path / "x.png")])
+    with pytest.raises(ValueError, match="expected a file name ending in .png, .svg, .dot, found '.gif'"):
+        run(["viz", "esec", str(files["policy"]), "-o", str(tmp_path / "x.gif")])
+    with pytest.raises(ValueError, match="--at needs --runlog"):
+        run(["viz", "tree", str(files["policy"]), "--no-guards", "-o", str(tmp_path / "x.png"), "--at", "1"])
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text(RUNLOG_TEXT.replace('"t": 1.5, "decision"', '"t": "later", "decision"'), encoding="utf-8")
+    with pytest.raises(ValueError, match=r"bad.jsonl:7: t: expected a finite number of seconds, found \"later\""):
+        run(["viz", "run", str(bad), "-o", str(tmp_path / "run.png")])
