@@ -79,7 +79,7 @@ class ExecutiveContext:
 
     def event(self, kind: str, behaviour: str | None, detail: str = "") -> None:
         t = self.observation.t if self.observation is not None else 0.0
-        self.events.append({"kind": "event", "t": t, "event": kind, "behaviour": behaviour, "detail": detail})
+        self.events.append({"kind": "event", "t": round(t, 4), "event": kind, "behaviour": behaviour, "detail": detail})
 
     def guard_context(self) -> GuardContext:
         obs = self.observation
@@ -164,7 +164,8 @@ class GuardCondition(py_trees.decorators.Decorator):
     behaviour stays the active one and resumes when the guards hold again."""
 
     def __init__(self, child: py_trees.behaviour.Behaviour, context: ExecutiveContext, guards: GuardSet,
-                 names: Sequence[str], behaviour: str, only_for: Mapping[str, set[str]] | None = None) -> None:
+                 names: Sequence[str], behaviour: str, only_for: Mapping[str, set[str]] | None = None,
+                 resume_delay: float = 0.5) -> None:
         super().__init__(name=f"guard: {' and '.join(names)} ({behaviour})", child=child)
         self.context = context
         self.guards = guards
@@ -172,6 +173,9 @@ class GuardCondition(py_trees.decorators.Decorator):
         self.behaviour = behaviour
         self.only_for = dict(only_for or {})
         """Guard -> transition ids: a guard attached to transitions holds only when deciding through them."""
+        self.resume_delay = resume_delay
+        """Seconds the guards must hold again before a halted behaviour resumes (no chattering at the border)."""
+        self._holding_since: float | None = None
         self.expression = " and ".join(f"({guards.guards[n].expr.strip()})" for n in names)
 
     def tick(self) -> Any:
@@ -179,9 +183,12 @@ class GuardCondition(py_trees.decorators.Decorator):
         gctx = ctx.guard_context()
         failing = []
         through = set(ctx.decision.transitions) if ctx.decision is not None else set()
+        running = self.decorated.status == Status.RUNNING
         for name in self.names:
             if name in self.only_for and not (self.only_for[name] & through):
                 continue
+            if running and self.guards.guards[name].check == "start":
+                continue  # a precondition, checked before the behaviour starts
             value = self.guards.evaluate(name, gctx)
             ctx.guard_values[name] = value
             if not value:
@@ -193,11 +200,23 @@ class GuardCondition(py_trees.decorators.Decorator):
                 ctx.event("guard_false", self.behaviour, explanation)
             ctx.wait_reason = f"guard false: {explanation}"
             self.feedback_message = explanation
+            self._holding_since = None
+            self.stop(Status.FAILURE)
+            yield self
+        elif ctx.active == self.behaviour and ctx.activity is Activity.HALTED and not self._resume_now():
+            ctx.wait_reason = f"{' and '.join(self.names)} hold again; resuming {self.behaviour} shortly"
             self.stop(Status.FAILURE)
             yield self
         else:
+            self._holding_since = None
             self.feedback_message = "holds"
             yield from super().tick()
+
+    def _resume_now(self) -> bool:
+        now = self.context.observation.t if self.context.observation is not None else 0.0
+        if self._holding_since is None:
+            self._holding_since = now
+        return now - self._holding_since >= self.resume_delay
 
     def update(self) -> Status:
         return self.decorated.status
@@ -366,11 +385,12 @@ class Wait(py_trees.behaviour.Behaviour):
 
 def guarded_behaviour(context: ExecutiveContext, behaviour: str, calls: Sequence[SkillCall],
                       guards: GuardSet | None, guard_names: Sequence[str], robot_model: str,
-                      only_for: Mapping[str, set[str]] | None = None) -> py_trees.behaviour.Behaviour:
+                      only_for: Mapping[str, set[str]] | None = None,
+                      resume_delay: float = 0.5) -> py_trees.behaviour.Behaviour:
     """One learned behaviour: ``decided`` condition, its guards, its skill leaf."""
     leaf: py_trees.behaviour.Behaviour = SkillLeaf(context, behaviour, calls, robot_model)
     if guards is not None and guard_names:
-        leaf = GuardCondition(leaf, context, guards, guard_names, behaviour, only_for)
+        leaf = GuardCondition(leaf, context, guards, guard_names, behaviour, only_for, resume_delay)
     branch = py_trees.composites.Sequence(behaviour, memory=False, children=[Decided(context, behaviour), leaf])
     return branch
 
@@ -393,8 +413,10 @@ class CompiledPolicy:
 
 
 def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Observability | None = None, *,
-                 robot_model: str = "mobile_manipulator") -> CompiledPolicy:
-    """Policy + guards (+ which relations the robot perceives) -> a py_trees tree (see the module doc)."""
+                 robot_model: str = "mobile_manipulator", resume_delay: float = 0.5) -> CompiledPolicy:
+    """Policy + guards (+ which relations the robot perceives) -> a py_trees tree (see the module doc).
+
+    ``resume_delay``: seconds a halted behaviour's guards must hold again before it resumes."""
     observability = observability or Observability.everything(model.vocabulary.relation_kinds)
     if guards is not None:
         guards.check(guard_schema(model))
@@ -416,7 +438,7 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
                         if n not in names:
                             names.append(n)
         children.append(guarded_behaviour(context, behaviour, transitions[0].calls, guards, names, robot_model,
-                                          only_for))
+                                          only_for, resume_delay))
     children.append(wait_fallback(context))
     act = py_trees.composites.Selector("act", memory=False, children=children)
     root = py_trees.composites.Sequence(

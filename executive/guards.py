@@ -47,7 +47,8 @@ DEFAULT_PREDICATES: Mapping[str, str] = {"holds": "holding"}
 (``contact(worker, panel)``, ``fixed(nail, panel)``); a file's ``predicates:`` section adds more."""
 BUILTINS = frozenset({"relation", "count", "abs", "min", "max"})
 TOP_KEYS = ("version", "parameters", "predicates", "guards", "attach")
-GUARD_KEYS = ("expr", "description")
+GUARD_KEYS = ("expr", "description", "check")
+GUARD_CHECKS = ("always", "start")
 ATTACH_KEYS = ("behaviours", "transitions")
 MAX_DEPTH = 50
 """Nesting of parentheses, calls, 'not' and unary minus; deeper expressions are refused, not recursed into."""
@@ -1000,6 +1001,9 @@ class Guard:
     line: int
     """The line of the guard's ``expr`` in the file."""
     _expr: _Expr = field(repr=False)
+    check: str = "always"
+    """``always``: must hold while the behaviour runs (it is halted when it turns false); ``start``: must hold
+    for the behaviour to start (a precondition; e.g. nails before a release, which may not be undone)."""
 
 
 def _scalar_position(node: yaml.ScalarNode, lines: Sequence[str]) -> Callable[[int], tuple[int, int]]:
@@ -1421,8 +1425,17 @@ def _read_guards(section: yaml.Node, lines: Sequence[str], problems: _Problems) 
         description = ""
         if "description" in fields:
             description = _text(fields["description"], f"the description of guard {name!r}", problems) or ""
+        check = "always"
+        if "check" in fields:
+            node = fields["check"]
+            value_text = _text(node, f"the check of guard {name!r}", problems)
+            if value_text is not None and value_text not in GUARD_CHECKS:
+                problems.at(node, f"check {value_text!r} of guard {name!r} is not known; expected one of "
+                                  f"{', '.join(GUARD_CHECKS)}")
+            elif value_text is not None:
+                check = value_text
         expr = _parse_expr(expr_node, lines, problems)
-        guards[name] = Guard(name, expr.text, description, expr_node.start_mark.line + 1, expr)
+        guards[name] = Guard(name, expr.text, description, expr_node.start_mark.line + 1, expr, check)
     return guards
 
 

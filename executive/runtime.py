@@ -59,6 +59,8 @@ class World(Protocol):
     def activity(self) -> str | None:
         """What the other agents are doing, for the log (free text), or None."""
 
+    # Optional: ``behaviour_started(name)`` is called when a behaviour starts or resumes (the world may react).
+
 
 class SkillDriver:
     """Steps the skill that owns the robot once per control cycle, including while it brakes after a halt."""
@@ -161,13 +163,17 @@ class Runtime:
             "note": d.note if d else "",
             "active": ctx.active,
             "guards": dict(ctx.guard_values),
+            "variables": {k: v for k, v in ctx.variables.items() if isinstance(v, (int, float))},
             "statuses": statuses(self.root),
             "feedback": self._feedback(),
             "worker": self.world.activity(),
         }
         self.log.write(record)
+        notify = getattr(self.world, "behaviour_started", None)
         for event in ctx.events[self._logged_events:]:
             self.log.write(event)
+            if notify is not None and event["event"] in ("skill_started", "skill_resumed"):
+                notify(event["behaviour"])
         self._logged_events = len(ctx.events)
         if self.on_tick is not None:
             self.on_tick(self)

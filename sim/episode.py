@@ -20,13 +20,16 @@ The API the demonstration recorder and the executive use::
 
 from __future__ import annotations
 
+import importlib.resources
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
 
-from executive.world import Entity, SemanticGraph
+from executive.matching import Observation as MatchObservation
+from executive.observability import Observability
+from executive.world import Entity, SemanticGraph, Vocabulary
 from robot_models.model import RobotModel, load
 from sim.outcome import Outcome, Reason, SafetyLog
 from sim.perception import Noise, Observation, Perception
@@ -37,6 +40,7 @@ from sim.semantics import VARIABLES, Semantics
 from sim.task import Task, load_task
 from sim.worker import Strategy, Subject, Worker, load_strategy
 
+_OBSERVABILITY: Observability | None = None
 _COLLIDERS = ("worker", "table", "wall", "floor")
 """Entities the robot must never touch (contact robot–X is a collision)."""
 
@@ -72,11 +76,13 @@ class Episode:
         self.perception = Perception(self.scene, self.robot, self.task.camera, mode=perception, noise=noise)
         self.stop_on_violation = stop_on_violation
         self.pre_step_hooks: list[Callable[[Episode], None]] = []
+        self.post_step_hooks: list[Callable[[Episode], None]] = []
         self._receiving_q = self.model.full_configuration("receiving", "receiving")
         self.scene.settle(0.5)
         self._saved = self.physics.save()
         self.subject: Subject | None = None
         self.strategy: Strategy | None = None
+        self._vocabulary: Vocabulary | None = None
         self._monitor_every = max(1, int(round(self.task.physics_hz / self.task.record_hz)))
         self._reset_bookkeeping()
 
@@ -85,6 +91,13 @@ class Episode:
     def entities(self) -> list[Entity]:
         """The entities of this world (for a recording header)."""
         return entities(self.task.panels)
+
+    @property
+    def vocabulary(self) -> Vocabulary:
+        """The entities and relation kinds as an :class:`executive.world.Vocabulary` (for matching)."""
+        if self._vocabulary is None:
+            self._vocabulary = Vocabulary.build(self.entities, self.relation_kinds)
+        return self._vocabulary
 
     @property
     def relation_kinds(self) -> dict[str, str]:
@@ -102,16 +115,19 @@ class Episode:
         self._steps = 0
         self.safety = SafetyLog()
         self._failure: Outcome | None = None
+        self.semantics.invalidate()
         self._cache_step = -1
         self._cache: frozenset[tuple[str, str, str]] = frozenset()
         self._last_vars: dict[str, Any] = {}
         self._complete_since: float | None = None
         self._separation: float | None = None
         self._approach = 0.0
+        self.behaviour: tuple[float, str, dict[str, Any]] | None = None
 
     def reset(self, subject: Subject, seed: int = 0, strategy: Strategy | str | None = None) -> None:
         """Restore the built world, draw this episode's randomness from ``seed`` and start ``subject``."""
         self.pre_step_hooks.clear()
+        self.post_step_hooks.clear()
         self.robot.suction_off()
         self.worker.reset_grips()
         self.scene.clear()
@@ -146,6 +162,8 @@ class Episode:
                 hook(self)
             self.physics.step()
             self._steps += 1
+            for hook in self.post_step_hooks:
+                hook(self)
             if self._steps % self._monitor_every == 0:
                 self._monitor()
 
@@ -183,6 +201,16 @@ class Episode:
         if self._failure is None:
             self._failure = Outcome(False, reason, round(self.time, 6), details)
 
+    def report_skill_failure(self, skill: str, message: str = "", **details: Any) -> None:
+        """A runtime's skill returned FAILURE: the episode ends with ``skill_failure`` (same as ``fail``)."""
+        self.fail(Reason.SKILL_FAILURE, skill=skill, message=message, **details)
+
+    def behaviour_started(self, name: str, params: Mapping[str, Any] | None = None) -> None:
+        """A controller starts robot behaviour ``name`` now (the operators' SkillRunner and an executive runtime
+        call this). The worker sees it (an intruding subject reacts to it); ``behaviour`` keeps the latest."""
+        self.behaviour = (self.time, name, dict(params or {}))
+        self.worker.robot_behaviour(name)
+
     # -- observation ----------------------------------------------------------------------------------------------
     def ground_truth(self) -> SemanticGraph:
         """The true semantic graph now (cached per physics step)."""
@@ -192,8 +220,33 @@ class Episode:
         return SemanticGraph.of(self._cache)
 
     def observe(self) -> Observation:
-        """The robot's observation now (camera + force sensor)."""
+        """The robot's observation now (camera + force sensor): ``entities`` in view, perceived ``relations``."""
         return self.perception.observe(self.ground_truth().relations, RELATION_KINDS)
+
+    def observe_graph(self) -> tuple[frozenset[str], frozenset[tuple[str, str, str]]]:
+        """``(observed entity ids, perceived relations)`` now: the arguments ``observed`` and ``relations`` of
+        ``executive.matching.Observation.build``."""
+        view = self.observe()
+        return view.entities, view.relations
+
+    def observation(self, observability: Observability | None = None) -> MatchObservation:
+        """The robot's observation now as an ``executive.matching.Observation`` (time = episode time), filtered by
+        ``observability`` (default: the panel-installation policy's ``perception.yaml``)."""
+        observed, relations = self.observe_graph()
+        if observability is None:
+            observability = self.default_observability()
+        return MatchObservation.build(round(self.time, 6), relations, self.vocabulary, observability, observed)
+
+    @staticmethod
+    def default_observability() -> Observability:
+        """The perceptibility rules of ``policies/panel_installation/perception.yaml``."""
+        global _OBSERVABILITY
+        if _OBSERVABILITY is None:
+            from executive.observability import load_observability
+
+            path = importlib.resources.files("policies") / "panel_installation" / "perception.yaml"
+            _OBSERVABILITY = load_observability(str(path))
+        return _OBSERVABILITY
 
     def next_slot(self) -> int:
         """Index of the next free slot (the first panel without a nail)."""

@@ -22,6 +22,7 @@ from typing import Any, TextIO
 from executive.world import SemanticGraph
 from sim.episode import Episode
 from sim.outcome import Reason
+from skills import primitives, registry, tasks  # noqa: F401  (imported up front: not inside an episode's first call)
 from skills.skill import Skill, SkillStatus
 
 OnCall = Callable[[float, str, dict[str, Any]], None]
@@ -33,13 +34,9 @@ _SAFE_START = 0.5
 def make_skill(name: str, episode: Episode) -> Skill:
     """A skill by registered name for this episode's robot (falls back to the shipped classes while the
     ``wrc.skills`` entry points are not installed)."""
-    from skills import registry
-
     try:
         return registry.make(name, model=episode.model)
     except registry.UnknownSkillError:
-        from skills import primitives, tasks
-
         shipped: dict[str, type[Skill]] = {
             "grasp": tasks.Grasp, "position": tasks.Position, "release": tasks.Release,
             "reposition": tasks.Reposition, "attach": primitives.Attach, "detach": primitives.Detach,
@@ -78,6 +75,7 @@ class SkillRunner:
             name, params = self.queue.pop(0)
             skill = make_skill(name, episode)
             skill.setup(episode.robot)
+            episode.behaviour_started(name, params)
             if self.on_call is not None:
                 self.on_call(episode.time, name, params)
             skill.start(params)

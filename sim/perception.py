@@ -1,8 +1,14 @@
 """The robot's perception (paper section 4.2): a tool camera plus the suction force sensor.
 
-The camera rides on the tool (offset and pitch from the task's ``camera`` section). In ``segmentation`` mode it
-renders a small TinyRenderer segmentation image and sees the bodies whose id appears in it (occlusion included,
-pitfall 13); ``frustum`` mode tests the entities' bounding boxes against the view frustum (cheaper, no occlusion).
+The camera rides on the tool (offset and pitch from the task's ``camera`` section: on a mast above and behind
+the cup, looking down onto the panel it holds and over it). In ``segmentation`` mode it renders a small
+TinyRenderer segmentation image and sees the bodies whose id appears in it (occlusion included, pitfall 13);
+``frustum`` mode tests the entities' bounding boxes against the view frustum (cheaper, no occlusion).
+
+Nail heads (8 mm) are smaller than a pixel of the 64x48 proxy render, which stands in for a real camera of much
+higher resolution. A fired nail is therefore seen when its head projects inside the image and the rendered depth
+at that pixel is not nearer than the head (nothing in front of it: the same render, so occlusion by the gun, the
+worker or the robot's arm counts).
 Of the ground truth, the robot perceives the spatial relations among the entities it sees and, from the force
 sensor, ``attached`` robot→panel; every other kinematic relation is undetectable. The robot itself is always
 "observed" (it knows its own body). Optional seeded noise drops true relations and adds false contacts.
@@ -21,6 +27,10 @@ import pybullet as p
 from executive.world import Relation
 from sim.scene import Scene
 from sim.task import Camera
+
+
+_HEAD_MARGIN = 0.015
+"""A nail head is hidden when the rendered surface at its pixel is this much (m) nearer than the head."""
 
 
 @dataclass(frozen=True)
@@ -101,14 +111,61 @@ class Perception:
         mask = np.asarray(seg, dtype=np.int64).reshape(h, w) if segmentation else None
         return image, mask
 
+    def capture(self, frame: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The segmentation mask (h, w) and the linear depth (h, w, metres along the view axis) of the camera
+        image (one render)."""
+        cam = self.camera
+        w, h = cam.width, cam.height
+        eye, forward, up = frame or self.camera_frame()
+        view = p.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), up.tolist(), physicsClientId=self._c)
+        _, _, _, depth, seg = p.getCameraImage(w, h, view, self._projection, shadow=0,
+                                               renderer=p.ER_TINY_RENDERER,
+                                               physicsClientId=self._c)
+        mask = np.asarray(seg, dtype=np.int64).reshape(h, w)
+        d = np.asarray(depth, dtype=np.float64).reshape(h, w)
+        linear = cam.far * cam.near / (cam.far - (cam.far - cam.near) * d)
+        return mask, linear
+
+    def project(self, point: Iterable[float],
+                frame: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> tuple[int, int, float] | None:
+        """Pixel (row, column) and view depth (m) of a world point, or None outside the view (``frame``: a
+        :meth:`camera_frame` already computed for this instant)."""
+        eye, forward, up = frame or self.camera_frame()
+        f, u = forward.tolist(), up.tolist()
+        right = (f[1] * u[2] - f[2] * u[1], f[2] * u[0] - f[0] * u[2], f[0] * u[1] - f[1] * u[0])
+        rel = [a - b for a, b in zip(point, eye.tolist())]
+        depth = rel[0] * f[0] + rel[1] * f[1] + rel[2] * f[2]
+        cam = self.camera
+        if not cam.near < depth < cam.far:
+            return None
+        tan_v = math.tan(math.radians(cam.fov) / 2)
+        x = (rel[0] * right[0] + rel[1] * right[1] + rel[2] * right[2]) / (depth * tan_v * self._aspect)
+        y = (rel[0] * u[0] + rel[1] * u[1] + rel[2] * u[2]) / (depth * tan_v)
+        if abs(x) >= 1.0 or abs(y) >= 1.0:
+            return None
+        col = min(cam.width - 1, int((x + 1) / 2 * cam.width))
+        row = min(cam.height - 1, int((1 - y) / 2 * cam.height))
+        return row, col, depth
+
+    def fired_nails(self) -> list[str]:
+        """Nails that are in the world (fired), in id order."""
+        return sorted(self.scene.nails.fired, key=lambda n: int(n.split("_")[1]))
+
     def visible_entities(self) -> set[str]:
-        """Entities in the camera's view (by the selected mode)."""
+        """Entities in the camera's view (by the selected mode); fired nails by their heads (see the module)."""
         entity_of = self.scene.entity_of
         if self.mode == "segmentation":
-            _, mask = self.render()
-            assert mask is not None
+            frame = self.camera_frame()
+            mask, depth = self.capture(frame)
             ids = np.unique(mask)
-            return {entity_of[int(b)] for b in ids if int(b) in entity_of}
+            seen = {entity_of[int(b)] for b in ids if int(b) in entity_of}
+            for nail in self.fired_nails():
+                if nail in seen:
+                    continue
+                pix = self.project(self.scene.nail_head(nail), frame)
+                if pix is not None and depth[pix[0], pix[1]] >= pix[2] - _HEAD_MARGIN:
+                    seen.add(nail)
+            return seen
         return self._frustum()
 
     def _frustum(self) -> set[str]:
@@ -117,8 +174,9 @@ class Perception:
         tan_v = math.tan(math.radians(self.camera.fov) / 2)
         tan_h = tan_v * self._aspect
         seen: set[str] = set()
+        parked = {f"nail_{i}" for i in range(len(self.scene.nail_ids))} - set(self.scene.nails.fired)
         for body, entity in self.scene.entity_of.items():
-            if entity in seen:
+            if entity in seen or entity in parked:
                 continue
             lo, hi = p.getAABB(body, -1, physicsClientId=self._c)
             corners = np.array(list(itertools.product(*zip(lo, hi))) + [np.add(lo, hi) / 2])

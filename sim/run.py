@@ -67,8 +67,7 @@ class SimWorld:
         truth = self.episode.ground_truth().relations
         if t >= self._next_camera:
             # The camera renders at its own rate; between renders the same entities are taken as in view.
-            seen = self.episode.perception.observe(truth, self.episode.relation_kinds)
-            self._view = seen.entities
+            self._view, _ = self.episode.observe_graph()
             self._next_camera = t + self._camera_period
         view = set(self._view) | {"robot"}
         relations = [r for r in truth if r[1] in view and r[2] in view]
@@ -87,8 +86,11 @@ class SimWorld:
         return self.episode.outcome().record_fields()
 
     def activity(self) -> str | None:
-        doing = getattr(self.episode.worker, "doing", None)
+        doing = getattr(self.episode.worker, "activity", None)
         return str(doing) if doing else None
+
+    def behaviour_started(self, name: str) -> None:
+        self.episode.behaviour_started(name)
 
 
 def compile_for(policy: str | Path, guards: str | Path | None, perception: str | Path | None,

@@ -27,6 +27,11 @@ RELATION_KINDS: dict[str, str] = {"contact": "spatial", "holding": "kinematic", 
 """The relation types every recording of this world declares."""
 
 _PARK_Z = -5.0
+NAIL_HALF = (0.02, 0.004, 0.004)
+"""Half extents of a nail body: 4 cm long along the panel's thickness axis (local x), 8 mm square."""
+_NAIL_DEPTH = 0.01
+"""A fired nail's centre lies this far behind the panel's room-side face: its head stands 1 cm proud of the face
+and its point goes through the 2 cm panel 1 cm into the wall, so it touches both."""
 _FLAT = p.getQuaternionFromEuler([0.0, -math.pi / 2, math.pi / 2])
 """Panel lying flat on the table: its thickness axis (local x) up, its width (local y) along world x."""
 
@@ -93,8 +98,8 @@ class Scene:
         self.gun_id = self._box([s / 2 for s in t.gun_size], t.gun_mass, [0, 0, 1.5], [0.1, 0.3, 0.8, 1])
         self.entity_of[self.gun_id] = "nail_gun"
         self.nail_ids: list[int] = []
-        nail_shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.02, 0.004, 0.004], physicsClientId=c)
-        nail_visual = p.createVisualShape(p.GEOM_BOX, halfExtents=[0.02, 0.004, 0.004], rgbaColor=[0.2, 0.2, 0.2, 1],
+        nail_shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(NAIL_HALF), physicsClientId=c)
+        nail_visual = p.createVisualShape(p.GEOM_BOX, halfExtents=list(NAIL_HALF), rgbaColor=[0.2, 0.2, 0.2, 1],
                                           physicsClientId=c)
         for i in range(NAILS_PER_PANEL * t.panels):
             body = p.createMultiBody(0, nail_shape, nail_visual, basePosition=[0, 0.1 * i, _PARK_Z],
@@ -155,8 +160,9 @@ class Scene:
 
     def clear(self) -> None:
         """Remove the Python-side state of an episode: panel-wall welds and fired nails (before a restore)."""
-        for weld in self.nails.wall_welds.values():
+        for panel, weld in self.nails.wall_welds.items():
             p.removeConstraint(weld, physicsClientId=self._c)
+            p.setCollisionFilterPair(self.panel_ids[panel], self.wall_id, -1, -1, 1, physicsClientId=self._c)
         self.nails = NailState()
 
     # -- slots, corners and nails ----------------------------------------------------------------------------------
@@ -183,6 +189,12 @@ class Scene:
         local = [-t.panel_size[0] / 2, dy, dz]
         return tuple(p.multiplyTransforms(pos, orn, local, [0, 0, 0, 1])[0])  # type: ignore[return-value]
 
+    def nail_head(self, nail: str) -> tuple[float, float, float]:
+        """World position of the centre of a fired nail's head (its room-side end face)."""
+        body = self.nail_ids[int(nail.split("_")[1])]
+        pos, orn = self.pose(body)
+        return tuple(p.multiplyTransforms(pos, orn, [-NAIL_HALF[0], 0, 0], [0, 0, 0, 1])[0])  # type: ignore[return-value]
+
     def nails_in(self, panel: int) -> int:
         """Number of nails fired into a panel."""
         return len(self.nails.per_panel.get(panel, []))
@@ -197,12 +209,15 @@ class Scene:
         nail_id = f"nail_{index}"
         pos = self.corner(panel, corner)
         _, orn = self.pose(self.panel_ids[panel])
-        tip = p.multiplyTransforms(pos, orn, [0.01, 0, 0], [0, 0, 0, 1])[0]
+        tip = p.multiplyTransforms(pos, orn, [_NAIL_DEPTH, 0, 0], [0, 0, 0, 1])[0]
         p.resetBasePositionAndOrientation(self.nail_ids[index], tip, orn, physicsClientId=self._c)
         done.append(nail_id)
         self.nails.fired[nail_id] = panel
         if panel not in self.nails.wall_welds:
             self.nails.wall_welds[panel] = self._weld_to_wall(self.panel_ids[panel])
+            # Nailed, the panel is part of the wall: the weld holds it, so the solver need not also resolve its
+            # resting contact with the wall (semantics still sees the contact: closest points ignore filters).
+            p.setCollisionFilterPair(self.panel_ids[panel], self.wall_id, -1, -1, 0, physicsClientId=self._c)
         return nail_id
 
     def _weld_to_wall(self, body: int) -> int:

@@ -2,8 +2,11 @@
 
 * ``contact`` (spatial) between two entities when any of their bodies are within the task's contact tolerance
   (``getClosestPoints``, which also sees static–static pairs that ``getContactPoints`` misses, pitfall 11, and
-  ignores collision filters, so objects a worker carries still touch). Static–static pairs are computed once.
-  Nails take part only through their ``fixed`` relations.
+  ignores collision filters, so objects a worker carries still touch). Static–static pairs are computed once;
+  other pairs are queried only when their bounding boxes (grown by the tolerance) overlap.
+  A fired nail is a body like any other: it is driven through the panel into the wall (its shank overlaps both),
+  so it is in ``contact`` with its panel and with the wall (and with anything else that touches it). Nails not yet
+  fired are parked out of the world and take part in nothing.
 * ``holding`` worker → object for every hand constraint of the worker.
 * ``attached`` robot → panel while the suction cup holds it.
 * ``fixed`` nail → panel and nail → wall for every fired nail.
@@ -12,10 +15,10 @@
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Iterable
 from typing import Protocol
 
-import numpy as np
 import pybullet as p
 
 from executive.world import Relation
@@ -75,34 +78,97 @@ class Semantics:
         self.worker = worker
         self._c = scene.physics.client
         self.tolerance = scene.task.contact_tolerance
-        nails = set(scene.nail_ids)
+        self._nail_bodies = {body: f"nail_{i}" for i, body in enumerate(scene.nail_ids)}
         by_entity: dict[str, list[int]] = {}
         for body, entity in sorted(scene.entity_of.items()):
-            if body not in nails:
+            if body not in self._nail_bodies:
                 by_entity.setdefault(entity, []).append(body)
         self._bodies = by_entity
         self._statics = {scene.floor_id, scene.wall_id, scene.table_id}
-        self._pairs: list[tuple[str, str, list[tuple[int, int]]]] = []
         self._static_contacts: set[Relation] = set()
         for ea, eb in itertools.combinations(sorted(by_entity), 2):
-            pairs = [(x, y) for x in by_entity[ea] for y in by_entity[eb]]
+            pairs = [(x, y) for x, y in itertools.product(by_entity[ea], by_entity[eb])]
             if all(x in self._statics and y in self._statics for x, y in pairs):
                 if any(self._touch(x, y) for x, y in pairs):
                     self._static_contacts.add(_spatial(ea, eb))
-            else:
-                self._pairs.append((ea, eb, pairs))
         self._link_count = p.getNumJoints(robot.body_id, physicsClientId=self._c)
+        self._links = {body: (list(range(-1, p.getNumJoints(body, physicsClientId=self._c)))
+                              if p.getNumJoints(body, physicsClientId=self._c) else [-1])
+                       for body in scene.entity_of}
+        self._static_boxes = [(body, entity, self._aabb(body, self.tolerance / 2)) for body, entity in
+                              sorted(scene.entity_of.items()) if body in self._statics]
+        self._moving = [(body, entity) for body, entity in sorted(scene.entity_of.items())
+                        if body not in self._statics and body not in self._nail_bodies]
+        self._distance_cache: tuple[int, float] = (-1, 0.0)
+        self._speed_cache: tuple[int, float] = (-1, 0.0)
+        self._reset_fixed()
+
+    def invalidate(self) -> None:
+        """Forget the per-step caches (after a restore, when step numbers repeat)."""
+        self._distance_cache = (-1, 0.0)
+        self._speed_cache = (-1, 0.0)
+        self._reset_fixed()
 
     def _touch(self, a: int, b: int) -> bool:
         return bool(p.getClosestPoints(a, b, self.tolerance, physicsClientId=self._c))
 
+    def _aabb(self, body: int, grow: float) -> tuple[float, float, float, float, float, float]:
+        """The body's bounding box (all links), grown by ``grow`` on every side."""
+        c = self._c
+        lo = [math.inf] * 3
+        hi = [-math.inf] * 3
+        for link in self._links[body]:
+            a, b = p.getAABB(body, link, physicsClientId=c)
+            for k in range(3):
+                lo[k] = min(lo[k], a[k])
+                hi[k] = max(hi[k], b[k])
+        return (lo[0] - grow, lo[1] - grow, lo[2] - grow, hi[0] + grow, hi[1] + grow, hi[2] + grow)
+
     def contacts(self) -> set[Relation]:
-        """Spatial relations now."""
-        out = set(self._static_contacts)
-        for ea, eb, pairs in self._pairs:
-            if any(self._touch(x, y) for x, y in pairs):
-                out.add(_spatial(ea, eb))
+        """Spatial relations now: closest-point queries between the bodies of different entities whose grown
+        bounding boxes overlap. Bodies that never move (wall, table, floor, fired nails: massless and left where
+        they were driven) keep their boxes, and their contacts among themselves are computed once."""
+        self._update_fixed()
+        out = set(self._static_contacts) | self._fixed_contacts
+        half = self.tolerance / 2
+        moving: list[tuple[int, str, tuple[float, ...]]] = [
+            (body, entity, self._aabb(body, half)) for body, entity in self._moving]
+        fixed = self._fixed_boxes
+        for i, (body_a, ea, a) in enumerate(moving):
+            for body_b, eb, b in itertools.chain(moving[i + 1:], fixed):
+                if ea == eb or (a[0] > b[3] or b[0] > a[3] or a[1] > b[4] or b[1] > a[4] or a[2] > b[5]
+                                or b[2] > a[5]):
+                    continue
+                rel = _spatial(ea, eb)
+                if rel not in out and self._touch(body_a, body_b):
+                    out.add(rel)
         return out
+
+    def _update_fixed(self) -> None:
+        """Take newly fired nails into the fixed set (their box, and their contacts with other fixed bodies)."""
+        fired = self.scene.nails.fired
+        if len(fired) < self._fixed_nails:  # the scene was cleared
+            self._reset_fixed()
+        if len(fired) == self._fixed_nails:
+            return
+        half = self.tolerance / 2
+        for body, nail in self._nail_bodies.items():
+            if nail in fired and nail not in self._fixed_seen:
+                box = self._aabb(body, half)
+                for other, entity, b in self._fixed_boxes:
+                    overlap = not (box[0] > b[3] or b[0] > box[3] or box[1] > b[4] or b[1] > box[4]
+                                   or box[2] > b[5] or b[2] > box[5])
+                    if entity != nail and overlap and self._touch(body, other):
+                        self._fixed_contacts.add(_spatial(nail, entity))
+                self._fixed_boxes.append((body, nail, box))
+                self._fixed_seen.add(nail)
+        self._fixed_nails = len(fired)
+
+    def _reset_fixed(self) -> None:
+        self._fixed_boxes: list[tuple[int, str, tuple[float, ...]]] = list(self._static_boxes)
+        self._fixed_contacts: set[Relation] = set()
+        self._fixed_seen: set[str] = set()
+        self._fixed_nails = 0
 
     def kinematic(self) -> set[Relation]:
         """Kinematic relations now (from the constraints that exist)."""
@@ -124,17 +190,28 @@ class Semantics:
     # -- monitored variables ------------------------------------------------------------------------------------------
     def worker_robot_distance(self) -> float:
         """Smallest distance (m) between any part of the worker and the robot (capped at 3 m)."""
+        step = self.scene.physics.steps
+        if self._distance_cache[0] == step:
+            return self._distance_cache[1]
         best = _FAR
         for body in self.worker.bodies:
             for pt in p.getClosestPoints(body, self.robot.body_id, _FAR, physicsClientId=self._c):
                 best = min(best, pt[8])
-        return max(0.0, float(best))
+        value = max(0.0, float(best))
+        self._distance_cache = (step, value)
+        return value
 
     def robot_speed(self) -> float:
         """Largest Cartesian speed (m/s) of any robot link."""
+        step = self.scene.physics.steps
+        if self._speed_cache[0] == step:
+            return self._speed_cache[1]
         states = p.getLinkStates(self.robot.body_id, list(range(self._link_count)), computeLinkVelocity=1,
                                  physicsClientId=self._c)
-        return float(max(np.linalg.norm(s[6]) for s in states)) if states else 0.0
+        value = float(max(math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) for v in (s[6] for s in states))
+                      ) if states else 0.0
+        self._speed_cache = (step, value)
+        return value
 
     def variables(self, slot: int, panel: int | None, approach_speed: float = 0.0) -> dict[str, float | int]:
         """The monitored variables now. ``slot`` is the next free slot, ``panel`` the panel held by the robot or

@@ -27,7 +27,7 @@ from __future__ import annotations
 import importlib.resources
 import math
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -50,11 +50,16 @@ HAND_RADIUS = 0.05
 BODY_RADIUS = 0.2
 BODY_HEIGHT = 1.7
 _REST = {"right": ((0.1, -0.22, 0.85), (0.0, 0.0, 0.0, 1.0)), "left": ((0.1, 0.22, 0.85), (0.0, 0.0, 0.0, 1.0))}
-_CARRY_PANEL = (0.28, 0.0, 1.0)
-"""Where a carried panel's centre is, in the body frame (upright, its room-side face forward)."""
+_CARRY_PANEL = (0.28, 0.0, 1.1)
+"""Where a carried panel's centre is, in the body frame (upright, its room-side face forward; its lower edge clears
+the table top, so turning away from the table does not sweep it through the table)."""
 _LOW = 0.95
 """Height (m) at which the gun moves between the hip and the panel: below the robot's arm."""
 _CARRY_GUN = {"right": (0.1, -0.36, 0.95), "left": (0.1, 0.36, 0.95)}
+_PRESS = 0.1
+"""Seconds the nail gun's muzzle rests on the panel around a shot (contact trip: press, fire, lift)."""
+_LIFT_PANEL = 0.2
+"""How high (m) a panel is lifted off the stack before it is swung upright (clears the table)."""
 
 
 class StrategyError(ValueError):
@@ -164,6 +169,14 @@ class Subject:
     """The operator's reaction delay (s) when this subject is demonstrated."""
     primitives: bool = False
     """The operator calls the primitive skills one by one for position/reposition."""
+    intrude_during: str | None = None
+    """A robot behaviour (``position``, ``reposition``, ... as reported by ``Episode.behaviour_started``): once,
+    ``intrude_delay`` s after the robot starts it, the worker drops what they are doing, walks ``intrude_route``
+    into the robot's path, stands there ``intrude_for`` s, walks back the same way and carries on."""
+    intrude_for: float = 3.0
+    intrude_delay: float = 0.3
+    intrude_route: tuple[str, ...] = ("pre_present", "intrude")
+    """Task places walked in order (``intrude`` and ``nail`` are relative to the current slot)."""
 
     @classmethod
     def draw(cls, index: int, seed: int = 0, strategy: str | None = None) -> Subject:
@@ -186,6 +199,29 @@ class Subject:
             reaction_delay=float(rng.uniform(0.3, 1.0)), primitives=bool(rng.uniform() < 0.15),
         )
 
+    def with_overrides(self, **changes: Any) -> Subject:
+        """This subject with some parameters replaced (checked), e.g.
+        ``Subject.draw(0, 1).plain().with_overrides(intrude_during="position", intrude_for=3.0)``."""
+        known = {f.name for f in fields(self)} - {"index", "seed"}
+        unknown = sorted(set(changes) - known)
+        if unknown:
+            raise ValueError(f"unknown subject parameter(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+        if "intrude_route" in changes:
+            changes["intrude_route"] = tuple(changes["intrude_route"])
+        out = replace(self, **changes)
+        if out.intrude_for < 0 or out.intrude_delay < 0:
+            raise ValueError("intrude_for and intrude_delay must be >= 0 seconds")
+        if out.intrude_during is not None and (not isinstance(out.intrude_during, str) or not out.intrude_route):
+            raise ValueError("intrude_during must be a behaviour name and intrude_route a non-empty list of places")
+        return out
+
+    @classmethod
+    def intruder(cls, index: int = 0, seed: int = 0, during: str = "position", seconds: float = 3.0,
+                 strategy: str | None = None) -> Subject:
+        """Preset: the plain subject ``index`` who walks into the robot's path once while it performs ``during``
+        and stands there ``seconds``."""
+        return cls.draw(index, seed, strategy).plain().with_overrides(intrude_during=during, intrude_for=seconds)
+
     def plain(self) -> Subject:
         """This subject without rollbacks, mistakes, hesitation or standing close (a clean demonstration)."""
         return replace(self, rollback=None, mistake=False, hesitation=0.0, stand_close=False, primitives=False)
@@ -196,7 +232,10 @@ class Subject:
                 "walk_speed": round(self.walk_speed, 3), "reach_speed": round(self.reach_speed, 3),
                 "pause": round(self.pause, 3), "hesitation": self.hesitation, "corner_order": list(self.corner_order),
                 "rollback": self.rollback, "stand_close": self.stand_close, "mistake": self.mistake,
-                "reaction_delay": round(self.reaction_delay, 3), "primitives": self.primitives}
+                "reaction_delay": round(self.reaction_delay, 3), "primitives": self.primitives,
+                **({"intrude_during": self.intrude_during, "intrude_for": self.intrude_for,
+                    "intrude_delay": self.intrude_delay, "intrude_route": list(self.intrude_route)}
+                   if self.intrude_during else {})}
 
 
 class RobotView(Protocol):
@@ -257,6 +296,8 @@ class Worker:
             p.setCollisionFilterGroupMask(b, -1, 0, 0, physicsClientId=c)
             scene.register(b, "worker")
         self._grips: dict[str, tuple[int, int, Pose]] = {}
+        self._applied: tuple[Any, ...] | None = None
+        self._carried: list[tuple[int, Pose]] = []
         self.subject: Subject | None = None
         self.finished = True
         self.activity = "idle"
@@ -296,24 +337,37 @@ class Worker:
         self._local: dict[str, Pose] = dict(_REST)
         self._rolled_back = False
         self._mistaken = False
+        self._intruded = False
+        self._intrusion: Iterator[None] | None = None
         self._pick_pose: dict[str, Pose] = {}
-        self._last_parts = self._part_positions()
-        self._apply()
-        self._last_parts = self._part_positions()
+        self._applied: tuple[Any, ...] | None = None
+        self._carried: list[tuple[int, Pose]] = []
+        self._last_parts = self._apply()
         self._program = self._run()
+
+    def robot_behaviour(self, name: str) -> None:
+        """The robot has started behaviour ``name`` (what the worker sees it do); may trigger an intrusion."""
+        s = self.subject
+        if s is not None and s.intrude_during == name and not self._intruded and self._intrusion is None:
+            self._intruded = True
+            self._intrusion = self._intrude()
 
     def update(self) -> None:
         """Advance the worker by one physics step."""
-        if self._program is not None:
+        if self._intrusion is not None:
+            try:
+                next(self._intrusion)
+            except StopIteration:
+                self._intrusion = None
+        elif self._program is not None:
             try:
                 next(self._program)
             except StopIteration:
                 self._program = None
                 self.finished = True
                 self.activity = "done"
-        self._apply()
-        parts = self._part_positions()
-        self._speed = max(float(np.linalg.norm(a - b)) for a, b in zip(parts, self._last_parts)) / self.dt
+        parts = self._apply()
+        self._speed = max(math.dist(a, b) for a, b in zip(parts, self._last_parts)) / self.dt
         self._last_parts = parts
 
     # -- geometry -----------------------------------------------------------------------------------------------
@@ -323,25 +377,43 @@ class Worker:
     def _hand_world(self, hand: str) -> Pose:
         return _mul(self._body_pose(), self._local[hand])
 
-    def _part_positions(self) -> list[np.ndarray]:
-        return [np.array([self._x, self._y, 0.0])] + [np.array(self._hand_world(h)[0]) for h in ("right", "left")]
+    def _part_positions(self) -> list[tuple[float, float, float]]:
+        return [(self._x, self._y, 0.0)] + [tuple(self._hand_world(h)[0]) for h in ("right", "left")]  # type: ignore[misc]
 
-    def _apply(self) -> None:
+    def _apply(self) -> list[tuple[float, float, float]]:
+        """Put the body, the hands and what they carry where the program says; returns the part positions (body
+        on the floor, right hand, left hand). Bodies that did not move are not touched (a waiting worker costs
+        nothing); carried objects are set every step (the weld alone would let them sag)."""
         c = self._c
-        p.resetBasePositionAndOrientation(self.body_id, [self._x, self._y, BODY_HEIGHT / 2], _yaw_q(self._yaw),
-                                          physicsClientId=c)
+        key = (self._x, self._y, self._yaw, self._local["right"], self._local["left"])
+        if key == self._applied:
+            for held, pose in self._carried:
+                p.resetBasePositionAndOrientation(held, pose[0], pose[1], physicsClientId=c)
+                p.resetBaseVelocity(held, [0, 0, 0], [0, 0, 0], physicsClientId=c)
+            return self._last_parts
+        p.resetBasePositionAndOrientation(self.body_id, [self._x, self._y, BODY_HEIGHT / 2],
+                                          _yaw_q(self._yaw), physicsClientId=c)
+        self._applied = key
+        parts: list[tuple[float, float, float]] = [(self._x, self._y, 0.0)]
+        self._carried = []
         for hand, body in self.hand_ids.items():
             pos, orn = self._hand_world(hand)
+            parts.append(pos)  # type: ignore[arg-type]
             p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)
             if hand in self._grips:  # carried objects follow the hand exactly (the weld alone lags)
                 held, _, in_hand = self._grips[hand]
-                obj = _mul((tuple(pos), tuple(orn)), in_hand)  # type: ignore[arg-type]
+                obj = _mul((pos, orn), in_hand)
+                self._carried.append((held, obj))
                 p.resetBasePositionAndOrientation(held, obj[0], obj[1], physicsClientId=c)
                 p.resetBaseVelocity(held, [0, 0, 0], [0, 0, 0], physicsClientId=c)
+        return parts
 
     def _place(self, name: str) -> tuple[float, float, float]:
-        x, y, yaw = self.scene.task.places[name]
-        if name == "nail":
+        places = self.scene.task.places
+        if name not in places:
+            raise ValueError(f"{self.scene.task.path}: the worker needs place {name!r}; known: {', '.join(places)}")
+        x, y, yaw = places[name]
+        if name in ("nail", "intrude"):
             y += self.scene.task.slots[min(self.slot, len(self.scene.task.slots) - 1)][1]
         dx, dy = (self.subject.offsets.get(name, (0.0, 0.0)) if self.subject else (0.0, 0.0))
         return x + dx, y + dy, math.radians(yaw)
@@ -411,6 +483,40 @@ class Worker:
             return at_rest and not p.getClosestPoints(self.robot.body_id, panel, 0.6, physicsClientId=self._c)
         raise ValueError(f"unknown condition {name!r}; known: {', '.join(CONDITIONS)}")
 
+    def _intrude(self) -> Iterator[None]:
+        """Interrupt the program: into the robot's path, stand, back to where the worker was, resume."""
+        assert self.subject is not None
+        s = self.subject
+        activity = self.activity
+        yield from self._wait_for(s.intrude_delay)
+        home = (self._x, self._y, self._yaw)
+        for place in s.intrude_route:
+            yield from self._walk(place)
+        self.activity = "standing in the robot's way"
+        yield from self._wait_for(s.intrude_for)
+        for place in reversed(s.intrude_route[:-1]):
+            yield from self._walk(place)
+        self.activity = "stepping back"
+        yield from self._walk_to(home)
+        self.activity = activity
+
+    def _walk_to(self, pose: tuple[float, float, float], turn: bool = True) -> Iterator[None]:
+        assert self.subject is not None
+        x, y, yaw = pose
+        x0, y0 = self._x, self._y
+        dist = math.hypot(x - x0, y - y0)
+        if dist > 0.05:
+            if turn:
+                yield from self._turn(math.atan2(y - y0, x - x0))
+            n = max(1, int(dist / self.subject.walk_speed / self.dt))
+            for i in range(1, n + 1):
+                s = i / n
+                s = s * s * (3 - 2 * s)
+                self._x, self._y = x0 + (x - x0) * s, y0 + (y - y0) * s
+                yield
+        self._x, self._y = x, y
+        yield from self._turn(yaw)
+
     def _wait_for(self, seconds: float) -> Iterator[None]:
         for _ in range(int(round(seconds / self.dt))):
             yield
@@ -479,11 +585,13 @@ class Worker:
         p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP, physicsClientId=c)
         p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
         self._grips[hand] = (body, constraint, in_hand)
+        self._applied = None  # what the hands carry changed: set everything on the next step
 
     def _release(self, hand: str) -> None:
         if hand not in self._grips:
             return
         body, constraint, _ = self._grips.pop(hand)
+        self._applied = None
         p.removeConstraint(constraint, physicsClientId=self._c)
         p.setCollisionFilterGroupMask(body, -1, 1, -1, physicsClientId=self._c)
         p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=self._c)
@@ -510,7 +618,8 @@ class Worker:
         self._grip(hand, body)
         yield from self._wait_for(0.2)
         lifted = self.scene.pose(body)
-        yield from self._object_to(hand, ((lifted[0][0], lifted[0][1], lifted[0][2] + 0.12), lifted[1]))
+        lift = _LIFT_PANEL if what == "panel" else 0.12
+        yield from self._object_to(hand, ((lifted[0][0], lifted[0][1], lifted[0][2] + lift), lifted[1]))
         if what == "panel":
             carry = ((_CARRY_PANEL[0], _CARRY_PANEL[1], _CARRY_PANEL[2]), _yaw_q(math.pi))
         else:
@@ -524,7 +633,8 @@ class Worker:
         what = "gun" if body == self.scene.gun_id else "panel"
         self.activity = f"putting the {what} down"
         pos, orn = self._pick_pose[hand]
-        yield from self._object_to(hand, ((pos[0], pos[1], pos[2] + 0.12), orn))
+        lift = _LIFT_PANEL if what == "panel" else 0.12
+        yield from self._object_to(hand, ((pos[0], pos[1], pos[2] + lift), orn))
         yield from self._object_to(hand, ((pos[0], pos[1], pos[2] + 0.001), orn))
         self._release(hand)
         yield from self._wait_for(0.2)
@@ -580,9 +690,9 @@ class Worker:
                 yield from self._object_to(hand, ((back[0][0], back[0][1], _LOW), back[1]))
             yield from self._object_to(hand, back)
             yield from self._object_to(hand, on)
-            yield from self._wait_for(0.15)
+            yield from self._wait_for(_PRESS / 2)  # a nail gun touches the panel for a fraction of a second
             self.scene.fire_nail(self.slot, corner)
-            yield from self._wait_for(0.25)
+            yield from self._wait_for(_PRESS / 2)
             yield from self._object_to(hand, back)
         yield from self._object_to(hand, ((back[0][0], back[0][1], _LOW), back[1]))
         yield from self._object_to(hand, _mul(self._body_pose(), (_CARRY_GUN[hand], (0.0, 0.0, 0.0, 1.0))))

@@ -593,7 +593,7 @@ def test_unknown_shipped_policy() -> None:
 
 def protective_distance(v_r: float, v_approach: float = 1.6) -> float:
     """ISO/TS 15066 S_p with the shipped parameters, computed independently of the guard file."""
-    v_h, t_r, t_s, c, z = max(v_approach, 0.5), 0.1, 0.3, 0.2, 0.1
+    v_h, t_r, t_s, c, z = max(v_approach, 1.0), 0.1, 0.3, 0.2, 0.1
     return v_h * (t_r + t_s) + v_r * t_r + v_r * t_s / 2 + c + z
 
 
@@ -609,7 +609,7 @@ def test_separation(shipped: GuardSet, distance: float, speed: float, expected: 
 
 
 @pytest.mark.parametrize(("distance", "approach", "expected"),
-                         [(0.6, 0.0, True), (0.45, 0.0, False), (0.6, 1.0, False), (0.75, 1.0, True)])
+                         [(0.75, 0.0, True), (0.65, 0.0, False), (0.85, 1.5, False), (0.95, 1.5, True)])
 def test_separation_uses_the_measured_approach_speed_with_a_floor(
     shipped: GuardSet, distance: float, approach: float, expected: bool
 ) -> None:
@@ -753,7 +753,9 @@ def test_cli_with_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str], mon
 
     fake.load_policy = lambda path: Policy()  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, "executive.policy", fake)
-    monkeypatch.setattr("executive.policy", fake)
+    import executive
+
+    monkeypatch.setattr(executive, "policy", fake, raising=False)
     path = tmp_path / "g.yaml"
     path.write_text(guard_file({"g": "slto > 1"}))
     assert guards_check_main([str(path), "--policy", "p"]) == 1
@@ -867,3 +869,14 @@ def test_fuzz_valid_expressions_evaluate_and_explain_consistently() -> None:
             assert explanation.value is guards.evaluate("g", context), expr
             if not explanation.value:
                 assert explanation.terms or explanation.reason, expr
+
+
+@pytest.mark.parametrize(("check", "ok"), [("start", True), ("always", True), ("sometimes", False)])
+def test_guard_check_mode(tmp_path: Path, check: str, ok: bool) -> None:
+    path = tmp_path / "g.yaml"
+    path.write_text(f"version: 1\nguards:\n  g:\n    expr: slot > 1\n    check: {check}\n")
+    if ok:
+        assert load_guards(path, PANEL_SCHEMA).guards["g"].check == check
+    else:
+        with pytest.raises(GuardError, match=r"g.yaml:5:\d+: check 'sometimes' of guard 'g' is not known; expected one of always, start"):
+            load_guards(path, PANEL_SCHEMA)

@@ -17,7 +17,7 @@ parameters:
   #   Z_d + Z_r                  position uncertainty of the worker (sensing) and of the robot (measurement)
   #
   # The robot may move only while the measured worker-robot distance is at least S_p.
-  min_human_speed: 0.5 m/s      # floor on v_h: a worker standing still may start walking
+  min_human_speed: 1.0 m/s      # floor on v_h: a worker standing still may start walking
   reaction_time: 0.1 s          # T_r: sensing + executive tick + controller latency
   stopping_time: 0.3 s          # T_s: from the stop command to standstill at the current speed
   intrusion_distance: 0.2 m     # C
@@ -28,7 +28,7 @@ guards:
   separation:
     description: >-
       No chassis or arm motion while the worker is closer than the protective separation distance
-      S_p = v_h (T_r + T_s) + v_r T_r + v_r T_s / 2 + C + Z_d + Z_r, v_h = max(approach speed, 0.5 m/s).
+      S_p = v_h (T_r + T_s) + v_r T_r + v_r T_s / 2 + C + Z_d + Z_r, v_h = max(approach speed, 1.0 m/s).
     expr: >-
       worker_robot_distance >=
         max(approach_speed, min_human_speed) * (reaction_time + stopping_time)
@@ -38,6 +38,7 @@ guards:
   nailed_before_release:
     description: The held panel is fixed by enough nails to carry itself before the robot releases it
     expr: nails_on_held_panel >= min_nails
+    check: start                # a precondition: once the cup lets go there is no held panel to count
 
 attach:                         # every guard listed for a behaviour (or transition id) must hold
   behaviours:

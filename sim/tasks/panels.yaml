@@ -37,12 +37,15 @@ places:                         # where the worker stands: [x, y, yaw]; `nail` i
   table: [0.42, -1.93, -90.0]
   gun: [1.45, -2.6, 180.0]      # east of the table, facing the gun
   aisle: [1.45, -1.93, 0.0]     # the walkway between the table and the robot's receiving location
-  watch: [2.3, -2.6, 90.0]      # out of the robot's way while it positions a panel
+  watch: [1.9, -3.0, 90.0]      # out of the robot's way (beyond its protective separation distance) while it positions a panel
   turn: [2.2, -2.2, 180.0]      # room to turn round with a panel before sidestepping to the cup
-  pre_present: [2.65, -1.75, 180.0]
-  present: [2.65, -1.0, 180.0]  # in front of the cup of the robot at its receiving location
+  pre_present: [2.74, -1.75, 180.0]
+  present: [2.74, -1.0, 180.0]  # in front of the cup of the robot at its receiving location (the carried panel
+                                # stays ~10 cm off the cup until the worker presents it)
   nail: [2.5, -0.62, 0.0]       # + the current slot's y (the aisle side of the slot)
   idle: [0.0, -1.5, 0.0]
+  intrude: [2.7, 0.0, 180.0]    # + the current slot's y: between the robot and the slot, in the held panel's way
+                                # (only subjects with `intrude_during` go there; see sim/worker.py)
 tolerance:
   position: 0.01                # an installed panel within 1 cm ...
   angle: 1.0                    # ... and 1 degree of its slot
@@ -60,8 +63,10 @@ camera:
   fov: 75.0                     # vertical field of view
   near: 0.05
   far: 6.0
-  offset: [0.0, -0.45, -0.05]   # camera position in the tool frame (tool y points down in the receiving posture)
-  pitch: 12.0                   # looks this much below the tool's +z axis (towards the cup's line of sight)
+  offset: [0.0, -0.40, -0.50]   # camera position in the tool frame (tool y points down in the receiving posture):
+                                # on a mast 40 cm above and 50 cm behind the cup, so it sees the whole face of the
+                                # panel it holds (the nail heads) and, over the panel's top edge, the worker
+  pitch: 35.0                   # looks this much below the tool's +z axis (down onto the held panel)
   mode: segmentation            # segmentation (rendered, occlusion included) | frustum (cheap, no occlusion)
 randomness:                     # per-episode draws (uniform in [-r, r] unless given as [lo, hi])
   stack_xy: 0.02                # stack centre jitter

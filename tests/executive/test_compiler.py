@@ -186,9 +186,16 @@ def test_a_guard_turning_false_halts_the_skill_and_the_tree_waits_then_resumes(d
     h.world.show(h.state("grasp"), worker_robot_distance=0.4)
     h.tick()
     assert h.status("decided: grasp") == Status.FAILURE
-    # The worker steps back: the guard holds, position resumes (started again from where the robot is).
+    # The worker steps back: once the guard has held for the resume delay (0.5 s), position resumes (started
+    # again from where the robot is).
     h.world.show(h.state("position"))
-    assert h.tick() == Status.RUNNING
+    h.tick()
+    assert h.status("position") == Status.FAILURE and "resuming position shortly" in h.nodes["wait"].feedback_message
+    waited = 1
+    while len(h.skills["position"].starts) == 1 and waited < 30:
+        h.tick()
+        waited += 1
+    assert 15 <= waited <= 17  # 0.5 s at 30 Hz
     assert h.status("guard: separation (position)") == Status.RUNNING and h.status("position()") == Status.RUNNING
     assert len(h.skills["position"].starts) == 2
     events = [e["event"] for e in h.compiled.context.events]
@@ -202,6 +209,7 @@ def test_a_halted_skill_brakes_to_rest_before_it_is_started_again(demo: tuple[ES
     h.world.show(h.state("position"), worker_robot_distance=0.4, robot_speed=0.5)
     h.tick(cycles=1)  # halted, braking takes 30 cycles
     h.world.show(h.state("position"))
+    h.runtime.compiled.root.children[2].children[2].children[1].resume_delay = 0.0
     h.tick(cycles=1)
     assert h.status("position()") == Status.RUNNING
     assert "come to rest" in h.nodes["position()"].feedback_message
@@ -222,6 +230,17 @@ def test_release_waits_for_the_nails(demo: tuple[ESECModel, Vocabulary]) -> None
     h.world.show(h.state("release"), nails_on_held_panel=4)
     h.tick()
     assert h.status("release()") == Status.RUNNING
+
+
+def test_a_start_guard_is_not_rechecked_while_the_behaviour_runs(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo, release={"cycles": 100})
+    h.world.show(h.state("release"), nails_on_held_panel=4)
+    h.tick()
+    assert h.status("release()") == Status.RUNNING
+    # The cup let go: no held panel, so no nails on it. A precondition does not halt the running release.
+    h.world.show(h.state("release"), nails_on_held_panel=0)
+    h.tick()
+    assert h.status("release()") == Status.RUNNING and h.skills["release"].stops == 0
 
 
 @pytest.mark.parametrize("relations", [frozenset(), None], ids=["no match", "ambiguous"])

@@ -36,3 +36,57 @@ def test_learned_policy_has_the_four_behaviours(default_recording: Path) -> None
     model = policy.model()
     assert sorted(model.behaviours) == ["grasp", "position", "release", "reposition"]
     assert 14 <= len(model.states) <= 40
+
+
+def test_four_panel_scripted_episode_succeeds() -> None:
+    """Four panels, one per slot in order (the operator positions at the next free slot, as `slot` says), with the
+    task's randomness drawn for the stack and the gun."""
+    with Episode("panels", panels=4, perception="frustum") as ep:
+        ep.reset(Subject.draw(0, 3, "panel_first").plain(), seed=3)
+        stack = ep.scene.pose(ep.scene.panel_ids[3])[0]
+        assert stack[:2] != tuple(ep.task.stack_centre)  # jittered within the task's ranges
+        lo, hi = ep.task.randomness["stack_xy"]
+        assert all(lo - 1e-6 <= s - c <= hi + 1e-6 for s, c in zip(stack[:2], ep.task.stack_centre))
+        operator = ScriptedOperator(ep)
+        slots = []
+        while not ep.finished:
+            operator.tick(ep.ground_truth())
+            if ep.behaviour is not None and ep.behaviour[1] == "position" and ep.behaviour[2] not in slots:
+                assert ep.behaviour[2] == {"slot": ep.variables()["slot"]}
+                slots.append(ep.behaviour[2])
+            ep.step_physics(12)
+        outcome = ep.outcome()
+    assert outcome.success, outcome
+    assert [p["nails"] for p in outcome.details["panels"]] == [4, 4, 4, 4]
+    assert slots == [{"slot": k} for k in range(4)]
+
+
+def test_the_runtime_api(episode: Episode) -> None:
+    """What an executive runtime needs: stepping with hooks, the observation as the matcher takes it, variables,
+    the vocabulary, behaviour reports and skill failures."""
+    from executive.matching import Observation as MatchObservation
+    from executive.world import Vocabulary
+
+    episode.reset(Subject.draw(0, 0).plain(), seed=0)
+    calls: list[str] = []
+    episode.pre_step_hooks.append(lambda e: calls.append("pre"))
+    episode.post_step_hooks.append(lambda e: calls.append("post"))
+    episode.step_physics(1)
+    assert calls == ["pre", "post"]
+    vocabulary = episode.vocabulary
+    assert isinstance(vocabulary, Vocabulary) and vocabulary.entities["nail_3"].type == "nail"
+    assert set(vocabulary.relation_kinds) == {"contact", "holding", "attached", "fixed"}
+    observed, relations = episode.observe_graph()
+    assert "robot" in observed and all(a in observed and b in observed for _, a, b in relations)
+    obs = episode.observation()
+    assert isinstance(obs, MatchObservation) and obs.graph.entities == observed
+    built = MatchObservation.build(episode.time, relations, vocabulary, episode.default_observability(), observed)
+    assert built.graph == obs.graph
+    variables = episode.variables()
+    assert {"worker_robot_distance", "robot_speed", "nails_on_held_panel", "slot"} <= set(variables)
+    episode.behaviour_started("grasp", {})
+    assert episode.behaviour is not None and episode.behaviour[1] == "grasp"
+    episode.report_skill_failure("grasp", "nothing at the cup")
+    outcome = episode.outcome()
+    assert outcome.reason is Reason.SKILL_FAILURE and outcome.details["skill"] == "grasp" and episode.finished
+    episode.post_step_hooks.clear()

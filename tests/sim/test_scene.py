@@ -38,6 +38,8 @@ def test_a_fired_nail_fixes_panel_and_wall(episode: Episode) -> None:
     assert nail == "nail_0"
     rels = episode.semantics.relations()
     assert ("fixed", "nail_0", "panel_0") in rels and ("fixed", "nail_0", "wall") in rels
+    # driven through the panel into the wall, the nail touches both (physically, from closest points)
+    assert ("contact", "nail_0", "panel_0") in rels and ("contact", "nail_0", "wall") in rels
     assert not any(r[1] == "nail_1" or r[2] == "nail_1" for r in rels)  # unfired nails have no relation
     scene.physics.step(240)  # one second: the nailed panel stays put
     assert scene.panel_error(0, 0)[0] < 0.002

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
 
+from sim.episode import Episode
 from sim.worker import STRATEGIES, StrategyError, Subject, load_strategy
 
 
@@ -30,3 +32,62 @@ def test_a_bad_step_names_file_and_step(tmp_path: Path) -> None:
     bad.write_text("name: bad\nrelease_after_nails: 4\nsteps:\n  - wait: forever\n")
     with pytest.raises(StrategyError, match=r"steps\[0\]\.wait: one of robot_attached"):
         load_strategy(bad)
+
+
+def test_the_nail_gun_touches_the_panel_only_briefly(default_recording: Path) -> None:
+    """A nail gun rests on the panel a fraction of a second per shot: shorter than the learner's flicker window,
+    so the contact pulse is smoothed away while the nails (which stay) remain."""
+    from executive.learning import DEFAULT_FLICKER_WINDOW, key_graphs_of
+    from executive.recording import read_recording
+
+    frames = read_recording(default_recording).frames
+    gun = ("contact", "nail_gun", "panel_0")
+    runs, start = [], None
+    for f in frames:
+        if gun in f.relations and start is None:
+            start = f.t
+        elif gun not in f.relations and start is not None:
+            runs.append(f.t - start)
+            start = None
+    assert len(runs) == 4 and max(runs) < DEFAULT_FLICKER_WINDOW, runs
+    keys, _ = key_graphs_of(frames, DEFAULT_FLICKER_WINDOW)
+    assert not any(gun in g.relations for _, g in keys)
+    assert ("fixed", "nail_3", "panel_0") in keys[-1][1].relations
+
+
+def test_with_overrides_checks_names() -> None:
+    s = Subject.draw(0, 1).with_overrides(intrude_during="position", intrude_for=2.0)
+    assert s.intrude_during == "position" and s.intrude_for == 2.0 and s.describe()["intrude_for"] == 2.0
+    assert Subject.intruder(0, 1) == Subject.draw(0, 1).plain().with_overrides(intrude_during="position")
+    with pytest.raises(ValueError, match="unknown subject parameter"):
+        Subject.draw(0, 1).with_overrides(intrude_while="position")
+
+
+def test_an_intruding_worker_walks_into_the_path_stands_and_carries_on(episode: Episode) -> None:
+    """Told that the robot starts the behaviour, the worker drops what they do, stands in the robot's path for the
+    given time, comes back to where they were and carries on with their program."""
+    subject = Subject.intruder(0, 1, during="position", seconds=1.0).with_overrides(intrude_delay=0.0)
+    episode.reset(subject, seed=1)
+    episode.step_physics(240)  # walking towards the aisle
+    episode.behaviour_started("grasp")  # not the one it waits for
+    episode.step_physics(1)
+    assert episode.worker.activity.startswith("walking to aisle")
+    before = episode.worker.position()
+    episode.behaviour_started("position", {"slot": 0})
+    standing: list[float] = []
+    while episode.time < 15.0 and "picking" not in episode.worker.activity:
+        episode.step_physics(12)
+        if episode.worker.activity == "standing in the robot's way":
+            standing.append(episode.time)
+            x, y = episode.worker.position()
+            ix, iy, _ = episode.task.places["intrude"]
+            assert abs(x - ix) < 0.01 and abs(y - (iy + episode.task.slots[0][1])) < 0.01
+        if standing and standing[-1] != -1.0 and episode.worker.activity == "walking to aisle":
+            assert math.dist(episode.worker.position(), before) < 0.1  # back where it left off
+            standing.append(-1.0)
+    assert standing[-1] == -1.0, "the worker never came back to carry on"
+    assert 0.9 <= standing[-2] - standing[0] <= 1.1
+    assert "picking" in episode.worker.activity  # and then carried on with its program
+    episode.behaviour_started("position")  # once per episode
+    episode.step_physics(1)
+    assert episode.worker.activity != "walking to pre_present"

@@ -1,0 +1,101 @@
+"""Demonstrate, learn, compile, run: the whole method against the simulated world, headless."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from executive.cli import main as wrc
+from executive.learning import learn
+from executive.policy import save_policy
+from sim.episode import Episode
+from sim.run import compile_for, run_episode, shipped
+from sim.worker import Subject
+
+GUARDS = shipped("guards.yaml")
+
+
+@pytest.fixture(scope="module")
+def learned(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A demonstration by scripted subject 0 (panel first), learned into a policy."""
+    folder = tmp_path_factory.mktemp("e2e")
+    rec = folder / "demo.jsonl"
+    assert wrc(["record", "--subject", "0", "--seed", "1", "--plain", "-o", str(rec)]) == 0
+    policy, _ = learn([rec])
+    assert policy.models[0].behaviours == ["grasp", "position", "release", "reposition"]
+    path = folder / "policy.yaml"
+    save_policy(policy, path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def one_panel() -> Episode:
+    with Episode("panels", panels=1) as episode:
+        yield episode
+
+
+def events(result: object) -> list[str]:
+    return [e["event"] for e in result.events]  # type: ignore[attr-defined]
+
+
+def test_the_same_subject_gets_the_panel_installed(learned: Path, one_panel: Episode, tmp_path: Path) -> None:
+    compiled = compile_for(learned, GUARDS, None)
+    log = tmp_path / "run.jsonl"
+    result = run_episode(compiled, subject=Subject.draw(0, 2).plain(), seed=2, episode=one_panel, log_path=log)
+    assert result.success, result.outcome
+    assert result.outcome["safety_violations"] == 0
+    started = [e["behaviour"] for e in result.events if e["event"] == "skill_started"]
+    assert started == ["grasp", "position", "release", "reposition"]
+    records = [json.loads(line) for line in log.read_text().splitlines()]
+    assert records[0]["kind"] == "runlog" and records[-1]["kind"] == "outcome" and records[-1]["success"]
+    assert any(r["kind"] == "tick" and r["decision"] == "grasp" for r in records)
+
+
+@pytest.mark.parametrize("strategy", ["panel_and_gun", "two_then_two"])
+def test_another_strategy_is_served_or_waited_for_safely(learned: Path, one_panel: Episode, strategy: str) -> None:
+    compiled = compile_for(learned, GUARDS, None)
+    result = run_episode(compiled, subject=Subject.draw(1, 3, strategy).plain(), seed=3, episode=one_panel)
+    assert result.outcome["safety_violations"] == 0
+    assert result.outcome["reason"] in ("success", "timeout"), result.outcome
+    if result.outcome["reason"] == "timeout":
+        # Never an unsafe or failed motion: the robot waited.
+        assert "skill_failed" not in events(result)
+
+
+def test_four_panels_with_a_policy_learned_on_one(learned: Path) -> None:
+    compiled = compile_for(learned, GUARDS, None)
+    result = run_episode(compiled, subject=Subject.draw(0, 4).plain(), seed=4, panels=4)
+    started = [e["behaviour"] for e in result.events if e["event"] == "skill_started"]
+    assert started == ["grasp", "position", "release", "reposition"] * 4
+    assert events(result).count("skill_succeeded") == 16 and "skill_failed" not in events(result)
+    assert result.outcome["safety_violations"] == 0
+    # Every panel at its own slot within 1 cm, held by four nails. (The 1 degree tolerance is the world's: a held
+    # panel creeps by up to ~1 degree before its first nail, so the episode's own verdict is reported, not asserted.)
+    for panel in result.outcome["panels"]:
+        assert panel["error"] <= 0.01 and panel["nails"] == 4, panel
+
+
+def test_a_worker_stepping_into_the_robots_path_halts_it(learned: Path, one_panel: Episode) -> None:
+    compiled = compile_for(learned, GUARDS, None)
+    subject = Subject.draw(0, 5).plain().with_overrides(intrude_during="position", intrude_for=3.0)
+    result = run_episode(compiled, subject=subject, seed=5, episode=one_panel)
+    got = events(result)
+    assert "guard_false" in got and "skill_halted" in got and "skill_resumed" in got
+    assert result.outcome["safety_violations"] == 0
+    assert result.success, result.outcome
+
+
+def test_a_guard_file_with_a_typo_fails_with_its_line_and_nothing_runs(learned: Path, tmp_path: Path,
+                                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "guards.yaml"
+    text = GUARDS.read_text().replace("worker_robot_distance >=", "worker_robot_distanc >=")
+    bad.write_text(text)
+    line = next(i for i, s in enumerate(text.splitlines(), 1) if "worker_robot_distanc " in s)
+    log = tmp_path / "run.jsonl"
+    code = wrc(["run", "--policy", str(learned), "--guards", str(bad), "--log", str(log), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert f"{bad}:{line}:" in err and "worker_robot_distanc" in err and "worker_robot_distance" in err
+    assert not log.exists()
