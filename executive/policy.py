@@ -286,3 +286,18 @@ def load_policy(path: str | os.PathLike[str]) -> Policy:
     if chk.problems:
         raise PolicyError(path_str, chk.problems)
     return Policy(models, path_str)
+
+
+def schema_from_policy(path: str | os.PathLike[str]) -> Any:
+    """What guards may speak of for a policy file: the union over its models (a ``GuardSchema``)."""
+    from executive.compiler import guard_schema
+    from executive.guards import GuardSchema
+
+    schemas = [guard_schema(m) for m in load_policy(path).models]
+    return GuardSchema(
+        variables={k: v for s in schemas for k, v in s.variables.items()},
+        entity_types=set().union(*(s.entity_types for s in schemas)),
+        relation_types={k: v for s in schemas for k, v in s.relation_types.items()},
+        behaviours=set().union(*(s.behaviours for s in schemas)),
+        transitions=set().union(*(s.transitions for s in schemas)),
+    )

@@ -104,6 +104,7 @@ class RecordingWriter:
             raise WorldModelError(f"robot {robot!r} is not among the declared entities")
         self._variables = dict(variables)
         self._last_t = -math.inf
+        self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file: IO[str] | None = open(self.path, "w", encoding="utf-8")
         header = {
             "kind": "header",
