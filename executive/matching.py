@@ -111,6 +111,8 @@ class StaticResult:
     binding: Mapping[str, str]
     """learned entity -> observed entity (unbound learned entities are absent)."""
     reason: str = ""
+    undetermined: bool = False
+    """The binding search ran out of its step budget: the state is kept as a candidate (ambiguity means wait)."""
 
 
 @dataclass
@@ -133,11 +135,21 @@ def _describe(labels: Iterable[Label], u: str, v: str) -> str:
     return ", ".join(parts)
 
 
-class StaticMatcher:
-    """Algorithm 2 with typed binding, for every state of one ESEC model."""
+class _BudgetExceeded(Exception):
+    pass
 
-    def __init__(self, model: ESECModel, observability: Observability) -> None:
+
+class StaticMatcher:
+    """Algorithm 2 with typed binding, for every state of one ESEC model.
+
+    ``budget`` bounds the binding search per state (steps). Many interchangeable entities of one type can make the
+    search explode; a state whose search runs out of budget is kept as an *undetermined* candidate, so the decision
+    can only become more cautious (wait), and the decision time stays bounded.
+    """
+
+    def __init__(self, model: ESECModel, observability: Observability, budget: int = 500) -> None:
         self.model = model
+        self.budget = budget
         self.observability = observability
         vocab = model.vocabulary
         self._kinds = vocab.relation_kinds
@@ -287,7 +299,12 @@ class StaticMatcher:
                         return True
             return False
 
+        steps = [0]
+
         def search(k: int) -> bool:
+            steps[0] += 1
+            if steps[0] > self.budget:
+                raise _BudgetExceeded
             if k == len(order):
                 return explained(k)
             u = order[k]
@@ -315,7 +332,12 @@ class StaticMatcher:
                 fail(k, lambda: f"no observed entity of type {t!r} for {u}")
             return False
 
-        if search(0):
+        try:
+            found = search(0)
+        except _BudgetExceeded:
+            return StaticResult(cs.id, True, dict(binding), f"undetermined: binding search exceeded {self.budget} "
+                                "steps; kept as a candidate", undetermined=True)
+        if found:
             return StaticResult(cs.id, True, dict(binding))
         reason = best[1]
         return StaticResult(cs.id, False, {}, reason() if callable(reason) else "no binding")

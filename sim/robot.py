@@ -2,7 +2,8 @@
 
 Joints are position-controlled (POSITION_CONTROL, motor force = the YAML `effort`). The suction cup is modelled
 as a fixed constraint welded at the tool frame: while the vacuum is on and a dynamic body touches the cup face
-(within `contact_distance`), it is welded with maxForce = holding force and cup↔body collisions are filtered.
+(within `contact_distance`), it is welded seated flush on the cup face (the vacuum draws it in by the gap) with
+maxForce = holding force, and cup↔body collisions are filtered.
 If the held body is pulled more than `tear_distance` off the weld (overload), it drops.
 """
 from __future__ import annotations
@@ -182,16 +183,26 @@ class SimRobot:
                     continue  # static or kinematic: nothing to lift
                 on_cup = p.multiplyTransforms(inv_pos, inv_orn, pt[5], [0, 0, 0, 1])[0]
                 if on_cup[2] >= -self._contact_distance:  # the contact is on the cup face, not its side
-                    self._attach(body, link, tool_pos.tolist(), tool_orn.tolist())
+                    # How far the body's nearest point stands off the cup face (along tool +z): the vacuum
+                    # draws the body in by that much, so the weld holds it seated on the face.
+                    gap = p.multiplyTransforms(inv_pos, inv_orn, pt[6], [0, 0, 0, 1])[0][2]
+                    self._attach(body, link, tool_pos.tolist(), tool_orn.tolist(), gap)
                     return
 
-    def _attach(self, body: int, link: int, tool_pos: list[float], tool_orn: list[float]) -> None:
+    def _attach(self, body: int, link: int, tool_pos: list[float], tool_orn: list[float], gap: float = 0.0) -> None:
+        """Weld `body` to the tool frame, seated on the cup face: a body touching the cup `gap` m off its face
+        (at most `contact_distance`) is held `gap` nearer, flush on the face, as a real cup draws it in. Welding
+        it where it happened to be would leave it up to 5 mm proud of where the tool frame says it is, so at the
+        wall slot the robot would press it into the wall against the weld (saturated at the holding force), and
+        the held panel crept round the cup axis until it was nailed."""
         com_pos, com_orn = self._frame_of(self.body_id, self.tool_link)
         inv = p.invertTransform(com_pos, com_orn)
         parent = p.multiplyTransforms(inv[0], inv[1], tool_pos, tool_orn)
         c_pos, c_orn = self._frame_of(body, link)
         inv_c = p.invertTransform(c_pos, c_orn)
-        child = p.multiplyTransforms(inv_c[0], inv_c[1], tool_pos, tool_orn)
+        gap = min(max(float(gap), -self._contact_distance), self._contact_distance)
+        seat = p.multiplyTransforms(tool_pos, tool_orn, [0.0, 0.0, gap], [0, 0, 0, 1])[0]  # the body's face point
+        child = p.multiplyTransforms(inv_c[0], inv_c[1], seat, tool_orn)
         self._constraint = p.createConstraint(
             self.body_id, self.tool_link, body, link, p.JOINT_FIXED, [0, 0, 0], parentFramePosition=parent[0],
             childFramePosition=child[0], parentFrameOrientation=parent[1], childFrameOrientation=child[1],

@@ -242,3 +242,14 @@ def test_replaying_the_demonstration_decides_each_behaviour_at_its_state(tmp_pat
         if d.behaviour != WAIT and (not decided or decided[-1] != d.behaviour):
             decided.append(d.behaviour)
     assert decided == ["grasp", "position", "release", "reposition"]
+
+
+def test_a_search_out_of_budget_keeps_the_state_as_an_undetermined_candidate(panel_model: ESECModel) -> None:
+    rels = BACKGROUND + installed("p0", 0) + installed("p1", 4) + [
+        ("contact", "p3", "table"), ("holding", "worker", "p2"), ("contact", "p2", "worker"),
+        ("contact", "p2", "robot")]
+    results = StaticMatcher(panel_model, PANEL_PERCEPTION, budget=3).match(scene_obs(0.0, rels))
+    undetermined = [r for r in results if r.undetermined]
+    assert undetermined and all(r.matched and "undetermined" in r.reason for r in undetermined)
+    # With a normal budget the same observation is decided.
+    assert not any(r.undetermined for r in StaticMatcher(panel_model, PANEL_PERCEPTION).match(scene_obs(0.0, rels)))
