@@ -3,10 +3,12 @@
     python bench/bench_executive.py [--episodes N] [--panels K] [--camera segmentation|frustum]
 
 Runs the shipped policy with its guards against simulated subjects and prints:
-* wall time split into perception (camera + observation graph), decision (static + dynamic matching), the rest of
-  the tree tick (guards, skill leaves), skill stepping, and physics + worker;
-* decision latency: simulated time from the last change of the robot's perceptible state before a behaviour
-  starts, to the tick that starts it (the camera refreshes at 10 Hz, the tree ticks at 30 Hz).
+* wall time split into the simulated sensors (camera render, contact queries, monitored variables: what a real
+  robot's sensors would do), the executive (building the observation graph, static + dynamic matching, the rest
+  of the tree tick: guards, skill leaves, run log), skill stepping, and physics + worker;
+* decision latency: simulated time from a behaviour's precondition becoming true to the tick that starts it. The
+  precondition is judged on perfect information: a second decision maker fed the whole ground truth (every entity
+  in view) decides that behaviour and its guards hold. The robot itself sees through its camera (10 Hz).
 Targets: the executive (perception + decision + tree) under 10% of wall time; latency within one tree tick.
 """
 
@@ -21,8 +23,8 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from executive.matching import DecisionMaker  # noqa: E402
-from executive.runtime import Runtime, SkillDriver  # noqa: E402
+from executive.matching import DecisionMaker, Observation  # noqa: E402
+from executive.runtime import Runtime  # noqa: E402
 from sim.episode import Episode  # noqa: E402
 from sim.run import SimWorld, compile_for, shipped  # noqa: E402
 from sim.worker import Subject  # noqa: E402
@@ -51,9 +53,12 @@ def main() -> None:
     compiled = compile_for(shipped("policy.yaml"), shipped("guards.yaml"), None)
     episode = Episode("panels", panels=args.panels, perception=args.camera)
     timer = Timer()
+    build = Observation.build.__func__  # type: ignore[attr-defined]
+    Observation.build = classmethod(timer.wrap("observation graph", build))  # type: ignore[method-assign]
     latencies: list[float] = []
     wall_total = sim_total = 0.0
     successes = 0
+    unmatched = 0
     tick_period = 1.0 / 30.0
     for i in range(args.episodes):
         subject = Subject.draw(i, seed=100 + i)
@@ -64,20 +69,35 @@ def main() -> None:
         world.step = timer.wrap("physics+worker", world.step)  # type: ignore[method-assign]
         maker: DecisionMaker = compiled.maker
         maker.decide = timer.wrap("decision", maker.decide)  # type: ignore[method-assign]
-        changes: list[float] = []  # times the perceptible ground truth changed
-        last: list[Any] = [None]
+        oracle = DecisionMaker(compiled.model, compiled.maker.observability)
+        ready_since: dict[str, float] = {}  # behaviour -> time its precondition has held since
 
         def on_tick(rt: Runtime) -> None:
-            obs = rt.compiled.context.observation
-            truth = frozenset(r for r in episode.ground_truth().relations
-                              if compiled.maker.observability.perceptible(r[0], world.vocabulary.type_of(r[1]),
-                                                                          world.vocabulary.type_of(r[2])))
-            if truth != last[0]:
-                changes.append(rt.world.time)
-                last[0] = truth
-            del obs
+            truth = episode.ground_truth().relations
+            full = build(Observation, rt.world.time, truth, world.vocabulary, compiled.maker.observability,
+                         [e.id for e in episode.entities])
+            decided = oracle.decide(full).behaviour
+            ctx = rt.compiled.context
+            guards = compiled.guards
+            holds = guards is None or all(guards.evaluate(g, ctx.guard_context()) for g in guards.attached(decided))
+            for b in list(ready_since):
+                if b != decided or not holds:
+                    del ready_since[b]
+            if decided != "wait" and holds:
+                ready_since.setdefault(decided, rt.world.time)
+            for event in ctx.events:
+                if event["event"] == "skill_started" and event not in seen_starts:
+                    seen_starts.append(event)
+                    if event["behaviour"] in ready_since:
+                        latencies.append(max(0.0, event["t"] - ready_since[event["behaviour"]]))
+                    else:  # the robot started before perfect information agreed: no delay to measure
+                        early.append(event["behaviour"])
+                        latencies.append(0.0)
 
-        runtime = Runtime(compiled, world, tick_hz=30.0, on_tick=on_tick)
+        seen_starts: list[dict[str, Any]] = []
+        early: list[str] = []
+
+        runtime = Runtime(compiled, world, tick_hz=30.0, on_tick=timer.wrap("bench bookkeeping", on_tick))
         runtime.driver.step = timer.wrap("skills", runtime.driver.step)  # type: ignore[method-assign]
         runtime.tick = timer.wrap("tree (all)", runtime.tick)  # type: ignore[method-assign]
         t0 = time.perf_counter()
@@ -85,28 +105,34 @@ def main() -> None:
         wall_total += time.perf_counter() - t0
         sim_total += result.sim_time
         successes += result.success
-        for event in result.events:
-            if event["event"] == "skill_started":
-                before = [c for c in changes if c <= event["t"] + 1e-9]
-                if before:
-                    latencies.append(event["t"] - before[-1])
+        print(f"  episode {i}: subject {i} ({subject.strategy}), seed {100 + i}: {result.outcome.get('reason')} "
+              f"at {result.sim_time:.1f} s")
+        unmatched += len(early)
         del maker
-    tree_only = timer.total.get("tree (all)", 0.0) - timer.total.get("perception", 0.0) - timer.total.get("decision", 0.0)
+    graph = timer.total.get("observation graph", 0.0)
+    sensors = timer.total.get("perception", 0.0) - graph
+    bookkeeping = timer.total.get("bench bookkeeping", 0.0)
+    wall_total -= bookkeeping
+    tree_only = (timer.total.get("tree (all)", 0.0) - timer.total.get("perception", 0.0)
+                 - timer.total.get("decision", 0.0) - bookkeeping)
+    print("(wall time below excludes this benchmark's own bookkeeping: the perfect-information decision maker)")
     print(f"{args.episodes} episode(s), {args.panels} panel(s), camera {args.camera or 'task default'}: "
           f"{successes} succeeded; {sim_total:.1f} s simulated in {wall_total:.2f} s ({sim_total / wall_total:.1f}x real time)")
-    executive = timer.total.get("tree (all)", 0.0)
-    for key, value in (("perception", timer.total.get("perception", 0.0)),
+    executive = graph + timer.total.get("decision", 0.0) + tree_only
+    for key, value in (("sensors (camera render, contacts; sim)", sensors),
+                       ("observation graph", graph),
                        ("decision (matching)", timer.total.get("decision", 0.0)),
                        ("tree ticks (guards, leaves, log)", tree_only),
                        ("skills stepping", timer.total.get("skills", 0.0)),
                        ("physics + worker", timer.total.get("physics+worker", 0.0))):
         print(f"  {key:<34} {value:7.3f} s  {100 * value / wall_total:5.1f}%")
-    print(f"  executive total (perception + decision + tree): {100 * executive / wall_total:.1f}% of wall time "
+    print(f"  executive (observation graph + decision + tree): {100 * executive / wall_total:.1f}% of wall time "
           "(target < 10%)")
     if latencies:
+        within = sum(1 for x in latencies if x <= tick_period + 1e-9)
         print(f"  decision latency (simulated): median {1000 * statistics.median(latencies):.0f} ms, "
-              f"max {1000 * max(latencies):.0f} ms over {len(latencies)} behaviour starts "
-              f"(one tree tick = {1000 * tick_period:.0f} ms)")
+              f"max {1000 * max(latencies):.0f} ms over {len(latencies)} behaviour starts; {within} within one "
+              f"tree tick ({1000 * tick_period:.0f} ms); {unmatched} of them started before perfect information agreed (counted as 0)")
 
 
 if __name__ == "__main__":
