@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -21,15 +21,23 @@ FORMAT = "wrc-demo/1"
 KNOWN_KINDS = ("header", "frame", "behaviour")
 
 
-class RecordingError(ValueError):
-    """A recording that cannot be used; ``problems`` holds one ``FILE:LINE: field: ...`` line per problem."""
+class FileProblems(ValueError):
+    """A file that cannot be used; ``problems`` holds one ``FILE:LINE: field: ...`` line per problem."""
+
+    what = "file"
 
     def __init__(self, path: str | os.PathLike[str], problems: list[str]) -> None:
         self.path = str(path)
         self.problems = problems
         shown = "\n".join(problems[:50])
         more = f"\n... and {len(problems) - 50} more" if len(problems) > 50 else ""
-        super().__init__(f"{path}: {len(problems)} problem(s) in recording:\n{shown}{more}")
+        super().__init__(f"{path}: {len(problems)} problem(s) in {self.what}:\n{shown}{more}")
+
+
+class RecordingError(FileProblems):
+    """A recording that cannot be used."""
+
+    what = "recording"
 
 
 @dataclass(frozen=True)
@@ -188,6 +196,33 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
+def json_records(text: str, problems: _Problems, warnings: list[str],
+                 interrupted: str = "the recording was interrupted") -> Iterator[tuple[int, dict[str, Any], str]]:
+    """The JSON Lines records of ``text`` as (line number, record, kind). Bad lines are reported to ``problems``
+    and skipped; a truncated last line (an interrupted writer) is a warning."""
+    lines = text.split("\n")
+    truncated_last = not text.endswith("\n")
+    for number, raw_line in enumerate(lines, start=1):
+        if not raw_line.strip():
+            continue
+        try:
+            rec = json.loads(raw_line)
+        except json.JSONDecodeError as err:
+            if number == len(lines) and truncated_last:
+                warnings.append(f"{problems.path}:{number}: truncated last line ignored ({interrupted})")
+                continue
+            problems.add(number, "line", "one JSON object", f"invalid JSON ({err.msg} at column {err.colno})")
+            continue
+        if not isinstance(rec, dict):
+            problems.add(number, "line", "a JSON object", rec)
+            continue
+        kind = rec.get("kind")
+        if not isinstance(kind, str):
+            problems.add(number, "kind", "a string naming the record kind", kind)
+            continue
+        yield number, rec, kind
+
+
 def _parse_header(rec: dict[str, Any], line: int, problems: _Problems) -> Header | None:
     ok = True
     if rec.get("format") != FORMAT:
@@ -301,33 +336,13 @@ def read_recording(path: str | os.PathLike[str]) -> Recording:
         raise RecordingError(path_str, [f"{path_str}: cannot read: {err.strerror or err}"]) from err
     except UnicodeDecodeError as err:
         raise RecordingError(path_str, [f"{path_str}: not UTF-8 text: {err}"]) from err
-    lines = text.split("\n")
-    truncated_last = not text.endswith("\n")
     header: Header | None = None
     header_seen = False
     frames: list[Frame] = []
     behaviours: list[BehaviourCall] = []
     others: list[dict[str, Any]] = []
     last_t = -math.inf
-    for number, raw_line in enumerate(lines, start=1):
-        if not raw_line.strip():
-            continue
-        is_last = number == len(lines) or (number == len(lines) - 1 and not lines[-1])
-        try:
-            rec = json.loads(raw_line)
-        except json.JSONDecodeError as err:
-            if is_last and truncated_last:
-                warnings.append(f"{path_str}:{number}: truncated last line ignored (the recording was interrupted)")
-                continue
-            problems.add(number, "line", "one JSON object", f"invalid JSON ({err.msg} at column {err.colno})")
-            continue
-        if not isinstance(rec, dict):
-            problems.add(number, "line", "a JSON object", rec)
-            continue
-        kind = rec.get("kind")
-        if not isinstance(kind, str):
-            problems.add(number, "kind", "a string naming the record kind", kind)
-            continue
+    for number, rec, kind in json_records(text, problems, warnings):
         if not header_seen:
             header_seen = True
             if kind != "header":

@@ -28,6 +28,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from executive.recording import FileProblems, _is_number, _Problems, json_records
+
 FORMAT = "wrc-run/1"
 STATUSES = ("RUNNING", "SUCCESS", "FAILURE", "INVALID")
 """The py_trees statuses a tick record may give a node."""
@@ -35,15 +37,10 @@ EVENTS = ("skill_started", "skill_resumed", "skill_succeeded", "skill_failed", "
 """The events the pictures know; other event names are read and kept, and drawn as plain marks."""
 
 
-class RunLogError(ValueError):
+class RunLogError(FileProblems):
     """A run log that cannot be used; ``problems`` holds one ``FILE:LINE: field: ...`` line per problem."""
 
-    def __init__(self, path: str | os.PathLike[str], problems: list[str]) -> None:
-        self.path = str(path)
-        self.problems = problems
-        shown = "\n".join(problems[:50])
-        more = f"\n... and {len(problems) - 50} more" if len(problems) > 50 else ""
-        super().__init__(f"{path}: {len(problems)} problem(s) in run log:\n{shown}{more}")
+    what = "run log"
 
 
 @dataclass(frozen=True)
@@ -133,20 +130,6 @@ class RunLog:
 
 
 # --------------------------------------------------------------------------------------------------- reading
-
-
-class _Problems:
-    def __init__(self, path: str) -> None:
-        self.path = path
-        self.items: list[str] = []
-
-    def add(self, line: int, fieldname: str, expected: str, found: Any) -> None:
-        shown = json.dumps(found) if not isinstance(found, str) or len(found) < 80 else json.dumps(found[:77] + "...")
-        self.items.append(f"{self.path}:{line}: {fieldname}: expected {expected}, found {shown}")
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _optional_str(rec: Mapping[str, Any], key: str, line: int, problems: _Problems) -> str | None:
@@ -261,8 +244,6 @@ def read_runlog(path: str | os.PathLike[str]) -> RunLog:
         raise RunLogError(path_str, [f"{path_str}: cannot read: {err.strerror or err}"]) from err
     except UnicodeDecodeError as err:
         raise RunLogError(path_str, [f"{path_str}: not UTF-8 text: {err}"]) from err
-    lines = text.split("\n")
-    truncated_last = not text.endswith("\n")
     warnings: list[str] = []
     header: RunHeader | None = None
     header_seen = False
@@ -271,24 +252,7 @@ def read_runlog(path: str | os.PathLike[str]) -> RunLog:
     outcome: Outcome | None = None
     others: list[dict[str, Any]] = []
     last_t = -math.inf
-    for number, raw_line in enumerate(lines, start=1):
-        if not raw_line.strip():
-            continue
-        try:
-            rec = json.loads(raw_line)
-        except json.JSONDecodeError as err:
-            if number == len(lines) and truncated_last:
-                warnings.append(f"{path_str}:{number}: truncated last line ignored (the run was interrupted)")
-                continue
-            problems.add(number, "line", "one JSON object", f"invalid JSON ({err.msg} at column {err.colno})")
-            continue
-        if not isinstance(rec, dict):
-            problems.add(number, "line", "a JSON object", rec)
-            continue
-        kind = rec.get("kind")
-        if not isinstance(kind, str):
-            problems.add(number, "kind", "a string naming the record kind", kind)
-            continue
+    for number, rec, kind in json_records(text, problems, warnings, "the run was interrupted"):
         if not header_seen:
             header_seen = True
             if kind != "runlog":
