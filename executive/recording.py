@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -223,6 +223,62 @@ def json_records(text: str, problems: _Problems, warnings: list[str],
         yield number, rec, kind
 
 
+class TimedRecords:
+    """The frame both JSON Lines formats share: read the file, check that a single header comes first (parsed by
+    ``parse_header``), then yield ``(line, record, kind, t)`` for every later record whose time ``t`` is a number,
+    reporting time going backwards. :meth:`finish` raises ``error`` listing every problem."""
+
+    def __init__(self, path: str | os.PathLike[str], error: type[FileProblems], *, header_kind: str,
+                 header_name: str, parse_header: Callable[[dict[str, Any], int, _Problems], Any],
+                 interrupted: str) -> None:
+        self.path = str(path)
+        self.error = error
+        self.problems = _Problems(self.path)
+        self.warnings: list[str] = []
+        self.header: Any = None
+        self._header_kind, self._header_name = header_kind, header_name
+        self._parse_header, self._interrupted = parse_header, interrupted
+        try:
+            self._text = Path(path).read_text(encoding="utf-8")
+        except OSError as err:
+            raise error(self.path, [f"{self.path}: cannot read: {err.strerror or err}"]) from err
+        except UnicodeDecodeError as err:
+            raise error(self.path, [f"{self.path}: not UTF-8 text: {err}"]) from err
+
+    def __iter__(self) -> Iterator[tuple[int, dict[str, Any], str, float]]:
+        problems = self.problems
+        header_seen = False
+        last_t = -math.inf
+        for number, rec, kind in json_records(self._text, problems, self.warnings, self._interrupted):
+            if not header_seen:
+                header_seen = True
+                if kind != self._header_kind:
+                    problems.add(number, "kind", f'"{self._header_kind}" on the first record', kind)
+                    break
+                self.header = self._parse_header(rec, number, problems)
+                if self.header is None:
+                    break
+                continue
+            if kind == self._header_kind:
+                problems.add(number, "kind", f"a single {self._header_name}, on the first line", kind)
+                continue
+            t = rec.get("t")
+            if not _is_number(t):
+                problems.add(number, "t", "a finite number of seconds", t)
+                continue
+            if t < last_t:
+                problems.add(number, "t", f"time not going backwards (>= {last_t})", t)
+            last_t = max(last_t, float(t))
+            yield number, rec, kind, float(t)
+        if not header_seen:
+            expected = "a header record" if self._header_kind == "header" else f"a {self._header_name}"
+            problems.items.append(f"{self.path}:1: kind: expected {expected} first, found an empty file")
+
+    def finish(self) -> None:
+        if self.problems.items:
+            raise self.error(self.path, self.problems.items)
+
+
 def _parse_header(rec: dict[str, Any], line: int, problems: _Problems) -> Header | None:
     ok = True
     if rec.get("format") != FORMAT:
@@ -327,42 +383,14 @@ def _parse_relations(
 
 def read_recording(path: str | os.PathLike[str]) -> Recording:
     """Read and check a whole recording; raises :class:`RecordingError` listing every problem."""
-    path_str = str(path)
-    problems = _Problems(path_str)
-    warnings: list[str] = []
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as err:
-        raise RecordingError(path_str, [f"{path_str}: cannot read: {err.strerror or err}"]) from err
-    except UnicodeDecodeError as err:
-        raise RecordingError(path_str, [f"{path_str}: not UTF-8 text: {err}"]) from err
-    header: Header | None = None
-    header_seen = False
+    reader = TimedRecords(path, RecordingError, header_kind="header", header_name="header",
+                          parse_header=_parse_header, interrupted="the recording was interrupted")
+    problems = reader.problems
     frames: list[Frame] = []
     behaviours: list[BehaviourCall] = []
     others: list[dict[str, Any]] = []
-    last_t = -math.inf
-    for number, rec, kind in json_records(text, problems, warnings):
-        if not header_seen:
-            header_seen = True
-            if kind != "header":
-                problems.add(number, "kind", '"header" on the first record', kind)
-                break
-            header = _parse_header(rec, number, problems)
-            if header is None:
-                break
-            continue
-        if kind == "header":
-            problems.add(number, "kind", "a single header, on the first line", kind)
-            continue
-        assert header is not None
-        t = rec.get("t")
-        if not _is_number(t):
-            problems.add(number, "t", "a finite number of seconds", t)
-            continue
-        if t < last_t:
-            problems.add(number, "t", f"time not going backwards (>= {last_t})", t)
-        last_t = max(last_t, float(t))
+    for number, rec, kind, t in reader:
+        header: Header = reader.header
         if kind == "frame":
             relations = _parse_relations(rec.get("relations"), number, header, problems)
             variables = rec.get("variables", {})
@@ -384,7 +412,7 @@ def read_recording(path: str | os.PathLike[str]) -> Recording:
                     observed_set = frozenset(observed)
             if relations is not None:
                 extra = {k: v for k, v in rec.items() if k not in ("kind", "t", "relations", "variables", "observed")}
-                frames.append(Frame(float(t), relations, variables, number, observed_set, extra))
+                frames.append(Frame(t, relations, variables, number, observed_set, extra))
         elif kind == "behaviour":
             name, params = rec.get("name"), rec.get("params", {})
             if not isinstance(name, str) or not name:
@@ -394,12 +422,8 @@ def read_recording(path: str | os.PathLike[str]) -> Recording:
                 problems.add(number, "params", "an object", params)
                 continue
             extra = {k: v for k, v in rec.items() if k not in ("kind", "t", "name", "params")}
-            behaviours.append(BehaviourCall(float(t), name, params, number, extra))
+            behaviours.append(BehaviourCall(t, name, params, number, extra))
         else:
             others.append(rec)
-    if not header_seen:
-        problems.items.append(f"{path_str}:1: kind: expected a header record first, found an empty file")
-    if problems.items:
-        raise RecordingError(path_str, problems.items)
-    assert header is not None
-    return Recording(path_str, header, frames, behaviours, others, warnings)
+    reader.finish()
+    return Recording(reader.path, reader.header, frames, behaviours, others, reader.warnings)

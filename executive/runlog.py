@@ -21,14 +21,13 @@ from __future__ import annotations
 
 import bisect
 import json
-import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from executive.recording import FileProblems, _is_number, _Problems, json_records
+from executive.recording import FileProblems, TimedRecords, _is_number, _Problems
 
 FORMAT = "wrc-run/1"
 STATUSES = ("RUNNING", "SUCCESS", "FAILURE", "INVALID")
@@ -237,59 +236,28 @@ def read_runlog(path: str | os.PathLike[str]) -> RunLog:
     path_str = str(path)
     if not Path(path).is_file():
         raise FileNotFoundError(f"{path_str}: no such run log")
-    problems = _Problems(path_str)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as err:
-        raise RunLogError(path_str, [f"{path_str}: cannot read: {err.strerror or err}"]) from err
-    except UnicodeDecodeError as err:
-        raise RunLogError(path_str, [f"{path_str}: not UTF-8 text: {err}"]) from err
-    warnings: list[str] = []
-    header: RunHeader | None = None
-    header_seen = False
+    reader = TimedRecords(path, RunLogError, header_kind="runlog", header_name="runlog header",
+                          parse_header=_parse_header, interrupted="the run was interrupted")
+    problems = reader.problems
     ticks: list[Tick] = []
     events: list[Event] = []
     outcome: Outcome | None = None
     others: list[dict[str, Any]] = []
-    last_t = -math.inf
-    for number, rec, kind in json_records(text, problems, warnings, "the run was interrupted"):
-        if not header_seen:
-            header_seen = True
-            if kind != "runlog":
-                problems.add(number, "kind", '"runlog" on the first record', kind)
-                break
-            header = _parse_header(rec, number, problems)
-            if header is None:
-                break
-            continue
-        if kind == "runlog":
-            problems.add(number, "kind", "a single runlog header, on the first line", kind)
-            continue
-        t = rec.get("t")
-        if not _is_number(t):
-            problems.add(number, "t", "a finite number of seconds", t)
-            continue
-        if t < last_t:
-            problems.add(number, "t", f"time not going backwards (>= {last_t})", t)
-        last_t = max(last_t, float(t))
+    for number, rec, kind, t in reader:
         if kind == "tick":
-            tick = _parse_tick(rec, float(t), number, problems)
+            tick = _parse_tick(rec, t, number, problems)
             if tick is not None:
                 ticks.append(tick)
         elif kind == "event":
-            event = _parse_event(rec, float(t), number, problems)
+            event = _parse_event(rec, t, number, problems)
             if event is not None:
                 events.append(event)
         elif kind == "outcome":
             if outcome is not None:
                 problems.add(number, "kind", f"a single outcome (the first is on line {outcome.line})", kind)
                 continue
-            outcome = _parse_outcome(rec, float(t), number, problems)
+            outcome = _parse_outcome(rec, t, number, problems)
         else:
             others.append(rec)
-    if not header_seen:
-        problems.items.append(f"{path_str}:1: kind: expected a runlog header first, found an empty file")
-    if problems.items:
-        raise RunLogError(path_str, problems.items)
-    assert header is not None
-    return RunLog(path_str, header, ticks, events, outcome, others, warnings)
+    reader.finish()
+    return RunLog(path_str, reader.header, ticks, events, outcome, others, reader.warnings)
