@@ -500,7 +500,9 @@ class Worker:
         yield from self._walk_to(home)
         self.activity = activity
 
-    def _walk_to(self, pose: tuple[float, float, float], turn: bool = True) -> Iterator[None]:
+    def _walk_to(self, pose: tuple[float, float, float], turn: bool = True, snap: bool = True) -> Iterator[None]:
+        """Turn towards ``pose`` (unless sidestepping), walk there (smooth start and stop), turn to its heading.
+        Closer than 5 cm the worker does not walk; ``snap`` then sets the position exactly."""
         assert self.subject is not None
         x, y, yaw = pose
         x0, y0 = self._x, self._y
@@ -514,7 +516,8 @@ class Worker:
                 s = s * s * (3 - 2 * s)
                 self._x, self._y = x0 + (x - x0) * s, y0 + (y - y0) * s
                 yield
-        self._x, self._y = x, y
+        if snap:
+            self._x, self._y = x, y
         yield from self._turn(yaw)
 
     def _wait_for(self, seconds: float) -> Iterator[None]:
@@ -524,21 +527,8 @@ class Worker:
     def _walk(self, place: str, turn: bool = True) -> Iterator[None]:
         """Turn towards the place (unless sidestepping), walk there (smooth start and stop), turn to the place's
         heading."""
-        assert self.subject is not None
         self.activity = f"walking to {place}"
-        x, y, yaw = self._place(place)
-        x0, y0 = self._x, self._y
-        dist = math.hypot(x - x0, y - y0)
-        if dist > 0.05:
-            if turn:
-                yield from self._turn(math.atan2(y - y0, x - x0))
-            n = max(1, int(dist / self.subject.walk_speed / self.dt))
-            for i in range(1, n + 1):
-                s = i / n
-                s = s * s * (3 - 2 * s)
-                self._x, self._y = x0 + (x - x0) * s, y0 + (y - y0) * s
-                yield
-        yield from self._turn(yaw)
+        yield from self._walk_to(self._place(place), turn, snap=False)
 
     def _turn(self, yaw: float) -> Iterator[None]:
         yaw0 = self._yaw
