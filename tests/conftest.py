@@ -1,4 +1,4 @@
-"""Fixtures for the skill tests: the robot model and fresh PyBullet worlds."""
+"""Fixtures shared by the robot, skill and sim tests: the robot model and fresh PyBullet worlds."""
 from __future__ import annotations
 
 from typing import Iterator

@@ -8,13 +8,12 @@ crept round the cup axis: 0.47° → 1.1° in 10 s in a four-panel episode, beyo
 from __future__ import annotations
 
 import math
-from typing import Iterator
 
 import numpy as np
 import pybullet as p
 import pytest
 
-from robot_models.model import RobotModel, load
+from robot_models.model import RobotModel
 from sim.physics import Physics
 from sim.robot import SimRobot
 from skills import registry
@@ -23,18 +22,6 @@ from skills.skill import Skill, SkillStatus
 PANEL_HALF = (0.01, 0.45, 0.30)  # 2 cm thick (x), 0.9 m wide (y), 0.6 m tall (z) when standing at the wall
 PANEL_MASS = 8.0
 WALL_FRONT_X = 3.0
-
-
-@pytest.fixture(scope="module")
-def model() -> RobotModel:
-    return load("mobile_manipulator")
-
-
-@pytest.fixture
-def physics() -> Iterator[Physics]:
-    world = Physics()
-    yield world
-    world.close()
 
 
 def _box(world: Physics, half: tuple[float, ...], centre: list[float], mass: float) -> int:

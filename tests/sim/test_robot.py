@@ -1,13 +1,12 @@
 """SimRobot: agrees with Pinocchio on tool0, tracks set-points, and its suction lifts and carries a panel."""
 from __future__ import annotations
 
-from typing import Iterator
 
 import numpy as np
 import pybullet as p
 import pytest
 
-from robot_models.model import RobotModel, load
+from robot_models.model import RobotModel
 from sim.physics import Physics
 from sim.robot import SimRobot
 from skills.interface import RobotInterface
@@ -18,18 +17,6 @@ from skills.skill import Skill, SkillStatus
 TABLE = {"half": (0.6, 0.4, 0.375), "centre": (0.5, -2.6, 0.375)}  # worktable x∈[-0.1,1.1], y∈[-3,-2.2], top 0.75
 FLAT_PANEL_HALF = (0.45, 0.30, 0.01)
 DOWN = (1.0, 0.0, 0.0, 0.0)  # tool +z = world -z
-
-
-@pytest.fixture(scope="module")
-def model() -> RobotModel:
-    return load("mobile_manipulator")
-
-
-@pytest.fixture
-def physics() -> Iterator[Physics]:
-    world = Physics()
-    yield world
-    world.close()
 
 
 def _box(world: Physics, half: tuple[float, ...], centre: tuple[float, ...], mass: float) -> int:
