@@ -98,9 +98,6 @@ class ESECModel:
     def robot_transitions_from(self, state_id: str) -> list[Transition]:
         return [t for t in self.transitions if t.source == state_id and t.is_robot]
 
-    def has_transition(self, source: str, target: str) -> bool:
-        return any(t.source == source and t.target == target for t in self.transitions)
-
     def difference(self, source: str, target: str) -> frozenset[Relation]:
         return self.states[source].graph.difference(self.states[target].graph)
 

@@ -512,6 +512,3 @@ def _both_bound(cur: Mapping[str, str], prev: Mapping[str, str], both: frozenset
     """Learned entities seen in both observations under both bindings."""
     return {u for u, o in cur.items() if o in both and u in prev and prev[u] in both}
 
-
-def transitions_by_id(model: ESECModel) -> dict[str, Transition]:
-    return {t.id: t for t in model.transitions}

@@ -127,10 +127,6 @@ class SemanticGraph:
         """The semantic difference D(G1, G2) = E1 Δ E2 (paper section 3.3.2)."""
         return self.relations ^ other.relations
 
-    def between(self, a: str, b: str) -> frozenset[str]:
-        """Relation types holding between ``a`` and ``b`` in either order."""
-        return frozenset(r for r, x, y in self.relations if (x == a and y == b) or (x == b and y == a))
-
     def to_networkx(self, vocabulary: Vocabulary | None = None) -> nx.MultiGraph:
         """The networkx view: nodes carry ``category``/``type`` when a vocabulary is given; edge key = relation
         type, with ``kind`` and, for kinematic relations, ``holder``."""
