@@ -138,7 +138,7 @@ models:
       - [contact, panel_0, robot]
     s7:
       parent: s6
-      first_seen: 18.9
+      first_seen: 18.95
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
