@@ -185,6 +185,7 @@ def build_parser() -> argparse.ArgumentParser:
         ("executive.guards", "add_guards_parser"),
         ("sim.cli_commands", "add_parsers"),
         ("sim.run", "add_parsers"),
+        ("sim.experiment.cli", "add_parsers"),
         ("executive.viz_cli", "add_parsers"),
     ):
         hook = _optional(module, function)

@@ -88,13 +88,23 @@ class SkillDriver:
 
 
 class RunLog:
-    """Appends run-log records, flushing each (a crash keeps everything up to it)."""
+    """Appends run-log records, flushing each (a crash keeps everything up to it).
 
-    def __init__(self, path: str | os.PathLike[str] | None, **header: Any) -> None:
+    Args:
+        path: The file to write (None: write nothing).
+        sink: Also called with every record as it is written (e.g. to summarise a run without reading it back).
+        header: Fields of the first record.
+    """
+
+    def __init__(self, path: str | os.PathLike[str] | None, *, sink: Callable[[Mapping[str, Any]], None] | None = None,
+                 **header: Any) -> None:
         self._file: IO[str] | None = open(path, "w", encoding="utf-8") if path is not None else None
+        self._sink = sink
         self.write({"kind": "runlog", "format": RUNLOG_FORMAT, **header})
 
     def write(self, record: Mapping[str, Any]) -> None:
+        if self._sink is not None:
+            self._sink(record)
         if self._file is not None:
             self._file.write(json.dumps(record, separators=(",", ":"), default=str) + "\n")
             self._file.flush()

@@ -11,14 +11,17 @@ from sim.episode import Episode
 from sim.operator import InteractiveOperator, ScriptedOperator
 from sim.perception import Noise
 from sim.recorder import open_writer, record_episode
-from sim.worker import STRATEGIES, Subject
+from sim.run import check_strategy
+from sim.worker import Subject
 
 
 def add_parsers(subparsers: Any) -> None:
     """Add ``record`` and ``snapshot`` to an argparse sub-parser set."""
     rec = subparsers.add_parser("record", help="record a simulated demonstration (wrc-demo/1 JSON Lines)")
     rec.add_argument("--subject", type=int, default=0, help="subject index (its human variety is drawn from it)")
-    rec.add_argument("--strategy", choices=STRATEGIES, help="override the subject's strategy")
+    rec.add_argument("--strategy", metavar="NAME|PATH",
+                     help="override the subject's strategy: a shipped name (panel_first, panel_and_gun, "
+                          "two_then_two) or a strategy YAML")
     rec.add_argument("--panels", type=int, help="number of panels (1..4; default: the task's)")
     rec.add_argument("--seed", type=int, default=0, help="seed of the episode's randomness")
     rec.add_argument("--task", default="panels", help="task name or YAML path")
@@ -46,7 +49,7 @@ def record_main(args: argparse.Namespace) -> int:
     """Record one demonstration; prints the outcome. Exit code 0 when recorded (whatever the outcome)."""
     noise = Noise(*args.noise) if args.noise else None
     with Episode(args.task, panels=args.panels, gui=args.gui, perception=args.perception, noise=noise) as episode:
-        subject = Subject.draw(args.subject, args.seed, args.strategy)
+        subject = Subject.draw(args.subject, args.seed, check_strategy(args.strategy, args.task))
         if args.plain:
             subject = subject.plain()
         episode.reset(subject, seed=args.seed)

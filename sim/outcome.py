@@ -26,6 +26,9 @@ class Reason(str, enum.Enum):
     """Evaluated before the task was finished (no failure so far)."""
     INTERRUPTED = "interrupted"
     """The run was stopped by the user (Ctrl-C or ``q``)."""
+    DEADLOCK = "deadlock"
+    """Stopped early: the robot executed no behaviour, the worker was waiting (or done) and the true semantic graph
+    did not change for the run's idle limit (``wrc run --idle-stop``, an experiment's ``limits.idle_stop``)."""
 
 
 @dataclass(frozen=True)

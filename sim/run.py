@@ -23,7 +23,10 @@ from executive.policy import load_policy
 from executive.runtime import RunLog, RunResult, Runtime
 from executive.world import Vocabulary
 from sim.episode import Episode
-from sim.worker import STRATEGIES, Subject
+from sim.outcome import Reason
+from sim.perception import Noise
+from sim.task import load_task
+from sim.worker import Subject, load_strategy
 
 SHIPPED = "panel_installation"
 
@@ -44,7 +47,8 @@ class SimWorld:
         self._camera_period = 1.0 / camera_hz
         self._next_camera = 0.0
         self._view: frozenset[str] = frozenset()
-        self._attached: set[tuple[str, str, str]] = set()
+        self._missed: frozenset[tuple[str, str, str]] = frozenset()
+        self._false: frozenset[tuple[str, str, str]] = frozenset()
 
     @property
     def robot(self) -> Any:
@@ -66,11 +70,19 @@ class SimWorld:
         t = self.episode.time
         truth = self.episode.ground_truth().relations
         if t >= self._next_camera:
-            # The camera renders at its own rate; between renders the same entities are taken as in view.
-            self._view, _ = self.episode.observe_graph()
+            # The camera renders at its own rate; between renders the same entities are taken as in view, and the
+            # same perception errors (missed and false relations of that render) persist.
+            self._view, perceived = self.episode.observe_graph()
             self._next_camera = t + self._camera_period
+            if self.episode.perception.noise.miss or self.episode.perception.noise.false:
+                seen = set(self._view) | {"robot"}
+                spatial = {r for r in truth if self.episode.relation_kinds.get(r[0]) == "spatial"
+                           and r[1] in seen and r[2] in seen}
+                self._missed = frozenset(spatial - perceived)
+                self._false = frozenset(r for r in perceived - truth if r[0] != "attached")
         view = set(self._view) | {"robot"}
-        relations = [r for r in truth if r[1] in view and r[2] in view]
+        relations = [r for r in truth if r[1] in view and r[2] in view and r not in self._missed]
+        relations.extend(r for r in self._false if r not in truth)
         if self.episode.robot.suction_holding():
             held = self.episode.scene.entity_of.get(self.episode.robot.held_body)
             if held is not None:
@@ -102,24 +114,77 @@ def compile_for(policy: str | Path, guards: str | Path | None, perception: str |
     return compile_tree(esec, guard_set, observability)
 
 
+class IdleStop:
+    """Ends an episode as a ``deadlock`` once both agents have been idle for ``seconds`` of simulated time.
+
+    Idle means: the robot owns no behaviour (nothing started, running or halted), the worker is in a ``wait`` step
+    (or has finished its program), and the true semantic graph has not changed. Nothing in such a world moves, so
+    without perception noise it would stay so until the task's timeout; stopping saves that time and names the
+    state the robot was stuck in. Call it after every tree tick (the runtime's ``on_tick``).
+    """
+
+    def __init__(self, seconds: float) -> None:
+        if seconds <= 0:
+            raise ValueError(f"idle stop must be a positive number of seconds, got {seconds}")
+        self.seconds = seconds
+        self._since: float | None = None
+        self._graph: frozenset[tuple[str, str, str]] | None = None
+
+    def __call__(self, rt: Runtime) -> None:
+        world = rt.world
+        episode: Episode = world.episode  # type: ignore[attr-defined]
+        ctx = rt.compiled.context
+        activity = str(getattr(episode.worker, "activity", ""))
+        graph = episode.ground_truth().relations
+        idle = ctx.active is None and (activity.startswith("waiting") or activity == "done")
+        if not idle or graph != self._graph or self._since is None:
+            self._since = episode.time if idle else None
+            self._graph = graph
+            return
+        if episode.time - self._since >= self.seconds:
+            d = ctx.decision
+            episode.fail(Reason.DEADLOCK, idle_for=round(episode.time - self._since, 3),
+                         candidates=list(d.dynamic) if d else [], decision=d.behaviour if d else None,
+                         note=d.note if d else "", worker=activity)
+
+
 def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels: int = 1, task: str = "panels",
                 tick_hz: float = 30.0, camera_hz: float = 10.0, log_path: str | Path | None = None,
-                gui: bool = False, perception: str | None = None, episode: Episode | None = None,
-                max_time: float | None = None, on_tick: Any = None, **log_header: Any) -> RunResult:
-    """One episode of the executive in the sim (a given ``episode`` is reset and reused: much cheaper)."""
+                gui: bool = False, perception: str | None = None, noise: Noise | None = None,
+                episode: Episode | None = None, max_time: float | None = None, idle_stop: float | None = None,
+                on_tick: Any = None, log_sink: Any = None, **log_header: Any) -> RunResult:
+    """One episode of the executive in the sim (a given ``episode`` is reset and reused).
+
+    ``idle_stop``: end the episode as a deadlock after this many seconds of both agents idle (:class:`IdleStop`).
+    ``log_sink``: called with every run-log record as it is written.
+    """
     own = episode is None
-    ep = episode or Episode(task, panels=panels, gui=gui, perception=perception)
+    ep = episode or Episode(task, panels=panels, gui=gui, perception=perception, noise=noise)
     try:
         ep.reset(subject, seed=seed)
         world = SimWorld(ep, compiled.maker.observability, camera_hz=camera_hz)
         compiled.maker.reset()
-        log = RunLog(log_path, task=task, panels=ep.task.panels, subject=subject.index, seed=seed,
+        log = RunLog(log_path, sink=log_sink, task=task, panels=ep.task.panels, subject=subject.index, seed=seed,
                      strategy=subject.strategy, tick_hz=tick_hz, **log_header)
-        runtime = Runtime(compiled, world, tick_hz=tick_hz, log=log, on_tick=on_tick)
+        hooks = [h for h in (on_tick, IdleStop(idle_stop) if idle_stop else None) if h is not None]
+
+        def tick_hooks(rt: Runtime) -> None:
+            for hook in hooks:
+                hook(rt)
+
+        runtime = Runtime(compiled, world, tick_hz=tick_hz, log=log, on_tick=tick_hooks if hooks else None)
         return runtime.run(max_time=max_time)
     finally:
         if own:
             ep.close()
+
+
+def check_strategy(name_or_path: str | None, task: str = "panels") -> str | None:
+    """A ``--strategy`` value checked up front: a shipped name or a strategy YAML path (its problems are reported
+    before any episode starts). Returns it unchanged."""
+    if name_or_path is not None:
+        load_strategy(name_or_path, places=list(load_task(task).places))
+    return name_or_path
 
 
 # ------------------------------------------------------------------------------------------------ CLI
@@ -134,11 +199,18 @@ def add_parsers(subparsers: Any) -> None:
     p.add_argument("--model", help="which model of the policy (default: the first)")
     p.add_argument("--panels", type=int, default=1, help="number of panels (1..4)")
     p.add_argument("--subject", type=int, default=0, help="subject index of the simulated worker")
-    p.add_argument("--strategy", choices=STRATEGIES, help="override the subject's strategy")
+    p.add_argument("--strategy", metavar="NAME|PATH",
+                   help="override the subject's strategy: a shipped name (panel_first, panel_and_gun, two_then_two) "
+                        "or a strategy YAML")
     p.add_argument("--plain", action="store_true", help="a clean subject: no rollback, mistake or hesitation")
     p.add_argument("--seed", type=int, default=0, help="seed of the episode's randomness")
     p.add_argument("--tick-hz", type=float, default=30.0, help="tree tick rate (default 30)")
     p.add_argument("--camera", choices=("segmentation", "frustum"), help="camera model")
+    p.add_argument("--noise", type=float, nargs=2, metavar=("MISS", "FALSE"),
+                   help="perception errors: probability a perceived relation is missed, and of a false contact per "
+                        "camera frame")
+    p.add_argument("--idle-stop", type=float, metavar="SECONDS",
+                   help="end the episode as a deadlock once robot and worker have both been idle this long")
     p.add_argument("--log", default="out/run.jsonl", help="run log to write (default out/run.jsonl)")
     p.add_argument("--picture", help="also draw the tree (PNG/SVG/DOT) with its final statuses")
     p.add_argument("--tree", action="store_true", help="print the tree with statuses at every decision change")
@@ -154,7 +226,7 @@ def run_main(args: argparse.Namespace) -> int:
     policy = args.policy or shipped("policy.yaml")
     guards = None if args.no_guards else (args.guards or shipped("guards.yaml"))
     compiled = compile_for(policy, guards, args.perception, args.model)
-    subject = Subject.draw(args.subject, args.seed, args.strategy)
+    subject = Subject.draw(args.subject, args.seed, check_strategy(args.strategy))
     if args.plain:
         subject = subject.plain()
     Path(args.log).parent.mkdir(parents=True, exist_ok=True)
@@ -178,6 +250,7 @@ def run_main(args: argparse.Namespace) -> int:
 
     result = run_episode(compiled, subject=subject, seed=args.seed, panels=args.panels, tick_hz=args.tick_hz,
                          log_path=args.log, gui=args.gui, perception=args.camera, on_tick=on_tick,
+                         noise=Noise(*args.noise) if args.noise else None, idle_stop=args.idle_stop,
                          policy=str(policy), guards=str(guards) if guards else None)
     if not args.quiet and sys.stdout.isatty():
         sys.stdout.write("\n")

@@ -1,0 +1,188 @@
+"""Why an episode failed: a failure class and a one-line reason, from its run log and outcome.
+
+:class:`RunSummary` reads run-log records (``wrc-run/1``) one at a time — as the runtime writes them (a
+``RunLog`` sink) or from a file (:func:`summarise_runlog`) — and keeps what the classes need: how long the robot
+waited and why, how long it acted, lost grips, and the state it was last stuck in. :meth:`RunSummary.classify`
+turns that and the outcome into a class (``docs/experiments.md`` lists them):
+
+``success``, ``collision``, ``safety_violation``, ``skill_failure``, ``lost_grip``, ``panel_dropped``,
+``deadlock`` (both agents waiting), ``guard_blocked`` (a behaviour was decided but its guard held it for good),
+``timeout_acting`` (the robot was still acting when time ran out), ``timeout`` (anything else that ran out of
+time), and, set by the experiment engine, ``policy_error``, ``error``, ``crashed`` and ``hung``.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+FAILURE_CLASSES = ("collision", "safety_violation", "skill_failure", "lost_grip", "panel_dropped", "deadlock",
+                   "guard_blocked", "timeout_acting", "timeout", "policy_error", "error", "crashed", "hung")
+"""Every failure class, most specific first."""
+
+WAIT_REASONS = ("ambiguous", "no robot behaviour", "no match", "dynamic filter", "guard", "other")
+"""Why the robot waited, as the results count it (seconds of waiting per reason)."""
+
+_RELEASING = ("release", "detach")
+
+
+def wait_reason(note: str) -> str:
+    """The wait category of a decision note (see ``executive.matching``)."""
+    if "different behaviours" in note:
+        return "ambiguous"
+    if "no robot behaviour" in note:
+        return "no robot behaviour"
+    if "no learned state" in note:
+        return "no match"
+    if "dynamic matching" in note:
+        return "dynamic filter"
+    return "other"
+
+
+@dataclass
+class RunSummary:
+    """What a run log says, reduced to what classification and the results need."""
+
+    waited: dict[str, float] = field(default_factory=dict)
+    """Seconds the robot spent waiting, per :data:`WAIT_REASONS` entry."""
+    acting: float = 0.0
+    """Seconds a behaviour owned the robot."""
+    lost_grips: list[dict[str, Any]] = field(default_factory=list)
+    """Times ``attached(robot, X)`` vanished while no release-like behaviour was active."""
+    events: dict[str, int] = field(default_factory=dict)
+    outcome: dict[str, Any] = field(default_factory=dict)
+    ticks: int = 0
+    _t: float | None = None
+    _attached: frozenset[str] = frozenset()
+    _last: dict[str, Any] = field(default_factory=dict)
+    _stuck_since: float = 0.0
+    _stuck_key: tuple[Any, ...] = ()
+    _last_started: str | None = None
+
+    def __call__(self, record: Mapping[str, Any]) -> None:
+        """Take one run-log record."""
+        kind = record.get("kind")
+        if kind == "tick":
+            self._tick(record)
+        elif kind == "event":
+            name = str(record.get("event"))
+            self.events[name] = self.events.get(name, 0) + 1
+            if name in ("skill_started", "skill_resumed"):
+                self._last_started = record.get("behaviour")
+        elif kind == "outcome":
+            self.outcome = {k: v for k, v in record.items() if k != "kind"}
+
+    def _tick(self, rec: Mapping[str, Any]) -> None:
+        t = float(rec.get("t", 0.0))
+        dt = 0.0 if self._t is None else max(0.0, t - self._t)
+        last = self._last
+        if last:
+            if last.get("active"):
+                self.acting += dt
+            else:
+                reason = self._wait_reason(last)
+                if reason is not None:
+                    self.waited[reason] = self.waited.get(reason, 0.0) + dt
+        self._t = t
+        self.ticks += 1
+        attached = frozenset(b for r, a, b in (tuple(x) for x in rec.get("relations", [])) if r == "attached"
+                             and a == "robot")
+        active = rec.get("active")
+        for gone in sorted(self._attached - attached):
+            doing = str(active or self._last_started or "")
+            if not any(word in doing for word in _RELEASING):
+                during = active or (f"after {self._last_started}" if self._last_started else None)
+                self.lost_grips.append({"t": t, "entity": gone, "during": during})
+        self._attached = attached
+        key = (rec.get("decision"), active, tuple(rec.get("dynamic", ())), rec.get("note", ""),
+               tuple(sorted(k for k, v in dict(rec.get("guards", {})).items() if not v)))
+        if key != self._stuck_key:
+            self._stuck_key, self._stuck_since = key, t
+        self._last = dict(rec)
+
+    @staticmethod
+    def _wait_reason(rec: Mapping[str, Any]) -> str | None:
+        decision = rec.get("decision")
+        if decision in (None, "wait"):
+            return wait_reason(str(rec.get("note") or ""))
+        false = [k for k, v in dict(rec.get("guards", {})).items() if not v]
+        return "guard" if false else None
+
+    @property
+    def stuck_for(self) -> float:
+        """Seconds the last (decision, active, candidates, note, false guards) had lasted at the end."""
+        return 0.0 if self._t is None else self._t - self._stuck_since
+
+    def classify(self, outcome: Mapping[str, Any] | None = None) -> tuple[str, str]:
+        """``(class, one-line reason)`` of the episode (``success`` when it succeeded)."""
+        out = dict(outcome if outcome is not None else self.outcome)
+        reason = str(out.get("reason", "?"))
+        t = out.get("t", self._t)
+        if out.get("success"):
+            return "success", f"done at t={_num(t)} s"
+        if reason == "collision":
+            return "collision", f"robot touched the {out.get('entity', '?')} at t={_num(t)} s"
+        if reason == "safety_stop":
+            first = out.get("first_violation", t)
+            return "safety_violation", (f"{out.get('safety_violations', '?')} SSM violation(s), first at "
+                                        f"t={_num(first)} s, margin {out.get('min_safety_margin', '?')} m")
+        if reason == "skill_failure":
+            return "skill_failure", f"{out.get('skill', '?')} failed at t={_num(t)} s: {out.get('message', '')}"
+        if self.lost_grips:
+            g = self.lost_grips[0]
+            return "lost_grip", (f"attached(robot, {g['entity']}) vanished at t={_num(g['t'])} s "
+                                 f"({g['during'] or 'before any behaviour'}), without a release; ended {reason}")
+        if reason == "panel_dropped":
+            return "panel_dropped", f"{out.get('panel', 'a panel')} fell at t={_num(t)} s"
+        last = self._last
+        worker = out.get("worker") or last.get("worker") or "?"
+        stuck = f"{self.stuck_for:.1f} s"
+        if last.get("active") and reason in ("timeout", "deadlock"):
+            return "timeout_acting", (f"time ran out while {last['active']} was active "
+                                      f"({last.get('feedback', '')}); worker: {worker}")
+        false = sorted(k for k, v in dict(last.get("guards", {})).items() if not v)
+        decision = last.get("decision")
+        if decision not in (None, "wait") and false:
+            return "guard_blocked", (f"decided {decision} but guard {', '.join(false)} held it for {stuck} "
+                                     f"(until t={_num(t)} s); worker: {worker}")
+        if reason in ("deadlock", "timeout") and decision in (None, "wait"):
+            candidates = ", ".join(last.get("dynamic", ())) or "none"
+            note = last.get("note") or "waiting"
+            return "deadlock", (f"robot waited {stuck} between [{candidates}] ({note}); worker: {worker}"
+                                + (f"; stopped after {out.get('idle_for')} s idle" if reason == "deadlock" else ""))
+        return "timeout", f"{reason} at t={_num(t)} s; last decision {decision}; worker: {worker}"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"waited": {k: round(v, 2) for k, v in sorted(self.waited.items())}, "acting": round(self.acting, 2),
+                "lost_grips": self.lost_grips, "events": dict(sorted(self.events.items())), "ticks": self.ticks}
+
+
+def _num(value: Any) -> str:
+    try:
+        return f"{float(value):.1f}"
+    except (TypeError, ValueError):
+        return "?"
+
+
+def summarise_records(records: Iterable[Mapping[str, Any]]) -> RunSummary:
+    summary = RunSummary()
+    for record in records:
+        summary(record)
+    return summary
+
+
+def summarise_runlog(path: str | Path) -> RunSummary:
+    """A summary of a run-log file (lines that are not JSON objects, e.g. a truncated last line, are skipped)."""
+    def records() -> Iterable[Mapping[str, Any]]:
+        with open(path, encoding="utf-8", errors="replace") as handle:
+            for line in handle:
+                try:
+                    rec = json.loads(line)
+                except ValueError:
+                    continue
+                if isinstance(rec, dict):
+                    yield rec
+    return summarise_records(records())

@@ -1,0 +1,74 @@
+"""The ``wrc experiment`` command (wired into ``executive.cli`` by :func:`add_parsers`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+
+def add_parsers(subparsers: Any) -> None:
+    p = subparsers.add_parser(
+        "experiment", help="run an experiment config (demonstrate, learn, evaluate) and write its results table",
+        description="Record the config's demonstrations, learn their policies and run its evaluation sets, in "
+                    "parallel; every finished job is appended to DIR/episodes.jsonl at once, and DIR/results.md "
+                    "(.csv, .json, plots) is written at the end. See docs/experiments.md.")
+    p.add_argument("config", help="experiment config (YAML), e.g. experiments/paper.yaml")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for results, recordings, run logs")
+    p.add_argument("--jobs", type=int, metavar="N", help="parallel jobs (default: the cores; with Ray: the cluster's)")
+    p.add_argument("--resume", action="store_true", help="continue an experiment in DIR: run only what is missing")
+    p.add_argument("--engine", choices=("local", "ray"), default="local",
+                   help="local process pool (default) or a Ray cluster (needs the [cluster] extra)")
+    p.add_argument("--address", help="Ray cluster address to join (default: start a local Ray instance)")
+    p.add_argument("--check", action="store_true", help="only check the config and print what it would run")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.set_defaults(func=experiment_main)
+
+
+def experiment_main(args: argparse.Namespace) -> int:
+    """Exit 0 when the experiment ran to its end (whatever the success rates), 2 on bad input, 130 on Ctrl-C."""
+    from sim.experiment.config import load_config
+    from sim.experiment.engine import make_engine
+    from sim.experiment.results import summarise, table_text, write_results
+    from sim.experiment.runner import Progress, Runner, groups_of
+
+    if args.jobs is not None and args.jobs < 1:
+        raise ValueError(f"--jobs must be >= 1, got {args.jobs}")
+    config = load_config(args.config)
+    if args.check:
+        n_eval = sum(len(groups_of(e, ["?"] if e.subjects is not None else [d.id for d in config.demonstrations],
+                                   config)) for e in config.evaluations)
+        print(f"{config.path}: ok (hash {config.hash}): {len(config.demonstrations)} demonstrations, "
+              f"{len(config.policy_ids())} policies, {len(config.evaluations)} evaluation sets, "
+              f"{n_eval} first-attempt episodes")
+        return 0
+    folder = Path(args.output)
+    progress = Progress(None if args.quiet else sys.stderr)
+    engine = make_engine(args.engine, jobs=args.jobs, wall_seconds=config.wall_seconds, address=args.address)
+    start = time.monotonic()
+    runner: Runner | None = None
+    try:
+        runner = Runner(config, folder, engine, resume=args.resume, progress=progress)
+        representative = runner.run()
+    except KeyboardInterrupt:
+        kept = len(runner.results.records) if runner is not None else 0
+        print(f"\ninterrupted: {kept} finished job(s) kept in {folder / 'episodes.jsonl'}; "
+              f"continue with: wrc experiment {args.config} -o {folder} --resume", file=sys.stderr)
+        return 130
+    finally:
+        engine.close()
+        if runner is not None:
+            runner.close()
+    elapsed = time.monotonic() - start
+    timing = {"jobs": runner.jobs_run, "elapsed": round(elapsed, 1), "engine": args.engine,
+              "workers": engine.capacity,
+              "jobs_per_minute": round(runner.jobs_run / elapsed * 60, 2) if elapsed > 0 else 0.0}
+    records = list(runner.results.records.values())
+    summary = summarise(config, records, representative, timing)
+    written = write_results(folder, summary, records)
+    print(table_text(summary))
+    print(f"{runner.jobs_run} job(s) in {elapsed:.0f} s ({timing['jobs_per_minute']:.1f}/min, {engine.capacity} "
+          f"worker(s), {args.engine}); wrote {', '.join(str(p) for p in written[:3])} and {len(written) - 3} plots")
+    return 0

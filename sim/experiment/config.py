@@ -1,0 +1,504 @@
+"""Experiment configs (``wrc experiment CONFIG.yaml``): what to demonstrate, which policies to learn, what to run.
+
+A config is data (``docs/experiments.md``). :func:`load_config` checks the whole file before anything runs and
+reports every problem as ``FILE:LINE: field: expected ..., found ...``; :func:`plan` expands it into jobs with
+every seed fixed by the config, so the same config always gives the same episodes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from executive.yamlfile import YamlFileError, line_of, load_yaml
+
+TOP_KEYS = ("name", "description", "task", "guards", "perception", "representative", "limits", "demonstrations",
+            "policies", "evaluations")
+LIMIT_KEYS = ("wall_seconds", "idle_stop", "keep_runlogs")
+DEMO_KEYS = ("subjects", "seeds", "strategy", "plain", "panels", "camera", "noise", "overrides")
+POLICY_KEYS = ("each", "merged")
+EVAL_KEYS = ("name", "policies", "subjects", "seeds", "seed_start", "seed_offset", "attempts", "strategy", "plain",
+             "panels", "camera", "noise", "intruder", "overrides", "tick_hz")
+INTRUDER_KEYS = ("during", "for", "delay", "route")
+CAMERAS = ("segmentation", "frustum")
+REPRESENTATIVE = ("first_feasible", "most_successful")
+KEEP_RUNLOGS = ("all", "failures", "none")
+ATTEMPT_SEED_STEP = 1000
+"""Attempt k of an episode runs at its seed + k * 1000 (a new draw of the same subject's randomness)."""
+MAX_PANELS = 4
+
+
+class ConfigError(ValueError):
+    """A config with problems; ``problems`` holds one ``FILE:LINE: field: ...`` line each."""
+
+    def __init__(self, path: str, problems: list[str]) -> None:
+        self.path = path
+        self.problems = problems
+        super().__init__(f"{path}: {len(problems)} problem(s) in the experiment config:\n  " + "\n  ".join(problems))
+
+
+@dataclass(frozen=True)
+class Noise:
+    miss: float = 0.0
+    false: float = 0.0
+
+
+@dataclass(frozen=True)
+class DemoSpec:
+    """One demonstration: a subject recorded with the scripted operator."""
+
+    id: str
+    subject: int
+    seed: int
+    strategy: str | None
+    plain: bool
+    panels: int
+    camera: str | None
+    noise: Noise
+    overrides: Mapping[str, Any]
+
+
+@dataclass(frozen=True)
+class EvalSet:
+    """A set of evaluation episodes (subjects are expanded against each of its policies at plan time)."""
+
+    name: str
+    policies: str | tuple[str, ...]
+    """``each``, ``representative``, ``all`` or explicit policy ids."""
+    subjects: tuple[int, ...] | None
+    """None: each policy's own demonstrator."""
+    seeds: tuple[int, ...] | None
+    seed_start: int | None
+    seed_offset: int | None
+    attempts: int
+    strategies: tuple[str | None, ...]
+    plain: bool
+    panels: int
+    camera: str | None
+    noise: Noise
+    intruder: Mapping[str, Any] | None
+    overrides: Mapping[str, Any]
+    tick_hz: float
+    line: int = 0
+
+
+@dataclass(frozen=True)
+class Config:
+    path: str
+    name: str
+    description: str
+    task: str
+    guards: str | None
+    """A guard file path (``shipped`` resolves to the shipped one), or None for no guards."""
+    perception: str | None
+    representative: str
+    wall_seconds: float
+    idle_stop: float | None
+    keep_runlogs: str
+    demonstrations: tuple[DemoSpec, ...]
+    each: bool
+    merged: Mapping[str, tuple[str, ...]]
+    evaluations: tuple[EvalSet, ...]
+    hash: str = ""
+    raw: Mapping[str, Any] = field(default_factory=dict)
+
+    def policy_ids(self) -> list[str]:
+        """Every policy the config makes, in order: one per demonstration (when ``each``), then the merged ones."""
+        return ([d.id for d in self.demonstrations] if self.each else []) + list(self.merged)
+
+    def demo(self, demo_id: str) -> DemoSpec:
+        return next(d for d in self.demonstrations if d.id == demo_id)
+
+
+def demo_id(subject: int, seed: int) -> str:
+    return f"s{subject:02d}_seed{seed}"
+
+
+# ------------------------------------------------------------------------------------------------ checking
+
+
+class _Checker:
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.problems: list[str] = []
+
+    def add(self, container: Any, key: Any, where: str, expected: str, found: Any) -> None:
+        text = repr(found)
+        if len(text) > 80:
+            text = text[:77] + "..."
+        self.problems.append(f"{self.path}:{line_of(container, key)}: {where}: expected {expected}, found {text}")
+
+    def keys(self, data: Mapping[str, Any], known: Sequence[str], where: str) -> None:
+        for key in data:
+            if key not in known:
+                self.add(data, key, f"{where}{key}" if where else str(key), f"one of the keys {', '.join(known)}",
+                         key)
+
+    def mapping(self, container: Any, key: Any, where: str, value: Any) -> Mapping[str, Any] | None:
+        if value is None:
+            return {}
+        if not isinstance(value, Mapping):
+            self.add(container, key, where, "a mapping", value)
+            return None
+        return value
+
+    def integer(self, container: Any, key: Any, where: str, value: Any, low: int | None = None,
+                high: int | None = None) -> int | None:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+        if ok and ((low is not None and value < low) or (high is not None and value > high)):
+            ok = False
+        if not ok:
+            bounds = (f" in {low}..{high}" if high is not None else f" >= {low}") if low is not None else ""
+            self.add(container, key, where, f"an integer{bounds}", value)
+            return None
+        return int(value)
+
+    def number(self, container: Any, key: Any, where: str, value: Any, low: float = 0.0,
+               high: float | None = None) -> float | None:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and value == value
+        if ok and (value < low or (high is not None and value > high)):
+            ok = False
+        if not ok:
+            bounds = f" in [{low}, {high}]" if high is not None else f" >= {low}"
+            self.add(container, key, where, f"a number{bounds}", value)
+            return None
+        return float(value)
+
+    def boolean(self, container: Any, key: Any, where: str, value: Any) -> bool:
+        if not isinstance(value, bool):
+            self.add(container, key, where, "true or false", value)
+            return False
+        return value
+
+    def choice(self, container: Any, key: Any, where: str, value: Any, choices: Sequence[str]) -> str | None:
+        if value not in choices:
+            self.add(container, key, where, f"one of {', '.join(choices)}", value)
+            return None
+        return str(value)
+
+    def subjects(self, container: Any, key: Any, where: str, value: Any) -> tuple[int, ...] | None:
+        """``A..B`` (inclusive), one index, or a list of indices."""
+        expected = "a range 'A..B', a subject index or a list of indices"
+        if isinstance(value, str) and ".." in value:
+            lo, _, hi = value.partition("..")
+            if lo.strip().isdigit() and hi.strip().isdigit() and int(lo) <= int(hi) and int(hi) - int(lo) < 100_000:
+                return tuple(range(int(lo), int(hi) + 1))
+            self.add(container, key, where, expected, value)
+            return None
+        if isinstance(value, int) and not isinstance(value, bool) and 0 <= value:
+            return (value,)
+        if isinstance(value, list) and value and all(isinstance(v, int) and not isinstance(v, bool) and v >= 0
+                                                     for v in value):
+            return tuple(value)
+        self.add(container, key, where, expected, value)
+        return None
+
+    def seeds(self, container: Any, key: Any, where: str, value: Any) -> tuple[int, ...] | None:
+        if isinstance(value, int) and not isinstance(value, bool):
+            return (value,)
+        if isinstance(value, list) and value and all(isinstance(v, int) and not isinstance(v, bool) for v in value):
+            return tuple(value)
+        self.add(container, key, where, "a seed or a non-empty list of integer seeds", value)
+        return None
+
+    def noise(self, container: Any, key: Any, where: str, value: Any) -> Noise:
+        data = self.mapping(container, key, where, value)
+        if not data:
+            return Noise()
+        self.keys(data, ("miss", "false"), f"{where}.")
+        miss = self.number(data, "miss", f"{where}.miss", data.get("miss", 0.0), 0.0, 1.0)
+        false = self.number(data, "false", f"{where}.false", data.get("false", 0.0), 0.0, 1.0)
+        return Noise(miss or 0.0, false or 0.0)
+
+    def strategy(self, container: Any, key: Any, where: str, value: Any, base: Path) -> str | None:
+        """A shipped strategy name or a path (relative to the config's folder); checked by loading it."""
+        from sim.worker import load_strategy  # the sim's loader: names every problem
+
+        if value is None:
+            return None
+        if not isinstance(value, str) or not value:
+            self.add(container, key, where, "a shipped strategy name or a path to a strategy YAML", value)
+            return None
+        resolved = value
+        if value.endswith((".yaml", ".yml")):
+            candidate = Path(value) if Path(value).is_absolute() else base / value
+            resolved = str(candidate)
+        try:
+            load_strategy(resolved)
+        except ValueError as err:
+            self.add(container, key, where, "a loadable strategy", f"{value} ({err})")
+            return None
+        return resolved
+
+    def path_or(self, container: Any, key: Any, where: str, value: Any, base: Path,
+                words: Sequence[str]) -> str | None:
+        if value in words:
+            return str(value)
+        if not isinstance(value, str) or not value:
+            self.add(container, key, where, f"{' or '.join(words)} or a file path", value)
+            return None
+        candidate = Path(value) if Path(value).is_absolute() else base / value
+        if not candidate.is_file():
+            self.add(container, key, where, f"{' or '.join(words)} or an existing file", value)
+            return None
+        return str(candidate)
+
+
+def _subject_overrides(chk: _Checker, container: Any, key: str, where: str, value: Any) -> Mapping[str, Any]:
+    from sim.worker import Subject
+
+    data = chk.mapping(container, key, where, value)
+    if not data:
+        return {}
+    try:
+        Subject.draw(0, 0).with_overrides(**dict(data))
+    except (TypeError, ValueError) as err:
+        chk.add(container, key, where, "subject parameters", f"{dict(data)} ({err})")
+        return {}
+    return dict(data)
+
+
+def _intruder(chk: _Checker, container: Any, key: str, where: str, value: Any) -> Mapping[str, Any] | None:
+    if value is None:
+        return None
+    data = chk.mapping(container, key, where, value)
+    if data is None:
+        return None
+    chk.keys(data, INTRUDER_KEYS, f"{where}.")
+    out: dict[str, Any] = {}
+    during = data.get("during")
+    if not isinstance(during, str) or not during:
+        chk.add(data, "during", f"{where}.during", "a robot behaviour name (e.g. position)", during)
+    else:
+        out["intrude_during"] = during
+    for name, attr in (("for", "intrude_for"), ("delay", "intrude_delay")):
+        if name in data:
+            v = chk.number(data, name, f"{where}.{name}", data[name], 0.0)
+            if v is not None:
+                out[attr] = v
+    if "route" in data:
+        route = data["route"]
+        if not isinstance(route, list) or not route or not all(isinstance(r, str) for r in route):
+            chk.add(data, "route", f"{where}.route", "a non-empty list of task places", route)
+        else:
+            out["intrude_route"] = tuple(route)
+    return out
+
+
+def _demonstrations(chk: _Checker, data: Any, base: Path) -> list[DemoSpec]:
+    if not isinstance(data, list) or not data:
+        chk.add(data, None, "demonstrations", "a non-empty list of demonstration groups", data)
+        return []
+    out: list[DemoSpec] = []
+    seen: set[str] = set()
+    for i, group in enumerate(data):
+        where = f"demonstrations[{i}]"
+        if not isinstance(group, Mapping):
+            chk.add(data, i, where, "a mapping with subjects and seeds", group)
+            continue
+        chk.keys(group, DEMO_KEYS, f"{where}.")
+        subjects = chk.subjects(group, "subjects", f"{where}.subjects", group.get("subjects"))
+        seeds = chk.seeds(group, "seeds", f"{where}.seeds", group.get("seeds"))
+        strategy = chk.strategy(group, "strategy", f"{where}.strategy", group.get("strategy"), base)
+        plain = chk.boolean(group, "plain", f"{where}.plain", group.get("plain", False))
+        panels = chk.integer(group, "panels", f"{where}.panels", group.get("panels", 1), 1, MAX_PANELS) or 1
+        camera = chk.choice(group, "camera", f"{where}.camera", group.get("camera", "segmentation"), CAMERAS)
+        noise = chk.noise(group, "noise", f"{where}.noise", group.get("noise"))
+        overrides = _subject_overrides(chk, group, "overrides", f"{where}.overrides", group.get("overrides"))
+        for subject in subjects or ():
+            for seed in seeds or ():
+                ident = demo_id(subject, seed)
+                if ident in seen:
+                    chk.add(group, "subjects", f"{where}", "each (subject, seed) demonstrated once", ident)
+                    continue
+                seen.add(ident)
+                out.append(DemoSpec(ident, subject, seed, strategy, plain, panels, camera, noise, overrides))
+    return out
+
+
+def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequence[str]) -> EvalSet | None:
+    where = f"evaluations[{i}]"
+    if not isinstance(data, Mapping):
+        chk.add(data, None, where, "a mapping", data)
+        return None
+    name = data.get("name")
+    if not isinstance(name, str) or not name.replace("_", "").replace("-", "").isalnum():
+        chk.add(data, "name", f"{where}.name", "a name of letters, digits, '_' or '-'", name)
+        name = f"set{i}"
+    where = f"evaluations.{name}"
+    chk.keys(data, EVAL_KEYS, f"{where}.")
+    raw_policies = data.get("policies", "each")
+    policies: str | tuple[str, ...]
+    if raw_policies in ("each", "representative", "all"):
+        policies = str(raw_policies)
+    elif isinstance(raw_policies, list) and raw_policies and all(isinstance(p, str) for p in raw_policies):
+        unknown = [p for p in raw_policies if p not in policy_ids]
+        if unknown:
+            chk.add(data, "policies", f"{where}.policies", f"policy ids of this config ({', '.join(policy_ids)})",
+                    unknown)
+        policies = tuple(raw_policies)
+    else:
+        chk.add(data, "policies", f"{where}.policies", "each, representative, all or a list of policy ids",
+                raw_policies)
+        policies = "each"
+    raw_subjects = data.get("subjects")
+    subjects = None if raw_subjects == "demonstrator" else chk.subjects(data, "subjects", f"{where}.subjects",
+                                                                       raw_subjects)
+    seed_keys = [k for k in ("seeds", "seed_start", "seed_offset") if k in data]
+    seeds = seed_start = seed_offset = None
+    if len(seed_keys) != 1:
+        chk.add(data, seed_keys[1] if len(seed_keys) > 1 else None, where,
+                "exactly one of seeds, seed_start, seed_offset", seed_keys)
+    elif "seeds" in data:
+        seeds = chk.seeds(data, "seeds", f"{where}.seeds", data["seeds"])
+    elif "seed_start" in data:
+        seed_start = chk.integer(data, "seed_start", f"{where}.seed_start", data["seed_start"])
+    else:
+        seed_offset = chk.integer(data, "seed_offset", f"{where}.seed_offset", data["seed_offset"])
+        if raw_subjects != "demonstrator":
+            chk.add(data, "seed_offset", f"{where}.seed_offset",
+                    "seed_offset only with subjects: demonstrator (it is added to the demonstration's seed)",
+                    data["seed_offset"])
+    if raw_subjects == "demonstrator" and policies in ("representative",):
+        chk.add(data, "subjects", f"{where}.subjects", "named subjects for the representative policy",
+                raw_subjects)
+    attempts = chk.integer(data, "attempts", f"{where}.attempts", data.get("attempts", 1), 1, 10) or 1
+    raw_strategy = data.get("strategy")
+    raw_strategies = raw_strategy if isinstance(raw_strategy, list) else [raw_strategy]
+    strategies = tuple(chk.strategy(data, "strategy", f"{where}.strategy", s, base) for s in raw_strategies)
+    plain = chk.boolean(data, "plain", f"{where}.plain", data.get("plain", False))
+    panels = chk.integer(data, "panels", f"{where}.panels", data.get("panels", 1), 1, MAX_PANELS) or 1
+    camera = chk.choice(data, "camera", f"{where}.camera", data.get("camera", "segmentation"), CAMERAS)
+    noise = chk.noise(data, "noise", f"{where}.noise", data.get("noise"))
+    intruder = _intruder(chk, data, "intruder", f"{where}.intruder", data.get("intruder"))
+    overrides = _subject_overrides(chk, data, "overrides", f"{where}.overrides", data.get("overrides"))
+    tick_hz = chk.number(data, "tick_hz", f"{where}.tick_hz", data.get("tick_hz", 30.0), 1.0, 1000.0) or 30.0
+    return EvalSet(name, policies, subjects, seeds, seed_start, seed_offset, attempts, strategies, plain, panels,
+                   camera, noise, intruder, overrides, tick_hz, line_of(data))
+
+
+def load_config(path: str | os.PathLike[str]) -> Config:
+    """Read and check a whole experiment config; raises :class:`ConfigError` listing every problem."""
+    path = str(path)
+    try:
+        data = load_yaml(path)
+    except YamlFileError as err:
+        raise ConfigError(path, [str(err)]) from err
+    chk = _Checker(path)
+    if not isinstance(data, Mapping):
+        raise ConfigError(path, [f"{path}:1: the top level: expected a mapping, found {type(data).__name__}"])
+    base = Path(path).resolve().parent
+    chk.keys(data, TOP_KEYS, "")
+    for key in ("name", "demonstrations", "evaluations"):
+        if key not in data:
+            chk.add(data, None, key, "this key (it is required)", None)
+    name = data.get("name", Path(path).stem)
+    if not isinstance(name, str):
+        chk.add(data, "name", "name", "a string", name)
+        name = Path(path).stem
+    description = str(data.get("description", ""))
+    task = data.get("task", "panels")
+    if not isinstance(task, str):
+        chk.add(data, "task", "task", "a task name or a task YAML path", task)
+        task = "panels"
+    elif task.endswith((".yaml", ".yml")):
+        task = chk.path_or(data, "task", "task", task, base, ()) or "panels"
+    else:
+        from sim.task import load_task
+
+        try:
+            load_task(task)
+        except ValueError as err:
+            chk.add(data, "task", "task", "a shipped task name or a task YAML path", f"{task} ({err})")
+    guards = chk.path_or(data, "guards", "guards", data.get("guards", "shipped"), base, ("shipped", "none"))
+    perception = chk.path_or(data, "perception", "perception", data.get("perception", "shipped"), base,
+                             ("shipped",))
+    limits = chk.mapping(data, "limits", "limits", data.get("limits")) or {}
+    chk.keys(limits, LIMIT_KEYS, "limits.")
+    wall = chk.number(limits, "wall_seconds", "limits.wall_seconds", limits.get("wall_seconds", 600.0), 1.0) or 600.0
+    idle_raw = limits.get("idle_stop", 20.0)
+    idle_stop = None if idle_raw is None else chk.number(limits, "idle_stop", "limits.idle_stop", idle_raw, 1.0)
+    keep = chk.choice(limits, "keep_runlogs", "limits.keep_runlogs", limits.get("keep_runlogs", "failures"),
+                      KEEP_RUNLOGS) or "failures"
+    demos = _demonstrations(chk, data.get("demonstrations"), base)
+    policies = chk.mapping(data, "policies", "policies", data.get("policies")) or {}
+    chk.keys(policies, POLICY_KEYS, "policies.")
+    each = chk.boolean(policies, "each", "policies.each", policies.get("each", True))
+    merged: dict[str, tuple[str, ...]] = {}
+    raw_merged = chk.mapping(policies, "merged", "policies.merged", policies.get("merged")) or {}
+    demo_ids = [d.id for d in demos]
+    for mname, members in raw_merged.items():
+        where = f"policies.merged.{mname}"
+        if not isinstance(mname, str) or mname in demo_ids:
+            chk.add(raw_merged, mname, where, "a policy name that is not a demonstration id", mname)
+            continue
+        if members == "all":
+            merged[mname] = tuple(demo_ids)
+        elif isinstance(members, list) and members and all(m in demo_ids for m in members):
+            merged[mname] = tuple(members)
+        else:
+            chk.add(raw_merged, mname, where, f"all or a list of demonstration ids ({', '.join(demo_ids[:4])}, ...)",
+                    members)
+    policy_ids = (demo_ids if each else []) + list(merged)
+    if not policy_ids:
+        chk.add(policies, None, "policies", "at least one policy (each: true or a merged policy)", dict(policies))
+    representative = data.get("representative", "first_feasible")
+    if representative not in REPRESENTATIVE and representative not in policy_ids:
+        chk.add(data, "representative", "representative",
+                f"{' or '.join(REPRESENTATIVE)} or a policy id of this config", representative)
+    raw_evals = data.get("evaluations")
+    evals: list[EvalSet] = []
+    if not isinstance(raw_evals, list) or not raw_evals:
+        chk.add(data, "evaluations", "evaluations", "a non-empty list of evaluation sets", raw_evals)
+    else:
+        for i, item in enumerate(raw_evals):
+            ev = _evaluation(chk, item, i, base, policy_ids)
+            if ev is not None:
+                if any(e.name == ev.name for e in evals):
+                    chk.add(item, "name", f"evaluations[{i}].name", "a name not used by another set", ev.name)
+                evals.append(ev)
+        uses_demonstrator = [e.name for e in evals if e.subjects is None]
+        for e in evals:
+            if e.subjects is None and e.policies not in ("each",) and not (
+                    isinstance(e.policies, tuple) and all(p in demo_ids for p in e.policies)):
+                chk.add(data, "evaluations", f"evaluations.{e.name}.subjects",
+                        "subjects: demonstrator only with single-demonstration policies", "demonstrator")
+        if representative == "first_feasible" or representative == "most_successful":
+            if any(e.policies == "representative" for e in evals) and not uses_demonstrator:
+                chk.add(data, "representative", "representative",
+                        "an evaluation set with subjects: demonstrator (it decides which policy is feasible)",
+                        representative)
+    if chk.problems:
+        raise ConfigError(path, chk.problems)
+    config = Config(path, name, description, task, guards, perception, str(representative), wall, idle_stop, keep,
+                    tuple(demos), each, merged, tuple(evals))
+    return _with_hash(config, data)
+
+
+def _file_digest(path: str | None) -> str | None:
+    if path is None or not Path(path).is_file():
+        return None
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+
+
+def _with_hash(config: Config, raw: Any) -> Config:
+    """The config hash: the normalised config plus the content of every file it names (strategies, guards, ...),
+    so results from an edited strategy file are never mixed with older ones."""
+    from dataclasses import asdict, replace
+
+    body = asdict(replace(config, path="", raw={}))
+    files = {p: _file_digest(p) for p in _named_files(config)}
+    text = json.dumps({"config": body, "files": files}, sort_keys=True, default=str)
+    return replace(config, hash=hashlib.sha256(text.encode()).hexdigest()[:16], raw=dict(raw))
+
+
+def _named_files(config: Config) -> list[str]:
+    names = [config.guards, config.perception, config.task]
+    names += [d.strategy for d in config.demonstrations]
+    names += [s for e in config.evaluations for s in e.strategies]
+    return sorted({n for n in names if n and (n.endswith((".yaml", ".yml")))})

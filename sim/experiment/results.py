@@ -1,0 +1,252 @@
+"""The results of an experiment: the paper's table side by side, breakdowns, failure classes, files and plots.
+
+:func:`summarise` turns the records of ``DIR/episodes.jsonl`` into a JSON-ready summary; :func:`write_results`
+writes ``results.md`` (what :func:`markdown` prints), ``results.json``, ``results.csv`` (one row per episode) and
+the plots. Rates come with 95% Wilson score intervals.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import statistics
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from sim.experiment.classify import FAILURE_CLASSES, WAIT_REASONS
+from sim.experiment.config import Config
+
+PAPER = {
+    "states": "14–28",
+    "feasible": (18, 20),
+    "first_attempt_all": (16, 20),
+    "first_attempt_feasible": (16, 18),
+    "new_subjects": (14, 20),
+}
+"""Lin, Guo & Guo, section 4: states per model 14–28; 18/20 feasible policies; 16 of the 18 feasible succeeded on
+the first attempt with their demonstrator; the representative policy succeeded first time with 70% of 20 new
+subjects. The paper gives no count for four panels."""
+
+
+def wilson(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """The 95% Wilson score interval of a proportion (0, 0 for n = 0)."""
+    if n == 0:
+        return 0.0, 0.0
+    p = successes / n
+    denominator = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denominator
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denominator
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def _rate(k: int, n: int) -> dict[str, Any]:
+    lo, hi = wilson(k, n)
+    return {"successes": k, "n": n, "rate": round(k / n, 4) if n else None, "ci95": [round(lo, 4), round(hi, 4)]}
+
+
+def _fmt(rate: Mapping[str, Any]) -> tuple[str, str]:
+    if not rate["n"]:
+        return "0/0", "—"
+    lo, hi = rate["ci95"]
+    return f"{rate['successes']}/{rate['n']} ({100 * rate['rate']:.0f}%)", f"{100 * lo:.0f}–{100 * hi:.0f}%"
+
+
+def _groups(episodes: Iterable[Mapping[str, Any]]) -> dict[str, list[Mapping[str, Any]]]:
+    """Episodes by their attempt group (the key without its ``/aK``), attempts in order."""
+    out: dict[str, list[Mapping[str, Any]]] = {}
+    for r in episodes:
+        out.setdefault(str(r["key"]).rsplit("/a", 1)[0], []).append(r)
+    for attempts in out.values():
+        attempts.sort(key=lambda r: int(r.get("attempt", 0)))
+    return out
+
+
+def _strategy_name(value: Any) -> str:
+    return "own" if value is None else Path(str(value)).stem
+
+
+def summarise(config: Config, records: Iterable[Mapping[str, Any]], representative: str | None,
+              timing: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Everything the results files show, from the records of one config."""
+    records = [r for r in records if r.get("config_hash") == config.hash]
+    demos = [r for r in records if r.get("kind") == "demonstration"]
+    episodes = [r for r in records if r.get("kind") == "episode"]
+    states = sorted(int(r["states"]) for r in demos if "states" in r)
+    demo_sets = [e.name for e in config.evaluations if e.subjects is None]
+    sets: dict[str, Any] = {}
+    for ev in config.evaluations:
+        eps = [r for r in episodes if r.get("set") == ev.name]
+        groups = _groups(eps)
+        first = [g[0] for g in groups.values()]
+        eventually = [g for g in groups.values() if any(r.get("success") for r in g)]
+        by_strategy: dict[str, list[int]] = {}
+        for r in first:
+            counts = by_strategy.setdefault(_strategy_name(r.get("strategy")), [0, 0])
+            counts[0] += int(bool(r.get("success")))
+            counts[1] += 1
+        waited: dict[str, float] = {}
+        for r in eps:
+            for reason, seconds in dict(r.get("summary", {}).get("waited", {})).items():
+                waited[reason] = waited.get(reason, 0.0) + float(seconds)
+        times = [float(r["sim_time"]) for r in first if r.get("success") and "sim_time" in r]
+        sets[ev.name] = {
+            "policies": sorted({str(r["policy"]) for r in eps}),
+            "first_attempt": _rate(sum(bool(r.get("success")) for r in first), len(first)),
+            "eventually": _rate(len(eventually), len(groups)),
+            "attempts": ev.attempts,
+            "panels": ev.panels,
+            "by_strategy": {k: _rate(*v) for k, v in sorted(by_strategy.items())},
+            "waited_seconds": {k: round(v, 1) for k, v in sorted(waited.items())},
+            "time_to_complete": ([round(min(times), 1), round(statistics.median(times), 1), round(max(times), 1)]
+                                 if times else None),
+            "subjects": [{"subject": r["subject"], "policy": r["policy"], "seed": r["seed"],
+                          "strategy": _strategy_name(r.get("strategy")), "class": r.get("class"),
+                          "success": bool(r.get("success"))} for r in first],
+        }
+    # Feasibility and first attempts, per single-demonstration policy, over the demonstrator sets.
+    per_policy: dict[str, list[Mapping[str, Any]]] = {}
+    for r in episodes:
+        if r.get("set") in demo_sets:
+            per_policy.setdefault(str(r["policy"]), []).append(r)
+    n_policies = len([d for d in config.demonstrations])
+    feasible = [p for p, rs in per_policy.items() if any(r.get("success") for r in rs)]
+    first_ok = [p for p, rs in per_policy.items() if any(r.get("success") and int(r.get("attempt", 0)) == 0
+                                                         for r in rs)]
+    classes: dict[str, int] = {}
+    for r in episodes:
+        if not r.get("success"):
+            classes[str(r.get("class"))] = classes.get(str(r.get("class")), 0) + 1
+    demo_classes: dict[str, int] = {}
+    for r in demos:
+        demo_classes[str(r.get("demo_outcome", r.get("class")))] = demo_classes.get(
+            str(r.get("demo_outcome", r.get("class"))), 0) + 1
+    rep_sets = [e.name for e in config.evaluations if e.policies == "representative"]
+    table = {
+        "states": [states[0], statistics.median(states), states[-1]] if states else None,
+        "demonstrations_completed": _rate(sum(bool(r.get("demo_success")) for r in demos), len(demos)),
+        "feasible": _rate(len(feasible), n_policies) if demo_sets else None,
+        "first_attempt_all": _rate(len(first_ok), n_policies) if demo_sets else None,
+        "first_attempt_feasible": _rate(len(first_ok), len(feasible)) if demo_sets else None,
+        "representative": representative,
+        "representative_sets": {name: sets[name]["first_attempt"] for name in rep_sets},
+    }
+    failed = [{"key": r["key"], "class": r.get("class"), "why": r.get("why", ""), "runlog": r.get("runlog")}
+              for r in sorted(episodes, key=lambda r: str(r["key"])) if not r.get("success")]
+    return {
+        "experiment": config.name, "config": config.path, "config_hash": config.hash,
+        "table": table, "sets": sets, "failure_classes": dict(sorted(classes.items(), key=lambda kv: -kv[1])),
+        "demonstration_outcomes": demo_classes, "failed": failed,
+        "safety": {"ssm_violations": sum(int(r.get("safety_violations", 0) or 0) for r in episodes),
+                   "collisions": sum(1 for r in episodes if r.get("class") == "collision"),
+                   "episodes_with_violations": sum(1 for r in episodes if r.get("safety_violations"))},
+        "episodes": len(episodes), "demonstrations": len(demos),
+        "sim_seconds": round(sum(float(r.get("sim_time", 0.0) or 0.0) for r in records), 1),
+        "job_wall_seconds": round(sum(float(r.get("wall", 0.0) or 0.0) for r in records), 1),
+        "timing": dict(timing or {}),
+    }
+
+
+def markdown(summary: Mapping[str, Any]) -> str:
+    """The results as Markdown: the paper's table first."""
+    t = summary["table"]
+    lines = [f"# Experiment `{summary['experiment']}` (config hash {summary['config_hash']})", "",
+             "| measure | paper | ours | 95% CI |", "|---|---|---|---|"]
+    if t["states"]:
+        lo, med, hi = t["states"]
+        lines.append(f"| states per learned model (min / median / max) | {PAPER['states']} | {lo} / {med:g} / {hi} "
+                     "| |")
+    ours, ci = _fmt(t["demonstrations_completed"])
+    lines.append(f"| demonstrations that completed the task | — | {ours} | {ci} |")
+    rows = [("feasible single-demonstration policies", "feasible"),
+            ("first attempt with the demonstrator, of all policies", "first_attempt_all"),
+            ("first attempt with the demonstrator, of feasible policies", "first_attempt_feasible")]
+    for label, key in rows:
+        if t.get(key) is not None:
+            k, n = PAPER[key]
+            ours, ci = _fmt(t[key])
+            lines.append(f"| {label} | {k}/{n} ({100 * k / n:.0f}%) | {ours} | {ci} |")
+    for name, rate in t["representative_sets"].items():
+        panels = summary["sets"][name]["panels"]
+        paper = "14/20 (70%)" if panels == 1 else "—"
+        ours, ci = _fmt(rate)
+        lines.append(f"| representative policy ({t['representative'] or 'none feasible'}), set `{name}`, "
+                     f"{panels} panel(s) | {paper} | {ours} | {ci} |")
+    safety = summary["safety"]
+    lines.append(f"| SSM violations / collisions | — | {safety['ssm_violations']} / {safety['collisions']} | |")
+    lines += ["", "## Evaluation sets", "",
+              "| set | policies | panels | first attempt | 95% CI | within attempts | time to complete (s, min / "
+              "median / max) |", "|---|---|---|---|---|---|---|"]
+    for name, s in summary["sets"].items():
+        first, ci = _fmt(s["first_attempt"])
+        eventually = _fmt(s["eventually"])[0] if s["attempts"] > 1 else "—"
+        ttc = " / ".join(f"{x:g}" for x in s["time_to_complete"]) if s["time_to_complete"] else "—"
+        pol = ", ".join(s["policies"]) if len(s["policies"]) <= 2 else f"{len(s['policies'])} policies"
+        lines.append(f"| {name} | {pol} | {s['panels']} | {first} | {ci} | {eventually} | {ttc} |")
+    lines += ["", "## By strategy (first attempts)", "", "| set | strategy | success | 95% CI |", "|---|---|---|---|"]
+    for name, s in summary["sets"].items():
+        for strategy, rate in s["by_strategy"].items():
+            ours, ci = _fmt(rate)
+            lines.append(f"| {name} | {strategy} | {ours} | {ci} |")
+    lines += ["", "## Failure classes", "", "| class | episodes |", "|---|---|"]
+    for cls, count in summary["failure_classes"].items():
+        lines.append(f"| {cls} | {count} |")
+    if not summary["failure_classes"]:
+        lines.append("| (none) | 0 |")
+    lines += ["", "## Where the robot waited (seconds, all episodes of the set)", "",
+              "| set | " + " | ".join(WAIT_REASONS) + " |", "|---|" + "---|" * len(WAIT_REASONS)]
+    for name, s in summary["sets"].items():
+        lines.append(f"| {name} | " + " | ".join(f"{s['waited_seconds'].get(r, 0.0):g}" for r in WAIT_REASONS)
+                     + " |")
+    lines += ["", "## Per subject (first attempts)", "", "| set | subject | seed | policy | strategy | result |",
+              "|---|---|---|---|---|---|"]
+    for name, s in summary["sets"].items():
+        for row in s["subjects"]:
+            lines.append(f"| {name} | {row['subject']} | {row['seed']} | {row['policy']} | {row['strategy']} | "
+                         f"{row['class']} |")
+    lines += ["", f"## Failed episodes ({len(summary['failed'])})", ""]
+    lines += [f"- `{f['key']}` **{f['class']}**: {f['why']}" for f in summary["failed"]] or ["(none)"]
+    timing = summary["timing"]
+    lines += ["", "## Cost", "",
+              f"{summary['demonstrations']} demonstrations and {summary['episodes']} episodes; "
+              f"{summary['sim_seconds']:g} s simulated in {summary['job_wall_seconds']:g} s of job time"
+              + (f"; this run: {timing['jobs']} jobs in {timing['elapsed']:.0f} s wall on {timing['engine']} "
+                 f"({timing['workers']} workers), {timing['jobs_per_minute']:.1f} jobs/min" if timing.get("jobs")
+                 else "; this run ran no job (everything was already done)") + "."]
+    return "\n".join(lines) + "\n"
+
+
+def table_text(summary: Mapping[str, Any]) -> str:
+    """The paper's table and the failure classes, for the terminal."""
+    text = markdown(summary)
+    head = text.split("\n## Evaluation sets")[0]
+    classes = text.split("## Failure classes")[1].split("\n## ")[0]
+    return head.rstrip() + "\n\nFailure classes:" + classes.rstrip() + "\n"
+
+
+def write_results(folder: Path, summary: Mapping[str, Any], records: Sequence[Mapping[str, Any]]) -> list[Path]:
+    """Write results.md, results.json, results.csv and the plots; returns the paths written."""
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    md = folder / "results.md"
+    md.write_text(markdown(summary), encoding="utf-8")
+    js = folder / "results.json"
+    js.write_text(json.dumps(summary, indent=1, default=str) + "\n", encoding="utf-8")
+    rows = folder / "results.csv"
+    columns = ["key", "set", "policy", "subject", "seed", "attempt", "strategy", "panels", "camera", "success",
+               "class", "reason", "sim_time", "wall", "safety_violations", "why", "runlog"]
+    with open(rows, "w", newline="", encoding="utf-8") as handle:
+        writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
+        writer.writeheader()
+        for r in records:
+            if r.get("kind") == "episode":
+                writer.writerow({**r, "strategy": _strategy_name(r.get("strategy"))})
+    written += [md, js, rows]
+    from sim.experiment.plots import write_plots
+
+    written += write_plots(folder, summary, records)
+    return written
+
+
+__all__ = ["FAILURE_CLASSES", "PAPER", "markdown", "summarise", "table_text", "wilson", "write_results"]

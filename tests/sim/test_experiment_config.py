@@ -1,0 +1,131 @@
+"""Experiment configs: the shipped ones load, and every problem of a bad one is named with FILE:LINE."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from sim.experiment.config import ConfigError, load_config
+from sim.experiment.runner import groups_of
+
+ROOT = Path(__file__).resolve().parents[2]
+
+GOOD = """\
+name: t
+demonstrations:
+  - subjects: 0..1
+    seeds: [1, 2]
+evaluations:
+  - name: own
+    subjects: demonstrator
+    seed_offset: 10
+    attempts: 2
+  - name: new
+    policies: representative
+    subjects: [5, 6, 7]
+    seed_start: 100
+    strategy: [panel_first, two_then_two]
+"""
+
+
+def write(tmp_path: Path, text: str, name: str = "c.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("name", ["paper", "smoke"])
+def test_shipped_configs_load(name: str) -> None:
+    config = load_config(ROOT / "experiments" / f"{name}.yaml")
+    assert config.name == name
+    assert config.hash and len(config.hash) == 16
+    assert config.demonstrations
+
+
+def test_paper_config_is_the_papers_protocol() -> None:
+    config = load_config(ROOT / "experiments" / "paper.yaml")
+    assert len(config.demonstrations) == 20
+    assert sorted({d.subject for d in config.demonstrations}) == list(range(10))
+    own, new, four = config.evaluations
+    assert own.subjects is None and own.seed_offset == 400 and own.attempts == 3
+    assert new.policies == "representative" and new.subjects == tuple(range(10, 30))
+    assert four.panels == 4 and four.subjects == (30, 31, 32, 33)
+    groups = groups_of(own, [d.id for d in config.demonstrations], config)
+    assert [(g.subject, g.seed) for g in groups[:2]] == [(0, 500), (0, 501)]
+    assert [g.seed for g in groups_of(new, ["x"], config)][:3] == [900, 901, 902]
+
+
+def test_expansion_and_hash(tmp_path: Path) -> None:
+    config = load_config(write(tmp_path, GOOD))
+    assert [d.id for d in config.demonstrations] == ["s00_seed1", "s00_seed2", "s01_seed1", "s01_seed2"]
+    new = config.evaluations[1]
+    groups = groups_of(new, ["s00_seed1"], config)
+    assert len(groups) == 6  # 3 subjects x 2 strategies
+    assert {Path(str(g.strategy)).stem for g in groups} == {"panel_first", "two_then_two"}
+    assert groups[0].key(1) == "new/s00_seed1/s5/seed100/panel_first/a1"
+    assert load_config(write(tmp_path, GOOD)).hash == config.hash
+    changed = load_config(write(tmp_path, GOOD.replace("seed_start: 100", "seed_start: 101"), "d.yaml"))
+    assert changed.hash != config.hash
+
+
+def test_strategy_path_is_relative_to_the_config_and_part_of_the_hash(tmp_path: Path) -> None:
+    strategy = (ROOT / "sim" / "strategies" / "panel_first.yaml").read_text(encoding="utf-8")
+    (tmp_path / "mine.yaml").write_text(strategy.replace("name: panel_first", "name: mine"), encoding="utf-8")
+    text = GOOD.replace("strategy: [panel_first, two_then_two]", "strategy: mine.yaml")
+    config = load_config(write(tmp_path, text))
+    assert config.evaluations[1].strategies == (str(tmp_path / "mine.yaml"),)
+    before = config.hash
+    (tmp_path / "mine.yaml").write_text(strategy.replace("pause", "pause").replace("nail: 4", "nail: 4\n  - pause: 1"),
+                                        encoding="utf-8")
+    assert load_config(write(tmp_path, text)).hash != before
+
+
+@pytest.mark.parametrize("old, new, expected", [
+    ("subjects: 0..1", "subjects: 1..0", "c.yaml:3: demonstrations[0].subjects: expected a range"),
+    ("seeds: [1, 2]", "seeds: [1, x]", "c.yaml:4: demonstrations[0].seeds: expected a seed or a non-empty list"),
+    ("attempts: 2", "attempts: 0", "c.yaml:9: evaluations.own.attempts: expected an integer in 1..10, found 0"),
+    ("seed_start: 100", "seed_start: 100\n    seeds: [3]", "evaluations.new: expected exactly one of seeds"),
+    ("strategy: [panel_first, two_then_two]", "strategy: [panel_frist]",
+     "c.yaml:14: evaluations.new.strategy: expected a loadable strategy, found \"panel_frist (unknown strategy"),
+    ("strategy: [panel_first, two_then_two]", "strategy: missing.yaml",
+     "c.yaml:14: evaluations.new.strategy: expected a loadable strategy"),
+    ("    seed_start: 100", "    seed_start: 100\n    panels: 5", "c.yaml:14: evaluations.new.panels: expected an integer in 1..4"),
+    ("    seed_start: 100", "    seed_start: 100\n    camera: fisheye", "evaluations.new.camera: expected one of segmentation, frustum"),
+    ("    seed_start: 100", "    seed_start: 100\n    noise: {miss: 2}", "evaluations.new.noise.miss: expected a number in [0.0, 1.0]"),
+    ("    seed_start: 100", "    seed_start: 100\n    intruder: {for: 3}", "evaluations.new.intruder.during: expected a robot behaviour"),
+    ("    seed_start: 100", "    seed_start: 100\n    overrides: {walk_sped: 1.0}", "evaluations.new.overrides: expected subject parameters"),
+    ("    seed_start: 100", "    seed_start: 100\n    colour: red", "c.yaml:14: evaluations.new.colour: expected one of the keys"),
+    ("name: t", "name: t\nguards: nowhere.yaml", "c.yaml:2: guards: expected shipped or none or an existing file"),
+    ("name: t", "name: t\nrepresentative: best", "representative: expected first_feasible or most_successful or a policy id"),
+    ("policies: representative", "policies: [nope]", "evaluations.new.policies: expected policy ids of this config"),
+    ("seed_offset: 10", "seed_start: 10", None),
+])
+def test_problems_name_file_line_and_field(tmp_path: Path, old: str, new: str, expected: str | None) -> None:
+    assert old in GOOD
+    path = write(tmp_path, GOOD.replace(old, new, 1))
+    if expected is None:
+        load_config(path)
+        return
+    with pytest.raises(ConfigError) as info:
+        load_config(path)
+    assert any(expected in p for p in info.value.problems), info.value.problems
+    assert all(p.startswith(str(path)) for p in info.value.problems)
+
+
+def test_every_problem_is_reported_at_once(tmp_path: Path) -> None:
+    text = GOOD.replace("attempts: 2", "attempts: -1").replace("seed_start: 100", "seed_start: x")
+    with pytest.raises(ConfigError) as info:
+        load_config(write(tmp_path, text))
+    assert len(info.value.problems) == 2
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("", "the top level: expected a mapping"),
+    ("name: [", "YAML syntax"),
+    ("name: x\n", "demonstrations: expected this key"),
+])
+def test_malformed_files(tmp_path: Path, text: str, expected: str) -> None:
+    with pytest.raises(ConfigError) as info:
+        load_config(write(tmp_path, text))
+    assert expected in str(info.value)

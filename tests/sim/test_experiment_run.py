@@ -1,0 +1,125 @@
+"""``wrc experiment`` end to end on the smoke config: the table, nothing lost on kill -9, the same table on resume,
+and the Ray engine (a local Ray instance) giving the same results as the local pool."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from executive.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+SMOKE = ROOT / "experiments" / "smoke.yaml"
+WRC = [sys.executable, "-c", "import sys; from executive.cli import main; sys.exit(main())"]
+
+
+def comparable(folder: Path) -> dict[str, Any]:
+    """What must not depend on how the run went: everything but timings and paths."""
+    summary = json.loads((folder / "results.json").read_text(encoding="utf-8"))
+    for key in ("timing", "job_wall_seconds", "config"):
+        summary.pop(key)
+    for failed in summary["failed"]:
+        failed.pop("runlog")
+    return summary
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("smoke")
+    assert main(["experiment", str(SMOKE), "-o", str(folder), "--quiet", "--jobs", "2"]) == 0
+    return folder
+
+
+def test_smoke_results(smoke: Path) -> None:
+    summary = json.loads((smoke / "results.json").read_text(encoding="utf-8"))
+    table = summary["table"]
+    assert table["representative"] == "s00_seed1"
+    assert table["feasible"] == {"successes": 1, "n": 1, "rate": 1.0, "ci95": [0.2065, 1.0]}
+    assert summary["sets"]["demonstrator"]["first_attempt"]["successes"] == 1
+    new = summary["sets"]["new_subjects"]
+    assert new["first_attempt"]["n"] == 2
+    # The shipped demonstration releases at four nails; a worker who wants the release at two waits for it.
+    assert summary["failure_classes"] == {"deadlock": 2}
+    assert all("stopped after 10.0 s idle" in f["why"] for f in summary["failed"])
+    assert summary["safety"]["ssm_violations"] == 0
+    records = [json.loads(line) for line in (smoke / "episodes.jsonl").read_text(encoding="utf-8").splitlines()]
+    assert [r["kind"] for r in records] == ["demonstration", "episode", "episode", "episode"]
+    assert len({r["config_hash"] for r in records}) == 1
+    assert (smoke / "policies" / "s00_seed1.yaml").is_file() and (smoke / "demos" / "s00_seed1.jsonl").is_file()
+    kept = [r["runlog"] for r in records if r["kind"] == "episode"]
+    assert sum(1 for path in kept if path) == 2  # run logs of the failures only (keep_runlogs: failures)
+    assert all(Path(path).is_file() for path in kept if path)
+    md = (smoke / "results.md").read_text(encoding="utf-8")
+    assert "| feasible single-demonstration policies | 18/20 (90%) | 1/1 (100%) | 21–100% |" in md
+    for name in ("success.png", "time_to_complete.png", "waiting.png", "results.csv"):
+        assert (smoke / name).stat().st_size > 0
+
+
+def test_existing_results_need_resume_and_the_same_config(smoke: Path, tmp_path: Path,
+                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["experiment", str(SMOKE), "-o", str(smoke), "--quiet"]) == 2
+    assert "pass --resume" in capsys.readouterr().err
+    other = tmp_path / "other.yaml"
+    other.write_text(SMOKE.read_text(encoding="utf-8").replace("seed_start: 7", "seed_start: 8"), encoding="utf-8")
+    assert main(["experiment", str(other), "-o", str(smoke), "--quiet", "--resume"]) == 2
+    assert "written by another config" in capsys.readouterr().err
+    # Resuming a finished experiment runs nothing and gives the same table.
+    before = comparable(smoke)
+    assert main(["experiment", str(SMOKE), "-o", str(smoke), "--quiet", "--resume"]) == 0
+    assert "0 job(s)" in capsys.readouterr().out
+    assert comparable(smoke) == before
+
+
+def test_kill_minus_nine_then_resume_gives_the_same_table(smoke: Path, tmp_path: Path) -> None:
+    folder = tmp_path / "killed"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen([*WRC, "experiment", str(SMOKE), "-o", str(folder), "--quiet", "--jobs", "1"],
+                            cwd=ROOT, env=env, start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    results = folder / "episodes.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if results.is_file() and len(results.read_text(encoding="utf-8").splitlines()) >= 2:
+            break
+        time.sleep(0.1)
+    assert proc.poll() is None, "the experiment ended before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    kept = results.read_text(encoding="utf-8").splitlines()
+    assert 2 <= len(kept) < 4
+    with open(results, "a", encoding="utf-8") as handle:
+        handle.write('{"config_hash": "cut by the ki')  # a record half written when the kill came
+    assert main(["experiment", str(SMOKE), "-o", str(folder), "--quiet", "--resume", "--jobs", "2"]) == 0
+    lines = results.read_text(encoding="utf-8").splitlines()
+    assert lines[:len(kept)] == kept  # nothing written before was lost or changed
+    assert comparable(folder) == comparable(smoke)
+
+
+TINY = """\
+name: tiny
+limits: {idle_stop: 10.0, wall_seconds: 120}
+demonstrations:
+  - {subjects: 0, seeds: [1], plain: true}
+evaluations:
+  - {name: demonstrator, subjects: demonstrator, seed_offset: 0, plain: true}
+  - {name: new, policies: representative, subjects: [3], seed_start: 7, strategy: two_then_two}
+"""
+
+
+def test_ray_engine_gives_the_same_results_as_the_local_pool(tmp_path: Path) -> None:
+    pytest.importorskip("ray")
+    config = tmp_path / "tiny.yaml"
+    config.write_text(TINY, encoding="utf-8")
+    assert main(["experiment", str(config), "-o", str(tmp_path / "local"), "--quiet", "--jobs", "2"]) == 0
+    assert main(["experiment", str(config), "-o", str(tmp_path / "ray"), "--quiet", "--jobs", "2",
+                 "--engine", "ray"]) == 0
+    assert comparable(tmp_path / "ray") == comparable(tmp_path / "local")
+    assert comparable(tmp_path / "ray")["episodes"] == 2
