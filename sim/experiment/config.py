@@ -21,7 +21,7 @@ TOP_KEYS = ("name", "description", "task", "guards", "perception", "representati
             "policies", "evaluations")
 LIMIT_KEYS = ("wall_seconds", "idle_stop", "keep_runlogs")
 DEMO_KEYS = ("subjects", "seeds", "strategy", "plain", "panels", "camera", "noise", "overrides")
-POLICY_KEYS = ("each", "merged")
+POLICY_KEYS = ("each", "merged", "files")
 EVAL_KEYS = ("name", "policies", "subjects", "seeds", "seed_start", "seed_offset", "attempts", "strategy", "plain",
              "panels", "camera", "noise", "intruder", "overrides", "tick_hz")
 INTRUDER_KEYS = ("during", "for", "delay", "route")
@@ -103,13 +103,15 @@ class Config:
     demonstrations: tuple[DemoSpec, ...]
     each: bool
     merged: Mapping[str, tuple[str, ...]]
+    files: Mapping[str, str]
+    """Policies given as files (NAME -> path): evaluated as they are, nothing learned."""
     evaluations: tuple[EvalSet, ...]
     hash: str = ""
     raw: Mapping[str, Any] = field(default_factory=dict)
 
     def policy_ids(self) -> list[str]:
         """Every policy the config makes, in order: one per demonstration (when ``each``), then the merged ones."""
-        return ([d.id for d in self.demonstrations] if self.each else []) + list(self.merged)
+        return ([d.id for d in self.demonstrations] if self.each else []) + list(self.merged) + list(self.files)
 
     def demo(self, demo_id: str) -> DemoSpec:
         return next(d for d in self.demonstrations if d.id == demo_id)
@@ -394,7 +396,8 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         raise ConfigError(path, [f"{path}:1: the top level: expected a mapping, found {type(data).__name__}"])
     base = Path(path).resolve().parent
     chk.keys(data, TOP_KEYS, "")
-    for key in ("name", "demonstrations", "evaluations"):
+    given_policies = data.get("policies") if isinstance(data.get("policies"), Mapping) else {}
+    for key in ("name", "evaluations") + (() if given_policies.get("files") else ("demonstrations",)):
         if key not in data:
             chk.add(data, None, key, "this key (it is required)", None)
     name = data.get("name", Path(path).stem)
@@ -425,7 +428,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
     idle_stop = None if idle_raw is None else chk.number(limits, "idle_stop", "limits.idle_stop", idle_raw, 1.0)
     keep = chk.choice(limits, "keep_runlogs", "limits.keep_runlogs", limits.get("keep_runlogs", "failures"),
                       KEEP_RUNLOGS) or "failures"
-    demos = _demonstrations(chk, data.get("demonstrations"), base)
+    demos = _demonstrations(chk, data.get("demonstrations"), base) if "demonstrations" in data else []
     policies = chk.mapping(data, "policies", "policies", data.get("policies")) or {}
     chk.keys(policies, POLICY_KEYS, "policies.")
     each = chk.boolean(policies, "each", "policies.each", policies.get("each", True))
@@ -444,9 +447,24 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         else:
             chk.add(raw_merged, mname, where, f"all or a list of demonstration ids ({', '.join(demo_ids[:4])}, ...)",
                     members)
-    policy_ids = (demo_ids if each else []) + list(merged)
+    files: dict[str, str] = {}
+    raw_files = chk.mapping(policies, "files", "policies.files", policies.get("files")) or {}
+    for fname, fpath in raw_files.items():
+        where = f"policies.files.{fname}"
+        if not isinstance(fname, str) or fname in demo_ids or fname in merged:
+            chk.add(raw_files, fname, where, "a policy name not used by a demonstration or a merged policy", fname)
+            continue
+        resolved = chk.path_or(raw_files, fname, where, fpath, base, ("shipped",))
+        if resolved == "shipped":
+            from sim.run import shipped
+
+            resolved = str(shipped("policy.yaml"))
+        if resolved is not None:
+            files[fname] = resolved
+    policy_ids = (demo_ids if each else []) + list(merged) + list(files)
     if not policy_ids:
-        chk.add(policies, None, "policies", "at least one policy (each: true or a merged policy)", dict(policies))
+        chk.add(policies, None, "policies", "at least one policy (each: true with demonstrations, merged or files)",
+                dict(policies))
     representative = data.get("representative", "first_feasible")
     if representative not in REPRESENTATIVE and representative not in policy_ids:
         chk.add(data, "representative", "representative",
@@ -476,7 +494,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
     if chk.problems:
         raise ConfigError(path, chk.problems)
     config = Config(path, name, description, task, guards, perception, str(representative), wall, idle_stop, keep,
-                    tuple(demos), each, merged, tuple(evals))
+                    tuple(demos), each, merged, files, tuple(evals))
     return _with_hash(config, data)
 
 
@@ -498,7 +516,7 @@ def _with_hash(config: Config, raw: Any) -> Config:
 
 
 def _named_files(config: Config) -> list[str]:
-    names = [config.guards, config.perception, config.task]
+    names = [config.guards, config.perception, config.task, *config.files.values()]
     names += [d.strategy for d in config.demonstrations]
     names += [s for e in config.evaluations for s in e.strategies]
     return sorted({n for n in names if n and (n.endswith((".yaml", ".yml")))})

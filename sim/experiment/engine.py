@@ -62,6 +62,9 @@ def _worker_main(conn: multiprocessing.connection.Connection, target: str) -> No
     """A worker process: run jobs from ``conn`` with ``target`` (``module:function``) until it closes (Ctrl-C is
     the parent's to handle)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)  # results travel over the pipe; what libraries print (pybullet's banner) would only
+    os.close(devnull)    # scribble over the parent's progress bar
     run_job = _load(target)
 
     while True:

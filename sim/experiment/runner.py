@@ -273,6 +273,8 @@ class Runner:
             target = self.folder / "policies" / f"{name}.yaml"
             save_policy(policy, target)
             self.policy_text[name] = dump_policy(policy)
+        for name, path in self.config.files.items():
+            self.policy_text[name] = Path(path).read_text(encoding="utf-8")
 
     # -- stage 3/4: evaluations ------------------------------------------------------------------------------------
     def _policies_of(self, ev: EvalSet, representative: str | None) -> list[str]:

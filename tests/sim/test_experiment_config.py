@@ -129,3 +129,21 @@ def test_malformed_files(tmp_path: Path, text: str, expected: str) -> None:
     with pytest.raises(ConfigError) as info:
         load_config(write(tmp_path, text))
     assert expected in str(info.value)
+
+
+def test_policies_given_as_files_need_no_demonstrations(tmp_path: Path) -> None:
+    text = """\
+name: files
+policies:
+  files:
+    mine: shipped
+evaluations:
+  - {name: some, policies: [mine], subjects: 0..2, seed_start: 5}
+"""
+    config = load_config(write(tmp_path, text))
+    assert config.demonstrations == ()
+    assert config.policy_ids() == ["mine"]
+    assert Path(config.files["mine"]).name == "policy.yaml"
+    bad = text.replace("mine: shipped", "mine: nowhere.yaml")
+    with pytest.raises(ConfigError, match=r"c.yaml:4: policies.files.mine: expected shipped or an existing file"):
+        load_config(write(tmp_path, bad))
