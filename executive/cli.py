@@ -182,7 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_skills)
 
     for module, function in (
-        ("executive.guards", "add_guards_parser"),
+        ("executive.commands.guards", "add_parser"),
         ("sim.cli_commands", "add_parsers"),
         ("sim.run", "add_parsers"),
         ("sim.experiment.cli", "add_parsers"),

@@ -22,7 +22,8 @@ read when present):
   ``_failureIf``/``_skipIf`` are checked only when a node starts, so they cannot stop a running skill.
 * guard text → script: ``and``/``or``/``not`` → ``&&``/``||``/``!``, chained comparisons split, numbers with units
   in SI, parameters of the guard file inlined as SI numbers, variables scaled to SI when their unit is not,
-  ``abs``/``min``/``max`` as ``?:``; relation predicates become boolean blackboard entries
+  ``abs``/``min``/``max`` as ``?:`` (which repeats their arguments, so a guard whose script would be longer than
+  ``MAX_SCRIPT_LENGTH`` is refused, naming it); relation predicates become boolean blackboard entries
   (``holds(worker, panel)`` → ``holding__worker__panel``) and ``count(...)`` integer ones
   (``count__fixed__nail__panel``), which the executive's perception publishes.
 * a ``<TreeNodesModel>`` declares every custom node and its ports.
@@ -39,13 +40,38 @@ from typing import Any
 
 import py_trees
 
-from executive import guards as guard_language
 from executive.display import node_kind
+from executive.guards import DEFAULT_PREDICATES, GuardSet
+from executive.guards.syntax import (
+    Arith,
+    Bool,
+    Call,
+    Compare,
+    ExpressionError,
+    Logic,
+    Name,
+    Neg,
+    Node,
+    Not,
+    Num,
+    Str,
+    parse_expression,
+)
 from executive.units import parse_unit
 
 BTCPP_FORMAT = "4"
 _LEAF_PORTS = ("behaviour", "final")
 """Plain attributes of non-skill leaves exported as input ports."""
+
+
+MAX_SCRIPT_LENGTH = 10_000
+"""Characters of the BT.CPP script of one guard. BT.CPP's script has no abs, min or max, so they are written
+with ``?:``, which repeats their arguments: nested, they would grow a script exponentially (16 deep: 753 MB).
+A guard whose script would be longer is refused with an :class:`ExportError` naming it; the shipped guards'
+scripts have under 200 characters."""
+MAX_SCRIPT_NESTING = 150
+"""Syntax nodes inside one another in one script, counting guards named inside guards (each written out in
+full); an expression alone has at most ``executive.guards.syntax.MAX_HEIGHT`` (100)."""
 
 
 class ExportError(ValueError):
@@ -69,55 +95,86 @@ def _key(*parts: str) -> str:
 
 @dataclass
 class _Translator:
-    guards: guard_language.GuardSet | None
+    guards: GuardSet | None
     variables: Mapping[str, str]
     keys: dict[str, str] = field(default_factory=dict)
     """Blackboard entries the script reads: name → what it holds."""
-    expanding: tuple[str, ...] = ()
+    subject: str = "guard"
+    """The guard being translated, for messages."""
+    expanding: list[str] = field(default_factory=list)
+    """The guards named in it being inlined, outermost first."""
+    level: int = 0
+    """Nodes being translated, one inside the other."""
 
-    def translate(self, text: str) -> str:
+    def translate(self, text: str, subject: str | None = None) -> str:
+        """The script of the guard expression ``text``; ``subject`` names the guard in errors (default: its text)."""
+        self.subject = subject or f"guard {_shorten(text)!r}"
+        return self.script(text)
+
+    def script(self, text: str) -> str:
         try:
-            node = guard_language._Parser(text).parse()
-        except guard_language._SyntaxProblem as err:
+            node = parse_expression(text)
+        except ExpressionError as err:
             raise ExportError(f"cannot translate guard {text!r}: column {err.col + 1}: {err.message}") from None
         return self.emit(node)[0]
 
-    def wrap(self, node: Any, minimum: int) -> str:
+    def bounded(self, text: str) -> str:
+        """``text``, or an :class:`ExportError` naming the guard when a script that long would be written."""
+        if len(text) > MAX_SCRIPT_LENGTH:
+            raise ExportError(
+                f"{self.subject}: its BT.CPP script would be longer than {MAX_SCRIPT_LENGTH} characters (abs, min "
+                "and max repeat their arguments, and a guard named in another is written out in full); expected a "
+                "simpler guard"
+            )
+        return text
+
+    def wrap(self, node: Node, minimum: int) -> str:
         text, prec = self.emit(node)
         return f"({text})" if prec < minimum else text
 
-    def emit(self, node: Any) -> tuple[str, int]:  # noqa: C901 - one case per syntax node
-        g = guard_language
-        if isinstance(node, g._Num):
+    def emit(self, node: Node) -> tuple[str, int]:
+        """The script of ``node`` and its precedence (``_PREC``), at most ``MAX_SCRIPT_LENGTH`` characters."""
+        self.level += 1
+        try:
+            if self.level > MAX_SCRIPT_NESTING:
+                raise ExportError(f"{self.subject}: nested too deeply for a BT.CPP script (guards named in guards, "
+                                  f"{' -> '.join(self.expanding)}); expected at most {MAX_SCRIPT_NESTING} levels")
+            text, prec = self._emit(node)
+        finally:
+            self.level -= 1
+        return self.bounded(text), prec
+
+    def _emit(self, node: Node) -> tuple[str, int]:  # noqa: C901 - one case per syntax node
+        if isinstance(node, Num):
             return _number(node.value), _PREC["atom"]
-        if isinstance(node, g._Str):
+        if isinstance(node, Str):
             return f"'{node.value}'", _PREC["atom"]
-        if isinstance(node, g._Bool):
+        if isinstance(node, Bool):
             return ("true" if node.value else "false"), _PREC["atom"]
-        if isinstance(node, g._Name):
+        if isinstance(node, Name):
             return self.name(node.name)
-        if isinstance(node, g._Neg):
+        if isinstance(node, Neg):
             return "-" + self.wrap(node.operand, _PREC["unary"]), _PREC["unary"]
-        if isinstance(node, g._Not):
+        if isinstance(node, Not):
             return "!" + self.wrap(node.operand, _PREC["unary"]), _PREC["unary"]
-        if isinstance(node, g._Arith):
+        if isinstance(node, Arith):
             level = _PREC["sum"] if node.op in "+-" else _PREC["product"]
             left = self.wrap(node.left, level)
             right = self.wrap(node.right, level + 1)
             return f"{left} {node.op} {right}", level
-        if isinstance(node, g._Compare):
+        if isinstance(node, Compare):
             operands = [self.wrap(o, _PREC["sum"]) for o in node.operands]
             parts = [f"{operands[i]} {op} {operands[i + 1]}" for i, (op, _) in enumerate(node.ops)]
             if len(parts) == 1:
                 return parts[0], _PREC["compare"]
             return " && ".join(f"({p})" for p in parts), _PREC["and"]
-        if isinstance(node, g._Logic):
+        if isinstance(node, Logic):
             # and/or operands that are themselves and/or get parentheses: BT.CPP's script does not promise
             # C's precedence of && over ||.
             level = _PREC[node.op]
             joined = (" && " if node.op == "and" else " || ").join(self.wrap(o, _PREC["not"]) for o in node.operands)
             return joined, level
-        if isinstance(node, g._Call):
+        if isinstance(node, Call):
             return self.call(node)
         raise ExportError(f"cannot translate guard syntax {type(node).__name__}")
 
@@ -128,8 +185,11 @@ class _Translator:
         if guards is not None and name in guards.guards and name not in self.variables:
             if name in self.expanding:
                 raise ExportError(f"guard {name!r} refers to itself")
-            inner = _Translator(guards, self.variables, self.keys, (*self.expanding, name))
-            return inner.translate(guards.guards[name].expr), _PREC["or"]
+            self.expanding.append(name)
+            try:
+                return self.script(guards.guards[name].expr), _PREC["or"]
+            finally:
+                self.expanding.pop()
         self.keys.setdefault(name, "monitored variable" + (f" ({self.variables[name]})" if name in self.variables
                                                             else ""))
         unit = self.variables.get(name)
@@ -139,8 +199,7 @@ class _Translator:
                 return f"{name} * {_number(scale)}", _PREC["product"]
         return name, _PREC["atom"]
 
-    def call(self, node: Any) -> tuple[str, int]:
-        g = guard_language
+    def call(self, node: Call) -> tuple[str, int]:
         func = node.func
         if func == "abs":
             x = self.wrap(node.args[0], _PREC["unary"])
@@ -152,25 +211,24 @@ class _Translator:
             op = "<" if func == "min" else ">"
             for arg in node.args[1:]:
                 other = self.wrap(arg, _PREC["sum"])
-                text = f"({text} {op} {other} ? {text} : {other})"
+                text = self.bounded(f"({text} {op} {other} ? {text} : {other})")
             return text, _PREC["atom"]
         args = list(node.args)
         if func in ("relation", "count"):
             if not args:
                 raise ExportError(f"{func}() needs a relation type")
             rtype_node = args.pop(0)
-            rtype = getattr(rtype_node, "value", None) if isinstance(rtype_node, g._Str) else \
-                getattr(rtype_node, "name", None)
+            rtype = rtype_node.value if isinstance(rtype_node, Str) else getattr(rtype_node, "name", None)
             if not isinstance(rtype, str):
                 raise ExportError(f"{func}(): the relation type must be a name or a string")
         else:
-            predicates = dict(g.DEFAULT_PREDICATES)
+            predicates = dict(DEFAULT_PREDICATES)
             if self.guards is not None:
                 predicates.update(self.guards.predicates)
             rtype = predicates.get(func, func)
         types = []
         for arg in args:
-            if not isinstance(arg, g._Name):
+            if not isinstance(arg, Name):
                 raise ExportError(f"{func}(): entity types must be names, as in holds(worker, panel)")
             types.append(arg.name)
         key = _key("count" if func == "count" else rtype, rtype, *types) if func == "count" else _key(rtype, *types)
@@ -180,10 +238,16 @@ class _Translator:
         return key, _PREC["atom"]
 
 
-def guard_script(text: str, guards: guard_language.GuardSet | None = None,
-                 variables: Mapping[str, str] | None = None) -> str:
-    """A guard expression in BT.CPP v4 script syntax (see the module doc); ``ExportError`` when it cannot be."""
-    return _Translator(guards, dict(variables or {})).translate(text)
+def _shorten(text: str, limit: int = 60) -> str:
+    text = " ".join(text.split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def guard_script(text: str, guards: GuardSet | None = None, variables: Mapping[str, str] | None = None,
+                 name: str | None = None) -> str:
+    """A guard expression in BT.CPP v4 script syntax (see the module doc); ``ExportError`` when it cannot be,
+    naming the guard ``name`` (default: the expression)."""
+    return _Translator(guards, dict(variables or {})).translate(text, name)
 
 
 # ----------------------------------------------------------------------------------------------- the tree
@@ -212,7 +276,7 @@ def _comment(text: str) -> ET.Element:
 
 
 class _Builder:
-    def __init__(self, guards: guard_language.GuardSet | None, variables: Mapping[str, str]) -> None:
+    def __init__(self, guards: GuardSet | None, variables: Mapping[str, str]) -> None:
         self.translator = _Translator(guards, variables)
         self.variables = variables
         self.models: dict[str, tuple[str, dict[str, str]]] = {}
@@ -265,7 +329,7 @@ class _Builder:
 
     def guard_text(self, node: py_trees.behaviour.Behaviour) -> tuple[str, str]:
         expression = str(getattr(node, "expression"))
-        return expression, self.translator.translate(expression)
+        return expression, self.translator.translate(expression, node.name)
 
     def element(self, node: py_trees.behaviour.Behaviour, parent: ET.Element,
                 parent_node: py_trees.behaviour.Behaviour | None, grandparent: py_trees.behaviour.Behaviour | None
@@ -363,7 +427,7 @@ def _add_while(element: ET.Element, script: str) -> None:
 
 
 def to_btcpp(root: py_trees.behaviour.Behaviour, *, tree_id: str = "MainTree",
-             guards: guard_language.GuardSet | None = None, variables: Mapping[str, str] | None = None) -> str:
+             guards: GuardSet | None = None, variables: Mapping[str, str] | None = None) -> str:
     """The tree as a BehaviorTree.CPP v4 XML document (with a ``<TreeNodesModel>`` for Groot2).
 
     ``guards`` gives the parameters inlined into guard scripts; ``variables`` (name → unit) the monitored variables,

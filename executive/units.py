@@ -79,6 +79,8 @@ UNITS: dict[str, Unit] = {
 
 _BASE_NAMES = ("m", "s", "rad", "kg")
 _FACTOR = re.compile(r"\s*([A-Za-z]+)\s*(?:\^\s*(-?\d+))?\s*")
+MAX_EXPONENT = 99
+"""The largest power a unit factor may have (``m^99``); larger ones are refused, not computed."""
 
 
 def parse_unit(text: str) -> Unit:
@@ -92,12 +94,23 @@ def parse_unit(text: str) -> Unit:
     while True:
         match = _FACTOR.match(stripped, pos)
         if match is None:
-            raise UnitError(f"cannot read unit {text!r} at {stripped[pos:]!r}; expected a unit name such as m, s, m/s")
-        name, exponent = match.group(1), int(match.group(2) or 1)
+            raise UnitError(f"cannot read unit {_shown(text)} at {_shown(stripped[pos:])}; expected a unit name "
+                            "such as m, s, m/s")
+        name, power = match.group(1), match.group(2) or "1"
         unit = lookup_unit(name)
+        magnitude = power.lstrip("-").lstrip("0")
+        if len(magnitude) > len(str(MAX_EXPONENT)) or int(magnitude or 0) > MAX_EXPONENT:
+            raise UnitError(f"unit {_shown(text)}: the power of {name} is too large; expected at most {MAX_EXPONENT}")
+        exponent = int(power)
         if divide:
             exponent = -exponent
-        scale *= unit.scale**exponent
+        try:
+            scale *= unit.scale**exponent
+        except OverflowError:
+            scale = math.inf
+        if math.isinf(scale) or scale == 0.0:
+            raise UnitError(f"unit {_shown(text)} is out of range: its factor to SI does not fit a float; expected "
+                            "smaller powers")
         dim = dim * unit.dim.power(exponent)
         pos = match.end()
         if pos == len(stripped):
@@ -105,11 +118,17 @@ def parse_unit(text: str) -> Unit:
         sep = stripped[pos]
         if sep == "/":
             if divide:
-                raise UnitError(f"unit {text!r} has two '/'; expected at most one, e.g. m/s^2")
+                raise UnitError(f"unit {_shown(text)} has two '/'; expected at most one, e.g. m/s^2")
             divide = True
         elif sep != "*":
-            raise UnitError(f"cannot read unit {text!r} at {stripped[pos:]!r}; expected '*' or '/' between units")
+            raise UnitError(f"cannot read unit {_shown(text)} at {_shown(stripped[pos:])}; expected '*' or '/' between "
+                            "units")
         pos += 1
+
+
+def _shown(text: str) -> str:
+    """``text`` quoted for a message, cut short when long."""
+    return repr(text) if len(text) <= 60 else repr(text[:60]) + "..."
 
 
 def lookup_unit(name: str) -> Unit:

@@ -1,12 +1,13 @@
-"""Tests of the guard language and guard files (executive/guards.py, executive/units.py)."""
+"""Tests of the guard language and guard files (executive/guards/, executive/units.py) and of ``wrc guards check``
+(executive/commands/guards.py)."""
 
 from __future__ import annotations
 
+import argparse
 import math
 import random
 import sys
 import textwrap
-import time
 import types
 from pathlib import Path
 
@@ -17,12 +18,12 @@ from executive.guards import (
     GuardError,
     GuardSchema,
     GuardSet,
-    add_guards_parser,
-    guards_check_main,
     load_guards,
     parse_guards,
     shipped_guards,
 )
+from executive.cli import main as wrc
+from executive.commands.guards import add_parser, check_main
 from executive.units import DIMENSIONLESS, LENGTH, Dim, UnitError, format_quantity, parse_unit
 from executive.world import RelationKind, SemanticGraph
 
@@ -642,13 +643,25 @@ def test_failing(shipped: GuardSet) -> None:
     assert failed.guard == "nailed_before_release"
 
 
-def test_guards_are_fast(shipped: GuardSet) -> None:
-    context = GuardContext({"worker_robot_distance": 3.0, "robot_speed": 0.5})
+def test_evaluating_runs_what_check_compiled(shipped: GuardSet, monkeypatch: pytest.MonkeyPatch) -> None:
+    # What keeps a guard cheap enough to run every tick: evaluate() calls the closures check() compiled and never
+    # parses, checks or compiles again. (Its speed is a benchmark's business, not asserted here.)
+    import executive.guards.file as guard_file
+
+    def never(*_: object, **__: object) -> None:
+        raise AssertionError("evaluating a checked guard parsed, checked or compiled it again")
+
+    for name in ("parse_expression", "Checker", "compile_expression"):
+        monkeypatch.setattr(guard_file, name, never)
     n = 2000
-    start = time.perf_counter()
-    for _ in range(n):
-        shipped.evaluate("separation", context)
-    assert (time.perf_counter() - start) / n < 20e-6
+    moving = {"robot_speed": 0.5, "approach_speed": 0.0}
+    values = [shipped.evaluate("separation", GuardContext({"worker_robot_distance": 0.001 * i, **moving}))
+              for i in range(n)]
+    # false closer than S_p = 1.0 m/s * 0.4 s + 0.5 m/s * 0.1 s + 0.5 m/s * 0.3 s / 2 + 0.2 m + 0.1 m = 0.825 m
+    first = values.index(True)
+    assert values == [False] * first + [True] * (n - first) and abs(0.001 * first - 0.825) <= 0.001
+    explanation = shipped.explain("separation", GuardContext({"worker_robot_distance": 0.8, **moving}))
+    assert str(explanation) == "separation: false: worker_robot_distance = 0.8 m < 0.825 m"
 
 
 # ------------------------------------------------------------------------------------------ fail safe
@@ -730,15 +743,23 @@ def test_unknown_guard_name(shipped: GuardSet) -> None:
 # --------------------------------------------------------------------------------------------------- CLI
 
 
+def guards_check(argv: list[str]) -> int:
+    """``wrc guards check ARGV...`` through the command's own parser."""
+    parser = argparse.ArgumentParser(prog="wrc")
+    add_parser(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(["guards", "check", *argv])
+    return int(args.func(args))
+
+
 def test_cli_ok_without_policy(capsys: pytest.CaptureFixture[str]) -> None:
-    assert guards_check_main([str(shipped_guards("panel_installation"))]) == 0
+    assert guards_check([str(shipped_guards("panel_installation"))]) == 0
     assert capsys.readouterr().out.startswith("ok: 2 guards")
 
 
 def test_cli_reports_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = tmp_path / "bad.yaml"
     path.write_text(guard_file({"g": "1 m < 2 s", "h": "os.x"}))
-    assert guards_check_main([str(path)]) == 1
+    assert guards_check([str(path)]) == 2  # bad input, as every wrc command
     err = capsys.readouterr().err
     assert f"{path}:5:15: cannot compare m and s" in err
     assert f"{path}:7:13: '.' (attribute access)" in err
@@ -746,32 +767,64 @@ def test_cli_reports_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
 
 def test_cli_with_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     fake = types.ModuleType("executive.policy")
-
-    class Policy:
-        def schema(self) -> GuardSchema:
-            return PANEL_SCHEMA
-
-    fake.load_policy = lambda path: Policy()  # type: ignore[attr-defined]
+    fake.schema_from_policy = lambda path: PANEL_SCHEMA  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, "executive.policy", fake)
     import executive
 
     monkeypatch.setattr(executive, "policy", fake, raising=False)
     path = tmp_path / "g.yaml"
     path.write_text(guard_file({"g": "slto > 1"}))
-    assert guards_check_main([str(path), "--policy", "p"]) == 1
+    assert guards_check([str(path), "--policy", "p"]) == 2
     assert "unknown variable 'slto' (did you mean 'slot'?)" in capsys.readouterr().err
-    assert guards_check_main([str(shipped_guards("panel_installation")), "--policy", "p"]) == 0
+    assert guards_check([str(shipped_guards("panel_installation")), "--policy", "p"]) == 0
     assert capsys.readouterr().out == "ok: 2 guards\n"
 
 
 def test_cli_subcommand_wiring() -> None:
-    import argparse
-
     parser = argparse.ArgumentParser(prog="wrc")
-    add_guards_parser(parser.add_subparsers(dest="command", required=True))
+    add_parser(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(["guards", "check", "x.yaml", "--policy", "p"])
-    assert args.func is guards_check_main
+    assert args.func is check_main
     assert (args.guards, args.policy) == ("x.yaml", "p")
+
+
+SHIPPED_POLICY = Path(__file__).resolve().parent.parent / "policies" / "panel_installation" / "policy.yaml"
+
+
+def test_wrc_guards_check_against_a_real_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``wrc guards check --policy`` reads the policy's own names: what it accepts and refuses is the policy's."""
+    shipped = str(shipped_guards("panel_installation"))
+    assert wrc(["guards", "check", shipped, "--policy", str(SHIPPED_POLICY)]) == 0
+    assert capsys.readouterr().out == "ok: 2 guards\n"  # no "(syntax and units only ...)": names were checked
+
+    path = tmp_path / "g.yaml"
+    path.write_text(guard_file({"g": "protective_distance < worker_robot_distance and holds(robot, nail_gun)",
+                                "h": "slto > 1"}) + "attach:\n  behaviours:\n    positoin: [g]\n"
+                    "  transitions:\n    t19: [h]\n    t20: [h]\n")
+    assert wrc(["guards", "check", str(path), "--policy", str(SHIPPED_POLICY)]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        f"{path}:7:11: unknown variable 'slto' (did you mean 'slot'?); expected a monitored variable "
+        "(approach_speed, nails_on_held_panel, panel_pose_error, protective_distance, robot_speed, slot, "
+        "worker_robot_distance, worker_speed) or a parameter",
+        f"{path}:10:5: unknown behaviour 'positoin' (did you mean 'position' or 'reposition'?); expected one of "
+        "grasp, position, release, reposition",
+        f"{path}:13:5: unknown transition 't20' (did you mean 't2' or 't0' or 't12'?); expected one of t0, t1, "
+        "t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t2, t3, t4, t5, t6, t7, t8, t9",
+        "3 problem(s)",
+    ]
+    # without the policy the same file is fine: names are taken on trust
+    assert wrc(["guards", "check", str(path)]) == 0
+    assert capsys.readouterr().out == "ok: 2 guards (syntax and units only; pass --policy to check names)\n"
+
+
+def test_wrc_guards_check_with_a_bad_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    shipped = str(shipped_guards("panel_installation"))
+    assert wrc(["guards", "check", shipped, "--policy", str(tmp_path / "missing.yaml")]) == 2
+    assert capsys.readouterr().err.startswith(f"{tmp_path / 'missing.yaml'}: cannot load the policy: ")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("format: nonsense\n")
+    assert wrc(["guards", "check", shipped, "--policy", str(bad)]) == 2
+    assert capsys.readouterr().err.startswith(f"{bad}: cannot load the policy: ")
 
 
 # -------------------------------------------------------------------------------------------------- fuzz

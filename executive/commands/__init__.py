@@ -1,0 +1,1 @@
+"""Sub-commands of ``wrc``, one module each, each exposing ``add_parser(subparsers)``."""

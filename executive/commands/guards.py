@@ -1,0 +1,53 @@
+"""``wrc guards check GUARDS.yaml [--policy POLICY]``: check a guard file before anything runs.
+
+Prints ``ok: N guards`` and exits 0 when the file is fine; prints every problem as ``FILE:LINE:COL: ...`` and
+exits 2 (bad input, as every ``wrc`` command) when it is not. With ``--policy`` the names in the guards
+(variables, entity and relation types, behaviours, transitions) are checked against the policy; without it only
+the syntax and the units.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from executive.guards import GuardError, GuardSchema, load_guards
+
+BAD_INPUT = 2
+"""The exit status for a guard file or policy that cannot be used."""
+
+
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``guards check GUARDS.yaml [--policy P]`` to an argparse sub-parser collection."""
+    parser = subparsers.add_parser("guards", help="work with guard files")
+    commands = parser.add_subparsers(dest="guards_command", required=True)
+    check = commands.add_parser("check", help="check a guard file before anything runs")
+    check.add_argument("guards", help="the guard file (YAML)")
+    check.add_argument("--policy", help="a policy to check names against; without it, syntax and units only")
+    check.set_defaults(func=check_main)
+    return parser
+
+
+def check_main(args: argparse.Namespace) -> int:
+    """``wrc guards check``: 0 and ``ok: N guards`` when the file is fine, 2 and every problem when not."""
+    schema: GuardSchema | None = None
+    note = " (syntax and units only; pass --policy to check names)"
+    if args.policy:
+        from executive.policy import schema_from_policy  # noqa: PLC0415 - only this command needs a policy
+
+        try:
+            schema = schema_from_policy(args.policy)
+        except Exception as err:  # noqa: BLE001 - any failure to load the policy is reported, not raised
+            print(f"{args.policy}: cannot load the policy: {err}", file=sys.stderr)
+            return BAD_INPUT
+        note = ""
+    try:
+        guards = load_guards(args.guards, schema)
+    except GuardError as err:
+        for problem in err.problems:
+            print(problem, file=sys.stderr)
+        print(f"{len(err.problems)} problem(s)", file=sys.stderr)
+        return BAD_INPUT
+    print(f"ok: {len(guards)} guards{note}")
+    return 0
