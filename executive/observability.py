@@ -17,11 +17,14 @@ import os
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from executive.problems import FileProblems, Problems, brief, short
 from executive.yamlfile import YamlFileError, line_of, load_yaml
 
 
-class ObservabilityError(ValueError):
-    pass
+class ObservabilityError(FileProblems):
+    """A perception file that cannot be used; ``problems`` holds one ``FILE:LINE: ...`` line per problem."""
+
+    what = "perception file"
 
 
 @dataclass(frozen=True)
@@ -51,34 +54,36 @@ class Observability:
 
 
 def load_observability(path: str | os.PathLike[str]) -> Observability:
+    """Read a perception file; raises :class:`ObservabilityError` listing every problem as ``FILE:LINE: ...``."""
     try:
         raw = load_yaml(path)
     except YamlFileError as err:
-        raise ObservabilityError(str(err)) from err
-    problems: list[str] = []
+        raise ObservabilityError(path, [str(err)]) from err
+    problems = Problems(path)
     if not isinstance(raw, dict) or not isinstance(raw.get("perceptible"), list):
-        raise ObservabilityError(f"{path}:{line_of(raw)}: perceptible: expected a list of {{relation, between}}")
+        line = line_of(raw, "perceptible") if isinstance(raw, dict) else max(line_of(raw), 1)
+        problems.note(line, "perceptible: expected a list of {relation, between}")
+        problems.raise_if_any(ObservabilityError, in_line_order=True)
     for key in raw:
         if key != "perceptible":
-            problems.append(f"{path}:{line_of(raw, key)}: {key}: expected only the key 'perceptible'")
+            problems.note(line_of(raw, key), f"{short(key)}: expected only the key 'perceptible'")
     rules: list[PerceptibleRule] = []
     items = raw["perceptible"]
     for i, item in enumerate(items):
         line = line_of(items, i)
         if not isinstance(item, dict) or not isinstance(item.get("relation"), str):
-            problems.append(f"{path}:{line}: perceptible[{i}]: expected {{relation: NAME, between: [type, type]}}")
+            problems.note(line, f"perceptible[{i}]: expected {{relation: NAME, between: [type, type]}}")
             continue
-        unknown = set(item) - {"relation", "between"}
+        unknown = {short(key) for key in item} - {"relation", "between"}
         if unknown:
-            problems.append(f"{path}:{line}: perceptible[{i}]: unknown key(s) {', '.join(sorted(unknown))}; "
-                            "expected relation, between")
+            problems.note(line, f"perceptible[{i}]: unknown key(s) {', '.join(sorted(unknown))}; "
+                                "expected relation, between")
         between = item.get("between")
         if between is not None and not (
             isinstance(between, list) and len(between) == 2 and all(isinstance(x, str) for x in between)
         ):
-            problems.append(f"{path}:{line}: perceptible[{i}].between: expected two entity types, found {between!r}")
+            problems.note(line, f"perceptible[{i}].between: expected two entity types, found {brief(between)}")
             continue
-        rules.append(PerceptibleRule(item["relation"], tuple(between) if between else None))  # type: ignore[arg-type]
-    if problems:
-        raise ObservabilityError("\n".join(problems))
+        rules.append(PerceptibleRule(item["relation"], (between[0], between[1]) if between else None))
+    problems.raise_if_any(ObservabilityError, in_line_order=True)
     return Observability(tuple(rules))

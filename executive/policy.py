@@ -7,7 +7,7 @@ file. Loading validates as strictly as the recording reader: every problem is re
 
 from __future__ import annotations
 
-import json
+import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -16,17 +16,17 @@ from typing import Any
 import yaml
 
 from executive.esec import ESECModel, Policy, Provenance, SkillCall, State, Transition
+from executive.problems import FileProblems, Problems, short
 from executive.world import Category, Entity, RelationKind, SemanticGraph, Vocabulary
 from executive.yamlfile import YamlFileError, line_of, load_yaml
 
 FORMAT = "wrc-policy/1"
 
 
-class PolicyError(ValueError):
-    def __init__(self, path: str, problems: list[str]) -> None:
-        self.path = path
-        self.problems = problems
-        super().__init__(f"{path}: {len(problems)} problem(s) in policy:\n" + "\n".join(problems[:50]))
+class PolicyError(FileProblems):
+    """A policy file that cannot be used; ``problems`` holds one ``FILE:LINE: field: ...`` line per problem."""
+
+    what = "policy"
 
 
 # --------------------------------------------------------------------------------------------------- writing
@@ -109,24 +109,26 @@ def save_policy(policy: Policy, path: str | os.PathLike[str]) -> None:
 # --------------------------------------------------------------------------------------------------- loading
 
 
-class _Checker:
-    def __init__(self, path: str) -> None:
-        self.path = path
-        self.problems: list[str] = []
+def _get(chk: Problems, container: Mapping[str, Any], key: str, where: str, expected: str,
+         kind: type | tuple[type, ...]) -> Any:
+    """``container[key]`` when it is a ``kind`` (not a boolean unless asked for); otherwise a problem and None."""
+    if key not in container:
+        chk.add(line_of(container), f"{where}{key}", f"{expected} (the key is missing)", "nothing")
+        return None
+    value = container[key]
+    if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
+        chk.add(line_of(container, key), f"{where}{key}", expected, value)
+        return None
+    return value
 
-    def add(self, line: int, fieldname: str, expected: str, found: Any) -> None:
-        shown = found if isinstance(found, str) else json.dumps(found, default=str)
-        self.problems.append(f"{self.path}:{line}: {fieldname}: expected {expected}, found {shown}")
 
-    def get(self, container: Mapping[str, Any], key: str, where: str, expected: str, kind: type | tuple[type, ...]) -> Any:
-        if key not in container:
-            self.add(line_of(container), f"{where}{key}", f"{expected} (the key is missing)", "nothing")
-            return None
-        value = container[key]
-        if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
-            self.add(line_of(container, key), f"{where}{key}", expected, value)
-            return None
-        return value
+def _seconds(chk: Problems, container: Mapping[str, Any], key: str, where: str) -> float:
+    """An optional time in seconds (default 0); a problem unless it is a finite number."""
+    value = container.get(key, 0.0)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        chk.add(line_of(container, key), f"{where}{key}", "a finite number of seconds", value)
+        return 0.0
+    return float(value)
 
 
 _MODEL_KEYS = {"name", "task", "robot", "source", "entities", "relations", "variables", "initial", "final",
@@ -134,22 +136,11 @@ _MODEL_KEYS = {"name", "task", "robot", "source", "entities", "relations", "vari
 _TRANSITION_KEYS = {"id", "from", "to", "behaviour", "calls", "guard", "provenance", "added", "removed"}
 
 
-def _load_model(raw: Any, where: str, chk: _Checker) -> ESECModel | None:
-    if not isinstance(raw, Mapping):
-        chk.add(line_of(raw), where, "a model mapping", raw)
-        return None
-    n_before = len(chk.problems)
-    for key in raw:
-        if key not in _MODEL_KEYS:
-            chk.add(line_of(raw, key), f"{where}{key}", f"one of {', '.join(sorted(_MODEL_KEYS))}", key)
-    name = chk.get(raw, "name", where, "a model name", str)
-    task = chk.get(raw, "task", where, "the task name", str)
-    robot = chk.get(raw, "robot", where, "the robot's entity id", str)
-    source = raw.get("source", "")
-    ents = chk.get(raw, "entities", where, "a mapping {id: {category, type}}", Mapping) or {}
-    entities: list[Entity] = []
+def _load_vocabulary(raw: Mapping[str, Any], where: str, chk: Problems) -> Vocabulary:
+    ents = _get(chk, raw, "entities", where, "a mapping {id: {category, type}}", Mapping) or {}
+    entities: dict[str, Entity] = {}
     for eid, spec in ents.items():
-        w = f"{where}entities.{eid}"
+        w = f"{where}entities.{short(eid)}"
         if not isinstance(spec, Mapping):
             chk.add(line_of(ents, eid), w, "{category, type}", spec)
             continue
@@ -161,25 +152,26 @@ def _load_model(raw: Any, where: str, chk: _Checker) -> ESECModel | None:
         if not isinstance(etype, str) or not etype:
             chk.add(line_of(spec, "type"), f"{w}.type", "a type name", etype)
             continue
-        entities.append(Entity(str(eid), Category(cat), etype))
-    rels = chk.get(raw, "relations", where, 'a mapping {type: "spatial" | "kinematic"}', Mapping) or {}
+        if str(eid) in entities:
+            chk.add(line_of(ents, eid), w, "a unique entity id", str(eid))
+            continue
+        entities[str(eid)] = Entity(str(eid), Category(cat), etype)
+    rels = _get(chk, raw, "relations", where, 'a mapping {type: "spatial" | "kinematic"}', Mapping) or {}
     kinds: dict[str, RelationKind] = {}
     for rname, kind in rels.items():
         if kind not in ("spatial", "kinematic"):
-            chk.add(line_of(rels, rname), f"{where}relations.{rname}", '"spatial" or "kinematic"', kind)
+            chk.add(line_of(rels, rname), f"{where}relations.{short(rname)}", '"spatial" or "kinematic"', kind)
         else:
             kinds[str(rname)] = RelationKind(kind)
-    variables = chk.get(raw, "variables", where, "a mapping {name: unit}", Mapping) or {}
-    if len(chk.problems) > n_before:
-        return None
-    vocab = Vocabulary.build(entities, kinds)
-    if robot not in vocab.entities:
-        chk.add(line_of(raw, "robot"), f"{where}robot", "a declared entity", robot)
+    return Vocabulary.build(entities.values(), kinds)
 
+
+def _load_states(raw: Mapping[str, Any], where: str, source: str, vocab: Vocabulary,
+                 chk: Problems) -> dict[str, State]:
     states: dict[str, State] = {}
-    raw_states = chk.get(raw, "states", where, "a mapping of states", Mapping) or {}
+    raw_states = _get(chk, raw, "states", where, "a mapping of states", Mapping) or {}
     for sid, spec in raw_states.items():
-        w = f"{where}states.{sid}"
+        w = f"{where}states.{short(sid)}"
         if not isinstance(spec, Mapping):
             chk.add(line_of(raw_states, sid), w, "a state mapping", spec)
             continue
@@ -193,74 +185,122 @@ def _load_model(raw: Any, where: str, chk: _Checker) -> ESECModel | None:
             if not (isinstance(item, list) and len(item) == 3 and all(isinstance(x, str) for x in item)):
                 chk.add(line, f"{w}.relations[{i}]", "[type, entity a, entity b]", item)
                 continue
-            if item[0] not in kinds:
+            if item[0] not in vocab.relation_kinds:
                 chk.add(line, f"{w}.relations[{i}][0]", "a declared relation type", item[0])
                 continue
             missing = [x for x in item[1:] if x not in vocab.entities]
             if missing:
                 chk.add(line, f"{w}.relations[{i}]", "declared entities", ", ".join(missing))
                 continue
+            if item[1] == item[2]:
+                chk.add(line, f"{w}.relations[{i}]", "two different entities", item[1])
+                continue
             relations.append(vocab.relation(*item))
         parent = spec.get("parent")
-        t = spec.get("first_seen", 0.0)
-        states[str(sid)] = State(str(sid), SemanticGraph.of(relations), parent, Provenance(str(source), float(t)))
+        if parent is not None and not isinstance(parent, str):
+            chk.add(line_of(spec, "parent"), f"{w}.parent", "a state id or null", parent)
+            parent = None
+        t = _seconds(chk, spec, "first_seen", f"{w}.")
+        if str(sid) in states:
+            chk.add(line_of(raw_states, sid), w, "a unique state id", str(sid))
+            continue
+        states[str(sid)] = State(str(sid), SemanticGraph.of(relations), parent, Provenance(source, t))
     for sid, state in states.items():
         if state.parent is not None and state.parent not in states:
-            chk.add(line_of(raw_states, sid), f"{where}states.{sid}.parent", "a declared state", state.parent)
+            chk.add(line_of(raw_states, sid), f"{where}states.{short(sid)}.parent", "a declared state", state.parent)
+    return states
 
+
+def _load_transition(spec: Mapping[str, Any], w: str, source: str, states: Mapping[str, State],
+                     seen_ids: set[str | None], chk: Problems) -> Transition | None:
+    for key in spec:
+        if key not in _TRANSITION_KEYS:
+            chk.add(line_of(spec, key), f"{w}.{short(key)}", f"one of {', '.join(sorted(_TRANSITION_KEYS))}", key)
+    tid = _get(chk, spec, "id", w + ".", "a transition id", str)
+    src = _get(chk, spec, "from", w + ".", "a state id", str)
+    dst = _get(chk, spec, "to", w + ".", "a state id", str)
+    if tid in seen_ids:
+        chk.add(line_of(spec, "id"), f"{w}.id", "a unique transition id", tid)
+    seen_ids.add(tid)
+    for key, sid in (("from", src), ("to", dst)):
+        if sid is not None and sid not in states:
+            chk.add(line_of(spec, key), f"{w}.{key}", "a declared state", sid)
+    calls: list[SkillCall] = []
+    raw_calls = spec.get("calls", [])
+    if not isinstance(raw_calls, list):
+        chk.add(line_of(spec, "calls"), f"{w}.calls", "a list of {name, params}", raw_calls)
+        raw_calls = []
+    for j, call in enumerate(raw_calls):
+        if not (isinstance(call, Mapping) and isinstance(call.get("name"), str)
+                and isinstance(call.get("params", {}), Mapping)):
+            chk.add(line_of(raw_calls, j), f"{w}.calls[{j}]", "{name: skill, params: {...}}", call)
+            continue
+        calls.append(SkillCall(call["name"], dict(call.get("params", {}))))
+    behaviour = spec.get("behaviour")
+    expected_behaviour = "+".join(c.name for c in calls) if calls else None
+    if behaviour != expected_behaviour:
+        chk.add(line_of(spec, "behaviour"), f"{w}.behaviour",
+                f"{short(repr(expected_behaviour))} (the calls joined by '+')", behaviour)
+    guard = spec.get("guard")
+    if guard is not None and not isinstance(guard, str):
+        chk.add(line_of(spec, "guard"), f"{w}.guard", "a guard name or null", guard)
+    prov = spec.get("provenance", {})
+    prov_t, prov_rec = 0.0, source
+    if not isinstance(prov, Mapping):
+        chk.add(line_of(spec, "provenance"), f"{w}.provenance", "a mapping {recording, t}", prov)
+    else:
+        prov_t = _seconds(chk, prov, "t", f"{w}.provenance.")
+        prov_rec = prov.get("recording", source)
+        if not isinstance(prov_rec, str):
+            chk.add(line_of(prov, "recording"), f"{w}.provenance.recording", "a recording's path", prov_rec)
+    if tid is None or src is None or dst is None:
+        return None
+    return Transition(tid, src, dst, tuple(calls), guard, Provenance(str(prov_rec), prov_t))
+
+
+def _load_model(raw: Any, where: str, line: int, chk: Problems) -> ESECModel | None:
+    """One model of the policy (at ``line``), or None after adding its problems to ``chk``."""
+    if not isinstance(raw, Mapping):
+        chk.add(line, where, "a model mapping", raw)
+        return None
+    n_before = len(chk)
+    for key in raw:
+        if key not in _MODEL_KEYS:
+            chk.add(line_of(raw, key), f"{where}{short(key)}", f"one of {', '.join(sorted(_MODEL_KEYS))}", key)
+    name = _get(chk, raw, "name", where, "a model name", str)
+    task = _get(chk, raw, "task", where, "the task name", str)
+    robot = _get(chk, raw, "robot", where, "the robot's entity id", str)
+    source = raw.get("source", "")
+    if not isinstance(source, str):
+        chk.add(line_of(raw, "source"), f"{where}source", "the recording's path", source)
+        source = ""
+    vocab = _load_vocabulary(raw, where, chk)
+    variables = _get(chk, raw, "variables", where, "a mapping {name: unit}", Mapping) or {}
+    if len(chk) > n_before:
+        return None
+    if robot not in vocab.entities:
+        chk.add(line_of(raw, "robot"), f"{where}robot", "a declared entity", robot)
+    states = _load_states(raw, where, source, vocab, chk)
     transitions: list[Transition] = []
-    raw_tr = chk.get(raw, "transitions", where, "a list of transitions", list) or []
-    seen_ids: set[str] = set()
+    raw_tr = _get(chk, raw, "transitions", where, "a list of transitions", list) or []
+    seen_ids: set[str | None] = set()
     for i, spec in enumerate(raw_tr):
         w = f"{where}transitions[{i}]"
         if not isinstance(spec, Mapping):
             chk.add(line_of(raw_tr, i), w, "a transition mapping", spec)
             continue
-        for key in spec:
-            if key not in _TRANSITION_KEYS:
-                chk.add(line_of(spec, key), f"{w}.{key}", f"one of {', '.join(sorted(_TRANSITION_KEYS))}", key)
-        tid = chk.get(spec, "id", w + ".", "a transition id", str)
-        src = chk.get(spec, "from", w + ".", "a state id", str)
-        dst = chk.get(spec, "to", w + ".", "a state id", str)
-        if tid in seen_ids:
-            chk.add(line_of(spec, "id"), f"{w}.id", "a unique transition id", tid)
-        seen_ids.add(tid)
-        for key, sid in (("from", src), ("to", dst)):
-            if sid is not None and sid not in states:
-                chk.add(line_of(spec, key), f"{w}.{key}", "a declared state", sid)
-        calls: list[SkillCall] = []
-        raw_calls = spec.get("calls", [])
-        if not isinstance(raw_calls, list):
-            chk.add(line_of(spec, "calls"), f"{w}.calls", "a list of {name, params}", raw_calls)
-            raw_calls = []
-        for j, call in enumerate(raw_calls):
-            if not (isinstance(call, Mapping) and isinstance(call.get("name"), str)
-                    and isinstance(call.get("params", {}), Mapping)):
-                chk.add(line_of(raw_calls, j), f"{w}.calls[{j}]", "{name: skill, params: {...}}", call)
-                continue
-            calls.append(SkillCall(call["name"], dict(call.get("params", {}))))
-        behaviour = spec.get("behaviour")
-        expected_behaviour = "+".join(c.name for c in calls) if calls else None
-        if behaviour != expected_behaviour:
-            chk.add(line_of(spec, "behaviour"), f"{w}.behaviour",
-                    f"{expected_behaviour!r} (the calls joined by '+')", behaviour)
-        guard = spec.get("guard")
-        if guard is not None and not isinstance(guard, str):
-            chk.add(line_of(spec, "guard"), f"{w}.guard", "a guard name or null", guard)
-        prov = spec.get("provenance", {})
-        prov_t = prov.get("t", 0.0) if isinstance(prov, Mapping) else 0.0
-        prov_rec = prov.get("recording", source) if isinstance(prov, Mapping) else source
-        if tid is not None and src is not None and dst is not None:
-            transitions.append(Transition(tid, src, dst, tuple(calls), guard, Provenance(str(prov_rec), float(prov_t))))
-    initial = chk.get(raw, "initial", where, "the initial state id", str)
-    final = chk.get(raw, "final", where, "the final state id", str)
+        transition = _load_transition(spec, w, source, states, seen_ids, chk)
+        if transition is not None:
+            transitions.append(transition)
+    initial = _get(chk, raw, "initial", where, "the initial state id", str)
+    final = _get(chk, raw, "final", where, "the final state id", str)
     for key, sid in (("initial", initial), ("final", final)):
         if sid is not None and sid not in states:
             chk.add(line_of(raw, key), f"{where}{key}", "a declared state", sid)
-    if len(chk.problems) > n_before:
+    if len(chk) > n_before:
         return None
     return ESECModel(name, task, robot, vocab, {str(k): str(v) for k, v in variables.items()}, states,
-                     transitions, initial, final, str(source))
+                     transitions, initial, final, source)
 
 
 def load_policy(path: str | os.PathLike[str]) -> Policy:
@@ -270,21 +310,20 @@ def load_policy(path: str | os.PathLike[str]) -> Policy:
         raw = load_yaml(path)
     except YamlFileError as err:
         raise PolicyError(path_str, [str(err)]) from err
-    chk = _Checker(path_str)
+    chk = Problems(path_str, quote_strings=False)
     if not isinstance(raw, Mapping):
         raise PolicyError(path_str, [f"{path_str}:1: document: expected a mapping with format and models, found {type(raw).__name__}"])
     if raw.get("format") != FORMAT:
         chk.add(line_of(raw, "format"), "format", f'"{FORMAT}"', raw.get("format"))
-    models_raw = chk.get(raw, "models", "", "a list of models", list) or []
+    models_raw = _get(chk, raw, "models", "", "a list of models", list) or []
     models = []
     for i, m in enumerate(models_raw):
-        model = _load_model(m, f"models[{i}].", chk)
+        model = _load_model(m, f"models[{i}].", line_of(models_raw, i), chk)
         if model is not None:
             models.append(model)
-    if not models_raw and not chk.problems:
+    if not models_raw and not len(chk):
         chk.add(line_of(raw, "models"), "models", "at least one model", [])
-    if chk.problems:
-        raise PolicyError(path_str, chk.problems)
+    chk.raise_if_any(PolicyError)
     return Policy(models, path_str)
 
 

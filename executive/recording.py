@@ -13,25 +13,19 @@ import os
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, TypeGuard
 
+from executive.problems import FileProblems, Problems, UnreadableFile, read_text
 from executive.world import Category, Entity, Relation, RelationKind, Vocabulary, WorldModelError
 
 FORMAT = "wrc-demo/1"
 KNOWN_KINDS = ("header", "frame", "behaviour")
-
-
-class FileProblems(ValueError):
-    """A file that cannot be used; ``problems`` holds one ``FILE:LINE: field: ...`` line per problem."""
-
-    what = "file"
-
-    def __init__(self, path: str | os.PathLike[str], problems: list[str]) -> None:
-        self.path = str(path)
-        self.problems = problems
-        shown = "\n".join(problems[:50])
-        more = f"\n... and {len(problems) - 50} more" if len(problems) > 50 else ""
-        super().__init__(f"{path}: {len(problems)} problem(s) in {self.what}:\n{shown}{more}")
+MAX_BYTES = 1024**3
+"""Largest JSON Lines file read (1 GiB)."""
+MAX_DEPTH = 100
+"""Deepest nesting of arrays and objects in a record."""
+MAX_INT_DIGITS = 19
+"""Longest integer in a record (below 2**63; a longer one is a problem, not a 4300-digit ValueError)."""
 
 
 class RecordingError(FileProblems):
@@ -182,21 +176,48 @@ class RecordingWriter:
 # --------------------------------------------------------------------------------------------------- reading
 
 
-class _Problems:
-    def __init__(self, path: str) -> None:
-        self.path = path
-        self.items: list[str] = []
-
-    def add(self, line: int, fieldname: str, expected: str, found: Any) -> None:
-        shown = json.dumps(found) if not isinstance(found, str) or len(found) < 80 else json.dumps(found[:77] + "...")
-        self.items.append(f"{self.path}:{line}: {fieldname}: expected {expected}, found {shown}")
+class _TooLong(ValueError):
+    """An integer in a JSON record with more than :data:`MAX_INT_DIGITS` digits."""
 
 
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+def _bounded_int(text: str) -> int:
+    if len(text.lstrip("-")) > MAX_INT_DIGITS:
+        raise _TooLong(f"an integer of {len(text.lstrip('-'))} digits")
+    return int(text)
 
 
-def json_records(text: str, problems: _Problems, warnings: list[str],
+def _depth(value: Any) -> int:
+    """How deep arrays and objects nest in ``value`` (without recursion)."""
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        item, depth = stack.pop()
+        if isinstance(item, (dict, list)):
+            deepest = max(deepest, depth)
+            stack.extend((child, depth + 1) for child in (item.values() if isinstance(item, dict) else item))
+    return deepest
+
+
+def _parse_line(raw_line: str) -> Any:
+    """One JSON value, its integers and nesting bounded; raises ``ValueError`` saying what is wrong."""
+    try:
+        value = json.loads(raw_line, parse_int=_bounded_int)
+    except RecursionError:
+        raise ValueError(f"arrays and objects nested deeper than {MAX_DEPTH} levels") from None
+    if raw_line.count("[") + raw_line.count("{") > MAX_DEPTH and _depth(value) > MAX_DEPTH:
+        raise ValueError(f"arrays and objects nested deeper than {MAX_DEPTH} levels")
+    return value
+
+
+def _is_number(value: Any) -> TypeGuard[int | float]:
+    """A finite number (not a boolean) a float can hold."""
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, int):
+        return abs(value) < 2**63
+    return isinstance(value, float) and math.isfinite(value)
+
+
+def json_records(text: str, problems: Problems, warnings: list[str],
                  interrupted: str = "the recording was interrupted") -> Iterator[tuple[int, dict[str, Any], str]]:
     """The JSON Lines records of ``text`` as (line number, record, kind). Bad lines are reported to ``problems``
     and skipped; a truncated last line (an interrupted writer) is a warning."""
@@ -206,12 +227,15 @@ def json_records(text: str, problems: _Problems, warnings: list[str],
         if not raw_line.strip():
             continue
         try:
-            rec = json.loads(raw_line)
+            rec = _parse_line(raw_line)
         except json.JSONDecodeError as err:
             if number == len(lines) and truncated_last:
                 warnings.append(f"{problems.path}:{number}: truncated last line ignored ({interrupted})")
                 continue
             problems.add(number, "line", "one JSON object", f"invalid JSON ({err.msg} at column {err.colno})")
+            continue
+        except ValueError as err:
+            problems.add(number, "line", "one JSON object", f"unusable JSON ({err})")
             continue
         if not isinstance(rec, dict):
             problems.add(number, "line", "a JSON object", rec)
@@ -229,21 +253,19 @@ class TimedRecords:
     reporting time going backwards. :meth:`finish` raises ``error`` listing every problem."""
 
     def __init__(self, path: str | os.PathLike[str], error: type[FileProblems], *, header_kind: str,
-                 header_name: str, parse_header: Callable[[dict[str, Any], int, _Problems], Any],
+                 header_name: str, parse_header: Callable[[dict[str, Any], int, Problems], Any],
                  interrupted: str) -> None:
         self.path = str(path)
         self.error = error
-        self.problems = _Problems(self.path)
+        self.problems = Problems(self.path)
         self.warnings: list[str] = []
         self.header: Any = None
         self._header_kind, self._header_name = header_kind, header_name
         self._parse_header, self._interrupted = parse_header, interrupted
         try:
-            self._text = Path(path).read_text(encoding="utf-8")
-        except OSError as err:
-            raise error(self.path, [f"{self.path}: cannot read: {err.strerror or err}"]) from err
-        except UnicodeDecodeError as err:
-            raise error(self.path, [f"{self.path}: not UTF-8 text: {err}"]) from err
+            self._text = read_text(path, max_bytes=MAX_BYTES)
+        except UnreadableFile as err:
+            raise error(self.path, [str(err)]) from err
 
     def __iter__(self) -> Iterator[tuple[int, dict[str, Any], str, float]]:
         problems = self.problems
@@ -272,14 +294,13 @@ class TimedRecords:
             yield number, rec, kind, float(t)
         if not header_seen:
             expected = "a header record" if self._header_kind == "header" else f"a {self._header_name}"
-            problems.items.append(f"{self.path}:1: kind: expected {expected} first, found an empty file")
+            problems.note(1, f"kind: expected {expected} first, found an empty file")
 
     def finish(self) -> None:
-        if self.problems.items:
-            raise self.error(self.path, self.problems.items)
+        self.problems.raise_if_any(self.error)
 
 
-def _parse_header(rec: dict[str, Any], line: int, problems: _Problems) -> Header | None:
+def _parse_header(rec: dict[str, Any], line: int, problems: Problems) -> Header | None:
     ok = True
     if rec.get("format") != FORMAT:
         problems.add(line, "format", f'"{FORMAT}"', rec.get("format"))
@@ -347,7 +368,7 @@ def _parse_header(rec: dict[str, Any], line: int, problems: _Problems) -> Header
 
 
 def _parse_relations(
-    raw: Any, line: int, header: Header, problems: _Problems, fieldname: str = "relations"
+    raw: Any, line: int, header: Header, problems: Problems, fieldname: str = "relations"
 ) -> frozenset[Relation] | None:
     if not isinstance(raw, list):
         problems.add(line, fieldname, "a list of [type, entity a, entity b]", raw)

@@ -27,7 +27,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from executive.recording import FileProblems, TimedRecords, _is_number, _Problems
+from executive.problems import FileProblems, Problems
+from executive.recording import TimedRecords, _is_number
 
 FORMAT = "wrc-run/1"
 STATUSES = ("RUNNING", "SUCCESS", "FAILURE", "INVALID")
@@ -131,7 +132,7 @@ class RunLog:
 # --------------------------------------------------------------------------------------------------- reading
 
 
-def _optional_str(rec: Mapping[str, Any], key: str, line: int, problems: _Problems) -> str | None:
+def _optional_str(rec: Mapping[str, Any], key: str, line: int, problems: Problems) -> str | None:
     value = rec.get(key)
     if value is not None and not isinstance(value, str):
         problems.add(line, key, "a string or null", value)
@@ -139,7 +140,7 @@ def _optional_str(rec: Mapping[str, Any], key: str, line: int, problems: _Proble
     return value
 
 
-def _str_list(rec: Mapping[str, Any], key: str, line: int, problems: _Problems) -> tuple[str, ...]:
+def _str_list(rec: Mapping[str, Any], key: str, line: int, problems: Problems) -> tuple[str, ...]:
     value = rec.get(key, [])
     if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
         problems.add(line, key, "a list of strings", value)
@@ -147,7 +148,7 @@ def _str_list(rec: Mapping[str, Any], key: str, line: int, problems: _Problems) 
     return tuple(value)
 
 
-def _parse_header(rec: Mapping[str, Any], line: int, problems: _Problems) -> RunHeader | None:
+def _parse_header(rec: Mapping[str, Any], line: int, problems: Problems) -> RunHeader | None:
     n = len(problems.items)
     if rec.get("format") != FORMAT:
         problems.add(line, "format", f'"{FORMAT}"', rec.get("format"))
@@ -163,7 +164,7 @@ def _parse_header(rec: Mapping[str, Any], line: int, problems: _Problems) -> Run
     return RunHeader(policy, guards, task, float(tick_hz) if tick_hz is not None else None, extra)
 
 
-def _parse_tick(rec: Mapping[str, Any], t: float, line: int, problems: _Problems) -> Tick | None:
+def _parse_tick(rec: Mapping[str, Any], t: float, line: int, problems: Problems) -> Tick | None:
     n = len(problems.items)
     decision = rec.get("decision")
     if not isinstance(decision, str) or not decision:
@@ -202,7 +203,7 @@ def _parse_tick(rec: Mapping[str, Any], t: float, line: int, problems: _Problems
                 tuple(relations), static, dynamic)
 
 
-def _parse_event(rec: Mapping[str, Any], t: float, line: int, problems: _Problems) -> Event | None:
+def _parse_event(rec: Mapping[str, Any], t: float, line: int, problems: Problems) -> Event | None:
     n = len(problems.items)
     name = rec.get("event")
     if not isinstance(name, str) or not name:
@@ -216,7 +217,7 @@ def _parse_event(rec: Mapping[str, Any], t: float, line: int, problems: _Problem
     return Event(t, name, behaviour, detail or "", line)
 
 
-def _parse_outcome(rec: Mapping[str, Any], t: float, line: int, problems: _Problems) -> Outcome | None:
+def _parse_outcome(rec: Mapping[str, Any], t: float, line: int, problems: Problems) -> Outcome | None:
     n = len(problems.items)
     success = rec.get("success")
     if not isinstance(success, bool):

@@ -1,19 +1,27 @@
 """`RobotModel`: a robot's URDF plus its operating description (limits, suction, named configurations and places)."""
 from __future__ import annotations
 
-import importlib.resources
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
-import yaml
+
+from executive import datafiles
+from executive.problems import FileProblems, Problems, brief_repr, is_file, short
+from executive.yamlfile import YamlFileError, line_of, load_yaml
 
 LIMIT_KEYS: tuple[str, ...] = ("position", "velocity", "acceleration", "jerk", "effort")
 
 
-class RobotModelError(ValueError):
-    """A robot description file is missing, unreadable or has a missing/bad key (the message names both)."""
+class RobotModelError(FileProblems):
+    """A robot description file that is missing, unreadable or has missing or bad keys: the message says the first
+    problem, then lists every problem as ``FILE:LINE: key '...' ...``."""
+
+    what = "robot description"
+    lead_with_first = True
 
 
 @dataclass(frozen=True, eq=False)
@@ -89,103 +97,161 @@ class RobotModel:
         return q
 
 
-def _require(data: Mapping[str, Any], key: str, path: Path, where: str = "") -> Any:
-    if not isinstance(data, Mapping) or key not in data:
-        raise RobotModelError(f"{path}: missing key '{where}{key}'")
-    return data[key]
+_MISSING = object()
 
 
-def _floats(value: Any, n: int | None, path: Path, key: str) -> np.ndarray:
-    try:
-        arr = np.atleast_1d(np.asarray(value, dtype=float))
-    except (TypeError, ValueError) as exc:
-        raise RobotModelError(f"{path}: key '{key}' must be numbers, got {value!r}") from exc
-    if arr.ndim > 1 or (n is not None and arr.size != n) or not np.all(np.isfinite(arr)):
-        raise RobotModelError(f"{path}: key '{key}' must be {n if n else 'some'} finite numbers, got {value!r}")
-    return arr
+class _Keys:
+    """Reads keys of the loaded YAML; a missing or bad key is a problem at its line and reading goes on."""
+
+    def __init__(self, problems: Problems) -> None:
+        self.problems = problems
+
+    def require(self, container: Any, key: str, where: str = "") -> Any:
+        """``container[key]``, or ``_MISSING`` (a problem: ``missing key 'WHERE KEY'``)."""
+        if not isinstance(container, Mapping) or key not in container:
+            self.problems.note(max(line_of(container), 1), f"missing key '{where}{key}'")
+            return _MISSING
+        return container[key]
+
+    def problem(self, container: Any, key: Any, text: str) -> None:
+        self.problems.note(max(line_of(container, key), 1), text)
+
+    def floats(self, container: Any, key: Any, n: int | None, name: str) -> np.ndarray | None:
+        """``n`` finite numbers (a list, or one number when ``n`` is 1) at ``container[key]``, or None (a problem)."""
+        value = container[key]
+        items = value if isinstance(value, list) else [value]
+        if (not items or (n is not None and len(items) != n) or n != 1 and not isinstance(value, list)
+                or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+                           for x in items)):
+            count = "a finite number" if n == 1 else f"{n if n else 'some'} finite numbers"
+            self.problem(container, key, f"key '{name}' must be {count}, got {brief_repr(value)}")
+            return None
+        return np.asarray(items, dtype=float)
+
+    def joint_list(self, data: Mapping[str, Any], key: str, names: tuple[str, ...]) -> tuple[str, ...] | None:
+        value = self.require(data, key)
+        if value is _MISSING:
+            return None
+        if not isinstance(value, list) or not all(isinstance(j, str) for j in value):
+            self.problem(data, key, f"key '{key}' must be a list of joint names, got {brief_repr(value)}")
+            return None
+        for j in value:
+            if names and j not in names:
+                self.problem(data, key, f"key '{key}' names joint {short(repr(j))}, which is not under 'joints'")
+                return None
+        return tuple(value)
+
+
+def _joint_limits(keys: _Keys, joints: Mapping[Any, Any]) -> dict[str, list[float]]:
+    limits: dict[str, list[float]] = {k: [] for k in ("lower", "upper", *LIMIT_KEYS[1:])}
+    for j, spec in joints.items():
+        where = f"joints.{short(j)}."
+        if keys.require(spec, "position", where) is not _MISSING:
+            pos = keys.floats(spec, "position", 2, f"{where}position")
+            if pos is not None and pos[0] >= pos[1]:
+                keys.problem(spec, "position", f"key '{where}position' needs lower < upper, got {pos.tolist()}")
+            elif pos is not None:
+                limits["lower"].append(float(pos[0]))
+                limits["upper"].append(float(pos[1]))
+        for k in LIMIT_KEYS[1:]:
+            if keys.require(spec, k, where) is _MISSING:
+                continue
+            value = keys.floats(spec, k, 1, f"{where}{k}")
+            if value is not None and value[0] <= 0:
+                keys.problem(spec, k, f"key '{where}{k}' must be > 0, got {float(value[0])}")
+            elif value is not None:
+                limits[k].append(float(value[0]))
+    return limits
+
+
+def _named(keys: _Keys, data: Mapping[str, Any], key: str, n: int | None, required: tuple[str, ...]
+           ) -> dict[str, np.ndarray]:
+    """A mapping of names to ``n`` numbers each, with the ``required`` names."""
+    raw = keys.require(data, key)
+    if raw is _MISSING:
+        return {}
+    if not isinstance(raw, Mapping):
+        keys.problem(data, key, f"key '{key}' must be a mapping of name to numbers, got {brief_repr(raw)}")
+        return {}
+    named = {}
+    for name in raw:
+        value = keys.floats(raw, name, n, f"{key}.{short(name)}")
+        if value is not None:
+            named[str(name)] = value
+    for name in required:
+        if name not in raw:
+            keys.problem(data, key, f"missing key '{key}.{name}'")
+    return named
 
 
 def resolve(name_or_path: str | Path) -> Path:
     """Path of the YAML for a registered robot name (package data under `robot_models/<name>/robot.yaml`) or a path."""
-    text = str(name_or_path)
-    if text.endswith((".yaml", ".yml")) or Path(text).is_file():
-        path = Path(text).expanduser().resolve()
-        if not path.is_file():
-            raise RobotModelError(f"robot description {path} does not exist")
-        return path
-    candidate = importlib.resources.files("robot_models") / text / "robot.yaml"
-    if not candidate.is_file():
-        known = sorted(
-            p.name for p in importlib.resources.files("robot_models").iterdir()
-            if p.is_dir() and (p / "robot.yaml").is_file()
-        )
-        raise RobotModelError(f"unknown robot model {text!r}; known: {', '.join(known)} (or pass a path to a YAML)")
-    return Path(str(candidate)).resolve()
+    return datafiles.resolve(name_or_path, package="robot_models", pattern="{name}/robot.yaml",
+                             what="robot model", error=RobotModelError)
 
 
 def load(name_or_path: str | Path) -> RobotModel:
-    """Load a robot model by registered name (e.g. "mobile_manipulator") or from a YAML path; validates every key."""
+    """Load a robot model by registered name (e.g. "mobile_manipulator") or from a YAML path; validates every key
+    and raises :class:`RobotModelError` listing every problem at its line."""
     path = resolve(name_or_path)
     try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise RobotModelError(f"{path}: not valid YAML: {exc}") from exc
+        data = load_yaml(path)
+    except YamlFileError as err:
+        raise RobotModelError(path, [str(err)]) from err
+    problems = Problems(path)
     if not isinstance(data, Mapping):
-        raise RobotModelError(f"{path}: top level must be a mapping, got {type(data).__name__}")
-    name = str(_require(data, "name", path))
-    urdf = path.parent / str(_require(data, "urdf", path))
-    if not urdf.is_file():
-        raise RobotModelError(f"{path}: key 'urdf' names {urdf}, which does not exist")
-    joints = _require(data, "joints", path)
-    if not isinstance(joints, Mapping) or not joints:
-        raise RobotModelError(f"{path}: key 'joints' must be a non-empty mapping of joint name to limits")
+        problems.note(1, f"top level must be a mapping, got {type(data).__name__}")
+        problems.raise_if_any(RobotModelError, in_line_order=True)
+    keys = _Keys(problems)
+    name = keys.require(data, "name")
+    if name is not _MISSING and (not isinstance(name, str) or not name):
+        keys.problem(data, "name", f"key 'name' must be a non-empty string, got {brief_repr(name)}")
+    urdf_name = keys.require(data, "urdf")
+    urdf = path.parent
+    if isinstance(urdf_name, str) and urdf_name:
+        urdf = path.parent / urdf_name
+        if not is_file(urdf):
+            keys.problem(data, "urdf", f"key 'urdf' names {short(str(urdf), 200)}, which does not exist")
+    elif urdf_name is not _MISSING:
+        keys.problem(data, "urdf", f"key 'urdf' must be a file name, got {brief_repr(urdf_name)}")
+    joints = keys.require(data, "joints")
+    if joints is not _MISSING and (not isinstance(joints, Mapping) or not joints):
+        keys.problem(data, "joints", "key 'joints' must be a non-empty mapping of joint name to limits")
+    joints = joints if isinstance(joints, Mapping) else {}
     names = tuple(str(j) for j in joints)
-    limits: dict[str, list[float]] = {k: [] for k in ("lower", "upper", *LIMIT_KEYS[1:])}
-    for j in names:
-        spec = joints[j]
-        pos = _floats(_require(spec, "position", path, f"joints.{j}."), 2, path, f"joints.{j}.position")
-        if pos[0] >= pos[1]:
-            raise RobotModelError(f"{path}: key 'joints.{j}.position' needs lower < upper, got {pos.tolist()}")
-        limits["lower"].append(pos[0])
-        limits["upper"].append(pos[1])
-        for k in LIMIT_KEYS[1:]:
-            v = float(_floats(_require(spec, k, path, f"joints.{j}."), 1, path, f"joints.{j}.{k}")[0])
-            if v <= 0:
-                raise RobotModelError(f"{path}: key 'joints.{j}.{k}' must be > 0, got {v}")
-            limits[k].append(v)
-    base = tuple(str(j) for j in _require(data, "base_joints", path))
-    arm = tuple(str(j) for j in _require(data, "arm_joints", path))
-    for group, key in ((base, "base_joints"), (arm, "arm_joints")):
-        for j in group:
-            if j not in names:
-                raise RobotModelError(f"{path}: key '{key}' names joint {j!r}, which is not under 'joints'")
-    if len(base) != 3:
-        raise RobotModelError(f"{path}: key 'base_joints' must name 3 joints (x, y, yaw), got {list(base)}")
-    suction = _require(data, "suction", path)
-    force = float(_floats(_require(suction, "holding_force", path, "suction."), 1, path, "suction.holding_force")[0])
-    if force <= 0:
-        raise RobotModelError(f"{path}: key 'suction.holding_force' must be > 0, got {force}")
-    configs_raw = _require(data, "configurations", path)
-    configs = {str(k): _floats(v, len(arm), path, f"configurations.{k}") for k, v in dict(configs_raw).items()}
-    for required in ("home", "receiving", "installation"):
-        if required not in configs:
-            raise RobotModelError(f"{path}: missing key 'configurations.{required}'")
-    locs_raw = _require(data, "locations", path)
-    locs = {str(k): tuple(float(x) for x in _floats(v, 3, path, f"locations.{k}")) for k, v in dict(locs_raw).items()}
-    if "receiving" not in locs:
-        raise RobotModelError(f"{path}: missing key 'locations.receiving'")
+    limits = _joint_limits(keys, joints)
+    base = keys.joint_list(data, "base_joints", names)
+    arm = keys.joint_list(data, "arm_joints", names)
+    if base is not None and len(base) != 3:
+        keys.problem(data, "base_joints", f"key 'base_joints' must name 3 joints (x, y, yaw), got {brief_repr(base)}")
+    suction = keys.require(data, "suction")
+    force = 0.0
+    if suction is not _MISSING and keys.require(suction, "holding_force", "suction.") is not _MISSING:
+        value = keys.floats(suction, "holding_force", 1, "suction.holding_force")
+        if value is not None and value[0] <= 0:
+            keys.problem(suction, "holding_force", f"key 'suction.holding_force' must be > 0, got {float(value[0])}")
+        force = float(value[0]) if value is not None else 0.0
+    configs = _named(keys, data, "configurations", len(arm) if arm else None, ("home", "receiving", "installation"))
+    locs = _named(keys, data, "locations", 3, ("receiving",))
+    tool_frame = data.get("tool_frame", "tool0")
+    if not isinstance(tool_frame, str) or not tool_frame:
+        keys.problem(data, "tool_frame", f"key 'tool_frame' must be a frame name, got {brief_repr(tool_frame)}")
+    problems.raise_if_any(RobotModelError, in_line_order=True)
+    assert base is not None and arm is not None  # no problems: both were read
     model = RobotModel(
         name=name, urdf_path=urdf.resolve(), yaml_path=path, joint_names=names, base_joints=base, arm_joints=arm,
         position_lower=np.asarray(limits["lower"]), position_upper=np.asarray(limits["upper"]),
         velocity=np.asarray(limits["velocity"]), acceleration=np.asarray(limits["acceleration"]),
         jerk=np.asarray(limits["jerk"]), effort=np.asarray(limits["effort"]), holding_force=force,
-        configurations=configs, locations=locs,  # type: ignore[arg-type]
-        tool_frame=str(data.get("tool_frame", "tool0")),
+        configurations=configs, locations={k: (float(v[0]), float(v[1]), float(v[2])) for k, v in locs.items()},
+        tool_frame=tool_frame,
     )
     arm_idx = model.arm_indices
     for cname, q in configs.items():
         bad = (q < model.position_lower[arm_idx]) | (q > model.position_upper[arm_idx])
         if bad.any():
             j = arm[int(np.argmax(bad))]
-            raise RobotModelError(f"{path}: key 'configurations.{cname}' puts joint {j!r} outside its position limits")
+            keys.problem(data["configurations"], cname,
+                         f"key 'configurations.{short(cname)}' puts joint {j!r} outside its position limits")
+    problems.raise_if_any(RobotModelError, in_line_order=True)
     return model

@@ -1,21 +1,30 @@
 """The task configuration: scene geometry, rates, tolerances, safety parameters and per-episode randomness.
 
 Tasks ship as YAML under ``sim/tasks/`` and are loaded by registered name (``"panels"``) or by path. Every key is
-checked before anything is built; an error names the file and the key (``panels.yaml: key 'wall.front_x': ...``).
+checked before the task is used; an error lists every problem at its line (``panels.yaml:13: key 'wall.front_x'
+must be a number, got 'three'``).
 """
 
 from __future__ import annotations
 
-import importlib.resources
+import math
+import re
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
-import yaml
+from executive.datafiles import resolve
+from executive.problems import FileProblems, Problems, brief_repr, short
+from executive.yamlfile import YamlFileError, line_of, load_yaml
 
 
-class TaskError(ValueError):
-    """A task file that is missing, unreadable, or has a missing or bad key (the message names both)."""
+class TaskError(FileProblems):
+    """A task file that is missing, unreadable, or has missing or bad keys: the message says the first problem,
+    then lists every problem as ``FILE:LINE: key '...' ...``."""
+
+    what = "task"
+    lead_with_first = True
 
 
 @dataclass(frozen=True)
@@ -90,109 +99,169 @@ class Task:
     def with_panels(self, panels: int) -> Task:
         """This task with another number of panels (1..number of slots)."""
         if not 1 <= panels <= len(self.slots):
-            raise TaskError(f"{self.path}: panels must be 1..{len(self.slots)} (one per slot), got {panels}")
+            problem = f"{self.path}: panels must be 1..{len(self.slots)} (one per slot), got {panels}"
+            raise TaskError(self.path, [problem])
         return replace(self, panels=panels)
 
 
-class _Reader:
-    """Reads keys of one YAML file, raising TaskError naming the file and the dotted key."""
+_MISSING = object()
 
-    def __init__(self, path: Path, data: Any) -> None:
-        self.path = path
+
+class _Reader:
+    """Reads the dotted keys of one loaded YAML file; every bad or missing key is a problem at its line, and the
+    reading goes on (a placeholder stands in), so one pass reports every problem of the file."""
+
+    def __init__(self, data: Mapping[str, Any], problems: Problems) -> None:
         self.data = data
+        self.problems = problems
+
+    def problem(self, key: str, text: str) -> None:
+        self.problems.note(self.line(key), f"key '{key}' {text}")
+
+    def line(self, key: str) -> int:
+        """The line of ``key`` (dotted; ``[i]`` indexes a list), or of the deepest part of it that exists."""
+        node: Any = self.data
+        line = line_of(node) or 1
+        for part in key.replace("[", ".[").split("."):
+            if re.fullmatch(r"\[\d+\]", part) and isinstance(node, list):
+                index = int(part[1:-1])
+                if index >= len(node):
+                    break
+                line, node = line_of(node, index), node[index]
+            elif isinstance(node, Mapping) and part in node:
+                line, node = line_of(node, part), node[part]
+            else:
+                break
+        return line
 
     def get(self, key: str) -> Any:
-        node = self.data
+        """The value of a dotted key, or ``_MISSING`` (a problem) when a part of it is not there."""
+        node: Any = self.data
         for part in key.split("."):
             if not isinstance(node, Mapping) or part not in node:
-                raise TaskError(f"{self.path}: missing key '{key}'")
+                self.problems.note(self.line(key), f"missing key '{key}'")
+                return _MISSING
             node = node[part]
         return node
 
     def number(self, key: str, *, positive: bool = False, low: float | None = None) -> float:
         value = self.get(key)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise TaskError(f"{self.path}: key '{key}' must be a number, got {value!r}")
-        if positive and value <= 0:
-            raise TaskError(f"{self.path}: key '{key}' must be > 0, got {value!r}")
-        if low is not None and value < low:
-            raise TaskError(f"{self.path}: key '{key}' must be >= {low}, got {value!r}")
-        return float(value)
+        if value is _MISSING:
+            return 0.0
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            self.problem(key, f"must be a number, got {brief_repr(value)}")
+        elif positive and value <= 0:
+            self.problem(key, f"must be > 0, got {brief_repr(value)}")
+        elif low is not None and value < low:
+            self.problem(key, f"must be >= {low}, got {brief_repr(value)}")
+        else:
+            return float(value)
+        return 0.0
 
-    def vector(self, key: str, n: int, value: Any = None) -> tuple[float, ...]:
-        value = self.get(key) if value is None else value
+    def vector(self, key: str, n: int, value: Any = _MISSING) -> tuple[float, ...]:
+        if value is _MISSING:
+            value = self.get(key)
+            if value is _MISSING:
+                return (0.0,) * n
         if (not isinstance(value, list) or len(value) != n
-                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
-            raise TaskError(f"{self.path}: key '{key}' must be a list of {n} numbers, got {value!r}")
+                or not all(_is_number(v) for v in value)):
+            self.problem(key, f"must be a list of {n} numbers, got {brief_repr(value)}")
+            return (0.0,) * n
         return tuple(float(v) for v in value)
 
     def string(self, key: str, choices: tuple[str, ...] | None = None) -> str:
         value = self.get(key)
+        if value is _MISSING:
+            return ""
         if not isinstance(value, str) or not value:
-            raise TaskError(f"{self.path}: key '{key}' must be a non-empty string, got {value!r}")
-        if choices is not None and value not in choices:
-            raise TaskError(f"{self.path}: key '{key}' must be one of {', '.join(choices)}, got {value!r}")
-        return value
+            self.problem(key, f"must be a non-empty string, got {brief_repr(value)}")
+        elif choices is not None and value not in choices:
+            self.problem(key, f"must be one of {', '.join(choices)}, got {brief_repr(value)}")
+        else:
+            return value
+        return ""
+
+    def mapping(self, key: str, expected: str) -> Mapping[Any, Any]:
+        value = self.get(key)
+        if value is not _MISSING and not isinstance(value, Mapping):
+            self.problem(key, f"must be a mapping of {expected}")
+        return value if isinstance(value, Mapping) else {}
 
 
-def resolve(name_or_path: str | Path) -> Path:
-    """The YAML of a registered task name (``sim/tasks/<name>.yaml``) or an existing path."""
-    text = str(name_or_path)
-    if text.endswith((".yaml", ".yml")):
-        path = Path(text).expanduser()
-        if not path.is_file():
-            raise TaskError(f"task file {path} does not exist")
-        return path.resolve()
-    folder = importlib.resources.files("sim") / "tasks"
-    candidate = folder / f"{text}.yaml"
-    if not candidate.is_file():
-        known = sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
-        raise TaskError(f"unknown task {text!r}; known: {', '.join(known)} (or pass a path to a YAML)")
-    return Path(str(candidate)).resolve()
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _slots(r: _Reader) -> tuple[tuple[float, ...], ...]:
+    raw = r.get("slots")
+    if raw is _MISSING:
+        return ()
+    if not isinstance(raw, list) or not raw:
+        r.problem("slots", f"must be a non-empty list of [x, y, z], got {brief_repr(raw)}")
+        return ()
+    return tuple(r.vector(f"slots[{i}]", 3, s) for i, s in enumerate(raw))
+
+
+def _places(r: _Reader) -> dict[str, tuple[float, ...]]:
+    raw = r.mapping("places", "name to [x, y, yaw]")
+    places = {str(k): r.vector(f"places.{short(k)}", 3, v) for k, v in raw.items()}
+    if isinstance(r.get("places"), Mapping):
+        for needed in PLACES:
+            if needed not in places:
+                r.problems.note(r.line("places"), f"missing key 'places.{needed}'")
+    return places
+
+
+def _randomness(r: _Reader) -> dict[str, tuple[float, float]]:
+    raw = r.mapping("randomness", "name to r or [lo, hi]")
+    randomness: dict[str, tuple[float, float]] = {}
+    for k, v in raw.items():
+        key = f"randomness.{short(k)}"
+        if _is_number(v):
+            randomness[str(k)] = (-abs(float(v)), abs(float(v)))
+            continue
+        lo, hi = r.vector(key, 2, v)
+        if lo > hi:
+            r.problem(key, f"needs lo <= hi, got {brief_repr(v)}")
+        randomness[str(k)] = (lo, hi)
+    if isinstance(r.get("randomness"), Mapping):
+        for needed in RANDOMNESS:
+            if needed not in randomness:
+                r.problems.note(r.line("randomness"), f"missing key 'randomness.{needed}'")
+    return randomness
+
+
+PLACES = ("table", "gun", "aisle", "watch", "present", "nail", "idle")
+"""The places every task names (the worker's program and the robot's locations refer to them)."""
+RANDOMNESS = ("stack_xy", "stack_yaw", "gun_xy", "gun_yaw")
+"""The per-episode draws every task gives."""
 
 
 def load_task(name_or_path: str | Path = "panels") -> Task:
-    """Load and check a task by registered name or path."""
-    path = resolve(name_or_path)
+    """Load and check a task by registered name (``sim/tasks/<name>.yaml``) or path; raises :class:`TaskError`
+    listing every problem of the file at its line."""
+    path = resolve(name_or_path, package="sim", folder="tasks", what="task", error=TaskError)
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as exc:
-        raise TaskError(f"{path}: cannot read task YAML: {exc}") from exc
+        data = load_yaml(path)
+    except YamlFileError as err:
+        raise TaskError(path, [str(err)]) from err
+    problems = Problems(path)
     if not isinstance(data, Mapping):
-        raise TaskError(f"{path}: the top level must be a mapping, got {type(data).__name__}")
-    r = _Reader(path, data)
-    slots_raw = r.get("slots")
-    if not isinstance(slots_raw, list) or not slots_raw:
-        raise TaskError(f"{path}: key 'slots' must be a non-empty list of [x, y, z], got {slots_raw!r}")
-    slots = tuple(r.vector(f"slots[{i}]", 3, s) for i, s in enumerate(slots_raw))
-    places_raw = r.get("places")
-    if not isinstance(places_raw, Mapping):
-        raise TaskError(f"{path}: key 'places' must be a mapping of name to [x, y, yaw]")
-    places = {str(k): r.vector(f"places.{k}", 3, v) for k, v in places_raw.items()}
-    for needed in ("table", "gun", "aisle", "watch", "present", "nail", "idle"):
-        if needed not in places:
-            raise TaskError(f"{path}: missing key 'places.{needed}'")
-    rand_raw = r.get("randomness")
-    if not isinstance(rand_raw, Mapping):
-        raise TaskError(f"{path}: key 'randomness' must be a mapping of name to r or [lo, hi]")
-    randomness: dict[str, tuple[float, float]] = {}
-    for k, v in rand_raw.items():
-        if isinstance(v, (int, float)) and not isinstance(v, bool):
-            randomness[str(k)] = (-abs(float(v)), abs(float(v)))
-        else:
-            lo, hi = r.vector(f"randomness.{k}", 2, v)
-            if lo > hi:
-                raise TaskError(f"{path}: key 'randomness.{k}' needs lo <= hi, got {v!r}")
-            randomness[str(k)] = (lo, hi)
-    for needed in ("stack_xy", "stack_yaw", "gun_xy", "gun_yaw"):
-        if needed not in randomness:
-            raise TaskError(f"{path}: missing key 'randomness.{needed}'")
+        problems.note(1, f"the top level must be a mapping, got {type(data).__name__}")
+        problems.raise_if_any(TaskError, in_line_order=True)
+    r = _Reader(data, problems)
+    slots = _slots(r)
+    places = _places(r)
+    randomness = _randomness(r)
+    before = len(problems)
     size = r.vector("panel.size", 3)
-    if min(size) <= 0:
-        raise TaskError(f"{path}: key 'panel.size' must be positive, got {list(size)}")
-    panels = r.get("panels")
-    if isinstance(panels, bool) or not isinstance(panels, int) or not 1 <= panels <= len(slots):
-        raise TaskError(f"{path}: key 'panels' must be an integer 1..{len(slots)}, got {panels!r}")
+    if len(problems) == before and min(size) <= 0:
+        r.problem("panel.size", f"must be positive, got {list(size)}")
+    panels = data.get("panels")
+    if "panels" not in data:
+        r.get("panels")
+    elif isinstance(panels, bool) or not isinstance(panels, int) or not 1 <= panels <= max(len(slots), 1):
+        r.problem("panels", f"must be an integer 1..{len(slots)}, got {brief_repr(panels)}")
     camera = Camera(
         width=int(r.number("camera.width", positive=True)), height=int(r.number("camera.height", positive=True)),
         fov=r.number("camera.fov", positive=True), near=r.number("camera.near", positive=True),
@@ -201,7 +270,7 @@ def load_task(name_or_path: str | Path = "panels") -> Task:
     )
     safety = Safety(**{k: r.number(f"safety.{k}", low=0.0) for k in (
         "reaction_time", "stopping_time", "intrusion", "position_uncertainty", "human_speed", "moving_speed")})
-    return Task(
+    task = Task(
         path=path, name=r.string("name"), robot=r.string("robot"), panels=panels,
         physics_hz=r.number("rates.physics_hz", positive=True), record_hz=r.number("rates.record_hz", positive=True),
         perception_hz=r.number("rates.perception_hz", positive=True), timeout=r.number("timeout", positive=True),
@@ -220,3 +289,5 @@ def load_task(name_or_path: str | Path = "panels") -> Task:
         receiving_tolerance=r.number("tolerance.receiving", positive=True),
         safety=safety, camera=camera, randomness=randomness,
     )
+    problems.raise_if_any(TaskError, in_line_order=True)
+    return task

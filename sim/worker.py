@@ -1,22 +1,12 @@
-"""Simulated workers: a kinematic body with two hands, driven by a strategy (data) and a subject's human variety.
+"""The worker engine: a kinematic body with two hands acting out a strategy (data) with a subject's human variety.
 
-A *strategy* is a YAML step list (``sim/strategies/*.yaml``) interpreted by one small engine (:class:`Worker`);
-its steps run once per panel, then its ``finally`` steps once. Steps:
+A *strategy* (:mod:`sim.strategy`, ``sim/strategies/*.yaml``) is a step list interpreted by one small engine,
+:class:`Worker`: its steps run once per panel, then its ``finally`` steps once. A *subject* (:mod:`sim.subject`) is
+who performs it: speeds, pauses, hesitations, mistakes, all drawn from ``(index, seed)``.
 
-``walk: PLACE | [PLACE, ...]``   walk a route of task places (``nail`` is relative to the current slot)
-``sidestep: PLACE | [PLACE, ...]``   the same without turning first (keeps facing the way it faces)
-``pick: {object: panel|gun, hand: right|left}``   reach, grip (fixed constraint hand <-> object), lift
-``present: {hand}``   bring the held panel's room-side face to the robot's cup
-``let_go: {hand}``   open the hand (remove the constraint) and pull it back
-``place: {hand}``   put the held object back where it was picked from, and let go
-``wait: robot_attached | panel_at_slot | robot_released | robot_left``   wait, reactively, on the robot
-``nail: N``   drive the next N nails into the current panel with the gun held in either hand
-``pause: SECONDS``
-
-A :class:`Subject` is a strategy plus a seeded draw of human variety: walking and reaching speeds, pauses,
-hesitations, where they stand, the corner order, a rollback (picks something up and puts it back), standing close
-to the robot while it moves, and an occasional mistake (pulling the panel back from the cup once). The same
-``Subject.draw(index, seed)`` always gives the same behaviour.
+``Strategy``, ``StrategyError``, ``load_strategy``, ``STRATEGIES``, ``CONDITIONS``, ``Subject`` and
+``CORNER_ORDERS`` are re-exported here for code that still imports them from ``sim.worker``; import them from
+:mod:`sim.strategy` and :mod:`sim.subject`.
 
 The worker is kinematic (pitfall 6): its bodies have no mass and collide with nothing; objects in a hand are made
 collision-free too while carried (semantics still sees their contacts, since closest points ignore filters).
@@ -24,27 +14,19 @@ collision-free too while carried (semantics still sees their contacts, since clo
 
 from __future__ import annotations
 
-import importlib.resources
 import math
-from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass, field, fields, replace
-from pathlib import Path
+from collections.abc import Iterator, Mapping
 from typing import Any, Protocol
 
 import numpy as np
 import pybullet as p
-import yaml
 
 from sim.scene import NAILS_PER_PANEL, Pose, Scene
+from sim.strategy import CONDITIONS, STRATEGIES, Strategy, StrategyError, load_strategy
+from sim.subject import CORNER_ORDERS, Subject
 
-STRATEGIES = ("panel_first", "panel_and_gun", "two_then_two")
-"""The shipped strategies; subject ``i`` uses ``STRATEGIES[i % 3]`` unless told otherwise."""
-CONDITIONS = ("robot_attached", "panel_at_slot", "robot_released", "robot_left")
-CORNER_ORDERS: tuple[tuple[str, ...], ...] = tuple(
-    tuple(ring[(start + k * d) % 4] for k in range(4))
-    for ring in (("tl", "tr", "br", "bl"),) for start in range(4) for d in (1, -1)
-)
-"""Corner orders going round the panel's edges (no diagonals across the cup)."""
+__all__ = ["CONDITIONS", "CORNER_ORDERS", "STRATEGIES", "RobotView", "Strategy", "StrategyError", "Subject",
+           "Worker", "load_strategy"]
 
 HAND_RADIUS = 0.05
 BODY_RADIUS = 0.2
@@ -60,182 +42,6 @@ _PRESS = 0.1
 """Seconds the nail gun's muzzle rests on the panel around a shot (contact trip: press, fire, lift)."""
 _LIFT_PANEL = 0.2
 """How high (m) a panel is lifted off the stack before it is swung upright (clears the table)."""
-
-
-class StrategyError(ValueError):
-    """A strategy file with a bad step (the message names the file, the step and the key)."""
-
-
-@dataclass(frozen=True)
-class Strategy:
-    """A worker strategy loaded from YAML."""
-
-    name: str
-    description: str
-    release_after_nails: int
-    steps: tuple[Mapping[str, Any], ...]
-    final: tuple[Mapping[str, Any], ...]
-    path: str
-
-
-_STEP_KEYS = ("walk", "sidestep", "pick", "present", "let_go", "place", "wait", "nail", "pause")
-
-
-def _check_step(step: Any, where: str, path: Path, places: Sequence[str] | None) -> Mapping[str, Any]:
-    if not isinstance(step, Mapping) or len(step) != 1:
-        raise StrategyError(f"{path}: {where}: a step is a one-key mapping ({', '.join(_STEP_KEYS)}), got {step!r}")
-    (name, arg), = step.items()
-    if name not in _STEP_KEYS:
-        raise StrategyError(f"{path}: {where}: unknown step {name!r}; known: {', '.join(_STEP_KEYS)}")
-    if name in ("walk", "sidestep"):
-        route = arg if isinstance(arg, list) else [arg]
-        if not route or not all(isinstance(r, str) for r in route):
-            raise StrategyError(f"{path}: {where}.walk: a place name or a list of them, got {arg!r}")
-        if places is not None:
-            for r in route:
-                if r not in places:
-                    raise StrategyError(f"{path}: {where}.walk: unknown place {r!r}; known: {', '.join(places)}")
-    elif name in ("pick", "present", "let_go", "place"):
-        if not isinstance(arg, Mapping) or arg.get("hand") not in ("right", "left"):
-            raise StrategyError(f"{path}: {where}.{name}.hand: 'right' or 'left', got {arg!r}")
-        if name == "pick" and arg.get("object") not in ("panel", "gun"):
-            raise StrategyError(f"{path}: {where}.pick.object: 'panel' or 'gun', got {arg.get('object')!r}")
-    elif name == "wait":
-        if arg not in CONDITIONS:
-            raise StrategyError(f"{path}: {where}.wait: one of {', '.join(CONDITIONS)}, got {arg!r}")
-    elif name == "nail":
-        if isinstance(arg, bool) or not isinstance(arg, int) or not 1 <= arg <= NAILS_PER_PANEL:
-            raise StrategyError(f"{path}: {where}.nail: a count 1..{NAILS_PER_PANEL}, got {arg!r}")
-    elif name == "pause":
-        if isinstance(arg, bool) or not isinstance(arg, (int, float)) or arg < 0:
-            raise StrategyError(f"{path}: {where}.pause: seconds >= 0, got {arg!r}")
-    return {name: arg}
-
-
-def load_strategy(name_or_path: str | Path, places: Sequence[str] | None = None) -> Strategy:
-    """Load a strategy by shipped name or path; checks every step (and the places, when given)."""
-    text = str(name_or_path)
-    if text.endswith((".yaml", ".yml")):
-        path = Path(text)
-    else:
-        folder = importlib.resources.files("sim") / "strategies"
-        path = Path(str(folder / f"{text}.yaml"))
-        if not path.is_file():
-            known = sorted(q.name[:-5] for q in folder.iterdir() if q.name.endswith(".yaml"))
-            raise StrategyError(f"unknown strategy {text!r}; known: {', '.join(known)} (or pass a path to a YAML)")
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as exc:
-        raise StrategyError(f"{path}: cannot read strategy YAML: {exc}") from exc
-    if not isinstance(data, Mapping):
-        raise StrategyError(f"{path}: the top level must be a mapping")
-    for key in ("name", "release_after_nails", "steps"):
-        if key not in data:
-            raise StrategyError(f"{path}: missing key '{key}'")
-    release = data["release_after_nails"]
-    if isinstance(release, bool) or not isinstance(release, int) or not 1 <= release <= NAILS_PER_PANEL:
-        raise StrategyError(f"{path}: key 'release_after_nails' must be 1..{NAILS_PER_PANEL}, got {release!r}")
-    raw_steps, raw_final = data["steps"], data.get("finally", [])
-    if not isinstance(raw_steps, list) or not raw_steps or not isinstance(raw_final, list):
-        raise StrategyError(f"{path}: keys 'steps' (non-empty) and 'finally' must be lists of steps")
-    steps = tuple(_check_step(s, f"steps[{i}]", path, places) for i, s in enumerate(raw_steps))
-    final = tuple(_check_step(s, f"finally[{i}]", path, places) for i, s in enumerate(raw_final))
-    return Strategy(str(data["name"]), str(data.get("description", "")), release, steps, final, str(path))
-
-
-@dataclass(frozen=True)
-class Subject:
-    """One simulated person: a strategy and their human variety (all drawn from ``(index, seed)``)."""
-
-    index: int
-    seed: int
-    strategy: str
-    walk_speed: float = 1.2
-    reach_speed: float = 0.8
-    pause: float = 0.4
-    """Typical pause (s) between actions."""
-    hesitation: float = 0.0
-    """Probability of an extra 0.5–2 s hesitation before a step."""
-    corner_order: tuple[str, ...] = ("tl", "tr", "br", "bl")
-    offsets: Mapping[str, tuple[float, float]] = field(default_factory=dict)
-    """Per place, where this person stands relative to the task's place (dx, dy)."""
-    rollback: str | None = None
-    """``gun`` or ``panel``: picks it up the first time, puts it back and picks it again."""
-    stand_close: bool = False
-    """Walks to the nailing place while the robot still moves (does not wait for it)."""
-    mistake: bool = False
-    """Pulls the panel back from the cup once before presenting it again."""
-    reaction_delay: float = 0.5
-    """The operator's reaction delay (s) when this subject is demonstrated."""
-    primitives: bool = False
-    """The operator calls the primitive skills one by one for position/reposition."""
-    intrude_during: str | None = None
-    """A robot behaviour (``position``, ``reposition``, ... as reported by ``Episode.behaviour_started``): once,
-    ``intrude_delay`` s after the robot starts it, the worker drops what they are doing, walks ``intrude_route``
-    into the robot's path, stands there ``intrude_for`` s, walks back the same way and carries on."""
-    intrude_for: float = 3.0
-    intrude_delay: float = 0.3
-    intrude_route: tuple[str, ...] = ("pre_present", "intrude")
-    """Task places walked in order (``intrude`` and ``nail`` are relative to the current slot)."""
-
-    @classmethod
-    def draw(cls, index: int, seed: int = 0, strategy: str | None = None) -> Subject:
-        """The subject ``index`` of the population with seed ``seed``; same arguments, same subject."""
-        if index < 0:
-            raise ValueError(f"subject index must be >= 0, got {index}")
-        rng = np.random.default_rng([index, seed, 7])
-        name = strategy or STRATEGIES[index % len(STRATEGIES)]
-        offsets = {place: (float(rng.uniform(-0.06, 0.06)), float(rng.uniform(-0.08, 0.08)))
-                   for place in ("table", "gun", "present", "nail", "watch")}
-        offsets["present"] = (float(rng.uniform(-0.03, 0.03)), offsets["present"][1] * 0.5)
-        roll = rng.uniform()
-        return cls(
-            index=index, seed=seed, strategy=name,
-            walk_speed=float(rng.uniform(1.0, 1.5)), reach_speed=float(rng.uniform(0.6, 1.0)),
-            pause=float(rng.uniform(0.2, 0.9)), hesitation=float(rng.choice([0.0, 0.0, 0.1, 0.25])),
-            corner_order=CORNER_ORDERS[int(rng.integers(len(CORNER_ORDERS)))], offsets=offsets,
-            rollback=("gun" if roll < 0.15 else "panel" if roll < 0.25 else None),
-            stand_close=bool(rng.uniform() < 0.15), mistake=bool(rng.uniform() < 0.1),
-            reaction_delay=float(rng.uniform(0.3, 1.0)), primitives=bool(rng.uniform() < 0.15),
-        )
-
-    def with_overrides(self, **changes: Any) -> Subject:
-        """This subject with some parameters replaced (checked), e.g.
-        ``Subject.draw(0, 1).plain().with_overrides(intrude_during="position", intrude_for=3.0)``."""
-        known = {f.name for f in fields(self)} - {"index", "seed"}
-        unknown = sorted(set(changes) - known)
-        if unknown:
-            raise ValueError(f"unknown subject parameter(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
-        if "intrude_route" in changes:
-            changes["intrude_route"] = tuple(changes["intrude_route"])
-        out = replace(self, **changes)
-        if out.intrude_for < 0 or out.intrude_delay < 0:
-            raise ValueError("intrude_for and intrude_delay must be >= 0 seconds")
-        if out.intrude_during is not None and (not isinstance(out.intrude_during, str) or not out.intrude_route):
-            raise ValueError("intrude_during must be a behaviour name and intrude_route a non-empty list of places")
-        return out
-
-    @classmethod
-    def intruder(cls, index: int = 0, seed: int = 0, during: str = "position", seconds: float = 3.0,
-                 strategy: str | None = None) -> Subject:
-        """Preset: the plain subject ``index`` who walks into the robot's path once while it performs ``during``
-        and stands there ``seconds``."""
-        return cls.draw(index, seed, strategy).plain().with_overrides(intrude_during=during, intrude_for=seconds)
-
-    def plain(self) -> Subject:
-        """This subject without rollbacks, mistakes, hesitation or standing close (a clean demonstration)."""
-        return replace(self, rollback=None, mistake=False, hesitation=0.0, stand_close=False, primitives=False)
-
-    def describe(self) -> dict[str, Any]:
-        """JSON-ready parameters (written into recording headers)."""
-        return {"index": self.index, "seed": self.seed, "strategy": self.strategy,
-                "walk_speed": round(self.walk_speed, 3), "reach_speed": round(self.reach_speed, 3),
-                "pause": round(self.pause, 3), "hesitation": self.hesitation, "corner_order": list(self.corner_order),
-                "rollback": self.rollback, "stand_close": self.stand_close, "mistake": self.mistake,
-                "reaction_delay": round(self.reaction_delay, 3), "primitives": self.primitives,
-                **({"intrude_during": self.intrude_during, "intrude_for": self.intrude_for,
-                    "intrude_delay": self.intrude_delay, "intrude_route": list(self.intrude_route)}
-                   if self.intrude_during else {})}
 
 
 class RobotView(Protocol):
@@ -340,8 +146,8 @@ class Worker:
         self._intruded = False
         self._intrusion: Iterator[None] | None = None
         self._pick_pose: dict[str, Pose] = {}
-        self._applied: tuple[Any, ...] | None = None
-        self._carried: list[tuple[int, Pose]] = []
+        self._applied = None
+        self._carried = []
         self._last_parts = self._apply()
         self._program = self._run()
 

@@ -12,7 +12,7 @@ from executive.learning import learn
 from executive.policy import save_policy
 from sim.episode import Episode
 from sim.run import compile_for, run_episode, shipped
-from sim.worker import Subject
+from sim.subject import Subject
 
 GUARDS = shipped("guards.yaml")
 

@@ -54,6 +54,50 @@ def test_a_bad_policy_names_the_line_and_field(policy_file: Path, old: str, new:
     assert all(p.startswith(f"{bad}:") for p in info.value.problems)
 
 
+@pytest.mark.parametrize(
+    ("old", "new", "expected"),
+    [  # each of these raised TypeError, ValueError, OverflowError or WorldModelError before
+        ("first_seen: 0.0", "first_seen: []", "states.s0.first_seen: expected a finite number of seconds, found []"),
+        ("first_seen: 0.0", "first_seen: .inf", "first_seen: expected a finite number of seconds, found Infinity"),
+        ("parent: null", "parent: []", "states.s0.parent: expected a state id or null, found []"),
+        ("- [attached, robot, panel_0]", "- [attached, robot, robot]", "expected two different entities, found robot"),
+        ("first_seen: 0.0", "first_seen: 1" + "0" * 309, "YAML value: !!int: expected an integer smaller than 2**63"),
+        ("first_seen: 0.0", "first_seen: " + "9" * 4301, "YAML value: !!int: expected an integer of at most 1000"),
+        ("first_seen: 0.0", "first_seen: !!int x", 'YAML value: !!int: expected an integer, found "x"'),
+        ("first_seen: 0.0", "first_seen: !!bool maybe", 'YAML value: !!bool: expected true or false, found "maybe"'),
+        ("    provenance:\n", "    provenance: {t: soon}\n    was:\n", "provenance.t: expected a finite number"),
+        ("      category: agent", "      category: agent\n      3: x", ""),
+    ],
+)
+def test_values_that_crashed_the_loader_are_problems_at_their_line(policy_file: Path, old: str, new: str,
+                                                                   expected: str) -> None:
+    text = policy_file.read_text()
+    assert old in text
+    bad = policy_file.with_name("bad.yaml")
+    bad.write_text(text.replace(old, new, 1))
+    line = text[:text.index(old)].count("\n") + 1
+    try:
+        load_policy(bad)
+    except PolicyError as err:
+        assert any(p.startswith(f"{bad}:") and expected in p for p in err.problems), err.problems
+        assert any(p.startswith(f"{bad}:{line}:") or p.startswith(f"{bad}:{line + 1}:") for p in err.problems)
+    else:
+        assert not expected
+
+
+def test_undecodable_bytes_and_deep_nesting_name_the_line(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_bytes(b"format: wrc-policy/1\nmodels: \xff\n")
+    with pytest.raises(PolicyError, match=r"bad.yaml:2: not UTF-8 text: byte 0xff at byte offset 29"):
+        load_policy(bad)
+    bad.write_text("format: wrc-policy/1\nmodels: " + "[" * 1000)
+    with pytest.raises(PolicyError, match=r"bad.yaml:2: YAML syntax: nested deeper than 100 levels"):
+        load_policy(bad)
+    bad.write_text("format: wrc-policy/1\nmodels:\n  - 3\n")
+    with pytest.raises(PolicyError, match=r"bad.yaml:3: models\[0\]\.: expected a model mapping, found 3"):
+        load_policy(bad)
+
+
 def test_yaml_syntax_errors_name_the_line(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("format: wrc-policy/1\nmodels: [\n")

@@ -119,3 +119,35 @@ def test_empty_and_missing_files(tmp_path: Path) -> None:
         read_recording(empty)
     with pytest.raises(RecordingError, match="cannot read"):
         read_recording(tmp_path / "missing.jsonl")
+
+
+@pytest.mark.parametrize(("line", "expected"), [
+    ('{"kind": "frame", "t": 1' + "0" * 309 + ', "relations": []}', "an integer of 310 digits"),
+    ('{"kind": "frame", "t": ' + "9" * 4301 + ', "relations": []}', "an integer of 4301 digits"),
+    ('{"kind": "frame", "t": 0.1, "x": ' + "[" * 5000 + "]" * 5000 + "}", "arrays and objects nested deeper than 100"),
+    ('{"kind": "frame", "t": 0.1, "x": ' + "[" * 150 + "]" * 150 + "}", "arrays and objects nested deeper than 100"),
+])
+def test_huge_numbers_and_deep_json_are_problems_at_their_line(tmp_path: Path, line: str, expected: str) -> None:
+    path = tmp_path / "bad.jsonl"
+    path.write_text(json.dumps(HEADER) + "\n" + line + "\n")
+    with pytest.raises(RecordingError) as info:
+        read_recording(path)
+    (problem,) = info.value.problems
+    assert problem.startswith(f'{path}:2: line: expected one JSON object, found "unusable JSON (') and expected in problem
+
+
+def test_undecodable_bytes_name_the_line_and_byte_offset(tmp_path: Path) -> None:
+    path = tmp_path / "bad.jsonl"
+    path.write_bytes(json.dumps(HEADER).encode() + b'\n{"kind": "frame", "t": 0.0, "note": "\xff"}\n')
+    offset = len(json.dumps(HEADER)) + 1 + len('{"kind": "frame", "t": 0.0, "note": "')
+    with pytest.raises(RecordingError) as info:
+        read_recording(path)
+    assert info.value.problems == [f"{path}:2: not UTF-8 text: byte 0xff at byte offset {offset} (invalid start byte)"]
+
+
+def test_a_huge_value_is_shown_shortened(tmp_path: Path) -> None:
+    path = write_lines(tmp_path / "bad.jsonl", [HEADER, frame(0.0, variables=["x" * 100] * 10**4)])
+    with pytest.raises(RecordingError) as info:
+        read_recording(path)
+    assert info.value.problems[0].startswith(f'{path}:2: variables: expected an object {{name: value}}, found ["xx')
+    assert len(info.value.problems[0]) < len(str(path)) + 300

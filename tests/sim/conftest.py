@@ -10,7 +10,7 @@ import pytest
 from sim.episode import Episode
 from sim.operator import ScriptedOperator
 from sim.recorder import open_writer, record_episode
-from sim.worker import Subject
+from sim.subject import Subject
 
 
 @pytest.fixture(scope="module")

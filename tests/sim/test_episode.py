@@ -9,7 +9,7 @@ import pytest
 from sim.episode import Episode
 from sim.operator import ScriptedOperator
 from sim.outcome import Reason
-from sim.worker import Subject
+from sim.subject import Subject
 
 
 @pytest.mark.parametrize("strategy", ["panel_and_gun", "two_then_two"])

@@ -9,7 +9,7 @@ import pybullet as p
 
 from executive.recording import read_recording
 from sim.episode import Episode
-from sim.worker import Subject
+from sim.subject import Subject
 
 
 def _in_front(episode: Episode, distance: float) -> np.ndarray:

@@ -9,7 +9,7 @@ from executive.recording import read_recording
 from sim.episode import Episode
 from sim.operator import ScriptedOperator
 from sim.recorder import open_writer, record_episode
-from sim.worker import Subject
+from sim.subject import Subject
 
 from .conftest import record
 

@@ -9,7 +9,7 @@ import pytest
 
 from sim.episode import Episode
 from sim.task import TaskError, load_task
-from sim.worker import Subject
+from sim.subject import Subject
 
 
 def test_built_scene_has_exactly_the_expected_relations(episode: Episode) -> None:

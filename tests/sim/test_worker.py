@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from sim.episode import Episode
-from sim.worker import STRATEGIES, StrategyError, Subject, load_strategy
+from sim.strategy import STRATEGIES, StrategyError, load_strategy
+from sim.subject import Subject
 
 
 def test_same_index_and_seed_give_the_same_subject() -> None:
@@ -27,11 +28,42 @@ def test_shipped_strategies_load(name: str) -> None:
 def test_a_bad_step_names_file_and_step(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: bad\nrelease_after_nails: 4\nsteps:\n  - walk: table\n  - dance: 3\n")
-    with pytest.raises(StrategyError, match=r"bad\.yaml: steps\[1\]: unknown step 'dance'"):
+    with pytest.raises(StrategyError, match=r"bad\.yaml: steps\[1\]: unknown step 'dance'") as info:
         load_strategy(bad)
+    assert info.value.problems == [f"{bad}:5: steps[1]: unknown step 'dance'; known: walk, sidestep, pick, present, "
+                                   "let_go, place, wait, nail, pause"]
     bad.write_text("name: bad\nrelease_after_nails: 4\nsteps:\n  - wait: forever\n")
     with pytest.raises(StrategyError, match=r"steps\[0\]\.wait: one of robot_attached"):
         load_strategy(bad)
+
+
+def test_every_bad_step_is_reported_at_its_line(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: bad\nrelease_after_nails: 9\nsteps:\n  - walk: table\n  - nail: 0\n"
+                   "  - pick: {object: hammer, hand: right}\nfinally:\n  - pause: -1\n")
+    with pytest.raises(StrategyError) as info:
+        load_strategy(bad)
+    assert info.value.problems == [
+        f"{bad}:2: key 'release_after_nails' must be 1..4, got 9",
+        f"{bad}:5: steps[1].nail: a count 1..4, got 0",
+        f"{bad}:6: steps[2].pick.object: 'panel' or 'gun', got 'hammer'",
+        f"{bad}:8: finally[0].pause: seconds >= 0, got -1",
+    ]
+    assert str(info.value).startswith(f"{bad}: key 'release_after_nails' must be 1..4, got 9 (and 3 more")
+
+
+def test_unknown_strategy_names_the_shipped_ones() -> None:
+    with pytest.raises(StrategyError, match="unknown strategy 'nope'; known: panel_and_gun, panel_first, two_then_two"):
+        load_strategy("nope")
+
+
+def test_the_worker_module_still_exports_the_moved_names() -> None:
+    import sim.strategy
+    import sim.subject
+    import sim.worker
+
+    assert sim.worker.Subject is sim.subject.Subject and sim.worker.load_strategy is sim.strategy.load_strategy
+    assert sim.worker.STRATEGIES is sim.strategy.STRATEGIES and sim.worker.CORNER_ORDERS is sim.subject.CORNER_ORDERS
 
 
 def test_the_nail_gun_touches_the_panel_only_briefly(default_recording: Path) -> None:

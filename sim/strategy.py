@@ -1,0 +1,141 @@
+"""The worker strategy file format: a YAML step list the worker engine (:mod:`sim.worker`) acts out.
+
+Strategies ship under ``sim/strategies/`` (:data:`STRATEGIES`) and load by name or path with :func:`load_strategy`,
+which checks the whole file and raises :class:`StrategyError` listing every problem as ``FILE:LINE: ...``.
+The steps run once per panel, then the ``finally`` steps once:
+
+``walk: PLACE | [PLACE, ...]``   walk a route of task places (``nail`` is relative to the current slot)
+``sidestep: PLACE | [PLACE, ...]``   the same without turning first (keeps facing the way it faces)
+``pick: {object: panel|gun, hand: right|left}``   reach, grip (fixed constraint hand <-> object), lift
+``present: {hand}``   bring the held panel's room-side face to the robot's cup
+``let_go: {hand}``   open the hand (remove the constraint) and pull it back
+``place: {hand}``   put the held object back where it was picked from, and let go
+``wait: robot_attached | panel_at_slot | robot_released | robot_left``   wait, reactively, on the robot
+``nail: N``   drive the next N nails into the current panel with the gun held in either hand
+``pause: SECONDS``
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from executive.datafiles import resolve
+from executive.problems import FileProblems, Problems, brief_repr, short
+from executive.yamlfile import YamlFileError, line_of, load_yaml
+from sim.scene import NAILS_PER_PANEL
+
+STRATEGIES = ("panel_first", "panel_and_gun", "two_then_two")
+"""The shipped strategies; subject ``i`` uses ``STRATEGIES[i % 3]`` unless told otherwise."""
+CONDITIONS = ("robot_attached", "panel_at_slot", "robot_released", "robot_left")
+"""What a ``wait`` step can wait for."""
+STEP_KEYS = ("walk", "sidestep", "pick", "present", "let_go", "place", "wait", "nail", "pause")
+"""The steps a strategy is made of."""
+
+
+class StrategyError(FileProblems):
+    """A strategy file that cannot be used: the message says the first problem (``FILE: steps[1]: unknown step
+    'dance'; ...``), then lists every problem as ``FILE:LINE: ...``."""
+
+    what = "strategy"
+    lead_with_first = True
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """A worker strategy loaded from YAML."""
+
+    name: str
+    description: str
+    release_after_nails: int
+    steps: tuple[Mapping[str, Any], ...]
+    final: tuple[Mapping[str, Any], ...]
+    path: str
+
+
+def _check_arg(name: str, arg: Any, places: Sequence[str] | None) -> str | None:
+    """What is wrong with the argument of step ``name`` (``.KEY: problem``), or None."""
+    if name in ("walk", "sidestep"):
+        route = arg if isinstance(arg, list) else [arg]
+        if not route or not all(isinstance(r, str) for r in route):
+            return f".{name}: a place name or a list of them, got {brief_repr(arg)}"
+        unknown = [r for r in route if places is not None and r not in places]
+        if unknown:
+            return f".{name}: unknown place {short(repr(unknown[0]))}; known: {', '.join(places or ())}"
+    elif name in ("pick", "present", "let_go", "place"):
+        if not isinstance(arg, Mapping) or arg.get("hand") not in ("right", "left"):
+            return f".{name}.hand: 'right' or 'left', got {brief_repr(arg)}"
+        if name == "pick" and arg.get("object") not in ("panel", "gun"):
+            return f".pick.object: 'panel' or 'gun', got {brief_repr(arg.get('object'))}"
+    elif name == "wait":
+        if not isinstance(arg, str) or arg not in CONDITIONS:
+            return f".wait: one of {', '.join(CONDITIONS)}, got {brief_repr(arg)}"
+    elif name == "nail":
+        if isinstance(arg, bool) or not isinstance(arg, int) or not 1 <= arg <= NAILS_PER_PANEL:
+            return f".nail: a count 1..{NAILS_PER_PANEL}, got {brief_repr(arg)}"
+    elif name == "pause":
+        if isinstance(arg, bool) or not isinstance(arg, (int, float)) or not (0 <= arg < math.inf):
+            return f".pause: seconds >= 0, got {brief_repr(arg)}"
+    return None
+
+
+def check_step(step: Any, where: str, line: int, places: Sequence[str] | None,
+               problems: Problems) -> Mapping[str, Any] | None:
+    """The step ``{name: argument}``, or None after adding its problem (at ``line``) to ``problems``."""
+    if not isinstance(step, Mapping) or len(step) != 1:
+        problems.note(line, f"{where}: a step is a one-key mapping ({', '.join(STEP_KEYS)}), got {brief_repr(step)}")
+        return None
+    (name, arg), = step.items()
+    if name not in STEP_KEYS:
+        problems.note(line, f"{where}: unknown step {short(repr(name))}; known: {', '.join(STEP_KEYS)}")
+        return None
+    wrong = _check_arg(name, arg, places)
+    if wrong is not None:
+        problems.note(line, where + wrong)
+        return None
+    return {name: arg}
+
+
+def _steps(data: Mapping[str, Any], key: str, places: Sequence[str] | None,
+           problems: Problems) -> tuple[Mapping[str, Any], ...]:
+    raw = data.get(key, [])
+    if not isinstance(raw, list) or (key == "steps" and not raw):
+        problems.note(line_of(data, key), "keys 'steps' (non-empty) and 'finally' must be lists of steps")
+        return ()
+    checked = [check_step(step, f"{key}[{i}]", line_of(raw, i), places, problems) for i, step in enumerate(raw)]
+    return tuple(step for step in checked if step is not None)
+
+
+def load_strategy(name_or_path: str | Path, places: Sequence[str] | None = None) -> Strategy:
+    """Load a strategy by shipped name or path; checks every step (and the places, when given) and raises
+    :class:`StrategyError` listing every problem at its line."""
+    path = resolve(name_or_path, package="sim", folder="strategies", what="strategy", error=StrategyError)
+    try:
+        data = load_yaml(path)
+    except YamlFileError as err:
+        raise StrategyError(path, [str(err)]) from err
+    problems = Problems(path)
+    if not isinstance(data, Mapping):
+        problems.note(1, "the top level must be a mapping")
+        problems.raise_if_any(StrategyError, in_line_order=True)
+    for key in ("name", "release_after_nails", "steps"):
+        if key not in data:
+            problems.note(line_of(data), f"missing key '{key}'")
+    name = data.get("name")
+    if "name" in data and (not isinstance(name, str) or not name):
+        problems.note(line_of(data, "name"), f"key 'name' must be a non-empty string, got {brief_repr(name)}")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        problems.note(line_of(data, "description"), f"key 'description' must be text, got {brief_repr(description)}")
+    release = data.get("release_after_nails")
+    if "release_after_nails" in data and (isinstance(release, bool) or not isinstance(release, int)
+                                          or not 1 <= release <= NAILS_PER_PANEL):
+        problems.note(line_of(data, "release_after_nails"),
+                      f"key 'release_after_nails' must be 1..{NAILS_PER_PANEL}, got {brief_repr(release)}")
+    steps = _steps(data, "steps", places, problems) if "steps" in data else ()
+    final = _steps(data, "finally", places, problems)
+    problems.raise_if_any(StrategyError, in_line_order=True)
+    return Strategy(str(name), str(description), release, steps, final, str(path))
