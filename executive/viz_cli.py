@@ -13,7 +13,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from executive.display import FORMATS, RENDERERS, picture_format
+from executive.picture import FORMATS, RENDERERS, writable
+from executive.timeline import TIMELINE_FORMATS
 
 SHIPPED_POLICY = ("panel_installation", "policy.yaml")
 
@@ -69,11 +70,7 @@ def _compile(model: Any, guards: Any) -> Any:
 
 
 def _check_output(path: str, allowed: tuple[str, ...] = FORMATS) -> Path:
-    picture_format(path, allowed)
-    target = Path(path)
-    if not target.parent.is_dir():
-        raise FileNotFoundError(f"cannot write {target}: no directory {target.parent}")
-    return target
+    return writable(path, allowed)[0]
 
 
 def _report(rendered: Any) -> None:
@@ -81,7 +78,7 @@ def _report(rendered: Any) -> None:
 
 
 def cmd_viz_tree(args: argparse.Namespace) -> int:
-    from executive import display
+    from executive.display import render_tree
 
     target = _check_output(args.output)
     model = _load_model(args.policy, args.model)
@@ -102,29 +99,29 @@ def cmd_viz_tree(args: argparse.Namespace) -> int:
         statuses = dict(tick.statuses)
         title += f" at t = {tick.t:g} s (decision {tick.decision}" + (f", active {tick.active})" if tick.active
                                                                           else ")")
-    _report(display.render_tree(root, target, statuses=statuses, title=title, renderer=args.renderer))
+    _report(render_tree(root, target, statuses=statuses, title=title, renderer=args.renderer))
     return 0
 
 
 def cmd_viz_esec(args: argparse.Namespace) -> int:
-    from executive import display
+    from executive.esec_picture import render_esec
 
     target = _check_output(args.output)
     model = _load_model(args.policy, args.model)
     guards = _load_guards(args.guards, model, args.no_guards, args.policy)
-    _report(display.render_esec(model, target, guards=guards, renderer=args.renderer))
+    _report(render_esec(model, target, guards=guards, renderer=args.renderer))
     return 0
 
 
 def cmd_viz_run(args: argparse.Namespace) -> int:
-    from executive import display
     from executive.runlog import read_runlog
+    from executive.timeline import render_run
 
-    target = _check_output(args.output, ("png", "svg"))
+    target = _check_output(args.output, TIMELINE_FORMATS)
     log = read_runlog(args.runlog)
     for warning in log.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    _report(display.render_run(log, target))
+    _report(render_run(log, target))
     return 0
 
 

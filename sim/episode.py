@@ -1,9 +1,10 @@
 """`Episode`: one run of the panel-installation task — physics, scene, robot, worker, semantics, perception, outcome.
 
-The world is built once per :class:`Episode` and saved; :meth:`Episode.reset` restores it (pitfall 12) and starts a
-subject. The episode advances in fixed physics steps (:meth:`step_physics`); before each step it moves the worker and
-calls the ``pre_step_hooks`` (where a controller steps its running skill, one skill step per physics step). At the
-monitor rate (the task's ``record_hz``) it checks safety (ISO/TS 15066 SSM), collisions and dropped panels.
+The world is built once per :class:`Episode` and saved; :meth:`Episode.reset` restores it (docs/sim-stack-notes.md,
+pitfall 12) and starts a subject. The episode advances in fixed physics steps (:meth:`step_physics`); before each
+step it moves the worker and calls the ``pre_step_hooks`` (where a controller steps its running skill, one skill step
+per physics step). At the monitor rate (the task's ``record_hz``) it checks safety (ISO/TS 15066 SSM), collisions and
+dropped panels.
 
 The API the demonstration recorder and the executive use::
 

@@ -2,8 +2,9 @@
 
 The camera rides on the tool (offset and pitch from the task's ``camera`` section: on a mast above and behind
 the cup, looking down onto the panel it holds and over it). In ``segmentation`` mode it renders a small
-TinyRenderer segmentation image and sees the bodies whose id appears in it (occlusion included, pitfall 13);
-``frustum`` mode tests the entities' bounding boxes against the view frustum (cheaper, no occlusion).
+TinyRenderer segmentation image and sees the bodies whose id appears in it (occlusion included;
+docs/sim-stack-notes.md, pitfall 13); ``frustum`` mode tests the entities' bounding boxes against the view frustum
+(cheaper, no occlusion).
 
 Nail heads (8 mm) are smaller than a pixel of the 64x48 proxy render, which stands in for a real camera of much
 higher resolution. A fired nail is therefore seen when its head projects inside the image and the rendered depth

@@ -50,7 +50,6 @@ class SimRobot:
         missing = [n for n in model.joint_names if n not in by_name]
         if missing:
             raise ValueError(f"{model.urdf_path}: joints {missing} of {model.yaml_path} not found")
-        self._links = links
         self._joints = [by_name[n] for n in model.joint_names]
         if model.tool_frame not in links or "suction_cup" not in links:
             raise ValueError(f"{model.urdf_path}: needs links {model.tool_frame!r} and 'suction_cup'")
@@ -147,12 +146,6 @@ class SimRobot:
     def set_effort_limit(self, joint: str, effort: float) -> None:
         """Change one joint's motor force limit (fault injection: a weak or blocked joint)."""
         self._forces[self.model.indices([joint])[0]] = float(effort)
-
-    def link_index(self, name: str) -> int:
-        """PyBullet link index of a URDF link."""
-        if name not in self._links:
-            raise KeyError(f"link {name!r} not in {self.model.urdf_path}; links: {', '.join(self._links)}")
-        return self._links[name]
 
     def _frame_of(self, body: int, link: int) -> tuple[Sequence[float], Sequence[float]]:
         if link < 0:

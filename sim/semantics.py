@@ -1,12 +1,12 @@
 """Ground-truth semantics from the simulation: the semantic graph and the monitored variables of each frame.
 
 * ``contact`` (spatial) between two entities when any of their bodies are within the task's contact tolerance
-  (``getClosestPoints``, which also sees static–static pairs that ``getContactPoints`` misses, pitfall 11, and
-  ignores collision filters, so objects a worker carries still touch). Static–static pairs are computed once;
-  other pairs are queried only when their bounding boxes (grown by the tolerance) overlap.
-  A fired nail is a body like any other: it is driven through the panel into the wall (its shank overlaps both),
-  so it is in ``contact`` with its panel and with the wall (and with anything else that touches it). Nails not yet
-  fired are parked out of the world and take part in nothing.
+  (``getClosestPoints``, which also sees static–static pairs that ``getContactPoints`` misses
+  (docs/sim-stack-notes.md, pitfall 11), and ignores collision filters, so objects a worker carries still touch).
+  Static–static pairs are computed once; other pairs are queried only when their bounding boxes (grown by the
+  tolerance) overlap. A fired nail is a body like any other: it is driven through the panel into the wall (its shank
+  overlaps both), so it is in ``contact`` with its panel and with the wall (and with anything else that touches it).
+  Nails not yet fired are parked out of the world and take part in nothing.
 * ``holding`` worker → object for every hand constraint of the worker.
 * ``attached`` robot → panel while the suction cup holds it.
 * ``fixed`` nail → panel and nail → wall for every fired nail.

@@ -1,13 +1,11 @@
 """Pictures of the world: PNG files of the scene and of the robot camera's view, and a recording replayed.
 
-PNGs are written by a tiny pure-Python writer (zlib + struct), so no imaging library is needed.
+PNGs are written by matplotlib (a dependency), through :func:`matplotlib.image.imsave`.
 """
 
 from __future__ import annotations
 
 import os
-import struct
-import zlib
 from pathlib import Path
 
 import numpy as np
@@ -17,18 +15,11 @@ from sim.episode import Episode
 
 
 def write_png(path: str | os.PathLike[str], image: np.ndarray) -> Path:
-    """Write an (h, w, 3) uint8 RGB image as PNG."""
-    img = np.ascontiguousarray(image[:, :, :3], dtype=np.uint8)
-    h, w, _ = img.shape
-    raw = b"".join(b"\x00" + img[y].tobytes() for y in range(h))
+    """Write an (h, w, 3) uint8 RGB image (a fourth channel is dropped) as PNG; returns the path."""
+    from matplotlib.image import imsave
 
-    def chunk(tag: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
-
-    png = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
-           + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
     out = Path(path)
-    out.write_bytes(png)
+    imsave(out, np.ascontiguousarray(image[:, :, :3], dtype=np.uint8), format="png")
     return out
 
 

@@ -8,11 +8,13 @@ import shutil
 from pathlib import Path
 from typing import Any
 
+import matplotlib.image
+import numpy as np
 import py_trees
 import pytest
 from py_trees.common import Status
 
-from executive import display
+from executive import display, esec_picture, timeline
 from executive.esec import ESECModel
 from executive.learning import learn_model
 from executive.policy import Policy, save_policy
@@ -100,6 +102,19 @@ def is_svg(path: Path) -> bool:
     return "<svg" in text and text.rstrip().endswith("</svg>")
 
 
+def pixels(path: Path) -> np.ndarray:
+    """The PNG's pixels decoded, (height, width, 3) integers 0..255; fails on a file that is not a PNG."""
+    assert path.read_bytes().startswith(PNG)
+    image = matplotlib.image.imread(path, format="png")
+    return np.round(image[:, :, :3] * 255).astype(int)
+
+
+def area(image: np.ndarray, colour: str) -> int:
+    """How many pixels are exactly ``colour`` (``#rrggbb``): a filled box of that colour is thousands."""
+    rgb = [int(colour[i: i + 2], 16) for i in (1, 3, 5)]
+    return int(np.all(image == rgb, axis=-1).sum())
+
+
 # ---------------------------------------------------------------------------------------------- the tree
 
 
@@ -108,8 +123,33 @@ def test_the_tree_as_png_and_svg(tmp_path: Path, renderer: str) -> None:
     png = display.render_tree(example_tree(), tmp_path / "tree.png", title="example", renderer=renderer)
     assert png.renderer == renderer
     assert png.path.read_bytes().startswith(PNG) and png.path.stat().st_size > 5000
+    image = pixels(png.path)
+    if renderer == "matplotlib":  # the layout's size (11.4 x 6.6 in) at 110 dpi
+        assert image.shape == (725, 1256, 3)
+    for kind in ("sequence", "selector", "guard", "skill", "condition", "action"):  # a filled box of each kind
+        assert area(image, display.KIND_COLOURS[kind]) > 500, kind
+    assert area(image, display.STATUS_COLOURS["RUNNING"]) == 0  # no statuses given
     svg = display.render_tree(example_tree(), tmp_path / "tree.svg", renderer=renderer)
     assert is_svg(svg.path)
+    text = svg.path.read_text(encoding="utf-8")
+    for label in ("wrc executive", "decided: grasp", "guard: separation", "position()", "slot = 2", "wait"):
+        assert label in text, label
+
+
+def test_the_tree_png_changes_with_its_input(tmp_path: Path) -> None:
+    plain = pixels(display.render_tree(example_tree(), tmp_path / "plain.png", renderer="matplotlib").path)
+    status = pixels(display.render_tree(example_tree(), tmp_path / "status.png", statuses=STATUSES,
+                                        renderer="matplotlib").path)
+    small = pixels(display.render_tree(py_trees.composites.Selector("act", memory=False, children=[leaf("wait")]),
+                                       tmp_path / "small.png", renderer="matplotlib").path)
+    assert plain.shape == (664, 1256, 3) and status.shape == (764, 1290, 3)  # status lines make boxes taller
+    assert small.shape[1] < plain.shape[1] and small.shape[0] < plain.shape[0]
+    for name in ("RUNNING", "SUCCESS", "FAILURE", "INVALID"):  # every node filled by its status, not its kind
+        assert area(status, display.STATUS_COLOURS[name]) > 5000, name
+        assert area(plain, display.STATUS_COLOURS[name]) < 100, name
+    for kind in ("sequence", "selector", "guard", "skill"):
+        assert area(status, display.KIND_COLOURS[kind]) == 0 < area(plain, display.KIND_COLOURS[kind]), kind
+    assert area(small, display.KIND_COLOURS["guard"]) < 1000 < area(small, display.KIND_COLOURS["selector"])  # swatch
 
 
 def test_auto_uses_graphviz_only_when_installed(tmp_path: Path) -> None:
@@ -185,16 +225,25 @@ def files(tmp_path: Path, panel_model: ESECModel) -> dict[str, Path]:
 
 @pytest.mark.parametrize("renderer", ["matplotlib", pytest.param("graphviz", marks=NO_GRAPHVIZ)])
 def test_the_esec_graph_as_png_and_svg(tmp_path: Path, panel_model: ESECModel, renderer: str) -> None:
-    png = display.render_esec(panel_model, tmp_path / "esec.png", renderer=renderer)
+    png = esec_picture.render_esec(panel_model, tmp_path / "esec.png", renderer=renderer)
     assert png.renderer == renderer and png.path.read_bytes().startswith(PNG)
-    svg = display.render_esec(panel_model, tmp_path / "esec.svg", renderer=renderer)
+    image = pixels(png.path)
+    if renderer == "matplotlib":  # 17 states in 3 snaking rows of 6
+        assert image.shape == (1249, 2206, 3)
+    assert area(image, "#d4e6f7") > 10000 and area(image, "#f5f5f5") > 10000  # robot's states, the others'
+    assert area(image, esec_picture.ROBOT_COLOUR) > 500 and area(image, esec_picture.WORKER_COLOUR) > 500  # arrows
+    svg = esec_picture.render_esec(panel_model, tmp_path / "esec.svg", renderer=renderer)
     assert is_svg(svg.path)
+    text = svg.path.read_text(encoding="utf-8")
+    assert "17 states, 16 transitions, 4 by the robot" in text
+    for label in ("s0", "s16", "grasp", "position", "release", "reposition"):
+        assert label in text, label
 
 
 def test_the_esec_graph_as_dot_highlights_robot_transitions(tmp_path: Path, panel_model: ESECModel) -> None:
-    text = display.render_esec(panel_model, tmp_path / "esec.dot").path.read_text(encoding="utf-8")
+    text = esec_picture.render_esec(panel_model, tmp_path / "esec.dot").path.read_text(encoding="utf-8")
     assert text.startswith("digraph esec {") and "layout=neato" in text
-    robot_edges = [line for line in text.splitlines() if "->" in line and display.ROBOT_COLOUR in line]
+    robot_edges = [line for line in text.splitlines() if "->" in line and esec_picture.ROBOT_COLOUR in line]
     other_edges = [line for line in text.splitlines() if "->" in line and "style=dashed" in line]
     assert len(robot_edges) == len(panel_model.robot_transitions) == 4
     assert len(other_edges) == len(panel_model.transitions) - 4
@@ -205,8 +254,8 @@ def test_the_esec_graph_as_dot_highlights_robot_transitions(tmp_path: Path, pane
 def test_relations_are_summarised() -> None:
     rels = [("fixed", f"nail_{i}", "panel_0") for i in range(4)] + [("contact", "panel_0", "robot"),
                                                                    ("fixed", "nail_7", "panel_0")]
-    assert display.relation_summary(rels) == ["contact(panel_0, robot)", "fixed({nail_0..3, nail_7}, panel_0)"]
-    assert display.relation_summary([("fixed", "nail_0", "wall"), ("fixed", "nail_1", "wall")]) == [
+    assert esec_picture.relation_summary(rels) == ["contact(panel_0, robot)", "fixed({nail_0..3, nail_7}, panel_0)"]
+    assert esec_picture.relation_summary([("fixed", "nail_0", "wall"), ("fixed", "nail_1", "wall")]) == [
         "fixed(nail_0..1, wall)"]
 
 
@@ -215,16 +264,26 @@ def test_relations_are_summarised() -> None:
 
 def test_the_run_timeline(tmp_path: Path, files: dict[str, Path]) -> None:
     log = read_runlog(files["runlog"])
-    png = display.render_run(log, tmp_path / "run.png")
+    png = timeline.render_run(log, tmp_path / "run.png")
     assert png.path.read_bytes().startswith(PNG) and png.path.stat().st_size > 10000
-    svg = display.render_run(log, tmp_path / "run.svg").path.read_text(encoding="utf-8")
+    image = pixels(png.path)
+    assert image.shape == (635, 1430, 3)  # 13 in wide; 5 lanes and the legends high, at 110 dpi
+    assert area(image, display.STATUS_COLOURS["SUCCESS"]) > 10000  # the guard's lane: true ...
+    assert area(image, display.STATUS_COLOURS["FAILURE"]) > 2000  # ... and false from t = 2 to 2.5 s
+    safe = tmp_path / "safe.jsonl"
+    safe.write_text(files["runlog"].read_text(encoding="utf-8").replace('{"separation": false}',
+                                                                        '{"separation": true}'), encoding="utf-8")
+    never_false = pixels(timeline.render_run(read_runlog(safe), tmp_path / "safe.png").path)
+    assert never_false.shape == image.shape and (never_false != image).any(axis=-1).sum() > 1000
+    assert area(never_false, display.STATUS_COLOURS["FAILURE"]) == 0
+    svg = timeline.render_run(log, tmp_path / "run.svg").path.read_text(encoding="utf-8")
     assert "position halted: guard separation false" in svg  # the cause of the wait, in the legend
     assert "the worker acts here" in svg and "success: panel installed" in svg
 
 
 def test_a_timeline_is_not_dot(tmp_path: Path, files: dict[str, Path]) -> None:
     with pytest.raises(ValueError, match=r"run.dot: expected a file name ending in .png, .svg, found '.dot'"):
-        display.render_run(read_runlog(files["runlog"]), tmp_path / "run.dot")
+        timeline.render_run(read_runlog(files["runlog"]), tmp_path / "run.dot")
 
 
 # ----------------------------------------------------------------------------------------- bad inputs
@@ -269,14 +328,33 @@ def test_wrc_viz_tree_with_statuses_from_a_run_log(tmp_path: Path, files: dict[s
     assert run(["viz", "tree", str(files["policy"]), "--guards", str(files["guards"]), "-o", str(png),
                 "--renderer", "matplotlib"]) == 0
     assert png.read_bytes().startswith(PNG)
+    guarded = pixels(png)
+    unguarded_png = tmp_path / "unguarded.png"
+    assert run(["viz", "tree", str(files["policy"]), "--no-guards", "-o", str(unguarded_png),
+                "--renderer", "matplotlib"]) == 0
+    unguarded = pixels(unguarded_png)
+    assert area(guarded, display.KIND_COLOURS["guard"]) > 5000
+    assert area(unguarded, display.KIND_COLOURS["guard"]) < 1000  # only the legend's swatch
+    assert area(guarded, display.KIND_COLOURS["skill"]) > 5000 and area(unguarded, display.KIND_COLOURS["skill"]) > 5000
+    assert guarded.shape[0] > unguarded.shape[0]  # the guards are a level of their own
 
 
 def test_wrc_viz_esec_and_run(tmp_path: Path, files: dict[str, Path]) -> None:
     assert run(["viz", "esec", str(files["policy"]), "--guards", str(files["guards"]), "-o",
                 str(tmp_path / "esec.svg"), "--renderer", "matplotlib"]) == 0
     assert is_svg(tmp_path / "esec.svg")
+    assert "[separation]" in (tmp_path / "esec.svg").read_text(encoding="utf-8")  # the guards of a transition
+    for guards, name in ((["--guards", str(files["guards"])], "guarded.png"), (["--no-guards"], "unguarded.png")):
+        assert run(["viz", "esec", str(files["policy"]), *guards, "-o", str(tmp_path / name),
+                    "--renderer", "matplotlib"]) == 0
+    guarded, unguarded = pixels(tmp_path / "guarded.png"), pixels(tmp_path / "unguarded.png")
+    assert guarded.shape == unguarded.shape == (1249, 2206, 3)
+    # the robot's transitions are labelled with their guards, in the robot's colour
+    assert area(guarded, esec_picture.ROBOT_COLOUR) > area(unguarded, esec_picture.ROBOT_COLOUR) + 200
     assert run(["viz", "run", str(files["runlog"]), "-o", str(tmp_path / "run.png")]) == 0
     assert (tmp_path / "run.png").read_bytes().startswith(PNG)
+    drawn = timeline.render_run(read_runlog(files["runlog"]), tmp_path / "direct.png")
+    assert np.array_equal(pixels(tmp_path / "run.png"), pixels(drawn.path))  # the timeline of that log
 
 
 def test_wrc_viz_bad_inputs(tmp_path: Path, files: dict[str, Path]) -> None:

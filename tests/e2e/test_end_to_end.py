@@ -53,15 +53,39 @@ def test_the_same_subject_gets_the_panel_installed(learned: Path, one_panel: Epi
     assert any(r["kind"] == "tick" and r["decision"] == "grasp" for r in records)
 
 
-@pytest.mark.parametrize("strategy", ["panel_and_gun", "two_then_two"])
-def test_another_strategy_is_served_or_waited_for_safely(learned: Path, one_panel: Episode, strategy: str) -> None:
+@pytest.mark.parametrize(
+    ("strategy", "reason", "started", "nails"),
+    [
+        # The worker brings the panel and the nail gun at once: the learned order still fits, the panel goes up.
+        ("panel_and_gun", "success", ["grasp", "position", "release", "reposition"], 4),
+        # The worker fires two nails and then waits for the robot to let go. The policy was learned from a worker who
+        # fired all four first: what the robot sees then matches the learned states before and at the release (s12,
+        # s13, s14), which map to different behaviours, so it waits. Both wait until the time runs out: a deadlock,
+        # but a safe one.
+        ("two_then_two", "timeout", ["grasp", "position"], 2),
+    ],
+)
+def test_another_strategy_is_served_or_waited_for_safely(learned: Path, one_panel: Episode, tmp_path: Path,
+                                                         strategy: str, reason: str, started: list[str],
+                                                         nails: int) -> None:
     compiled = compile_for(learned, GUARDS, None)
-    result = run_episode(compiled, subject=Subject.draw(1, 3, strategy).plain(), seed=3, episode=one_panel)
+    log = tmp_path / "run.jsonl"
+    result = run_episode(compiled, subject=Subject.draw(1, 3, strategy).plain(), seed=3, episode=one_panel,
+                         log_path=log)
     assert result.outcome["safety_violations"] == 0
     assert result.outcome["reason"] in ("success", "timeout"), result.outcome
+    assert result.outcome["reason"] == reason and result.success == (reason == "success"), result.outcome
+    assert [e["behaviour"] for e in result.events if e["event"] == "skill_started"] == started
+    assert events(result).count("skill_succeeded") == len(started)
+    (panel,) = result.outcome["panels"]
+    assert panel["nails"] == nails and panel["ok"] == (reason == "success"), panel
     if result.outcome["reason"] == "timeout":
         # Never an unsafe or failed motion: the robot waited.
         assert "skill_failed" not in events(result)
+        assert result.outcome["worker"] == "waiting: robot_released"
+        last = [json.loads(line) for line in log.read_text().splitlines()][-2]
+        assert last["kind"] == "tick" and last["decision"] == "wait", last
+        assert last["note"] == "candidates map to different behaviours" and last["static"] == ["s12", "s13", "s14"]
 
 
 def test_four_panels_with_a_policy_learned_on_one(learned: Path) -> None:
