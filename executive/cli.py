@@ -1,154 +1,68 @@
 """The ``wrc`` command line: one parser, one sub-command per job.
 
+The commands are not listed here: each registers through the ``wrc.commands`` entry-point group (``pyproject.toml``;
+see :mod:`executive.commands`), the way skills do through ``wrc.skills``. Building the parser imports only the light
+registration functions; a command's handler imports what it needs when it runs. An entry point that cannot be
+loaded (a missing dependency) still appears in the help, marked unavailable, and running it says what is missing.
+
 Errors in what a user gave (files, names, options) exit with status 2 and a message, never a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
-import json
+import importlib.metadata as metadata
 import sys
-from collections.abc import Callable, Sequence
-from pathlib import Path
-from typing import Any
+from collections.abc import Iterable, Sequence
 
 from executive import __version__
+from executive.commands import Handler, UsageError, missing
 
+__all__ = ["GROUP", "USER_ERRORS", "UsageError", "build_parser", "command_entry_points", "main"]
 
-class UsageError(Exception):
-    """A user-facing error: printed without a traceback."""
-
-
+GROUP = "wrc.commands"
+"""The entry-point group of the commands: name = the command, value = ``module:add`` (``add(subparsers)``)."""
+HELP_ORDER = ("learn", "inspect", "decide", "skills", "guards", "record", "snapshot", "run", "experiment", "viz",
+              "export")
+"""The order of the help's command list, from learning to running to pictures; other commands follow by name."""
 USER_ERRORS: tuple[type[BaseException], ...] = (UsageError, ValueError, FileNotFoundError, KeyError, OSError)
 
 
-# ------------------------------------------------------------------------------------------------ learning
+def command_entry_points(entry_points: Iterable[metadata.EntryPoint] | None = None) -> list[metadata.EntryPoint]:
+    """The command entry points (default: the ``wrc.commands`` group installed), one per name, in help order."""
+    eps: dict[str, metadata.EntryPoint] = {}
+    for ep in metadata.entry_points(group=GROUP) if entry_points is None else entry_points:
+        eps.setdefault(ep.name, ep)
+    rank = {name: i for i, name in enumerate(HELP_ORDER)}
+    return sorted(eps.values(), key=lambda ep: (rank.get(ep.name, len(rank)), ep.name))
 
 
-def _cmd_learn(args: argparse.Namespace) -> int:
-    from executive.learning import learn
-    from executive.policy import save_policy
+def _unavailable(name: str, error: UsageError) -> Handler:
+    """The handler of a command whose entry point failed to load: it says why."""
 
-    policy, reports = learn(args.recordings, flicker_window=args.flicker)
-    for report in reports:
-        for warning in report.warnings:
-            print(f"warning: {warning}", file=sys.stderr)
-    save_policy(policy, args.output)
-    for model in policy.models:
-        print(
-            f"{model.name}: {len(model.states)} states, {len(model.transitions)} transitions, "
-            f"robot behaviours: {', '.join(model.behaviours) or 'none'}"
-        )
-    print(f"wrote {args.output}")
-    return 0
+    def run(args: argparse.Namespace) -> int:
+        raise error
+
+    run.__qualname__ = run.__name__ = f"unavailable[{name}]"
+    return run
 
 
-def _inspect_summary(path: str) -> dict[str, Any]:
-    from executive.policy import load_policy
-
-    policy = load_policy(path)
-    models = []
-    for m in policy.models:
-        models.append(
-            {
-                "name": m.name,
-                "states": len(m.states),
-                "transitions": len(m.transitions),
-                "robot_transitions": len(m.robot_transitions),
-                "behaviours": m.behaviours,
-                "initial": m.initial,
-                "final": m.final,
-            }
-        )
-    first = models[0]
-    return {**first, "models": models}
+def _add_unavailable(sub: argparse._SubParsersAction, ep: metadata.EntryPoint,  # type: ignore[type-arg]
+                     err: Exception) -> None:
+    """List a command whose entry point cannot be loaded; running it (with any arguments) prints the reason."""
+    module = err.name if isinstance(err, ModuleNotFoundError) and err.name else None
+    if isinstance(err, ImportError):
+        error = missing(ep.value, err)
+    else:
+        error = UsageError(f"this command cannot be loaded (entry point {ep.name} = {ep.value}): "
+                           f"{type(err).__name__}: {err}")
+    why = f"needs the module {module!r}, which is not installed" if module else f"{type(err).__name__}: {err}"
+    p = sub.add_parser(ep.name, help=f"(unavailable: {why})", add_help=False)
+    p.set_defaults(func=_unavailable(ep.name, error), unavailable_command=True)
 
 
-def _cmd_inspect(args: argparse.Namespace) -> int:
-    from executive.policy import load_policy
-
-    summary = _inspect_summary(args.policy)
-    if args.json:
-        print(json.dumps(summary))
-        return 0
-    policy = load_policy(args.policy)
-    for m in policy.models:
-        print(f"model {m.name} (task {m.task}, robot {m.robot}, learned from {m.source})")
-        print(f"  {len(m.states)} states, {len(m.transitions)} transitions ({len(m.robot_transitions)} by the robot)")
-        print(f"  behaviours: {', '.join(m.behaviours) or 'none'}")
-        for t in m.robot_transitions:
-            added = m.states[t.target].graph.relations - m.states[t.source].graph.relations
-            removed = m.states[t.source].graph.relations - m.states[t.target].graph.relations
-            change = ", ".join([f"+{r}({a},{b})" for r, a, b in sorted(added)] + [f"-{r}({a},{b})" for r, a, b in sorted(removed)])
-            print(f"  {t.id}: {t.source} --{t.behaviour}--> {t.target}   [{change}]")
-    return 0
-
-
-def _load_observability(path: str | None, relation_types: Sequence[str]) -> Any:
-    from executive.observability import Observability, load_observability
-
-    if path is None:
-        default = _default_perception()
-        return load_observability(default) if default else Observability.everything(relation_types)
-    return load_observability(path)
-
-
-def _default_perception() -> str | None:
-    from importlib import resources
-
-    candidate = resources.files("policies") / "panel_installation" / "perception.yaml"
-    return str(candidate) if candidate.is_file() else None
-
-
-def _cmd_decide(args: argparse.Namespace) -> int:
-    from executive.matching import DecisionMaker, Observation
-    from executive.policy import load_policy
-    from executive.recording import read_recording
-
-    policy = load_policy(args.policy)
-    model = policy.model(args.model)
-    recording = read_recording(args.observations)
-    for warning in recording.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
-    observability = _load_observability(args.perception, list(model.vocabulary.relation_kinds))
-    maker = DecisionMaker(model, observability)
-    vocab = recording.header.vocabulary
-    for frame in recording.frames:
-        obs = Observation.build(frame.t, frame.relations, vocab, observability, frame.observed)
-        decision = maker.decide(obs)
-        if args.json:
-            print(json.dumps(decision.to_json()))
-        elif decision.keyframe or not args.changes_only:
-            cands = ", ".join(decision.dynamic) or "-"
-            print(f"t={frame.t:8.3f}  static [{', '.join(decision.static)}]  dynamic [{cands}]  -> {decision.behaviour}"
-                  + (f"   ({decision.note})" if decision.note else ""))
-    return 0
-
-
-# ------------------------------------------------------------------------------------------------ skills
-
-
-def _cmd_skills(args: argparse.Namespace) -> int:
-    from skills import registry
-
-    for name, description in registry.describe():
-        print(f"{name:<16} {description}")
-    return 0
-
-
-# ------------------------------------------------------------------------------------------------ parser
-
-
-def _optional(module: str, function: str) -> Callable[..., Any] | None:
-    """A parser hook from a module that may not be there (the sim's commands need PyBullet)."""
-    try:
-        return getattr(importlib.import_module(module), function)  # type: ignore[no-any-return]
-    except (ImportError, AttributeError):
-        return None
-
-
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(entry_points: Iterable[metadata.EntryPoint] | None = None) -> argparse.ArgumentParser:
+    """The ``wrc`` parser with every command of ``entry_points`` (default: the installed ``wrc.commands``)."""
     parser = argparse.ArgumentParser(
         prog="wrc",
         description="Learn worker-robot collaboration policies from demonstrations and run them as behaviour trees.",
@@ -156,47 +70,27 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"wrc-executive {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-
-    p = sub.add_parser("learn", help="learn an ESEC policy from one or more recordings")
-    p.add_argument("recordings", nargs="+", help="recordings (wrc-demo/1 JSON Lines)")
-    p.add_argument("-o", "--output", required=True, help="policy file to write (YAML)")
-    p.add_argument("--flicker", type=float, default=0.25, metavar="SECONDS",
-                   help="relation changes reverting within this time are flicker (default 0.25)")
-    p.set_defaults(func=_cmd_learn)
-
-    p = sub.add_parser("inspect", help="summarise a policy")
-    p.add_argument("policy")
-    p.add_argument("--json", action="store_true", help="machine-readable summary")
-    p.set_defaults(func=_cmd_inspect)
-
-    p = sub.add_parser("decide", help="replay observations against a policy: what would the robot do, and why")
-    p.add_argument("policy")
-    p.add_argument("observations", help="a recording-format file: header, then frame records (optional 'observed')")
-    p.add_argument("--perception", help="YAML listing the perceptible relations (default: the shipped one)")
-    p.add_argument("--model", help="which model of the policy (default: the first)")
-    p.add_argument("--json", action="store_true", help="one JSON line per frame")
-    p.add_argument("--changes-only", action="store_true", help="print only frames where the observation changed")
-    p.set_defaults(func=_cmd_decide)
-
-    p = sub.add_parser("skills", help="list the registered robot skills")
-    p.set_defaults(func=_cmd_skills)
-
-    for module, function in (
-        ("executive.commands.guards", "add_parser"),
-        ("sim.cli_commands", "add_parsers"),
-        ("sim.run", "add_parsers"),
-        ("sim.experiment.cli", "add_parsers"),
-        ("executive.viz_cli", "add_parsers"),
-    ):
-        hook = _optional(module, function)
-        if hook is not None:
-            hook(sub)
+    for ep in command_entry_points(entry_points):
+        try:
+            add = ep.load()
+        except Exception as err:  # noqa: BLE001 - a command that cannot load is listed and explains itself
+            _add_unavailable(sub, ep, err)
+            continue
+        add(sub)
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def main(argv: Sequence[str] | None = None, *, entry_points: Iterable[metadata.EntryPoint] | None = None) -> int:
+    """Run ``wrc`` with ``argv`` (default: the process's arguments); returns the exit status."""
+    eps = command_entry_points(entry_points)
+    if not eps:
+        print(f"wrc: error: no commands are registered (entry-point group {GROUP}); is wrc-executive installed? "
+              "(pip install -e .)", file=sys.stderr)
+        return 2
+    parser = build_parser(eps)
+    args, extra = parser.parse_known_args(argv)
+    if extra and not getattr(args, "unavailable_command", False):
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:

@@ -8,6 +8,13 @@ fails naming what was looked for and every shipped name::
     # -> .../sim/tasks/panels.yaml
     resolve("r2d2", package="robot_models", pattern="{name}/robot.yaml", what="robot model", error=RobotModelError)
     # RobotModelError: unknown robot model 'r2d2'; known: mobile_manipulator (or pass a path to a YAML)
+
+A policy's defaults are found by one rule too (:func:`policy_default`), used by ``wrc run``, ``viz``, ``export`` and
+``decide``: a policy's ``guards.yaml`` and ``perception.yaml`` are the ones beside the policy file, else those of
+the folder of the ``policies`` package shipped for the policy's task (:func:`shipped_folder`)::
+
+    policy_default("out/policy.yaml", "wall_panels", "guards.yaml")
+    # -> out/guards.yaml if there is one, else .../policies/panel_installation/guards.yaml
 """
 
 from __future__ import annotations
@@ -71,3 +78,63 @@ def resolve(name_or_path: str | os.PathLike[str], *, package: str, folder: str =
         known = ", ".join(shipped_names(package, folder, pattern))
         raise error(name, [f"unknown {what} {short(repr(name))}; known: {known} (or pass a path to a YAML)"])
     return Path(str(candidate)).resolve()
+
+
+# ------------------------------------------------------------------------------------------------ policies
+
+POLICIES = "policies"
+"""The package of shipped policies: a folder each, holding ``policy.yaml`` and the ``guards.yaml`` and
+``perception.yaml`` that go with it."""
+POLICY_FILE = "{name}/policy.yaml"
+
+
+def shipped_policies() -> list[str]:
+    """The folders of the ``policies`` package that ship a ``policy.yaml``, sorted."""
+    return shipped_names(POLICIES, pattern=POLICY_FILE)
+
+
+def shipped_policy() -> Path:
+    """The default policy: the ``policy.yaml`` of the one folder of the ``policies`` package that ships one; raises
+    ``FileNotFoundError`` when there is none, or several (a policy must then be given)."""
+    names = shipped_policies()
+    if len(names) != 1:
+        found = f"several ({', '.join(names)})" if names else "none"
+        raise FileNotFoundError(f"no default policy: the {POLICIES} package ships {found}; give a policy file "
+                                "(wrc learn RECORDING -o POLICY)")
+    return Path(str(_root(POLICIES, "").joinpath(POLICY_FILE.format(name=names[0]))))
+
+
+def _tasks_of(folder: str) -> frozenset[str]:
+    """The tasks of the models in a shipped folder's ``policy.yaml``."""
+    from executive.yamlfile import load_yaml  # noqa: PLC0415 - read only when a task's folder is looked for
+
+    path = _root(POLICIES, "").joinpath(POLICY_FILE.format(name=folder))
+    data = load_yaml(str(path))
+    models = data.get("models") if isinstance(data, dict) else None
+    if not isinstance(models, list):
+        return frozenset()
+    return frozenset(m["task"] for m in models if isinstance(m, dict) and isinstance(m.get("task"), str))
+
+
+def shipped_folder(task: str) -> str | None:
+    """The folder of the ``policies`` package shipped for ``task``: the one named ``task``, else the one whose
+    ``policy.yaml`` was learned for that task (its models' ``task``); None when no folder is."""
+    names = shipped_policies()
+    if task in names:
+        return task
+    return next((name for name in names if task in _tasks_of(name)), None)
+
+
+def policy_default(policy: str | os.PathLike[str] | None, task: str, filename: str) -> Path | None:
+    """The default ``filename`` (``guards.yaml``, ``perception.yaml``) of a policy, by the one rule every command
+    follows: the file beside the policy file, else the one in the folder shipped for the policy's task
+    (:func:`shipped_folder`); None when neither exists. ``policy=None`` is the default policy
+    (:func:`shipped_policy`)."""
+    beside = (Path(policy) if policy is not None else shipped_policy()).with_name(filename)
+    if is_file(beside):
+        return beside
+    folder = shipped_folder(task)
+    if folder is None:
+        return None
+    candidate = _root(POLICIES, folder).joinpath(filename)
+    return Path(str(candidate)) if _exists(candidate) else None

@@ -77,6 +77,10 @@ class ESECModel:
     initial: str
     final: str
     source: str
+    sources: tuple[str, ...] = ()
+    """Every recording the model was learned from (empty: just ``source``)."""
+    finals: tuple[str, ...] = ()
+    """The last state of each demonstration (empty: just ``final``)."""
 
     @property
     def behaviours(self) -> list[str]:
@@ -91,6 +95,10 @@ class ESECModel:
     def robot_transitions(self) -> list[Transition]:
         """The robot's behavioural policy {t_r}."""
         return [t for t in self.transitions if t.is_robot]
+
+    @property
+    def final_states(self) -> tuple[str, ...]:
+        return self.finals or (self.final,)
 
     def transitions_from(self, state_id: str) -> list[Transition]:
         return [t for t in self.transitions if t.source == state_id]

@@ -327,9 +327,21 @@ def load_policy(path: str | os.PathLike[str]) -> Policy:
     return Policy(models, path_str)
 
 
-def schema_from_policy(path: str | os.PathLike[str]) -> Any:
+def guard_schema(model: ESECModel) -> GuardSchema:
+    """What guards may speak of for this model: its variables, entity and relation types, behaviours, transitions."""
+    from executive.guards import GuardSchema
+
+    return GuardSchema(
+        variables=dict(model.variables),
+        entity_types=model.entity_types(),
+        relation_types=dict(model.vocabulary.relation_kinds),
+        behaviours=set(model.behaviours),
+        transitions={t.id for t in model.transitions},
+    )
+
+
+def schema_from_policy(path: str | os.PathLike[str]) -> GuardSchema:
     """What guards may speak of for a policy file: the union over its models (a ``GuardSchema``)."""
-    from executive.compiler import guard_schema
     from executive.guards import GuardSchema
 
     schemas = [guard_schema(m) for m in load_policy(path).models]

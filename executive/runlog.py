@@ -20,6 +20,7 @@ recording reader. A truncated last line (the run was interrupted) is a warning a
 from __future__ import annotations
 
 import bisect
+import enum
 import json
 import os
 from collections.abc import Mapping
@@ -31,9 +32,33 @@ from executive.problems import FileProblems, Problems
 from executive.recording import TimedRecords, _is_number
 
 FORMAT = "wrc-run/1"
+"""The ``format`` of a run log's header (the runtime writes it, :func:`read_runlog` checks it)."""
 STATUSES = ("RUNNING", "SUCCESS", "FAILURE", "INVALID")
 """The py_trees statuses a tick record may give a node."""
-EVENTS = ("skill_started", "skill_resumed", "skill_succeeded", "skill_failed", "skill_halted", "guard_false")
+
+
+class EventName(str, enum.Enum):
+    """The ``event`` of an event record: what happened to a behaviour or a guard at that tick.
+
+    A member is a ``str`` and equals its value (``EventName.SKILL_STARTED == "skill_started"``), so records read
+    from JSON compare with the members directly.
+    """
+
+    SKILL_STARTED = "skill_started"
+    """A behaviour's skill took the robot."""
+    SKILL_RESUMED = "skill_resumed"
+    """A halted behaviour started again once its guards held again."""
+    SKILL_SUCCEEDED = "skill_succeeded"
+    """The skill reported SUCCESS."""
+    SKILL_FAILED = "skill_failed"
+    """The skill reported FAILURE."""
+    SKILL_HALTED = "skill_halted"
+    """The running skill was stopped (its node was interrupted) and brakes to rest."""
+    GUARD_FALSE = "guard_false"
+    """A guard of the running behaviour turned false (the detail says which and why); the behaviour is halted."""
+
+
+EVENTS = tuple(event.value for event in EventName)
 """The events the pictures know; other event names are read and kept, and drawn as plain marks."""
 
 
@@ -80,7 +105,9 @@ class Event:
 
 
 @dataclass(frozen=True)
-class Outcome:
+class RunOutcome:
+    """The run log's ``outcome`` record: how the run ended (``sim.outcome.Outcome`` is what an episode returns)."""
+
     t: float
     success: bool
     reason: str
@@ -90,11 +117,13 @@ class Outcome:
 
 @dataclass(frozen=True)
 class RunLog:
+    """A run log as read by :func:`read_runlog` (the runtime writes one with ``executive.runtime.RunLogWriter``)."""
+
     path: str
     header: RunHeader
     ticks: list[Tick]
     events: list[Event]
-    outcome: Outcome | None
+    outcome: RunOutcome | None
     others: list[dict[str, Any]]
     """Records of other kinds, kept as read."""
     warnings: list[str]
@@ -217,7 +246,7 @@ def _parse_event(rec: Mapping[str, Any], t: float, line: int, problems: Problems
     return Event(t, name, behaviour, detail or "", line)
 
 
-def _parse_outcome(rec: Mapping[str, Any], t: float, line: int, problems: Problems) -> Outcome | None:
+def _parse_outcome(rec: Mapping[str, Any], t: float, line: int, problems: Problems) -> RunOutcome | None:
     n = len(problems.items)
     success = rec.get("success")
     if not isinstance(success, bool):
@@ -228,7 +257,7 @@ def _parse_outcome(rec: Mapping[str, Any], t: float, line: int, problems: Proble
     if len(problems.items) > n:
         return None
     extra = {k: v for k, v in rec.items() if k not in ("kind", "t", "success", "reason")}
-    return Outcome(t, bool(success), reason or "", line, extra)
+    return RunOutcome(t, bool(success), reason or "", line, extra)
 
 
 def read_runlog(path: str | os.PathLike[str]) -> RunLog:
@@ -242,7 +271,7 @@ def read_runlog(path: str | os.PathLike[str]) -> RunLog:
     problems = reader.problems
     ticks: list[Tick] = []
     events: list[Event] = []
-    outcome: Outcome | None = None
+    outcome: RunOutcome | None = None
     others: list[dict[str, Any]] = []
     for number, rec, kind, t in reader:
         if kind == "tick":

@@ -1,7 +1,8 @@
 """The runtime loop: tick the compiled tree at a fixed rate, step the skills every control cycle, log each tick.
 
 The loop knows nothing of any simulator: it drives a :class:`World` (the simulator implements it, a real robot's
-driver could too) and writes a run log (JSON Lines, ``wrc-run/1``)::
+driver could too) and writes a run log with :class:`RunLogWriter` (JSON Lines, ``wrc-run/1``; the format, its event
+names and its reader are :mod:`executive.runlog`)::
 
     {"kind": "runlog", "format": "wrc-run/1", ...}                 first line: what ran
     {"kind": "tick", "t": ..., "observed": [...], "relations": [...], "static": [...], "dynamic": [...],
@@ -24,8 +25,10 @@ from py_trees.common import Status
 
 from executive.compiler import CompiledPolicy
 from executive.matching import Observation
+from executive.runlog import FORMAT, EventName
 
-RUNLOG_FORMAT = "wrc-run/1"
+STARTS = (EventName.SKILL_STARTED, EventName.SKILL_RESUMED)
+"""The events after which the world is told a behaviour started (``World.behaviour_started``)."""
 
 
 class World(Protocol):
@@ -87,7 +90,7 @@ class SkillDriver:
             self.current = None
 
 
-class RunLog:
+class RunLogWriter:
     """Appends run-log records, flushing each (a crash keeps everything up to it).
 
     Args:
@@ -100,7 +103,7 @@ class RunLog:
                  **header: Any) -> None:
         self._file: IO[str] | None = open(path, "w", encoding="utf-8") if path is not None else None
         self._sink = sink
-        self.write({"kind": "runlog", "format": RUNLOG_FORMAT, **header})
+        self.write({"kind": "runlog", "format": FORMAT, **header})
 
     def write(self, record: Mapping[str, Any]) -> None:
         if self._sink is not None:
@@ -134,7 +137,7 @@ class Runtime:
     """Runs a compiled policy in a world: tree at ``tick_hz``, skills at the world's control rate."""
 
     def __init__(self, compiled: CompiledPolicy, world: World, *, tick_hz: float = 30.0,
-                 log: RunLog | None = None, on_tick: Callable[[Runtime], None] | None = None,
+                 log: RunLogWriter | None = None, on_tick: Callable[[Runtime], None] | None = None,
                  skill_factory: Callable[[str, str], Any] | None = None) -> None:
         if tick_hz <= 0:
             raise ValueError(f"tick rate must be positive, got {tick_hz}")
@@ -142,7 +145,7 @@ class Runtime:
         self.world = world
         self.tick_hz = tick_hz
         self.steps_per_tick = max(1, int(round(1.0 / (tick_hz * world.control_period))))
-        self.log = log or RunLog(None)
+        self.log = log or RunLogWriter(None)
         self.on_tick = on_tick
         self.driver = SkillDriver()
         self.ticks = 0
@@ -182,7 +185,7 @@ class Runtime:
         notify = getattr(self.world, "behaviour_started", None)
         for event in ctx.events[self._logged_events:]:
             self.log.write(event)
-            if notify is not None and event["event"] in ("skill_started", "skill_resumed"):
+            if notify is not None and event["event"] in STARTS:
                 notify(event["behaviour"])
         self._logged_events = len(ctx.events)
         if self.on_tick is not None:

@@ -1,11 +1,10 @@
-"""The ``wrc record`` and ``wrc snapshot`` sub-commands (wired into ``executive.cli`` by :func:`add_parsers`)."""
+"""The handlers of ``wrc record`` and ``wrc snapshot`` (their options: ``sim.commands``, which registers them)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
 
 from sim.episode import Episode
 from sim.operator import InteractiveOperator, ScriptedOperator
@@ -15,40 +14,10 @@ from sim.run import check_strategy
 from sim.worker import Subject
 
 
-def add_parsers(subparsers: Any) -> None:
-    """Add ``record`` and ``snapshot`` to an argparse sub-parser set."""
-    rec = subparsers.add_parser("record", help="record a simulated demonstration (wrc-demo/1 JSON Lines)")
-    rec.add_argument("--subject", type=int, default=0, help="subject index (its human variety is drawn from it)")
-    rec.add_argument("--strategy", metavar="NAME|PATH",
-                     help="override the subject's strategy: a shipped name (panel_first, panel_and_gun, "
-                          "two_then_two) or a strategy YAML")
-    rec.add_argument("--panels", type=int, help="number of panels (1..4; default: the task's)")
-    rec.add_argument("--seed", type=int, default=0, help="seed of the episode's randomness")
-    rec.add_argument("--task", default="panels", help="task name or YAML path")
-    rec.add_argument("-o", "--output", required=True, help="recording to write (.jsonl)")
-    rec.add_argument("--interactive", action="store_true",
-                     help="you are the operator: type g (grasp), p (position), r (release), b (reposition), q + Enter")
-    rec.add_argument("--gui", action="store_true", help="open the PyBullet GUI")
-    rec.add_argument("--no-observation", action="store_true", help="do not record the robot's observations")
-    rec.add_argument("--perception", choices=("segmentation", "frustum"), help="camera model")
-    rec.add_argument("--noise", type=float, nargs=2, metavar=("MISS", "FALSE"), help="perception error rates")
-    rec.add_argument("--plain", action="store_true", help="a clean subject: no rollback, mistake or hesitation")
-    rec.set_defaults(func=record_main)
-    snap = subparsers.add_parser("snapshot", help="render the scene and the robot camera's view to PNG")
-    snap.add_argument("-o", "--output", default="scene.png", help="scene picture (PNG)")
-    snap.add_argument("--camera-view", help="also write the robot camera's view (PNG)")
-    snap.add_argument("--panels", type=int, help="number of panels")
-    snap.add_argument("--task", default="panels", help="task name or YAML path")
-    snap.add_argument("--replay", help="re-run a recording (its subject and seed) and write PNG frames")
-    snap.add_argument("--frames", default="frames", help="folder for --replay frames")
-    snap.add_argument("--every", type=float, default=2.0, help="seconds of sim time between --replay frames")
-    snap.set_defaults(func=snapshot_main)
-
-
 def record_main(args: argparse.Namespace) -> int:
     """Record one demonstration; prints the outcome. Exit code 0 when recorded (whatever the outcome)."""
     noise = Noise(*args.noise) if args.noise else None
-    with Episode(args.task, panels=args.panels, gui=args.gui, perception=args.perception, noise=noise) as episode:
+    with Episode(args.task, panels=args.panels, gui=args.gui, perception=args.camera, noise=noise) as episode:
         subject = Subject.draw(args.subject, args.seed, check_strategy(args.strategy, args.task))
         if args.plain:
             subject = subject.plain()
@@ -97,15 +66,3 @@ def snapshot_main(args: argparse.Namespace) -> int:
         if args.camera_view:
             print(snapshot.write_png(args.camera_view, snapshot.camera_image(episode)))
     return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry (``python -m sim.cli_commands record ...``) until ``wrc`` wires these in."""
-    parser = argparse.ArgumentParser(prog="wrc")
-    add_parsers(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    return int(args.func(args))
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -14,7 +14,7 @@ The API the demonstration recorder and the executive use::
     while not episode.finished:
         episode.step_physics(8)
         graph = episode.ground_truth()                # SemanticGraph of the true relations
-        obs = episode.observe()                       # the robot's Observation (entities, relations)
+        view = episode.observe()                      # the robot's CameraView (entities, relations)
         ... episode.robot ...                         # SimRobot for skills (RobotInterface)
     print(episode.outcome())
 """
@@ -28,12 +28,12 @@ from typing import Any
 
 import numpy as np
 
-from executive.matching import Observation as MatchObservation
+from executive.matching import Observation
 from executive.observability import Observability
 from executive.world import Entity, SemanticGraph, Vocabulary
 from robot_models.model import RobotModel, load
 from sim.outcome import Outcome, Reason, SafetyLog
-from sim.perception import Noise, Observation, Perception
+from sim.perception import CameraView, Noise, Perception
 from sim.physics import Physics
 from sim.robot import SimRobot
 from sim.scene import NAILS_PER_PANEL, RELATION_KINDS, Scene, entities
@@ -220,7 +220,7 @@ class Episode:
             self._cache_step = self.physics.steps
         return SemanticGraph.of(self._cache)
 
-    def observe(self) -> Observation:
+    def observe(self) -> CameraView:
         """The robot's observation now (camera + force sensor): ``entities`` in view, perceived ``relations``."""
         return self.perception.observe(self.ground_truth().relations, RELATION_KINDS)
 
@@ -230,13 +230,13 @@ class Episode:
         view = self.observe()
         return view.entities, view.relations
 
-    def observation(self, observability: Observability | None = None) -> MatchObservation:
+    def observation(self, observability: Observability | None = None) -> Observation:
         """The robot's observation now as an ``executive.matching.Observation`` (time = episode time), filtered by
         ``observability`` (default: the panel-installation policy's ``perception.yaml``)."""
         observed, relations = self.observe_graph()
         if observability is None:
             observability = self.default_observability()
-        return MatchObservation.build(round(self.time, 6), relations, self.vocabulary, observability, observed)
+        return Observation.build(round(self.time, 6), relations, self.vocabulary, observability, observed)
 
     @staticmethod
     def default_observability() -> Observability:

@@ -35,8 +35,9 @@ _HEAD_MARGIN = 0.015
 
 
 @dataclass(frozen=True)
-class Observation:
-    """What the robot perceives at one instant."""
+class CameraView:
+    """What the robot perceives at one instant: the entities in view and the relations sensed among them (the
+    matcher's ``executive.matching.Observation`` is built from it)."""
 
     entities: frozenset[str]
     relations: frozenset[Relation]
@@ -191,7 +192,7 @@ class Perception:
         return seen
 
     # -- observation --------------------------------------------------------------------------------------------
-    def observe(self, ground_truth: Iterable[Relation], kinds: dict[str, str]) -> Observation:
+    def observe(self, ground_truth: Iterable[Relation], kinds: dict[str, str]) -> CameraView:
         """The robot's observation of a ground-truth relation set (``kinds``: relation type -> spatial/kinematic)."""
         seen = self.visible_entities()
         seen.add("robot")
@@ -212,4 +213,4 @@ class Perception:
             if free:
                 a, b = free[int(self.rng.integers(len(free)))]
                 relations.add(("contact", a, b))
-        return Observation(frozenset(seen), frozenset(relations))
+        return CameraView(frozenset(seen), frozenset(relations))

@@ -11,16 +11,17 @@ import argparse
 import sys
 import time
 from collections.abc import Mapping
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from executive.compiler import CompiledPolicy, compile_tree
+from executive.datafiles import policy_default, shipped_policy
+from executive.esec import ESECModel
 from executive.guards import load_guards
 from executive.matching import Observation
 from executive.observability import Observability, load_observability
 from executive.policy import load_policy
-from executive.runtime import RunLog, RunResult, Runtime
+from executive.runtime import RunLogWriter, RunResult, Runtime
 from executive.world import Vocabulary
 from sim.episode import Episode
 from sim.outcome import Reason
@@ -28,13 +29,10 @@ from sim.perception import Noise
 from sim.task import load_task
 from sim.worker import Subject, load_strategy
 
-SHIPPED = "panel_installation"
-
-
 def shipped(name: str) -> Path:
-    """A file of the shipped panel-installation policy (policy.yaml, guards.yaml, perception.yaml)."""
-    path = resources.files("policies") / SHIPPED / name
-    return Path(str(path))
+    """A file of the shipped policy's folder (policy.yaml, guards.yaml, perception.yaml): the default policy of every
+    command (``executive.datafiles.shipped_policy``), here the panel-installation one."""
+    return shipped_policy().with_name(name)
 
 
 class SimWorld:
@@ -107,9 +105,18 @@ class SimWorld:
 
 def compile_for(policy: str | Path, guards: str | Path | None, perception: str | Path | None,
                 model: str | None = None) -> CompiledPolicy:
-    loaded = load_policy(policy)
-    esec = loaded.model(model)
-    observability = load_observability(perception if perception else shipped("perception.yaml"))
+    """Compile a model of a policy file with a guard file (None: no guards) and a perception file (None: the
+    policy's default, ``executive.datafiles.policy_default``)."""
+    return compile_model(load_policy(policy).model(model), policy, guards, perception)
+
+
+def compile_model(esec: ESECModel, policy: str | Path, guards: str | Path | None,
+                  perception: str | Path | None) -> CompiledPolicy:
+    """:func:`compile_for` with the model already read from ``policy``."""
+    if perception is None:
+        perception = policy_default(policy, esec.task, "perception.yaml")
+    observability = (load_observability(perception) if perception
+                     else Observability.everything(list(esec.vocabulary.relation_kinds)))
     guard_set = load_guards(guards) if guards else None
     return compile_tree(esec, guard_set, observability)
 
@@ -164,8 +171,8 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
         ep.reset(subject, seed=seed)
         world = SimWorld(ep, compiled.maker.observability, camera_hz=camera_hz)
         compiled.maker.reset()
-        log = RunLog(log_path, sink=log_sink, task=task, panels=ep.task.panels, subject=subject.index, seed=seed,
-                     strategy=subject.strategy, tick_hz=tick_hz, **log_header)
+        log = RunLogWriter(log_path, sink=log_sink, task=task, panels=ep.task.panels, subject=subject.index,
+                           seed=seed, strategy=subject.strategy, tick_hz=tick_hz, **log_header)
         hooks = [h for h in (on_tick, IdleStop(idle_stop) if idle_stop else None) if h is not None]
 
         def tick_hooks(rt: Runtime) -> None:
@@ -190,42 +197,18 @@ def check_strategy(name_or_path: str | None, task: str = "panels") -> str | None
 # ------------------------------------------------------------------------------------------------ CLI
 
 
-def add_parsers(subparsers: Any) -> None:
-    p = subparsers.add_parser("run", help="run the executive against the simulated world (headless by default)")
-    p.add_argument("--policy", help="policy file (default: the shipped panel-installation policy)")
-    p.add_argument("--guards", help="guard file (default: the shipped guards.yaml)")
-    p.add_argument("--no-guards", action="store_true", help="run without guards (unsafe: for experiments only)")
-    p.add_argument("--perception", help="perceptible relations YAML (default: the shipped perception.yaml)")
-    p.add_argument("--model", help="which model of the policy (default: the first)")
-    p.add_argument("--panels", type=int, default=1, help="number of panels (1..4)")
-    p.add_argument("--subject", type=int, default=0, help="subject index of the simulated worker")
-    p.add_argument("--strategy", metavar="NAME|PATH",
-                   help="override the subject's strategy: a shipped name (panel_first, panel_and_gun, two_then_two) "
-                        "or a strategy YAML")
-    p.add_argument("--plain", action="store_true", help="a clean subject: no rollback, mistake or hesitation")
-    p.add_argument("--seed", type=int, default=0, help="seed of the episode's randomness")
-    p.add_argument("--tick-hz", type=float, default=30.0, help="tree tick rate (default 30)")
-    p.add_argument("--camera", choices=("segmentation", "frustum"), help="camera model")
-    p.add_argument("--noise", type=float, nargs=2, metavar=("MISS", "FALSE"),
-                   help="perception errors: probability a perceived relation is missed, and of a false contact per "
-                        "camera frame")
-    p.add_argument("--idle-stop", type=float, metavar="SECONDS",
-                   help="end the episode as a deadlock once robot and worker have both been idle this long")
-    p.add_argument("--log", default="out/run.jsonl", help="run log to write (default out/run.jsonl)")
-    p.add_argument("--picture", help="also draw the tree (PNG/SVG/DOT) with its final statuses")
-    p.add_argument("--tree", action="store_true", help="print the tree with statuses at every decision change")
-    p.add_argument("--gui", action="store_true", help="open the PyBullet GUI")
-    p.add_argument("--quiet", action="store_true", help="no live progress line")
-    p.set_defaults(func=run_main)
-
-
 def run_main(args: argparse.Namespace) -> int:
-    """Exit 0 when the task succeeded, 1 when it did not, 2 on bad input."""
+    """``wrc run`` (options: ``sim.commands.add_run``). Exit 0 when the task succeeded, 1 when it did not, 2 on bad
+    input."""
     import py_trees
 
-    policy = args.policy or shipped("policy.yaml")
-    guards = None if args.no_guards else (args.guards or shipped("guards.yaml"))
-    compiled = compile_for(policy, guards, args.perception, args.model)
+    policy = args.policy or shipped_policy()
+    esec = load_policy(policy).model(args.model)
+    guards = None if args.no_guards else (args.guards or policy_default(policy, esec.task, "guards.yaml"))
+    if guards is None and not args.no_guards:
+        raise ValueError(f"no guards: none beside the policy, none shipped for task {esec.task!r}; give --guards "
+                         "FILE (or --no-guards to run without: unsafe)")
+    compiled = compile_model(esec, policy, guards, args.perception)
     subject = Subject.draw(args.subject, args.seed, check_strategy(args.strategy))
     if args.plain:
         subject = subject.plain()

@@ -15,12 +15,12 @@ import pytest
 from py_trees.common import Status
 
 from executive import display, esec_picture, timeline
+from executive.commands.viz import add_parsers
 from executive.esec import ESECModel
 from executive.learning import learn_model
 from executive.policy import Policy, save_policy
 from executive.recording import read_recording
 from executive.runlog import read_runlog
-from executive.viz_cli import add_parsers
 from tests.demo_builder import write_demo
 from tests.test_runlog import RUNLOG_TEXT
 

@@ -12,12 +12,12 @@ import py_trees
 import pytest
 from py_trees.ports import PortsMixin
 
+from executive.commands.viz import add_parsers
 from executive.export import ExportError, guard_script, to_btcpp
 from executive.guards import parse_guards
 from executive.learning import learn_model
 from executive.policy import Policy, save_policy
 from executive.recording import read_recording
-from executive.viz_cli import add_parsers
 from tests.demo_builder import write_demo
 from tests.test_display import GUARDS_TEXT, GuardDecorator, SkillLeaf, example_tree, leaf
 

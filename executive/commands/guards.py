@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from executive.guards import GuardError, GuardSchema, load_guards
+if TYPE_CHECKING:
+    from executive.guards import GuardSchema
 
 BAD_INPUT = 2
 """The exit status for a guard file or policy that cannot be used."""
@@ -31,6 +32,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def check_main(args: argparse.Namespace) -> int:
     """``wrc guards check``: 0 and ``ok: N guards`` when the file is fine, 2 and every problem when not."""
+    from executive.guards import GuardError, load_guards  # noqa: PLC0415 - the parser is built without the guards
+
     schema: GuardSchema | None = None
     note = " (syntax and units only; pass --policy to check names)"
     if args.policy:

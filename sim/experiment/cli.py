@@ -1,4 +1,4 @@
-"""The ``wrc experiment`` command (wired into ``executive.cli`` by :func:`add_parsers`)."""
+"""The handler of ``wrc experiment`` (its options: ``sim.commands.add_experiment``, which registers it)."""
 
 from __future__ import annotations
 
@@ -6,25 +6,6 @@ import argparse
 import sys
 import time
 from pathlib import Path
-from typing import Any
-
-
-def add_parsers(subparsers: Any) -> None:
-    p = subparsers.add_parser(
-        "experiment", help="run an experiment config (demonstrate, learn, evaluate) and write its results table",
-        description="Record the config's demonstrations, learn their policies and run its evaluation sets, in "
-                    "parallel; every finished job is appended to DIR/episodes.jsonl at once, and DIR/results.md "
-                    "(.csv, .json, plots) is written at the end. See docs/experiments.md.")
-    p.add_argument("config", help="experiment config (YAML), e.g. experiments/paper.yaml")
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for results, recordings, run logs")
-    p.add_argument("--jobs", type=int, metavar="N", help="parallel jobs (default: the cores; with Ray: the cluster's)")
-    p.add_argument("--resume", action="store_true", help="continue an experiment in DIR: run only what is missing")
-    p.add_argument("--engine", choices=("local", "ray"), default="local",
-                   help="local process pool (default) or a Ray cluster (needs the [cluster] extra)")
-    p.add_argument("--address", help="Ray cluster address to join (default: start a local Ray instance)")
-    p.add_argument("--check", action="store_true", help="only check the config and print what it would run")
-    p.add_argument("--quiet", action="store_true", help="no progress output")
-    p.set_defaults(func=experiment_main)
 
 
 def experiment_main(args: argparse.Namespace) -> int:

@@ -1,9 +1,15 @@
+import importlib.metadata as metadata
 import json
+import subprocess
+import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
-from executive.cli import main
+from executive.cli import GROUP, build_parser, main
+from executive.commands import handler
+from executive.datafiles import policy_default, shipped_folder, shipped_policy
 from tests.demo_builder import write_demo
 
 
@@ -114,3 +120,138 @@ def test_skills_lists_the_registered_skills(capsys: pytest.CaptureFixture[str]) 
         "release          release the held panel (success when no longer holding)",
         "reposition       return to receive the next panel: chassis to receiving, then arm to receiving",
     ]
+
+
+# ------------------------------------------------------------------------------------------------ registration
+
+
+def _modules_after(argv: list[str]) -> set[str]:
+    """The modules a fresh interpreter has imported after ``wrc ARGV`` (run in the repository), which must exit 0."""
+    code = ("import sys\nfrom executive.cli import main\ntry:\n    status = main(sys.argv[1:])\n"
+            "except SystemExit as done:\n    status = done.code\n"
+            "print('\\n'.join(sorted(sys.modules)), file=sys.stderr)\nsys.exit(status)")
+    done = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=120,
+                          cwd=Path(__file__).parents[2], check=False)
+    assert done.returncode == 0, done.stderr
+    return set(done.stderr.split())
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["inspect", "policies/panel_installation/policy.yaml"]])
+def test_the_parser_is_built_without_the_simulator(argv: list[str]) -> None:
+    modules = _modules_after(argv)
+    assert "executive.cli" in modules and "sim.commands" in modules  # the sim's commands are registered ...
+    assert "pybullet" not in modules  # ... without importing PyBullet or the sim's heavy modules
+    assert {m for m in modules if m.startswith("sim.")} == {"sim.commands"}
+
+
+def _listed(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+            entry_points: list[metadata.EntryPoint] | None = None) -> dict[str, str]:
+    """The commands ``wrc --help`` lists, with their help, in order."""
+    monkeypatch.setenv("COLUMNS", "200")  # one line per command
+    with pytest.raises(SystemExit) as done:
+        main(["--help"], entry_points=entry_points)
+    assert done.value.code == 0
+    listing = capsys.readouterr().out.split("\n  COMMAND\n", 1)[1].split("\n\n", 1)[0]
+    listed: dict[str, str] = {}
+    for line in listing.splitlines():
+        if line[4] != " ":  # "    name  help", or "    longname" and the help on the next line
+            name, _, text = line.strip().partition(" ")
+            listed[name] = text.strip()
+        else:
+            listed[name] = f"{listed[name]} {line.strip()}".strip()
+    return listed
+
+
+def test_help_lists_the_commands_in_order(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    assert list(_listed(capsys, monkeypatch)) == ["learn", "inspect", "decide", "skills", "guards", "record",
+                                                  "snapshot", "run", "experiment", "viz", "export"]
+
+
+def add_needy(subparsers: Any) -> None:
+    """A command whose handler's module is not installed (registered by a test entry point)."""
+    p = subparsers.add_parser("needy", help="needs a module that is not there")
+    p.set_defaults(func=handler("wrc_test_not_installed.handlers:main"))
+
+
+def test_a_command_that_cannot_load_is_listed_and_says_what_is_missing(capsys: pytest.CaptureFixture[str],
+                                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    eps = [*metadata.entry_points(group=GROUP),
+           metadata.EntryPoint("broken", "wrc_test_not_installed:add_parser", GROUP),
+           metadata.EntryPoint("needy", f"{__name__}:add_needy", GROUP)]
+    listed = _listed(capsys, monkeypatch, eps)
+    assert listed["broken"] == "(unavailable: needs the module 'wrc_test_not_installed', which is not installed)"
+    assert listed["needy"] == "needs a module that is not there"
+    assert list(listed)[:11] == list(_listed(capsys, monkeypatch))  # the others are all still there, in order
+    # Running it, with any arguments, says what is missing: exit 2, no traceback.
+    assert main(["broken", "-o", "x", "--flag"], entry_points=eps) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("wrc broken: error: this command needs the module 'wrc_test_not_installed', which is not "
+                          "installed (importing wrc_test_not_installed:add_parser)")
+    assert main(["needy"], entry_points=eps) == 2  # the registration loads; the handler's module does not
+    err = capsys.readouterr().err
+    assert err.startswith("wrc needy: error: this command needs the module 'wrc_test_not_installed', which is not "
+                          "installed (importing wrc_test_not_installed.handlers)")
+    assert "Traceback" not in err
+    # An available command still refuses arguments it does not know.
+    with pytest.raises(SystemExit) as done:
+        main(["skills", "--bogus"], entry_points=eps)
+    assert done.value.code == 2 and "unrecognized arguments: --bogus" in capsys.readouterr().err
+
+
+def test_no_registered_commands_is_an_error(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["learn"], entry_points=[]) == 2
+    assert "no commands are registered (entry-point group wrc.commands)" in capsys.readouterr().err
+
+
+def test_record_takes_camera_and_the_old_perception_spelling(capsys: pytest.CaptureFixture[str]) -> None:
+    parser = build_parser()
+    assert parser.parse_args(["record", "-o", "x.jsonl", "--camera", "frustum"]).camera == "frustum"
+    assert parser.parse_args(["record", "-o", "x.jsonl"]).camera is None
+    assert capsys.readouterr().err == ""
+    assert parser.parse_args(["record", "-o", "x.jsonl", "--perception", "frustum"]).camera == "frustum"
+    assert capsys.readouterr().err == "warning: wrc record --perception is deprecated; use --camera\n"
+    assert parser.parse_args(["run", "--camera", "frustum", "--perception", "p.yaml"]).camera == "frustum"
+
+
+# ------------------------------------------------------------------------------------------------ defaults
+
+
+def test_a_policy_s_defaults_beside_it_else_shipped_for_its_task(tmp_path: Path) -> None:
+    shipped = shipped_policy()
+    assert shipped.parent.name == "panel_installation"
+    policy = tmp_path / "policy.yaml"
+    policy.write_bytes(shipped.read_bytes())
+    # the shipped folder of a task: by its policy's task (wall_panels) or by its own name
+    assert shipped_folder("wall_panels") == shipped_folder("panel_installation") == "panel_installation"
+    assert shipped_folder("bricklaying") is None
+    for name in ("guards.yaml", "perception.yaml"):
+        assert policy_default(policy, "wall_panels", name) == shipped.with_name(name)
+        assert policy_default(None, "anything", name) == shipped.with_name(name)  # beside the default policy
+        assert policy_default(policy, "bricklaying", name) is None
+        (tmp_path / name).write_text("x", encoding="utf-8")
+        assert policy_default(policy, "wall_panels", name) == tmp_path / name
+
+
+def test_export_of_a_learned_panel_policy_uses_the_shipped_guards(tmp_path: Path,
+                                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    policy = tmp_path / "policy.yaml"  # task wall_panels, no guards beside it
+    policy.write_bytes(shipped_policy().read_bytes())
+    assert main(["export", str(policy)]) == 0
+    captured = capsys.readouterr()
+    assert "note: no guards" not in captured.err
+    assert "worker_robot_distance" in captured.out  # the separation guard of the shipped guards.yaml
+
+
+def test_run_without_guards_for_the_policy_s_task_says_so(demo: Path, tmp_path: Path,
+                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    policy = tmp_path / "policy.yaml"
+    assert main(["learn", str(demo), "-o", str(policy)]) == 0
+    text = policy.read_text(encoding="utf-8")
+    assert "task: panel_installation\n" in text
+    policy.write_text(text.replace("task: panel_installation\n", "task: bricklaying\n"), encoding="utf-8")
+    capsys.readouterr()
+    assert main(["run", "--policy", str(policy), "--log", str(tmp_path / "run.jsonl"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err == ("wrc run: error: no guards: none beside the policy, none shipped for task 'bricklaying'; give "
+                   "--guards FILE (or --no-guards to run without: unsafe)\n")
+    assert not (tmp_path / "run.jsonl").exists()

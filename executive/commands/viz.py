@@ -1,30 +1,23 @@
 """``wrc viz tree|esec|run`` and ``wrc export``: pictures of a policy and a run, and the tree as BehaviorTree.CPP XML.
 
-Self-contained: :func:`add_parsers` adds the sub-commands to the ``wrc`` parser; each sets ``func`` taking the
-parsed arguments and returning an exit code. A user's mistake (a missing file, an unknown extension, a bad run log)
-raises ``ValueError``/``FileNotFoundError`` with a message for the CLI to print. See ``docs/visualisation.md``.
+:func:`add_viz` and :func:`add_export` are the ``wrc.commands`` entry points ``viz`` and ``export``
+(:func:`add_parsers` adds both); each command sets ``func`` taking the parsed arguments and returning an exit code,
+and imports the compiler and the pictures when it runs. A user's mistake (a missing file, an unknown extension, a
+bad run log) raises ``ValueError``/``FileNotFoundError`` with a message for the CLI to print. The default policy and
+guards are found as by every command (``executive.datafiles``: ``shipped_policy``, ``policy_default``). See
+``docs/visualisation.md``.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from executive.datafiles import policy_default, shipped_policy
 from executive.picture import FORMATS, RENDERERS, writable
 from executive.timeline import TIMELINE_FORMATS
-
-SHIPPED_POLICY = ("panel_installation", "policy.yaml")
-
-
-def shipped_policy() -> Path:
-    """The policy shipped in the ``policies`` package (``policies/panel_installation/policy.yaml``)."""
-    path = Path(str(resources.files("policies").joinpath(*SHIPPED_POLICY)))
-    if not path.is_file():
-        raise FileNotFoundError(f"no shipped policy at {path}; give a policy file (wrc learn RECORDING -o POLICY)")
-    return path
 
 
 def _existing(path: str, what: str) -> str:
@@ -41,24 +34,21 @@ def _load_model(policy: str | None, model: str | None) -> Any:
 
 
 def _load_guards(path: str | None, model: Any, no_guards: bool, policy: str | None) -> Any:
-    """The guard file given; else ``guards.yaml`` beside the policy, else the one shipped for the model's task; checked
-    against the model. ``None`` with ``--no-guards`` or when there is none (said on standard error)."""
+    """The guard file given; else ``guards.yaml`` beside the policy, else the one shipped for the model's task
+    (:func:`~executive.datafiles.policy_default`); checked against the model. ``None`` with ``--no-guards`` or when
+    there is none (said on standard error)."""
     from executive.compiler import guard_schema
-    from executive.guards import load_guards, shipped_guards
+    from executive.guards import load_guards
 
     if no_guards:
         return None
     if path is None:
-        beside = Path(policy).with_name("guards.yaml") if policy else shipped_policy().with_name("guards.yaml")
-        if beside.is_file():
-            path = str(beside)
-        else:
-            try:
-                path = str(shipped_guards(model.task))
-            except FileNotFoundError:
-                print(f"note: no guards (none beside the policy, none shipped for task {model.task!r}); "
-                      "give --guards FILE", file=sys.stderr)
-                return None
+        default = policy_default(policy, model.task, "guards.yaml")
+        if default is None:
+            print(f"note: no guards (none beside the policy, none shipped for task {model.task!r}); "
+                  "give --guards FILE", file=sys.stderr)
+            return None
+        path = str(default)
     return load_guards(_existing(path, "guard file"), guard_schema(model))
 
 
@@ -157,7 +147,14 @@ def _policy_options(p: argparse.ArgumentParser, policy_optional: bool) -> None:
 
 def add_parsers(subparsers: Any) -> None:
     """Add ``viz`` (``tree``, ``esec``, ``run``) and ``export`` to the ``wrc`` sub-command collection."""
-    viz = subparsers.add_parser("viz", help="draw the compiled tree, the ESEC graph or a run (PNG, SVG, DOT)")
+    add_viz(subparsers)
+    add_export(subparsers)
+
+
+def add_viz(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``viz tree|esec|run``."""
+    viz: argparse.ArgumentParser = subparsers.add_parser(
+        "viz", help="draw the compiled tree, the ESEC graph or a run (PNG, SVG, DOT)")
     pictures = viz.add_subparsers(dest="viz_command", metavar="PICTURE")
     pictures.required = True
     formats = ", ".join(f".{f}" for f in FORMATS)
@@ -182,9 +179,15 @@ def add_parsers(subparsers: Any) -> None:
     p.add_argument("runlog", help="run log (wrc-run/1 JSON Lines)")
     p.add_argument("-o", "--output", required=True, help="picture to write (.png or .svg)")
     p.set_defaults(func=cmd_viz_run)
+    return viz
 
-    p = subparsers.add_parser("export", help="the compiled tree as BehaviorTree.CPP v4 XML (opens in Groot2)")
+
+def add_export(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``export POLICY [--format btcpp] [-o FILE]``."""
+    p: argparse.ArgumentParser = subparsers.add_parser(
+        "export", help="the compiled tree as BehaviorTree.CPP v4 XML (opens in Groot2)")
     _policy_options(p, policy_optional=False)
     p.add_argument("--format", choices=("btcpp",), default="btcpp", help="btcpp: BehaviorTree.CPP v4 XML")
     p.add_argument("-o", "--output", help="file to write (default: standard output)")
     p.set_defaults(func=cmd_export)
+    return p

@@ -1,0 +1,162 @@
+"""``wrc learn``, ``wrc inspect``, ``wrc decide``: learn a policy from recordings, summarise it, replay observations.
+
+One registration function per command (the ``wrc.commands`` entry points ``learn``, ``inspect``, ``decide``); the
+handlers import the learner, the policy reader and the matcher when they run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+# ------------------------------------------------------------------------------------------------ learn
+
+
+def add_learn(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``learn RECORDING... -o POLICY [--flicker S]``."""
+    p: argparse.ArgumentParser = subparsers.add_parser(
+        "learn", help="learn an ESEC policy from one or more recordings")
+    p.add_argument("recordings", nargs="+", help="recordings (wrc-demo/1 JSON Lines)")
+    p.add_argument("-o", "--output", required=True, help="policy file to write (YAML)")
+    p.add_argument("--flicker", type=float, default=0.25, metavar="SECONDS",
+                   help="relation changes reverting within this time are flicker (default 0.25)")
+    p.set_defaults(func=learn_main)
+    return p
+
+
+def learn_main(args: argparse.Namespace) -> int:
+    """Learn and write the policy; prints one line per model and the file written."""
+    from executive.learning import learn
+    from executive.policy import save_policy
+
+    policy, reports = learn(args.recordings, flicker_window=args.flicker)
+    for report in reports:
+        for warning in report.warnings:
+            print(f"warning: {warning}", file=sys.stderr)
+    save_policy(policy, args.output)
+    for model in policy.models:
+        print(
+            f"{model.name}: {len(model.states)} states, {len(model.transitions)} transitions, "
+            f"robot behaviours: {', '.join(model.behaviours) or 'none'}"
+        )
+    print(f"wrote {args.output}")
+    return 0
+
+
+# ------------------------------------------------------------------------------------------------ inspect
+
+
+def add_inspect(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``inspect POLICY [--json]``."""
+    p: argparse.ArgumentParser = subparsers.add_parser("inspect", help="summarise a policy")
+    p.add_argument("policy")
+    p.add_argument("--json", action="store_true", help="machine-readable summary")
+    p.set_defaults(func=inspect_main)
+    return p
+
+
+def inspect_summary(path: str) -> dict[str, Any]:
+    """The ``--json`` summary: the first model's figures at the top level, every model's under ``models``."""
+    from executive.policy import load_policy
+
+    policy = load_policy(path)
+    models = []
+    for m in policy.models:
+        models.append(
+            {
+                "name": m.name,
+                "states": len(m.states),
+                "transitions": len(m.transitions),
+                "robot_transitions": len(m.robot_transitions),
+                "behaviours": m.behaviours,
+                "initial": m.initial,
+                "final": m.final,
+                "finals": list(m.final_states),
+                "sources": list(m.sources or (m.source,)),
+            }
+        )
+    first = models[0]
+    return {**first, "models": models}
+
+
+def inspect_main(args: argparse.Namespace) -> int:
+    """Print the policy's models: states, transitions, the robot's transitions and what each changes."""
+    from executive.policy import load_policy
+
+    summary = inspect_summary(args.policy)
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    policy = load_policy(args.policy)
+    for m in policy.models:
+        print(f"model {m.name} (task {m.task}, robot {m.robot}, learned from {m.source})")
+        print(f"  {len(m.states)} states, {len(m.transitions)} transitions ({len(m.robot_transitions)} by the robot)")
+        print(f"  behaviours: {', '.join(m.behaviours) or 'none'}")
+        for t in m.robot_transitions:
+            added = m.states[t.target].graph.relations - m.states[t.source].graph.relations
+            removed = m.states[t.source].graph.relations - m.states[t.target].graph.relations
+            change = ", ".join([f"+{r}({a},{b})" for r, a, b in sorted(added)]
+                               + [f"-{r}({a},{b})" for r, a, b in sorted(removed)])
+            print(f"  {t.id}: {t.source} --{t.behaviour}--> {t.target}   [{change}]")
+    return 0
+
+
+# ------------------------------------------------------------------------------------------------ decide
+
+
+def add_decide(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``decide POLICY OBSERVATIONS [--perception YAML] [--model M] [--json] [--changes-only]``."""
+    p: argparse.ArgumentParser = subparsers.add_parser(
+        "decide", help="replay observations against a policy: what would the robot do, and why")
+    p.add_argument("policy")
+    p.add_argument("observations", help="a recording-format file: header, then frame records (optional 'observed')")
+    p.add_argument("--perception", help="YAML listing the perceptible relations (default: the shipped one)")
+    p.add_argument("--model", help="which model of the policy (default: the first)")
+    p.add_argument("--json", action="store_true", help="one JSON line per frame")
+    p.add_argument("--changes-only", action="store_true", help="print only frames where the observation changed")
+    p.set_defaults(func=decide_main)
+    return p
+
+
+def load_observability(path: str | None, policy: str, task: str, relation_types: Sequence[str]) -> Any:
+    """The perceptible relations: the file given, else the policy's default ``perception.yaml``
+    (:func:`executive.datafiles.policy_default`), else every relation."""
+    from executive.datafiles import policy_default
+    from executive.observability import Observability
+    from executive.observability import load_observability as load
+
+    if path is None:
+        default = policy_default(policy, task, "perception.yaml")
+        return load(default) if default else Observability.everything(relation_types)
+    return load(path)
+
+
+def decide_main(args: argparse.Namespace) -> int:
+    """Print (or write as JSON) the decision at every frame of the observations."""
+    from executive.matching import DecisionMaker, Observation
+    from executive.policy import load_policy
+    from executive.recording import read_recording
+
+    policy = load_policy(args.policy)
+    model = policy.model(args.model)
+    recording = read_recording(args.observations)
+    for warning in recording.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    observability = load_observability(args.perception, args.policy, model.task,
+                                       list(model.vocabulary.relation_kinds))
+    maker = DecisionMaker(model, observability)
+    vocab = recording.header.vocabulary
+    for frame in recording.frames:
+        obs = Observation.build(frame.t, frame.relations, vocab, observability, frame.observed)
+        decision = maker.decide(obs)
+        if args.json:
+            print(json.dumps(decision.to_json()))
+        elif decision.keyframe or not args.changes_only:
+            cands = ", ".join(decision.dynamic) or "-"
+            print(f"t={frame.t:8.3f}  static [{', '.join(decision.static)}]  dynamic [{cands}]  -> {decision.behaviour}"
+                  + (f"   ({decision.note})" if decision.note else ""))
+    return 0

@@ -1,0 +1,92 @@
+"""The guard decorator: a behaviour's skill leaf runs only while the guards attached to it hold.
+
+:class:`GuardCondition` is a :class:`py_trees.decorators.EternalGuard`: py_trees' ``tick`` checks the condition
+before every tick of the child, and when it is false stops the child (its ``terminate`` halts the skill safely) and
+returns FAILURE, so the tree falls through to ``wait``. This module supplies the condition, which adds what a
+robot sharing its workspace with a person needs:
+
+- **the** ``guard_false`` **event**: a running behaviour interrupted by a guard is marked HALTED and the event
+  explains which guard failed and why; it stays the active behaviour and resumes when its guards hold again;
+- **the resume delay**: after a halt the guards must hold for ``resume_delay`` seconds before the behaviour resumes,
+  so it does not chatter at the border of a guard;
+- **transition-only guards**: a guard attached to transitions (not to the whole behaviour) counts only when the
+  decision goes through one of them;
+- ``check: start`` **guards**: preconditions, checked before the behaviour starts and not while it runs.
+
+The guards read the tree's :class:`~executive.context.ExecutiveContext`, not py_trees' process-wide blackboard.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import py_trees
+from py_trees.common import Status
+
+from executive.context import Activity, ExecutiveContext
+from executive.guards import GuardSet
+
+
+class GuardCondition(py_trees.decorators.EternalGuard):
+    """Ticks its child only while every attached guard holds. When one turns false the child is halted (its
+    ``terminate`` stops the skill safely) and this returns FAILURE, so the tree falls through to ``wait``; the
+    behaviour stays the active one and resumes when the guards hold again."""
+
+    def __init__(self, child: py_trees.behaviour.Behaviour, context: ExecutiveContext, guards: GuardSet,
+                 names: Sequence[str], behaviour: str, only_for: Mapping[str, set[str]] | None = None,
+                 resume_delay: float = 0.5) -> None:
+        super().__init__(name=f"guard: {' and '.join(names)} ({behaviour})", child=child,
+                         condition=self._may_tick)
+        # EternalGuard attaches a client of py_trees' process-wide blackboard; the guards read the context instead.
+        self.blackboards.remove(self.blackboard)
+        self.blackboard.unregister(clear=False)
+        del self.blackboard
+        self.context = context
+        self.guards = guards
+        self.names = tuple(names)
+        self.behaviour = behaviour
+        self.only_for = dict(only_for or {})
+        """Guard -> transition ids: a guard attached to transitions holds only when deciding through them."""
+        self.resume_delay = resume_delay
+        """Seconds the guards must hold again before a halted behaviour resumes (no chattering at the border)."""
+        self._holding_since: float | None = None
+        self.expression = " and ".join(f"({guards.guards[n].expr.strip()})" for n in names)
+
+    def _may_tick(self) -> bool:
+        """The condition :meth:`py_trees.decorators.EternalGuard.tick` checks before every tick of the child:
+        evaluates the guards that count now, records their values, and says why the child may not run."""
+        ctx = self.context
+        gctx = ctx.guard_context()
+        failing = []
+        through = set(ctx.decision.transitions) if ctx.decision is not None else set()
+        running = self.decorated.status == Status.RUNNING
+        for name in self.names:
+            if name in self.only_for and not (self.only_for[name] & through):
+                continue
+            if running and self.guards.guards[name].check == "start":
+                continue  # a precondition, checked before the behaviour starts
+            value = self.guards.evaluate(name, gctx)
+            ctx.guard_values[name] = value
+            if not value:
+                failing.append(name)
+        if failing:
+            explanation = "; ".join(str(e) for e in self.guards.failing(failing, gctx))
+            if running:
+                ctx.activity = Activity.HALTED
+                ctx.event("guard_false", self.behaviour, explanation)
+            ctx.wait_reason = f"guard false: {explanation}"
+            self.feedback_message = explanation
+            self._holding_since = None
+            return False
+        if ctx.active == self.behaviour and ctx.activity is Activity.HALTED and not self._resume_now():
+            ctx.wait_reason = f"{' and '.join(self.names)} hold again; resuming {self.behaviour} shortly"
+            return False
+        self._holding_since = None
+        self.feedback_message = "holds"
+        return True
+
+    def _resume_now(self) -> bool:
+        now = self.context.observation.t if self.context.observation is not None else 0.0
+        if self._holding_since is None:
+            self._holding_since = now
+        return now - self._holding_since >= self.resume_delay

@@ -1,0 +1,255 @@
+"""The leaves of a compiled tree, in the shape of py_trees' action behaviour (``py_trees/demos/action.py``).
+
+Plain configuration in ``__init__`` (a tree builds with no robot around, e.g. only to draw or export it); connect
+in ``setup()``; start in ``initialise()``; poll in ``update()`` without blocking, setting ``feedback_message``;
+leave the robot safe in ``terminate()``. Every leaf reads and writes the tree's
+:class:`~executive.context.ExecutiveContext`. By node name::
+
+    perceive   Perceive    the robot's observation and monitored variables into the context
+    decide     Decide      static then dynamic matching of the observation: the decision into the context
+    decided: B Decided     SUCCESS when behaviour B's branch may own the robot
+    B()        SkillLeaf   runs behaviour B's skill calls on the robot, in order; halts them safely
+    done?      TaskDone    SUCCESS once only the final state matches and no skill owns the robot
+    wait       Wait        nothing may safely run: hold still and say why (always RUNNING)
+
+The guard decorator between ``decided`` and the skill leaf is :mod:`executive.guard_decorator`; the idioms that
+put them together and the compile step are :mod:`executive.compiler`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import py_trees
+from py_trees.common import Status
+
+from executive.context import Activity, ExecutiveContext
+from executive.esec import SkillCall
+from executive.matching import WAIT, DecisionMaker, Observation
+
+
+class Perceive(py_trees.behaviour.Behaviour):
+    """Takes the robot's current observation and monitored variables into the context."""
+
+    def __init__(self, context: ExecutiveContext, name: str = "perceive") -> None:
+        super().__init__(name)
+        self.context = context
+        self._source: Callable[[], tuple[Observation, Mapping[str, Any]]] | None = None
+
+    def setup(self, **kwargs: Any) -> None:
+        self._source = kwargs.get("perceive")
+
+    def update(self) -> Status:
+        if self._source is None:
+            self.feedback_message = "no perception connected (setup(perceive=...))"
+            return Status.FAILURE
+        self.context.observation, self.context.variables = self._source()
+        self.feedback_message = f"{len(self.context.observation.graph.entities)} entities in view"
+        return Status.SUCCESS
+
+
+class Decide(py_trees.behaviour.Behaviour):
+    """Static then dynamic matching of the observation; the decision goes into the context."""
+
+    def __init__(self, context: ExecutiveContext, maker: DecisionMaker, name: str = "decide") -> None:
+        super().__init__(name)
+        self.context = context
+        self.maker = maker
+
+    def update(self) -> Status:
+        obs = self.context.observation
+        if obs is None:
+            self.feedback_message = "nothing perceived yet"
+            return Status.FAILURE
+        decision = self.maker.decide(obs)
+        if decision.keyframe:
+            self.context.keyframe += 1
+        self.context.decision = decision
+        self.feedback_message = f"{decision.behaviour} ({', '.join(decision.dynamic) or 'no candidate'})"
+        return Status.SUCCESS
+
+
+class Decided(py_trees.behaviour.Behaviour):
+    """SUCCESS when this branch may own the robot: it already does, or the decision is its behaviour, nothing
+    else owns the robot, and it did not just end at the current key observation."""
+
+    def __init__(self, context: ExecutiveContext, behaviour: str) -> None:
+        super().__init__(f"decided: {behaviour}")
+        self.context = context
+        self.behaviour = behaviour
+
+    def update(self) -> Status:
+        ctx = self.context
+        if ctx.active is not None:
+            ok = ctx.active == self.behaviour
+            self.feedback_message = f"{ctx.active} owns the robot"
+            return Status.SUCCESS if ok else Status.FAILURE
+        decision = ctx.decision
+        if decision is None or decision.behaviour != self.behaviour:
+            self.feedback_message = f"decision is {decision.behaviour if decision else 'none'}"
+            return Status.FAILURE
+        if ctx.blocked.get(self.behaviour) == ctx.keyframe:
+            self.feedback_message = "ended at this observation; waiting for it to change"
+            return Status.FAILURE
+        self.feedback_message = "decided"
+        return Status.SUCCESS
+
+
+
+class SkillLeaf(py_trees.behaviour.Behaviour):
+    """Runs a learned behaviour's skill calls in order on the robot: starts in ``initialise``, polls in
+    ``update`` (the skill itself is stepped every control cycle by the driver), halts safely in ``terminate``.
+
+    A call parameter named like a monitored variable takes that variable's value when the call starts (e.g. the
+    recorded ``slot`` becomes the next free slot), so a policy learned with one panel serves four.
+    """
+
+    def __init__(self, context: ExecutiveContext, behaviour: str, calls: Sequence[SkillCall],
+                 robot_model: str = "mobile_manipulator") -> None:
+        super().__init__(f"{behaviour}()")
+        self.context = context
+        self.behaviour = behaviour
+        self.calls = tuple(calls)
+        self.skill_name = behaviour
+        self.goal = {k: v for c in calls for k, v in c.params.items()}
+        self.robot_model = robot_model
+        self._skills: list[Any] = []
+        self._driver: Any = None
+        self._index = 0
+        self._started = False
+
+    def setup(self, **kwargs: Any) -> None:
+        """Connect to the robot: ``robot``, ``driver`` (steps the skill every control cycle) and optionally
+        ``skill_factory`` (name, robot model -> skill; default: the skill registry)."""
+        robot = kwargs.get("robot")
+        self._driver = kwargs.get("driver")
+        if robot is None or self._driver is None:
+            return  # a tree to draw or export, not to run
+        factory = kwargs.get("skill_factory")
+        if factory is None:
+            from skills import registry
+
+            def factory(name: str, model: str) -> Any:
+                return registry.make(name, model=model)
+
+        self._skills = []
+        for call in self.calls:
+            skill = factory(call.name, self.robot_model)
+            skill.setup(robot)
+            self._skills.append(skill)
+
+    def _goal(self, call: SkillCall) -> dict[str, Any]:
+        goal = dict(call.params)
+        for key in goal:
+            if key in self.context.variables:
+                goal[key] = self.context.variables[key]
+        return goal
+
+    def initialise(self) -> None:
+        self._index = 0
+        self._started = False
+        ctx = self.context
+        resumed = ctx.active == self.behaviour and ctx.activity is Activity.HALTED
+        ctx.active = self.behaviour
+        ctx.activity = Activity.RUNNING
+        ctx.event("skill_resumed" if resumed else "skill_started", self.behaviour)
+
+    def _start_current(self) -> Status:
+        """Start the current call once the robot is free (a halted skill may still be braking)."""
+        if self._driver.busy:
+            self.feedback_message = "waiting for the robot to come to rest"
+            return Status.RUNNING
+        call = self.calls[self._index]
+        skill = self._skills[self._index]
+        try:
+            skill.start(self._goal(call))
+        except Exception as err:  # noqa: BLE001 - a bad goal or an unreachable pose: the skill says why
+            return self._end(Status.FAILURE, f"{call.name}: {err}")
+        self._driver.run(skill)
+        self._started = True
+        return Status.RUNNING
+
+    def update(self) -> Status:
+        if not self._skills:
+            self.feedback_message = "not connected to a robot (setup(robot=..., driver=...))"
+            return Status.FAILURE
+        if not self._started:
+            status = self._start_current()
+            if not self._started:
+                return status
+        skill = self._skills[self._index]
+        self.feedback_message = f"{skill.name}: {skill.feedback_message}"
+        status = skill.status.value if skill.status is not None else "RUNNING"
+        if status == "RUNNING":
+            return Status.RUNNING
+        if status == "SUCCESS":
+            if self._index + 1 < len(self._skills):
+                self._index += 1
+                self._started = False
+                return self._start_current()
+            return self._end(Status.SUCCESS, "done")
+        return self._end(Status.FAILURE, f"{skill.name}: {skill.feedback_message}")
+
+    def _end(self, status: Status, detail: str) -> Status:
+        ctx = self.context
+        ctx.active = None
+        ctx.activity = Activity.IDLE
+        ctx.blocked[self.behaviour] = ctx.keyframe
+        if status == Status.FAILURE:
+            ctx.last_failure = f"{self.behaviour} failed: {detail}"
+            ctx.wait_reason = ctx.last_failure
+        ctx.event("skill_succeeded" if status == Status.SUCCESS else "skill_failed", self.behaviour, detail)
+        self.feedback_message = detail
+        return status
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and self._skills and self._started:
+            skill = self._skills[self._index]
+            if skill.status is not None and skill.status.value == "RUNNING":
+                skill.stop()  # the driver keeps stepping it until it is at rest
+                self.context.event("skill_halted", self.behaviour, skill.feedback_message)
+            self._started = False
+
+
+class TaskDone(py_trees.behaviour.Behaviour):
+    """SUCCESS once the final state is the only candidate and no skill owns the robot."""
+
+    def __init__(self, context: ExecutiveContext, final: str) -> None:
+        super().__init__("done?")
+        self.context = context
+        self.final = final
+
+    def update(self) -> Status:
+        d = self.context.decision
+        if d is not None and d.dynamic == (self.final,) and self.context.active is None:
+            self.feedback_message = f"only the final state {self.final} matches"
+            return Status.SUCCESS
+        self.feedback_message = "not yet"
+        return Status.FAILURE
+
+
+class Wait(py_trees.behaviour.Behaviour):
+    """Nothing may safely run: hold still (no set-points change) and say why."""
+
+    def __init__(self, context: ExecutiveContext) -> None:
+        super().__init__(WAIT)
+        self.context = context
+
+    def update(self) -> Status:
+        ctx = self.context
+        d = ctx.decision
+        if ctx.activity is Activity.HALTED and ctx.wait_reason:
+            reason = ctx.wait_reason
+        elif d is None:
+            reason = "no decision yet"
+        elif d.behaviour == WAIT:
+            reason = d.note or "decision: wait"
+        elif ctx.blocked.get(d.behaviour) == ctx.keyframe:
+            reason = ctx.last_failure if ctx.last_failure and ctx.last_failure.startswith(d.behaviour) else (
+                f"{d.behaviour} just ended; waiting for the observation to change")
+        else:
+            reason = ctx.wait_reason or f"{d.behaviour} may not run"
+        self.feedback_message = reason
+        ctx.wait_reason = ""
+        return Status.RUNNING
