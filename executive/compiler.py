@@ -85,6 +85,16 @@ class CompiledPolicy:
     """Behaviour -> the learned transitions it came from."""
 
 
+def releasing_behaviours(model: ESECModel) -> frozenset[str]:
+    """The behaviours whose learned change removes an ``attached`` relation of the robot (they let go)."""
+    out = set()
+    for t in model.robot_transitions:
+        removed = model.states[t.source].graph.relations - model.states[t.target].graph.relations
+        if any(r == "attached" and a == model.robot for r, a, _ in removed) and t.behaviour:
+            out.add(t.behaviour)
+    return frozenset(out)
+
+
 def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Observability | None = None, *,
                  robot_model: str = "mobile_manipulator", resume_delay: float = 0.5) -> CompiledPolicy:
     """Policy + guards (+ which relations the robot perceives) -> a py_trees tree (see the module doc).
@@ -98,7 +108,7 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
     branches: dict[str, list[Transition]] = {}
     for t in model.robot_transitions:
         branches.setdefault(t.behaviour or "", []).append(t)
-    children: list[py_trees.behaviour.Behaviour] = [TaskDone(context, model.final)]
+    children: list[py_trees.behaviour.Behaviour] = [TaskDone(context, model.final_states)]
     for behaviour, transitions in branches.items():
         names: list[str] = []
         only_for: dict[str, set[str]] = {}
@@ -115,6 +125,8 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
     children.append(wait_fallback(context))
     act = py_trees.composites.Selector("act", memory=False, children=children)
     root = py_trees.composites.Sequence(
-        "wrc executive", memory=False, children=[Perceive(context), Decide(context, maker), act]
+        "wrc executive", memory=False,
+        children=[Perceive(context, robot=model.robot, releasing=releasing_behaviours(model)), Decide(context, maker),
+                  act],
     )
     return CompiledPolicy(root, context, maker, model, guards, branches)

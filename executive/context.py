@@ -45,6 +45,10 @@ class ExecutiveContext:
     wait_reason: str = ""
     events: list[dict[str, Any]] = field(default_factory=list)
     last_failure: str | None = None
+    last_behaviour: str = ""
+    """The behaviour the robot started last ("" before any): the robot knows what it did."""
+    fault: str | None = None
+    """A fault noticed in the observation (a lost grip) that the active behaviour must not run on with."""
 
     def event(self, kind: str, behaviour: str | None, detail: str = "") -> None:
         t = self.observation.t if self.observation is not None else 0.0

@@ -1,6 +1,7 @@
 """The Extended Semantic Event Chain (ESEC) model (paper section 3.1.2): the quadruple (S, B, V, T).
 
-* S: states, each a :class:`~executive.world.SemanticGraph` (a node of the state tree of Algorithm 1);
+* S: states, each a :class:`~executive.world.SemanticGraph`; states with the same graph are one state, within a
+  demonstration and across demonstrations (a state graph: see :mod:`executive.learning`);
 * B: the agents' behaviours; here the robot's learned behaviours, each a sequence of skill calls;
 * V: the monitored variables, with their units;
 * T: transitions (s, b, g, s'): from state s, behaviour b (``None`` when another agent caused the change),
@@ -37,7 +38,13 @@ class State:
     id: str
     graph: SemanticGraph
     parent: str | None
+    """The state it was first entered from (None for an initial state)."""
     provenance: Provenance
+    """Where it was first seen."""
+    seen: tuple[Provenance, ...] = ()
+    """Every time a demonstration entered it (empty in policies written before merging)."""
+    after: frozenset[str] = frozenset()
+    """The robot's last behaviour before each time it was entered (``""``: none yet); empty if unknown."""
 
 
 @dataclass(frozen=True)
@@ -50,6 +57,12 @@ class Transition:
     calls: tuple[SkillCall, ...]
     guard: str | None
     provenance: Provenance
+    """Where it was first seen."""
+    seen: tuple[Provenance, ...] = ()
+    """Every occurrence in the demonstrations."""
+    dwell: tuple[float, ...] = ()
+    """Per occurrence, the seconds the demonstration stayed in ``source`` before this transition began: until the
+    robot's call for a robot transition, until the change for another agent's."""
 
     @property
     def behaviour(self) -> str | None:
@@ -78,9 +91,9 @@ class ESECModel:
     final: str
     source: str
     sources: tuple[str, ...] = ()
-    """Every recording the model was learned from (empty: just ``source``)."""
+    """Every recording the model was learned from (one for a single demonstration)."""
     finals: tuple[str, ...] = ()
-    """The last state of each demonstration (empty: just ``final``)."""
+    """The last state of each demonstration (``final`` is the first one's)."""
 
     @property
     def behaviours(self) -> list[str]:
@@ -115,7 +128,7 @@ class ESECModel:
 
 @dataclass
 class Policy:
-    """A policy file: one ESEC model per demonstration, side by side."""
+    """A policy file: one ESEC model (merged from its demonstrations), or several side by side."""
 
     models: list[ESECModel]
     path: str = "<memory>"

@@ -1,20 +1,32 @@
-"""Policy extraction from a demonstration (paper section 3.2.2).
+"""Policy extraction from demonstrations (paper section 3.2.2), merged across demonstrations.
 
 1. Frames become semantic graphs; a relation whose presence flips and flips back within ``flicker_window``
    seconds (contact flicker) is smoothed away first.
 2. A frame whose graph differs from the previous one is a *key graph*.
-3. Key graphs are serialised into a state tree by Algorithm 1: a graph equal to the current node's parent is a
-   rollback (go back up), one equal to a child re-enters that child, anything else becomes a new child.
+3. Key graphs become states. Algorithm 1 serialises them into a tree, merging a graph equal to the current node's
+   parent (a rollback) or to one of its children; here **every** key graph equal to a known state's graph is that
+   state, whenever and in whichever demonstration it occurs. This includes Algorithm 1's merges (a rollback returns
+   to an equal graph) and also merges a graph reached again by another route — e.g. a worker who walks past the
+   wall and comes back to where they were — which Algorithm 1 would keep as a second node with the same graph, so
+   that at run time the two are indistinguishable yet may map to different behaviours (waiting for ever). The
+   states therefore form a graph, not a tree; ``parent`` keeps the state each was first entered from, and
+   :func:`serialise_key_graphs` (Algorithm 1 as published) is kept for comparison.
 4. Each robot behaviour call is assigned, by its start time, to the preceding key graph s and the succeeding one
    s'. Calls that share (s, s') are adjacent and are merged into one combined behaviour. Every other change of
    state becomes a transition with no behaviour: another agent (the worker) caused it.
+5. A transition seen again (same s, s' and calls with the same parameters) is one transition with another
+   occurrence: every occurrence keeps its provenance (recording, time) and its *dwell* — how long the demonstration
+   stayed in s before the change (or before the robot's call). Decisions use the dwell times
+   (:mod:`executive.matching`, "who acts").
+
+Several recordings of the same task (same entities and relation types) are learned into one model this way.
 """
 
 from __future__ import annotations
 
 import bisect
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from executive.esec import ESECModel, Policy, Provenance, SkillCall, State, Transition
@@ -109,21 +121,118 @@ def key_graphs_of(frames: Sequence[Frame], window: float) -> tuple[list[tuple[fl
     return keys, removed
 
 
-def learn_model(
-    recording: Recording, *, flicker_window: float = DEFAULT_FLICKER_WINDOW, name: str | None = None
-) -> tuple[ESECModel, LearningReport]:
-    """The ESEC model of one demonstration."""
-    report = LearningReport()
-    keys, report.flicker_removed = key_graphs_of(recording.frames, flicker_window)
-    if not keys:
-        raise ValueError(f"{recording.path}: the recording has no frame records to learn from")
-    nodes, path = serialise_key_graphs(keys)
-    times = [t for t, _ in path]
-    source = recording.path
+@dataclass
+class _StateNode:
+    id: str
+    graph: SemanticGraph
+    parent: str | None
+    seen: list[Provenance] = field(default_factory=list)
+    after: set[str] = field(default_factory=set)
 
-    # Robot calls -> (preceding path index, succeeding path index).
+
+def _check_compatible(first: Recording, other: Recording) -> None:
+    """Recordings merged into one model must speak of the same entities and relation types."""
+    a, b = first.header.vocabulary, other.header.vocabulary
+    if set(a.entities) != set(b.entities):
+        only_a = sorted(set(a.entities) - set(b.entities))
+        only_b = sorted(set(b.entities) - set(a.entities))
+        raise ValueError(f"{other.path}: its entities differ from {first.path}'s (only in {first.path}: "
+                         f"{', '.join(only_a) or '-'}; only here: {', '.join(only_b) or '-'}); learn them "
+                         "separately (--separate)")
+    for eid, entity in a.entities.items():
+        theirs = b.entities[eid]
+        if (entity.type, entity.category) != (theirs.type, theirs.category):
+            raise ValueError(f"{other.path}: entity {eid} is a {theirs.category.value} {theirs.type!r} there but a "
+                             f"{entity.category.value} {entity.type!r} in {first.path}")
+    if dict(a.relation_kinds) != dict(b.relation_kinds):
+        raise ValueError(f"{other.path}: its relation types differ from {first.path}'s")
+    if first.header.task != other.header.task or first.header.robot != other.header.robot:
+        raise ValueError(f"{other.path}: task {other.header.task!r} / robot {other.header.robot!r}, but "
+                         f"{first.path} has task {first.header.task!r} / robot {first.header.robot!r}")
+
+
+def learn_model(
+    recordings: Recording | Sequence[Recording], *, flicker_window: float = DEFAULT_FLICKER_WINDOW,
+    name: str | None = None
+) -> tuple[ESECModel, LearningReport]:
+    """The ESEC model of one or more demonstrations of the same task, merged into one state graph."""
+    recs = [recordings] if isinstance(recordings, Recording) else list(recordings)
+    if not recs:
+        raise ValueError("no recording given to learn from")
+    for other in recs[1:]:
+        _check_compatible(recs[0], other)
+    report = LearningReport()
+    nodes: dict[object, _StateNode] = {}
+    transitions: list[Transition] = []
+    index: dict[tuple[str, str, tuple[tuple[str, str], ...]], int] = {}
+    initial = final = ""
+    finals: list[str] = []
+    for rec in recs:
+        path = _state_path(rec, flicker_window, nodes, report)
+        if not initial:
+            initial = path[0][1].id
+        finals.append(path[-1][1].id)
+        steps = _add_transitions(rec, path, transitions, index, report)
+        last = ""
+        for (_, node), behaviour in zip(path, steps + [None]):
+            node.after.add(last)
+            last = behaviour or last
+    final = finals[0]
+    first = recs[0]
+    states = {n.id: State(n.id, n.graph, n.parent, n.seen[0], tuple(n.seen), frozenset(n.after))
+              for n in nodes.values()}
+    variables: dict[str, str] = {}
+    for rec in recs:
+        variables.update(rec.header.variables)
+    model = ESECModel(
+        name=name or Path(first.path).stem,
+        task=first.header.task,
+        robot=first.header.robot,
+        vocabulary=first.header.vocabulary,
+        variables=variables,
+        states=states,
+        transitions=transitions,
+        initial=initial,
+        final=final,
+        source=first.path,
+        sources=tuple(r.path for r in recs),
+        finals=tuple(dict.fromkeys(finals)),
+    )
+    return model, report
+
+
+def _state_path(rec: Recording, window: float, nodes: dict[object, _StateNode],
+                report: LearningReport) -> list[tuple[float, _StateNode]]:
+    """The states a recording passes through, in order (one entry per change), creating the new ones: a key graph
+    equal to any state's graph is that state."""
+    keys, removed = key_graphs_of(rec.frames, window)
+    report.flicker_removed += removed
+    if not keys:
+        raise ValueError(f"{rec.path}: the recording has no frame records to learn from")
+    path: list[tuple[float, _StateNode]] = []
+    for t, graph in keys:
+        node = nodes.get(graph.key())
+        previous = path[-1][1] if path else None
+        if node is None:
+            node = _StateNode(f"s{len(nodes)}", graph, previous.id if previous else None)
+            nodes[graph.key()] = node
+        if node is previous:
+            continue
+        node.seen.append(Provenance(rec.path, t))
+        path.append((t, node))
+    return path
+
+
+def _add_transitions(rec: Recording, path: list[tuple[float, _StateNode]], transitions: list[Transition],
+                     index: dict[tuple[str, str, tuple[tuple[str, str], ...]], int],
+                     report: LearningReport) -> list[str | None]:
+    """Each change of state along ``path`` is a transition: the robot's, when calls began in the state before it
+    (adjacent calls merge into one combined behaviour), else another agent's. Repeated ones add an occurrence.
+    Returns the robot behaviour of each step (None where another agent acted)."""
+    source = rec.path
+    times = [t for t, _ in path]
     calls_by_step: dict[int, list[BehaviourCall]] = {}
-    for call in recording.behaviours:
+    for call in rec.behaviours:
         k = bisect.bisect_right(times, call.t) - 1
         if k < 0:
             report.warnings.append(
@@ -137,49 +246,45 @@ def learn_model(
             )
             continue
         calls_by_step.setdefault(k, []).append(call)
-
-    transitions: list[Transition] = []
-    index: dict[tuple[str, str, tuple[tuple[str, str], ...]], Transition] = {}
+    steps: list[str | None] = []
     for k in range(len(path) - 1):
-        (_, a), (t_next, b) = path[k], path[k + 1]
+        (t_a, a), (t_next, b) = path[k], path[k + 1]
         calls = tuple(SkillCall(c.name, dict(c.params)) for c in calls_by_step.get(k, []))
+        steps.append("+".join(c.name for c in calls) or None)
         t_prov = calls_by_step[k][0].t if k in calls_by_step else t_next
+        dwell = round(t_prov - t_a, 4)
         sig = (a.id, b.id, tuple((c.name, repr(sorted(c.params.items()))) for c in calls))
+        prov = Provenance(source, t_prov)
         if sig in index:
+            i = index[sig]
+            old = transitions[i]
+            transitions[i] = replace(old, seen=old.seen + (prov,), dwell=old.dwell + (dwell,))
             continue
-        transition = Transition(f"t{len(transitions)}", a.id, b.id, calls, None, Provenance(source, t_prov))
-        index[sig] = transition
-        transitions.append(transition)
-
-    header = recording.header
-    states = {
-        n.id: State(n.id, n.graph, n.parent.id if n.parent else None, Provenance(source, n.first_t)) for n in nodes
-    }
-    model = ESECModel(
-        name=name or Path(source).stem,
-        task=header.task,
-        robot=header.robot,
-        vocabulary=header.vocabulary,
-        variables=dict(header.variables),
-        states=states,
-        transitions=transitions,
-        initial=path[0][1].id,
-        final=path[-1][1].id,
-        source=source,
-    )
-    return model, report
+        index[sig] = len(transitions)
+        transitions.append(Transition(f"t{len(transitions)}", a.id, b.id, calls, None, prov, (prov,), (dwell,)))
+    return steps
 
 
 def learn(
-    paths: Iterable[str | Path], *, flicker_window: float = DEFAULT_FLICKER_WINDOW
+    paths: Iterable[str | Path], *, flicker_window: float = DEFAULT_FLICKER_WINDOW, separate: bool = False
 ) -> tuple[Policy, list[LearningReport]]:
-    """Learn one model per recording, side by side in one policy."""
-    models: list[ESECModel] = []
+    """Learn a policy from recordings: one model merged from all of them (default), or with ``separate`` one model
+    per recording, side by side."""
+    recordings: list[Recording] = []
     reports: list[LearningReport] = []
-    names: set[str] = set()
     for path in paths:
-        recording = read_recording(path)
-        name = Path(path).stem
+        recordings.append(read_recording(path))
+    if not recordings:
+        raise ValueError("no recording given to learn from")
+    if not separate:
+        name = Path(recordings[0].path).stem if len(recordings) == 1 else f"merged_{len(recordings)}"
+        model, report = learn_model(recordings, flicker_window=flicker_window, name=name)
+        report.warnings[:0] = [w for r in recordings for w in r.warnings]
+        return Policy([model]), [report]
+    models: list[ESECModel] = []
+    names: set[str] = set()
+    for recording in recordings:
+        name = Path(recording.path).stem
         base, i = name, 2
         while name in names:
             name, i = f"{base}_{i}", i + 1
@@ -188,6 +293,4 @@ def learn(
         report.warnings[:0] = recording.warnings
         models.append(model)
         reports.append(report)
-    if not models:
-        raise ValueError("no recording given to learn from")
     return Policy(models), reports

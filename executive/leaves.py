@@ -30,12 +30,19 @@ from executive.matching import WAIT, DecisionMaker, Observation
 
 
 class Perceive(py_trees.behaviour.Behaviour):
-    """Takes the robot's current observation and monitored variables into the context."""
+    """Takes the robot's current observation and monitored variables into the context, and watches for a lost
+    grip: an ``attached`` relation of the robot that vanishes while no behaviour that lets go (``releasing``: those
+    whose learned change removes such a relation) owns the robot is a fault (event ``fault``): the active behaviour
+    is stopped and the decision goes on from what is observed."""
 
-    def __init__(self, context: ExecutiveContext, name: str = "perceive") -> None:
+    def __init__(self, context: ExecutiveContext, name: str = "perceive", *, robot: str = "robot",
+                 releasing: frozenset[str] = frozenset()) -> None:
         super().__init__(name)
         self.context = context
+        self.robot = robot
+        self.releasing = releasing
         self._source: Callable[[], tuple[Observation, Mapping[str, Any]]] | None = None
+        self._held: frozenset[str] = frozenset()
 
     def setup(self, **kwargs: Any) -> None:
         self._source = kwargs.get("perceive")
@@ -44,8 +51,15 @@ class Perceive(py_trees.behaviour.Behaviour):
         if self._source is None:
             self.feedback_message = "no perception connected (setup(perceive=...))"
             return Status.FAILURE
-        self.context.observation, self.context.variables = self._source()
-        self.feedback_message = f"{len(self.context.observation.graph.entities)} entities in view"
+        ctx = self.context
+        ctx.observation, ctx.variables = self._source()
+        held = frozenset(b for r, a, b in ctx.observation.graph.relations if a == self.robot and r == "attached")
+        for lost in sorted(self._held - held):
+            if ctx.active not in self.releasing:
+                ctx.fault = f"lost grip: attached({self.robot}, {lost}) vanished without a release"
+                ctx.event("fault", ctx.active, ctx.fault)
+        self._held = held
+        self.feedback_message = f"{len(ctx.observation.graph.entities)} entities in view"
         return Status.SUCCESS
 
 
@@ -62,7 +76,7 @@ class Decide(py_trees.behaviour.Behaviour):
         if obs is None:
             self.feedback_message = "nothing perceived yet"
             return Status.FAILURE
-        decision = self.maker.decide(obs)
+        decision = self.maker.decide(obs, self.context.last_behaviour)
         if decision.keyframe:
             self.context.keyframe += 1
         self.context.decision = decision
@@ -81,10 +95,20 @@ class Decided(py_trees.behaviour.Behaviour):
 
     def update(self) -> Status:
         ctx = self.context
+        if ctx.active == self.behaviour and (ctx.fault or (ctx.activity is Activity.HALTED and (
+                ctx.decision is None or ctx.decision.behaviour != self.behaviour))):
+            # A halted behaviour resumes only if the decision still selects it; a fault stops it. Either way it
+            # ends here (its skill is stopped safely by the leaf's terminate) and the tree decides afresh.
+            why = ctx.fault or f"halted, and the decision is now {ctx.decision.behaviour if ctx.decision else 'none'}"
+            ctx.event("skill_abandoned", self.behaviour, why)
+            ctx.active, ctx.activity, ctx.fault = None, Activity.IDLE, None
+            self.feedback_message = f"abandoned: {why}"
+            return Status.FAILURE
         if ctx.active is not None:
             ok = ctx.active == self.behaviour
             self.feedback_message = f"{ctx.active} owns the robot"
             return Status.SUCCESS if ok else Status.FAILURE
+        ctx.fault = None
         decision = ctx.decision
         if decision is None or decision.behaviour != self.behaviour:
             self.feedback_message = f"decision is {decision.behaviour if decision else 'none'}"
@@ -153,6 +177,7 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
         resumed = ctx.active == self.behaviour and ctx.activity is Activity.HALTED
         ctx.active = self.behaviour
         ctx.activity = Activity.RUNNING
+        ctx.last_behaviour = self.behaviour
         ctx.event("skill_resumed" if resumed else "skill_started", self.behaviour)
 
     def _start_current(self) -> Status:
@@ -213,17 +238,18 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
 
 
 class TaskDone(py_trees.behaviour.Behaviour):
-    """SUCCESS once the final state is the only candidate and no skill owns the robot."""
+    """SUCCESS once only final states (the last state of a demonstration) are candidates and no skill owns the
+    robot."""
 
-    def __init__(self, context: ExecutiveContext, final: str) -> None:
+    def __init__(self, context: ExecutiveContext, finals: Sequence[str]) -> None:
         super().__init__("done?")
         self.context = context
-        self.final = final
+        self.finals = frozenset(finals)
 
     def update(self) -> Status:
         d = self.context.decision
-        if d is not None and d.dynamic == (self.final,) and self.context.active is None:
-            self.feedback_message = f"only the final state {self.final} matches"
+        if d is not None and d.dynamic and set(d.dynamic) <= self.finals and self.context.active is None:
+            self.feedback_message = f"only final states match ({', '.join(d.dynamic)})"
             return Status.SUCCESS
         self.feedback_message = "not yet"
         return Status.FAILURE

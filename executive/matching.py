@@ -70,6 +70,8 @@ class Observation:
     graph: SemanticGraph
     types: Mapping[str, str]
     categories: Mapping[str, Category]
+    population: Mapping[str, int] = field(default_factory=dict)
+    """How many entities of each type the scene has (in view or not); empty: as many as the model has."""
 
     @classmethod
     def build(
@@ -98,6 +100,7 @@ class Observation:
             SemanticGraph.of(kept, view),
             {e: ents[e].type for e in view},
             {e: ents[e].category for e in view},
+            dict(Counter(e.type for e in ents.values())),
         )
 
     def key(self) -> tuple[frozenset[str], frozenset[Relation]]:
@@ -139,6 +142,23 @@ class _BudgetExceeded(Exception):
     pass
 
 
+def _foreground(view: Iterable[str], neighbours: Mapping[str, set[str]],
+                categories: Mapping[str, Category]) -> set[str]:
+    """The observed entities an agent is involved with: agents, and the movables connected to one through
+    perceptible relations among non-static entities. The rest is the background (other instances of the task at
+    rest on static supports: panels on the stack, installed panels and their nails)."""
+    moving = {e for e in view if categories[e] is not Category.STATIC}
+    front = {e for e in moving if categories[e] is Category.AGENT}
+    frontier = list(front)
+    while frontier:
+        e = frontier.pop()
+        for other in neighbours.get(e, ()):
+            if other in moving and other not in front:
+                front.add(other)
+                frontier.append(other)
+    return front
+
+
 class StaticMatcher:
     """Algorithm 2 with typed binding, for every state of one ESEC model.
 
@@ -154,13 +174,19 @@ class StaticMatcher:
         vocab = model.vocabulary
         self._kinds = vocab.relation_kinds
         self._model_types = model.entity_types()
+        self._model_counts = Counter(e.type for e in vocab.entities.values())
         self._categories = {e.id: e.category for e in vocab.entities.values()}
         self._states = [self._compile(sid) for sid in model.states]
+        self._by_id = {cs.id: cs for cs in self._states}
 
     def _compile(self, state_id: str) -> _CompiledState:
         vocab = self.model.vocabulary
         graph = self.model.states[state_id].graph
-        types = {e: vocab.type_of(e) for e in graph.entities}
+        # Every agent is in every state, related or not: an agent touching nothing is still there, and whatever it
+        # is observed doing must be explained. A movable or static entity without relations may match nothing
+        # (an unfired nail is nowhere to be seen).
+        agents = {e.id for e in vocab.entities.values() if e.category is Category.AGENT}
+        types = {e: vocab.type_of(e) for e in sorted(graph.entities | agents)}
         labels = _pair_labels(graph.relations, self._kinds)
         required: dict[tuple[str, str], frozenset[Label]] = {}
         for (u, v), labs in labels.items():
@@ -174,7 +200,7 @@ class StaticMatcher:
         counts = Counter(types.values())
         # Search order: breadth-first over relations; among the frontier agents first, then rarer types.
         order: list[str] = []
-        remaining = set(graph.entities)
+        remaining = set(types)
 
         def rank(e: str) -> tuple[int, int, int, str]:
             agent = 0 if self._categories[e] is Category.AGENT else 1
@@ -193,6 +219,22 @@ class StaticMatcher:
         return _CompiledState(state_id, tuple(order), types, labels, required, counts, dict(degree),
                               {u: tuple(vs) for u, vs in required_neighbours.items()}, done_at)
 
+    def consistent(self, state_id: str, obs: Observation, binding: Mapping[str, str]) -> bool:
+        """Algorithm 2 between ``obs`` and state ``state_id`` under a given binding (learned -> observed), on the
+        bound entities that ``obs`` sees: no observed relation the state lacks, no perceptible state relation
+        unobserved."""
+        cs = self._by_id[state_id]
+        seen = {u: o for u, o in binding.items() if o in obs.graph.entities and u in cs.types}
+        inverse = {o: u for u, o in seen.items()}
+        obs_labels = _pair_labels([r for r in obs.graph.relations if r[1] in inverse and r[2] in inverse], self._kinds)
+        for (a, b), labs in obs_labels.items():
+            if not labs <= cs.labels.get((inverse[a], inverse[b]), _EMPTY):
+                return False
+        for (u, v), req in cs.required.items():
+            if req and u in seen and v in seen and not req <= obs_labels.get((seen[u], seen[v]), _EMPTY):
+                return False
+        return True
+
     # -------------------------------------------------------------------------------------------- matching
 
     def match(self, obs: Observation) -> list[StaticResult]:
@@ -207,7 +249,14 @@ class StaticMatcher:
         neighbours: dict[str, set[str]] = {}
         for (a, b) in obs_labels:
             neighbours.setdefault(a, set()).add(b)
-        return [self._match_state(cs, obs, by_type, obs_labels, neighbours) for cs in self._states]
+        foreground = _foreground(view, neighbours, obs.categories)
+        seen_counts: Counter[str] = Counter()
+        for t, members in by_type.items():
+            # Background entities may be other instances of the task, as many as the scene has beyond the model.
+            extra = max(0, obs.population.get(t, 0) - self._model_counts.get(t, 0))
+            background = sum(1 for e in members if e not in foreground)
+            seen_counts[t] = len(members) - min(extra, background)
+        return [self._match_state(cs, obs, by_type, obs_labels, neighbours, seen_counts) for cs in self._states]
 
     def _match_state(
         self,
@@ -216,8 +265,11 @@ class StaticMatcher:
         by_type: dict[str, list[str]],
         obs_labels: dict[tuple[str, str], frozenset[Label]],
         neighbours: dict[str, set[str]],
+        seen_counts: Counter[str],
     ) -> StaticResult:
-        slack = {t: max(0, n - len(by_type.get(t, ()))) for t, n in cs.count_by_type.items()}
+        # Rule 1: of each type, as many learned entities must be bound as there are observed entities that must be
+        # the model's (all, less the background ones that may be the scene's extra instances).
+        slack = {t: max(0, n - seen_counts.get(t, 0)) for t, n in cs.count_by_type.items()}
         binding: dict[str, str] = {}
         used: set[str] = set()
         unbound: Counter[str] = Counter()
@@ -380,27 +432,33 @@ class Decision:
         }
 
 
-def _typed_difference(diff: Iterable[Relation], types: Mapping[str, str], kinds: Mapping[str, RelationKind]) -> Counter[tuple[str, str, str]]:
-    out: Counter[tuple[str, str, str]] = Counter()
-    for rtype, a, b in diff:
-        ta, tb = types[a], types[b]
-        if kinds.get(rtype) is not RelationKind.KINEMATIC and tb < ta:
-            ta, tb = tb, ta
-        out[(rtype, ta, tb)] += 1
-    return out
+PATIENCE_FACTOR = 1.5
+PATIENCE_MARGIN = 2.0
+"""A candidate state in which only another agent was seen to act is *stale* once it has been a candidate for longer
+than ``PATIENCE_FACTOR`` x the longest time the demonstrations stayed in it before that agent acted, plus
+``PATIENCE_MARGIN`` seconds: the worker is not doing what that state says they do."""
 
 
 @dataclass
 class DecisionMaker:
-    """Static then dynamic matching over a stream of observations, for one ESEC model."""
+    """Static then dynamic matching over a stream of observations, for one ESEC model, and who acts."""
 
     model: ESECModel
     observability: Observability
+    patience_factor: float = PATIENCE_FACTOR
+    patience_margin: float = PATIENCE_MARGIN
     matcher: StaticMatcher = field(init=False)
     _prev_obs: Observation | None = field(default=None, init=False)
     _prev_static: dict[str, StaticResult] = field(default_factory=dict, init=False)
     _skip_dynamic: bool = field(default=False, init=False)
     _last: Decision | None = field(default=None, init=False)
+    _watched: dict[str, float] = field(default_factory=dict, init=False)
+    """Candidate -> seconds it has been a candidate while the only question was whether the robot acts (at most one
+    robot behaviour among the candidates)."""
+    _clock: float | None = field(default=None, init=False)
+    _match_note: str = field(default="", init=False)
+    _match_reasons: Mapping[str, str] = field(default_factory=dict, init=False)
+    _last_behaviour: str | None = field(default=None, init=False)
 
     def __post_init__(self) -> None:
         self.matcher = StaticMatcher(self.model, self.observability)
@@ -410,18 +468,33 @@ class DecisionMaker:
         self._robot_from: dict[str, list[Transition]] = {}
         for t in self.model.robot_transitions:
             self._robot_from.setdefault(t.source, []).append(t)
+        self.patience: dict[str, float] = {}
+        """State -> seconds after which it is stale (states where only another agent acts, with dwell times)."""
+        for sid in self.model.states:
+            if sid in self._robot_from:
+                continue
+            dwell = [d for t in self.model.transitions_from(sid) for d in t.dwell]
+            if dwell:
+                self.patience[sid] = self.patience_factor * max(dwell) + self.patience_margin
 
     def reset(self) -> None:
         self._prev_obs = None
         self._prev_static = {}
         self._skip_dynamic = False
         self._last = None
+        self._watched = {}
+        self._clock = None
 
-    def decide(self, obs: Observation) -> Decision:
+    def decide(self, obs: Observation, last_behaviour: str | None = None) -> Decision:
+        """The decision on ``obs``. ``last_behaviour``: the robot's own last behaviour ("" for none yet; None: not
+        known), which it knows without perceiving it: among candidates that disagree, those the demonstrations
+        entered after that behaviour are preferred."""
+        self._last_behaviour = last_behaviour
+        self._watch(obs)
         if self._last is not None and self._prev_obs is not None and obs.key() == self._prev_obs.key():
             last = self._last
-            return Decision(obs.t, last.static, last.dynamic, last.behaviour, last.transitions, last.reasons,
-                            last.bindings, last.note, keyframe=False)
+            return self._choose(obs.t, last.static, last.dynamic, self._match_reasons, last.bindings,
+                                self._match_note, keyframe=False)
         results = self.matcher.match(obs)
         static = {r.state: r for r in results if r.matched}
         reasons = {r.state: f"static: {r.reason}" for r in results if not r.matched}
@@ -444,54 +517,86 @@ class DecisionMaker:
             if static and not dynamic:
                 self._skip_dynamic = True
                 note = "dynamic matching filtered out every static match; matching statically at the next key frame"
-        behaviour, transitions = self._behaviour_of(dynamic)
-        if not dynamic and not note:
-            note = "no learned state matches the observation"
-        elif behaviour == WAIT and len(dynamic) > 0 and not note:
-            note = "candidates map to different behaviours" if transitions else "no robot behaviour from the candidates"
-        decision = Decision(
-            obs.t,
-            tuple(static),
-            tuple(dynamic),
-            behaviour,
-            tuple(transitions),
-            reasons,
-            {sid: static[sid].binding for sid in dynamic},
-            note,
-        )
+        self._watched = {sid: self._watched.get(sid, 0.0) for sid in dynamic}
+        self._match_note, self._match_reasons = note, reasons
+        decision = self._choose(obs.t, tuple(static), tuple(dynamic), reasons,
+                                {sid: static[sid].binding for sid in dynamic}, note, keyframe=True)
         self._prev_obs = obs
         self._prev_static = static
         self._last = decision
         return decision
 
+    def _watch(self, obs: Observation) -> None:
+        """Advance the candidates' watched time, but only while the candidates ask one question: does the robot do
+        its one behaviour, or does the worker act first? When they map to several robot behaviours the observation
+        does not say what the robot would do, and no waiting time can tell (an empty view matches every state)."""
+        dt = 0.0 if self._clock is None else max(0.0, obs.t - self._clock)
+        self._clock = obs.t
+        robot = {t.behaviour for sid in self._watched for t in self._robot_from.get(sid, ())}
+        if dt and len(robot) <= 1:
+            for sid in self._watched:
+                self._watched[sid] += dt
+
+    def _choose(self, t: float, static: tuple[str, ...], dynamic: tuple[str, ...], reasons: Mapping[str, str],
+                bindings: Mapping[str, Mapping[str, str]], match_note: str, *, keyframe: bool) -> Decision:
+        """Who acts: the behaviour of the live candidates (stale ones set aside), or wait."""
+        stale = [sid for sid in dynamic if sid in self.patience and self._watched.get(sid, 0.0) > self.patience[sid]]
+        live = [sid for sid in dynamic if sid not in stale]
+        behaviour, transitions = self._behaviour_of(live)
+        note = match_note
+        last = self._last_behaviour
+        if behaviour == WAIT and len(live) > 1 and last is not None:
+            after = [sid for sid in live if last in self.model.states[sid].after]
+            if after and len(after) < len(live):
+                preferred, preferred_transitions = self._behaviour_of(after)
+                if preferred != WAIT:
+                    behaviour, transitions = preferred, preferred_transitions
+                    note = note or (f"preferred {', '.join(after)}: the demonstrations were there after the robot's "
+                                    f"{last or 'start'}")
+        if not dynamic and not note:
+            note = "no learned state matches the observation"
+        elif dynamic and not live:
+            note = (f"every candidate is a state where the worker acts, and the worker has not acted for longer than "
+                    f"the demonstrations took ({', '.join(stale)} stale)")
+        elif behaviour == WAIT and live and not note:
+            note = "candidates map to different behaviours" if transitions else "no robot behaviour from the candidates"
+        elif stale and not note:
+            note = f"set aside as stale (the worker did not act as there): {', '.join(stale)}"
+        if stale:
+            reasons = {**reasons, **{sid: (f"stale: a candidate for {self._watched[sid]:.1f} s, longer than the "
+                                           f"worker took there ({self.patience[sid]:.1f} s with margin)")
+                                     for sid in stale}}
+        return Decision(t, static, dynamic, behaviour, tuple(transitions), reasons, bindings, note, keyframe=keyframe)
+
     def _dynamic_reason(self, sid: str, res: StaticResult, obs: Observation) -> str | None:
+        """Why ``sid`` cannot follow any previous candidate (None: it can). The change is compared under one
+        binding, the current one, on the entities it binds that both observations see: the previous observation
+        must fit the previous state under that binding, and the observed change must be the states' change."""
         prev_obs = self._prev_obs
         assert prev_obs is not None
         both = prev_obs.graph.entities & obs.graph.entities
-        obs_diff_all = prev_obs.graph.difference(obs.graph)
+        binding = {u: o for u, o in res.binding.items() if o in both}
+        images = set(binding.values())
+        obs_diff = {r for r in prev_obs.graph.difference(obs.graph) if r[1] in images and r[2] in images}
         failures = []
-        for pid, pres in self._prev_static.items():
+        for pid in self._prev_static:
             if pid != sid and (pid, sid) not in self._edges:
                 continue
-            # Compare only what was seen at both times: learned entities bound in both observations.
-            visible = _both_bound(res.binding, pres.binding, both)
-            images = {res.binding[u] for u in visible} | {pres.binding[u] for u in visible}
-            obs_diff = [r for r in obs_diff_all if r[1] in images and r[2] in images]
-            state_diff = [
-                r
+            if not self.matcher.consistent(pid, prev_obs, res.binding):
+                failures.append(pid)
+                continue
+            state_diff = {
+                (r[0], binding[r[1]], binding[r[2]])
                 for r in self.model.difference(pid, sid)
-                if r[1] in visible
-                and r[2] in visible
+                if r[1] in binding and r[2] in binding
                 and self.observability.perceptible(r[0], self._learned_types[r[1]], self._learned_types[r[2]])
-            ]
-            d_obs = _typed_difference(obs_diff, obs.types | prev_obs.types, self._kinds)
-            d_state = _typed_difference(state_diff, self._learned_types, self._kinds)
-            if d_obs == d_state:
+            }
+            if obs_diff == state_diff:
                 return None
             failures.append(pid)
         if not failures:
             return f"no transition from a previous candidate ({', '.join(self._prev_static)})"
-        return f"observed change differs from the change from {', '.join(failures)}"
+        return f"observed change differs from the change from {', '.join(failures)} (under the current binding)"
 
     def _behaviour_of(self, candidates: list[str]) -> tuple[str, list[str]]:
         behaviours: set[str] = set()
@@ -506,9 +611,3 @@ class DecisionMaker:
         if len(behaviours) == 1 and WAIT not in behaviours:
             return behaviours.pop(), transitions
         return WAIT, transitions if len(behaviours) > 1 else []
-
-
-def _both_bound(cur: Mapping[str, str], prev: Mapping[str, str], both: frozenset[str]) -> set[str]:
-    """Learned entities seen in both observations under both bindings."""
-    return {u for u, o in cur.items() if o in both and u in prev and prev[u] in both}
-

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +35,12 @@ class PolicyError(FileProblems):
 def _model_to_dict(model: ESECModel) -> dict[str, Any]:
     vocab = model.vocabulary
     relation_kind = {name: kind.value for name, kind in vocab.relation_kinds.items()}
+    sources = list(model.sources or (model.source,))
+    merged = len(sources) > 1
+
+    def occurrences(seen: Sequence[Provenance]) -> list[list[float]]:
+        return [[sources.index(p.recording) if p.recording in sources else 0, round(p.t, 4)] for p in seen]
+
     states: dict[str, Any] = {}
     for state in model.states.values():
         states[state.id] = {
@@ -42,6 +48,10 @@ def _model_to_dict(model: ESECModel) -> dict[str, Any]:
             "first_seen": round(state.provenance.t, 4),
             "relations": [list(r) for r in sorted(state.graph.relations)],
         }
+        if merged or len(state.seen) > 1:
+            states[state.id]["visits"] = occurrences(state.seen)
+        if state.after:
+            states[state.id]["after"] = sorted(state.after)
     transitions = []
     for t in model.transitions:
         diff_added = sorted(model.states[t.target].graph.relations - model.states[t.source].graph.relations)
@@ -57,13 +67,17 @@ def _model_to_dict(model: ESECModel) -> dict[str, Any]:
                 "provenance": {"recording": t.provenance.recording, "t": round(t.provenance.t, 4)},
                 "added": [list(r) for r in diff_added],
                 "removed": [list(r) for r in diff_removed],
+                "dwell": [round(d, 4) for d in t.dwell],
             }
         )
+        if merged or len(t.seen) > 1:
+            transitions[-1]["seen"] = occurrences(t.seen)
     return {
         "name": model.name,
         "task": model.task,
         "robot": model.robot,
         "source": model.source,
+        **({"sources": sources, "finals": list(model.final_states)} if merged else {}),
         "entities": {e.id: {"category": e.category.value, "type": e.type} for e in vocab.entities.values()},
         "relations": relation_kind,
         "variables": dict(model.variables),
@@ -80,8 +94,9 @@ class _FlowListDumper(yaml.SafeDumper):
 
 
 def _represent_list(dumper: yaml.SafeDumper, data: list[Any]) -> yaml.Node:
-    # Relations ([type, a, b]) read best on one line.
-    flow = len(data) <= 3 and all(isinstance(x, str) for x in data)
+    # Relations ([type, a, b]), occurrences ([recording, t]) and dwell times read best on one line.
+    flow = (len(data) <= 3 and all(isinstance(x, str) for x in data)) or (
+        bool(data) and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in data))
     return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
 
 
@@ -131,9 +146,39 @@ def _seconds(chk: Problems, container: Mapping[str, Any], key: str, where: str) 
     return float(value)
 
 
-_MODEL_KEYS = {"name", "task", "robot", "source", "entities", "relations", "variables", "initial", "final",
-               "behaviours", "states", "transitions"}
-_TRANSITION_KEYS = {"id", "from", "to", "behaviour", "calls", "guard", "provenance", "added", "removed"}
+_MODEL_KEYS = {"name", "task", "robot", "source", "sources", "entities", "relations", "variables", "initial", "final",
+               "finals", "behaviours", "states", "transitions"}
+_TRANSITION_KEYS = {"id", "from", "to", "behaviour", "calls", "guard", "provenance", "added", "removed", "dwell",
+                    "seen"}
+
+
+def _occurrences(chk: Problems, spec: Mapping[str, Any], key: str, where: str,
+                 sources: Sequence[str]) -> tuple[Provenance, ...]:
+    """``[[recording index, t], ...]`` (an optional key) as provenances."""
+    raw = spec.get(key, [])
+    out: list[Provenance] = []
+    if not isinstance(raw, list):
+        chk.add(line_of(spec, key), f"{where}{key}", "a list of [recording index, t]", raw)
+        return ()
+    for i, item in enumerate(raw):
+        ok = (isinstance(item, list) and len(item) == 2 and isinstance(item[0], int) and not isinstance(item[0], bool)
+              and 0 <= item[0] < max(1, len(sources)) and isinstance(item[1], (int, float))
+              and not isinstance(item[1], bool) and math.isfinite(item[1]))
+        if not ok:
+            chk.add(line_of(raw, i), f"{where}{key}[{i}]",
+                    f"[recording index 0..{max(1, len(sources)) - 1}, seconds]", item)
+            continue
+        out.append(Provenance(sources[item[0]] if sources else "", float(item[1])))
+    return tuple(out)
+
+
+def _dwell(chk: Problems, spec: Mapping[str, Any], where: str) -> tuple[float, ...]:
+    raw = spec.get("dwell", [])
+    if not isinstance(raw, list) or not all(isinstance(d, (int, float)) and not isinstance(d, bool)
+                                            and math.isfinite(d) and d >= 0 for d in raw):
+        chk.add(line_of(spec, "dwell"), f"{where}dwell", "a list of seconds >= 0", raw)
+        return ()
+    return tuple(float(d) for d in raw)
 
 
 def _load_vocabulary(raw: Mapping[str, Any], where: str, chk: Problems) -> Vocabulary:
@@ -167,7 +212,7 @@ def _load_vocabulary(raw: Mapping[str, Any], where: str, chk: Problems) -> Vocab
 
 
 def _load_states(raw: Mapping[str, Any], where: str, source: str, vocab: Vocabulary,
-                 chk: Problems) -> dict[str, State]:
+                 chk: Problems, sources: Sequence[str] = ()) -> dict[str, State]:
     states: dict[str, State] = {}
     raw_states = _get(chk, raw, "states", where, "a mapping of states", Mapping) or {}
     for sid, spec in raw_states.items():
@@ -204,7 +249,14 @@ def _load_states(raw: Mapping[str, Any], where: str, source: str, vocab: Vocabul
         if str(sid) in states:
             chk.add(line_of(raw_states, sid), w, "a unique state id", str(sid))
             continue
-        states[str(sid)] = State(str(sid), SemanticGraph.of(relations), parent, Provenance(source, t))
+        first = Provenance(source, t)
+        visits = _occurrences(chk, spec, "visits", f"{w}.", sources or (source,))
+        after = spec.get("after", [])
+        if not (isinstance(after, list) and all(isinstance(a, str) for a in after)):
+            chk.add(line_of(spec, "after"), f"{w}.after", "a list of behaviour names ('' for none)", after)
+            after = []
+        states[str(sid)] = State(str(sid), SemanticGraph.of(relations), parent, first, visits or (first,),
+                                 frozenset(after))
     for sid, state in states.items():
         if state.parent is not None and state.parent not in states:
             chk.add(line_of(raw_states, sid), f"{where}states.{short(sid)}.parent", "a declared state", state.parent)
@@ -212,7 +264,7 @@ def _load_states(raw: Mapping[str, Any], where: str, source: str, vocab: Vocabul
 
 
 def _load_transition(spec: Mapping[str, Any], w: str, source: str, states: Mapping[str, State],
-                     seen_ids: set[str | None], chk: Problems) -> Transition | None:
+                     seen_ids: set[str | None], chk: Problems, sources: Sequence[str] = ()) -> Transition | None:
     for key in spec:
         if key not in _TRANSITION_KEYS:
             chk.add(line_of(spec, key), f"{w}.{short(key)}", f"one of {', '.join(sorted(_TRANSITION_KEYS))}", key)
@@ -253,9 +305,12 @@ def _load_transition(spec: Mapping[str, Any], w: str, source: str, states: Mappi
         prov_rec = prov.get("recording", source)
         if not isinstance(prov_rec, str):
             chk.add(line_of(prov, "recording"), f"{w}.provenance.recording", "a recording's path", prov_rec)
+    dwell = _dwell(chk, spec, w + ".")
+    first = Provenance(str(prov_rec), prov_t)
+    seen = _occurrences(chk, spec, "seen", w + ".", sources or (source,))
     if tid is None or src is None or dst is None:
         return None
-    return Transition(tid, src, dst, tuple(calls), guard, Provenance(str(prov_rec), prov_t))
+    return Transition(tid, src, dst, tuple(calls), guard, first, seen or (first,), dwell)
 
 
 def _load_model(raw: Any, where: str, line: int, chk: Problems) -> ESECModel | None:
@@ -274,13 +329,17 @@ def _load_model(raw: Any, where: str, line: int, chk: Problems) -> ESECModel | N
     if not isinstance(source, str):
         chk.add(line_of(raw, "source"), f"{where}source", "the recording's path", source)
         source = ""
+    sources = raw.get("sources", [source])
+    if not (isinstance(sources, list) and sources and all(isinstance(x, str) for x in sources)):
+        chk.add(line_of(raw, "sources"), f"{where}sources", "a non-empty list of recording paths", sources)
+        sources = [source]
     vocab = _load_vocabulary(raw, where, chk)
     variables = _get(chk, raw, "variables", where, "a mapping {name: unit}", Mapping) or {}
     if len(chk) > n_before:
         return None
     if robot not in vocab.entities:
         chk.add(line_of(raw, "robot"), f"{where}robot", "a declared entity", robot)
-    states = _load_states(raw, where, source, vocab, chk)
+    states = _load_states(raw, where, source, vocab, chk, sources)
     transitions: list[Transition] = []
     raw_tr = _get(chk, raw, "transitions", where, "a list of transitions", list) or []
     seen_ids: set[str | None] = set()
@@ -289,7 +348,7 @@ def _load_model(raw: Any, where: str, line: int, chk: Problems) -> ESECModel | N
         if not isinstance(spec, Mapping):
             chk.add(line_of(raw_tr, i), w, "a transition mapping", spec)
             continue
-        transition = _load_transition(spec, w, source, states, seen_ids, chk)
+        transition = _load_transition(spec, w, source, states, seen_ids, chk, sources)
         if transition is not None:
             transitions.append(transition)
     initial = _get(chk, raw, "initial", where, "the initial state id", str)
@@ -299,8 +358,12 @@ def _load_model(raw: Any, where: str, line: int, chk: Problems) -> ESECModel | N
             chk.add(line_of(raw, key), f"{where}{key}", "a declared state", sid)
     if len(chk) > n_before:
         return None
+    finals = raw.get("finals", [final])
+    if not (isinstance(finals, list) and finals and all(isinstance(x, str) and x in states for x in finals)):
+        chk.add(line_of(raw, "finals"), f"{where}finals", "a non-empty list of declared state ids", finals)
+        return None
     return ESECModel(name, task, robot, vocab, {str(k): str(v) for k, v in variables.items()}, states,
-                     transitions, initial, final, source)
+                     transitions, initial, final, source, tuple(sources), tuple(finals))
 
 
 def load_policy(path: str | os.PathLike[str]) -> Policy:
@@ -327,16 +390,24 @@ def load_policy(path: str | os.PathLike[str]) -> Policy:
     return Policy(models, path_str)
 
 
-def guard_schema(model: ESECModel) -> GuardSchema:
-    """What guards may speak of for this model: its variables, entity and relation types, behaviours, transitions."""
+def guard_schema(model: ESECModel, known_behaviours: Iterable[str] | None = None) -> GuardSchema:
+    """What guards may speak of for this model: its variables, entity and relation types, behaviours, transitions.
+
+    ``known_behaviours`` (default: the registered skills, ``wrc skills``) may be named in a guard file although this
+    policy lacks them: one guard file serves policies whose operators called different skills."""
     from executive.guards import GuardSchema
 
+    if known_behaviours is None:
+        from skills import registry
+
+        known_behaviours = registry.available()
     return GuardSchema(
         variables=dict(model.variables),
         entity_types=model.entity_types(),
         relation_types=dict(model.vocabulary.relation_kinds),
         behaviours=set(model.behaviours),
         transitions={t.id for t in model.transitions},
+        known_behaviours=frozenset(known_behaviours),
     )
 
 
@@ -351,4 +422,5 @@ def schema_from_policy(path: str | os.PathLike[str]) -> GuardSchema:
         relation_types={k: v for s in schemas for k, v in s.relation_types.items()},
         behaviours=set().union(*(s.behaviours for s in schemas)),
         transitions=set().union(*(s.transitions for s in schemas)),
+        known_behaviours=frozenset().union(*(s.known_behaviours for s in schemas)),
     )

@@ -56,6 +56,11 @@ class EventName(str, enum.Enum):
     """The running skill was stopped (its node was interrupted) and brakes to rest."""
     GUARD_FALSE = "guard_false"
     """A guard of the running behaviour turned false (the detail says which and why); the behaviour is halted."""
+    SKILL_ABANDONED = "skill_abandoned"
+    """A halted behaviour the decision no longer selects, or one a fault interrupted, was ended; the tree decides
+    afresh."""
+    FAULT = "fault"
+    """Something the active behaviour must not run on with (a lost grip: the robot's attachment vanished)."""
 
 
 EVENTS = tuple(event.value for event in EventName)

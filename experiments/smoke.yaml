@@ -1,7 +1,7 @@
 # A small experiment for tests and a first look (under a minute on two cores):
 #   wrc experiment experiments/smoke.yaml -o out/smoke
 name: smoke
-description: one clean demonstration, its demonstrator, one new subject and a deadlock-prone strategy
+description: one clean demonstration, its demonstrator, and two new subjects who want the release at two nails
 task: panels
 limits:
   wall_seconds: 120

@@ -124,6 +124,9 @@ class Episode:
         self._separation: float | None = None
         self._approach = 0.0
         self.behaviour: tuple[float, str, dict[str, Any]] | None = None
+        self.worker_contacts_at_rest = 0
+        """Times the worker touched the robot while it was at rest (not a collision under ISO/TS 15066 SSM)."""
+        self._touching_worker = False
 
     def reset(self, subject: Subject, seed: int = 0, strategy: Strategy | str | None = None) -> None:
         """Restore the built world, draw this episode's randomness from ``seed`` and start ``subject``."""
@@ -185,7 +188,15 @@ class Episode:
                       protective_distance=variables["protective_distance"])
         for other in _COLLIDERS:
             if ("contact", *sorted(("robot", other))) in relations:
-                self.fail(Reason.COLLISION, entity=other)
+                if other == "worker" and variables["robot_speed"] <= safety.moving_speed:
+                    # ISO/TS 15066 SSM: contact with a robot at rest is not a collision; it is counted apart.
+                    if not self._touching_worker:
+                        self.worker_contacts_at_rest += 1
+                    self._touching_worker = True
+                    continue
+                self.fail(Reason.COLLISION, entity=other, robot_speed=round(variables["robot_speed"], 4))
+        if ("contact", "robot", "worker") not in relations:
+            self._touching_worker = False
         for i, body in enumerate(self.scene.panel_ids):
             z = self.scene.pose(body)[0][2]
             if z < 0.5 and self.scene.nails_in(i) == 0 and body not in self.worker.held() \
@@ -304,7 +315,8 @@ class Episode:
         """The outcome as of now (a failure so far, success, timeout, or ``incomplete``)."""
         t = round(self.time, 6)
         panels = self._panels_installed()
-        details: dict[str, Any] = {"panels": panels, "safety_violations": self.safety.violations}
+        details: dict[str, Any] = {"panels": panels, "safety_violations": self.safety.violations,
+                                   "worker_contacts_at_rest": self.worker_contacts_at_rest}
         if self.safety.min_margin != float("inf"):
             details["min_safety_margin"] = round(self.safety.min_margin, 4)
         if self._failure is not None:

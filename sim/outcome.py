@@ -17,7 +17,9 @@ class Reason(str, enum.Enum):
     TIMEOUT = "timeout"
     """The task did not finish within the task's time budget."""
     COLLISION = "collision"
-    """The robot touched the worker, the table, the wall or the floor."""
+    """The robot touched the table, the wall or the floor, or touched the worker while moving (faster than the
+    task's at-rest speed). A worker who walks into a robot at rest is not a collision under ISO/TS 15066 SSM; such
+    contacts are counted in the outcome's ``worker_contacts_at_rest``."""
     SAFETY_STOP = "safety_stop"
     """The robot moved while the worker was inside the protective separation distance (ISO/TS 15066 SSM)."""
     SKILL_FAILURE = "skill_failure"

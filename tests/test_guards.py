@@ -26,6 +26,7 @@ from executive.cli import main as wrc
 from executive.commands.guards import add_parser, check_main
 from executive.units import DIMENSIONLESS, LENGTH, Dim, UnitError, format_quantity, parse_unit
 from executive.world import RelationKind, SemanticGraph
+from skills import registry as skill_registry
 
 PANEL_SCHEMA = GuardSchema(
     variables={
@@ -46,6 +47,7 @@ PANEL_SCHEMA = GuardSchema(
     },
     behaviours={"pick", "position", "reposition", "nail", "release"},
     transitions={"t1", "t2", "t3"},
+    known_behaviours=frozenset(skill_registry.available()),
 )
 
 # panel p1 held by the worker w1 and touching the wall; nails n1, n2 fix p1; the robot r1 holds the gun g1
@@ -777,7 +779,8 @@ def test_cli_with_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str], mon
     assert guards_check([str(path), "--policy", "p"]) == 2
     assert "unknown variable 'slto' (did you mean 'slot'?)" in capsys.readouterr().err
     assert guards_check([str(shipped_guards("panel_installation")), "--policy", "p"]) == 0
-    assert capsys.readouterr().out == "ok: 2 guards\n"
+    out = capsys.readouterr().out.splitlines()
+    assert out[-1] == "ok: 2 guards" and len(out) == 6 and all(": note: " in line for line in out[:-1])
 
 
 def test_cli_subcommand_wiring() -> None:
@@ -795,7 +798,12 @@ def test_wrc_guards_check_against_a_real_policy(tmp_path: Path, capsys: pytest.C
     """``wrc guards check --policy`` reads the policy's own names: what it accepts and refuses is the policy's."""
     shipped = str(shipped_guards("panel_installation"))
     assert wrc(["guards", "check", shipped, "--policy", str(SHIPPED_POLICY)]) == 0
-    assert capsys.readouterr().out == "ok: 2 guards\n"  # no "(syntax and units only ...)": names were checked
+    out = capsys.readouterr().out.splitlines()
+    assert out[-1] == "ok: 2 guards"  # no "(syntax and units only ...)": names were checked
+    # The primitives some operators call are guarded too; this policy does not use them: notes, not problems.
+    assert [line.split(": note: ")[1] for line in out[:-1]] == [
+        f"behaviour {name!r} is a known skill this policy does not use"
+        for name in ("arm_to_configuration", "arm_to_pose", "chassis_to_location", "chassis_to_pose", "detach")]
 
     path = tmp_path / "g.yaml"
     path.write_text(guard_file({"g": "protective_distance < worker_robot_distance and holds(robot, nail_gun)",
@@ -933,3 +941,30 @@ def test_guard_check_mode(tmp_path: Path, check: str, ok: bool) -> None:
     else:
         with pytest.raises(GuardError, match=r"g.yaml:5:\d+: check 'sometimes' of guard 'g' is not known; expected one of always, start"):
             load_guards(path, PANEL_SCHEMA)
+
+
+def test_a_known_skill_the_policy_lacks_is_a_note_and_combined_behaviours_inherit_their_parts() -> None:
+    text = """version: 1
+guards:
+  separation: {expr: worker_robot_distance >= 1 m}
+attach:
+  behaviours:
+    chassis_to_location: [separation]
+    arm_to_configuration: [separation]
+    detach: [separation]
+"""
+    schema = GuardSchema({"worker_robot_distance": "m"}, set(), {}, {"arm_to_configuration+chassis_to_location"},
+                         set(), known_behaviours=frozenset({"arm_to_configuration", "chassis_to_location", "detach"}))
+    guards = parse_guards(text, "g.yaml", schema)
+    assert guards.notes == [
+        "g.yaml:6:5: note: behaviour 'chassis_to_location' is a known skill this policy does not use",
+        "g.yaml:7:5: note: behaviour 'arm_to_configuration' is a known skill this policy does not use",
+        "g.yaml:8:5: note: behaviour 'detach' is a known skill this policy does not use",
+    ]
+    assert guards.attached(behaviour="arm_to_configuration+chassis_to_location") == ("separation",)
+    assert guards.attached(behaviour="grasp") == ()
+    with pytest.raises(GuardError, match=r"g.yaml:8:5: unknown behaviour 'detach'"):
+        parse_guards(text, "g.yaml", GuardSchema({"worker_robot_distance": "m"}, set(), {},
+                                                  {"arm_to_configuration+chassis_to_location"}, set(),
+                                                  known_behaviours=frozenset({"arm_to_configuration",
+                                                                              "chassis_to_location"})))

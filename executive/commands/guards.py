@@ -52,5 +52,7 @@ def check_main(args: argparse.Namespace) -> int:
             print(problem, file=sys.stderr)
         print(f"{len(err.problems)} problem(s)", file=sys.stderr)
         return BAD_INPUT
+    for line in guards.notes:
+        print(line)
     print(f"ok: {len(guards)} guards{note}")
     return 0

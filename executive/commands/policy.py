@@ -17,10 +17,12 @@ from typing import Any
 
 
 def add_learn(subparsers: Any) -> argparse.ArgumentParser:
-    """Add ``learn RECORDING... -o POLICY [--flicker S]``."""
+    """Add ``learn RECORDING... -o POLICY [--separate] [--flicker S]``."""
     p: argparse.ArgumentParser = subparsers.add_parser(
-        "learn", help="learn an ESEC policy from one or more recordings")
-    p.add_argument("recordings", nargs="+", help="recordings (wrc-demo/1 JSON Lines)")
+        "learn", help="learn an ESEC policy from one or more recordings (merged into one model)")
+    p.add_argument("recordings", nargs="+", help="recordings (wrc-demo/1 JSON Lines) of the same task")
+    p.add_argument("--separate", action="store_true",
+                   help="one model per recording, side by side, instead of one model merged from all")
     p.add_argument("-o", "--output", required=True, help="policy file to write (YAML)")
     p.add_argument("--flicker", type=float, default=0.25, metavar="SECONDS",
                    help="relation changes reverting within this time are flicker (default 0.25)")
@@ -33,7 +35,7 @@ def learn_main(args: argparse.Namespace) -> int:
     from executive.learning import learn
     from executive.policy import save_policy
 
-    policy, reports = learn(args.recordings, flicker_window=args.flicker)
+    policy, reports = learn(args.recordings, flicker_window=args.flicker, separate=args.separate)
     for report in reports:
         for warning in report.warnings:
             print(f"warning: {warning}", file=sys.stderr)
@@ -93,7 +95,9 @@ def inspect_main(args: argparse.Namespace) -> int:
         return 0
     policy = load_policy(args.policy)
     for m in policy.models:
-        print(f"model {m.name} (task {m.task}, robot {m.robot}, learned from {m.source})")
+        sources = m.sources or (m.source,)
+        learned = sources[0] if len(sources) == 1 else f"{len(sources)} recordings"
+        print(f"model {m.name} (task {m.task}, robot {m.robot}, learned from {learned})")
         print(f"  {len(m.states)} states, {len(m.transitions)} transitions ({len(m.robot_transitions)} by the robot)")
         print(f"  behaviours: {', '.join(m.behaviours) or 'none'}")
         for t in m.robot_transitions:
@@ -101,7 +105,11 @@ def inspect_main(args: argparse.Namespace) -> int:
             removed = m.states[t.source].graph.relations - m.states[t.target].graph.relations
             change = ", ".join([f"+{r}({a},{b})" for r, a, b in sorted(added)]
                                + [f"-{r}({a},{b})" for r, a, b in sorted(removed)])
-            print(f"  {t.id}: {t.source} --{t.behaviour}--> {t.target}   [{change}]")
+            where = sorted({Path(p.recording).stem for p in (t.seen or (t.provenance,))})
+            seen = f"   seen {len(t.seen)}x in {', '.join(where)}" if len(sources) > 1 else ""
+            print(f"  {t.id}: {t.source} --{t.behaviour}--> {t.target}   [{change}]{seen}")
+        if len(sources) > 1:
+            print("  learned from: " + ", ".join(sources))
     return 0
 
 

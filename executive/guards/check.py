@@ -64,6 +64,9 @@ class GuardSchema:
     relation_types: Mapping[str, RelationKind]
     behaviours: AbstractSet[str]
     transitions: AbstractSet[str]
+    known_behaviours: AbstractSet[str] = frozenset()
+    """Behaviours a guard file may name although this policy lacks them (the registered skills): such a name is a
+    note, not an error, so one guard file serves policies learned from operators who called different skills."""
 
 
 @dataclass

@@ -178,6 +178,8 @@ class GuardSet:
         self.transition_guards = dict(transition_guards)
         self._nodes = nodes
         self._compiled: dict[str, Compiled] | None = None
+        self.notes: list[str] = []
+        """What checking against a schema noticed that is not a problem (e.g. a known skill the policy lacks)."""
 
     def __len__(self) -> int:
         return len(self.guards)
@@ -241,6 +243,10 @@ class GuardSet:
                 ("transition", schema.transitions, self._nodes.transition_keys),
             ):
                 for name, key in keys.items():
+                    if kind == "behaviour" and name not in known and name in schema.known_behaviours:
+                        self.notes.append(f"{self.path}:{key.start_mark.line + 1}:{key.start_mark.column + 1}: note: "
+                                          f"behaviour {name!r} is a known skill this policy does not use")
+                        continue
                     if name not in known:
                         problems.at(
                             key,
@@ -253,6 +259,7 @@ class GuardSet:
         """Check every guard against ``schema`` and make the set ready to evaluate; raises :class:`GuardError`
         listing every problem. Returns ``self``."""
         problems = _Problems(self.path)
+        self.notes = []
         try:
             checked = self._check(schema, problems)
         except _TooMany:
@@ -271,8 +278,13 @@ class GuardSet:
     # -------------------------------------------------------------------- running
 
     def attached(self, behaviour: str | None = None, transition: str | None = None) -> tuple[str, ...]:
-        """The guards that must hold for ``behaviour`` and/or ``transition``, without repeats, in file order."""
-        names = [*self.behaviour_guards.get(behaviour or "", ()), *self.transition_guards.get(transition or "", ())]
+        """The guards that must hold for ``behaviour`` and/or ``transition``, without repeats, in file order. A
+        combined behaviour (``a+b``, adjacent calls learned as one) has its own guards and those of each part."""
+        names = list(self.behaviour_guards.get(behaviour or "", ()))
+        if behaviour and "+" in behaviour:
+            for part in behaviour.split("+"):
+                names.extend(self.behaviour_guards.get(part, ()))
+        names.extend(self.transition_guards.get(transition or "", ()))
         return tuple(dict.fromkeys(names))
 
     def _get(self, name: str) -> Compiled:

@@ -71,6 +71,7 @@ models:
       - [contact, floor, worker]
       - [contact, nail_gun, table]
       - [contact, panel_0, table]
+      after: ['']
     s1:
       parent: s0
       first_seen: 5.15
@@ -82,6 +83,7 @@ models:
       - [contact, panel_0, table]
       - [contact, panel_0, worker]
       - [holding, worker, panel_0]
+      after: ['']
     s2:
       parent: s1
       first_seen: 5.4
@@ -92,6 +94,7 @@ models:
       - [contact, nail_gun, table]
       - [contact, panel_0, worker]
       - [holding, worker, panel_0]
+      after: ['']
     s3:
       parent: s2
       first_seen: 11.9
@@ -103,6 +106,7 @@ models:
       - [contact, panel_0, robot]
       - [contact, panel_0, worker]
       - [holding, worker, panel_0]
+      after: ['']
     s4:
       parent: s3
       first_seen: 12.8
@@ -115,6 +119,7 @@ models:
       - [contact, panel_0, robot]
       - [contact, panel_0, worker]
       - [holding, worker, panel_0]
+      after: [grasp]
     s5:
       parent: s4
       first_seen: 13.1
@@ -126,6 +131,10 @@ models:
       - [contact, nail_gun, table]
       - [contact, panel_0, robot]
       - [contact, panel_0, worker]
+      visits:
+      - [0, 13.1]
+      - [0, 14.7]
+      after: [grasp]
     s6:
       parent: s5
       first_seen: 13.3
@@ -136,6 +145,10 @@ models:
       - [contact, floor, worker]
       - [contact, nail_gun, table]
       - [contact, panel_0, robot]
+      visits:
+      - [0, 13.3]
+      - [0, 14.95]
+      after: [grasp]
     s7:
       parent: s6
       first_seen: 18.95
@@ -147,6 +160,7 @@ models:
       - [contact, nail_gun, table]
       - [contact, panel_0, robot]
       - [contact, panel_0, wall]
+      after: [position]
     s8:
       parent: s7
       first_seen: 21.15
@@ -159,6 +173,7 @@ models:
       - [contact, nail_gun, worker]
       - [contact, panel_0, robot]
       - [contact, panel_0, wall]
+      after: [position]
     s9:
       parent: s8
       first_seen: 21.3
@@ -172,6 +187,7 @@ models:
       - [contact, panel_0, robot]
       - [contact, panel_0, wall]
       - [holding, worker, nail_gun]
+      after: [position]
     s10:
       parent: s9
       first_seen: 21.55
@@ -184,6 +200,7 @@ models:
       - [contact, panel_0, robot]
       - [contact, panel_0, wall]
       - [holding, worker, nail_gun]
+      after: [position]
     s11:
       parent: s10
       first_seen: 26.05
@@ -200,6 +217,7 @@ models:
       - [fixed, nail_0, panel_0]
       - [fixed, nail_0, wall]
       - [holding, worker, nail_gun]
+      after: [position]
     s12:
       parent: s11
       first_seen: 27.3
@@ -220,6 +238,7 @@ models:
       - [fixed, nail_1, panel_0]
       - [fixed, nail_1, wall]
       - [holding, worker, nail_gun]
+      after: [position]
     s13:
       parent: s12
       first_seen: 28.95
@@ -244,6 +263,7 @@ models:
       - [fixed, nail_2, panel_0]
       - [fixed, nail_2, wall]
       - [holding, worker, nail_gun]
+      after: [position]
     s14:
       parent: s13
       first_seen: 30.2
@@ -272,6 +292,7 @@ models:
       - [fixed, nail_3, panel_0]
       - [fixed, nail_3, wall]
       - [holding, worker, nail_gun]
+      after: [position]
     s15:
       parent: s14
       first_seen: 31.1
@@ -299,6 +320,7 @@ models:
       - [fixed, nail_3, panel_0]
       - [fixed, nail_3, wall]
       - [holding, worker, nail_gun]
+      after: [release]
     s16:
       parent: s15
       first_seen: 34.6
@@ -325,6 +347,7 @@ models:
       - [fixed, nail_3, panel_0]
       - [fixed, nail_3, wall]
       - [holding, worker, nail_gun]
+      after: [reposition]
     s17:
       parent: s16
       first_seen: 37.75
@@ -352,6 +375,7 @@ models:
       - [fixed, nail_3, panel_0]
       - [fixed, nail_3, wall]
       - [holding, worker, nail_gun]
+      after: [reposition]
     s18:
       parent: s17
       first_seen: 37.8
@@ -378,6 +402,7 @@ models:
       - [fixed, nail_2, wall]
       - [fixed, nail_3, panel_0]
       - [fixed, nail_3, wall]
+      after: [reposition]
     s19:
       parent: s18
       first_seen: 38.2
@@ -403,6 +428,7 @@ models:
       - [fixed, nail_2, wall]
       - [fixed, nail_3, panel_0]
       - [fixed, nail_3, wall]
+      after: [reposition]
   transitions:
   - id: t0
     from: s0
@@ -417,6 +443,7 @@ models:
     - [contact, panel_0, worker]
     - [holding, worker, panel_0]
     removed: []
+    dwell: [5.15]
   - id: t1
     from: s1
     to: s2
@@ -429,6 +456,7 @@ models:
     added: []
     removed:
     - [contact, panel_0, table]
+    dwell: [0.25]
   - id: t2
     from: s2
     to: s3
@@ -441,6 +469,7 @@ models:
     added:
     - [contact, panel_0, robot]
     removed: []
+    dwell: [6.5]
   - id: t3
     from: s3
     to: s4
@@ -455,6 +484,7 @@ models:
     added:
     - [attached, robot, panel_0]
     removed: []
+    dwell: [0.85]
   - id: t4
     from: s4
     to: s5
@@ -467,6 +497,7 @@ models:
     added: []
     removed:
     - [holding, worker, panel_0]
+    dwell: [0.3]
   - id: t5
     from: s5
     to: s6
@@ -479,6 +510,10 @@ models:
     added: []
     removed:
     - [contact, panel_0, worker]
+    dwell: [0.2, 0.25]
+    seen:
+    - [0, 13.3]
+    - [0, 14.95]
   - id: t6
     from: s6
     to: s5
@@ -491,6 +526,7 @@ models:
     added:
     - [contact, panel_0, worker]
     removed: []
+    dwell: [1.4]
   - id: t7
     from: s6
     to: s7
@@ -506,6 +542,7 @@ models:
     added:
     - [contact, panel_0, wall]
     removed: []
+    dwell: [0.95]
   - id: t8
     from: s7
     to: s8
@@ -518,6 +555,7 @@ models:
     added:
     - [contact, nail_gun, worker]
     removed: []
+    dwell: [2.2]
   - id: t9
     from: s8
     to: s9
@@ -530,6 +568,7 @@ models:
     added:
     - [holding, worker, nail_gun]
     removed: []
+    dwell: [0.15]
   - id: t10
     from: s9
     to: s10
@@ -542,6 +581,7 @@ models:
     added: []
     removed:
     - [contact, nail_gun, table]
+    dwell: [0.25]
   - id: t11
     from: s10
     to: s11
@@ -557,6 +597,7 @@ models:
     - [fixed, nail_0, panel_0]
     - [fixed, nail_0, wall]
     removed: []
+    dwell: [4.5]
   - id: t12
     from: s11
     to: s12
@@ -572,6 +613,7 @@ models:
     - [fixed, nail_1, panel_0]
     - [fixed, nail_1, wall]
     removed: []
+    dwell: [1.25]
   - id: t13
     from: s12
     to: s13
@@ -587,6 +629,7 @@ models:
     - [fixed, nail_2, panel_0]
     - [fixed, nail_2, wall]
     removed: []
+    dwell: [1.65]
   - id: t14
     from: s13
     to: s14
@@ -602,6 +645,7 @@ models:
     - [fixed, nail_3, panel_0]
     - [fixed, nail_3, wall]
     removed: []
+    dwell: [1.25]
   - id: t15
     from: s14
     to: s15
@@ -616,6 +660,7 @@ models:
     added: []
     removed:
     - [attached, robot, panel_0]
+    dwell: [0.85]
   - id: t16
     from: s15
     to: s16
@@ -630,6 +675,7 @@ models:
     added: []
     removed:
     - [contact, panel_0, robot]
+    dwell: [3.2]
   - id: t17
     from: s16
     to: s17
@@ -642,6 +688,7 @@ models:
     added:
     - [contact, nail_gun, table]
     removed: []
+    dwell: [3.15]
   - id: t18
     from: s17
     to: s18
@@ -654,6 +701,7 @@ models:
     added: []
     removed:
     - [holding, worker, nail_gun]
+    dwell: [0.05]
   - id: t19
     from: s18
     to: s19
@@ -666,3 +714,4 @@ models:
     added: []
     removed:
     - [contact, nail_gun, worker]
+    dwell: [0.4]

@@ -132,9 +132,10 @@ class RunSummary:
         if reason == "skill_failure":
             return "skill_failure", f"{out.get('skill', '?')} failed at t={_num(t)} s: {out.get('message', '')}"
         if self.lost_grips:
-            g = self.lost_grips[0]
+            g = self.lost_grips[-1]
+            more = f" (the last of {len(self.lost_grips)})" if len(self.lost_grips) > 1 else ""
             return "lost_grip", (f"attached(robot, {g['entity']}) vanished at t={_num(g['t'])} s "
-                                 f"({g['during'] or 'before any behaviour'}), without a release; ended {reason}")
+                                 f"({g['during'] or 'before any behaviour'}), without a release{more}; ended {reason}")
         if reason == "panel_dropped":
             return "panel_dropped", f"{out.get('panel', 'a panel')} fell at t={_num(t)} s"
         last = self._last

@@ -129,4 +129,5 @@ def _episode(job: Mapping[str, Any]) -> dict[str, Any]:
     return {"success": bool(result.success), "class": cls, "why": why, "reason": outcome.get("reason"),
             "sim_time": round(result.sim_time, 3), "ticks": result.ticks, "strategy": subject.strategy,
             "safety_violations": int(outcome.get("safety_violations", 0) or 0),
+            "worker_contacts_at_rest": int(outcome.get("worker_contacts_at_rest", 0) or 0),
             "min_safety_margin": outcome.get("min_safety_margin"), "runlog": runlog, "summary": summary.to_json()}

@@ -140,6 +140,9 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
         "demonstration_outcomes": demo_classes, "failed": failed,
         "safety": {"ssm_violations": sum(int(r.get("safety_violations", 0) or 0) for r in episodes),
                    "collisions": sum(1 for r in episodes if r.get("class") == "collision"),
+                   "worker_contacts_at_rest": sum(int(r.get("worker_contacts_at_rest", 0) or 0) for r in episodes),
+                   "episodes_with_worker_contacts_at_rest": sum(1 for r in episodes
+                                                                if r.get("worker_contacts_at_rest")),
                    "episodes_with_violations": sum(1 for r in episodes if r.get("safety_violations"))},
         "episodes": len(episodes), "demonstrations": len(demos),
         "sim_seconds": round(sum(float(r.get("sim_time", 0.0) or 0.0) for r in records), 1),
@@ -175,6 +178,8 @@ def markdown(summary: Mapping[str, Any]) -> str:
                      f"{panels} panel(s) | {paper} | {ours} | {ci} |")
     safety = summary["safety"]
     lines.append(f"| SSM violations / collisions | — | {safety['ssm_violations']} / {safety['collisions']} | |")
+    lines.append(f"| worker walked into the robot at rest (contacts / episodes) | — | "
+                 f"{safety['worker_contacts_at_rest']} / {safety['episodes_with_worker_contacts_at_rest']} | |")
     lines += ["", "## Evaluation sets", "",
               "| set | policies | panels | first attempt | 95% CI | within attempts | time to complete (s, min / "
               "median / max) |", "|---|---|---|---|---|---|---|"]

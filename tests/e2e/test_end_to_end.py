@@ -59,10 +59,11 @@ def test_the_same_subject_gets_the_panel_installed(learned: Path, one_panel: Epi
         # The worker brings the panel and the nail gun at once: the learned order still fits, the panel goes up.
         ("panel_and_gun", "success", ["grasp", "position", "release", "reposition"], 4),
         # The worker fires two nails and then waits for the robot to let go. The policy was learned from a worker who
-        # fired all four first: what the robot sees then matches the learned states before and at the release (s12,
-        # s13, s14), which map to different behaviours, so it waits. Both wait until the time runs out: a deadlock,
-        # but a safe one.
-        ("two_then_two", "timeout", ["grasp", "position"], 2),
+        # fired all four first: what the robot sees then matches the learned nailing states (where the worker acts)
+        # and the release state (two of its four nails out of view). Once the worker has not acted for longer than
+        # the demonstration took, the nailing states are stale: the robot releases (the nailed_before_release guard
+        # asks for two nails), repositions, and the worker drives the last two.
+        ("two_then_two", "success", ["grasp", "position", "release", "reposition"], 4),
     ],
 )
 def test_another_strategy_is_served_or_waited_for_safely(learned: Path, one_panel: Episode, tmp_path: Path,
@@ -106,7 +107,14 @@ def test_a_worker_stepping_into_the_robots_path_halts_it(learned: Path, one_pane
     subject = Subject.draw(0, 5).plain().with_overrides(intrude_during="position", intrude_for=3.0)
     result = run_episode(compiled, subject=subject, seed=5, episode=one_panel)
     got = events(result)
-    assert "guard_false" in got and "skill_halted" in got and "skill_resumed" in got
+    assert "guard_false" in got and "skill_halted" in got
+    # After each halt the behaviour resumes only if the decision still selects it; otherwise it is abandoned and
+    # started afresh once the decision comes back to it.
+    for k, event in enumerate(got):
+        if event == "skill_halted":
+            assert "skill_resumed" in got[k:] or ("skill_abandoned" in got[k:] and "skill_started" in got[k:]), got
+    positions = [e for e in result.events if e["behaviour"] == "position"]
+    assert positions[-1]["event"] == "skill_succeeded"
     assert result.outcome["safety_violations"] == 0
     assert result.success, result.outcome
 

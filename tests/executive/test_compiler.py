@@ -182,12 +182,8 @@ def test_a_guard_turning_false_halts_the_skill_and_the_tree_waits_then_resumes(d
     assert h.skills["position"].stops == 1
     assert h.compiled.context.activity is Activity.HALTED and h.compiled.context.active == "position"
     assert "separation" in h.nodes["wait"].feedback_message
-    # While halted, a decision for another behaviour cannot take the robot.
-    h.world.show(h.state("grasp"), worker_robot_distance=0.4)
-    h.tick()
-    assert h.status("decided: grasp") == Status.FAILURE
     # The worker steps back: once the guard has held for the resume delay (0.5 s), position resumes (started
-    # again from where the robot is).
+    # again from where the robot is), because the decision still selects it.
     h.world.show(h.state("position"))
     h.tick()
     assert h.status("position") == Status.FAILURE and "resuming position shortly" in h.nodes["wait"].feedback_message
@@ -200,6 +196,44 @@ def test_a_guard_turning_false_halts_the_skill_and_the_tree_waits_then_resumes(d
     assert len(h.skills["position"].starts) == 2
     events = [e["event"] for e in h.compiled.context.events]
     assert events == ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
+
+
+def test_a_halted_behaviour_the_decision_no_longer_selects_is_abandoned(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo, position={"cycles": 200, "brake": 10})
+    h.world.show(h.state("position"))
+    h.tick()
+    h.world.show(h.state("position"), worker_robot_distance=0.4, robot_speed=0.5)
+    h.tick()
+    assert h.compiled.context.activity is Activity.HALTED
+    # Meanwhile the world moved on: the observation is now the release state. Position must not resume there.
+    h.world.show(h.state("release"), worker_robot_distance=0.4)
+    h.tick()
+    assert h.status("decided: position") == Status.FAILURE
+    assert h.compiled.context.active != "position"
+    events = [(e["event"], e["behaviour"]) for e in h.compiled.context.events]
+    assert events[-1] == ("skill_abandoned", "position")
+    assert h.compiled.context.events[-1]["detail"].startswith("halted, and the decision is now ")
+    for _ in range(15):
+        h.tick()
+    assert len(h.skills["position"].starts) == 1  # never resumed
+    assert h.compiled.context.active is None
+
+
+def test_a_lost_grip_is_a_fault_that_stops_the_behaviour(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo, position={"cycles": 200, "brake": 10})
+    h.world.show(h.state("position"))
+    h.tick()
+    assert h.status("position()") == Status.RUNNING
+    # attached(robot, panel_0) vanishes while position runs: nobody released it.
+    held = h.state("position")
+    h.world.show(frozenset(r for r in held if r[0] != "attached"))
+    h.tick()
+    events = [(e["event"], e["behaviour"]) for e in h.compiled.context.events]
+    assert ("fault", "position") in events and ("skill_abandoned", "position") in events
+    fault = next(e for e in h.compiled.context.events if e["event"] == "fault")
+    assert fault["detail"] == "lost grip: attached(robot, panel_0) vanished without a release"
+    assert h.skills["position"].stops == 1
+    assert h.compiled.context.active is None
 
 
 def test_a_halted_skill_brakes_to_rest_before_it_is_started_again(demo: tuple[ESECModel, Vocabulary]) -> None:

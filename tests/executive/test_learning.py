@@ -115,6 +115,88 @@ def test_a_call_followed_by_no_change_is_reported(tmp_path: Path) -> None:
 def test_several_recordings_give_models_side_by_side(tmp_path: Path) -> None:
     a = write_demo(tmp_path / "a.jsonl")
     b = write_demo(tmp_path / "b.jsonl", flicker=False)
-    policy, reports = learn([a, b])
+    policy, reports = learn([a, b], separate=True)
     assert [m.name for m in policy.models] == ["a", "b"]
     assert len(reports) == 2
+
+
+# --------------------------------------------------------------------------- one state per graph, merged demos
+
+WALK_PAST: list = [
+    PANEL_FIRST[0], PANEL_FIRST[1], PANEL_FIRST[2], PANEL_FIRST[3], PANEL_FIRST[4],
+    # The worker brushes the wall on the way past, then the table, and comes back: the graph after equals the
+    # graph before, but it is not a rollback to the parent (Algorithm 1 would make it a new node).
+    ("brushes the wall", {("contact", "wall", "worker")}, set(), None),
+    ("by the table", {("contact", "table", "worker")}, {("contact", "wall", "worker")}, None),
+    ("steps back", set(), {("contact", "table", "worker")}, None),
+    *PANEL_FIRST[5:],
+]
+
+
+def test_a_graph_reached_again_is_the_same_state(tmp_path: Path) -> None:
+    from executive.learning import serialise_key_graphs, key_graphs_of
+
+    rec = read_recording(write_demo(tmp_path / "walk.jsonl", WALK_PAST, flicker=False))
+    model, _ = learn_model(rec)
+    graphs = [s.graph.key() for s in model.states.values()]
+    assert len(graphs) == len(set(graphs))
+    # Algorithm 1 as published keeps a second node with the same graph (it is not the parent's child).
+    nodes, _ = serialise_key_graphs(key_graphs_of(rec.frames, 0.25)[0])
+    assert len(nodes) == len(model.states) + 1
+    # The state after the hand-over has both the worker's walk-past and the robot's position.
+    handed = next(t.source for t in model.robot_transitions if t.behaviour == "position")
+    kinds = sorted(t.behaviour or "worker" for t in model.transitions_from(handed))
+    assert kinds == ["position", "worker"]
+    back = next(t for t in model.transitions if t.target == handed and t.source != model.states[handed].parent)
+    assert back.behaviour is None
+
+
+def test_dwell_and_occurrences_are_kept(tmp_path: Path) -> None:
+    model, _ = learn_model(read_recording(write_demo(tmp_path / "d.jsonl", flicker=False)))
+    grasp = next(t for t in model.robot_transitions if t.behaviour == "grasp")
+    # Each step holds 1 s and a call starts 0.5 s before the change it causes.
+    assert grasp.dwell == (0.5,)
+    worker = next(t for t in model.transitions if t.behaviour is None and t.source == model.initial)
+    assert worker.dwell == (2.0,)  # the first frames hold the initial state, then the first step
+    assert len(worker.seen) == 1 and worker.seen[0].recording.endswith("d.jsonl")
+
+
+def test_several_recordings_merge_into_one_model_with_provenance(tmp_path: Path) -> None:
+    a = write_demo(tmp_path / "a.jsonl", flicker=False)
+    b = write_demo(tmp_path / "b.jsonl", flicker=False, hold=2.0)
+    policy, _ = learn([a, b])
+    assert len(policy.models) == 1
+    model = policy.models[0]
+    single, _ = learn_model(read_recording(a))
+    assert len(model.states) == len(single.states)
+    assert model.sources == (str(a), str(b))
+    grasp = next(t for t in model.robot_transitions if t.behaviour == "grasp")
+    assert [Path(p.recording).name for p in grasp.seen] == ["a.jsonl", "b.jsonl"]
+    assert grasp.dwell == (0.5, 1.5)
+
+
+def test_recordings_of_different_entities_do_not_merge(tmp_path: Path) -> None:
+    from executive.recording import RecordingWriter
+    from tests.demo_builder import RELATIONS, VARIABLES, entities
+
+    a = write_demo(tmp_path / "a.jsonl")
+    other = tmp_path / "b.jsonl"
+    with RecordingWriter(other, task="panel_installation", robot="robot", entities=entities(panels=2),
+                         relations=RELATIONS, variables=VARIABLES) as rec:
+        rec.frame(0.0, [("contact", "floor", "wall")], {})
+    with pytest.raises(ValueError, match=r"b.jsonl: its entities differ from .*a.jsonl's \(only in .*: -; only here: panel_1\)"):
+        learn([a, other])
+
+
+def test_merged_policy_round_trips(tmp_path: Path) -> None:
+    from executive.policy import load_policy, save_policy
+
+    a = write_demo(tmp_path / "a.jsonl", flicker=False)
+    b = write_demo(tmp_path / "b.jsonl", WALK_PAST, flicker=False)
+    policy, _ = learn([a, b])
+    save_policy(policy, tmp_path / "p.yaml")
+    back = load_policy(tmp_path / "p.yaml").models[0]
+    model = policy.models[0]
+    assert back.sources == model.sources and back.final_states == model.final_states
+    assert [(t.id, t.dwell, t.seen) for t in back.transitions] == [(t.id, t.dwell, t.seen) for t in model.transitions]
+    assert {s.id: s.seen for s in back.states.values()} == {s.id: s.seen for s in model.states.values()}

@@ -253,3 +253,125 @@ def test_a_search_out_of_budget_keeps_the_state_as_an_undetermined_candidate(pan
     assert undetermined and all(r.matched and "undetermined" in r.reason for r in undetermined)
     # With a normal budget the same observation is decided.
     assert not any(r.undetermined for r in StaticMatcher(panel_model, PANEL_PERCEPTION).match(scene_obs(0.0, rels)))
+
+
+# --------------------------------------------------------------------------- agents in every state, who acts
+
+
+def test_an_agent_touching_nothing_is_still_in_the_state() -> None:
+    # s5: the box on the shelf; the robot touches nothing there. Observed: the robot holds the box as well.
+    matcher = StaticMatcher(fig4_model(), CONTACT_ONLY)
+    obs = fig_obs(0.0, [("contact", "box", "shelf"), ("contact", "box", "robot")])
+    result = {r.state: r for r in matcher.match(obs)}
+    assert not result["s5"].matched
+    assert "box" in result["s5"].reason and "robot" in result["s5"].reason
+    # Without the robot's contact, s5 matches (and binds the robot, isolated, to the observed robot).
+    plain = {r.state: r for r in matcher.match(fig_obs(0.0, [("contact", "box", "shelf")]))}
+    assert plain["s5"].matched and plain["s5"].binding["robot"] == "robot"
+
+
+def who_acts_model() -> ESECModel:
+    """s0: the worker holds the box at the robot. The demonstrations saw the worker adjust their grip there within
+    1 s (s0 -> s1, indistinguishable to a contact-only camera) and the robot take the box (s0 -> s2)."""
+    g = {
+        "s0": [("contact", "box", "robot"), ("contact", "box", "worker"), ("holding", "worker", "box")],
+        "s1": [("contact", "box", "robot"), ("contact", "box", "worker")],
+        "s2": [("contact", "box", "robot"), ("holding", "robot", "box")],
+    }
+    prov = Provenance("demo", 0.0)
+    states = {k: State(k, SemanticGraph.of(v), None, prov) for k, v in g.items()}
+    transitions = [
+        Transition("t0", "s0", "s1", (), None, prov, (prov,), (1.0,)),
+        Transition("t1", "s1", "s0", (), None, prov, (prov,), (0.6,)),
+        Transition("t2", "s0", "s2", (SkillCall("take"),), None, prov, (prov,), (0.4,)),
+    ]
+    return ESECModel("who", "t", "robot", FIG_VOCAB, {}, states, transitions, "s0", "s2", "demo")
+
+
+def test_a_worker_only_candidate_goes_stale_after_the_time_the_worker_took() -> None:
+    model = who_acts_model()
+    maker = DecisionMaker(model, CONTACT_ONLY)
+    assert maker.patience == {"s1": pytest.approx(1.5 * 0.6 + 2.0)}
+    seen = [("contact", "box", "robot"), ("contact", "box", "worker")]
+    decisions = [maker.decide(fig_obs(t, seen)) for t in (0.0, 1.0, 2.0, 2.9, 3.0)]
+    # s0 (robot takes) and s1 (worker acts) look the same: ambiguity means wait ...
+    assert [d.dynamic for d in decisions] == [("s0", "s1")] * 5
+    assert [d.behaviour for d in decisions] == [WAIT, WAIT, WAIT, WAIT, "take"]
+    assert decisions[0].note == "candidates map to different behaviours"
+    assert [d.keyframe for d in decisions] == [True, False, False, False, False]
+    # ... until s1 has been a candidate for longer than the worker ever took there: it is set aside.
+    assert "stale" in decisions[-1].reasons["s1"]
+    assert decisions[-1].note.startswith("set aside as stale")
+    assert decisions[-1].transitions == ("t2",)
+
+
+def test_staleness_restarts_when_a_candidate_leaves_and_comes_back() -> None:
+    maker = DecisionMaker(who_acts_model(), CONTACT_ONLY)
+    seen = [("contact", "box", "robot"), ("contact", "box", "worker")]
+    assert maker.decide(fig_obs(0.0, seen)).behaviour == WAIT
+    # The worker pulls the box away from the robot: nothing matches, the candidates start again.
+    assert maker.decide(fig_obs(2.0, [("contact", "box", "worker")])).dynamic == ()
+    assert maker.decide(fig_obs(2.5, seen)).behaviour == WAIT
+    assert maker.decide(fig_obs(5.0, seen)).behaviour == WAIT
+    assert maker.decide(fig_obs(5.5, seen)).behaviour == "take"
+
+
+def test_when_every_candidate_is_stale_the_robot_waits_and_says_why() -> None:
+    model = who_acts_model()
+    model.transitions[:] = [t for t in model.transitions if t.id != "t2"]  # nobody saw the robot act in s0
+    maker = DecisionMaker(model, CONTACT_ONLY)
+    seen = [("contact", "box", "robot"), ("contact", "box", "worker")]
+    maker.decide(fig_obs(0.0, seen))
+    late = maker.decide(fig_obs(10.0, seen))
+    assert late.behaviour == WAIT
+    assert late.note.startswith("every candidate is a state where the worker acts")
+
+
+def test_without_dwell_times_nothing_goes_stale() -> None:
+    maker = DecisionMaker(fig4_model(), CONTACT_ONLY)
+    assert maker.patience == {}
+
+
+def test_dynamic_matching_compares_the_change_under_one_binding() -> None:
+    # Two boxes; the previous observation had box_b on the shelf, the current one has box_a there. Typed
+    # differences would agree (a box left the worker, a box reached the shelf); under one binding they do not.
+    vocab = Vocabulary.build(
+        [Entity("worker", Category.AGENT, "worker"), Entity("robot", Category.AGENT, "robot"),
+         Entity("box", Category.MOVABLE, "box"), Entity("shelf", Category.STATIC, "shelf")],
+        {"contact": "spatial", "holding": "kinematic"},
+    )
+    model = fig4_model()
+    scene = Vocabulary.build(
+        [Entity("worker", Category.AGENT, "worker"), Entity("robot", Category.AGENT, "robot"),
+         Entity("box_a", Category.MOVABLE, "box"), Entity("box_b", Category.MOVABLE, "box"),
+         Entity("shelf", Category.STATIC, "shelf")],
+        {"contact": "spatial", "holding": "kinematic"},
+    )
+    del vocab
+    maker = DecisionMaker(model, CONTACT_ONLY)
+    every = ["worker", "robot", "box_a", "box_b", "shelf"]
+    first = maker.decide(Observation.build(0.0, [("contact", "box_a", "worker"), ("contact", "box_b", "shelf")],
+                                           scene, CONTACT_ONLY, every))
+    assert "s4" in first.dynamic
+    # box_a goes to the shelf and box_b to the worker: s4 -> s5 by types, but not under one binding.
+    second = maker.decide(Observation.build(1.0, [("contact", "box_b", "worker"), ("contact", "box_a", "shelf")],
+                                            scene, CONTACT_ONLY, every))
+    assert "s5" not in second.dynamic
+
+
+def test_the_robots_own_last_behaviour_breaks_a_tie() -> None:
+    # s1 and s3 look the same to the camera; the demonstration was in s1 after the robot's "lift" and in s3 after
+    # its "lower", and the robot acts differently in each.
+    g = {"s1": [("contact", "box", "robot")], "s3": [("contact", "box", "robot"), ("holding", "robot", "box")]}
+    prov = Provenance("demo", 0.0)
+    states = {"s1": State("s1", SemanticGraph.of(g["s1"]), None, prov, (prov,), frozenset({"lift"})),
+              "s3": State("s3", SemanticGraph.of(g["s3"]), None, prov, (prov,), frozenset({"lower"}))}
+    transitions = [Transition("t0", "s1", "s3", (SkillCall("grip"),), None, prov, (prov,), (0.5,)),
+                   Transition("t1", "s3", "s1", (SkillCall("open"),), None, prov, (prov,), (0.5,))]
+    model = ESECModel("tie", "t", "robot", FIG_VOCAB, {}, states, transitions, "s1", "s1", "demo")
+    seen = fig_obs(0.0, [("contact", "box", "robot")])
+    assert DecisionMaker(model, CONTACT_ONLY).decide(seen).behaviour == WAIT
+    assert DecisionMaker(model, CONTACT_ONLY).decide(seen, "lift").behaviour == "grip"
+    lowered = DecisionMaker(model, CONTACT_ONLY).decide(seen, "lower")
+    assert lowered.behaviour == "open" and "after the robot's lower" in lowered.note
+    assert DecisionMaker(model, CONTACT_ONLY).decide(seen, "wave").behaviour == WAIT

@@ -46,17 +46,17 @@ def test_smoke_results(smoke: Path) -> None:
     assert summary["sets"]["demonstrator"]["first_attempt"]["successes"] == 1
     new = summary["sets"]["new_subjects"]
     assert new["first_attempt"]["n"] == 2
-    # The shipped demonstration releases at four nails; a worker who wants the release at two waits for it.
-    assert summary["failure_classes"] == {"deadlock": 2}
-    assert all("stopped after 10.0 s idle" in f["why"] for f in summary["failed"])
+    # The demonstration released at four nails; these workers want the release at two, and get it.
+    assert new["first_attempt"]["successes"] == 2
+    assert summary["failure_classes"] == {} and summary["failed"] == []
     assert summary["safety"]["ssm_violations"] == 0
     records = [json.loads(line) for line in (smoke / "episodes.jsonl").read_text(encoding="utf-8").splitlines()]
     assert [r["kind"] for r in records] == ["demonstration", "episode", "episode", "episode"]
     assert len({r["config_hash"] for r in records}) == 1
     assert (smoke / "policies" / "s00_seed1.yaml").is_file() and (smoke / "demos" / "s00_seed1.jsonl").is_file()
     kept = [r["runlog"] for r in records if r["kind"] == "episode"]
-    assert sum(1 for path in kept if path) == 2  # run logs of the failures only (keep_runlogs: failures)
-    assert all(Path(path).is_file() for path in kept if path)
+    assert kept == [None, None, None]  # run logs of the failures only (keep_runlogs: failures)
+    assert not list((smoke / "runs").glob("*.jsonl"))
     md = (smoke / "results.md").read_text(encoding="utf-8")
     assert "| feasible single-demonstration policies | 18/20 (90%) | 1/1 (100%) | 21–100% |" in md
     for name in ("success.png", "time_to_complete.png", "waiting.png", "results.csv"):
@@ -123,3 +123,38 @@ def test_ray_engine_gives_the_same_results_as_the_local_pool(tmp_path: Path) -> 
                  "--engine", "ray"]) == 0
     assert comparable(tmp_path / "ray") == comparable(tmp_path / "local")
     assert comparable(tmp_path / "ray")["episodes"] == 2
+
+
+NEVER_PRESENTS = """\
+name: never_presents
+description: picks the panel up and waits for the robot to take it, without ever presenting it at the cup
+release_after_nails: 4
+steps:
+  - walk: [aisle, table]
+  - pick: {object: panel, hand: right}
+  - wait: robot_attached
+"""
+
+STUCK = """\
+name: stuck
+limits: {idle_stop: 5.0, wall_seconds: 120}
+demonstrations:
+  - {subjects: 0, seeds: [1], plain: true}
+evaluations:
+  - {name: stuck, policies: each, subjects: [3], seed_start: 7, strategy: never_presents.yaml}
+"""
+
+
+def test_an_authored_strategy_that_deadlocks_is_stopped_and_explained(tmp_path: Path) -> None:
+    (tmp_path / "never_presents.yaml").write_text(NEVER_PRESENTS, encoding="utf-8")
+    config = tmp_path / "stuck.yaml"
+    config.write_text(STUCK, encoding="utf-8")
+    assert main(["experiment", str(config), "-o", str(tmp_path / "out"), "--quiet", "--jobs", "1"]) == 0
+    summary = json.loads((tmp_path / "out" / "results.json").read_text(encoding="utf-8"))
+    assert summary["failure_classes"] == {"deadlock": 1}
+    (failed,) = summary["failed"]
+    assert failed["why"].startswith("robot waited ") and "stopped after 5.0 s idle" in failed["why"]
+    assert "worker: waiting: robot_attached" in failed["why"]
+    assert Path(failed["runlog"]).is_file()
+    (row,) = summary["sets"]["stuck"]["subjects"]
+    assert row["strategy"] == "never_presents" and row["class"] == "deadlock"
