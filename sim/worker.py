@@ -8,7 +8,7 @@ who performs it: speeds, pauses, hesitations, mistakes, all drawn from ``(index,
 ``CORNER_ORDERS`` are re-exported here for code that still imports them from ``sim.worker``; import them from
 :mod:`sim.strategy` and :mod:`sim.subject`.
 
-The worker is kinematic (pitfall 6): its bodies have no mass and collide with nothing; objects in a hand are made
+The worker is kinematic (docs/sim-stack-notes.md, pitfall 6): its bodies have no mass and collide with nothing; objects in a hand are made
 collision-free too while carried (semantics still sees their contacts, since closest points ignore filters).
 """
 
@@ -182,9 +182,6 @@ class Worker:
 
     def _hand_world(self, hand: str) -> Pose:
         return _mul(self._body_pose(), self._local[hand])
-
-    def _part_positions(self) -> list[tuple[float, float, float]]:
-        return [(self._x, self._y, 0.0)] + [tuple(self._hand_world(h)[0]) for h in ("right", "left")]  # type: ignore[misc]
 
     def _apply(self) -> list[tuple[float, float, float]]:
         """Put the body, the hands and what they carry where the program says; returns the part positions (body
