@@ -212,9 +212,11 @@ class _Checker:
         data = self.mapping(container, key, where, value)
         if not data:
             return Noise()
-        self.keys(data, ("miss", "false"), f"{where}.")
+        # (not "false": YAML reads a bare false key as the boolean)
+        self.keys(data, ("miss", "false_contact"), f"{where}.")
         miss = self.number(data, "miss", f"{where}.miss", data.get("miss", 0.0), 0.0, 1.0)
-        false = self.number(data, "false", f"{where}.false", data.get("false", 0.0), 0.0, 1.0)
+        false = self.number(data, "false_contact", f"{where}.false_contact", data.get("false_contact", 0.0), 0.0,
+                            1.0)
         return Noise(miss or 0.0, false or 0.0)
 
     def strategy(self, container: Any, key: Any, where: str, value: Any, base: Path) -> str | None:

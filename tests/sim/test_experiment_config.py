@@ -93,6 +93,8 @@ def test_strategy_path_is_relative_to_the_config_and_part_of_the_hash(tmp_path: 
     ("    seed_start: 100", "    seed_start: 100\n    panels: 5", "c.yaml:14: evaluations.new.panels: expected an integer in 1..4"),
     ("    seed_start: 100", "    seed_start: 100\n    camera: fisheye", "evaluations.new.camera: expected one of segmentation, frustum"),
     ("    seed_start: 100", "    seed_start: 100\n    noise: {miss: 2}", "evaluations.new.noise.miss: expected a number in [0.0, 1.0]"),
+    ("    seed_start: 100", "    seed_start: 100\n    noise: {false: 0.1}", "evaluations.new.noise.False: expected one of the keys miss, false_contact"),
+    ("    seed_start: 100", "    seed_start: 100\n    noise: {miss: 0.05, false_contact: 0.02}", None),
     ("    seed_start: 100", "    seed_start: 100\n    intruder: {for: 3}", "evaluations.new.intruder.during: expected a robot behaviour"),
     ("    seed_start: 100", "    seed_start: 100\n    overrides: {walk_sped: 1.0}", "evaluations.new.overrides: expected subject parameters"),
     ("    seed_start: 100", "    seed_start: 100\n    colour: red", "c.yaml:14: evaluations.new.colour: expected one of the keys"),
