@@ -1,7 +1,7 @@
 """Why an episode failed: a failure class and a one-line reason, from its run log and outcome.
 
 :class:`RunSummary` reads run-log records (``wrc-run/1``) one at a time — as the runtime writes them (a
-``RunLog`` sink) or from a file (:func:`summarise_runlog`) — and keeps what the classes need: how long the robot
+``RunLogWriter`` sink) or from a file (:func:`summarise_runlog`) — and keeps what the classes need: how long the robot
 waited and why, how long it acted, lost grips, and the state it was last stuck in. :meth:`RunSummary.classify`
 turns that and the outcome into a class (``docs/experiments.md`` lists them):
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 import json
 import os
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
@@ -371,18 +371,6 @@ def _perception(config: Config) -> str | None:
     if config.perception in (None, "shipped"):
         return None
     return config.perception
-
-
-def iter_records(path: Path) -> Iterator[dict[str, Any]]:
-    """The complete records of a results file (a cut last line is skipped)."""
-    with open(path, encoding="utf-8", errors="replace") as handle:
-        for line in handle:
-            try:
-                record = json.loads(line)
-            except ValueError:
-                continue
-            if isinstance(record, dict):
-                yield record
 
 
 def atomic_write_text(path: Path, text: str) -> None:

@@ -6,7 +6,7 @@ from typing import Any
 
 import pytest
 
-from sim.experiment.classify import RunSummary, summarise_records, wait_reason
+from sim.experiment.classify import RunSummary, summarise_records, summarise_runlog, wait_reason
 from sim.experiment.results import wilson
 
 
@@ -96,3 +96,15 @@ def test_wilson(k: int, n: int, lo: float, hi: float) -> None:
     low, high = wilson(k, n)
     assert low == pytest.approx(lo, abs=1e-3)
     assert high == pytest.approx(hi, abs=1e-3)
+
+
+def test_a_run_log_file_is_summarised_and_a_cut_last_line_skipped(tmp_path) -> None:
+    import json
+
+    path = tmp_path / "run.jsonl"
+    records = [{"kind": "runlog"}, tick(0.0, note="candidates map to different behaviours"), tick(3.0),
+               {"kind": "outcome", "success": False, "reason": "timeout"}]
+    path.write_text("".join(json.dumps(r) + "\n" for r in records) + '{"kind": "tick", "t": 4', encoding="utf-8")
+    summary = summarise_runlog(path)
+    assert summary.ticks == 2 and summary.waited == {"ambiguous": 3.0}
+    assert summary.classify()[0] == "deadlock"
