@@ -598,16 +598,32 @@ class DecisionMaker:
             return f"no transition from a previous candidate ({', '.join(self._prev_static)})"
         return f"observed change differs from the change from {', '.join(failures)} (under the current binding)"
 
+    def _effect(self, t: Transition) -> frozenset[tuple[str, str, str, str]]:
+        """What a transition changes: (+/-, relation, type, type) of its learned difference."""
+        before = self.model.states[t.source].graph.relations
+        after = self.model.states[t.target].graph.relations
+        types = self._learned_types
+        return frozenset(("+" if r in after else "-", r[0], types[r[1]], types[r[2]]) for r in before ^ after)
+
     def _behaviour_of(self, candidates: list[str]) -> tuple[str, list[str]]:
+        """One behaviour for all candidates, or wait. Robot behaviours of different names with the same effect (the
+        same learned change: ``position`` and ``arm_to_configuration+chassis_to_location`` both put the panel at the
+        wall) are alternatives, not a disagreement: the one the demonstrations used most often is chosen."""
         behaviours: set[str] = set()
-        transitions: list[str] = []
+        transitions: list[Transition] = []
         for sid in candidates:
             robot = self._robot_from.get(sid, [])
             if not robot:
                 behaviours.add(WAIT)
             for t in robot:
                 behaviours.add(t.behaviour or WAIT)
-                transitions.append(t.id)
+                transitions.append(t)
         if len(behaviours) == 1 and WAIT not in behaviours:
-            return behaviours.pop(), transitions
-        return WAIT, transitions if len(behaviours) > 1 else []
+            return behaviours.pop(), [t.id for t in transitions]
+        if WAIT not in behaviours and len({self._effect(t) for t in transitions}) == 1:
+            count: dict[str, int] = {}
+            for t in transitions:
+                count[t.behaviour or WAIT] = count.get(t.behaviour or WAIT, 0) + max(1, len(t.seen))
+            chosen = min(count, key=lambda b: (-count[b], b))
+            return chosen, [t.id for t in transitions if t.behaviour == chosen]
+        return WAIT, [t.id for t in transitions] if len(behaviours) > 1 else []

@@ -375,3 +375,27 @@ def test_the_robots_own_last_behaviour_breaks_a_tie() -> None:
     lowered = DecisionMaker(model, CONTACT_ONLY).decide(seen, "lower")
     assert lowered.behaviour == "open" and "after the robot's lower" in lowered.note
     assert DecisionMaker(model, CONTACT_ONLY).decide(seen, "wave").behaviour == WAIT
+
+
+def test_behaviours_with_the_same_visible_effect_are_alternatives_not_a_disagreement() -> None:
+    # Two demonstrations put the box on the shelf from indistinguishable states, one operator with "place", the
+    # other with the primitives "lower+open" (seen twice): the robot does what was demonstrated most often.
+    # The states differ only in where the worker stands, which the camera does not see here.
+    g = {"a": [("contact", "box", "robot"), ("holding", "robot", "box")],
+         "b": [("contact", "box", "robot"), ("holding", "robot", "box"), ("contact", "shelf", "worker")],
+         "c": [("contact", "box", "shelf")],
+         "d": [("contact", "box", "shelf"), ("contact", "shelf", "worker")]}
+    prov = Provenance("demo", 0.0)
+    states = {k: State(k, SemanticGraph.of(v), None, prov) for k, v in g.items()}
+    transitions = [Transition("t0", "a", "c", (SkillCall("place"),), None, prov, (prov,), (0.5,)),
+                   Transition("t1", "b", "d", (SkillCall("lower"), SkillCall("open")), None, prov, (prov, prov),
+                              (0.5, 0.7))]
+    model = ESECModel("alt", "t", "robot", FIG_VOCAB, {}, states, transitions, "a", "c", "demo")
+    worker_out_of_view = Observation.build(0.0, [("contact", "box", "robot")], FIG_VOCAB, CONTACT_ONLY,
+                                           observed=["robot", "box", "shelf"])
+    decision = DecisionMaker(model, CONTACT_ONLY).decide(worker_out_of_view)
+    assert set(decision.dynamic) == {"a", "b"}
+    assert decision.behaviour == "lower+open" and decision.transitions == ("t1",)
+    # Different visible effects are a real disagreement: wait.
+    model.transitions[1] = Transition("t1", "b", "a", (SkillCall("lower"),), None, prov, (prov, prov), (0.5, 0.7))
+    assert DecisionMaker(model, CONTACT_ONLY).decide(worker_out_of_view).behaviour == WAIT
