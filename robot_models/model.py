@@ -14,6 +14,8 @@ from executive.problems import FileProblems, Problems, brief_repr, is_file, shor
 from executive.yamlfile import YamlFileError, line_of, load_yaml
 
 LIMIT_KEYS: tuple[str, ...] = ("position", "velocity", "acceleration", "jerk", "effort")
+STOP_KEYS: dict[str, str] = {"stop_acceleration": "acceleration", "stop_jerk": "jerk"}
+"""Optional per-joint limits of a protective stop, and the motion limit each defaults to (and may not be below)."""
 
 
 class RobotModelError(FileProblems):
@@ -35,6 +37,8 @@ class RobotModel:
         joint_names: All actuated joints, in order (base joints first, then the arm).
         base_joints / arm_joints: The two joint groups (names).
         position_lower / position_upper / velocity / acceleration / jerk / effort: Limits, shape (n,).
+        stop_acceleration / stop_jerk: Limits of a protective stop, shape (n,): what the drives do to brake
+            (``stop()``), at least the motion limits (default: equal to them).
         holding_force: Force (N) the suction cup holds before the held object tears off.
         configurations: Named arm configurations (arm joint positions, shape (6,)).
         locations: Named base locations (x, y, yaw).
@@ -54,6 +58,8 @@ class RobotModel:
     jerk: np.ndarray
     effort: np.ndarray
     holding_force: float
+    stop_acceleration: np.ndarray
+    stop_jerk: np.ndarray
     configurations: Mapping[str, np.ndarray] = field(default_factory=dict)
     locations: Mapping[str, tuple[float, float, float]] = field(default_factory=dict)
     tool_frame: str = "tool0"
@@ -143,7 +149,7 @@ class _Keys:
 
 
 def _joint_limits(keys: _Keys, joints: Mapping[Any, Any]) -> dict[str, list[float]]:
-    limits: dict[str, list[float]] = {k: [] for k in ("lower", "upper", *LIMIT_KEYS[1:])}
+    limits: dict[str, list[float]] = {k: [] for k in ("lower", "upper", *LIMIT_KEYS[1:], *STOP_KEYS)}
     for j, spec in joints.items():
         where = f"joints.{short(j)}."
         if keys.require(spec, "position", where) is not _MISSING:
@@ -161,7 +167,29 @@ def _joint_limits(keys: _Keys, joints: Mapping[Any, Any]) -> dict[str, list[floa
                 keys.problem(spec, k, f"key '{where}{k}' must be > 0, got {float(value[0])}")
             elif value is not None:
                 limits[k].append(float(value[0]))
+        for k, motion in STOP_KEYS.items():
+            _stop_limit(keys, spec, k, motion, where, limits)
     return limits
+
+
+def _stop_limit(keys: _Keys, spec: Any, key: str, motion: str, where: str, limits: dict[str, list[float]]) -> None:
+    """An optional stop limit: a number >= the joint's motion limit (a protective stop brakes at least as hard as
+    a planned motion); absent, the motion limit."""
+    base = spec.get(motion) if isinstance(spec, Mapping) else None
+    base_ok = isinstance(base, (int, float)) and not isinstance(base, bool) and math.isfinite(base) and base > 0
+    if not isinstance(spec, Mapping) or key not in spec:
+        limits[key].append(float(base) if base_ok else 0.0)
+        return
+    value = keys.floats(spec, key, 1, f"{where}{key}")
+    if value is None:
+        return
+    if value[0] <= 0:
+        keys.problem(spec, key, f"key '{where}{key}' must be > 0, got {float(value[0])}")
+    elif base_ok and value[0] < base:
+        keys.problem(spec, key, f"key '{where}{key}' must be >= '{where}{motion}' ({float(base)}): a protective "
+                                f"stop brakes at least as hard as a planned motion, got {float(value[0])}")
+    else:
+        limits[key].append(float(value[0]))
 
 
 def _named(keys: _Keys, data: Mapping[str, Any], key: str, n: int | None, required: tuple[str, ...]
@@ -243,6 +271,7 @@ def load(name_or_path: str | Path) -> RobotModel:
         position_lower=np.asarray(limits["lower"]), position_upper=np.asarray(limits["upper"]),
         velocity=np.asarray(limits["velocity"]), acceleration=np.asarray(limits["acceleration"]),
         jerk=np.asarray(limits["jerk"]), effort=np.asarray(limits["effort"]), holding_force=force,
+        stop_acceleration=np.asarray(limits["stop_acceleration"]), stop_jerk=np.asarray(limits["stop_jerk"]),
         configurations=configs, locations={k: (float(v[0]), float(v[1]), float(v[2])) for k, v in locs.items()},
         tool_frame=tool_frame,
     )

@@ -5,6 +5,10 @@ as a fixed constraint welded at the tool frame: while the vacuum is on and a dyn
 (within `contact_distance`), it is welded seated flush on the cup face (the vacuum draws it in by the gap) with
 maxForce = holding force, and cup↔body collisions are filtered.
 If the held body is pulled more than `tear_distance` off the weld (overload), it drops.
+
+`stopping()` is the robot's current stopping time and distance, from the measured joint velocities (and their rate
+of change since the previous call) and the model's stop limits: what a real driver would report from its encoders
+and its safety configuration.
 """
 from __future__ import annotations
 
@@ -15,6 +19,12 @@ import pybullet as p
 
 from robot_models.model import RobotModel
 from sim.physics import Physics
+from skills.kinematics import Kinematics
+from skills.trajectory import StopPlanner
+
+
+ACCELERATION_WINDOW = 0.1
+"""Seconds over which `SimRobot.stopping()` differentiates the measured velocities (longer: taken as unknown, 0)."""
 
 
 class SimRobot:
@@ -66,6 +76,11 @@ class SimRobot:
         self._held_link = -1
         self._constraint: int | None = None
         self._child_frame: tuple[Sequence[float], Sequence[float]] | None = None
+        self._stop_planner = StopPlanner(model.stop_acceleration, model.stop_jerk)
+        self._kinematics = Kinematics(model.urdf_path, model.joint_names)
+        self._last_velocity: tuple[float, np.ndarray] | None = None
+        """(time, joint velocities) at the last `stopping()`, to estimate the joints' accelerations."""
+        self._stopping: tuple[int, tuple[float, float]] | None = None
         q = np.zeros(len(self._joints))
         base = model.location(base_location) if isinstance(base_location, str) else tuple(base_location)
         arm = (model.configuration(arm_configuration) if isinstance(arm_configuration, str)
@@ -135,6 +150,26 @@ class SimRobot:
         s = p.getLinkState(self.body_id, self.tool_link, computeForwardKinematics=True, physicsClientId=self._c)
         return np.asarray(s[4]), np.asarray(s[5])
 
+    def stopping(self) -> tuple[float, float]:
+        """(T_s, S_s) of a protective stop begun now: seconds until every joint is at rest and an upper bound (m) on
+        how far any point of the robot travels meanwhile. The time-optimal stop within the model's stop limits
+        (`skills.trajectory.StopPlanner`) from the measured velocities and accelerations (the velocity change over
+        the previous call, if at most `ACCELERATION_WINDOW` ago), its joint path mapped to Cartesian distance by
+        `skills.kinematics.Kinematics.stopping_distance` (forward kinematics along the stop, bounded in between).
+        (0, 0) at rest. Computed once per physics step."""
+        steps, now = self.physics.steps, self.physics.time
+        if self._stopping is not None and self._stopping[0] == steps:
+            return self._stopping[1]
+        velocity = self.joint_velocities()
+        acceleration = np.zeros_like(velocity)
+        if self._last_velocity is not None and 0.0 < now - self._last_velocity[0] <= ACCELERATION_WINDOW:
+            acceleration = (velocity - self._last_velocity[1]) / (now - self._last_velocity[0])
+        self._last_velocity = (now, velocity)
+        stop = self._stop_planner.plan(velocity, acceleration)
+        distance = self._kinematics.stopping_distance(self.joint_positions(), stop.path) if stop.duration else 0.0
+        self._stopping = (steps, (stop.duration, distance))
+        return stop.duration, distance
+
     # -- simulation extras ------------------------------------------------------------------------------------
     def reset(self, q: np.ndarray) -> None:
         """Teleport the joints to `q` at rest and hold there (drops anything held)."""
@@ -142,6 +177,8 @@ class SimRobot:
         for j, v in zip(self._joints, np.asarray(q, float)):
             p.resetJointState(self.body_id, j, float(v), 0.0, physicsClientId=self._c)
         self.set_joint_targets(np.asarray(q, float))
+        self._last_velocity = None
+        self._stopping = None
 
     def set_effort_limit(self, joint: str, effort: float) -> None:
         """Change one joint's motor force limit (fault injection: a weak or blocked joint)."""

@@ -29,6 +29,8 @@ VARIABLES: dict[str, str] = {
     "robot_speed": "m/s",
     "worker_speed": "m/s",
     "approach_speed": "m/s",
+    "stopping_time": "s",
+    "stopping_distance": "m",
     "protective_distance": "m",
     "nails_on_held_panel": "count",
     "panel_pose_error": "m",
@@ -55,8 +57,14 @@ class Holder(Protocol):
 
 
 class Robot(Protocol):
+    """What semantics needs from the robot: its body, what its cup holds, its current stop."""
+
     body_id: int
     held_body: int | None
+
+    def stopping(self) -> tuple[float, float]:
+        """(stopping time s, stopping distance m) of a protective stop begun now (``RobotInterface.stopping``)."""
+        ...
 
 
 def _spatial(a: str, b: str) -> Relation:
@@ -68,7 +76,7 @@ class Semantics:
 
     Args:
         scene: The scene (its ``entity_of`` table must already hold the robot's and the worker's bodies).
-        robot: The robot (``body_id``, ``held_body``).
+        robot: The robot (``body_id``, ``held_body``, ``stopping()``).
         worker: The worker (``bodies``, ``held()``, ``speed``).
     """
 
@@ -216,9 +224,11 @@ class Semantics:
     def variables(self, slot: int, panel: int | None, approach_speed: float = 0.0) -> dict[str, float | int]:
         """The monitored variables now. ``slot`` is the next free slot, ``panel`` the panel held by the robot or
         the last one placed (None before any), ``approach_speed`` how fast the worker closes in on the robot
-        (the human speed of the SSM formula)."""
+        (the human speed of the SSM formula). ``stopping_time`` and ``stopping_distance`` are the robot's current
+        T_s and S_s (``RobotInterface.stopping``), and ``protective_distance`` is S_p with them."""
         scene = self.scene
         robot_speed = self.robot_speed()
+        stopping_time, stopping_distance = self.robot.stopping()
         worker_speed = self.worker.speed
         held = self.robot.held_body
         held_panel = scene.panel_ids.index(held) if held in scene.panel_ids else None
@@ -230,7 +240,10 @@ class Semantics:
             "robot_speed": round(robot_speed, 4),
             "worker_speed": round(worker_speed, 4),
             "approach_speed": round(approach_speed, 4),
-            "protective_distance": round(scene.task.safety.protective_distance(approach_speed, robot_speed), 4),
+            "stopping_time": round(stopping_time, 4),
+            "stopping_distance": round(stopping_distance, 4),
+            "protective_distance": round(scene.task.safety.protective_distance(
+                approach_speed, robot_speed, stopping_time, stopping_distance), 4),
             "nails_on_held_panel": scene.nails_in(held_panel) if held_panel is not None else 0,
             "panel_pose_error": round(error, 4),
             "slot": slot,

@@ -29,20 +29,23 @@ class TaskError(FileProblems):
 
 @dataclass(frozen=True)
 class Safety:
-    """ISO/TS 15066 speed and separation monitoring parameters."""
+    """ISO/TS 15066 speed and separation monitoring parameters. The robot's stopping time T_s and stopping
+    distance S_s are not parameters: they are the robot's own, now (``RobotInterface.stopping()``)."""
 
     reaction_time: float
-    stopping_time: float
     intrusion: float
     position_uncertainty: float
     human_speed: float
     moving_speed: float
 
-    def protective_distance(self, human_speed: float, robot_speed: float) -> float:
-        """S_p = v_h (T_r + T_s) + v_r T_r + v_r T_s / 2 + C + Z_d + Z_r (robot braking at constant deceleration)."""
+    def protective_distance(self, human_speed: float, robot_speed: float, stopping_time: float,
+                            stopping_distance: float) -> float:
+        """S_p = v_h (T_r + T_s) + v_r T_r + S_s + C + Z_d + Z_r (ISO/TS 15066:2016 clause 5.5.4), with v_h the
+        measured approach speed (at least ``human_speed``), v_r the robot's speed, and T_s, S_s its current
+        stopping time and distance."""
         v_h = max(human_speed, self.human_speed)
-        return (v_h * (self.reaction_time + self.stopping_time) + robot_speed * self.reaction_time
-                + 0.5 * robot_speed * self.stopping_time + self.intrusion + self.position_uncertainty)
+        return (v_h * (self.reaction_time + stopping_time) + robot_speed * self.reaction_time + stopping_distance
+                + self.intrusion + self.position_uncertainty)
 
 
 @dataclass(frozen=True)
@@ -269,7 +272,10 @@ def load_task(name_or_path: str | Path = "panels") -> Task:
         pitch=r.number("camera.pitch"), mode=r.string("camera.mode", ("segmentation", "frustum")),
     )
     safety = Safety(**{k: r.number(f"safety.{k}", low=0.0) for k in (
-        "reaction_time", "stopping_time", "intrusion", "position_uncertainty", "human_speed", "moving_speed")})
+        "reaction_time", "intrusion", "position_uncertainty", "human_speed", "moving_speed")})
+    if isinstance(data.get("safety"), Mapping) and "stopping_time" in data["safety"]:
+        r.problem("safety.stopping_time", "is no longer read: T_s is the robot's current stopping time "
+                                          "(RobotInterface.stopping(), the variable stopping_time); remove it")
     task = Task(
         path=path, name=r.string("name"), robot=r.string("robot"), panels=panels,
         physics_hz=r.number("rates.physics_hz", positive=True), record_hz=r.number("rates.record_hz", positive=True),

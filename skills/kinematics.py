@@ -9,6 +9,10 @@ import numpy as np
 import pinocchio as pin
 
 
+REFINE_ABOVE = 0.01
+"""m: `Kinematics.stopping_distance` refines the lever-arm bound with forward kinematics only above this."""
+
+
 class UnreachablePoseError(RuntimeError):
     """IK found no configuration within tolerance; carries the best residual (position mm, angle deg)."""
 
@@ -50,6 +54,7 @@ class Kinematics:
 
     def __init__(self, urdf_path: str | Path, joint_names: Sequence[str],
                  lower: np.ndarray | None = None, upper: np.ndarray | None = None) -> None:
+        self.urdf_path = Path(urdf_path)
         self.model = pin.buildModelFromUrdf(str(urdf_path))
         self.data = self.model.createData()
         if self.model.nq != self.model.nv:
@@ -66,6 +71,7 @@ class Kinematics:
         self.lower = np.asarray(lower, float) if lower is not None else self.model.lowerPositionLimit[self._to_pin]
         self.upper = np.asarray(upper, float) if upper is not None else self.model.upperPositionLimit[self._to_pin]
         self._frames: dict[str, int] = {}
+        self._reach: tuple[np.ndarray, np.ndarray, bool] | None = None
 
     @property
     def n(self) -> int:
@@ -159,3 +165,137 @@ class Kinematics:
             f"pose of {frame!r} at {np.round(target.translation, 4).tolist()} unreachable: best residual "
             f"{best[0] * 1e3:.1f} mm, {np.degrees(best[1]):.2f} deg after {total} iterations over {seeds} seeds",
             best[0] * 1e3, float(np.degrees(best[1])))
+
+    # -- stopping distance -------------------------------------------------------------------------------------------
+    def lever_arms(self) -> np.ndarray:
+        """Per joint (in `joint_names` order), how far any point of the robot moved by that joint can be from its
+        axis, whatever the configuration: for a revolute joint, a bound from the joint offsets down the chain and the
+        collision geometries' bounding spheres; 1 for a prismatic joint (what it moves moves by its own travel).
+        Computed once from the URDF (collision geometry through Pinocchio/coal)."""
+        return self._reach_bound()[0].copy()
+
+    def sweep_bound(self, travel: np.ndarray) -> float:
+        """An upper bound (m) on how far any point of the robot (the tool, the chassis, every link) gets from where it
+        is while each joint moves by at most ``travel`` (m or rad, `joint_names` order), in any configuration.
+
+        Moving one joint at a time from the start to any configuration on the way, a point at most R_j from revolute
+        joint j's axis moves at most R_j |dq_j| (an arc, longer than its chord), a prismatic joint moves it by |dq_j|;
+        by the triangle inequality the point's displacement is at most the sum. Prismatic joints at the root of the
+        chain with orthogonal axes (a planar base's x and y) add in quadrature: their translations are orthogonal.
+        Exact for a translating base; loose for an arm whose joints' motions cancel at the tool."""
+        dq = np.abs(np.asarray(travel, float))
+        if dq.shape != (self.n,):
+            raise ValueError(f"travel must have shape ({self.n},), got {dq.shape}")
+        arms, root_prismatic, orthogonal = self._reach_bound()
+        translation = dq[root_prismatic]
+        base = float(np.sqrt(np.sum(translation ** 2))) if orthogonal else float(np.sum(translation))
+        rest = ~root_prismatic
+        return base + float(np.dot(arms[rest], dq[rest]))
+
+    def stopping_distance(self, q: np.ndarray, path: np.ndarray) -> float:
+        """An upper bound (m) on how far any point of the robot gets from where it is at ``q`` while its joints follow
+        ``path``: joint offsets from ``q`` at successive instants (shape (k, n), the first row zeros), each joint
+        moving monotonically between two rows (as in a stop: `skills.trajectory.StopEstimate.path`).
+
+        At each row, the exact displacement (forward kinematics) of every collision geometry's bounding sphere: its
+        centre's displacement plus the chord its rotation sweeps at its radius (the tool frame lies on the cup's
+        geometry). Between two rows, `sweep_bound` of the joints' motion over that interval is added: a point's
+        displacement at any instant is at most its displacement at the row before plus how far it can move since.
+        So the figure is a bound, yet tight where the arm's joints' motions cancel at the tool, which the lever-arm
+        bound alone overstates several times."""
+        q0 = np.asarray(q, float)
+        rows = np.asarray(path, float)
+        if q0.shape != (self.n,) or rows.ndim != 2 or rows.shape[1] != self.n or not len(rows):
+            raise ValueError(f"q must have shape ({self.n},) and path (k, {self.n}), got {q0.shape} and {rows.shape}")
+        _, root_prismatic, _ = self._reach_bound()
+        bound = self.sweep_bound(np.max(np.abs(rows), axis=0))
+        if bound <= REFINE_ABOVE or not np.any(rows[:, ~root_prismatic]):
+            return bound  # small anyway, or a translating base (the bound is then exact)
+        c0, r0 = self._geometry_poses(q0)
+        radius = self._sphere_radius
+        moves = np.abs(np.diff(rows, axis=0))  # each joint's travel over each interval (monotone within it)
+        arms, _, orthogonal = self._reach_bound()
+        base = moves[:, root_prismatic]
+        ahead = (np.sqrt(np.sum(base ** 2, axis=1)) if orthogonal else np.sum(base, axis=1)) \
+            + moves[:, ~root_prismatic] @ arms[~root_prismatic]
+        ahead = np.append(ahead, 0.0)
+        best = 0.0
+        for k, row in enumerate(rows):
+            c1, r1 = self._geometry_poses(q0 + row)
+            cos = np.clip((np.einsum("gij,gij->g", r1, r0) - 1.0) / 2.0, -1.0, 1.0)  # trace(R1 R0^T) per geometry
+            chord = np.sqrt(np.maximum(0.0, 2.0 - 2.0 * cos))  # 2 sin(angle / 2)
+            shift = float(np.max(np.linalg.norm(c1 - c0, axis=1) + radius * chord))
+            best = max(best, shift + float(ahead[k]))
+        return min(best, bound)
+
+    def _geometry_poses(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Bounding-sphere centres (g, 3) and the rotations of their joints (g, 3, 3) at ``q``: a geometry turns
+        exactly as the joint frame it is fixed to."""
+        self._reach_bound()  # reads the geometry once
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, self._pin_q(q))
+        frames = np.asarray([data.oMi[j].homogeneous for j in self._sphere_joints])[self._sphere_joint]
+        rotations = frames[:, :3, :3]
+        return frames[:, :3, 3] + np.einsum("gij,gj->gi", rotations, self._sphere_offset), rotations
+
+    def _reach_bound(self) -> tuple[np.ndarray, np.ndarray, bool]:
+        """(lever arm per joint, which joints are prismatic with only prismatic joints above them, whether those
+        joints' axes are orthogonal)."""
+        if self._reach is not None:
+            return self._reach
+        model = self.model
+        geometry = pin.buildGeomFromUrdf(model, str(self.urdf_path), pin.COLLISION)
+        # How far each body's points are from its joint's origin: its geometries' bounding spheres, its frames.
+        extent = np.zeros(model.njoints)
+        joints, offsets, radii = [], [], []
+        for obj in geometry.geometryObjects:
+            shape = obj.geometry
+            shape.computeLocalAABB()
+            centre = np.asarray(shape.aabb_center, float)
+            offset = obj.placement.translation + obj.placement.rotation @ centre  # in its joint's frame
+            joints.append(int(obj.parentJoint))
+            offsets.append(offset)
+            radii.append(float(shape.aabb_radius))
+            extent[obj.parentJoint] = max(extent[obj.parentJoint], float(np.linalg.norm(offset)) + radii[-1])
+        self._sphere_joints = sorted(set(joints))  # the joint frames geometries are fixed to, once each
+        self._sphere_joint = np.asarray([self._sphere_joints.index(j) for j in joints], dtype=int)
+        self._sphere_offset = np.asarray(offsets, float).reshape(-1, 3)
+        self._sphere_radius = np.asarray(radii, float)
+        for frame in model.frames:
+            extent[frame.parentJoint] = max(extent[frame.parentJoint], float(np.linalg.norm(frame.placement.translation)))
+        # Each joint's motion: its axis in its own frame (the LOCAL Jacobian column at its own origin).
+        data = model.createData()
+        pin.computeJointJacobians(model, data, pin.neutral(model))
+        motion = {jid: pin.getJointJacobian(model, data, jid, pin.ReferenceFrame.LOCAL)[:, model.joints[jid].idx_v]
+                  for jid in range(1, model.njoints)}
+        prismatic = {jid: bool(np.linalg.norm(m[3:]) < 1e-12) for jid, m in motion.items()}
+        arms = np.zeros(self.n)
+        root = np.zeros(self.n, dtype=bool)
+        axes = []
+        for i, name in enumerate(self.joint_names):
+            jid = model.getJointId(name)
+            if prismatic[jid]:
+                arms[i] = 1.0
+                root[i] = all(prismatic[k] for k in model.supports[jid][1:])
+                if root[i]:
+                    world = pin.getJointJacobian(model, data, jid, pin.ReferenceFrame.WORLD)[:3, model.joints[jid].idx_v]
+                    axes.append(world / np.linalg.norm(world))
+                continue
+            axis = motion[jid][3:] / np.linalg.norm(motion[jid][3:])
+            below = set(model.subtrees[jid]) - {jid}
+            reach = extent[jid]
+            for k in below:
+                offset = 0.0
+                for m in model.supports[k]:
+                    if m not in below:
+                        continue
+                    t = np.asarray(model.jointPlacements[m].translation, float)
+                    if model.parents[m] == jid:  # rigid in this joint's frame: only its distance to the axis counts
+                        t = t - axis * float(axis @ t)
+                    offset += float(np.linalg.norm(t))
+                reach = max(reach, offset + extent[k])
+            arms[i] = reach
+        gram = np.asarray(axes) @ np.asarray(axes).T if axes else np.zeros((0, 0))
+        orthogonal = bool(np.allclose(gram, np.eye(len(axes)), atol=1e-9))
+        self._reach = (arms, root, orthogonal)
+        return self._reach

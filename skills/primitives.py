@@ -42,7 +42,8 @@ class MotionSkill(Skill):
         target, self._label = self._target(goal)
         m = self.model
         self._traj = JointTrajectory(m.velocity[idx], m.acceleration[idx], m.jerk[idx], self.robot.control_period,
-                                     m.position_lower[idx], m.position_upper[idx])
+                                     m.position_lower[idx], m.position_upper[idx],
+                                     stop_acceleration=m.stop_acceleration[idx], stop_jerk=m.stop_jerk[idx])
         self._hold = self._q()
         try:
             self._traj.start(self._hold[idx], target)
@@ -103,7 +104,7 @@ class MotionSkill(Skill):
         return SkillStatus.RUNNING
 
     def _on_stop(self) -> None:
-        self._traj.brake()
+        self._traj.brake()  # a protective stop: within the model's stop limits
 
     def _on_brake(self) -> bool:
         point = self._traj.step()

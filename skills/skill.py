@@ -1,8 +1,9 @@
 """The skill contract: configure without a robot, `setup(robot)`, `start(goal)`, non-blocking `step()`, `stop()`.
 
 Shaped for a py_trees action leaf: `__init__` ↔ constructor, `setup` ↔ setup, `start` ↔ initialise,
-`step` ↔ update, `stop` ↔ terminate. After `stop()` the caller keeps calling `step()`: it returns RUNNING while the
-robot decelerates and FAILURE ("stopped ...") once it is at rest (`at_rest` is then True).
+`step` ↔ update, `stop` ↔ terminate. `stop()` is a protective stop, within the robot's stop limits. After `stop()`
+the caller keeps calling `step()`: it returns RUNNING while the robot decelerates and FAILURE ("stopped ...") once it
+is at rest (`at_rest` is then True).
 """
 from __future__ import annotations
 
@@ -96,7 +97,9 @@ class Skill(ABC):
         return status
 
     def stop(self) -> None:
-        """Halt safely: decelerate within the limits and hold; keep calling `step()` until it stops RUNNING."""
+        """Protective stop: decelerate within the robot's STOP limits (`RobotModel.stop_acceleration`,
+        `stop_jerk`; what `RobotInterface.stopping()` predicts) and hold; keep calling `step()` until it stops
+        RUNNING."""
         if self.status is SkillStatus.RUNNING and not self._stopping:
             self._stopping = True
             self.feedback_message = "stopping"
@@ -134,7 +137,7 @@ class Skill(ABC):
         """One cycle of work; set `feedback_message`."""
 
     def _on_stop(self) -> None:
-        """Begin braking (default: nothing to brake)."""
+        """Begin braking within the model's stop limits (default: nothing to brake)."""
 
     def _on_brake(self) -> bool:
         """One braking cycle; True once at rest (default: at rest at once)."""

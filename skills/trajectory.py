@@ -1,10 +1,11 @@
-"""Jerk-limited, time-optimal, synchronised joint trajectories (Ruckig), advanced one control cycle per call."""
+"""Jerk-limited, time-optimal, synchronised joint trajectories (Ruckig), advanced one control cycle per call, and
+the time-optimal protective stop from a measured state (`StopPlanner`)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
-from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig, Synchronization
+from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig, Synchronization, Trajectory
 
 
 class TrajectoryError(RuntimeError):
@@ -26,16 +27,19 @@ class JointTrajectory:
 
     `start()` plans from the current state to a target at rest; each `step()` advances one control period
     (Ruckig's `update`, no waypoints); `brake()` switches to the velocity interface with target velocity 0
-    so the joints decelerate within their acceleration/jerk limits and `step()` then holds them still.
+    so the joints decelerate within their STOP acceleration/jerk limits (a protective stop) and `step()` then
+    holds them still.
 
     Args:
-        max_velocity / max_acceleration / max_jerk: Limits per joint, shape (n,).
+        max_velocity / max_acceleration / max_jerk: Motion limits per joint, shape (n,).
         control_period: Cycle time (s).
         lower / upper: Optional position limits; targets outside them raise TrajectoryError.
+        stop_acceleration / stop_jerk: Limits of `brake()`, shape (n,) (default: the motion limits).
     """
 
     def __init__(self, max_velocity: np.ndarray, max_acceleration: np.ndarray, max_jerk: np.ndarray,
-                 control_period: float, lower: np.ndarray | None = None, upper: np.ndarray | None = None) -> None:
+                 control_period: float, lower: np.ndarray | None = None, upper: np.ndarray | None = None, *,
+                 stop_acceleration: np.ndarray | None = None, stop_jerk: np.ndarray | None = None) -> None:
         self.n = len(max_velocity)
         if control_period <= 0:
             raise ValueError(f"control_period must be > 0, got {control_period}")
@@ -46,8 +50,10 @@ class JointTrajectory:
         self._inp = InputParameter(self.n)
         self._out = OutputParameter(self.n)
         self._inp.max_velocity = list(map(float, max_velocity))
-        self._inp.max_acceleration = list(map(float, max_acceleration))
-        self._inp.max_jerk = list(map(float, max_jerk))
+        self._motion_limits = (list(map(float, max_acceleration)), list(map(float, max_jerk)))
+        self._stop_limits = (list(map(float, max_acceleration if stop_acceleration is None else stop_acceleration)),
+                             list(map(float, max_jerk if stop_jerk is None else stop_jerk)))
+        self._inp.max_acceleration, self._inp.max_jerk = self._motion_limits
         self._inp.synchronization = Synchronization.Phase  # straight lines in joint space where possible
         self._finished = True
         self._braking = False
@@ -76,6 +82,7 @@ class JointTrajectory:
                 i = int(np.argmax(bad))
                 raise TrajectoryError(f"target {target[i]:.4f} of joint {i} outside [{self.lower[i]}, {self.upper[i]}]")
         zeros = [0.0] * self.n
+        self._inp.max_acceleration, self._inp.max_jerk = self._motion_limits
         self._inp.control_interface = ControlInterface.Position
         self._inp.synchronization = Synchronization.Phase
         self._inp.current_position = list(map(float, position))
@@ -91,7 +98,8 @@ class JointTrajectory:
         self.duration = 0.0
 
     def brake(self) -> None:
-        """Decelerate to rest from the current commanded state within the limits, then hold."""
+        """Protective stop: decelerate to rest from the current commanded state within the stop limits, then hold."""
+        self._inp.max_acceleration, self._inp.max_jerk = self._stop_limits
         self._inp.control_interface = ControlInterface.Velocity
         self._inp.target_velocity = [0.0] * self.n
         self._inp.target_acceleration = [0.0] * self.n
@@ -116,3 +124,78 @@ class JointTrajectory:
         if result == Result.Finished:
             self._finished = True
         return point
+
+
+@dataclass(frozen=True)
+class StopEstimate:
+    """A protective stop begun now, as planned by `StopPlanner.plan`."""
+
+    duration: float
+    """Seconds until every joint is at rest (the slowest joint's stop)."""
+    travel: np.ndarray
+    """Per joint, the largest |q(t) - q(0)| while stopping (m or rad), shape (n,)."""
+    path: np.ndarray
+    """Joint offsets q(t) - q(0) at ``samples + 1`` evenly spaced instants from the start to rest, shape (k, n)
+    (one zero row at rest). Each joint's velocity keeps its sign, so it moves monotonically between two rows."""
+
+
+class StopPlanner:
+    """The time-optimal stop of `JointTrajectory.brake()` planned from a measured state without running it: Ruckig's
+    velocity interface to zero velocity and acceleration, each joint as fast as it can (no synchronisation), within
+    the stop limits. One plan (Ruckig's ``calculate``, about a microsecond, and the sampled path) takes some 25 µs.
+
+    The measured acceleration is used only where it speeds a joint up (the worst case: the stop must first take it
+    out); a deceleration already under way is taken as none, so the figure is an upper bound for the travel ahead and
+    a noisy acceleration estimate cannot shorten it.
+
+    Args:
+        stop_acceleration / stop_jerk: Limits of the stop per joint, shape (n,) (`RobotModel.stop_acceleration`, ...).
+        samples: Intervals of `StopEstimate.path`.
+    """
+
+    def __init__(self, stop_acceleration: np.ndarray, stop_jerk: np.ndarray, samples: int = 8) -> None:
+        if samples < 1:
+            raise ValueError(f"samples must be >= 1, got {samples}")
+        self.samples = samples
+        self._acc = np.asarray(stop_acceleration, float)
+        jerk = np.asarray(stop_jerk, float)
+        if self._acc.ndim != 1 or jerk.shape != self._acc.shape or not len(jerk):
+            raise ValueError(f"stop_acceleration and stop_jerk must have the same shape (n,), got "
+                             f"{self._acc.shape} and {jerk.shape}")
+        if not (np.all(self._acc > 0) and np.all(jerk > 0)):
+            raise ValueError("stop_acceleration and stop_jerk must be > 0")
+        self.n = len(self._acc)
+        self._otg = Ruckig(self.n)
+        self._inp = InputParameter(self.n)
+        self._trajectory = Trajectory(self.n)
+        self._inp.control_interface = ControlInterface.Velocity
+        self._inp.synchronization = Synchronization.No
+        self._inp.current_position = [0.0] * self.n
+        self._inp.target_velocity = [0.0] * self.n
+        self._inp.target_acceleration = [0.0] * self.n
+        self._inp.max_acceleration = self._acc.tolist()
+        self._inp.max_jerk = jerk.tolist()
+
+    def plan(self, velocity: np.ndarray, acceleration: np.ndarray | None = None) -> StopEstimate:
+        """The stop from joint velocities (and accelerations), shape (n,)."""
+        v = np.asarray(velocity, float)
+        if v.shape != (self.n,) or not np.all(np.isfinite(v)):
+            raise ValueError(f"velocity must be {self.n} finite numbers, got {velocity!r}")
+        a = np.zeros(self.n) if acceleration is None else np.asarray(acceleration, float)
+        if a.shape != (self.n,) or not np.all(np.isfinite(a)):
+            raise ValueError(f"acceleration must be {self.n} finite numbers, got {acceleration!r}")
+        if not np.any(v):  # at rest: an acceleration alone (starting to move) has no travel to stop yet
+            return StopEstimate(0.0, np.zeros(self.n), np.zeros((1, self.n)))
+        speeding_up = np.sign(v) * np.clip(np.sign(v) * a, 0.0, self._acc)
+        inp = self._inp
+        inp.current_velocity = v.tolist()
+        inp.current_acceleration = speeding_up.tolist()
+        inp.max_velocity = (np.abs(v) + 1.0).tolist()  # not a limit of the velocity interface; must hold |v|
+        result = self._otg.calculate(inp, self._trajectory)
+        if result not in (Result.Working, Result.Finished):
+            raise TrajectoryError(f"Ruckig could not plan a stop ({result}) from velocity {v.tolist()}")
+        trajectory = self._trajectory
+        duration = float(trajectory.duration)
+        travel = np.asarray([max(e.max, -e.min) for e in trajectory.position_extrema], float)
+        path = np.asarray([trajectory.at_time(duration * k / self.samples)[0] for k in range(self.samples + 1)], float)
+        return StopEstimate(duration, travel, path)

@@ -34,6 +34,8 @@ PANEL_SCHEMA = GuardSchema(
         "robot_speed": "m/s",
         "worker_speed": "m/s",
         "approach_speed": "m/s",
+        "stopping_time": "s",
+        "stopping_distance": "m",
         "nails_on_held_panel": "count",
         "panel_pose_error": "m",
         "slot": "count",
@@ -594,41 +596,69 @@ def test_unknown_shipped_policy() -> None:
         shipped_guards("bricklaying")
 
 
+STOP = {0.0: (0.0, 0.0), 0.5: (0.35, 0.0875), 1.0: (0.6, 0.3)}
+"""Stopping time (s) and distance (m) of the chassis from a speed (m/s) with its stop limits 2 m/s², 20 m/s³:
+T_s = v / a + a / j, S_s = v T_s / 2 (the jerk-limited stop's closed form when v > a² / j)."""
+
+
+def stopping(v_r: float) -> dict[str, float]:
+    """The robot's monitored stopping variables at speed ``v_r`` (a chassis stop, `STOP`)."""
+    t_s, s_s = STOP[v_r]
+    return {"robot_speed": v_r, "stopping_time": t_s, "stopping_distance": s_s}
+
+
 def protective_distance(v_r: float, v_approach: float = 1.6) -> float:
-    """ISO/TS 15066 S_p with the shipped parameters, computed independently of the guard file."""
-    v_h, t_r, t_s, c, z = max(v_approach, 1.0), 0.1, 0.3, 0.2, 0.1
-    return v_h * (t_r + t_s) + v_r * t_r + v_r * t_s / 2 + c + z
+    """ISO/TS 15066 S_p with the shipped parameters and the robot's stopping time and distance at ``v_r``,
+    computed independently of the guard file."""
+    v_h, t_r, c, z = max(v_approach, 1.0), 0.1, 0.2, 0.1
+    t_s, s_s = STOP[v_r]
+    return v_h * (t_r + t_s) + v_r * t_r + s_s + c + z
 
 
 @pytest.mark.parametrize(
     ("distance", "speed", "expected"),
-    [(0.5, 0.5, False), (3.0, 0.5, True), (1.0, 0.0, True), (0.9, 0.0, False),
+    [(0.5, 0.5, False), (3.0, 0.5, True), (0.5, 0.0, True), (0.45, 0.0, False),
      (protective_distance(0.5), 0.5, True), (protective_distance(0.5) - 1e-6, 0.5, False),
-     (1.15, 1.0, False), (1.2, 1.0, True)],
+     (1.8, 1.0, False), (1.85, 1.0, True)],
 )
 def test_separation(shipped: GuardSet, distance: float, speed: float, expected: bool) -> None:
-    context = GuardContext({"worker_robot_distance": distance, "robot_speed": speed, "approach_speed": 1.6})
+    context = GuardContext({"worker_robot_distance": distance, "approach_speed": 1.6, **stopping(speed)})
     assert shipped.evaluate("separation", context) is expected
 
 
 @pytest.mark.parametrize(("distance", "approach", "expected"),
-                         [(0.75, 0.0, True), (0.65, 0.0, False), (0.85, 1.5, False), (0.95, 1.5, True)])
+                         [(0.9, 0.0, True), (0.85, 0.0, False), (1.1, 1.5, False), (1.15, 1.5, True)])
 def test_separation_uses_the_measured_approach_speed_with_a_floor(
     shipped: GuardSet, distance: float, approach: float, expected: bool
 ) -> None:
-    assert protective_distance(0.0, approach) < distance if expected else protective_distance(0.0, approach) > distance
-    context = GuardContext({"worker_robot_distance": distance, "robot_speed": 0.0, "approach_speed": approach})
+    assert protective_distance(0.5, approach) < distance if expected else protective_distance(0.5, approach) > distance
+    context = GuardContext({"worker_robot_distance": distance, "approach_speed": approach, **stopping(0.5)})
     assert shipped.evaluate("separation", context) is expected
 
 
+def test_separation_uses_the_robots_stopping_time_and_distance(shipped: GuardSet) -> None:
+    """The same distance and speed: safe with the stop the robot reports, not with a longer one (the chassis' motion
+    limits, 0.5 m/s² and 2 m/s³, need 1.25 s and 0.31 m from 0.5 m/s); and at rest S_p shrinks to v_h T_r + C + Z."""
+    moving = {"worker_robot_distance": 1.0, "approach_speed": 0.0, "robot_speed": 0.5}
+    assert shipped.evaluate("separation", GuardContext({**moving, "stopping_time": 0.35, "stopping_distance": 0.0875}))
+    assert not shipped.evaluate("separation", GuardContext({**moving, "stopping_time": 1.25,
+                                                            "stopping_distance": 0.0875}))
+    assert not shipped.evaluate("separation", GuardContext({**moving, "stopping_time": 0.35,
+                                                            "stopping_distance": 0.31}))
+    assert not shipped.evaluate("separation", GuardContext({"worker_robot_distance": 1.0, "approach_speed": 0.0,
+                                                            "robot_speed": 0.5}))  # unknown stop: fail safe
+    at_rest = GuardContext({"worker_robot_distance": 0.41, "approach_speed": 0.0, **stopping(0.0)})
+    assert shipped.evaluate("separation", at_rest) and protective_distance(0.0, 0.0) == pytest.approx(0.4)
+
+
 def test_separation_explains_why_it_is_false(shipped: GuardSet) -> None:
-    context = GuardContext({"worker_robot_distance": 0.5, "robot_speed": 0.5, "approach_speed": 1.6})
+    context = GuardContext({"worker_robot_distance": 0.5, "approach_speed": 1.6, **stopping(0.5)})
     explanation = shipped.explain("separation", context)
     assert not explanation.value
-    assert explanation.terms == ("worker_robot_distance = 0.5 m < 1.065 m",)
-    assert str(explanation) == "separation: false: worker_robot_distance = 0.5 m < 1.065 m"
-    assert shipped.explain("separation", GuardContext({"worker_robot_distance": 3, "robot_speed": 0.5,
-                                                        "approach_speed": 1.6})).value
+    assert explanation.terms == ("worker_robot_distance = 0.5 m < 1.158 m",)
+    assert str(explanation) == "separation: false: worker_robot_distance = 0.5 m < 1.158 m"
+    assert shipped.explain("separation", GuardContext({"worker_robot_distance": 3, "approach_speed": 1.6,
+                                                        **stopping(0.5)})).value
 
 
 def test_nailed_before_release(shipped: GuardSet) -> None:
@@ -638,8 +668,8 @@ def test_nailed_before_release(shipped: GuardSet) -> None:
 
 
 def test_failing(shipped: GuardSet) -> None:
-    context = GuardContext({"worker_robot_distance": 3.0, "robot_speed": 0.5, "approach_speed": 1.6,
-                            "nails_on_held_panel": 0})
+    context = GuardContext({"worker_robot_distance": 3.0, "approach_speed": 1.6, "nails_on_held_panel": 0,
+                            **stopping(0.5)})
     assert shipped.failing(shipped.attached("position"), context) == []
     (failed,) = shipped.failing(shipped.attached("release"), context)
     assert failed.guard == "nailed_before_release"
@@ -656,14 +686,14 @@ def test_evaluating_runs_what_check_compiled(shipped: GuardSet, monkeypatch: pyt
     for name in ("parse_expression", "Checker", "compile_expression"):
         monkeypatch.setattr(guard_file, name, never)
     n = 2000
-    moving = {"robot_speed": 0.5, "approach_speed": 0.0}
+    moving = {"approach_speed": 0.0, **stopping(0.5)}
     values = [shipped.evaluate("separation", GuardContext({"worker_robot_distance": 0.001 * i, **moving}))
               for i in range(n)]
-    # false closer than S_p = 1.0 m/s * 0.4 s + 0.5 m/s * 0.1 s + 0.5 m/s * 0.3 s / 2 + 0.2 m + 0.1 m = 0.825 m
+    # false closer than S_p = 1.0 m/s * (0.1 s + 0.35 s) + 0.5 m/s * 0.1 s + 0.0875 m + 0.2 m + 0.1 m = 0.8875 m
     first = values.index(True)
-    assert values == [False] * first + [True] * (n - first) and abs(0.001 * first - 0.825) <= 0.001
+    assert values == [False] * first + [True] * (n - first) and abs(0.001 * first - 0.8875) <= 0.001
     explanation = shipped.explain("separation", GuardContext({"worker_robot_distance": 0.8, **moving}))
-    assert str(explanation) == "separation: false: worker_robot_distance = 0.8 m < 0.825 m"
+    assert str(explanation) == "separation: false: worker_robot_distance = 0.8 m < 0.8875 m"
 
 
 # ------------------------------------------------------------------------------------------ fail safe
@@ -813,7 +843,7 @@ def test_wrc_guards_check_against_a_real_policy(tmp_path: Path, capsys: pytest.C
     assert capsys.readouterr().err.splitlines() == [
         f"{path}:7:11: unknown variable 'slto' (did you mean 'slot'?); expected a monitored variable "
         "(approach_speed, nails_on_held_panel, panel_pose_error, protective_distance, robot_speed, slot, "
-        "worker_robot_distance, worker_speed) or a parameter",
+        "stopping_distance, stopping_time, worker_robot_distance, worker_speed) or a parameter",
         f"{path}:10:5: unknown behaviour 'positoin' (did you mean 'position' or 'reposition'?); expected one of "
         "grasp, position, release, reposition",
         f"{path}:13:5: unknown transition 't20' (did you mean 't2' or 't0' or 't12'?); expected one of t0, t1, "

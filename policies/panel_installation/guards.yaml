@@ -11,15 +11,15 @@ parameters:
   #                              min_human_speed (dynamic SSM; use the constant 1.6 m/s of ISO 13855 where the
   #                              worker's speed is not measured)
   #   S_r = v_r * T_r            the robot keeps moving at its current speed until it reacts
-  #   S_s = v_r * T_s / 2        the robot's stopping distance, for a constant deceleration from v_r to 0
-  #                              in T_s (replace by a measured stopping-distance variable where there is one)
+  #   T_s, S_s                   the robot's stopping time and distance NOW (variables stopping_time and
+  #                              stopping_distance): its time-optimal protective stop from the measured joint state
+  #                              within its stop limits (robot.yaml), S_s bounding how far its fastest point travels
   #   C                          intrusion distance: how far a body part reaches past the sensed position
   #   Z_d + Z_r                  position uncertainty of the worker (sensing) and of the robot (measurement)
   #
   # The robot may move only while the measured worker-robot distance is at least S_p.
   min_human_speed: 1.0 m/s      # floor on v_h: a worker standing still may start walking
   reaction_time: 0.1 s          # T_r: sensing + executive tick + controller latency
-  stopping_time: 0.3 s          # T_s: from the stop command to standstill at the current speed
   intrusion_distance: 0.2 m     # C
   uncertainty: 0.1 m            # Z_d + Z_r
   min_nails: 2                  # nails that must fix a panel before the robot lets go of it
@@ -28,12 +28,13 @@ guards:
   separation:
     description: >-
       No chassis or arm motion while the worker is closer than the protective separation distance
-      S_p = v_h (T_r + T_s) + v_r T_r + v_r T_s / 2 + C + Z_d + Z_r, v_h = max(approach speed, 1.0 m/s).
+      S_p = v_h (T_r + T_s) + v_r T_r + S_s + C + Z_d + Z_r, v_h = max(approach speed, 1.0 m/s), T_s and S_s
+      the robot's current stopping time and distance.
     expr: >-
       worker_robot_distance >=
         max(approach_speed, min_human_speed) * (reaction_time + stopping_time)
         + robot_speed * reaction_time
-        + robot_speed * stopping_time / 2
+        + stopping_distance
         + intrusion_distance + uncertainty
   nailed_before_release:
     description: The held panel is fixed by enough nails to carry itself before the robot releases it

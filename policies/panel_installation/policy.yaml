@@ -50,6 +50,8 @@ models:
     robot_speed: m/s
     worker_speed: m/s
     approach_speed: m/s
+    stopping_time: s
+    stopping_distance: m
     protective_distance: m
     nails_on_held_panel: count
     panel_pose_error: m

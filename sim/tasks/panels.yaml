@@ -52,7 +52,7 @@ tolerance:
   receiving: 0.05               # the robot back within 5 cm of its receiving location at the end
 safety:                         # ISO/TS 15066 speed and separation monitoring (protective separation distance)
   reaction_time: 0.1            # T_r: robot system reaction time
-  stopping_time: 0.3            # T_s: robot stopping time
+                                # T_s, S_s: the robot's current stopping time and distance (measured, not set here)
   intrusion: 0.0                # C: intrusion distance (the worker's hands are measured, so no reach allowance)
   position_uncertainty: 0.05    # Z_d + Z_r
   human_speed: 0.0              # minimum human approach speed assumed (m/s); the measured one is used if larger

@@ -29,3 +29,24 @@ def test_hand_over_creates_and_removes_holding_and_attachment(default_recording:
     for k in range(4):
         assert ("fixed", f"nail_{k}", "panel_0") in last and ("fixed", f"nail_{k}", "wall") in last
     assert ("contact", "panel_0", "wall") in last and attached not in last and holding not in last
+
+
+def test_frames_carry_the_robot_s_stop_and_s_p_uses_it(default_recording: Path) -> None:
+    """``stopping_time`` (s) and ``stopping_distance`` (m) are monitored variables: 0 at rest, positive while the
+    robot moves, and ``protective_distance`` is ISO/TS 15066's S_p with them (sim/task.py ``Safety``)."""
+    from sim.task import load_task
+
+    recording = read_recording(default_recording)
+    assert recording.header.variables["stopping_time"] == "s"
+    assert recording.header.variables["stopping_distance"] == "m"
+    safety = load_task().safety
+    moving = [f for f in recording.frames if f.variables["robot_speed"] > 0.1]
+    resting = [f for f in recording.frames if f.variables["robot_speed"] == 0.0]
+    assert moving and resting
+    assert all(f.variables["stopping_time"] > 0.0 and f.variables["stopping_distance"] > 0.0 for f in moving)
+    assert all(f.variables["stopping_time"] < 0.01 and f.variables["stopping_distance"] < 1e-3 for f in resting)
+    for f in moving:
+        v = f.variables
+        expected = safety.protective_distance(v["approach_speed"], v["robot_speed"], v["stopping_time"],
+                                              v["stopping_distance"])
+        assert abs(v["protective_distance"] - expected) < 2e-4  # each variable is rounded to 0.1 mm

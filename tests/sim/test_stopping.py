@@ -1,0 +1,137 @@
+"""The simulated robot reports its stopping time and distance from its measured state, the world's SSM monitor
+uses them in S_p, and the worker who walks straight at the positioning robot (strategy gun_first, subject 4, seed
+11) no longer catches it moving inside the protective separation distance."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from executive.cli import main as wrc
+from robot_models.model import RobotModel
+from sim.physics import Physics
+from sim.robot import SimRobot
+from sim.task import Safety, TaskError, load_task
+from skills.primitives import ArmToConfiguration, ChassisToLocation
+from skills.skill import Skill, SkillStatus
+
+PANELS_TASK = Path(__file__).resolve().parents[2] / "sim" / "tasks" / "panels.yaml"
+
+GUN_FIRST = """\
+name: gun_first
+description: gun in the left hand first, then the panel to the cup, four nails, the robot releases
+release_after_nails: 4
+steps:
+  - walk: gun
+  - pick: {object: gun, hand: left}
+  - walk: [aisle, table]
+  - pick: {object: panel, hand: right}
+  - walk: [aisle, turn]
+  - sidestep: [pre_present, present]
+  - present: {hand: right}
+  - wait: robot_attached
+  - let_go: {hand: right}
+  - walk: watch
+  - wait: panel_at_slot
+  - walk: nail
+  - nail: 4
+  - walk: watch
+  - wait: robot_released
+  - walk: gun
+  - place: {hand: left}
+finally:
+  - walk: [aisle, idle]
+"""
+"""experiments/strategies/gun_first.yaml as it was when the worker it describes caught the robot moving (issue 11)."""
+
+
+def _moving(physics: Physics, model: RobotModel, skill: Skill, goal: dict, steps: int) -> SimRobot:
+    robot = SimRobot(physics, model, "receiving", "home" if isinstance(skill, ArmToConfiguration) else "receiving")
+    skill.setup(robot)
+    skill.start(goal)
+    for _ in range(steps):
+        assert skill.step() is SkillStatus.RUNNING
+        physics.step()
+    return robot
+
+
+def _link_positions(robot: SimRobot) -> np.ndarray:
+    c = robot.physics.client
+    states = p.getLinkStates(robot.body_id, list(range(p.getNumJoints(robot.body_id, physicsClientId=c))),
+                             physicsClientId=c)
+    return np.asarray([s[4] for s in states])
+
+
+def test_at_rest_the_robot_stops_in_no_time_and_no_distance(physics: Physics, model: RobotModel) -> None:
+    robot = SimRobot(physics, model, "receiving", "receiving")
+    assert robot.stopping() == (0.0, 0.0)
+    physics.step(240)  # holding still under gravity: joint velocities of ~1e-5
+    time, distance = robot.stopping()
+    assert 0.0 <= time < 0.01 and 0.0 <= distance < 1e-4
+
+
+@pytest.mark.parametrize(("make", "goal"), [(ChassisToLocation, {"location": "installation_3"}),
+                                            (ArmToConfiguration, {"configuration": "installation"})])
+def test_moving_the_robot_stops_within_what_it_reports(physics: Physics, model: RobotModel, make: type,
+                                                       goal: dict) -> None:
+    skill = make(model)
+    robot = _moving(physics, model, skill, goal, 150)
+    robot.stopping()  # a first sample: the next one estimates the acceleration (the skill is still speeding up)
+    assert skill.step() is SkillStatus.RUNNING
+    physics.step()
+    time, distance = robot.stopping()
+    assert time > 0.1 and distance > 0.01
+    start = _link_positions(robot)
+    skill.stop()
+    t0, travelled = physics.time, 0.0
+    while skill.step() is SkillStatus.RUNNING:
+        physics.step()
+        travelled = max(travelled, float(np.max(np.linalg.norm(_link_positions(robot) - start, axis=1))))
+    assert skill.at_rest and "stopped" in skill.feedback_message
+    assert physics.time - t0 <= time + 2 * physics.timestep  # at rest (as the skill measures it) in T_s
+    assert travelled <= distance + 0.002  # and no link frame travelled further than S_s (2 mm: tracking lag)
+    assert robot.stopping()[1] < 1e-3
+
+
+def test_protective_distance_is_iso_ts_15066_with_the_robot_s_stop() -> None:
+    safety = load_task().safety
+    t_r, c_z = safety.reaction_time, safety.intrusion + safety.position_uncertainty
+    # S_p = v_h (T_r + T_s) + v_r T_r + S_s + C + Z_d + Z_r
+    assert safety.protective_distance(1.2, 0.5, 0.35, 0.09) == pytest.approx(1.2 * (t_r + 0.35) + 0.5 * t_r + 0.09 + c_z)
+    assert safety.protective_distance(0.0, 0.0, 0.0, 0.0) == pytest.approx(max(0.0, safety.human_speed) * t_r + c_z)
+    slow = Safety(reaction_time=0.1, intrusion=0.0, position_uncertainty=0.05, human_speed=1.0, moving_speed=0.02)
+    assert slow.protective_distance(0.2, 0.0, 0.0, 0.0) == pytest.approx(1.0 * 0.1 + 0.05)  # v_h's floor
+
+
+def test_a_task_file_may_not_type_the_stopping_time(tmp_path: Path) -> None:
+    text = PANELS_TASK.read_text()
+    path = tmp_path / "task.yaml"
+    path.write_text(text.replace("  reaction_time: 0.1 ", "  reaction_time: 0.1\n  stopping_time: 0.3\n ", 1))
+    line = path.read_text().splitlines().index("  stopping_time: 0.3") + 1
+    with pytest.raises(TaskError, match=rf"task.yaml:{line}: key 'safety.stopping_time' is no longer read: T_s is "
+                                        r"the robot's current stopping time"):
+        load_task(path)
+
+
+def test_the_worker_walking_at_the_positioning_robot_finds_it_stopped(tmp_path: Path) -> None:
+    """Before: the separation guard tripped at 1.015 m (S_p 1.108 m, T_s typed as 0.3 s) with the chassis at
+    0.6 m/s, which took a second to stop at its motion limits: 10 SSM violations, margin -0.30 m. Now S_p holds the
+    robot's own stop (~0.35 s at its stop limits) and the robot is at rest before the worker reaches it."""
+    strategy = tmp_path / "gun_first.yaml"
+    strategy.write_text(GUN_FIRST)
+    log = tmp_path / "gf.jsonl"
+    wrc(["run", "--strategy", str(strategy), "--subject", "4", "--seed", "11", "--quiet", "--idle-stop", "20",
+         "--log", str(log)])
+    records = [json.loads(line) for line in log.read_text().splitlines()]
+    outcome = records[-1]
+    assert outcome["kind"] == "outcome" and outcome["safety_violations"] == 0, outcome
+    assert outcome["reason"] != "safety_stop" and outcome["min_safety_margin"] > 0
+    halted = [r for r in records if r["kind"] == "event" and r["event"] == "guard_false"]
+    assert halted and halted[0]["behaviour"] == "position"  # the worker did come at it; the guard stopped it
+    ticks = [r for r in records if r["kind"] == "tick"]
+    assert all({"stopping_time", "stopping_distance"} <= set(t["variables"]) for t in ticks)
+    moving = [t for t in ticks if t["variables"]["robot_speed"] > 0.3]
+    assert moving and all(0.1 < t["variables"]["stopping_time"] < 0.6 for t in moving)
