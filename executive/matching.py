@@ -532,8 +532,7 @@ class DecisionMaker:
         does not say what the robot would do, and no waiting time can tell (an empty view matches every state)."""
         dt = 0.0 if self._clock is None else max(0.0, obs.t - self._clock)
         self._clock = obs.t
-        robot = {t.behaviour for sid in self._watched for t in self._robot_from.get(sid, ())}
-        if dt and len(robot) <= 1:
+        if dt and len(self._intents(self._watched)) <= 1:
             for sid in self._watched:
                 self._watched[sid] += dt
 
@@ -599,11 +598,21 @@ class DecisionMaker:
         return f"observed change differs from the change from {', '.join(failures)} (under the current binding)"
 
     def _effect(self, t: Transition) -> frozenset[tuple[str, str, str, str]]:
-        """What a transition changes: (+/-, relation, type, type) of its learned difference."""
+        """What a robot transition changes in the robot's sphere: (+/-, relation, type, type) of the learned
+        difference's relations that involve the robot or what it holds or is attached to (before or after), so that
+        what the worker happened to do at the same moment (picking up the gun) is not part of the robot's effect."""
         before = self.model.states[t.source].graph.relations
         after = self.model.states[t.target].graph.relations
+        robot = self.model.robot
+        sphere = {robot} | {b for r, a, b in before | after if a == robot and self._kinds.get(r) is RelationKind.KINEMATIC}
         types = self._learned_types
-        return frozenset(("+" if r in after else "-", r[0], types[r[1]], types[r[2]]) for r in before ^ after)
+        return frozenset(("+" if r in after else "-", r[0], types[r[1]], types[r[2]]) for r in before ^ after
+                         if r[1] in sphere or r[2] in sphere)
+
+    def _intents(self, candidates: Iterable[str]) -> set[frozenset[tuple[str, str, str, str]]]:
+        """The distinct robot effects the candidates' robot transitions have (alternatives count once; a call after
+        which only someone else changed something has no effect of its own and is not counted)."""
+        return {e for sid in candidates for t in self._robot_from.get(sid, ()) if (e := self._effect(t))}
 
     def _behaviour_of(self, candidates: list[str]) -> tuple[str, list[str]]:
         """One behaviour for all candidates, or wait. Robot behaviours of different names with the same effect (the
@@ -620,7 +629,7 @@ class DecisionMaker:
                 transitions.append(t)
         if len(behaviours) == 1 and WAIT not in behaviours:
             return behaviours.pop(), [t.id for t in transitions]
-        if WAIT not in behaviours and len({self._effect(t) for t in transitions}) == 1:
+        if transitions and WAIT not in behaviours and len({e for t in transitions if (e := self._effect(t))}) <= 1:
             count: dict[str, int] = {}
             for t in transitions:
                 count[t.behaviour or WAIT] = count.get(t.behaviour or WAIT, 0) + max(1, len(t.seen))

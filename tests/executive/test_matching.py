@@ -396,6 +396,9 @@ def test_behaviours_with_the_same_visible_effect_are_alternatives_not_a_disagree
     decision = DecisionMaker(model, CONTACT_ONLY).decide(worker_out_of_view)
     assert set(decision.dynamic) == {"a", "b"}
     assert decision.behaviour == "lower+open" and decision.transitions == ("t1",)
-    # Different visible effects are a real disagreement: wait.
-    model.transitions[1] = Transition("t1", "b", "a", (SkillCall("lower"),), None, prov, (prov, prov), (0.5, 0.7))
+    # Different effects on what the robot holds are a real disagreement: wait (here "hand" gives the box to the
+    # worker instead of putting it on the shelf).
+    model.states["e"] = State("e", SemanticGraph.of([("contact", "box", "worker"), ("contact", "shelf", "worker")]),
+                              None, prov)
+    model.transitions[1] = Transition("t1", "b", "e", (SkillCall("hand"),), None, prov, (prov, prov), (0.5, 0.7))
     assert DecisionMaker(model, CONTACT_ONLY).decide(worker_out_of_view).behaviour == WAIT
