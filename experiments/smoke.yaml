@@ -4,7 +4,7 @@ name: smoke
 description: one clean demonstration, its demonstrator, and two new subjects who want the release at two nails
 task: panels
 limits:
-  wall_seconds: 120
+  wall_seconds: 300
   idle_stop: 10.0
 demonstrations:
   - subjects: 0
