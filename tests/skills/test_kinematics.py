@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
+from tests.skills.robot_yaml import write_robot_yaml as _write
 from robot_models.model import RobotModel, RobotModelError, load
 from skills.kinematics import Kinematics, UnreachablePoseError, matrix_to_quat, quat_to_matrix
 
@@ -77,21 +78,6 @@ def test_receiving_holds_cup_forward_at_1_1_m(model: RobotModel, kin: Kinematics
     assert np.allclose(quat_to_matrix(quat)[:, 2], [1, 0, 0], atol=1e-6)
 
 
-def _write(tmp_path: Path, model: RobotModel, edit: dict) -> Path:
-    data = yaml.safe_load(model.yaml_path.read_text())
-    data["urdf"] = str(model.urdf_path)
-    for key, value in edit.items():
-        *parents, last = key.split(".")
-        node = data
-        for k in parents:
-            node = node[k]
-        if value is None:
-            del node[last]
-        else:
-            node[last] = value
-    path = tmp_path / "robot.yaml"
-    path.write_text(yaml.safe_dump(data))
-    return path
 
 
 @pytest.mark.parametrize("edit,message", [

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
+from tests.skills.robot_yaml import write_robot_yaml as _write
 from robot_models.model import RobotModel, RobotModelError, load
 from skills.kinematics import Kinematics
 from skills.trajectory import JointTrajectory, StopPlanner
@@ -190,21 +191,6 @@ def test_stopping_distance_rejects_bad_shapes(kin: Kinematics) -> None:
 
 # ------------------------------------------------------------------------------------------ robot.yaml
 
-def _write(tmp_path: Path, model: RobotModel, edit: dict) -> Path:
-    data = yaml.safe_load(model.yaml_path.read_text())
-    data["urdf"] = str(model.urdf_path)
-    for key, value in edit.items():
-        *parents, last = key.split(".")
-        node = data
-        for k in parents:
-            node = node[k]
-        if value is None:
-            del node[last]
-        else:
-            node[last] = value
-    path = tmp_path / "robot.yaml"
-    path.write_text(yaml.safe_dump(data))
-    return path
 
 
 def test_stop_limits_are_read_and_higher_than_the_motion_limits(model: RobotModel) -> None:
