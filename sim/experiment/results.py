@@ -70,7 +70,10 @@ def _strategy_name(value: Any) -> str:
 def summarise(config: Config, records: Iterable[Mapping[str, Any]], representative: str | None,
               timing: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Everything the results files show, from the records of one config."""
-    records = [r for r in records if r.get("config_hash") == config.hash]
+    # Sorted by key, and sums exactly rounded: the table must not depend on the order jobs finished in
+    # (a resumed run appends in another order than an uninterrupted one).
+    records = sorted((r for r in records if r.get("config_hash") == config.hash),
+                     key=lambda r: (str(r.get("kind")), str(r.get("key"))))
     demos = [r for r in records if r.get("kind") == "demonstration"]
     episodes = [r for r in records if r.get("kind") == "episode"]
     states = sorted(int(r["states"]) for r in demos if "states" in r)
@@ -86,10 +89,11 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
             counts = by_strategy.setdefault(_strategy_name(r.get("strategy")), [0, 0])
             counts[0] += int(bool(r.get("success")))
             counts[1] += 1
-        waited: dict[str, float] = {}
+        waited_parts: dict[str, list[float]] = {}
         for r in eps:
             for reason, seconds in dict(r.get("summary", {}).get("waited", {})).items():
-                waited[reason] = waited.get(reason, 0.0) + float(seconds)
+                waited_parts.setdefault(reason, []).append(float(seconds))
+        waited = {reason: math.fsum(parts) for reason, parts in waited_parts.items()}
         times = [float(r["sim_time"]) for r in first if r.get("success") and "sim_time" in r]
         sets[ev.name] = {
             "policies": sorted({str(r["policy"]) for r in eps}),
@@ -103,7 +107,8 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
                                  if times else None),
             "subjects": [{"subject": r["subject"], "policy": r["policy"], "seed": r["seed"],
                           "strategy": _strategy_name(r.get("strategy")), "class": r.get("class"),
-                          "success": bool(r.get("success"))} for r in first],
+                          "success": bool(r.get("success"))}
+                         for r in sorted(first, key=lambda r: (int(r["subject"]), str(r["policy"]), int(r["seed"])))],
         }
     # Feasibility and first attempts, per single-demonstration policy, over the demonstrator sets.
     per_policy: dict[str, list[Mapping[str, Any]]] = {}
@@ -145,8 +150,8 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
                                                                 if r.get("worker_contacts_at_rest")),
                    "episodes_with_violations": sum(1 for r in episodes if r.get("safety_violations"))},
         "episodes": len(episodes), "demonstrations": len(demos),
-        "sim_seconds": round(sum(float(r.get("sim_time", 0.0) or 0.0) for r in records), 1),
-        "job_wall_seconds": round(sum(float(r.get("wall", 0.0) or 0.0) for r in records), 1),
+        "sim_seconds": round(math.fsum(float(r.get("sim_time", 0.0) or 0.0) for r in records), 1),
+        "job_wall_seconds": round(math.fsum(float(r.get("wall", 0.0) or 0.0) for r in records), 1),
         "timing": dict(timing or {}),
     }
 
