@@ -21,6 +21,7 @@ class MotionSkill(Skill):
     """
 
     group: ClassVar[str] = "arm"
+    moves: ClassVar[frozenset[str]] = frozenset({"arm"})
     parameters: ClassVar[Mapping[str, Any]] = {
         "position_tolerance": 0.002, "tracking_tolerance": 0.05, "settle_time": 1.0, "rest_velocity": 0.01,
     }
@@ -157,6 +158,7 @@ class ChassisToLocation(MotionSkill):
     name = "chassis_to_location"
     description = "drive the chassis to a named location (goal: location)"
     group = "base"
+    moves = frozenset({"chassis"})
     parameters = {**MotionSkill.parameters, "location": None}
 
     def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
@@ -175,6 +177,7 @@ class ChassisToPose(MotionSkill):
     name = "chassis_to_pose"
     description = "drive the chassis to a pose (goal: pose = x, y, yaw)"
     group = "base"
+    moves = frozenset({"chassis"})
 
     def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
         pose = np.asarray(goal.get("pose", ()), float)
@@ -188,6 +191,7 @@ class Attach(Skill):
 
     name = "attach"
     description = "switch the suction on and wait until it holds (fails if nothing is at the cup)"
+    moves = frozenset({"tool"})
     parameters = {"timeout": 0.5}
 
     def _on_start(self, goal: dict[str, Any]) -> None:
@@ -214,6 +218,7 @@ class Detach(Skill):
 
     name = "detach"
     description = "switch the suction off and wait until nothing is held"
+    moves = frozenset({"tool"})
     parameters = {"timeout": 0.5}
 
     def _on_start(self, goal: dict[str, Any]) -> None:

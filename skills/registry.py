@@ -67,6 +67,11 @@ def make(name: str, **config: Any) -> Skill:
     return SkillRegistry().make(name, **config)
 
 
+def moves(name: str) -> frozenset[str]:
+    """What the installed skill ``name`` moves (`Skill.moves`: chassis, arm, tool); raises UnknownSkillError."""
+    return SkillRegistry().get(name).moves
+
+
 def describe() -> list[tuple[str, str]]:
     """(name, one-line description) of every installed skill (for `wrc skills`)."""
     return SkillRegistry().describe()

@@ -29,6 +29,13 @@ class SkillStatus(str, enum.Enum):
     """The goal cannot be or was not reached (or the skill was stopped); `feedback_message` says why."""
 
 
+MOVING_PARTS = frozenset({"chassis", "arm"})
+"""The parts whose motion can reach a person: a skill that moves one of them runs under the motion guards."""
+
+PARTS = MOVING_PARTS | {"tool"}
+"""What a skill may declare it moves (`Skill.moves`): the chassis, the arm, the tool (the suction cup's vacuum)."""
+
+
 class SkillError(RuntimeError):
     """A skill was used against its life cycle (e.g. `step()` before `start()`) or given a bad goal."""
 
@@ -44,6 +51,9 @@ class Skill(ABC):
     name: ClassVar[str] = "skill"
     description: ClassVar[str] = "a skill"
     parameters: ClassVar[Mapping[str, Any]] = {}
+    moves: ClassVar[frozenset[str]] = frozenset()
+    """What the skill moves, among `PARTS`: the guard file's ``attach.motion`` guards every skill that moves the
+    chassis or the arm, whatever it is called."""
 
     def __init__(self, model: RobotModel | str | Path = "mobile_manipulator", **params: Any) -> None:
         self.model: RobotModel = model if isinstance(model, RobotModel) else load(model)
@@ -57,6 +67,7 @@ class Skill(ABC):
         self.feedback_message: str = ""
         self.goal: dict[str, Any] = {}
         self._stopping = False
+        self._abort_message = ""
         self.at_rest = True
 
     def setup(self, robot: RobotInterface) -> None:
@@ -73,6 +84,7 @@ class Skill(ABC):
             raise SkillError(f"skill {self.name!r}: start() before setup(robot)")
         self.goal = dict(goal or {})
         self._stopping = False
+        self._abort_message = ""
         self.at_rest = False
         self.status = SkillStatus.RUNNING
         self.feedback_message = "started"
@@ -87,7 +99,7 @@ class Skill(ABC):
         if self._stopping:
             if self._on_brake():
                 self.at_rest = True
-                self.feedback_message = "stopped: at rest, goal not reached"
+                self.feedback_message = self._abort_message or "stopped: at rest, goal not reached"
                 self.status = SkillStatus.FAILURE
             return self.status
         status = self._on_step()
@@ -106,6 +118,15 @@ class Skill(ABC):
             self._on_stop()
 
     # -- for subclasses ------------------------------------------------------------------------------------------
+    def _abort(self, message: str) -> SkillStatus:
+        """A post-condition no longer holds: brake within the stop limits, then end in FAILURE saying ``message``
+        (returned by `_on_step` as RUNNING while braking)."""
+        self._abort_message = message
+        self._stopping = True
+        self.feedback_message = f"stopping: {message}"
+        self._on_stop()
+        return SkillStatus.RUNNING
+
     def _q(self) -> np.ndarray:
         """Measured positions in the model's joint order."""
         assert self.robot is not None

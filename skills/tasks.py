@@ -65,11 +65,26 @@ class Release(Detach):
 
 
 class Position(SequenceSkill):
-    """Arm to `installation`, then chassis to `installation_{slot}` (goal: slot)."""
+    """Arm to `installation`, then chassis to `installation_{slot}` (goal: slot).
+
+    Post-condition: what the cup held at the start it still holds. A grip lost on the way (the vacuum fails, the
+    panel is torn off) brakes the robot and ends in FAILURE saying so; SUCCESS only with the panel at the cup."""
 
     name = "position"
     description = "carry the panel to a wall slot: arm to installation, chassis to installation_<slot> (goal: slot)"
     parameters = {"slot": None}
+    moves = frozenset({"arm", "chassis"})
+
+    def _on_start(self, goal: dict[str, Any]) -> None:
+        assert self.robot is not None
+        self._carrying = self.robot.suction_holding()
+        super()._on_start(goal)
+
+    def _on_step(self) -> SkillStatus:
+        assert self.robot is not None
+        if self._carrying and not self.robot.suction_holding():
+            return self._abort("lost the panel: the cup no longer holds it")
+        return super()._on_step()
 
     def _children(self, goal: dict[str, Any]) -> list[tuple[Skill, dict[str, Any]]]:
         slot = goal.get("slot", self.params["slot"])
@@ -86,6 +101,7 @@ class Reposition(SequenceSkill):
 
     name = "reposition"
     description = "return to receive the next panel: chassis to receiving, then arm to receiving"
+    moves = frozenset({"arm", "chassis"})
 
     def _children(self, goal: dict[str, Any]) -> list[tuple[Skill, dict[str, Any]]]:
         return [(ChassisToLocation(self.model), {"location": "receiving"}),

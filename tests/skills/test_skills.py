@@ -150,3 +150,64 @@ def test_life_cycle_errors(physics: Physics, model: RobotModel) -> None:
         skill.step()
     with pytest.raises(SkillError, match="unknown arm configuration 'dance'"):
         skill.start({"configuration": "dance"})
+
+
+# -- post-conditions: no task skill reports SUCCESS when what it promises does not hold -------------------------------
+
+@pytest.mark.parametrize("lose_after", [100, 700])  # during the arm motion / during the chassis motion
+def test_position_that_loses_the_panel_stops_and_fails_saying_so(physics: Physics, model: RobotModel,
+                                                                lose_after: int) -> None:
+    robot, panel = _holding_at_receiving(physics, model)
+    skill = registry.make("position", model=model)
+    skill.setup(robot)
+    skill.start({"slot": 2})
+    for _ in range(lose_after):
+        assert skill.step() is SkillStatus.RUNNING
+        physics.step()
+    robot.suction_off()  # the vacuum fails
+    physics.step()
+    status = run(skill, physics)
+    assert status is SkillStatus.FAILURE
+    assert skill.feedback_message == "lost the panel: the cup no longer holds it"
+    assert skill.at_rest and np.max(np.abs(robot.joint_velocities())) < 0.02
+
+
+def test_position_reports_success_only_with_the_panel_at_the_cup(physics: Physics, model: RobotModel) -> None:
+    robot, panel = _holding_at_receiving(physics, model)
+    skill = registry.make("position", model=model)
+    skill.setup(robot)
+    skill.start({"slot": 0})
+    assert run(skill, physics) is SkillStatus.SUCCESS
+    assert robot.suction_holding() and robot.held_body == panel
+
+
+def test_release_that_cannot_let_go_fails(physics: Physics, model: RobotModel,
+                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    robot, panel = _holding_at_receiving(physics, model)
+    monkeypatch.setattr(robot, "suction_off", lambda: None)  # a stuck valve: the vacuum stays on
+    release = registry.make("release", model=model)
+    release.setup(robot)
+    release.start({})
+    assert run(release, physics) is SkillStatus.FAILURE
+    assert release.feedback_message == "still holding 0.50 s after suction off"
+    assert robot.held_body == panel
+
+
+def test_reposition_that_cannot_reach_fails_naming_the_joint(physics: Physics, model: RobotModel) -> None:
+    add_wall(physics)
+    robot = SimRobot(physics, model, "installation_1", "installation")
+    add_box(physics, (0.1, 0.5, 0.5), (float(robot.joint_positions()[0]) - 0.9, -0.5, 0.5))  # behind the chassis
+    reposition = registry.make("reposition", model=model)
+    reposition.setup(robot)
+    reposition.start({})
+    assert run(reposition, physics, max_steps=8000) is SkillStatus.FAILURE
+    assert "chassis_to_location" in reposition.feedback_message
+
+
+@pytest.mark.parametrize("name, parts", [("grasp", {"tool"}), ("release", {"tool"}), ("attach", {"tool"}),
+                                         ("detach", {"tool"}), ("position", {"arm", "chassis"}),
+                                         ("reposition", {"arm", "chassis"}), ("arm_to_configuration", {"arm"}),
+                                         ("arm_to_pose", {"arm"}), ("chassis_to_location", {"chassis"}),
+                                         ("chassis_to_pose", {"chassis"})])
+def test_every_skill_declares_what_it_moves(name: str, parts: set[str]) -> None:
+    assert registry.moves(name) == parts
