@@ -24,7 +24,7 @@ connects the skill leaves.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import py_trees
@@ -95,9 +95,39 @@ def releasing_behaviours(model: ESECModel) -> frozenset[str]:
     return frozenset(out)
 
 
+MOVING_PARTS = frozenset({"chassis", "arm"})
+"""Parts whose motion can reach a person (``skills.skill.MOVING_PARTS``): their motions need a running guard."""
+
+
+class UnguardedMotionError(ValueError):
+    """A behaviour that moves the chassis or the arm would run with no guard checked while it runs."""
+
+
+def _registered_moves(skill: str) -> frozenset[str]:
+    from skills import registry
+
+    try:
+        return registry.moves(skill)
+    except registry.UnknownSkillError:
+        return MOVING_PARTS  # a skill nobody declared may move anything: guard it as a motion
+
+
+def behaviour_moves(calls: Iterable[SkillCall],
+                    moves: Callable[[str], frozenset[str]] = _registered_moves) -> frozenset[str]:
+    """What a behaviour's skill calls move (chassis, arm, tool), from each skill's declaration (``Skill.moves``);
+    a skill that is not registered counts as moving the chassis and the arm."""
+    return frozenset().union(*(moves(c.name) for c in calls))
+
+
 def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Observability | None = None, *,
-                 robot_model: str = "mobile_manipulator", resume_delay: float = 0.5) -> CompiledPolicy:
+                 robot_model: str = "mobile_manipulator", resume_delay: float = 0.5,
+                 moves: Callable[[str], frozenset[str]] = _registered_moves) -> CompiledPolicy:
     """Policy + guards (+ which relations the robot perceives) -> a py_trees tree (see the module doc).
+
+    With a guard file, every behaviour whose skills move the chassis or the arm (``moves``: skill name -> parts,
+    default the skill registry) must have at least one guard checked while it runs (``check: always``), from
+    ``attach.motion`` or by name; else :class:`UnguardedMotionError`. ``guards=None`` compiles an unguarded tree
+    (``--no-guards``: the caller says so loudly).
 
     ``resume_delay``: seconds a halted behaviour's guards must hold again before it resumes."""
     observability = observability or Observability.everything(model.vocabulary.relation_kinds)
@@ -113,13 +143,21 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
         names: list[str] = []
         only_for: dict[str, set[str]] = {}
         if guards is not None:
-            names = list(guards.attached(behaviour=behaviour))
+            moved = behaviour_moves(transitions[0].calls, moves)
+            names = list(guards.attached(behaviour=behaviour, moves=moved))
+            own = set(names)
             for t in transitions:
                 for n in guards.attached(transition=t.id):
-                    if n not in guards.attached(behaviour=behaviour):
+                    if n not in own:
                         only_for.setdefault(n, set()).add(t.id)
                         if n not in names:
                             names.append(n)
+            running = [n for n in names if n not in only_for and guards.guards[n].check == "always"]
+            if moved & MOVING_PARTS and not running:
+                raise UnguardedMotionError(
+                    f"{guards.path}: behaviour {behaviour!r} moves the {' and the '.join(sorted(moved & MOVING_PARTS))}"
+                    f" but no guard checked while it runs is attached to it; expected one under attach.motion "
+                    f"(e.g. motion: [separation]) or attach.behaviours.{behaviour} (or run with --no-guards: unsafe)")
         children.append(guarded_behaviour(context, behaviour, transitions[0].calls, guards, names, robot_model,
                                           only_for, resume_delay))
     children.append(wait_fallback(context))

@@ -158,7 +158,10 @@ def _transition_label(model: ESECModel, transition: Any, guards: GuardSet | None
     if transition.is_robot:
         label = str(transition.behaviour)
         if guards is not None:
-            names = guards.attached(behaviour=transition.behaviour, transition=transition.id)
+            from executive.compiler import behaviour_moves
+
+            names = guards.attached(behaviour=transition.behaviour, transition=transition.id,
+                                    moves=behaviour_moves(transition.calls))
             if names:
                 label += f"\n[{', '.join(names)}]"
         return label

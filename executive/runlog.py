@@ -61,6 +61,12 @@ class EventName(str, enum.Enum):
     afresh."""
     FAULT = "fault"
     """Something the active behaviour must not run on with (a lost grip: the robot's attachment vanished)."""
+    UNGUARDED = "unguarded"
+    """The run has no guards (``--no-guards``): written once at the start, so no log hides it."""
+    SAFETY_HOLD = "safety_hold"
+    """The safety layer held the robot: a motion guard turned false while a skill moved (whoever commanded it)."""
+    SAFETY_RESUME = "safety_resume"
+    """The safety layer let a held skill go on: its motion guards held again."""
 
 
 EVENTS = tuple(event.value for event in EventName)

@@ -133,6 +133,9 @@ class RunResult:
     events: list[dict[str, Any]] = field(default_factory=list)
 
 
+UNGUARDED = "no guards (--no-guards): every motion of this run is unguarded; the robot may move near a person"
+
+
 class Runtime:
     """Runs a compiled policy in a world: tree at ``tick_hz``, skills at the world's control rate."""
 
@@ -150,6 +153,8 @@ class Runtime:
         self.driver = SkillDriver()
         self.ticks = 0
         self._logged_events = 0
+        if compiled.guards is None:
+            compiled.context.event("unguarded", None, UNGUARDED)
         compiled.root.setup_with_descendants()
         for node in compiled.root.iterate():
             node.setup(robot=world.robot, driver=self.driver, perceive=world.perceive, skill_factory=skill_factory)

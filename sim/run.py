@@ -209,6 +209,10 @@ def run_main(args: argparse.Namespace) -> int:
         raise ValueError(f"no guards: none beside the policy, none shipped for task {esec.task!r}; give --guards "
                          "FILE (or --no-guards to run without: unsafe)")
     compiled = compile_model(esec, policy, guards, args.perception)
+    if guards is None:
+        from executive.runtime import UNGUARDED
+
+        print(f"warning: {UNGUARDED} (event 'unguarded' in {args.log})", file=sys.stderr)
     subject = Subject.draw(args.subject, args.seed, check_strategy(args.strategy))
     if args.plain:
         subject = subject.plain()

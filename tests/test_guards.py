@@ -585,10 +585,13 @@ def shipped() -> GuardSet:
 
 def test_shipped_guards_check(shipped: GuardSet) -> None:
     assert {"separation", "nailed_before_release"} <= set(shipped.guards)
-    assert shipped.attached("position") == ("separation",)
-    assert shipped.attached("reposition") == ("separation",)
-    assert shipped.attached("release") == ("nailed_before_release",)
+    assert shipped.attached("position") == ()  # guarded for what it moves, not for its name
+    assert shipped.attached("position", moves={"arm", "chassis"}) == ("separation",)
+    assert shipped.attached("chassis_to_location", moves={"chassis"}) == ("separation",)
+    assert shipped.attached("release", moves={"tool"}) == ("nailed_before_release",)
+    assert shipped.attached("grasp", moves={"tool"}) == ()
     assert shipped.attached("pick") == ()
+    assert shipped.motion_guards == {"chassis": ("separation",), "arm": ("separation",)}
 
 
 def test_unknown_shipped_policy() -> None:
@@ -810,7 +813,8 @@ def test_cli_with_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str], mon
     assert "unknown variable 'slto' (did you mean 'slot'?)" in capsys.readouterr().err
     assert guards_check([str(shipped_guards("panel_installation")), "--policy", "p"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[-1] == "ok: 2 guards" and len(out) == 6 and all(": note: " in line for line in out[:-1])
+    assert out[-1] == "ok: 2 guards" and len(out) == 2
+    assert out[0].endswith(":48:5: note: behaviour 'detach' is a known skill this policy does not use")
 
 
 def test_cli_subcommand_wiring() -> None:
@@ -830,10 +834,10 @@ def test_wrc_guards_check_against_a_real_policy(tmp_path: Path, capsys: pytest.C
     assert wrc(["guards", "check", shipped, "--policy", str(SHIPPED_POLICY)]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[-1] == "ok: 2 guards"  # no "(syntax and units only ...)": names were checked
-    # The primitives some operators call are guarded too; this policy does not use them: notes, not problems.
+    # The primitives some operators call are guarded by what they move (attach.motion); detach is named and this
+    # policy does not use it: a note, not a problem.
     assert [line.split(": note: ")[1] for line in out[:-1]] == [
-        f"behaviour {name!r} is a known skill this policy does not use"
-        for name in ("arm_to_configuration", "arm_to_pose", "chassis_to_location", "chassis_to_pose", "detach")]
+        "behaviour 'detach' is a known skill this policy does not use"]
 
     path = tmp_path / "g.yaml"
     path.write_text(guard_file({"g": "protective_distance < worker_robot_distance and holds(robot, nail_gun)",
@@ -998,3 +1002,15 @@ attach:
                                                   {"arm_to_configuration+chassis_to_location"}, set(),
                                                   known_behaviours=frozenset({"arm_to_configuration",
                                                                               "chassis_to_location"})))
+
+
+@pytest.mark.parametrize("attach, message", [
+    ("  motion:\n    wheels: [g]\n", "8:5: unknown key 'wheels' in attach.motion; expected one of chassis, arm, tool"),
+    ("  motion:\n    arm: g\n", "8:10: attach.motion.arm is not a list; expected a list of guard names: [a, b]"),
+    ("  motion: [separaton]\n", "7:12: unknown guard 'separaton'"),
+])
+def test_attach_motion_problems_name_the_place(attach: str, message: str) -> None:
+    text = guard_file({"g": "worker_robot_distance > 1 m"}) + "attach:\n" + attach
+    with pytest.raises(GuardError) as err:
+        parse_guards(text, "g.yaml", PANEL_SCHEMA)
+    assert f"g.yaml:{message}" in str(err.value)

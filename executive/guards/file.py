@@ -51,7 +51,9 @@ FORMAT_VERSION = 1
 TOP_KEYS = ("version", "parameters", "predicates", "guards", "attach")
 GUARD_KEYS = ("expr", "description", "check")
 GUARD_CHECKS = ("always", "start")
-ATTACH_KEYS = ("behaviours", "transitions")
+ATTACH_KEYS = ("behaviours", "transitions", "motion")
+MOTION_PARTS = ("chassis", "arm", "tool")
+"""What a skill can move (``skills.skill.PARTS``); ``attach.motion`` as a plain list guards the chassis and the arm."""
 MAX_FILE_SIZE = 256 * 1024
 """Characters (bytes, for a file) a guard file may have; the shipped one has under 3,000."""
 MAX_YAML_DEPTH = 32
@@ -167,6 +169,7 @@ class GuardSet:
         behaviour_guards: Mapping[str, tuple[str, ...]],
         transition_guards: Mapping[str, tuple[str, ...]],
         nodes: _FileNodes,
+        motion_guards: Mapping[str, tuple[str, ...]] | None = None,
     ) -> None:
         self.path = path
         self.parameters = dict(parameters)
@@ -176,6 +179,8 @@ class GuardSet:
         self.guards = dict(guards)
         self.behaviour_guards = dict(behaviour_guards)
         self.transition_guards = dict(transition_guards)
+        self.motion_guards = dict(motion_guards or {})
+        """Moved part (chassis, arm, tool) → the guards of every behaviour whose skills move it."""
         self._nodes = nodes
         self._compiled: dict[str, Compiled] | None = None
         self.notes: list[str] = []
@@ -277,14 +282,18 @@ class GuardSet:
 
     # -------------------------------------------------------------------- running
 
-    def attached(self, behaviour: str | None = None, transition: str | None = None) -> tuple[str, ...]:
-        """The guards that must hold for ``behaviour`` and/or ``transition``, without repeats, in file order. A
-        combined behaviour (``a+b``, adjacent calls learned as one) has its own guards and those of each part."""
+    def attached(self, behaviour: str | None = None, transition: str | None = None,
+                 moves: Iterable[str] = ()) -> tuple[str, ...]:
+        """The guards that must hold for ``behaviour`` and/or ``transition``, without repeats: the behaviour's own,
+        those of each part of a combined behaviour (``a+b``, adjacent calls learned as one), the transition's, and
+        the motion guards of every part it ``moves`` (chassis, arm, tool)."""
         names = list(self.behaviour_guards.get(behaviour or "", ()))
         if behaviour and "+" in behaviour:
             for part in behaviour.split("+"):
                 names.extend(self.behaviour_guards.get(part, ()))
         names.extend(self.transition_guards.get(transition or "", ()))
+        for part in sorted(moves):
+            names.extend(self.motion_guards.get(part, ()))
         return tuple(dict.fromkeys(names))
 
     def _get(self, name: str) -> Compiled:
@@ -487,15 +496,18 @@ def _read(root: yaml.MappingNode, lines: Sequence[str], path: str, problems: _Pr
         guards = _read_guards(sections["guards"][1], lines, problems)
     behaviour_guards: dict[str, tuple[str, ...]] = {}
     transition_guards: dict[str, tuple[str, ...]] = {}
+    motion_guards: dict[str, tuple[str, ...]] = {}
     if "attach" in sections:
         for key, value in _mapping(sections["attach"][1], "attach", problems):
             if key.value == "behaviours":
                 behaviour_guards = _read_attach(value, "attach.behaviours", guards, problems, nodes.behaviour_keys)
             elif key.value == "transitions":
                 transition_guards = _read_attach(value, "attach.transitions", guards, problems, nodes.transition_keys)
+            elif key.value == "motion":
+                motion_guards = _read_motion(value, guards, problems)
             else:
                 _unknown_key(key, ATTACH_KEYS, "attach", problems)
-    return GuardSet(path, parameters, predicates, guards, behaviour_guards, transition_guards, nodes)
+    return GuardSet(path, parameters, predicates, guards, behaviour_guards, transition_guards, nodes, motion_guards)
 
 
 def _read_parameters(section: tuple[yaml.ScalarNode, yaml.Node] | None, lines: Sequence[str],
@@ -587,6 +599,22 @@ def _read_guards(section: yaml.Node, lines: Sequence[str], problems: _Problems) 
     return guards
 
 
+def _read_motion(section: yaml.Node, guards: Mapping[str, Guard], problems: _Problems) -> dict[str, tuple[str, ...]]:
+    """``attach.motion``: a list of guards for every chassis or arm motion, or a mapping part → list."""
+    if isinstance(section, yaml.SequenceNode):
+        names = _read_names(section, "attach.motion", guards, problems)
+        return {"chassis": names, "arm": names}
+    parts: dict[str, tuple[str, ...]] = {}
+    for key, value in _mapping(section, "attach.motion", problems):
+        if key.value not in MOTION_PARTS:
+            _unknown_key(key, MOTION_PARTS, "attach.motion", problems)
+        elif not isinstance(value, yaml.SequenceNode):
+            problems.at(value, f"attach.motion.{key.value} is not a list; expected a list of guard names: [a, b]")
+        else:
+            parts[key.value] = _read_names(value, f"attach.motion.{key.value}", guards, problems)
+    return parts
+
+
 def _read_attach(section: yaml.Node, where: str, guards: Mapping[str, Guard], problems: _Problems,
                  keys: dict[str, yaml.Node]) -> dict[str, tuple[str, ...]]:
     attached: dict[str, tuple[str, ...]] = {}
@@ -595,21 +623,26 @@ def _read_attach(section: yaml.Node, where: str, guards: Mapping[str, Guard], pr
         if not isinstance(value, yaml.SequenceNode):
             problems.at(value, f"{where}.{key.value} is not a list; expected a list of guard names: [a, b]")
             continue
-        names: list[str] = []
-        for item in value.value:
-            if not isinstance(item, yaml.ScalarNode):
-                problems.at(item, f"an entry of {where}.{key.value} is not a name; expected a guard name")
-                continue
-            if item.value not in guards:
-                problems.at(
-                    item,
-                    f"unknown guard {item.value!r}{suggest(item.value, guards)}; expected one of "
-                    f"{one_of(guards) or '(no guards defined)'}",
-                )
-                continue
-            names.append(item.value)
-        attached[key.value] = tuple(names)
+        attached[key.value] = _read_names(value, f"{where}.{key.value}", guards, problems)
     return attached
+
+
+def _read_names(value: yaml.SequenceNode, where: str, guards: Mapping[str, Guard],
+                problems: _Problems) -> tuple[str, ...]:
+    names: list[str] = []
+    for item in value.value:
+        if not isinstance(item, yaml.ScalarNode):
+            problems.at(item, f"an entry of {where} is not a name; expected a guard name")
+            continue
+        if item.value not in guards:
+            problems.at(
+                item,
+                f"unknown guard {item.value!r}{suggest(item.value, guards)}; expected one of "
+                f"{one_of(guards) or '(no guards defined)'}",
+            )
+            continue
+        names.append(item.value)
+    return tuple(names)
 
 
 def _mapping(node: yaml.Node, what: str, problems: _Problems) -> list[tuple[yaml.ScalarNode, yaml.Node]]:

@@ -42,13 +42,8 @@ guards:
     check: start                # a precondition: once the cup lets go there is no held panel to count
 
 attach:                         # every guard listed for a behaviour (or transition id) must hold
+  motion: [separation]          # every skill that moves the chassis or the arm, whatever its name (Skill.moves)
   behaviours:                    # a combined behaviour (a+b) has the guards of each part too
-    position: [separation]
-    reposition: [separation]
     release: [nailed_before_release]
-    arm_to_configuration: [separation]    # the primitives some operators call one by one
-    arm_to_pose: [separation]
-    chassis_to_location: [separation]
-    chassis_to_pose: [separation]
     detach: [nailed_before_release]
   transitions: {}

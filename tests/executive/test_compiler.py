@@ -331,3 +331,64 @@ def test_a_tree_can_be_built_without_a_robot(demo: tuple[ESECModel, Vocabulary])
     compiled = compile_tree(demo[0], None, PERCEPTION)
     assert compiled.root.name == "wrc executive"
     assert [c.name for c in compiled.root.children] == ["perceive", "decide", "act"]
+
+
+# -- every motion is guarded --------------------------------------------------------------------------------------
+
+def _guards_with(tmp_path: Path, attach: str, model: ESECModel) -> Any:
+    path = tmp_path / "g.yaml"
+    path.write_text("version: 1\nguards:\n  far:\n    expr: worker_robot_distance > 1 m\n"
+                    "  nailed:\n    expr: nails_on_held_panel >= 2\n    check: start\n" + attach)
+    return load_guards(path, guard_schema(model))
+
+
+def _guard_names(compiled: Any, behaviour: str) -> list[str]:
+    branch = next(n for n in compiled.root.iterate() if n.name == behaviour)
+    return [n.name for n in branch.iterate() if n.name.startswith("guard")]
+
+
+@pytest.mark.parametrize("attach, moves", [
+    ("attach:\n  motion: [far]\n", {}),
+    ("attach:\n  motion:\n    chassis: [far]\n", {}),
+    ("attach:\n  motion:\n    arm: [far]\n", {"position": {"arm"}, "reposition": {"arm"}}),
+    ("attach:\n  behaviours:\n    position: [far]\n    reposition: [far]\n", {}),
+])
+def test_a_moving_behaviour_gets_its_motion_guards(demo: tuple[ESECModel, Vocabulary], tmp_path: Path,
+                                                    attach: str, moves: dict[str, set[str]]) -> None:
+    declared = {"grasp": {"tool"}, "release": {"tool"}, "position": {"arm", "chassis"},
+                "reposition": {"arm", "chassis"}, **moves}
+    compiled = compile_tree(demo[0], _guards_with(tmp_path, attach, demo[0]), PERCEPTION,
+                            moves=lambda name: frozenset(declared[name]))
+    assert _guard_names(compiled, "position") == ["guard: far (position)"]
+    assert _guard_names(compiled, "reposition") == ["guard: far (reposition)"]
+    assert _guard_names(compiled, "grasp") == []  # the suction does not move towards anyone
+
+
+@pytest.mark.parametrize("attach", ["attach:\n  behaviours:\n    release: [nailed]\n",
+                                    "attach:\n  motion:\n    tool: [far]\n",
+                                    "attach:\n  motion: [nailed]\n"])  # checked only at the start: not enough
+def test_a_moving_behaviour_without_a_running_guard_does_not_compile(demo: tuple[ESECModel, Vocabulary],
+                                                                     tmp_path: Path, attach: str) -> None:
+    from executive.compiler import UnguardedMotionError
+
+    with pytest.raises(UnguardedMotionError, match=r"g.yaml: behaviour '(position|reposition)' moves the arm and "
+                                                   r"the chassis but no guard checked while it runs"):
+        compile_tree(demo[0], _guards_with(tmp_path, attach, demo[0]), PERCEPTION)
+
+
+def test_an_unregistered_skill_counts_as_a_motion() -> None:
+    from executive.compiler import behaviour_moves
+    from executive.esec import SkillCall
+
+    assert behaviour_moves([SkillCall("grasp", {})]) == {"tool"}
+    assert behaviour_moves([SkillCall("weld_seam", {})]) == {"arm", "chassis"}
+    assert behaviour_moves([SkillCall("arm_to_configuration", {}), SkillCall("chassis_to_location", {})]) == {
+        "arm", "chassis"}
+
+
+def test_an_unguarded_run_says_so_in_its_log(demo: tuple[ESECModel, Vocabulary]) -> None:
+    compiled = compile_tree(demo[0], None, PERCEPTION)
+    Runtime(compiled, FakeWorld(demo[1]), skill_factory=lambda name, model: FakeSkill(name))
+    assert [(e["event"], e["detail"]) for e in compiled.context.events][:1] == [
+        ("unguarded", "no guards (--no-guards): every motion of this run is unguarded; the robot may move near a "
+                      "person")]
