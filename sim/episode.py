@@ -181,14 +181,16 @@ class Episode:
         self._separation = separation
         variables = self.variables()
         safety = self.task.safety
+        # The robot's own motion: a robot told to hold still that a worker pushes is not moving towards anyone.
+        own_speed = variables["robot_speed"] if self.robot.commanded_motion else 0.0
         violated = self.safety.check(t, variables["worker_robot_distance"], variables["protective_distance"],
-                                     variables["robot_speed"], safety.moving_speed)
+                                     own_speed, safety.moving_speed)
         if violated and self.stop_on_violation:
             self.fail(Reason.SAFETY_STOP, separation=variables["worker_robot_distance"],
                       protective_distance=variables["protective_distance"])
         for other in _COLLIDERS:
             if ("contact", *sorted(("robot", other))) in relations:
-                if other == "worker" and variables["robot_speed"] <= safety.moving_speed:
+                if other == "worker" and own_speed <= safety.moving_speed:
                     # ISO/TS 15066 SSM: contact with a robot at rest is not a collision; it is counted apart.
                     if not self._touching_worker:
                         self.worker_contacts_at_rest += 1

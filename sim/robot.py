@@ -73,6 +73,10 @@ class SimRobot:
         self._tear_distance = tear_distance
         self._suction = False
         self.held_body: int | None = None
+        self._last_target: np.ndarray | None = None
+        self.commanded_motion = False
+        """The last set-points asked for motion (non-zero velocities): False while the robot holds still, even when
+        something pushes it (the world scores a contact with a robot holding still apart from a collision)."""
         self._held_link = -1
         self._constraint: int | None = None
         self._child_frame: tuple[Sequence[float], Sequence[float]] | None = None
@@ -126,6 +130,9 @@ class SimRobot:
         if q.shape != (len(self._joints),):
             raise ValueError(f"positions must have shape ({len(self._joints)},), got {q.shape}")
         qd = np.zeros_like(q) if velocities is None else np.asarray(velocities, float)
+        last, self._last_target = self._last_target, q.copy()
+        self.commanded_motion = bool(np.any(np.abs(qd) > 1e-9)) or last is None or bool(
+            np.any(np.abs(q - last) > 1e-9))
         n = len(self._joints)
         p.setJointMotorControlArray(self.body_id, self._joints, p.POSITION_CONTROL, targetPositions=q.tolist(),
                                     targetVelocities=qd.tolist(), forces=self._forces.tolist(),

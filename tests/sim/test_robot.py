@@ -101,3 +101,25 @@ def test_suction_lifts_and_carries_panel_from_table(physics: Physics, model: Rob
         assert p.getBasePositionAndOrientation(panel, physicsClientId=physics.client)[0][2] < 0.8
     robot.suction_off()
     assert robot.held_body is None and not robot.suction_active
+
+
+def test_commanded_motion_is_the_robots_own_not_a_push(physics: Physics, model: RobotModel) -> None:
+    """The world scores a contact with a robot that holds still apart from a collision: pushed is not moving."""
+    robot = SimRobot(physics, model, "receiving", "receiving")
+    hold = robot.joint_positions()
+    robot.set_joint_targets(hold)
+    robot.set_joint_targets(hold)
+    assert robot.commanded_motion is False
+    p.applyExternalForce(robot.body_id, -1, [800.0, 0.0, 0.0], [0.0, 0.0, 0.5], p.WORLD_FRAME,
+                         physicsClientId=physics.client)
+    physics.step()
+    robot.set_joint_targets(hold)  # the skill keeps holding the same set-point
+    assert robot.commanded_motion is False
+    moving = hold.copy()
+    moving[0] += 0.001
+    robot.set_joint_targets(moving)
+    assert robot.commanded_motion is True
+    robot.set_joint_targets(moving, np.full(len(moving), 0.0))
+    assert robot.commanded_motion is False
+    robot.set_joint_targets(moving, np.eye(len(moving))[0] * 0.2)
+    assert robot.commanded_motion is True
