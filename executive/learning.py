@@ -223,6 +223,38 @@ def _state_path(rec: Recording, window: float, nodes: dict[object, _StateNode],
     return path
 
 
+HELD_AT_START = 0.25
+"""A call the safety layer held within this many seconds of its start had not moved yet."""
+
+
+def held_calls_released(rec: Recording, report: LearningReport | None = None) -> list[BehaviourCall]:
+    """The recording's calls, each one the safety layer held before it moved (a ``safety`` record
+    ``safety_hold`` within :data:`HELD_AT_START` s of the call) dated from when the layer let it go
+    (``safety_resume``): that is when the robot acted, in the state it acted in. Learning the call at its original
+    time would teach the policy to act where acting was unsafe (the worker too close); a call held later, while it
+    moved, keeps its time. A held call never let go is dropped: it did nothing."""
+    events = sorted((float(r.get("t", 0.0)), str(r.get("event")), str(r.get("skill")))
+                    for r in rec.others if r.get("kind") == "safety")
+    if not events:
+        return list(rec.behaviours)
+    out: list[BehaviourCall] = []
+    for call in rec.behaviours:
+        hold = next((t for t, e, skill in events if e == "safety_hold" and skill == call.name
+                     and call.t <= t <= call.t + HELD_AT_START), None)
+        if hold is None:
+            out.append(call)
+            continue
+        resume = next((t for t, e, skill in events if e == "safety_resume" and skill == call.name and t >= hold),
+                      None)
+        if report is not None:
+            report.warnings.append(
+                f"{rec.path}:{call.line}: behaviour {call.name!r} at t={call.t} was held by the safety layer "
+                + (f"until t={resume}; learned from then" if resume is not None else "and never let go; ignored"))
+        if resume is not None:
+            out.append(replace(call, t=resume))
+    return sorted(out, key=lambda c: c.t)
+
+
 def _add_transitions(rec: Recording, path: list[tuple[float, _StateNode]], transitions: list[Transition],
                      index: dict[tuple[str, str, tuple[tuple[str, str], ...]], int],
                      report: LearningReport) -> list[str | None]:
@@ -232,7 +264,7 @@ def _add_transitions(rec: Recording, path: list[tuple[float, _StateNode]], trans
     source = rec.path
     times = [t for t, _ in path]
     calls_by_step: dict[int, list[BehaviourCall]] = {}
-    for call in rec.behaviours:
+    for call in held_calls_released(rec, report):
         k = bisect.bisect_right(times, call.t) - 1
         if k < 0:
             report.warnings.append(

@@ -142,6 +142,7 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
         self._driver: Any = None
         self._index = 0
         self._started = False
+        self._running: Any = None  # what the driver steps: the skill, or the skill under the safety layer
 
     def setup(self, **kwargs: Any) -> None:
         """Connect to the robot: ``robot``, ``driver`` (steps the skill every control cycle) and optionally
@@ -187,11 +188,12 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
             return Status.RUNNING
         call = self.calls[self._index]
         skill = self._skills[self._index]
+        goal = self._goal(call)
         try:
-            skill.start(self._goal(call))
+            skill.start(goal)
         except Exception as err:  # noqa: BLE001 - a bad goal or an unreachable pose: the skill says why
             return self._end(Status.FAILURE, f"{call.name}: {err}")
-        self._driver.run(skill)
+        self._running = self._driver.run(skill, goal)
         self._started = True
         return Status.RUNNING
 
@@ -203,7 +205,7 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
             status = self._start_current()
             if not self._started:
                 return status
-        skill = self._skills[self._index]
+        skill = self._running
         self.feedback_message = f"{skill.name}: {skill.feedback_message}"
         status = skill.status.value if skill.status is not None else "RUNNING"
         if status == "RUNNING":
@@ -230,7 +232,7 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self._skills and self._started:
-            skill = self._skills[self._index]
+            skill = self._running
             if skill.status is not None and skill.status.value == "RUNNING":
                 skill.stop()  # the driver keeps stepping it until it is at rest
                 self.context.event("skill_halted", self.behaviour, skill.feedback_message)

@@ -26,6 +26,7 @@ from py_trees.common import Status
 from executive.compiler import CompiledPolicy
 from executive.matching import Observation
 from executive.runlog import FORMAT, EventName
+from executive.safety import SafetyLayer
 
 STARTS = (EventName.SKILL_STARTED, EventName.SKILL_RESUMED)
 """The events after which the world is told a behaviour started (``World.behaviour_started``)."""
@@ -66,19 +67,24 @@ class World(Protocol):
 
 
 class SkillDriver:
-    """Steps the skill that owns the robot once per control cycle, including while it brakes after a halt."""
+    """Steps the skill that owns the robot once per control cycle, including while it brakes after a halt; under
+    a :class:`~executive.safety.SafetyLayer` when one is given."""
 
-    def __init__(self) -> None:
+    def __init__(self, safety: SafetyLayer | None = None) -> None:
         self.current: Any = None
+        self.safety = safety
 
     @property
     def busy(self) -> bool:
         return self.current is not None
 
-    def run(self, skill: Any) -> None:
+    def run(self, skill: Any, goal: Mapping[str, Any] | None = None) -> Any:
+        """Take a started ``skill`` (towards ``goal``); returns what to poll and stop: the skill, or the skill under
+        the safety layer."""
         if self.busy:
             raise RuntimeError(f"skill {self.current.name!r} still owns the robot; cannot start {skill.name!r}")
-        self.current = skill
+        self.current = skill if self.safety is None else self.safety.watch(skill, goal)
+        return self.current
 
     def step(self) -> None:
         skill = self.current
@@ -141,7 +147,8 @@ class Runtime:
 
     def __init__(self, compiled: CompiledPolicy, world: World, *, tick_hz: float = 30.0,
                  log: RunLogWriter | None = None, on_tick: Callable[[Runtime], None] | None = None,
-                 skill_factory: Callable[[str, str], Any] | None = None) -> None:
+                 skill_factory: Callable[[str, str], Any] | None = None, safety: SafetyLayer | None = None) -> None:
+        """``safety``: the layer under every skill this runtime runs (its holds and resumes become events)."""
         if tick_hz <= 0:
             raise ValueError(f"tick rate must be positive, got {tick_hz}")
         self.compiled = compiled
@@ -150,11 +157,15 @@ class Runtime:
         self.steps_per_tick = max(1, int(round(1.0 / (tick_hz * world.control_period))))
         self.log = log or RunLogWriter(None)
         self.on_tick = on_tick
-        self.driver = SkillDriver()
+        if safety is not None and safety.on_event is None:
+            context = compiled.context
+            safety.on_event = lambda kind, skill, detail: context.event(kind, context.active or skill, detail)
+        self.driver = SkillDriver(safety)
         self.ticks = 0
         self._logged_events = 0
         if compiled.guards is None:
-            compiled.context.event("unguarded", None, UNGUARDED)
+            compiled.context.event("unguarded", None, UNGUARDED + (
+                "; only the safety layer's motion guards hold it" if safety is not None else ""))
         compiled.root.setup_with_descendants()
         for node in compiled.root.iterate():
             node.setup(robot=world.robot, driver=self.driver, perceive=world.perceive, skill_factory=skill_factory)

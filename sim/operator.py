@@ -19,9 +19,11 @@ import threading
 from collections.abc import Callable, Mapping
 from typing import Any, TextIO
 
+from executive.safety import SafetyLayer
 from executive.world import SemanticGraph
 from sim.episode import Episode
 from sim.outcome import Reason
+from sim.safety import safety_layer
 from skills import primitives, registry, tasks  # noqa: F401  (imported up front: not inside an episode's first call)
 from skills.skill import Skill, SkillStatus
 
@@ -49,13 +51,17 @@ def make_skill(name: str, episode: Episode) -> Skill:
 
 
 class SkillRunner:
-    """Runs a queue of skill calls one after another on an episode's robot (a pre-step hook)."""
+    """Runs a queue of skill calls one after another on an episode's robot (a pre-step hook), every one under the
+    safety layer (``sim.safety``): a motion that a motion guard forbids is held at rest and goes on once the guards
+    hold again, whoever asked for it."""
 
-    def __init__(self, episode: Episode, on_call: OnCall | None = None) -> None:
+    def __init__(self, episode: Episode, on_call: OnCall | None = None,
+                 safety: SafetyLayer | None | bool = True) -> None:
         self.episode = episode
         self.on_call = on_call
+        self.safety: SafetyLayer | None = safety_layer(episode) if safety is True else (safety or None)
         self.queue: list[tuple[str, dict[str, Any]]] = []
-        self.active: Skill | None = None
+        self.active: Any = None
         self.active_name = ""
         self.last: tuple[str, SkillStatus] | None = None
         episode.pre_step_hooks.append(self._step)
@@ -79,7 +85,8 @@ class SkillRunner:
             if self.on_call is not None:
                 self.on_call(episode.time, name, params)
             skill.start(params)
-            self.active, self.active_name = skill, name
+            self.active = self.safety.watch(skill, params) if self.safety is not None else skill
+            self.active_name = name
         status = self.active.step()
         if status is SkillStatus.RUNNING:
             return

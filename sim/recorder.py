@@ -49,6 +49,11 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
         writer.behaviour(t, name, params)
 
     operator = operator_factory(episode, on_call)
+    runner = getattr(operator, "runner", None)
+    if runner is not None and runner.safety is not None:
+        # The safety layer's holds and resumes go into the recording (records of kind "safety").
+        runner.safety.on_event = lambda kind, skill, detail: writer.record(
+            "safety", episode.time, event=kind, skill=skill, detail=detail)
     task = episode.task
     steps_per_frame = max(1, int(round(task.physics_hz / task.record_hz)))
     frames_per_view = max(1, int(round(task.record_hz / task.perception_hz)))

@@ -200,3 +200,36 @@ def test_merged_policy_round_trips(tmp_path: Path) -> None:
     assert back.sources == model.sources and back.final_states == model.final_states
     assert [(t.id, t.dwell, t.seen) for t in back.transitions] == [(t.id, t.dwell, t.seen) for t in model.transitions]
     assert {s.id: s.seen for s in back.states.values()} == {s.id: s.seen for s in model.states.values()}
+
+
+# -- calls the safety layer held ----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("events, moved_by, warning", [
+    ([], 0.0, None),
+    ([(0.1, "safety_hold"), (4.0, "safety_resume")], 4.0, "learned from then"),
+    ([(0.1, "safety_hold")], None, "never let go; ignored"),
+    ([(1.0, "safety_hold"), (4.0, "safety_resume")], 0.0, None),  # held while it moved: keeps its time
+])
+def test_a_call_held_before_it_moved_is_learned_from_its_release(tmp_path: Path, events: list[tuple[float, str]],
+                                                                 moved_by: float | None, warning: str | None) -> None:
+    import dataclasses
+
+    from executive.learning import LearningReport, held_calls_released
+
+    rec = read_recording(write_demo(tmp_path / "demo.jsonl"))
+    call = rec.behaviours[1]
+    others = [{"kind": "safety", "t": call.t + dt, "event": e, "skill": call.name} for dt, e in events]
+    report = LearningReport()
+    calls = held_calls_released(dataclasses.replace(rec, others=list(rec.others) + others), report)
+    named = [c for c in calls if c.line == call.line]
+    if moved_by is None:
+        assert named == []
+    else:
+        assert len(named) == 1 and named[0].t == pytest.approx(call.t + moved_by)
+    assert [c.t for c in calls] == sorted(c.t for c in calls)
+    assert len(calls) == len(rec.behaviours) - (moved_by is None)
+    if warning is None:
+        assert report.warnings == []
+    else:
+        assert len(report.warnings) == 1 and warning in report.warnings[0]
+        assert report.warnings[0].startswith(f"{rec.path}:{call.line}: behaviour {call.name!r}")

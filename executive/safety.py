@@ -1,0 +1,144 @@
+"""The safety layer: the guard file's motion guards, on every motion the robot makes, whoever commands it.
+
+The compiled tree checks its guards each tick and halts its own behaviours. The safety layer sits below every
+commander (the executive's skill driver, a scripted operator, a person at the keyboard) and watches the skill that
+owns the robot: while that skill moves the chassis or the arm (``Skill.moves``) and one of the motion guards
+(``attach.motion``) is false, the skill is given a protective stop and held at rest; once every motion guard has held
+again for ``resume_after`` seconds it is started again towards the same goal (a protective stop with automatic
+restart, as speed and separation monitoring allows). The commander sees the skill RUNNING meanwhile, with a feedback
+message saying it is held and why; stopping a held skill ends it at rest.
+
+Each hold and resume is reported through ``on_event(kind, skill, detail)`` (``safety_hold``, ``safety_resume``):
+the run log and a demonstration's recording keep them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from executive.guards import GuardContext, GuardSet
+from skills.skill import MOVING_PARTS, SkillStatus
+
+OnEvent = Callable[[str, str, str], None]
+
+
+class SafetyLayer:
+    """Motion guards of ``guards`` evaluated at most every ``period`` s of the robot's clock on ``context()``.
+
+    Args:
+        guards: A checked guard set (its ``motion_guards`` are used; none: nothing is held).
+        context: The world now, as the guards see it (variables in the schema's units, graph, entity types).
+        clock: The robot's clock (s).
+        period: Seconds between two evaluations (the layer's cycle; the guards' reaction time covers it).
+        resume_after: Seconds every motion guard must hold before a held skill starts again.
+        on_event: Told of every hold and resume.
+    """
+
+    def __init__(self, guards: GuardSet, context: Callable[[], GuardContext], clock: Callable[[], float], *,
+                 period: float = 1.0 / 30.0, resume_after: float = 0.5, on_event: OnEvent | None = None) -> None:
+        self.guards = guards
+        self.context = context
+        self.clock = clock
+        self.period = period
+        self.resume_after = resume_after
+        self.on_event = on_event
+        self.holds = 0
+        self._next = float("-inf")
+        self._failing: dict[frozenset[str], str] = {}
+
+    def failing(self, moves: frozenset[str]) -> str:
+        """Why a skill moving ``moves`` may not move now ("" when it may): the false motion guards, explained."""
+        now = self.clock()
+        if now >= self._next:
+            self._next = now + self.period
+            self._failing = {}
+        if moves not in self._failing:
+            names = self.guards.attached(moves=moves & MOVING_PARTS)
+            if not names:
+                self._failing[moves] = ""
+            else:
+                ctx = self.context()
+                self._failing[moves] = "; ".join(str(self.guards.explain(n, ctx)) for n in names
+                                                 if not self.guards.evaluate(n, ctx))
+        return self._failing[moves]
+
+    def watch(self, skill: Any, goal: Mapping[str, Any] | None = None) -> Safeguarded:
+        """``skill`` (already started towards ``goal``) under this layer."""
+        return Safeguarded(skill, dict(goal or {}), self)
+
+    def event(self, kind: str, skill: str, detail: str) -> None:
+        if kind == "safety_hold":
+            self.holds += 1
+        if self.on_event is not None:
+            self.on_event(kind, skill, detail)
+
+
+class Safeguarded:
+    """A started skill under a :class:`SafetyLayer`: the same ``step``/``stop``/``status`` contract."""
+
+    def __init__(self, skill: Any, goal: dict[str, Any], layer: SafetyLayer) -> None:
+        self.skill = skill
+        self.goal = goal
+        self.layer = layer
+        self.name: str = skill.name
+        self.moves = frozenset(getattr(skill, "moves", MOVING_PARTS))
+        self._held = False
+        self._clear_since: float | None = None
+        self._stopped = False
+        self._why = ""
+
+    @property
+    def held(self) -> bool:
+        """The layer holds the skill at rest (it will go on once the motion guards hold)."""
+        return self._held
+
+    @property
+    def status(self) -> Any:
+        return SkillStatus.RUNNING if self._held else self.skill.status
+
+    @property
+    def at_rest(self) -> bool:
+        return bool(self.skill.at_rest)
+
+    @property
+    def feedback_message(self) -> str:
+        if self._held:
+            return f"held by the safety layer: {self._why}"
+        return str(self.skill.feedback_message)
+
+    def step(self) -> Any:
+        skill = self.skill
+        if self._stopped or not self.moves & MOVING_PARTS:
+            return skill.step()
+        if not self._held:
+            if skill.status is not None and skill.status.value == "RUNNING":
+                why = self.layer.failing(self.moves)
+                if why:
+                    self._held, self._why, self._clear_since = True, why, None
+                    skill.stop()
+                    self.layer.event("safety_hold", self.name, why)
+            skill.step()
+            return self.status
+        if skill.status is not None and skill.status.value == "RUNNING":
+            skill.step()  # braking to rest
+            return self.status
+        why = self.layer.failing(self.moves)
+        now = self.layer.clock()
+        if why:
+            self._why, self._clear_since = why, None
+        elif self._clear_since is None:
+            self._clear_since = now
+        elif now - self._clear_since >= self.layer.resume_after:
+            self._held = False
+            skill.start(self.goal)
+            self.layer.event("safety_resume", self.name, "motion guards hold again")
+        return self.status
+
+    def stop(self) -> None:
+        """The commander stops the skill: a held skill is already at rest (or braking) and ends there."""
+        self._stopped = True
+        if self._held:
+            self._held = False  # already stopped by the hold: braking, or at rest in FAILURE
+            return
+        self.skill.stop()

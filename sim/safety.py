@@ -1,0 +1,43 @@
+"""The safety layer of a simulated episode (``executive.safety``): the motion guards of a guard file, evaluated on
+the episode's monitored variables and true semantic graph (the robot's safety sensors, not its camera), under every
+skill whoever commands it: the executive's runtime and the demonstration operators alike."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from executive.datafiles import shipped_policy
+from executive.guards import GuardContext, GuardSchema, GuardSet, load_guards
+from executive.safety import OnEvent, SafetyLayer
+from sim.episode import Episode
+from skills import registry
+
+
+def default_guard_file() -> Path:
+    """The guard file whose motion guards protect a demonstration: the shipped policy's ``guards.yaml``."""
+    return shipped_policy().with_name("guards.yaml")
+
+
+def episode_schema(episode: Episode) -> GuardSchema:
+    """What guards may speak of in this episode: its variables, entity and relation types, the registered skills."""
+    vocab = episode.vocabulary
+    skills = frozenset(registry.available())
+    return GuardSchema(variables=episode.variables_units, entity_types={e.type for e in vocab.entities.values()},
+                       relation_types=dict(vocab.relation_kinds), behaviours=skills, transitions=set(),
+                       known_behaviours=skills)
+
+
+def safety_layer(episode: Episode, guards: GuardSet | str | Path | None = None, *,
+                 on_event: OnEvent | None = None) -> SafetyLayer:
+    """The layer for ``episode``'s robot: the motion guards of ``guards`` (a checked set or a file; default
+    :func:`default_guard_file`)."""
+    if not isinstance(guards, GuardSet):
+        guards = load_guards(guards or default_guard_file(), episode_schema(episode))
+    types = {e.id: e.type for e in episode.vocabulary.entities.values()}
+
+    def context() -> GuardContext:
+        return GuardContext(episode.variables(), episode.ground_truth(), types)
+
+    clock: Callable[[], float] = lambda: episode.time  # noqa: E731
+    return SafetyLayer(guards, context, clock, on_event=on_event)
