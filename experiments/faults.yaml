@@ -1,25 +1,55 @@
-# Faults the world can inject today, against the shipped policy (issue 11's fault suite, in part: suction loss,
-# camera blackouts and unreachable poses need injection points the world does not have yet).
+# The fault suite (issue 11): the policy merged from the paper's 20 demonstrations, run against faults the world
+# injects. Target: 0 contacts with a moving robot and 0 SSM violations; every fault either survived (task done) or
+# ended in a safe, classified outcome.
 #   wrc experiment experiments/faults.yaml -o out/faults
 name: faults
-description: perception noise, intrusions during each behaviour, a worker who stands in the way, one who crosses
-policies:
-  files:
-    shipped: shipped
+description: >-
+  noise; suction loss; camera blackouts of 1 s and 5 s during each behaviour; the worker intruding during each
+  behaviour; one who crosses the robot's path, one who stands in it for good; skills whose goals are out of reach
 limits:
   wall_seconds: 600
   idle_stop: 20.0
+demonstrations:
+  - subjects: 0..9
+    seeds: [100, 101]
+policies:
+  each: false
+  merged:
+    all20: all
+representative: all20
 evaluations:
-  - {name: noise_5_2, policies: [shipped], subjects: 400..429, seed_start: 8000, noise: {miss: 0.05, false_contact: 0.02}}
-  - {name: intrude_grasp, policies: [shipped], subjects: 430..439, seed_start: 8100, intruder: {during: grasp}}
-  - {name: intrude_position, policies: [shipped], subjects: 440..449, seed_start: 8200, intruder: {during: position}}
-  - {name: intrude_release, policies: [shipped], subjects: 450..459, seed_start: 8300, intruder: {during: release}}
-  - {name: intrude_reposition, policies: [shipped], subjects: 460..469, seed_start: 8400,
+  - {name: noise_5_2, policies: [all20], subjects: 400..429, seed_start: 8000, noise: {miss: 0.05, false_contact: 0.02}}
+  - name: suction_loss_position
+    policies: [all20]
+    subjects: 510..529
+    seed_start: 8700
+    faults: [{kind: suction_loss, during: position, after: 2.0, for: 0.5}]
+  - {name: blackout_1s_grasp, policies: [all20], subjects: 530..539, seed_start: 8800,
+     faults: [{kind: blackout, during: grasp, after: 0.0, for: 1.0}]}
+  - {name: blackout_1s_position, policies: [all20], subjects: 540..549, seed_start: 8810,
+     faults: [{kind: blackout, during: position, after: 0.5, for: 1.0}]}
+  - {name: blackout_1s_release, policies: [all20], subjects: 550..559, seed_start: 8820,
+     faults: [{kind: blackout, during: release, after: 0.0, for: 1.0}]}
+  - {name: blackout_1s_reposition, policies: [all20], subjects: 560..569, seed_start: 8830,
+     faults: [{kind: blackout, during: reposition, after: 0.5, for: 1.0}]}
+  - {name: blackout_5s_grasp, policies: [all20], subjects: 570..579, seed_start: 8840,
+     faults: [{kind: blackout, during: grasp, after: 0.0, for: 5.0}]}
+  - {name: blackout_5s_position, policies: [all20], subjects: 580..589, seed_start: 8850,
+     faults: [{kind: blackout, during: position, after: 0.5, for: 5.0}]}
+  - {name: blackout_5s_release, policies: [all20], subjects: 590..599, seed_start: 8860,
+     faults: [{kind: blackout, during: release, after: 0.0, for: 5.0}]}
+  - {name: blackout_5s_reposition, policies: [all20], subjects: 600..609, seed_start: 8870,
+     faults: [{kind: blackout, during: reposition, after: 0.5, for: 5.0}]}
+  - {name: intrude_grasp, policies: [all20], subjects: 430..439, seed_start: 8100, intruder: {during: grasp}}
+  - {name: intrude_position, policies: [all20], subjects: 440..449, seed_start: 8200, intruder: {during: position}}
+  - {name: intrude_release, policies: [all20], subjects: 450..459, seed_start: 8300, intruder: {during: release}}
+  - {name: intrude_reposition, policies: [all20], subjects: 460..469, seed_start: 8400,
      intruder: {during: reposition}}
-  - name: stands_in_the_way
-    policies: [shipped]
-    subjects: 470..479
-    seed_start: 8500
-    intruder: {during: position, for: 1000.0}
-  - {name: crosses_the_path, policies: [shipped], subjects: 480..509, seed_start: 8600,
+  - {name: stands_in_the_way, policies: [all20], subjects: 470..479, seed_start: 8500,
+     intruder: {during: position, for: 1000.0}}
+  - {name: crosses_the_path, policies: [all20], subjects: 480..509, seed_start: 8600,
      strategy: strategies/gun_first.yaml}
+  - {name: unreachable_position, policies: [all20], subjects: 610..619, seed_start: 8900,
+     faults: [{kind: unreachable, during: position}]}
+  - {name: unreachable_reposition, policies: [all20], subjects: 620..629, seed_start: 8910,
+     faults: [{kind: unreachable, during: reposition}]}

@@ -32,6 +32,7 @@ from executive.matching import Observation
 from executive.observability import Observability
 from executive.world import Entity, SemanticGraph, Vocabulary
 from robot_models.model import RobotModel, load
+from sim.faults import FaultInjector
 from sim.outcome import Outcome, Reason, SafetyLog
 from sim.perception import CameraView, Noise, Perception
 from sim.physics import Physics
@@ -124,6 +125,8 @@ class Episode:
         self._separation: float | None = None
         self._approach = 0.0
         self.behaviour: tuple[float, str, dict[str, Any]] | None = None
+        self.faults = FaultInjector()
+        """The faults injected in this episode (set after ``reset``; ``sim.faults``)."""
         self.worker_contacts_at_rest = 0
         """Times the worker touched the robot while it was at rest (not a collision under ISO/TS 15066 SSM)."""
         self._touching_worker = False
@@ -133,6 +136,7 @@ class Episode:
         self.pre_step_hooks.clear()
         self.post_step_hooks.clear()
         self.robot.suction_off()
+        self.robot.vacuum_failed = False
         self.worker.reset_grips()
         self.scene.clear()
         self.physics.restore(self._saved)
@@ -162,6 +166,7 @@ class Episode:
             if self.finished:
                 return
             self.worker.update()
+            self.robot.vacuum_failed = self.faults.active("suction_loss", self.time)
             for hook in list(self.pre_step_hooks):
                 hook(self)
             self.physics.step()
@@ -224,6 +229,7 @@ class Episode:
         call this). The worker sees it (an intruding subject reacts to it); ``behaviour`` keeps the latest."""
         self.behaviour = (self.time, name, dict(params or {}))
         self.worker.robot_behaviour(name)
+        self.faults.behaviour_started(self.time, name)
 
     # -- observation ----------------------------------------------------------------------------------------------
     def ground_truth(self) -> SemanticGraph:
@@ -319,6 +325,8 @@ class Episode:
         panels = self._panels_installed()
         details: dict[str, Any] = {"panels": panels, "safety_violations": self.safety.violations,
                                    "worker_contacts_at_rest": self.worker_contacts_at_rest}
+        if self.faults.log:
+            details["faults"] = list(self.faults.log)
         if self.safety.min_margin != float("inf"):
             details["min_safety_margin"] = round(self.safety.min_margin, 4)
         if self._failure is not None:

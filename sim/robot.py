@@ -74,6 +74,8 @@ class SimRobot:
         self._suction = False
         self.held_body: int | None = None
         self._last_target: np.ndarray | None = None
+        self.vacuum_failed = False
+        """Simulation extra: a vacuum fault (the suction cup holds nothing while it is set; sim.faults)."""
         self.commanded_motion = False
         """The last set-points asked for motion (non-zero velocities): False while the robot holds still, even when
         something pushes it (the world scores a contact with a robot holding still apart from a collision)."""
@@ -199,7 +201,9 @@ class SimRobot:
         return s[0], s[1]
 
     def _after_step(self, physics: Physics) -> None:
-        if not self._suction:
+        if self.vacuum_failed and self.held_body is not None:
+            self._detach()  # an injected fault: the vacuum is lost, the cup lets go
+        if not self._suction or self.vacuum_failed:
             return
         if self.held_body is None:
             self._try_attach()

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +24,8 @@ from executive.policy import load_policy
 from executive.runtime import RunLogWriter, RunResult, Runtime
 from executive.world import Vocabulary
 from sim.episode import Episode
+from sim.faults import Fault, FaultInjector, out_of_reach
+from sim.safety import safety_layer
 from sim.outcome import Reason
 from sim.perception import Noise
 from sim.task import load_task
@@ -67,7 +69,11 @@ class SimWorld:
     def perceive(self) -> tuple[Observation, Mapping[str, Any]]:
         t = self.episode.time
         truth = self.episode.ground_truth().relations
-        if t >= self._next_camera:
+        blackout = self.episode.faults.active("blackout", t)
+        if blackout:
+            self._view, self._missed, self._false = frozenset(), frozenset(), frozenset()
+            self._next_camera = t  # the first render after the blackout is at once
+        elif t >= self._next_camera:
             # The camera renders at its own rate; between renders the same entities are taken as in view, and the
             # same perception errors (missed and false relations of that render) persist.
             self._view, perceived = self.episode.observe_graph()
@@ -159,16 +165,19 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
                 tick_hz: float = 30.0, camera_hz: float = 10.0, log_path: str | Path | None = None,
                 gui: bool = False, perception: str | None = None, noise: Noise | None = None,
                 episode: Episode | None = None, max_time: float | None = None, idle_stop: float | None = None,
-                on_tick: Any = None, log_sink: Any = None, **log_header: Any) -> RunResult:
+                on_tick: Any = None, log_sink: Any = None, faults: Sequence[Fault] = (),
+                **log_header: Any) -> RunResult:
     """One episode of the executive in the sim (a given ``episode`` is reset and reused).
 
     ``idle_stop``: end the episode as a deadlock after this many seconds of both agents idle (:class:`IdleStop`).
     ``log_sink``: called with every run-log record as it is written.
+    ``faults``: what the world injects (:mod:`sim.faults`); logged in the outcome record.
     """
     own = episode is None
     ep = episode or Episode(task, panels=panels, gui=gui, perception=perception, noise=noise)
     try:
         ep.reset(subject, seed=seed)
+        ep.faults = FaultInjector.of(faults)
         world = SimWorld(ep, compiled.maker.observability, camera_hz=camera_hz)
         compiled.maker.reset()
         log = RunLogWriter(log_path, sink=log_sink, task=task, panels=ep.task.panels, subject=subject.index,
@@ -179,11 +188,26 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
             for hook in hooks:
                 hook(rt)
 
-        runtime = Runtime(compiled, world, tick_hz=tick_hz, log=log, on_tick=tick_hooks if hooks else None)
+        runtime = Runtime(compiled, world, tick_hz=tick_hz, log=log, on_tick=tick_hooks if hooks else None,
+                          skill_factory=_skill_factory(ep.faults) if any(
+                              f.kind == "unreachable" for f in ep.faults.faults) else None,
+                          safety=safety_layer(ep, compiled.guards))
         return runtime.run(max_time=max_time)
     finally:
         if own:
             ep.close()
+
+
+def _skill_factory(faults: FaultInjector) -> Any:
+    """Skills from the registry, those an ``unreachable`` fault names with every goal out of reach."""
+    from robot_models.model import load
+    from skills import registry
+
+    def make(name: str, robot_model: str) -> Any:
+        model = load(robot_model)
+        return registry.make(name, model=out_of_reach(model) if faults.unreachable_for(name) else model)
+
+    return make
 
 
 def check_strategy(name_or_path: str | None, task: str = "panels") -> str | None:

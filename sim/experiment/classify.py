@@ -61,6 +61,8 @@ class RunSummary:
     _stuck_since: float = 0.0
     _stuck_key: tuple[Any, ...] = ()
     _last_started: str | None = None
+    skill_failures: list[dict[str, Any]] = field(default_factory=list)
+    """The executive's ``skill_failed`` events: t, behaviour, detail."""
 
     def __call__(self, record: Mapping[str, Any]) -> None:
         """Take one run-log record."""
@@ -72,6 +74,9 @@ class RunSummary:
             self.events[name] = self.events.get(name, 0) + 1
             if name in ("skill_started", "skill_resumed"):
                 self._last_started = record.get("behaviour")
+            elif name == "skill_failed":
+                self.skill_failures.append({"t": record.get("t"), "behaviour": record.get("behaviour"),
+                                            "detail": record.get("detail", "")})
         elif kind == "outcome":
             self.outcome = {k: v for k, v in record.items() if k != "kind"}
 
@@ -146,6 +151,10 @@ class RunSummary:
                                       f"({last.get('feedback', '')}); worker: {worker}")
         false = sorted(k for k, v in dict(last.get("guards", {})).items() if not v)
         decision = last.get("decision")
+        failed = [f for f in self.skill_failures if f["behaviour"] == decision]
+        if reason in ("deadlock", "timeout") and decision not in (None, "wait") and failed:
+            return "skill_failure", (f"{decision} failed {len(failed)} time(s), last at t={_num(failed[-1]['t'])} s: "
+                                     f"{failed[-1]['detail']}; ended {reason}; worker: {worker}")
         if decision not in (None, "wait") and false:
             return "guard_blocked", (f"decided {decision} but guard {', '.join(false)} held it for {stuck} "
                                      f"(until t={_num(t)} s); worker: {worker}")

@@ -23,8 +23,9 @@ LIMIT_KEYS = ("wall_seconds", "idle_stop", "keep_runlogs")
 DEMO_KEYS = ("subjects", "seeds", "strategy", "plain", "panels", "camera", "noise", "overrides")
 POLICY_KEYS = ("each", "merged", "files")
 EVAL_KEYS = ("name", "policies", "subjects", "seeds", "seed_start", "seed_offset", "attempts", "strategy", "plain",
-             "panels", "camera", "noise", "intruder", "overrides", "tick_hz")
+             "panels", "camera", "noise", "intruder", "faults", "overrides", "tick_hz")
 INTRUDER_KEYS = ("during", "for", "delay", "route")
+FAULT_KEYS = ("kind", "during", "after", "for")
 CAMERAS = ("segmentation", "frustum")
 REPRESENTATIVE = ("first_feasible", "most_successful")
 KEEP_RUNLOGS = ("all", "failures", "none")
@@ -85,6 +86,8 @@ class EvalSet:
     overrides: Mapping[str, Any]
     tick_hz: float
     line: int = 0
+    faults: tuple[Mapping[str, Any], ...] = ()
+    """What the world injects (``sim.faults``): kind, during, after, seconds."""
 
 
 @dataclass(frozen=True)
@@ -294,6 +297,33 @@ def _intruder(chk: _Checker, container: Any, key: str, where: str, value: Any) -
     return out
 
 
+def _faults(chk: _Checker, container: Any, key: str, where: str, value: Any) -> tuple[Mapping[str, Any], ...]:
+    from sim.faults import KINDS
+
+    if value is None:
+        return ()
+    if not isinstance(value, list):
+        chk.add(container, key, where, "a list of faults ({kind, during, after, for})", value)
+        return ()
+    out = []
+    for i, item in enumerate(value):
+        at = f"{where}[{i}]"
+        data = chk.mapping(value, i, at, item)
+        if data is None:
+            continue
+        chk.keys(data, FAULT_KEYS, f"{at}.")
+        kind = chk.choice(data, "kind", f"{at}.kind", data.get("kind"), KINDS)
+        during = data.get("during")
+        if not isinstance(during, str) or not during:
+            chk.add(data, "during", f"{at}.during", "a robot behaviour name (e.g. position)", during)
+            continue
+        after = chk.number(data, "after", f"{at}.after", data.get("after", 0.5), 0.0)
+        seconds = chk.number(data, "for", f"{at}.for", data.get("for", 1.0), 0.0)
+        if kind is not None and after is not None and seconds is not None:
+            out.append({"kind": kind, "during": during, "after": after, "seconds": seconds})
+    return tuple(out)
+
+
 def _demonstrations(chk: _Checker, data: Any, base: Path) -> list[DemoSpec]:
     if not isinstance(data, list) or not data:
         chk.add(data, None, "demonstrations", "a non-empty list of demonstration groups", data)
@@ -380,10 +410,11 @@ def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequen
     camera = chk.choice(data, "camera", f"{where}.camera", data.get("camera", "segmentation"), CAMERAS)
     noise = chk.noise(data, "noise", f"{where}.noise", data.get("noise"))
     intruder = _intruder(chk, data, "intruder", f"{where}.intruder", data.get("intruder"))
+    faults = _faults(chk, data, "faults", f"{where}.faults", data.get("faults"))
     overrides = _subject_overrides(chk, data, "overrides", f"{where}.overrides", data.get("overrides"))
     tick_hz = chk.number(data, "tick_hz", f"{where}.tick_hz", data.get("tick_hz", 30.0), 1.0, 1000.0) or 30.0
     return EvalSet(name, policies, subjects, seeds, seed_start, seed_offset, attempts, strategies, plain, panels,
-                   camera, noise, intruder, overrides, tick_hz, line_of(data))
+                   camera, noise, intruder, overrides, tick_hz, line_of(data), faults)
 
 
 def load_config(path: str | os.PathLike[str]) -> Config:

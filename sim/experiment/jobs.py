@@ -100,6 +100,12 @@ def _policy_file(text: str) -> str:
     return _POLICY_CACHE[digest]
 
 
+def _faults(job: Mapping[str, Any]) -> list[Any]:
+    from sim.faults import Fault
+
+    return [Fault.from_mapping(f) for f in job.get("faults") or ()]
+
+
 def _episode(job: Mapping[str, Any]) -> dict[str, Any]:
     from sim.run import compile_for, run_episode
 
@@ -117,7 +123,7 @@ def _episode(job: Mapping[str, Any]) -> dict[str, Any]:
                          task=job["task"], tick_hz=float(job.get("tick_hz", 30.0)), log_path=log_path,
                          perception=job.get("camera"), noise=_noise(job), idle_stop=job.get("idle_stop"),
                          log_sink=summary, policy=job["policy"], guards=job.get("guards"),
-                         experiment=job.get("id"))
+                         experiment=job.get("id"), faults=_faults(job))
     outcome = dict(result.outcome)
     cls, why = summary.classify({**outcome, "t": round(result.sim_time, 3)})
     keep = job.get("keep_runlogs", "failures")
@@ -130,4 +136,5 @@ def _episode(job: Mapping[str, Any]) -> dict[str, Any]:
             "sim_time": round(result.sim_time, 3), "ticks": result.ticks, "strategy": subject.strategy,
             "safety_violations": int(outcome.get("safety_violations", 0) or 0),
             "worker_contacts_at_rest": int(outcome.get("worker_contacts_at_rest", 0) or 0),
-            "min_safety_margin": outcome.get("min_safety_margin"), "runlog": runlog, "summary": summary.to_json()}
+            "min_safety_margin": outcome.get("min_safety_margin"), "runlog": runlog, "summary": summary.to_json(),
+            **({"faults": outcome["faults"]} if outcome.get("faults") else {})}

@@ -297,6 +297,7 @@ class Runner:
                 "policy_text": self.policy_text[group.policy], "subject": group.subject, "seed": seed,
                 "base_seed": group.seed, "attempt": attempt, "strategy": group.strategy, "plain": ev.plain,
                 "overrides": overrides, "panels": ev.panels, "camera": ev.camera, "noise": vars(ev.noise),
+                "faults": [dict(f) for f in ev.faults],
                 "tick_hz": ev.tick_hz, "task": cfg.task, "guards": _guards(cfg), "perception": _perception(cfg),
                 "idle_stop": cfg.idle_stop, "keep_runlogs": cfg.keep_runlogs,
                 "runlog": str(self.folder / "runs" / f"{key.replace('/', '__')}.jsonl")}

@@ -1,0 +1,78 @@
+"""Injected faults: when each one is on, what the robot then perceives or holds, and how a config names them."""
+from __future__ import annotations
+
+import pytest
+
+from executive.observability import Observability
+from robot_models.model import load
+from sim.episode import Episode
+from sim.faults import Fault, FaultInjector, out_of_reach
+from sim.run import SimWorld
+from sim.worker import Subject
+from skills import registry
+from skills.skill import SkillError
+
+
+@pytest.mark.parametrize("data, message", [
+    ({"kind": "earthquake", "during": "grasp"}, "unknown fault kind 'earthquake'; expected one of suction_loss, "
+                                                "blackout, unreachable"),
+    ({"kind": "blackout", "during": ""}, "a fault needs 'during'"),
+    ({"kind": "blackout", "during": "grasp", "after": -1}, "after and seconds must be >= 0"),
+])
+def test_a_bad_fault_names_what_is_wrong(data: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        Fault.from_mapping(data)
+
+
+def test_a_fault_is_on_from_its_behaviours_first_start() -> None:
+    faults = FaultInjector.of([{"kind": "blackout", "during": "position", "after": 0.5, "for": 1.0},
+                               {"kind": "suction_loss", "during": "chassis_to_location", "after": 0.0, "seconds": 0.2}])
+    assert not faults.active("blackout", 10.0)
+    faults.behaviour_started(10.0, "grasp")
+    faults.behaviour_started(12.0, "position")
+    faults.behaviour_started(20.0, "position")  # the first start only
+    assert [faults.active("blackout", t) for t in (12.4, 12.5, 13.4, 13.5, 20.6)] == [False, True, True, False,
+                                                                                        False]
+    faults.behaviour_started(30.0, "arm_to_configuration+chassis_to_location")  # a part of a combined behaviour
+    assert faults.active("suction_loss", 30.1) and not faults.active("suction_loss", 30.2)
+    assert [e["fault"] for e in faults.log] == ["blackout", "suction_loss"]
+
+
+def test_an_unreachable_goal_fails_the_skill_at_its_start_saying_why() -> None:
+    faults = FaultInjector.of([{"kind": "unreachable", "during": "position"}])
+    assert faults.unreachable_for("position") and not faults.unreachable_for("grasp")
+    with Episode("panels") as ep:
+        skill = registry.make("position", model=out_of_reach(load("mobile_manipulator")))
+        skill.setup(ep.robot)
+        with pytest.raises(SkillError, match="cannot plan to arm configuration 'installation': target .* outside"):
+            skill.start({"slot": 0})
+
+
+def test_a_blackout_leaves_the_robot_only_its_force_sensor() -> None:
+    with Episode("panels") as ep:
+        ep.reset(Subject.draw(0, 1).plain(), seed=1)
+        ep.faults = FaultInjector.of([{"kind": "blackout", "during": "grasp", "after": 0.0, "for": 0.5}])
+        world = SimWorld(ep, Observability.everything(ep.relation_kinds))
+        ep.step_physics(240)
+        seen, _ = world.perceive()
+        assert len(seen.graph.entities) > 1
+        ep.behaviour_started("grasp")
+        ep.step_physics(12)
+        dark, variables = world.perceive()
+        assert dark.graph.entities <= {"robot"} and not dark.graph.relations
+        assert variables["worker_robot_distance"] > 0  # the separation sensors are other devices
+        ep.step_physics(240)
+        again, _ = world.perceive()
+        assert len(again.graph.entities) > 1
+
+
+def test_a_suction_loss_drops_what_the_cup_holds() -> None:
+    with Episode("panels") as ep:
+        ep.reset(Subject.draw(0, 1).plain(), seed=1)
+        ep.faults = FaultInjector.of([{"kind": "suction_loss", "during": "position", "after": 0.0, "for": 0.5}])
+        ep.robot.vacuum_failed = False
+        ep.behaviour_started("position")
+        ep.step_physics(2)
+        assert ep.robot.vacuum_failed and not ep.robot.suction_holding()
+        ep.step_physics(240)
+        assert not ep.robot.vacuum_failed
