@@ -18,7 +18,7 @@ import yaml
 from executive.esec import ESECModel, Policy, Provenance, SkillCall, State, Transition
 from executive.problems import FileProblems, Problems, short
 from executive.world import Category, Entity, RelationKind, SemanticGraph, Vocabulary
-from executive.yamlfile import YamlFileError, line_of, load_yaml
+from executive.yamlfile import line_of, load_mapping
 
 FORMAT = "wrc-policy/1"
 
@@ -369,13 +369,8 @@ def _load_model(raw: Any, where: str, line: int, chk: Problems) -> ESECModel | N
 def load_policy(path: str | os.PathLike[str]) -> Policy:
     """Read and validate a policy file; raises :class:`PolicyError` listing every problem."""
     path_str = str(path)
-    try:
-        raw = load_yaml(path)
-    except YamlFileError as err:
-        raise PolicyError(path_str, [str(err)]) from err
+    raw = load_mapping(path, PolicyError, "document: expected a mapping with format and models, found {found}")
     chk = Problems(path_str, quote_strings=False)
-    if not isinstance(raw, Mapping):
-        raise PolicyError(path_str, [f"{path_str}:1: document: expected a mapping with format and models, found {type(raw).__name__}"])
     if raw.get("format") != FORMAT:
         chk.add(line_of(raw, "format"), "format", f'"{FORMAT}"', raw.get("format"))
     models_raw = _get(chk, raw, "models", "", "a list of models", list) or []

@@ -15,13 +15,14 @@ Nothing a file says can run code, hang the reader or blow up memory:
 - duplicate keys and keys that are not scalars are errors.
 
 Mappings load as :class:`LineDict` and sequences as :class:`LineList` (``dict`` and ``list`` that know their
-lines); :func:`line_of` finds the line of a key or an item.
+lines); :func:`line_of` finds the line of a key or an item; :func:`load_mapping` reads a file whose top level must be a
+mapping, raising the loader's own error.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Hashable
+from collections.abc import Callable, Hashable, Mapping
 from typing import Any
 
 import yaml
@@ -270,6 +271,21 @@ def load_yaml(path: str | os.PathLike[str]) -> Any:
     except UnreadableFile as err:
         raise YamlFileError(str(err)) from err
     return parse_yaml(text, path)
+
+
+def load_mapping(path: str | os.PathLike[str], error: Callable[[str, list[str]], Exception],
+                 not_a_mapping: str) -> Mapping[Any, Any]:
+    """The top-level mapping of a YAML file, for a loader whose ``error(path, problems)`` lists ``FILE:LINE: ...``
+    problems: a file that cannot be read raises it with :class:`YamlFileError`'s message, another top level with
+    ``FILE:1: not_a_mapping`` (in which ``{found}`` is the type found)."""
+    name = str(path)
+    try:
+        data = load_yaml(path)
+    except YamlFileError as err:
+        raise error(name, [str(err)]) from err
+    if not isinstance(data, Mapping):
+        raise error(name, [f"{name}:1: " + not_a_mapping.format(found=type(data).__name__)])
+    return data
 
 
 def line_of(container: Any, key: Any = None) -> int:

@@ -11,7 +11,7 @@ import numpy as np
 
 from executive import datafiles
 from executive.problems import FileProblems, Problems, brief_repr, is_file, short
-from executive.yamlfile import YamlFileError, line_of, load_yaml
+from executive.yamlfile import line_of, load_mapping
 
 LIMIT_KEYS: tuple[str, ...] = ("position", "velocity", "acceleration", "jerk", "effort")
 STOP_KEYS: dict[str, str] = {"stop_acceleration": "acceleration", "stop_jerk": "jerk"}
@@ -222,14 +222,8 @@ def load(name_or_path: str | Path) -> RobotModel:
     """Load a robot model by registered name (e.g. "mobile_manipulator") or from a YAML path; validates every key
     and raises :class:`RobotModelError` listing every problem at its line."""
     path = resolve(name_or_path)
-    try:
-        data = load_yaml(path)
-    except YamlFileError as err:
-        raise RobotModelError(path, [str(err)]) from err
+    data = load_mapping(path, RobotModelError, "top level must be a mapping, got {found}")
     problems = Problems(path)
-    if not isinstance(data, Mapping):
-        problems.note(1, f"top level must be a mapping, got {type(data).__name__}")
-        problems.raise_if_any(RobotModelError, in_line_order=True)
     keys = _Keys(problems)
     name = keys.require(data, "name")
     if name is not _MISSING and (not isinstance(name, str) or not name):

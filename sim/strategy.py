@@ -25,7 +25,7 @@ from typing import Any
 
 from executive.datafiles import resolve
 from executive.problems import FileProblems, Problems, brief_repr, short
-from executive.yamlfile import YamlFileError, line_of, load_yaml
+from executive.yamlfile import line_of, load_mapping
 from sim.scene import NAILS_PER_PANEL
 
 STRATEGIES = ("panel_first", "panel_and_gun", "two_then_two")
@@ -113,14 +113,8 @@ def load_strategy(name_or_path: str | Path, places: Sequence[str] | None = None)
     """Load a strategy by shipped name or path; checks every step (and the places, when given) and raises
     :class:`StrategyError` listing every problem at its line."""
     path = resolve(name_or_path, package="sim", folder="strategies", what="strategy", error=StrategyError)
-    try:
-        data = load_yaml(path)
-    except YamlFileError as err:
-        raise StrategyError(path, [str(err)]) from err
+    data = load_mapping(path, StrategyError, "the top level must be a mapping")
     problems = Problems(path)
-    if not isinstance(data, Mapping):
-        problems.note(1, "the top level must be a mapping")
-        problems.raise_if_any(StrategyError, in_line_order=True)
     for key in ("name", "release_after_nails", "steps"):
         if key not in data:
             problems.note(line_of(data), f"missing key '{key}'")

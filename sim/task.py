@@ -16,7 +16,7 @@ from typing import Any
 
 from executive.datafiles import resolve
 from executive.problems import FileProblems, Problems, brief_repr, short
-from executive.yamlfile import YamlFileError, line_of, load_yaml
+from executive.yamlfile import line_of, load_mapping
 
 
 class TaskError(FileProblems):
@@ -244,14 +244,8 @@ def load_task(name_or_path: str | Path = "panels") -> Task:
     """Load and check a task by registered name (``sim/tasks/<name>.yaml``) or path; raises :class:`TaskError`
     listing every problem of the file at its line."""
     path = resolve(name_or_path, package="sim", folder="tasks", what="task", error=TaskError)
-    try:
-        data = load_yaml(path)
-    except YamlFileError as err:
-        raise TaskError(path, [str(err)]) from err
+    data = load_mapping(path, TaskError, "the top level must be a mapping, got {found}")
     problems = Problems(path)
-    if not isinstance(data, Mapping):
-        problems.note(1, f"the top level must be a mapping, got {type(data).__name__}")
-        problems.raise_if_any(TaskError, in_line_order=True)
     r = _Reader(data, problems)
     slots = _slots(r)
     places = _places(r)

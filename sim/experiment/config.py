@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from executive.yamlfile import YamlFileError, line_of, load_yaml
+from executive.yamlfile import line_of, load_mapping
 
 TOP_KEYS = ("name", "description", "task", "guards", "perception", "representative", "limits", "demonstrations",
             "policies", "evaluations")
@@ -389,13 +389,8 @@ def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequen
 def load_config(path: str | os.PathLike[str]) -> Config:
     """Read and check a whole experiment config; raises :class:`ConfigError` listing every problem."""
     path = str(path)
-    try:
-        data = load_yaml(path)
-    except YamlFileError as err:
-        raise ConfigError(path, [str(err)]) from err
+    data = load_mapping(path, ConfigError, "the top level: expected a mapping, found {found}")
     chk = _Checker(path)
-    if not isinstance(data, Mapping):
-        raise ConfigError(path, [f"{path}:1: the top level: expected a mapping, found {type(data).__name__}"])
     base = Path(path).resolve().parent
     chk.keys(data, TOP_KEYS, "")
     given_policies = data.get("policies") if isinstance(data.get("policies"), Mapping) else {}
