@@ -14,7 +14,7 @@ compiles.
 from __future__ import annotations
 
 import difflib
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Collection, Iterable, Mapping
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 from typing import Union
@@ -287,30 +287,30 @@ class Checker:
         return BOOL
 
     def relation_type(self, arg: Node, func: str) -> str | None:
-        if not isinstance(arg, (Str, Name)):
-            self.report(arg.start, f"expected a relation type such as \"holding\" as the first argument of {func}()")
-            return None
-        name = arg.value if isinstance(arg, Str) else arg.name
-        if self.schema is not None and name not in self.schema.relation_types:
-            known = self.schema.relation_types
-            self.report(
-                arg.start,
-                f"unknown relation type {name!r}{suggest(name, known)}; expected one of {', '.join(sorted(known))}",
-            )
-            return None
-        return name
+        return self.type_name(
+            arg, "relation type", self.schema.relation_types if self.schema is not None else None,
+            f"expected a relation type such as \"holding\" as the first argument of {func}()",
+        )
 
     def entity_type(self, arg: Node, func: str) -> str | None:
+        return self.type_name(
+            arg, "entity type", self.schema.entity_types if self.schema is not None else None,
+            f"expected an entity type such as worker (or any) as an argument of {func}()", wildcard=ANY_TYPE,
+        )
+
+    def type_name(self, arg: Node, kind: str, known: Collection[str] | None, not_a_name: str,
+                  wildcard: str | None = None) -> str | None:
+        """The type ``arg`` names (a string or a bare name): one of ``known`` (anything when None) or ``wildcard``;
+        None after reporting a non-name (``not_a_name``) or an unknown type."""
         if not isinstance(arg, (Str, Name)):
-            self.report(arg.start, f"expected an entity type such as worker (or any) as an argument of {func}()")
+            self.report(arg.start, not_a_name)
             return None
         name = arg.value if isinstance(arg, Str) else arg.name
-        if self.schema is not None and name != ANY_TYPE and name not in self.schema.entity_types:
-            known = self.schema.entity_types
+        if known is not None and name != wildcard and name not in known:
             self.report(
                 arg.start,
-                f"unknown entity type {name!r}{suggest(name, known)}; expected one of "
-                f"{', '.join(sorted(known))} or any",
+                f"unknown {kind} {name!r}{suggest(name, known)}; expected one of {', '.join(sorted(known))}"
+                + (f" or {wildcard}" if wildcard is not None else ""),
             )
             return None
         return name
