@@ -13,6 +13,7 @@ from skills.interface import RobotInterface
 from skills.kinematics import Kinematics
 from skills.primitives import ArmToPose, Attach, ChassisToPose
 from skills.skill import Skill, SkillStatus
+from tests.skills.scene_helpers import panel_in_tool, run
 
 TABLE = {"half": (0.6, 0.4, 0.375), "centre": (0.5, -2.6, 0.375)}  # worktable x∈[-0.1,1.1], y∈[-3,-2.2], top 0.75
 FLAT_PANEL_HALF = (0.45, 0.30, 0.01)
@@ -27,18 +28,7 @@ def _box(world: Physics, half: tuple[float, ...], centre: tuple[float, ...], mas
 def _run(skill: Skill, robot: SimRobot, world: Physics, goal: dict, steps: int = 3000) -> SkillStatus:
     skill.setup(robot)
     skill.start(goal)
-    for _ in range(steps):
-        if skill.step() is not SkillStatus.RUNNING:
-            break
-        world.step()
-    return skill.step()
-
-
-def _panel_in_tool(world: Physics, robot: SimRobot, panel: int) -> np.ndarray:
-    pos, orn = robot.tool_pose()
-    inv = p.invertTransform(pos.tolist(), orn.tolist())
-    ppos, porn = p.getBasePositionAndOrientation(panel, physicsClientId=world.client)
-    return np.asarray(p.multiplyTransforms(inv[0], inv[1], ppos, porn)[0])
+    return run(skill, world, steps)
 
 
 def test_implements_robot_interface(physics: Physics, model: RobotModel) -> None:
@@ -88,13 +78,13 @@ def test_suction_lifts_and_carries_panel_from_table(physics: Physics, model: Rob
         is SkillStatus.SUCCESS
     assert _run(Attach(model), robot, physics, {}) is SkillStatus.SUCCESS
     assert robot.held_body == panel
-    before = _panel_in_tool(physics, robot, panel)
+    before = panel_in_tool(physics, robot, panel)
     lift = _run(ArmToPose(model), robot, physics, {"position": (0.5, -2.5, 1.1), "quaternion": DOWN})
     drive = _run(ChassisToPose(model), robot, physics, {"pose": (0.8, -1.0, -np.pi / 2)})
     assert lift is SkillStatus.SUCCESS and drive is SkillStatus.SUCCESS
     if expect_held:
         assert robot.suction_holding()
-        assert np.linalg.norm(_panel_in_tool(physics, robot, panel) - before) < 5e-3
+        assert np.linalg.norm(panel_in_tool(physics, robot, panel) - before) < 5e-3
         assert p.getBasePositionAndOrientation(panel, physicsClientId=physics.client)[0][2] > 1.0
     else:  # overloaded: 20 N cannot hold 78 N, the panel tears off and drops
         assert not robot.suction_holding() and robot.held_body is None
