@@ -176,22 +176,23 @@ class _Leaf(PortsMixin, py_trees.behaviour.Behaviour, register=False):
         return py_trees.common.Status.SUCCESS
 
 
-class _Reactive(PortsMixin, py_trees.composites.Sequence, register=False):
+class _ReactiveComposite(PortsMixin, register=False):
+    """A composite as py_trees' parser builds it from a reactive node: without memory, its attributes kept."""
+
     INPUT_PORTS: dict[str, Any] = {}
     OUTPUT_PORTS: dict[str, Any] = {}
 
     def __init__(self, name: str, children: list[Any], behaviour_class_name: str = "", **kwargs: Any) -> None:
-        super().__init__(name=name, memory=False, children=children)
+        super().__init__(name=name, memory=False, children=children)  # type: ignore[call-arg]
         self.attributes = kwargs
 
 
-class _ReactiveFallback(PortsMixin, py_trees.composites.Selector, register=False):
-    INPUT_PORTS: dict[str, Any] = {}
-    OUTPUT_PORTS: dict[str, Any] = {}
+class _Reactive(_ReactiveComposite, py_trees.composites.Sequence, register=False):
+    pass
 
-    def __init__(self, name: str, children: list[Any], behaviour_class_name: str = "", **kwargs: Any) -> None:
-        super().__init__(name=name, memory=False, children=children)
-        self.attributes = kwargs
+
+class _ReactiveFallback(_ReactiveComposite, py_trees.composites.Selector, register=False):
+    pass
 
 
 def test_py_trees_reads_the_exported_xml_back(tmp_path: Path) -> None:
