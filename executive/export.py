@@ -42,21 +42,7 @@ import py_trees
 
 from executive.display import node_kind
 from executive.guards import DEFAULT_PREDICATES, GuardSet
-from executive.guards.syntax import (
-    Arith,
-    Bool,
-    Call,
-    Compare,
-    ExpressionError,
-    Logic,
-    Name,
-    Neg,
-    Node,
-    Not,
-    Num,
-    Str,
-    parse_expression,
-)
+from executive.guards import syntax
 from executive.units import parse_unit
 
 BTCPP_FORMAT = "4"
@@ -113,8 +99,8 @@ class _Translator:
 
     def script(self, text: str) -> str:
         try:
-            node = parse_expression(text)
-        except ExpressionError as err:
+            node = syntax.parse_expression(text)
+        except syntax.ExpressionError as err:
             raise ExportError(f"cannot translate guard {text!r}: column {err.col + 1}: {err.message}") from None
         return self.emit(node)[0]
 
@@ -128,11 +114,11 @@ class _Translator:
             )
         return text
 
-    def wrap(self, node: Node, minimum: int) -> str:
+    def wrap(self, node: syntax.Node, minimum: int) -> str:
         text, prec = self.emit(node)
         return f"({text})" if prec < minimum else text
 
-    def emit(self, node: Node) -> tuple[str, int]:
+    def emit(self, node: syntax.Node) -> tuple[str, int]:
         """The script of ``node`` and its precedence (``_PREC``), at most ``MAX_SCRIPT_LENGTH`` characters."""
         self.level += 1
         try:
@@ -144,37 +130,37 @@ class _Translator:
             self.level -= 1
         return self.bounded(text), prec
 
-    def _emit(self, node: Node) -> tuple[str, int]:  # noqa: C901 - one case per syntax node
-        if isinstance(node, Num):
+    def _emit(self, node: syntax.Node) -> tuple[str, int]:  # noqa: C901 - one case per syntax node
+        if isinstance(node, syntax.Num):
             return _number(node.value), _PREC["atom"]
-        if isinstance(node, Str):
+        if isinstance(node, syntax.Str):
             return f"'{node.value}'", _PREC["atom"]
-        if isinstance(node, Bool):
+        if isinstance(node, syntax.Bool):
             return ("true" if node.value else "false"), _PREC["atom"]
-        if isinstance(node, Name):
+        if isinstance(node, syntax.Name):
             return self.name(node.name)
-        if isinstance(node, Neg):
+        if isinstance(node, syntax.Neg):
             return "-" + self.wrap(node.operand, _PREC["unary"]), _PREC["unary"]
-        if isinstance(node, Not):
+        if isinstance(node, syntax.Not):
             return "!" + self.wrap(node.operand, _PREC["unary"]), _PREC["unary"]
-        if isinstance(node, Arith):
+        if isinstance(node, syntax.Arith):
             level = _PREC["sum"] if node.op in "+-" else _PREC["product"]
             left = self.wrap(node.left, level)
             right = self.wrap(node.right, level + 1)
             return f"{left} {node.op} {right}", level
-        if isinstance(node, Compare):
+        if isinstance(node, syntax.Compare):
             operands = [self.wrap(o, _PREC["sum"]) for o in node.operands]
             parts = [f"{operands[i]} {op} {operands[i + 1]}" for i, (op, _) in enumerate(node.ops)]
             if len(parts) == 1:
                 return parts[0], _PREC["compare"]
             return " && ".join(f"({p})" for p in parts), _PREC["and"]
-        if isinstance(node, Logic):
+        if isinstance(node, syntax.Logic):
             # and/or operands that are themselves and/or get parentheses: BT.CPP's script does not promise
             # C's precedence of && over ||.
             level = _PREC[node.op]
             joined = (" && " if node.op == "and" else " || ").join(self.wrap(o, _PREC["not"]) for o in node.operands)
             return joined, level
-        if isinstance(node, Call):
+        if isinstance(node, syntax.Call):
             return self.call(node)
         raise ExportError(f"cannot translate guard syntax {type(node).__name__}")
 
@@ -199,7 +185,7 @@ class _Translator:
                 return f"{name} * {_number(scale)}", _PREC["product"]
         return name, _PREC["atom"]
 
-    def call(self, node: Call) -> tuple[str, int]:
+    def call(self, node: syntax.Call) -> tuple[str, int]:
         func = node.func
         if func == "abs":
             x = self.wrap(node.args[0], _PREC["unary"])
@@ -218,7 +204,7 @@ class _Translator:
             if not args:
                 raise ExportError(f"{func}() needs a relation type")
             rtype_node = args.pop(0)
-            rtype = rtype_node.value if isinstance(rtype_node, Str) else getattr(rtype_node, "name", None)
+            rtype = rtype_node.value if isinstance(rtype_node, syntax.Str) else getattr(rtype_node, "name", None)
             if not isinstance(rtype, str):
                 raise ExportError(f"{func}(): the relation type must be a name or a string")
         else:
@@ -228,7 +214,7 @@ class _Translator:
             rtype = predicates.get(func, func)
         types = []
         for arg in args:
-            if not isinstance(arg, Name):
+            if not isinstance(arg, syntax.Name):
                 raise ExportError(f"{func}(): entity types must be names, as in holds(worker, panel)")
             types.append(arg.name)
         key = _key("count" if func == "count" else rtype, rtype, *types) if func == "count" else _key(rtype, *types)
