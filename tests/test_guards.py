@@ -27,19 +27,10 @@ from executive.commands.guards import add_parser, check_main
 from executive.units import DIMENSIONLESS, LENGTH, Dim, UnitError, format_quantity, parse_unit
 from executive.world import RelationKind, SemanticGraph
 from skills import registry as skill_registry
+from tests.demo_builder import VARIABLES
 
 PANEL_SCHEMA = GuardSchema(
-    variables={
-        "worker_robot_distance": "m",
-        "robot_speed": "m/s",
-        "worker_speed": "m/s",
-        "approach_speed": "m/s",
-        "stopping_time": "s",
-        "stopping_distance": "m",
-        "nails_on_held_panel": "count",
-        "panel_pose_error": "m",
-        "slot": "count",
-    },
+    variables={**VARIABLES, "worker_speed": "m/s", "panel_pose_error": "m", "slot": "count"},  # the demo's and 3 more
     entity_types={"worker", "robot", "panel", "nail_gun", "nail", "table", "wall", "floor"},
     relation_types={
         "contact": RelationKind.SPATIAL,
