@@ -16,18 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from executive.picture import (
-    CHAR_W,
-    FONT,
-    FONT_SIZE,
-    Rendered,
-    box_size,
-    dot_quote,
-    draw_box,
-    legend,
-    new_figure,
-    write_picture,
-)
+from executive import picture
+from executive.picture import CHAR_W, FONT, FONT_SIZE
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -130,7 +120,7 @@ def _esec_layout(model: ESECModel, per_row: int | None = None) -> tuple[dict[str
         body = relation_summary(rels) or ["(only the common relations)"]
         box = _StateBox(sid, title, body, bool(model.robot_transitions_from(sid)), sid == model.initial,
                         sid == model.final)
-        box.w, box.h = box_size([title, *body])
+        box.w, box.h = picture.box_size([title, *body])
         boxes[sid] = box
     n_layers = len(layers)
     if per_row is None:
@@ -178,17 +168,18 @@ def esec_dot(model: ESECModel, guards: GuardSet | None = None) -> str:
         caption += "\nin every state: " + ", ".join(common)
     lines = ["digraph esec {",
              f'  graph [layout=neato, splines=true, overlap=true, fontname="Helvetica", fontsize=12, '
-             f"label={dot_quote(caption)}, labelloc=t];",
+             f"label={picture.dot_quote(caption)}, labelloc=t];",
              '  node [shape=box, style="rounded,filled", fontname="Helvetica", fontsize=9];',
              '  edge [fontname="Helvetica", fontsize=9];']
     for box in boxes.values():
-        label = dot_quote(box.title)[1:-1] + "\\n" + "".join(dot_quote(b)[1:-1] + "\\l" for b in box.body)
+        label = (picture.dot_quote(box.title)[1:-1] + "\\n"
+                 + "".join(picture.dot_quote(b)[1:-1] + "\\l" for b in box.body))
         fill = "#d4e6f7" if box.robot else "#f5f5f5"
         pen = 2.4 if box.initial or box.final else 1.0
         lines.append(f'  "{box.id}" [label="{label}", pos="{box.x:.2f},{height - box.y:.2f}!", '
                      f'fillcolor="{fill}", penwidth={pen}];')
     for t in model.transitions:
-        text = dot_quote(_transition_label(model, t, guards))
+        text = picture.dot_quote(_transition_label(model, t, guards))
         if t.is_robot:
             lines.append(f'  "{t.source}" -> "{t.target}" [label={text}, color="{ROBOT_COLOUR}", '
                          f'fontcolor="{ROBOT_COLOUR}", penwidth=2.6];')
@@ -204,7 +195,7 @@ def _esec_figure(model: ESECModel, guards: GuardSet | None) -> Figure:
 
     boxes, common, width, height = _esec_layout(model)
     foot = 0.35 + 0.2 * len(textwrap.wrap(", ".join(common), int(max(width - 1, 4) / CHAR_W))) if common else 0.3
-    fig, ax = new_figure(max(width, 7.0), height + foot + 0.3)
+    fig, ax = picture.new_figure(max(width, 7.0), height + foot + 0.3)
     ax.text(0.4, 0.45, f"ESEC model {model.name}  (task {model.task}):  {len(model.states)} states, "
             f"{len(model.transitions)} transitions, {len(model.robot_transitions)} by the robot",
             fontsize=12, fontweight="bold", va="center", family=FONT)
@@ -238,11 +229,12 @@ def _esec_figure(model: ESECModel, guards: GuardSet | None) -> Figure:
                 fontweight="bold" if robot else "normal", color=ROBOT_COLOUR if robot else "#555555", zorder=4,
                 bbox={"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none", "alpha": 0.85})
     for box in boxes.values():
-        draw_box(ax, box.x, box.y, box.w, box.h, box.title, box.body, "#d4e6f7" if box.robot else "#f5f5f5",
-                  lw=2.4 if box.initial or box.final else 1.0)
+        picture.draw_box(ax, box.x, box.y, box.w, box.h, box.title, box.body,
+                         "#d4e6f7" if box.robot else "#f5f5f5", lw=2.4 if box.initial or box.final else 1.0)
     y = height + 0.15
-    legend(ax, 0.4, y, [("state where the robot acts", "#d4e6f7"), ("state where another agent acts", "#f5f5f5")],
-            "states:")
+    picture.legend(ax, 0.4, y,
+                   [("state where the robot acts", "#d4e6f7"), ("state where another agent acts", "#f5f5f5")],
+                   "states:")
     ax.plot([width * 0.62, width * 0.62 + 0.4], [y, y], color=ROBOT_COLOUR, lw=2.6)
     ax.text(width * 0.62 + 0.5, y, "robot behaviour", va="center", fontsize=FONT_SIZE - 0.5, family=FONT)
     ax.plot([width * 0.62 + 1.9, width * 0.62 + 2.3], [y, y], color=WORKER_COLOUR, lw=1.2, linestyle=(0, (4, 2)))
@@ -255,7 +247,7 @@ def _esec_figure(model: ESECModel, guards: GuardSet | None) -> Figure:
 
 
 def render_esec(model: ESECModel, path: str | Path, *, guards: GuardSet | None = None,
-                renderer: str = "auto") -> Rendered:
+                renderer: str = "auto") -> picture.Rendered:
     """Draw an ESEC model's state graph to ``path`` (.png, .svg or .dot)."""
-    return write_picture(path, lambda: esec_dot(model, guards), lambda: _esec_figure(model, guards), renderer)
+    return picture.write_picture(path, lambda: esec_dot(model, guards), lambda: _esec_figure(model, guards), renderer)
 
