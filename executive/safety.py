@@ -15,6 +15,7 @@ the run log and a demonstration's recording keep them.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 from executive.guards import GuardContext, GuardSet
@@ -23,6 +24,7 @@ from skills.skill import MOVING_PARTS, SkillStatus
 OnEvent = Callable[[str, str, str], None]
 
 
+@dataclass
 class SafetyLayer:
     """Motion guards of ``guards`` evaluated at most every ``period`` s of the robot's clock on ``context()``.
 
@@ -35,17 +37,16 @@ class SafetyLayer:
         on_event: Told of every hold and resume.
     """
 
-    def __init__(self, guards: GuardSet, context: Callable[[], GuardContext], clock: Callable[[], float], *,
-                 period: float = 1.0 / 30.0, resume_after: float = 0.5, on_event: OnEvent | None = None) -> None:
-        self.guards = guards
-        self.context = context
-        self.clock = clock
-        self.period = period
-        self.resume_after = resume_after
-        self.on_event = on_event
-        self.holds = 0
-        self._next = float("-inf")
-        self._failing: dict[frozenset[str], str] = {}
+    guards: GuardSet
+    context: Callable[[], GuardContext]
+    clock: Callable[[], float]
+    period: float = field(default=1.0 / 30.0, kw_only=True)
+    resume_after: float = field(default=0.5, kw_only=True)
+    on_event: OnEvent | None = field(default=None, kw_only=True)
+    holds: int = field(default=0, init=False)
+    """How many times a skill was held."""
+    _next: float = field(default=float("-inf"), init=False)
+    _failing: dict[frozenset[str], str] = field(default_factory=dict, init=False)
 
     def failing(self, moves: frozenset[str]) -> str:
         """Why a skill moving ``moves`` may not move now ("" when it may): the false motion guards, explained."""

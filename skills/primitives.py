@@ -37,6 +37,18 @@ class MotionSkill(Skill):
         """The group's target positions and a label for messages."""
         raise NotImplementedError
 
+    def _named(self, goal: dict[str, Any], key: str, known: Mapping[str, Any], lookup: Any,
+               label: str) -> tuple[np.ndarray, str]:
+        """The target named by goal (or parameter) ``key``, looked up in the model; a missing or unknown name is a
+        SkillError listing the known ones."""
+        name = goal.get(key, self.params[key])
+        if name is None:
+            raise SkillError(f"skill {self.name!r}: goal needs {key!r}; known: {sorted(known)}")
+        try:
+            return np.asarray(lookup(str(name)), float), f"{label} {name!r}"
+        except KeyError as exc:
+            raise SkillError(f"skill {self.name!r}: {exc.args[0]}") from exc
+
     def _on_start(self, goal: dict[str, Any]) -> None:
         assert self.robot is not None
         idx = self._group_indices()
@@ -122,13 +134,8 @@ class ArmToConfiguration(MotionSkill):
     parameters = {**MotionSkill.parameters, "configuration": None}
 
     def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
-        name = goal.get("configuration", self.params["configuration"])
-        if name is None:
-            raise SkillError(f"skill {self.name!r}: goal needs 'configuration'; known: {sorted(self.model.configurations)}")
-        try:
-            return self.model.configuration(str(name)), f"arm configuration {name!r}"
-        except KeyError as exc:
-            raise SkillError(f"skill {self.name!r}: {exc.args[0]}") from exc
+        return self._named(goal, "configuration", self.model.configurations, self.model.configuration,
+                           "arm configuration")
 
 
 class ArmToPose(MotionSkill):
@@ -162,13 +169,7 @@ class ChassisToLocation(MotionSkill):
     parameters = {**MotionSkill.parameters, "location": None}
 
     def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
-        name = goal.get("location", self.params["location"])
-        if name is None:
-            raise SkillError(f"skill {self.name!r}: goal needs 'location'; known: {sorted(self.model.locations)}")
-        try:
-            return np.asarray(self.model.location(str(name)), float), f"location {name!r}"
-        except KeyError as exc:
-            raise SkillError(f"skill {self.name!r}: {exc.args[0]}") from exc
+        return self._named(goal, "location", self.model.locations, self.model.location, "location")
 
 
 class ChassisToPose(MotionSkill):
@@ -186,53 +187,51 @@ class ChassisToPose(MotionSkill):
         return pose, f"base pose {np.round(pose, 3).tolist()}"
 
 
-class Attach(Skill):
+class _SuctionSkill(Skill):
+    """Switches the vacuum on (``holding``) or off, and waits at most ``timeout`` s until the cup reports holding
+    something, or nothing."""
+
+    parameters = {"timeout": 0.5}
+    moves = frozenset({"tool"})
+    holding: ClassVar[bool]
+
+    def _on_start(self, goal: dict[str, Any]) -> None:
+        assert self.robot is not None
+        self._t0 = self.robot.time()
+        if self.holding:
+            self.robot.suction_on()
+            self.feedback_message = "suction on, waiting for vacuum"
+        else:
+            self.robot.suction_off()
+            self.feedback_message = "suction off"
+
+    def _on_step(self) -> SkillStatus:
+        assert self.robot is not None
+        timeout = self.params["timeout"]
+        if self.robot.suction_holding() is self.holding:
+            self.feedback_message = "holding" if self.holding else "released"
+            return SkillStatus.SUCCESS
+        if self.robot.time() - self._t0 <= timeout:
+            return SkillStatus.RUNNING
+        if self.holding:
+            self.robot.suction_off()
+            self.feedback_message = f"nothing at the cup: no vacuum after {timeout:.2f} s (suction switched off)"
+        else:
+            self.feedback_message = f"still holding {timeout:.2f} s after suction off"
+        return SkillStatus.FAILURE
+
+
+class Attach(_SuctionSkill):
     """Switch the vacuum on; SUCCESS once the cup holds something, FAILURE if nothing is at the cup."""
 
     name = "attach"
     description = "switch the suction on and wait until it holds (fails if nothing is at the cup)"
-    moves = frozenset({"tool"})
-    parameters = {"timeout": 0.5}
-
-    def _on_start(self, goal: dict[str, Any]) -> None:
-        assert self.robot is not None
-        self._t0 = self.robot.time()
-        self.robot.suction_on()
-        self.feedback_message = "suction on, waiting for vacuum"
-
-    def _on_step(self) -> SkillStatus:
-        assert self.robot is not None
-        if self.robot.suction_holding():
-            self.feedback_message = "holding"
-            return SkillStatus.SUCCESS
-        if self.robot.time() - self._t0 > self.params["timeout"]:
-            self.robot.suction_off()
-            self.feedback_message = (f"nothing at the cup: no vacuum after {self.params['timeout']:.2f} s "
-                                     f"(suction switched off)")
-            return SkillStatus.FAILURE
-        return SkillStatus.RUNNING
+    holding = True
 
 
-class Detach(Skill):
+class Detach(_SuctionSkill):
     """Switch the vacuum off; SUCCESS once the cup no longer holds anything."""
 
     name = "detach"
     description = "switch the suction off and wait until nothing is held"
-    moves = frozenset({"tool"})
-    parameters = {"timeout": 0.5}
-
-    def _on_start(self, goal: dict[str, Any]) -> None:
-        assert self.robot is not None
-        self._t0 = self.robot.time()
-        self.robot.suction_off()
-        self.feedback_message = "suction off"
-
-    def _on_step(self) -> SkillStatus:
-        assert self.robot is not None
-        if not self.robot.suction_holding():
-            self.feedback_message = "released"
-            return SkillStatus.SUCCESS
-        if self.robot.time() - self._t0 > self.params["timeout"]:
-            self.feedback_message = f"still holding {self.params['timeout']:.2f} s after suction off"
-            return SkillStatus.FAILURE
-        return SkillStatus.RUNNING
+    holding = False

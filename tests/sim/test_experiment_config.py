@@ -96,14 +96,6 @@ def test_strategy_path_is_relative_to_the_config_and_part_of_the_hash(tmp_path: 
     ("    seed_start: 100", "    seed_start: 100\n    noise: {false: 0.1}", "evaluations.new.noise.False: expected one of the keys miss, false_contact"),
     ("    seed_start: 100", "    seed_start: 100\n    noise: {miss: 0.05, false_contact: 0.02}", None),
     ("    seed_start: 100", "    seed_start: 100\n    intruder: {for: 3}", "evaluations.new.intruder.during: expected a robot behaviour"),
-    ("    seed_start: 100", "    seed_start: 100\n    faults: [{kind: blackout, during: grasp, for: 1.0}]", None),
-    ("    seed_start: 100", "    seed_start: 100\n    faults: [{kind: quake, during: grasp}]",
-     "c.yaml:14: evaluations.new.faults[0].kind: expected one of suction_loss, blackout, unreachable, found"),
-    ("    seed_start: 100", "    seed_start: 100\n    faults: [{kind: blackout}]",
-     "evaluations.new.faults[0].during: expected a robot behaviour name"),
-    ("    seed_start: 100", "    seed_start: 100\n    faults: [{kind: blackout, during: grasp, for: -1}]",
-     "evaluations.new.faults[0].for: expected a number"),
-    ("    seed_start: 100", "    seed_start: 100\n    faults: blackout", "evaluations.new.faults: expected a list of faults"),
     ("    seed_start: 100", "    seed_start: 100\n    overrides: {walk_sped: 1.0}", "evaluations.new.overrides: expected subject parameters"),
     ("    seed_start: 100", "    seed_start: 100\n    colour: red", "c.yaml:14: evaluations.new.colour: expected one of the keys"),
     ("name: t", "name: t\nguards: nowhere.yaml", "c.yaml:2: guards: expected shipped or none or an existing file"),
@@ -121,6 +113,25 @@ def test_problems_name_file_line_and_field(tmp_path: Path, old: str, new: str, e
         load_config(path)
     assert any(expected in p for p in info.value.problems), info.value.problems
     assert all(p.startswith(str(path)) for p in info.value.problems)
+
+
+@pytest.mark.parametrize("faults, expected", [
+    ("[{kind: blackout, during: grasp, for: 1.0}]", None),
+    ("[{kind: quake, during: grasp}]",
+     "c.yaml:14: evaluations.new.faults[0].kind: expected one of suction_loss, blackout, unreachable, found"),
+    ("[{kind: blackout}]", "evaluations.new.faults[0].during: expected a robot behaviour name"),
+    ("[{kind: blackout, during: grasp, for: -1}]", "evaluations.new.faults[0].for: expected a number"),
+    ("blackout", "evaluations.new.faults: expected a list of faults"),
+])
+def test_fault_problems_name_file_line_and_field(tmp_path: Path, faults: str, expected: str | None) -> None:
+    path = write(tmp_path, GOOD.replace("    seed_start: 100", f"    seed_start: 100\n    faults: {faults}", 1))
+    if expected is None:
+        assert load_config(path).evaluations[1].faults == ({"kind": "blackout", "during": "grasp", "after": 0.5,
+                                                            "seconds": 1.0},)
+        return
+    with pytest.raises(ConfigError) as info:
+        load_config(path)
+    assert any(expected in p for p in info.value.problems), info.value.problems
 
 
 def test_every_problem_is_reported_at_once(tmp_path: Path) -> None:

@@ -11,7 +11,19 @@ from sim.physics import Physics
 from sim.robot import SimRobot
 from skills import registry
 from skills.kinematics import Kinematics, quat_to_matrix
-from skills.skill import SkillError, SkillStatus
+from skills.skill import Skill, SkillError, SkillStatus
+
+
+def _positioning(physics: Physics, model: RobotModel, slot: int, cycles: int) -> tuple[SimRobot, int, Skill]:
+    """The robot holding a panel, ``cycles`` control cycles into ``position`` towards ``slot``."""
+    robot, panel = _holding_at_receiving(physics, model)
+    skill = registry.make("position", model=model)
+    skill.setup(robot)
+    skill.start({"slot": slot})
+    for _ in range(cycles):
+        assert skill.step() is SkillStatus.RUNNING
+        physics.step()
+    return robot, panel, skill
 
 
 def _holding_at_receiving(physics: Physics, model: RobotModel) -> tuple[SimRobot, int]:
@@ -94,13 +106,7 @@ def test_release_then_reposition(physics: Physics, model: RobotModel) -> None:
 
 @pytest.mark.parametrize("stop_after", [150, 900])  # during the arm motion / during the chassis motion
 def test_stop_mid_motion_comes_to_rest_within_limits(physics: Physics, model: RobotModel, stop_after: int) -> None:
-    robot, panel = _holding_at_receiving(physics, model)
-    skill = registry.make("position", model=model)
-    skill.setup(robot)
-    skill.start({"slot": 3})
-    for _ in range(stop_after):
-        assert skill.step() is SkillStatus.RUNNING
-        physics.step()
+    robot, panel, skill = _positioning(physics, model, 3, stop_after)
     assert np.max(np.abs(robot.joint_velocities())) > 0.05  # really moving
     skill.stop()
     peak = np.zeros(len(model.joint_names))
@@ -157,13 +163,7 @@ def test_life_cycle_errors(physics: Physics, model: RobotModel) -> None:
 @pytest.mark.parametrize("lose_after", [100, 700])  # during the arm motion / during the chassis motion
 def test_position_that_loses_the_panel_stops_and_fails_saying_so(physics: Physics, model: RobotModel,
                                                                 lose_after: int) -> None:
-    robot, panel = _holding_at_receiving(physics, model)
-    skill = registry.make("position", model=model)
-    skill.setup(robot)
-    skill.start({"slot": 2})
-    for _ in range(lose_after):
-        assert skill.step() is SkillStatus.RUNNING
-        physics.step()
+    robot, _panel, skill = _positioning(physics, model, 2, lose_after)
     robot.suction_off()  # the vacuum fails
     physics.step()
     status = run(skill, physics)
