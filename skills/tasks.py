@@ -68,23 +68,34 @@ class Position(SequenceSkill):
     """Arm to `installation`, then chassis to `installation_{slot}` (goal: slot).
 
     Post-condition: what the cup held at the start it still holds. A grip lost on the way (the vacuum fails, the
-    panel is torn off) brakes the robot and ends in FAILURE saying so; SUCCESS only with the panel at the cup."""
+    panel is torn off) for longer than ``grip_grace`` s brakes the robot and ends in FAILURE saying so (a cup that
+    lets go and grips again at once, as when the worker nails the panel while the robot settles, has not lost it);
+    SUCCESS only with the panel at the cup."""
 
     name = "position"
     description = "carry the panel to a wall slot: arm to installation, chassis to installation_<slot> (goal: slot)"
-    parameters = {"slot": None}
+    parameters = {"slot": None, "grip_grace": 0.1}
     moves = frozenset({"arm", "chassis"})
 
     def _on_start(self, goal: dict[str, Any]) -> None:
         assert self.robot is not None
         self._carrying = self.robot.suction_holding()
+        self._lost_since: float | None = None
         super()._on_start(goal)
 
     def _on_step(self) -> SkillStatus:
         assert self.robot is not None
         if self._carrying and not self.robot.suction_holding():
+            now = self.robot.time()
+            self._lost_since = now if self._lost_since is None else self._lost_since
+            if now - self._lost_since >= self.params["grip_grace"]:
+                return self._abort("lost the panel: the cup no longer holds it")
+        else:
+            self._lost_since = None
+        status = super()._on_step()
+        if status is SkillStatus.SUCCESS and self._carrying and not self.robot.suction_holding():
             return self._abort("lost the panel: the cup no longer holds it")
-        return super()._on_step()
+        return status
 
     def _children(self, goal: dict[str, Any]) -> list[tuple[Skill, dict[str, Any]]]:
         slot = goal.get("slot", self.params["slot"])

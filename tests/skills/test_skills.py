@@ -211,3 +211,20 @@ def test_reposition_that_cannot_reach_fails_naming_the_joint(physics: Physics, m
                                          ("chassis_to_pose", {"chassis"})])
 def test_every_skill_declares_what_it_moves(name: str, parts: set[str]) -> None:
     assert registry.moves(name) == parts
+
+
+def test_position_that_regrips_at_once_has_not_lost_the_panel(physics: Physics, model: RobotModel,
+                                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    robot, panel, skill = _positioning(physics, model, 1, 300)
+    real = type(robot).suction_holding
+    glitch = {"left": 5}  # the cup reports nothing for 5 control cycles (< grip_grace), then holds again
+
+    def holding(self: SimRobot) -> bool:
+        if glitch["left"] > 0:
+            glitch["left"] -= 1
+            return False
+        return real(self)
+
+    monkeypatch.setattr(type(robot), "suction_holding", holding)
+    assert run(skill, physics) is SkillStatus.SUCCESS, skill.feedback_message
+    assert robot.held_body == panel
