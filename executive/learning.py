@@ -25,9 +25,11 @@ Several recordings of the same task (same entities and relation types) are learn
 from __future__ import annotations
 
 import bisect
-from collections.abc import Iterable, Sequence
+import re
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 from executive.esec import ESECModel, Policy, Provenance, SkillCall, State, Transition
 from executive.recording import BehaviourCall, Frame, Recording, read_recording
@@ -167,16 +169,22 @@ def learn_model(
     index: dict[tuple[str, str, tuple[tuple[str, str], ...]], int] = {}
     initial = final = ""
     finals: list[str] = []
+    lasts: list[str] = []
     for rec in recs:
         path = _state_path(rec, flicker_window, nodes, report)
         if not initial:
             initial = path[0][1].id
-        finals.append(path[-1][1].id)
+        lasts.append(path[-1][1].id)
+        if completed(rec) is not False:
+            finals.append(path[-1][1].id)
         steps = _add_transitions(rec, path, transitions, index, report)
         last = ""
         for (_, node), behaviour in zip(path, steps + [None]):
             node.after.add(last)
             last = behaviour or last
+    if not finals:  # no recording says it completed the task: their last states are all there is
+        report.warnings.append("no recording completed the task; the last state of each is taken as final")
+        finals = lasts
     final = finals[0]
     first = recs[0]
     states = {n.id: State(n.id, n.graph, n.parent, n.seen[0], tuple(n.seen), frozenset(n.after))
@@ -223,6 +231,55 @@ def _state_path(rec: Recording, window: float, nodes: dict[object, _StateNode],
     return path
 
 
+def completed(rec: Recording) -> bool | None:
+    """Whether the recording's outcome record says the task was completed (None: it has none). The last state of
+    a demonstration that failed is not a final state of the task."""
+    outcomes = [r for r in rec.others if r.get("kind") == "outcome"]
+    return bool(outcomes[-1].get("success")) if outcomes else None
+
+
+_INDEXED = re.compile(r"^(\w+?)_(\d+)$")
+
+
+def place_variables(rec: Recording) -> frozenset[str]:
+    """The monitored variables that index places: those a skill takes as a goal parameter (``slot`` of
+    ``position``: the registered skills' parameters, and those the recording's calls use)."""
+    names = {k for call in rec.behaviours for k in call.params}
+    try:
+        from skills import registry
+
+        for skill in registry.available():
+            names.update(registry.SkillRegistry().get(skill).parameters)
+    except Exception:  # noqa: BLE001 - no skills installed: the recording's own parameter names
+        pass
+    return frozenset(names) & frozenset(rec.header.variables)
+
+
+def _variables_at(rec: Recording, frame_times: list[float], t: float) -> Mapping[str, Any]:
+    i = bisect.bisect_right(frame_times, t) - 1
+    return rec.frames[max(0, i)].variables if rec.frames else {}
+
+
+def generalise_params(params: Mapping[str, Any], variables: Mapping[str, Any],
+                      places: Iterable[str]) -> dict[str, Any]:
+    """A call's parameters with every place named after a place index re-bound to that index: ``installation_0``
+    when the monitored variable ``slot`` was 0 becomes ``installation_{slot}`` (the place of the current slot,
+    filled in when the call starts: :meth:`executive.leaves.SkillLeaf`), so a demonstration whose operator drove
+    to ``installation_0`` drives to the next free slot for the next panel. Only variables that index places
+    (:func:`place_variables`) are used; a value that two of them could explain is kept as it is."""
+    out = dict(params)
+    for key, value in params.items():
+        m = _INDEXED.match(value) if isinstance(value, str) else None
+        if m is None:
+            continue
+        index = int(m.group(2))
+        matches = [v for v in sorted(places) if isinstance(variables.get(v), (int, float))
+                   and not isinstance(variables.get(v), bool) and variables[v] == index and v != key]
+        if len(matches) == 1:
+            out[key] = f"{m.group(1)}_{{{matches[0]}}}"
+    return out
+
+
 HELD_AT_START = 0.25
 """A call the safety layer held within this many seconds of its start had not moved yet."""
 
@@ -263,6 +320,8 @@ def _add_transitions(rec: Recording, path: list[tuple[float, _StateNode]], trans
     Returns the robot behaviour of each step (None where another agent acted)."""
     source = rec.path
     times = [t for t, _ in path]
+    frame_times = [f.t for f in rec.frames]
+    places = place_variables(rec)
     calls_by_step: dict[int, list[BehaviourCall]] = {}
     for call in held_calls_released(rec, report):
         k = bisect.bisect_right(times, call.t) - 1
@@ -281,7 +340,8 @@ def _add_transitions(rec: Recording, path: list[tuple[float, _StateNode]], trans
     steps: list[str | None] = []
     for k in range(len(path) - 1):
         (t_a, a), (t_next, b) = path[k], path[k + 1]
-        calls = tuple(SkillCall(c.name, dict(c.params)) for c in calls_by_step.get(k, []))
+        calls = tuple(SkillCall(c.name, generalise_params(c.params, _variables_at(rec, frame_times, c.t), places))
+                      for c in calls_by_step.get(k, []))
         steps.append("+".join(c.name for c in calls) or None)
         t_prov = calls_by_step[k][0].t if k in calls_by_step else t_next
         dwell = round(t_prov - t_a, 4)

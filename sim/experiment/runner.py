@@ -266,7 +266,14 @@ class Runner:
         from executive.policy import dump_policy, save_policy
 
         for name, members in self.config.merged.items():
-            paths = [self._paths(m)[0] for m in members if self._paths(m)[0].is_file()]
+            # A demonstration that did not complete the task does not demonstrate it: merged policies learn from
+            # the ones that did (a single-demonstration policy of a failed one is kept: it is counted infeasible).
+            done = [m for m in members if self.results.records.get(f"demo/{m}", {}).get("demo_success")]
+            left_out = [m for m in members if m not in done]
+            if left_out:
+                self.progress.write(f"merged policy {name}: {len(done)} of {len(members)} demonstrations; left out "
+                                    f"(task not completed): {', '.join(left_out)}")
+            paths = [self._paths(m)[0] for m in done if self._paths(m)[0].is_file()]
             if not paths:
                 continue
             policy, _ = learn(paths)

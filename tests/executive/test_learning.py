@@ -233,3 +233,32 @@ def test_a_call_held_before_it_moved_is_learned_from_its_release(tmp_path: Path,
     else:
         assert len(report.warnings) == 1 and warning in report.warnings[0]
         assert report.warnings[0].startswith(f"{rec.path}:{call.line}: behaviour {call.name!r}")
+
+
+@pytest.mark.parametrize("params, variables, expected", [
+    ({"location": "installation_0"}, {"slot": 0, "nails": 0}, {"location": "installation_{slot}"}),
+    ({"location": "installation_2"}, {"slot": 2}, {"location": "installation_{slot}"}),
+    ({"location": "installation_1"}, {"slot": 2}, {"location": "installation_1"}),  # not the slot's place
+    ({"location": "receiving"}, {"slot": 0}, {"location": "receiving"}),
+    ({"slot": 0}, {"slot": 0}, {"slot": 0}),  # named like the variable: filled in by name already
+    ({"location": "installation_0"}, {"slot": 0, "row": 0}, {"location": "installation_0"}),  # two could explain
+])
+def test_places_named_after_a_place_index_are_rebound(params: dict, variables: dict, expected: dict) -> None:
+    from executive.learning import generalise_params
+
+    places = {"slot", "row"} & set(variables)
+    assert generalise_params(params, variables, places) == expected
+
+
+def test_the_last_state_of_a_failed_demonstration_is_not_final(tmp_path: Path) -> None:
+    import dataclasses
+
+    good = read_recording(write_demo(tmp_path / "good.jsonl"))
+    cut = dataclasses.replace(good, path=str(tmp_path / "cut.jsonl"), frames=good.frames[: len(good.frames) // 2],
+                              behaviours=[b for b in good.behaviours if b.t < good.frames[len(good.frames) // 2].t],
+                              others=[{"kind": "outcome", "t": 1.0, "success": False}])
+    whole, _ = learn_model([good])
+    model, report = learn_model([good, cut])
+    assert model.finals == whole.finals
+    alone, report = learn_model([cut])
+    assert len(alone.finals) == 1 and "no recording completed the task" in report.warnings[-1]
