@@ -67,6 +67,8 @@ class EventName(str, enum.Enum):
     """The safety layer held the robot: a motion guard turned false while a skill moved (whoever commanded it)."""
     SAFETY_RESUME = "safety_resume"
     """The safety layer let a held skill go on: its motion guards held again."""
+    SAFETY_ABANDON = "safety_abandon"
+    """The safety layer ended a held skill instead: the robot's sphere changed while it was held."""
 
 
 EVENTS = tuple(event.value for event in EventName)

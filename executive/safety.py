@@ -8,8 +8,12 @@ again for ``resume_after`` seconds it is started again towards the same goal (a 
 restart, as speed and separation monitoring allows). The commander sees the skill RUNNING meanwhile, with a feedback
 message saying it is held and why; stopping a held skill ends it at rest.
 
-Each hold and resume is reported through ``on_event(kind, skill, detail)`` (``safety_hold``, ``safety_resume``):
-the run log and a demonstration's recording keep them.
+Resume only what is still right: when the robot's sphere (the relations touching the robot or what it holds)
+changed while it was held — the worker nailed the held panel, or took it back — the skill is not started again: it
+ends at rest in FAILURE, ``abandoned: changed while held: ...``, and its commander decides afresh.
+
+Each hold, resume and abandon is reported through ``on_event(kind, skill, detail)`` (``safety_hold``,
+``safety_resume``, ``safety_abandon``): the run log and a demonstration's recording keep them.
 """
 
 from __future__ import annotations
@@ -43,6 +47,10 @@ class SafetyLayer:
     period: float = field(default=1.0 / 30.0, kw_only=True)
     resume_after: float = field(default=0.5, kw_only=True)
     on_event: OnEvent | None = field(default=None, kw_only=True)
+    robot: str = field(default="robot", kw_only=True)
+    kinematic: frozenset[str] = field(default=frozenset(), kw_only=True)
+    """The kinematic relation types (held, attached, fixed): the robot's sphere is made of these (empty: every
+    relation), so a worker brushing the held panel does not count as the world moving on."""
     holds: int = field(default=0, init=False)
     """How many times a skill was held."""
     _next: float = field(default=float("-inf"), init=False)
@@ -64,6 +72,13 @@ class SafetyLayer:
                                                  if not self.guards.evaluate(n, ctx))
         return self._failing[moves]
 
+    def sphere(self) -> frozenset[tuple[str, str, str]]:
+        """The robot's sphere now: the (kinematic) relations of the robot and of what it holds, from the layer's
+        context."""
+        relations = [r for r in self.context().graph.relations if not self.kinematic or r[0] in self.kinematic]
+        inside = {self.robot} | {b for _r, a, b in relations if a == self.robot}
+        return frozenset(r for r in relations if r[1] in inside or r[2] in inside)
+
     def watch(self, skill: Any, goal: Mapping[str, Any] | None = None) -> Safeguarded:
         """``skill`` (already started towards ``goal``) under this layer."""
         return Safeguarded(skill, dict(goal or {}), self)
@@ -73,6 +88,10 @@ class SafetyLayer:
             self.holds += 1
         if self.on_event is not None:
             self.on_event(kind, skill, detail)
+
+
+def _change(relation: tuple[str, str, str], before: frozenset[tuple[str, str, str]]) -> str:
+    return f"{'-' if relation in before else '+'}{relation[0]}({relation[1]}, {relation[2]})"
 
 
 class Safeguarded:
@@ -88,6 +107,8 @@ class Safeguarded:
         self._clear_since: float | None = None
         self._stopped = False
         self._why = ""
+        self._sphere: frozenset[tuple[str, str, str]] = frozenset()
+        self._abandoned = ""
 
     @property
     def held(self) -> bool:
@@ -106,7 +127,7 @@ class Safeguarded:
     def feedback_message(self) -> str:
         if self._held:
             return f"held by the safety layer: {self._why}"
-        return str(self.skill.feedback_message)
+        return self._abandoned or str(self.skill.feedback_message)
 
     def step(self) -> Any:
         skill = self.skill
@@ -117,6 +138,7 @@ class Safeguarded:
                 why = self.layer.failing(self.moves)
                 if why:
                     self._held, self._why, self._clear_since = True, why, None
+                    self._sphere = self.layer.sphere()
                     skill.stop()
                     self.layer.event("safety_hold", self.name, why)
             skill.step()
@@ -132,6 +154,16 @@ class Safeguarded:
             self._clear_since = now
         elif now - self._clear_since >= self.layer.resume_after:
             self._held = False
+            changed = sorted(self._sphere ^ self.layer.sphere())
+            if changed:
+                # The world moved on while the robot was held (the worker nailed the held panel, took it back):
+                # going on towards the old goal could be wrong. The skill stays ended, at rest; its commander
+                # decides afresh.
+                self._stopped = True
+                self._abandoned = "abandoned: changed while held: " + ", ".join(
+                    _change(r, self._sphere) for r in changed)
+                self.layer.event("safety_abandon", self.name, self._abandoned)
+                return self.status
             skill.start(self.goal)
             self.layer.event("safety_resume", self.name, "motion guards hold again")
         return self.status

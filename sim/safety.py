@@ -40,4 +40,5 @@ def safety_layer(episode: Episode, guards: GuardSet | str | Path | None = None, 
         return GuardContext(episode.variables(), episode.ground_truth(), types)
 
     clock: Callable[[], float] = lambda: episode.time  # noqa: E731
-    return SafetyLayer(guards, context, clock, on_event=on_event)
+    kinematic = frozenset(k for k, kind in episode.vocabulary.relation_kinds.items() if kind.value == "kinematic")
+    return SafetyLayer(guards, context, clock, on_event=on_event, kinematic=kinematic)

@@ -138,3 +138,22 @@ def test_a_guard_that_cannot_be_known_holds(world: Any) -> None:
     handle = layer.watch(skill)
     cycle(handle, clock)
     assert handle.held
+
+
+def test_a_held_skill_whose_world_changed_is_abandoned_not_resumed(world: Any) -> None:
+    from executive.world import SemanticGraph
+
+    clock, layer, events = world
+    relations = {("attached", "robot", "panel_0")}
+    layer.context = lambda: GuardContext({"worker_robot_distance": clock.distance}, SemanticGraph.of(relations))
+    skill = FakeSkill(frozenset({"arm", "chassis"}))
+    skill.start({"slot": 0})
+    handle = layer.watch(skill, {"slot": 0})
+    clock.distance = 0.5
+    cycle(handle, clock, 10)
+    assert handle.held
+    relations.add(("fixed", "nail_0", "panel_0"))  # the worker nailed the held panel meanwhile
+    clock.distance = 3.0
+    assert cycle(handle, clock, 20) is SkillStatus.FAILURE
+    assert handle.feedback_message == "abandoned: changed while held: +fixed(nail_0, panel_0)"
+    assert [e[0] for e in events] == ["safety_hold", "safety_abandon"] and len(skill.starts) == 1
