@@ -63,7 +63,7 @@ def main() -> None:
     for i in range(args.episodes):
         subject = Subject.draw(i, seed=100 + i)
         episode.reset(subject, seed=100 + i)
-        compiled.maker.reset()
+        compiled.reset()
         world = SimWorld(episode, compiled.maker.observability)
         world.perceive = timer.wrap("perception", world.perceive)  # type: ignore[method-assign]
         world.step = timer.wrap("physics+worker", world.step)  # type: ignore[method-assign]

@@ -37,6 +37,7 @@ from executive.leaves import Decide, Decided, Perceive, SkillLeaf, TaskDone, Wai
 from executive.matching import DecisionMaker
 from executive.observability import Observability
 from executive.policy import guard_schema
+from executive.smoothing import RelationSmoother
 
 __all__ = [
     "Activity",  # re-exported from executive.context
@@ -83,6 +84,13 @@ class CompiledPolicy:
     guards: GuardSet | None
     branches: dict[str, Sequence[Transition]]
     """Behaviour -> the learned transitions it came from."""
+    smoother: RelationSmoother | None = None
+
+    def reset(self) -> None:
+        """Forget the last run (matching history, smoothing): before the next episode."""
+        self.maker.reset()
+        if self.smoother is not None:
+            self.smoother.reset()
 
 
 def releasing_behaviours(model: ESECModel) -> frozenset[str]:
@@ -121,7 +129,8 @@ def behaviour_moves(calls: Iterable[SkillCall],
 
 def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Observability | None = None, *,
                  robot_model: str = "mobile_manipulator", resume_delay: float = 0.5,
-                 moves: Callable[[str], frozenset[str]] = _registered_moves) -> CompiledPolicy:
+                 moves: Callable[[str], frozenset[str]] = _registered_moves,
+                 smoothing: float = 0.0) -> CompiledPolicy:
     """Policy + guards (+ which relations the robot perceives) -> a py_trees tree (see the module doc).
 
     With a guard file, every behaviour whose skills move the chassis or the arm (``moves``: skill name -> parts,
@@ -129,7 +138,8 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
     ``attach.motion`` or by name; else :class:`UnguardedMotionError`. ``guards=None`` compiles an unguarded tree
     (``--no-guards``: the caller says so loudly).
 
-    ``resume_delay``: seconds a halted behaviour's guards must hold again before it resumes."""
+    ``resume_delay``: seconds a halted behaviour's guards must hold again before it resumes. ``smoothing``: the
+    flicker window of observations (:mod:`executive.smoothing`; use the one the policy was learned with)."""
     observability = observability or Observability.everything(model.vocabulary.relation_kinds)
     if guards is not None:
         guards.check(guard_schema(model))
@@ -162,9 +172,10 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
                                           only_for, resume_delay))
     children.append(wait_fallback(context))
     act = py_trees.composites.Selector("act", memory=False, children=children)
+    smoother = RelationSmoother(smoothing) if smoothing > 0 else None
     root = py_trees.composites.Sequence(
         "wrc executive", memory=False,
-        children=[Perceive(context, robot=model.robot, releasing=releasing_behaviours(model)), Decide(context, maker),
-                  act],
+        children=[Perceive(context, robot=model.robot, releasing=releasing_behaviours(model), smoother=smoother),
+                  Decide(context, maker), act],
     )
-    return CompiledPolicy(root, context, maker, model, guards, branches)
+    return CompiledPolicy(root, context, maker, model, guards, branches, smoother)

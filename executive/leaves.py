@@ -18,6 +18,7 @@ put them together and the compile step are :mod:`executive.compiler`.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -27,20 +28,24 @@ from py_trees.common import Status
 from executive.context import Activity, ExecutiveContext
 from executive.esec import SkillCall
 from executive.matching import WAIT, DecisionMaker, Observation
+from executive.smoothing import RelationSmoother
 
 
 class Perceive(py_trees.behaviour.Behaviour):
     """Takes the robot's current observation and monitored variables into the context, and watches for a lost
     grip: an ``attached`` relation of the robot that vanishes while no behaviour that lets go (``releasing``: those
     whose learned change removes such a relation) owns the robot is a fault (event ``fault``): the active behaviour
-    is stopped and the decision goes on from what is observed."""
+    is stopped and the decision goes on from what is observed. With a ``smoother``
+    (:class:`~executive.smoothing.RelationSmoother`) the context gets the smoothed observation; the lost grip is
+    watched on the raw one (the force sensor does not flicker)."""
 
     def __init__(self, context: ExecutiveContext, name: str = "perceive", *, robot: str = "robot",
-                 releasing: frozenset[str] = frozenset()) -> None:
+                 releasing: frozenset[str] = frozenset(), smoother: RelationSmoother | None = None) -> None:
         super().__init__(name)
         self.context = context
         self.robot = robot
         self.releasing = releasing
+        self.smoother = smoother
         self._source: Callable[[], tuple[Observation, Mapping[str, Any]]] | None = None
         self._held: frozenset[str] = frozenset()
 
@@ -52,13 +57,14 @@ class Perceive(py_trees.behaviour.Behaviour):
             self.feedback_message = "no perception connected (setup(perceive=...))"
             return Status.FAILURE
         ctx = self.context
-        ctx.observation, ctx.variables = self._source()
-        held = frozenset(b for r, a, b in ctx.observation.graph.relations if a == self.robot and r == "attached")
+        raw, ctx.variables = self._source()
+        held = frozenset(b for r, a, b in raw.graph.relations if a == self.robot and r == "attached")
         for lost in sorted(self._held - held):
             if ctx.active not in self.releasing:
                 ctx.fault = f"lost grip: attached({self.robot}, {lost}) vanished without a release"
                 ctx.event("fault", ctx.active, ctx.fault)
         self._held = held
+        ctx.observation = self.smoother(raw) if self.smoother is not None else raw
         self.feedback_message = f"{len(ctx.observation.graph.entities)} entities in view"
         return Status.SUCCESS
 
@@ -121,6 +127,16 @@ class Decided(py_trees.behaviour.Behaviour):
 
 
 
+_PLACE_INDEX = re.compile(r"\{(\w+)\}")
+
+
+def _index(variables: Mapping[str, Any], name: str, value: str) -> str:
+    if name not in variables:
+        raise ValueError(f"parameter {value!r} names monitored variable {name!r}, which is not monitored; "
+                         f"known: {', '.join(sorted(variables))}")
+    return str(int(variables[name]))
+
+
 class SkillLeaf(py_trees.behaviour.Behaviour):
     """Runs a learned behaviour's skill calls in order on the robot: starts in ``initialise``, polls in
     ``update`` (the skill itself is stepped every control cycle by the driver), halts safely in ``terminate``.
@@ -165,10 +181,15 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
             self._skills.append(skill)
 
     def _goal(self, call: SkillCall) -> dict[str, Any]:
+        """The call's goal now: a parameter named like a monitored variable takes its value; a place learned as
+        ``name_{variable}`` (``executive.learning.generalise_params``) is filled in with the variable's value."""
         goal = dict(call.params)
-        for key in goal:
-            if key in self.context.variables:
-                goal[key] = self.context.variables[key]
+        variables = self.context.variables
+        for key, value in goal.items():
+            if key in variables:
+                goal[key] = variables[key]
+            elif isinstance(value, str) and "{" in value:
+                goal[key] = _PLACE_INDEX.sub(lambda m: _index(variables, m.group(1), value), value)
         return goal
 
     def initialise(self) -> None:
@@ -188,8 +209,8 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
             return Status.RUNNING
         call = self.calls[self._index]
         skill = self._skills[self._index]
-        goal = self._goal(call)
         try:
+            goal = self._goal(call)
             skill.start(goal)
         except Exception as err:  # noqa: BLE001 - a bad goal or an unreachable pose: the skill says why
             return self._end(Status.FAILURE, f"{call.name}: {err}")

@@ -18,6 +18,7 @@ from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default, shipped_policy
 from executive.esec import ESECModel
 from executive.guards import load_guards
+from executive.learning import DEFAULT_FLICKER_WINDOW
 from executive.matching import Observation
 from executive.observability import Observability, load_observability
 from executive.policy import load_policy
@@ -124,7 +125,8 @@ def compile_model(esec: ESECModel, policy: str | Path, guards: str | Path | None
     observability = (load_observability(perception) if perception
                      else Observability.everything(list(esec.vocabulary.relation_kinds)))
     guard_set = load_guards(guards) if guards else None
-    return compile_tree(esec, guard_set, observability)
+    # Observations are smoothed with the window the demonstrations were smoothed with when learning.
+    return compile_tree(esec, guard_set, observability, smoothing=DEFAULT_FLICKER_WINDOW)
 
 
 class IdleStop:
@@ -179,7 +181,7 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
         ep.reset(subject, seed=seed)
         ep.faults = FaultInjector.of(faults)
         world = SimWorld(ep, compiled.maker.observability, camera_hz=camera_hz)
-        compiled.maker.reset()
+        compiled.reset()
         log = RunLogWriter(log_path, sink=log_sink, task=task, panels=ep.task.panels, subject=subject.index,
                            seed=seed, strategy=subject.strategy, tick_hz=tick_hz, **log_header)
         hooks = [h for h in (on_tick, IdleStop(idle_stop) if idle_stop else None) if h is not None]
