@@ -173,6 +173,12 @@ class ScriptedOperator:
         return f"operator: next {self.phase} (panel {self.panel})"
 
 
+def _read_lines(stream: TextIO, lines: queue.Queue[str | None]) -> None:
+    for line in stream:
+        lines.put(line.strip().lower())
+    lines.put(None)
+
+
 class InteractiveOperator:
     """Skill calls typed on stdin, one per line: g, p, r, b; q quits. Works with piped input and over ssh."""
 
@@ -186,12 +192,9 @@ class InteractiveOperator:
         self.out = out or sys.stdout
         self._lines: queue.Queue[str | None] = queue.Queue()
         source = stream or sys.stdin
-        threading.Thread(target=self._read, args=(source,), daemon=True).start()
-
-    def _read(self, stream: TextIO) -> None:
-        for line in stream:
-            self._lines.put(line.strip().lower())
-        self._lines.put(None)
+        # The reader thread holds only the stream and the queue, never the operator: a thread still blocked on a
+        # terminal at exit then keeps no skill (and no Ruckig instance of the bindings) alive past the session.
+        threading.Thread(target=_read_lines, args=(source, self._lines), daemon=True).start()
 
     def tick(self, graph: SemanticGraph) -> None:
         """Take the keys typed since the last tick."""

@@ -33,6 +33,11 @@ def open_writer(path: str | os.PathLike[str], episode: Episode, **extra: Any) ->
                                            "perception_hz": episode.task.perception_hz}, **extra)
 
 
+def _interrupted(episode: Episode, by: str) -> Outcome:
+    """The outcome of a session someone ended: what the episode says so far (panels, safety), and who ended it."""
+    return Outcome(False, Reason.INTERRUPTED, round(episode.time, 6), {**episode.outcome().details, "by": by})
+
+
 def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: Callable[..., Operator], *,
                    observe: bool = True, realtime: bool = False, status: TextIO | None = None,
                    max_time: float | None = None) -> Outcome:
@@ -84,11 +89,11 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
                 if ahead > 0:
                     wallclock.sleep(ahead)
         if getattr(operator, "quit", False):
-            outcome = Outcome(False, Reason.INTERRUPTED, round(episode.time, 6), {"by": "operator"})
+            outcome = _interrupted(episode, "operator")
         else:
             outcome = episode.outcome()
     except KeyboardInterrupt:
-        outcome = Outcome(False, Reason.INTERRUPTED, round(episode.time, 6), {"by": "keyboard"})
+        outcome = _interrupted(episode, "keyboard")
     finally:
         if outcome is not None:
             writer.frame(episode.time, episode.ground_truth().relations, episode.variables())
