@@ -27,6 +27,7 @@ from executive.matching import DecisionMaker, Observation  # noqa: E402
 from executive.runtime import Runtime  # noqa: E402
 from sim.episode import Episode  # noqa: E402
 from sim.run import SimWorld, compile_for, shipped  # noqa: E402
+from sim.safety import safety_layer  # noqa: E402
 from sim.worker import Subject  # noqa: E402
 
 
@@ -97,7 +98,10 @@ def main() -> None:
         seen_starts: list[dict[str, Any]] = []
         early: list[str] = []
 
-        runtime = Runtime(compiled, world, tick_hz=30.0, on_tick=timer.wrap("bench bookkeeping", on_tick))
+        safety = safety_layer(episode, compiled.guards)
+        safety.failing = timer.wrap("safety layer", safety.failing)  # type: ignore[method-assign]
+        runtime = Runtime(compiled, world, tick_hz=30.0, on_tick=timer.wrap("bench bookkeeping", on_tick),
+                          safety=safety)
         runtime.driver.step = timer.wrap("skills", runtime.driver.step)  # type: ignore[method-assign]
         runtime.tick = timer.wrap("tree (all)", runtime.tick)  # type: ignore[method-assign]
         t0 = time.perf_counter()
@@ -118,15 +122,17 @@ def main() -> None:
     print("(wall time below excludes this benchmark's own bookkeeping: the perfect-information decision maker)")
     print(f"{args.episodes} episode(s), {args.panels} panel(s), camera {args.camera or 'task default'}: "
           f"{successes} succeeded; {sim_total:.1f} s simulated in {wall_total:.2f} s ({sim_total / wall_total:.1f}x real time)")
-    executive = graph + timer.total.get("decision", 0.0) + tree_only
+    layer = timer.total.get("safety layer", 0.0)
+    executive = graph + timer.total.get("decision", 0.0) + tree_only + layer
     for key, value in (("sensors (camera render, contacts; sim)", sensors),
                        ("observation graph", graph),
                        ("decision (matching)", timer.total.get("decision", 0.0)),
                        ("tree ticks (guards, leaves, log)", tree_only),
-                       ("skills stepping", timer.total.get("skills", 0.0)),
+                       ("safety layer (motion guards)", layer),
+                       ("skills stepping, without the layer", timer.total.get("skills", 0.0) - layer),
                        ("physics + worker", timer.total.get("physics+worker", 0.0))):
         print(f"  {key:<34} {value:7.3f} s  {100 * value / wall_total:5.1f}%")
-    print(f"  executive (observation graph + decision + tree): {100 * executive / wall_total:.1f}% of wall time "
+    print(f"  executive (observation graph + decision + tree + safety layer): {100 * executive / wall_total:.1f}% of wall time "
           "(target < 10%)")
     if latencies:
         within = sum(1 for x in latencies if x <= tick_period + 1e-9)

@@ -111,6 +111,11 @@ class RunLogWriter:
         self._sink = sink
         self.write({"kind": "runlog", "format": FORMAT, **header})
 
+    @property
+    def active(self) -> bool:
+        """Whether records go anywhere (a file or a sink); a runtime builds no tick record otherwise."""
+        return self._file is not None or self._sink is not None
+
     def write(self, record: Mapping[str, Any]) -> None:
         if self._sink is not None:
             self._sink(record)
@@ -179,6 +184,19 @@ class Runtime:
         self.root.tick_once()
         self.ticks += 1
         ctx = self.compiled.context
+        if self.log.active:
+            self._log_tick(ctx)
+        notify = getattr(self.world, "behaviour_started", None)
+        for event in ctx.events[self._logged_events:]:
+            self.log.write(event)
+            if notify is not None and event["event"] in STARTS:
+                notify(event["behaviour"])
+        self._logged_events = len(ctx.events)
+        if self.on_tick is not None:
+            self.on_tick(self)
+        return self.root.status
+
+    def _log_tick(self, ctx: Any) -> None:
         d = ctx.decision
         obs = ctx.observation
         record: dict[str, Any] = {
@@ -198,15 +216,6 @@ class Runtime:
             "worker": self.world.activity(),
         }
         self.log.write(record)
-        notify = getattr(self.world, "behaviour_started", None)
-        for event in ctx.events[self._logged_events:]:
-            self.log.write(event)
-            if notify is not None and event["event"] in STARTS:
-                notify(event["behaviour"])
-        self._logged_events = len(ctx.events)
-        if self.on_tick is not None:
-            self.on_tick(self)
-        return self.root.status
 
     def _feedback(self) -> str:
         tip = self.root.tip()

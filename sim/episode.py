@@ -121,6 +121,8 @@ class Episode:
         self._cache_step = -1
         self._cache: frozenset[tuple[str, str, str]] = frozenset()
         self._last_vars: dict[str, Any] = {}
+        self._variables: dict[str, Any] = {}
+        self._variables_key: tuple[int, float] | None = None
         self._complete_since: float | None = None
         self._separation: float | None = None
         self._approach = 0.0
@@ -284,8 +286,13 @@ class Episode:
         return nailed[-1] if nailed else None
 
     def variables(self) -> dict[str, Any]:
-        """The monitored variables now."""
-        return self.semantics.variables(self.next_slot(), self.current_panel(), self._approach)
+        """The monitored variables now (computed once per physics step, however many readers ask: the world's
+        monitor, the robot's perception, the safety layer)."""
+        key = (self.physics.steps, self._approach)
+        if self._variables_key != key:
+            self._variables = self.semantics.variables(self.next_slot(), self.current_panel(), self._approach)
+            self._variables_key = key
+        return dict(self._variables)
 
     # -- outcome --------------------------------------------------------------------------------------------------
     def _panels_installed(self) -> list[dict[str, Any]]:
