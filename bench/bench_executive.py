@@ -100,6 +100,9 @@ def main() -> None:
 
         safety = safety_layer(episode, compiled.guards)
         safety.failing = timer.wrap("safety layer", safety.failing)  # type: ignore[method-assign]
+        # What the layer reads (the monitored variables, the true contacts) is the robot's safety sensors: sensor
+        # time, as the camera's is, not the executive's.
+        safety.context = timer.wrap("safety sensors", safety.context)  # type: ignore[method-assign]
         runtime = Runtime(compiled, world, tick_hz=30.0, on_tick=timer.wrap("bench bookkeeping", on_tick),
                           safety=safety)
         runtime.driver.step = timer.wrap("skills", runtime.driver.step)  # type: ignore[method-assign]
@@ -114,7 +117,8 @@ def main() -> None:
         unmatched += len(early)
         del maker
     graph = timer.total.get("observation graph", 0.0)
-    sensors = timer.total.get("perception", 0.0) - graph
+    safety_sensors = timer.total.get("safety sensors", 0.0)
+    sensors = timer.total.get("perception", 0.0) - graph + safety_sensors
     bookkeeping = timer.total.get("bench bookkeeping", 0.0)
     wall_total -= bookkeeping
     tree_only = (timer.total.get("tree (all)", 0.0) - timer.total.get("perception", 0.0)
@@ -122,14 +126,14 @@ def main() -> None:
     print("(wall time below excludes this benchmark's own bookkeeping: the perfect-information decision maker)")
     print(f"{args.episodes} episode(s), {args.panels} panel(s), camera {args.camera or 'task default'}: "
           f"{successes} succeeded; {sim_total:.1f} s simulated in {wall_total:.2f} s ({sim_total / wall_total:.1f}x real time)")
-    layer = timer.total.get("safety layer", 0.0)
+    layer = timer.total.get("safety layer", 0.0) - safety_sensors
     executive = graph + timer.total.get("decision", 0.0) + tree_only + layer
-    for key, value in (("sensors (camera render, contacts; sim)", sensors),
+    for key, value in (("sensors (camera, contacts, safety sensors; sim)", sensors),
                        ("observation graph", graph),
                        ("decision (matching)", timer.total.get("decision", 0.0)),
                        ("tree ticks (guards, leaves, log)", tree_only),
                        ("safety layer (motion guards)", layer),
-                       ("skills stepping, without the layer", timer.total.get("skills", 0.0) - layer),
+                       ("skills stepping, without the layer", timer.total.get("skills", 0.0) - layer - safety_sensors),
                        ("physics + worker", timer.total.get("physics+worker", 0.0))):
         print(f"  {key:<34} {value:7.3f} s  {100 * value / wall_total:5.1f}%")
     print(f"  executive (observation graph + decision + tree + safety layer): {100 * executive / wall_total:.1f}% of wall time "

@@ -465,6 +465,7 @@ class DecisionMaker:
         self._learned_types = {e.id: e.type for e in self.model.vocabulary.entities.values()}
         self._kinds = self.model.vocabulary.relation_kinds
         self._edges = {(t.source, t.target) for t in self.model.transitions}
+        self._effects: dict[str, frozenset[tuple[str, str, str, str]]] = {}
         self._robot_from: dict[str, list[Transition]] = {}
         for t in self.model.robot_transitions:
             self._robot_from.setdefault(t.source, []).append(t)
@@ -600,7 +601,14 @@ class DecisionMaker:
     def _effect(self, t: Transition) -> frozenset[tuple[str, str, str, str]]:
         """What a robot transition changes in the robot's sphere: (+/-, relation, type, type) of the learned
         difference's relations that involve the robot or what it holds or is attached to (before or after), so that
-        what the worker happened to do at the same moment (picking up the gun) is not part of the robot's effect."""
+        what the worker happened to do at the same moment (picking up the gun) is not part of the robot's effect.
+        (A property of the model: computed once per transition.)"""
+        effect = self._effects.get(t.id)
+        if effect is None:
+            effect = self._effects[t.id] = self._compute_effect(t)
+        return effect
+
+    def _compute_effect(self, t: Transition) -> frozenset[tuple[str, str, str, str]]:
         before = self.model.states[t.source].graph.relations
         after = self.model.states[t.target].graph.relations
         robot = self.model.robot

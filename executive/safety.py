@@ -55,6 +55,7 @@ class SafetyLayer:
     """How many times a skill was held."""
     _next: float = field(default=float("-inf"), init=False)
     _failing: dict[frozenset[str], str] = field(default_factory=dict, init=False)
+    _names: dict[frozenset[str], tuple[str, ...]] = field(default_factory=dict, init=False)
 
     def failing(self, moves: frozenset[str]) -> str:
         """Why a skill moving ``moves`` may not move now ("" when it may): the false motion guards, explained."""
@@ -63,7 +64,9 @@ class SafetyLayer:
             self._next = now + self.period
             self._failing = {}
         if moves not in self._failing:
-            names = self.guards.attached(moves=moves & MOVING_PARTS)
+            names = self._names.get(moves)
+            if names is None:
+                names = self._names[moves] = self.guards.attached(moves=moves & MOVING_PARTS)
             if not names:
                 self._failing[moves] = ""
             else:
@@ -71,6 +74,10 @@ class SafetyLayer:
                 self._failing[moves] = "; ".join(str(self.guards.explain(n, ctx)) for n in names
                                                  if not self.guards.evaluate(n, ctx))
         return self._failing[moves]
+
+    def due(self) -> bool:
+        """Whether the guards are evaluated again at the next :meth:`failing` (else its answers stand)."""
+        return self.clock() >= self._next
 
     def sphere(self) -> frozenset[tuple[str, str, str]]:
         """The robot's sphere now: the (kinematic) relations of the robot and of what it holds, from the layer's
@@ -109,6 +116,7 @@ class Safeguarded:
         self._why = ""
         self._sphere: frozenset[tuple[str, str, str]] = frozenset()
         self._abandoned = ""
+        self._first = True
 
     @property
     def held(self) -> bool:
@@ -134,7 +142,8 @@ class Safeguarded:
         if self._stopped or not self.moves & MOVING_PARTS:
             return skill.step()
         if not self._held:
-            if skill.status is not None and skill.status.value == "RUNNING":
+            if skill.status is not None and skill.status.value == "RUNNING" and (self._first or self.layer.due()):
+                self._first = False
                 why = self.layer.failing(self.moves)
                 if why:
                     self._held, self._why, self._clear_since = True, why, None
@@ -146,8 +155,8 @@ class Safeguarded:
         if skill.status is not None and skill.status.value == "RUNNING":
             skill.step()  # braking to rest
             return self.status
-        why = self.layer.failing(self.moves)
         now = self.layer.clock()
+        why = self.layer.failing(self.moves) if self.layer.due() else self._why
         if why:
             self._why, self._clear_since = why, None
         elif self._clear_since is None:

@@ -120,6 +120,7 @@ class Episode:
         self.semantics.invalidate()
         self._cache_step = -1
         self._cache: frozenset[tuple[str, str, str]] = frozenset()
+        self._cache_graph = SemanticGraph.of(())
         self._last_vars: dict[str, Any] = {}
         self._variables: dict[str, Any] = {}
         self._variables_key: tuple[int, float] | None = None
@@ -238,8 +239,9 @@ class Episode:
         """The true semantic graph now (cached per physics step)."""
         if self._cache_step != self.physics.steps:
             self._cache = self.semantics.relations()
+            self._cache_graph = SemanticGraph.of(self._cache)
             self._cache_step = self.physics.steps
-        return SemanticGraph.of(self._cache)
+        return self._cache_graph
 
     def observe(self) -> CameraView:
         """The robot's observation now (camera + force sensor): ``entities`` in view, perceived ``relations``."""
