@@ -117,6 +117,8 @@ class Safeguarded:
         self._sphere: frozenset[tuple[str, str, str]] = frozenset()
         self._abandoned = ""
         self._first = True
+        self._latest = ""
+        """The layer's latest answer for this skill (it evaluates once per period)."""
 
     @property
     def held(self) -> bool:
@@ -146,7 +148,7 @@ class Safeguarded:
                 self._first = False
                 why = self.layer.failing(self.moves)
                 if why:
-                    self._held, self._why, self._clear_since = True, why, None
+                    self._held, self._why, self._latest, self._clear_since = True, why, why, None
                     self._sphere = self.layer.sphere()
                     skill.stop()
                     self.layer.event("safety_hold", self.name, why)
@@ -156,7 +158,9 @@ class Safeguarded:
             skill.step()  # braking to rest
             return self.status
         now = self.layer.clock()
-        why = self.layer.failing(self.moves) if self.layer.due() else self._why
+        if self.layer.due():
+            self._latest = self.layer.failing(self.moves)
+        why = self._latest
         if why:
             self._why, self._clear_since = why, None
         elif self._clear_since is None:

@@ -157,3 +157,18 @@ def test_a_held_skill_whose_world_changed_is_abandoned_not_resumed(world: Any) -
     assert cycle(handle, clock, 20) is SkillStatus.FAILURE
     assert handle.feedback_message == "abandoned: changed while held: +fixed(nail_0, panel_0)"
     assert [e[0] for e in events] == ["safety_hold", "safety_abandon"] and len(skill.starts) == 1
+
+
+def test_a_layer_slower_than_the_control_cycle_still_lets_the_skill_go_on() -> None:
+    clock = Clock()
+    layer = SafetyLayer(parse_guards(GUARDS, "g.yaml", PANEL_SCHEMA),
+                        lambda: GuardContext({"worker_robot_distance": clock.distance}), lambda: clock.t,
+                        period=5 * PERIOD, resume_after=0.1)
+    skill = FakeSkill(frozenset({"arm"}), cycles=50)
+    skill.start({})
+    handle = layer.watch(skill)
+    clock.distance = 0.5
+    cycle(handle, clock, 10)
+    assert handle.held
+    clock.distance = 3.0
+    assert cycle(handle, clock, 300) is SkillStatus.SUCCESS and len(skill.starts) == 2
