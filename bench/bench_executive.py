@@ -23,6 +23,7 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from executive.compiler import behaviour_moves  # noqa: E402
 from executive.matching import DecisionMaker, Observation  # noqa: E402
 from executive.runtime import Runtime  # noqa: E402
 from sim.episode import Episode  # noqa: E402
@@ -80,7 +81,9 @@ def main() -> None:
             decided = oracle.decide(full).behaviour
             ctx = rt.compiled.context
             guards = compiled.guards
-            holds = guards is None or all(guards.evaluate(g, ctx.guard_context()) for g in guards.attached(decided))
+            calls = compiled.branches[decided][0].calls if decided in compiled.branches else ()
+            holds = guards is None or all(guards.evaluate(g, ctx.guard_context())
+                                          for g in guards.attached(decided, moves=behaviour_moves(calls)))
             for b in list(ready_since):
                 if b != decided or not holds:
                     del ready_since[b]
