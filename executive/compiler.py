@@ -38,6 +38,7 @@ from executive.matching import DecisionMaker
 from executive.observability import Observability
 from executive.policy import guard_schema
 from executive.smoothing import RelationSmoother
+from skills.skill import MOVING_PARTS
 
 __all__ = [
     "Activity",  # re-exported from executive.context
@@ -103,33 +104,37 @@ def releasing_behaviours(model: ESECModel) -> frozenset[str]:
     return frozenset(out)
 
 
-MOVING_PARTS = frozenset({"chassis", "arm"})
-"""Parts whose motion can reach a person (``skills.skill.MOVING_PARTS``): their motions need a running guard."""
-
-
 class UnguardedMotionError(ValueError):
     """A behaviour that moves the chassis or the arm would run with no guard checked while it runs."""
 
 
-def _registered_moves(skill: str) -> frozenset[str]:
+def registered_moves() -> Callable[[str], frozenset[str]]:
+    """Skill name -> what it moves (``Skill.moves``), from the skills installed now (one registry read for every
+    lookup); a skill nobody registered may move anything, so it counts as moving the chassis and the arm."""
     from skills import registry
 
-    try:
-        return registry.moves(skill)
-    except registry.UnknownSkillError:
-        return MOVING_PARTS  # a skill nobody declared may move anything: guard it as a motion
+    installed = registry.SkillRegistry()
+
+    def moves(skill: str) -> frozenset[str]:
+        try:
+            return installed.get(skill).moves
+        except registry.UnknownSkillError:
+            return MOVING_PARTS
+
+    return moves
 
 
 def behaviour_moves(calls: Iterable[SkillCall],
-                    moves: Callable[[str], frozenset[str]] = _registered_moves) -> frozenset[str]:
-    """What a behaviour's skill calls move (chassis, arm, tool), from each skill's declaration (``Skill.moves``);
-    a skill that is not registered counts as moving the chassis and the arm."""
-    return frozenset().union(*(moves(c.name) for c in calls))
+                    moves: Callable[[str], frozenset[str]] | None = None) -> frozenset[str]:
+    """What a behaviour's skill calls move (chassis, arm, tool), looked up with ``moves`` (default:
+    :func:`registered_moves`)."""
+    lookup = moves or registered_moves()
+    return frozenset().union(*(lookup(c.name) for c in calls))
 
 
 def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Observability | None = None, *,
                  robot_model: str = "mobile_manipulator", resume_delay: float = 0.5,
-                 moves: Callable[[str], frozenset[str]] = _registered_moves,
+                 moves: Callable[[str], frozenset[str]] | None = None,
                  smoothing: float = 0.0) -> CompiledPolicy:
     """Policy + guards (+ which relations the robot perceives) -> a py_trees tree (see the module doc).
 
@@ -143,6 +148,7 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
     observability = observability or Observability.everything(model.vocabulary.relation_kinds)
     if guards is not None:
         guards.check(guard_schema(model))
+        moves = moves or registered_moves()
     context = ExecutiveContext()
     maker = DecisionMaker(model, observability)
     branches: dict[str, list[Transition]] = {}

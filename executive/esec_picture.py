@@ -11,7 +11,7 @@ Graphviz draws it when installed, matplotlib otherwise (the back-ends: :mod:`exe
 from __future__ import annotations
 
 import textwrap
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -144,14 +144,24 @@ def _esec_layout(model: ESECModel, per_row: int | None = None) -> tuple[dict[str
     return boxes, relation_summary(common), width, y - row_gap + margin
 
 
-def _transition_label(model: ESECModel, transition: Any, guards: GuardSet | None) -> str:
+def _moves(guards: GuardSet | None) -> Callable[[str], frozenset[str]] | None:
+    """What each skill moves (one registry read per picture), when there are guards to label."""
+    if guards is None:
+        return None
+    from executive.compiler import registered_moves
+
+    return registered_moves()
+
+
+def _transition_label(model: ESECModel, transition: Any, guards: GuardSet | None,
+                      moves: Callable[[str], frozenset[str]] | None) -> str:
     if transition.is_robot:
         label = str(transition.behaviour)
         if guards is not None:
             from executive.compiler import behaviour_moves
 
             names = guards.attached(behaviour=transition.behaviour, transition=transition.id,
-                                    moves=behaviour_moves(transition.calls))
+                                    moves=behaviour_moves(transition.calls, moves))
             if names:
                 label += f"\n[{', '.join(names)}]"
         return label
@@ -181,8 +191,9 @@ def esec_dot(model: ESECModel, guards: GuardSet | None = None) -> str:
         pen = 2.4 if box.initial or box.final else 1.0
         lines.append(f'  "{box.id}" [label="{label}", pos="{box.x:.2f},{height - box.y:.2f}!", '
                      f'fillcolor="{fill}", penwidth={pen}];')
+    moves = _moves(guards)
     for t in model.transitions:
-        text = picture.dot_quote(_transition_label(model, t, guards))
+        text = picture.dot_quote(_transition_label(model, t, guards, moves))
         if t.is_robot:
             lines.append(f'  "{t.source}" -> "{t.target}" [label={text}, color="{ROBOT_COLOUR}", '
                          f'fontcolor="{ROBOT_COLOUR}", penwidth=2.6];')
@@ -202,6 +213,7 @@ def _esec_figure(model: ESECModel, guards: GuardSet | None) -> Figure:
     ax.text(0.4, 0.45, f"ESEC model {model.name}  (task {model.task}):  {len(model.states)} states, "
             f"{len(model.transitions)} transitions, {len(model.robot_transitions)} by the robot",
             fontsize=12, fontweight="bold", va="center", family=FONT)
+    moves = _moves(guards)
     for t in model.transitions:
         a, b = boxes[t.source], boxes[t.target]
         robot = t.is_robot
@@ -225,7 +237,7 @@ def _esec_figure(model: ESECModel, guards: GuardSet | None) -> Figure:
         end = (b.x - dx / length * clip(b), b.y - dy / length * clip(b))
         arrow.set_positions(start, end)
         ax.add_patch(arrow)
-        label = _transition_label(model, t, guards)
+        label = _transition_label(model, t, guards, moves)
         mx, my = (start[0] + end[0]) / 2, (start[1] + end[1]) / 2
         ax.text(mx, my - (0.14 if same_row else 0), label, ha="center", va="bottom" if same_row else "center",
                 fontsize=FONT_SIZE if robot else FONT_SIZE - 1.5, family=FONT,

@@ -248,8 +248,9 @@ def place_variables(rec: Recording) -> frozenset[str]:
     try:
         from skills import registry
 
-        for skill in registry.available():
-            names.update(registry.SkillRegistry().get(skill).parameters)
+        installed = registry.SkillRegistry()
+        for skill in installed.available():
+            names.update(installed.get(skill).parameters)
     except Exception:  # noqa: BLE001 - no skills installed: the recording's own parameter names
         pass
     return frozenset(names) & frozenset(rec.header.variables)

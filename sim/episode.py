@@ -119,9 +119,7 @@ class Episode:
         self._failure: Outcome | None = None
         self.semantics.invalidate()
         self._cache_step = -1
-        self._cache: frozenset[tuple[str, str, str]] = frozenset()
         self._cache_graph = SemanticGraph.of(())
-        self._last_vars: dict[str, Any] = {}
         self._variables: dict[str, Any] = {}
         self._variables_key: tuple[int, float] | None = None
         self._complete_since: float | None = None
@@ -238,8 +236,7 @@ class Episode:
     def ground_truth(self) -> SemanticGraph:
         """The true semantic graph now (cached per physics step)."""
         if self._cache_step != self.physics.steps:
-            self._cache = self.semantics.relations()
-            self._cache_graph = SemanticGraph.of(self._cache)
+            self._cache_graph = SemanticGraph.of(self.semantics.relations())
             self._cache_step = self.physics.steps
         return self._cache_graph
 

@@ -1,7 +1,7 @@
 """Primitive skills: suction attach/detach, arm to a configuration or tool pose, chassis to a location or pose."""
 from __future__ import annotations
 
-from typing import Any, ClassVar, Mapping
+from typing import Any, Callable, ClassVar, Mapping
 
 import numpy as np
 
@@ -37,7 +37,7 @@ class MotionSkill(Skill):
         """The group's target positions and a label for messages."""
         raise NotImplementedError
 
-    def _named(self, goal: dict[str, Any], key: str, known: Mapping[str, Any], lookup: Any,
+    def _named(self, goal: dict[str, Any], key: str, known: Mapping[str, Any], lookup: Callable[[str], Any],
                label: str) -> tuple[np.ndarray, str]:
         """The target named by goal (or parameter) ``key``, looked up in the model; a missing or unknown name is a
         SkillError listing the known ones."""

@@ -64,6 +64,9 @@ class Release(Detach):
     description = "release the held panel (success when no longer holding)"
 
 
+LOST_PANEL = "lost the panel: the cup no longer holds it"
+
+
 class Position(SequenceSkill):
     """Arm to `installation`, then chassis to `installation_{slot}` (goal: slot).
 
@@ -89,12 +92,12 @@ class Position(SequenceSkill):
             now = self.robot.time()
             self._lost_since = now if self._lost_since is None else self._lost_since
             if now - self._lost_since >= self.params["grip_grace"]:
-                return self._abort("lost the panel: the cup no longer holds it")
+                return self._abort(LOST_PANEL)
         else:
             self._lost_since = None
         status = super()._on_step()
         if status is SkillStatus.SUCCESS and self._carrying and not self.robot.suction_holding():
-            return self._abort("lost the panel: the cup no longer holds it")
+            return self._abort(LOST_PANEL)
         return status
 
     def _children(self, goal: dict[str, Any]) -> list[tuple[Skill, dict[str, Any]]]:
