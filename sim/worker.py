@@ -173,7 +173,10 @@ class Worker:
                 self.finished = True
                 self.activity = "done"
         parts = self._apply()
-        self._speed = max(math.dist(a, b) for a, b in zip(parts, self._last_parts)) / self.dt
+        if parts is self._last_parts:  # nothing moved
+            self._speed = 0.0
+        else:
+            self._speed = max(math.dist(a, b) for a, b in zip(parts, self._last_parts)) / self.dt
         self._last_parts = parts
 
     # -- geometry -----------------------------------------------------------------------------------------------
@@ -194,13 +197,14 @@ class Worker:
                 p.resetBasePositionAndOrientation(held, pose[0], pose[1], physicsClientId=c)
                 p.resetBaseVelocity(held, [0, 0, 0], [0, 0, 0], physicsClientId=c)
             return self._last_parts
-        p.resetBasePositionAndOrientation(self.body_id, [self._x, self._y, BODY_HEIGHT / 2],
-                                          _yaw_q(self._yaw), physicsClientId=c)
+        body_pose = self._body_pose()  # once for the body and both hands
+        p.resetBasePositionAndOrientation(self.body_id, [self._x, self._y, BODY_HEIGHT / 2], body_pose[1],
+                                          physicsClientId=c)
         self._applied = key
         parts: list[tuple[float, float, float]] = [(self._x, self._y, 0.0)]
         self._carried = []
         for hand, body in self.hand_ids.items():
-            pos, orn = self._hand_world(hand)
+            pos, orn = _mul(body_pose, self._local[hand])
             parts.append(pos)  # type: ignore[arg-type]
             p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)
             if hand in self._grips:  # carried objects follow the hand exactly (the weld alone lags)
