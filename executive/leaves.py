@@ -102,9 +102,11 @@ class Decided(py_trees.behaviour.Behaviour):
     def update(self) -> Status:
         ctx = self.context
         if ctx.active == self.behaviour and (ctx.fault or (ctx.activity is Activity.HALTED and (
-                ctx.decision is None or ctx.decision.behaviour != self.behaviour))):
-            # A halted behaviour resumes only if the decision still selects it; a fault stops it. Either way it
-            # ends here (its skill is stopped safely by the leaf's terminate) and the tree decides afresh.
+                ctx.decision is None or (ctx.decision.behaviour != self.behaviour
+                                         and self.behaviour not in ctx.decision.reached)))):
+            # A halted behaviour resumes only if the decision still selects it, or the candidates are what it
+            # brings about (its own progress: reposition has left the panel); a fault stops it. Either way it ends
+            # here (its skill is stopped safely by the leaf's terminate) and the tree decides afresh.
             why = ctx.fault or f"halted, and the decision is now {ctx.decision.behaviour if ctx.decision else 'none'}"
             ctx.event("skill_abandoned", self.behaviour, why)
             ctx.active, ctx.activity, ctx.fault = None, Activity.IDLE, None

@@ -414,6 +414,9 @@ class Decision:
     bindings: Mapping[str, Mapping[str, str]]
     note: str = ""
     keyframe: bool = True
+    reached: frozenset[str] = frozenset()
+    """Robot behaviours whose learned transitions lead to every dynamic candidate: the candidates are what that
+    behaviour brings about (the robot's own progress while it runs, not a new situation)."""
 
     @property
     def is_wait(self) -> bool:
@@ -428,6 +431,7 @@ class Decision:
             "transitions": list(self.transitions),
             "note": self.note,
             "keyframe": self.keyframe,
+            "reached": sorted(self.reached),
             "rejected": dict(self.reasons),
         }
 
@@ -459,6 +463,8 @@ class DecisionMaker:
     _match_note: str = field(default="", init=False)
     _match_reasons: Mapping[str, str] = field(default_factory=dict, init=False)
     _last_behaviour: str | None = field(default=None, init=False)
+    _back: tuple[tuple[frozenset[str], frozenset[Relation]], tuple[str, ...]] | None = field(default=None, init=False)
+    """The key frame before the previous one: its observation's key and its candidates (a rollback returns there)."""
 
     def __post_init__(self) -> None:
         self.matcher = StaticMatcher(self.model, self.observability)
@@ -467,8 +473,12 @@ class DecisionMaker:
         self._edges = {(t.source, t.target) for t in self.model.transitions}
         self._effects: dict[str, frozenset[tuple[str, str, str, str]]] = {}
         self._robot_from: dict[str, list[Transition]] = {}
+        self._leads_to: dict[str, set[str]] = {}
+        """Robot behaviour -> the states its learned transitions enter."""
         for t in self.model.robot_transitions:
             self._robot_from.setdefault(t.source, []).append(t)
+            if t.behaviour:
+                self._leads_to.setdefault(t.behaviour, set()).add(t.target)
         self.patience: dict[str, float] = {}
         """State -> seconds after which it is stale (states where only another agent acts, with dwell times)."""
         for sid in self.model.states:
@@ -485,6 +495,7 @@ class DecisionMaker:
         self._last = None
         self._watched = {}
         self._clock = None
+        self._back = None
 
     def decide(self, obs: Observation, last_behaviour: str | None = None) -> Decision:
         """The decision on ``obs``. ``last_behaviour``: the robot's own last behaviour ("" for none yet; None: not
@@ -509,8 +520,11 @@ class DecisionMaker:
             self._skip_dynamic = False
         else:
             dynamic = []
+            back = self._back
             for sid, res in static.items():
                 why = self._dynamic_reason(sid, res, obs)
+                if why is not None and back is not None and back[0] == obs.key() and sid in back[1]:
+                    why = None  # the last change was undone: back where the robot was (a rollback, as in learning)
                 if why is None:
                     dynamic.append(sid)
                 else:
@@ -522,6 +536,8 @@ class DecisionMaker:
         self._match_note, self._match_reasons = note, reasons
         decision = self._choose(obs.t, tuple(static), tuple(dynamic), reasons,
                                 {sid: static[sid].binding for sid in dynamic}, note, keyframe=True)
+        if self._prev_obs is not None and self._last is not None:
+            self._back = (self._prev_obs.key(), self._last.dynamic)
         self._prev_obs = obs
         self._prev_static = static
         self._last = decision
@@ -566,37 +582,50 @@ class DecisionMaker:
             reasons = {**reasons, **{sid: (f"stale: a candidate for {self._watched[sid]:.1f} s, longer than the "
                                            f"worker took there ({self.patience[sid]:.1f} s with margin)")
                                      for sid in stale}}
-        return Decision(t, static, dynamic, behaviour, tuple(transitions), reasons, bindings, note, keyframe=keyframe)
+        reached = frozenset(b for b, targets in self._leads_to.items() if dynamic and set(dynamic) <= targets)
+        return Decision(t, static, dynamic, behaviour, tuple(transitions), reasons, bindings, note, keyframe=keyframe,
+                        reached=reached)
 
     def _dynamic_reason(self, sid: str, res: StaticResult, obs: Observation) -> str | None:
-        """Why ``sid`` cannot follow any previous candidate (None: it can). The change is compared under one
-        binding, the current one, on the entities it binds that both observations see: the previous observation
-        must fit the previous state under that binding, and the observed change must be the states' change."""
+        """Why ``sid`` cannot follow any previous candidate (None: it can), under one binding, the current one.
+
+        The previous observation must fit the previous state under that binding, and the observed change must be the
+        states' change. What the previous observation did not see (an entity that has just come into view) is taken
+        as the previous state says it was, so the worker walking back into view is no change, and one who touched
+        the panel out of view shows that change. A learned change that the robot cannot see now (an entity of it out
+        of view or unbound) was not observed: the transition is not taken on it, and the previous state stands."""
         prev_obs = self._prev_obs
         assert prev_obs is not None
-        both = prev_obs.graph.entities & obs.graph.entities
-        binding = {u: o for u, o in res.binding.items() if o in both}
-        images = set(binding.values())
-        obs_diff = {r for r in prev_obs.graph.difference(obs.graph) if r[1] in images and r[2] in images}
-        failures = []
+        binding = res.binding
+        before_seen, now_seen = prev_obs.graph.entities, obs.graph.entities
+        images = {o for o in binding.values() if o in now_seen}
+        types, perceptible = self._learned_types, self.observability.perceptible
+        failures, unseen = [], []
         for pid in self._prev_static:
             if pid != sid and (pid, sid) not in self._edges:
                 continue
-            if not self.matcher.consistent(pid, prev_obs, res.binding):
+            if not self.matcher.consistent(pid, prev_obs, binding):
                 failures.append(pid)
                 continue
-            state_diff = {
-                (r[0], binding[r[1]], binding[r[2]])
-                for r in self.model.difference(pid, sid)
-                if r[1] in binding and r[2] in binding
-                and self.observability.perceptible(r[0], self._learned_types[r[1]], self._learned_types[r[2]])
-            }
-            if obs_diff == state_diff:
+            learned = [r for r in self.model.difference(pid, sid) if perceptible(r[0], types[r[1]], types[r[2]])]
+            if any(binding.get(r[1]) not in images or binding.get(r[2]) not in images for r in learned):
+                unseen.append(pid)
+                continue
+            predicted = {(r[0], binding[r[1]], binding[r[2]])
+                         for r in self.model.states[pid].graph.relations
+                         if r[1] in binding and r[2] in binding
+                         and (binding[r[1]] not in before_seen or binding[r[2]] not in before_seen)
+                         and perceptible(r[0], types[r[1]], types[r[2]])}
+            before = {r for r in prev_obs.graph.relations | predicted if r[1] in images and r[2] in images}
+            after = {r for r in obs.graph.relations if r[1] in images and r[2] in images}
+            if before ^ after == {(r[0], binding[r[1]], binding[r[2]]) for r in learned}:
                 return None
             failures.append(pid)
-        if not failures:
-            return f"no transition from a previous candidate ({', '.join(self._prev_static)})"
-        return f"observed change differs from the change from {', '.join(failures)} (under the current binding)"
+        if failures:
+            return f"observed change differs from the change from {', '.join(failures)} (under the current binding)"
+        if unseen:
+            return f"the change from {', '.join(unseen)} is not in view (an entity of it unseen): not observed"
+        return f"no transition from a previous candidate ({', '.join(self._prev_static)})"
 
     def _effect(self, t: Transition) -> frozenset[tuple[str, str, str, str]]:
         """What a robot transition changes in the robot's sphere: (+/-, relation, type, type) of the learned

@@ -8,6 +8,11 @@ same window as learning, a relation enters the smoothed observation once it has 
 ``window`` seconds and leaves it once it has been unobserved for as long; every real change arrives ``window`` late,
 which the demonstrations' own smoothing had too. An entity takes part in the smoothed observation while one of its
 smoothed relations does, or while it is in view.
+
+Smoothing debounces a *known* relation. The relations of an entity that was not in the smoothed view (it was out of
+the camera's field of view, or this is the first render) were unknown, not absent: they enter at once when it comes
+into view. Debouncing them would show, for a window, an entity in view with none of its relations (the worker
+walking back into view, floating above the floor), which no learned state explains.
 """
 
 from __future__ import annotations
@@ -28,10 +33,13 @@ class RelationSmoother:
     """Relation -> when its raw value first differed from its smoothed one (without interruption)."""
     _types: dict[str, str] = field(default_factory=dict)
     _categories: dict[str, Category] = field(default_factory=dict)
+    _view: set[str] = field(default_factory=set)
+    """The entities of the last smoothed observation: their relations are known."""
 
     def reset(self) -> None:
         self._stable.clear()
         self._since.clear()
+        self._view.clear()
 
     def __call__(self, obs: Observation) -> Observation:
         if self.window <= 0:
@@ -40,6 +48,10 @@ class RelationSmoother:
         self._categories.update(obs.categories)
         raw = obs.graph.relations
         t = obs.t
+        for r in raw - self._stable:
+            if r[1] not in self._view or r[2] not in self._view:  # unknown until now: not a change to debounce
+                self._stable.add(r)
+                self._since.pop(r, None)
         for r in raw ^ self._stable:
             since = self._since.setdefault(r, t)
             if t - since >= self.window - 1e-9:
@@ -51,7 +63,9 @@ class RelationSmoother:
         for r in [r for r in self._since if (r in raw) == (r in self._stable)]:
             del self._since[r]  # back to its smoothed value: the change was flicker
         if self._stable == raw:
+            self._view = set(obs.graph.entities)
             return obs
         view = set(obs.graph.entities) | {e for _, a, b in self._stable for e in (a, b)}
+        self._view = view
         return Observation(t, SemanticGraph.of(self._stable, view), {e: self._types[e] for e in view},
                            {e: self._categories[e] for e in view}, obs.population)

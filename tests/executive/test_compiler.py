@@ -156,8 +156,8 @@ def test_decision_starts_the_skill_and_ambiguity_does_not_drop_it(demo: tuple[ES
     assert h.status("grasp()") == Status.RUNNING
     assert h.status("wait") == Status.INVALID
     assert h.skills["grasp"].starts == [{}]
-    # tick 2: the observation is momentarily ambiguous (nothing matches) -> grasp keeps running
-    h.world.show(frozenset())
+    # tick 2: the observation momentarily fits no candidate (a state no transition leads to) -> grasp keeps running
+    h.world.show(h.state("release"))
     assert h.tick() == Status.RUNNING
     assert h.compiled.context.decision.behaviour == "wait"
     assert h.status("grasp()") == Status.RUNNING and h.status("wait") == Status.INVALID
@@ -218,6 +218,26 @@ def test_a_halted_behaviour_the_decision_no_longer_selects_is_abandoned(demo: tu
         h.tick()
     assert len(h.skills["position"].starts) == 1  # never resumed
     assert h.compiled.context.active is None
+
+
+def test_a_halted_behaviour_whose_own_progress_is_observed_resumes(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo, position={"cycles": 200, "brake": 10})
+    h.world.show(h.state("position"))
+    h.tick()
+    h.world.show(h.state("position"), worker_robot_distance=0.4, robot_speed=0.5)
+    h.tick()
+    assert h.compiled.context.activity is Activity.HALTED
+    # Braking, the panel has already reached the wall: the state position brings about, not a new situation.
+    h.world.show(h.state("position", after=True))
+    h.tick()
+    decision = h.compiled.context.decision
+    assert decision is not None and decision.behaviour != "position" and "position" in decision.reached
+    assert h.compiled.context.active == "position"
+    for _ in range(20):
+        h.tick()
+    assert len(h.skills["position"].starts) == 2 and h.status("position()") == Status.RUNNING
+    events = [e["event"] for e in h.compiled.context.events]
+    assert events == ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
 
 
 def test_a_lost_grip_is_a_fault_that_stops_the_behaviour(demo: tuple[ESECModel, Vocabulary]) -> None:

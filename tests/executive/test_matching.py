@@ -402,3 +402,74 @@ def test_behaviours_with_the_same_visible_effect_are_alternatives_not_a_disagree
                               None, prov)
     model.transitions[1] = Transition("t1", "b", "e", (SkillCall("hand"),), None, prov, (prov, prov), (0.5, 0.7))
     assert DecisionMaker(model, CONTACT_ONLY).decide(worker_out_of_view).behaviour == WAIT
+
+
+def brush_model() -> ESECModel:
+    """s0: the worker holds the box at the robot, which the demonstrations saw take it (s0 -> s2). Once the worker
+    brushed the shelf on the way (s0 -> s1) and went on from there to let go (s1 -> s3): nobody saw s1 -> s0."""
+    g = {
+        "s0": [("contact", "box", "robot"), ("contact", "box", "worker")],
+        "s1": [("contact", "box", "robot"), ("contact", "box", "worker"), ("contact", "shelf", "worker")],
+        "s2": [("contact", "box", "robot"), ("holding", "robot", "box")],
+        "s3": [("contact", "box", "robot"), ("contact", "shelf", "worker")],
+    }
+    prov = Provenance("demo", 0.0)
+    states = {k: State(k, SemanticGraph.of(v), None, prov) for k, v in g.items()}
+    transitions = [
+        Transition("t0", "s0", "s1", (), None, prov, (prov,), (1.0,)),
+        Transition("t1", "s1", "s3", (), None, prov, (prov,), (0.5,)),
+        Transition("t2", "s0", "s2", (SkillCall("take"),), None, prov, (prov,), (0.4,)),
+    ]
+    return ESECModel("brush", "t", "robot", FIG_VOCAB, {}, states, transitions, "s0", "s2", "demo")
+
+
+AT_ROBOT = [("contact", "box", "robot"), ("contact", "box", "worker")]
+BRUSHING = AT_ROBOT + [("contact", "shelf", "worker")]
+
+
+def seen(t: float, relations: list[tuple[str, str, str]], *observed: str) -> Observation:
+    return Observation.build(t, relations, FIG_VOCAB, CONTACT_ONLY,
+                             observed=list(observed or ("worker", "robot", "box", "shelf")))
+
+
+def test_a_change_undone_returns_to_where_the_robot_was() -> None:
+    maker = DecisionMaker(brush_model(), CONTACT_ONLY)
+    ticks = [maker.decide(seen(0.0, AT_ROBOT)), maker.decide(seen(0.5, BRUSHING)), maker.decide(seen(0.8, AT_ROBOT))]
+    assert [d.dynamic for d in ticks] == [("s0",), ("s1",), ("s0",)]
+    assert [d.behaviour for d in ticks] == ["take", WAIT, "take"]
+    assert ticks[1].note == "no robot behaviour from the candidates"
+    # Learning saw no s1 -> s0; the worker stepping off the shelf again is a rollback, as learning merges them.
+    assert ticks[2].note == "" and "s0" not in ticks[2].reasons
+
+
+def test_a_rollback_is_one_step_back_only() -> None:
+    maker = DecisionMaker(brush_model(), CONTACT_ONLY)
+    maker.decide(seen(0.0, AT_ROBOT))
+    maker.decide(seen(0.5, BRUSHING))
+    maker.decide(seen(0.7, [("contact", "box", "robot"), ("contact", "shelf", "worker")]))  # s3: let go
+    back = maker.decide(seen(0.9, AT_ROBOT))  # ... and at the box again: not the change just undone
+    assert back.dynamic == () and back.behaviour == WAIT
+    assert back.reasons["s0"].startswith("dynamic: no transition from a previous candidate")
+
+
+def test_an_agent_leaving_the_view_leaves_the_state_as_it_was() -> None:
+    maker = DecisionMaker(brush_model(), CONTACT_ONLY)
+    assert maker.decide(seen(0.0, AT_ROBOT)).behaviour == "take"
+    gone = maker.decide(seen(0.5, [("contact", "box", "robot")], "robot", "box", "shelf"))
+    # Out of view the worker could be brushing the shelf (s1) or have let go (s2's contacts): the camera cannot
+    # tell, so those changes were not observed and the state stands.
+    assert set(gone.static) == {"s0", "s1", "s2", "s3"}
+    assert gone.dynamic == ("s0",) and gone.behaviour == "take"
+    assert "not observed" in gone.reasons["s1"] and "not observed" in gone.reasons["s2"]
+
+
+def test_an_agent_coming_back_into_view_shows_what_it_did_out_of_it() -> None:
+    maker = DecisionMaker(brush_model(), CONTACT_ONLY)
+    maker.decide(seen(0.0, AT_ROBOT))
+    maker.decide(seen(0.5, [("contact", "box", "robot")], "robot", "box", "shelf"))
+    back = maker.decide(seen(1.0, BRUSHING))  # it brushed the shelf while out of view
+    assert back.dynamic == ("s1",) and back.behaviour == WAIT
+    same = DecisionMaker(brush_model(), CONTACT_ONLY)
+    same.decide(seen(0.0, AT_ROBOT))
+    same.decide(seen(0.5, [("contact", "box", "robot")], "robot", "box", "shelf"))
+    assert same.decide(seen(1.0, AT_ROBOT)).dynamic == ("s0",)  # as it was: no change

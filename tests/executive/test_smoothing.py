@@ -27,11 +27,27 @@ def run(frames: list[tuple[float, tuple]], window: float = 0.25) -> list[frozens
 
 
 def test_a_change_counts_once_it_has_lasted_the_window() -> None:
-    out = run([(0.0, (HOLD,)), (0.1, (HOLD, WALL)), (0.2, (HOLD, WALL)), (0.3, (HOLD, WALL)), (0.4, (HOLD, WALL))])
-    assert out[0] == set()  # the first render too: nothing has lasted yet
-    assert out[1] == set() and out[2] == set()
-    assert out[3] == {HOLD}  # 0.3 s after it appeared; the wall contact only 0.2 s
-    assert out[4] == {HOLD, WALL}
+    out = run([(0.0, ()), (0.1, (HOLD,)), (0.2, (HOLD, WALL)), (0.3, (HOLD, WALL)), (0.4, (HOLD, WALL)),
+               (0.5, (HOLD, WALL))])
+    assert out[0] == set()
+    assert out[1] == set() and out[2] == set() and out[3] == set()
+    assert out[4] == {HOLD}  # 0.3 s after it appeared; the wall contact only 0.2 s
+    assert out[5] == {HOLD, WALL}
+
+
+def test_the_first_render_is_taken_as_it_is() -> None:
+    assert run([(0.0, (HOLD, WALL))]) == [{HOLD, WALL}]  # nothing was known: no change to debounce
+
+
+def test_an_entity_coming_into_view_brings_its_relations_at_once() -> None:
+    smooth = RelationSmoother(0.25)
+    for t in (0.0, 0.1, 0.2, 0.3):
+        smooth(obs(t, WALL, view=("robot", "panel_0", "wall")))  # the worker out of view
+    out = smooth(obs(0.4, WALL, HOLD))  # it walks into view touching the panel
+    assert out.graph.relations == {WALL, HOLD} and "worker" in out.graph.entities
+    # ... while a relation among entities already in view is still debounced
+    out = smooth(obs(0.5, HOLD))
+    assert out.graph.relations == {WALL, HOLD}
 
 
 @pytest.mark.parametrize("flicker", [

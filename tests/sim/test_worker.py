@@ -25,6 +25,23 @@ def test_shipped_strategies_load(name: str) -> None:
     assert strategy.name == name and strategy.steps
 
 
+EXPERIMENT_STRATEGIES = sorted((Path(__file__).resolve().parents[2] / "experiments" / "strategies").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", EXPERIMENT_STRATEGIES, ids=lambda p: p.stem)
+def test_the_strategies_written_for_the_experiments_load(path: Path) -> None:
+    """Strategies no demonstration used (other hands, orders, pauses, nail splits): `experiments/unseen.yaml`."""
+    strategy = load_strategy(path)
+    assert strategy.name == path.stem and strategy.steps
+    waits = [step["wait"] for step in strategy.steps if "wait" in step]
+    assert "robot_attached" in waits and "robot_released" in waits
+    assert sum(int(step["nail"]) for step in strategy.steps if "nail" in step) == 4
+
+
+def test_there_are_strategies_beyond_the_shipped_ones() -> None:
+    assert len(EXPERIMENT_STRATEGIES) >= 7 and not {p.stem for p in EXPERIMENT_STRATEGIES} & set(STRATEGIES)
+
+
 def test_a_bad_step_names_file_and_step(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: bad\nrelease_after_nails: 4\nsteps:\n  - walk: table\n  - dance: 3\n")
