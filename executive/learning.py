@@ -155,14 +155,19 @@ def _check_compatible(first: Recording, other: Recording) -> None:
 
 def learn_model(
     recordings: Recording | Sequence[Recording], *, flicker_window: float = DEFAULT_FLICKER_WINDOW,
-    name: str | None = None
+    name: str | None = None, agent: str | None = None
 ) -> tuple[ESECModel, LearningReport]:
-    """The ESEC model of one or more demonstrations of the same task, merged into one state graph."""
+    """The ESEC model of one or more demonstrations of the same task, merged into one state graph.
+
+    ``agent``: the robot whose policy to learn (default: the header's ``robot``). Its calls are its behaviours;
+    every other change of state, the other robots' calls included, is another agent's."""
     recs = [recordings] if isinstance(recordings, Recording) else list(recordings)
     if not recs:
         raise ValueError("no recording given to learn from")
     for other in recs[1:]:
         _check_compatible(recs[0], other)
+    if agent is not None:
+        recs = [_of_agent(rec, agent) for rec in recs]
     report = LearningReport()
     nodes: dict[object, _StateNode] = {}
     transitions: list[Transition] = []
@@ -207,6 +212,24 @@ def learn_model(
         finals=tuple(dict.fromkeys(finals)),
     )
     return model, report
+
+
+def agents_of(rec: Recording) -> list[str]:
+    """The robots that made calls in a recording, in order of their first call (the header's robot first)."""
+    return list(dict.fromkeys([rec.header.robot] + [c.agent or rec.header.robot for c in rec.behaviours]))
+
+
+def _of_agent(rec: Recording, agent: str) -> Recording:
+    """The recording as ``agent``'s demonstration: its calls only, and it the robot (the others' calls and safety
+    records are dropped: to it, the other robots are other agents)."""
+    entities = rec.header.vocabulary.entities
+    if agent not in entities or entities[agent].category.value != "agent":
+        agents = [e.id for e in entities.values() if e.category.value == "agent"]
+        raise ValueError(f"{rec.path}: {agent!r} is not an agent of the recording; its agents: {', '.join(agents)}")
+    robot = rec.header.robot
+    calls = [c for c in rec.behaviours if c.made_by(agent, robot)]
+    others = [r for r in rec.others if r.get("kind") != "safety" or r.get("agent", robot) == agent]
+    return replace(rec, header=replace(rec.header, robot=agent), behaviours=calls, others=others)
 
 
 def _state_path(rec: Recording, window: float, nodes: dict[object, _StateNode],
@@ -359,10 +382,11 @@ def _add_transitions(rec: Recording, path: list[tuple[float, _StateNode]], trans
 
 
 def learn(
-    paths: Iterable[str | Path], *, flicker_window: float = DEFAULT_FLICKER_WINDOW, separate: bool = False
+    paths: Iterable[str | Path], *, flicker_window: float = DEFAULT_FLICKER_WINDOW, separate: bool = False,
+    agent: str | None = None
 ) -> tuple[Policy, list[LearningReport]]:
     """Learn a policy from recordings: one model merged from all of them (default), or with ``separate`` one model
-    per recording, side by side."""
+    per recording, side by side. ``agent``: whose policy (default: each recording header's ``robot``)."""
     recordings: list[Recording] = []
     reports: list[LearningReport] = []
     for path in paths:
@@ -371,7 +395,7 @@ def learn(
         raise ValueError("no recording given to learn from")
     if not separate:
         name = Path(recordings[0].path).stem if len(recordings) == 1 else f"merged_{len(recordings)}"
-        model, report = learn_model(recordings, flicker_window=flicker_window, name=name)
+        model, report = learn_model(recordings, flicker_window=flicker_window, name=name, agent=agent)
         report.warnings[:0] = [w for r in recordings for w in r.warnings]
         return Policy([model]), [report]
     models: list[ESECModel] = []
@@ -382,7 +406,7 @@ def learn(
         while name in names:
             name, i = f"{base}_{i}", i + 1
         names.add(name)
-        model, report = learn_model(recording, flicker_window=flicker_window, name=name)
+        model, report = learn_model(recording, flicker_window=flicker_window, name=name, agent=agent)
         report.warnings[:0] = recording.warnings
         models.append(model)
         reports.append(report)

@@ -57,13 +57,18 @@ class Frame:
 
 @dataclass(frozen=True)
 class BehaviourCall:
-    """A robot behaviour call starting at ``t``."""
+    """A robot behaviour call starting at ``t``; ``agent`` is the robot that made it (None: the header's robot)."""
 
     t: float
     name: str
     params: Mapping[str, Any]
     line: int
     extra: Mapping[str, Any] = field(default_factory=dict)
+    agent: str | None = None
+
+    def made_by(self, robot: str, default: str) -> bool:
+        """Whether ``robot`` made this call (a call naming no agent is the header's robot's, ``default``)."""
+        return (self.agent or default) == robot
 
 
 @dataclass(frozen=True)
@@ -139,8 +144,16 @@ class RecordingWriter:
         record.update(extra)
         self._write(record)
 
-    def behaviour(self, t: float, name: str, params: Mapping[str, Any] | None = None, **extra: Any) -> None:
-        self._write({"kind": "behaviour", "t": self._time(t), "name": name, "params": dict(params or {}), **extra})
+    def behaviour(self, t: float, name: str, params: Mapping[str, Any] | None = None, *, agent: str | None = None,
+                  **extra: Any) -> None:
+        """A behaviour call; ``agent``: the robot making it, when it is not the header's ``robot`` (a recording of
+        several robots names each call's)."""
+        if agent is not None and agent not in self.vocabulary.entities:
+            raise WorldModelError(f"agent {agent!r} is not among the declared entities")
+        record: dict[str, Any] = {"kind": "behaviour", "t": self._time(t), "name": name, "params": dict(params or {})}
+        if agent is not None:
+            record["agent"] = agent
+        self._write({**record, **extra})
 
     def record(self, kind: str, t: float, **fields: Any) -> None:
         """Any other record (e.g. ``outcome``); kept by readers as it is."""
@@ -442,8 +455,14 @@ def read_recording(path: str | os.PathLike[str]) -> Recording:
             if not isinstance(params, dict):
                 problems.add(number, "params", "an object", params)
                 continue
-            extra = {k: v for k, v in rec.items() if k not in ("kind", "t", "name", "params")}
-            behaviours.append(BehaviourCall(t, name, params, number, extra))
+            agent = rec.get("agent")
+            if agent is not None and not (isinstance(agent, str)
+                                          and agent in header.vocabulary.entities
+                                          and header.vocabulary.entities[agent].category.value == "agent"):
+                problems.add(number, "agent", "the id of an agent declared in the header", agent)
+                continue
+            extra = {k: v for k, v in rec.items() if k not in ("kind", "t", "name", "params", "agent")}
+            behaviours.append(BehaviourCall(t, name, params, number, extra, agent))
         else:
             others.append(rec)
     reader.finish()

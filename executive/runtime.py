@@ -223,18 +223,24 @@ class Runtime:
 
     def run(self, max_time: float | None = None) -> RunResult:
         """Tick until the world's episode ends (or ``max_time`` simulated seconds)."""
-        status = Status.INVALID
         try:
             while not self.world.finished and (max_time is None or self.world.time < max_time):
-                status = self.tick()
+                self.tick()
                 for _ in range(self.steps_per_tick):
                     self.driver.step()
                     self.world.step()
                     if self.world.finished:
                         break
-            outcome = dict(self.world.outcome())
-            self.log.write({"kind": "outcome", "t": round(self.world.time, 4), **outcome})
+            return self.finish()
         finally:
             self.log.close()
-        return RunResult(bool(outcome.get("success")), outcome, self.ticks, self.world.time, status.value,
+
+    def finish(self, *, log_outcome: bool = True) -> RunResult:
+        """The run's result now (the world's outcome), written to the run log as its ``outcome`` record unless
+        ``log_outcome`` is False (several robots' runtimes sharing one log write one outcome:
+        :class:`executive.team.Team`)."""
+        outcome = dict(self.world.outcome())
+        if log_outcome:
+            self.log.write({"kind": "outcome", "t": round(self.world.time, 4), **outcome})
+        return RunResult(bool(outcome.get("success")), outcome, self.ticks, self.world.time, self.root.status.value,
                          list(self.compiled.context.events))

@@ -34,8 +34,9 @@ class RobotModel:
         name: The robot's name.
         urdf_path: Absolute path of the URDF.
         yaml_path: Absolute path of the YAML this model was loaded from.
-        joint_names: All actuated joints, in order (base joints first, then the arm).
-        base_joints / arm_joints: The two joint groups (names).
+        joint_names: All actuated joints, in order (base joints first, then the arm, then any others, e.g. steering).
+        base_joints / arm_joints: The two joint groups (names); a fixed-base arm has no base joints, a vehicle no
+            arm joints.
         position_lower / position_upper / velocity / acceleration / jerk / effort: Limits, shape (n,).
         stop_acceleration / stop_jerk: Limits of a protective stop, shape (n,): what the drives do to brake
             (``stop()``), at least the motion limits (default: equal to them).
@@ -43,6 +44,7 @@ class RobotModel:
         configurations: Named arm configurations (arm joint positions, shape (6,)).
         locations: Named base locations (x, y, yaw).
         tool_frame: Name of the tool frame (its +z points out of the cup face).
+        tool_offset: Where the cup face is in the tool frame (m); zero when the URDF has a frame on the face.
     """
 
     name: str
@@ -63,6 +65,9 @@ class RobotModel:
     configurations: Mapping[str, np.ndarray] = field(default_factory=dict)
     locations: Mapping[str, tuple[float, float, float]] = field(default_factory=dict)
     tool_frame: str = "tool0"
+    tool_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    extra: Mapping[str, Any] = field(default_factory=dict)
+    """Top-level sections this loader does not read (e.g. a vehicle's ``vehicle`` limits), for the skills that do."""
 
     def indices(self, joints: tuple[str, ...] | list[str]) -> np.ndarray:
         """Indices of `joints` in `joint_names`; raises KeyError naming an unknown joint."""
@@ -212,6 +217,29 @@ def _named(keys: _Keys, data: Mapping[str, Any], key: str, n: int | None, requir
     return named
 
 
+PACKAGE_URL = "package://"
+"""A URDF named ``package://PACKAGE/PATH`` is the file PATH inside the installed Python package PACKAGE (e.g.
+``package://pybullet_data/kuka_iiwa/model.urdf``): found without importing it."""
+
+
+_READ_KEYS = ("name", "urdf", "tool_frame", "tool_offset", "suction", "joints", "base_joints", "arm_joints",
+              "configurations", "locations")
+
+
+def _package_file(url: str) -> Path | None:
+    """The file a ``package://`` URL names, or None when the package is not installed."""
+    import importlib.util
+
+    package, _, inner = url[len(PACKAGE_URL):].partition("/")
+    try:
+        spec = importlib.util.find_spec(package)
+    except (ImportError, ValueError):
+        return None
+    if spec is None or not spec.submodule_search_locations:
+        return None
+    return Path(list(spec.submodule_search_locations)[0]) / inner
+
+
 def resolve(name_or_path: str | Path) -> Path:
     """Path of the YAML for a registered robot name (package data under `robot_models/<name>/robot.yaml`) or a path."""
     return datafiles.resolve(name_or_path, package="robot_models", pattern="{name}/robot.yaml",
@@ -230,7 +258,13 @@ def load(name_or_path: str | Path) -> RobotModel:
         keys.problem(data, "name", f"key 'name' must be a non-empty string, got {brief_repr(name)}")
     urdf_name = keys.require(data, "urdf")
     urdf = path.parent
-    if isinstance(urdf_name, str) and urdf_name:
+    if isinstance(urdf_name, str) and urdf_name.startswith(PACKAGE_URL):
+        found = _package_file(urdf_name)
+        if found is None or not is_file(found):
+            keys.problem(data, "urdf", f"key 'urdf' names {short(urdf_name, 200)}, which is not installed")
+        else:
+            urdf = found
+    elif isinstance(urdf_name, str) and urdf_name:
         urdf = path.parent / urdf_name
         if not is_file(urdf):
             keys.problem(data, "urdf", f"key 'urdf' names {short(str(urdf), 200)}, which does not exist")
@@ -244,20 +278,33 @@ def load(name_or_path: str | Path) -> RobotModel:
     limits = _joint_limits(keys, joints)
     base = keys.joint_list(data, "base_joints", names)
     arm = keys.joint_list(data, "arm_joints", names)
-    if base is not None and len(base) != 3:
-        keys.problem(data, "base_joints", f"key 'base_joints' must name 3 joints (x, y, yaw), got {brief_repr(base)}")
-    suction = keys.require(data, "suction")
+    if base is not None and len(base) not in (0, 3):
+        keys.problem(data, "base_joints", f"key 'base_joints' must name 3 joints (x, y, yaw), or none for a fixed "
+                                          f"base, got {brief_repr(base)}")
+    suction = data.get("suction", _MISSING) if not arm else keys.require(data, "suction")
     force = 0.0
     if suction is not _MISSING and keys.require(suction, "holding_force", "suction.") is not _MISSING:
         value = keys.floats(suction, "holding_force", 1, "suction.holding_force")
         if value is not None and value[0] <= 0:
             keys.problem(suction, "holding_force", f"key 'suction.holding_force' must be > 0, got {float(value[0])}")
         force = float(value[0]) if value is not None else 0.0
-    configs = _named(keys, data, "configurations", len(arm) if arm else None, ("home", "receiving", "installation"))
-    locs = _named(keys, data, "locations", 3, ("receiving",))
+    # What the panel skills (grasp, position, reposition) need of a mobile manipulator; a fixed-base arm needs a
+    # home configuration, a vehicle nothing (its places are optional).
+    mobile_manipulator = bool(arm) and bool(base)
+    if arm:
+        required = ("home", "receiving", "installation") if mobile_manipulator else ("home",)
+        configs = _named(keys, data, "configurations", len(arm), required)
+    else:
+        configs = _named(keys, data, "configurations", None, ()) if "configurations" in data else {}
+    locs = (_named(keys, data, "locations", 3, ("receiving",) if mobile_manipulator else ())
+            if mobile_manipulator or "locations" in data else {})
     tool_frame = data.get("tool_frame", "tool0")
     if not isinstance(tool_frame, str) or not tool_frame:
         keys.problem(data, "tool_frame", f"key 'tool_frame' must be a frame name, got {brief_repr(tool_frame)}")
+    tool_offset = (0.0, 0.0, 0.0)
+    if "tool_offset" in data:
+        offset = keys.floats(data, "tool_offset", 3, "tool_offset")
+        tool_offset = tuple(float(v) for v in offset) if offset is not None else tool_offset  # type: ignore[assignment]
     problems.raise_if_any(RobotModelError, in_line_order=True)
     assert base is not None and arm is not None  # no problems: both were read
     model = RobotModel(
@@ -267,7 +314,8 @@ def load(name_or_path: str | Path) -> RobotModel:
         jerk=np.asarray(limits["jerk"]), effort=np.asarray(limits["effort"]), holding_force=force,
         stop_acceleration=np.asarray(limits["stop_acceleration"]), stop_jerk=np.asarray(limits["stop_jerk"]),
         configurations=configs, locations={k: (float(v[0]), float(v[1]), float(v[2])) for k, v in locs.items()},
-        tool_frame=tool_frame,
+        tool_frame=tool_frame, tool_offset=tool_offset,
+        extra={str(k): v for k, v in data.items() if k not in _READ_KEYS},
     )
     arm_idx = model.arm_indices
     for cname, q in configs.items():

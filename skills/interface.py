@@ -67,3 +67,14 @@ class RobotInterface(Protocol):
     def time(self) -> float:
         """The robot's clock (s)."""
         ...
+
+
+@runtime_checkable
+class Locator(Protocol):
+    """A robot that can locate named things (a camera with pose estimation, a motion-capture system, a map): what
+    skills that act on objects at unknown places need beside `RobotInterface`."""
+
+    def locate(self, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The thing's pose and extent now: centre position (3,), orientation quaternion xyzw (4,) and the half
+        extents (3,) of its bounding box along its own axes (m). Raises KeyError naming what it can locate."""
+        ...

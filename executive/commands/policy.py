@@ -26,6 +26,9 @@ def add_learn(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, help="policy file to write (YAML)")
     p.add_argument("--flicker", type=float, default=0.25, metavar="SECONDS",
                    help="relation changes reverting within this time are flicker (default 0.25)")
+    p.add_argument("--agent", metavar="NAME",
+                   help="in a recording of several robots, the robot whose policy to learn (default: the header's "
+                        "robot); the others' calls are other agents' changes")
     p.set_defaults(func=learn_main)
     return p
 
@@ -35,7 +38,8 @@ def learn_main(args: argparse.Namespace) -> int:
     from executive.learning import learn
     from executive.policy import save_policy
 
-    policy, reports = learn(args.recordings, flicker_window=args.flicker, separate=args.separate)
+    policy, reports = learn(args.recordings, flicker_window=args.flicker, separate=args.separate,
+                            agent=getattr(args, "agent", None))
     for report in reports:
         for warning in report.warnings:
             print(f"warning: {warning}", file=sys.stderr)
