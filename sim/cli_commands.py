@@ -16,6 +16,12 @@ from sim.worker import Subject
 
 def record_main(args: argparse.Namespace) -> int:
     """Record one demonstration; prints the outcome. Exit code 0 when recorded (whatever the outcome)."""
+    from sim.task import scene_of
+
+    if scene_of(args.task) == "window":
+        from sim.window.run import record_main as window_main
+
+        return window_main(args)
     noise = Noise(*args.noise) if args.noise else None
     with Episode(args.task, panels=args.panels, gui=args.gui, perception=args.camera, noise=noise) as episode:
         subject = Subject.draw(args.subject, args.seed, check_strategy(args.strategy, args.task))

@@ -79,6 +79,10 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``run``: the executive against the simulated world."""
     p: argparse.ArgumentParser = subparsers.add_parser(
         "run", help="run the executive against the simulated world (headless by default)")
+    p.add_argument("--task", default="panels", help="task name or YAML path (window_installation: two robots, each "
+                                                    "with its own policy)")
+    p.add_argument("--agent-policy", action="append", metavar="AGENT=FILE",
+                   help="with a task of several robots: the policy of one of them (default: the shipped ones)")
     p.add_argument("--policy", help="policy file (default: the shipped panel-installation policy)")
     p.add_argument("--guards", help="guard file (default: the shipped guards.yaml)")
     p.add_argument("--no-guards", action="store_true", help="run without guards (unsafe: for experiments only)")

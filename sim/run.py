@@ -228,6 +228,12 @@ def run_main(args: argparse.Namespace) -> int:
     input."""
     import py_trees
 
+    from sim.task import scene_of
+
+    if scene_of(getattr(args, "task", "panels")) == "window":
+        from sim.window.run import run_main as window_main
+
+        return window_main(args)
     policy = args.policy or shipped_policy()
     esec = load_policy(policy).model(args.model)
     guards = None if args.no_guards else (args.guards or policy_default(policy, esec.task, "guards.yaml"))

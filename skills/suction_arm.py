@@ -112,9 +112,14 @@ class ArmPlanSkill(Skill):
         """Joint positions (all joints) putting the cup face at ``tool`` (4x4)."""
         rotation = tool[:3, :3]
         flange = tool[:3, 3] - rotation @ np.asarray(self.model.tool_offset)
+        try:  # from the seed first, long enough to converge there (the nearest solution: the arm moves least)
+            return self.kinematics.ik(flange, rotation, seed, joints=self._arm, frame=self.model.tool_frame,
+                                      seeds=1, max_iterations=400).q
+        except UnreachablePoseError:
+            pass
         try:
             return self.kinematics.ik(flange, rotation, seed, joints=self._arm, frame=self.model.tool_frame,
-                                      seeds=6).q
+                                      seeds=8).q
         except UnreachablePoseError as err:
             raise SkillError(f"skill {self.name!r}: {label} unreachable: {err}") from err
 
@@ -287,7 +292,7 @@ class Install(ArmPlanSkill):
     target; the cup still holds it (release it with ``release``)."""
 
     name = "install"
-    description = "carry the held object to a located target and insert it along the target's axis (goal: object, target)"
+    description = "carry the held object to a located target and insert it along the target axis (goal: object, target)"
     parameters = {**ArmPlanSkill.parameters, "object": None, "target": None, "standoff": 0.25, "approach": 0.06,
                   "install_tolerance": 0.005, "install_angle": 0.035}
     keep_holding = True

@@ -7,7 +7,7 @@ scene: window
 agents:                        # each robot runs its own policy; to each, the other is another agent
   ugv: {robot: ugv}
   arm: {robot: kuka_iiwa}
-rates: {physics_hz: 240, solver_iterations: 15, record_hz: 10, tick_hz: 30}
+rates: {physics_hz: 240, solver_iterations: 15, record_hz: 10, tick_hz: 10}
 timeout: 60
 contact_tolerance: 0.005
 arm:
@@ -35,7 +35,7 @@ wall:
 opening:                       # the target: the window's centre when installed (upright, its length along y)
   centre_y: 0.25
   centre_z: 0.75
-  clearance: 0.01              # each side between the window and the opening
+  clearance: 0.015             # each side between the window and the opening
   lip: 0.02                    # the stop at the far face, overlapping the window's edges
 tolerance:
   install: 0.01                # the window's centre to the target (the paper's install criterion)

@@ -39,6 +39,8 @@ RELATION_KINDS = {"contact": "spatial", "within": "spatial", "attached": "kinema
 VARIABLES = {"ugv_speed": "m/s", "arm_speed": "m/s", "window_goal_distance": "m", "window_target_error": "m"}
 STAGES = ("arrive", "pick", "install")
 """The stages the paper's Table I counts, in order."""
+MONITOR_HZ = 30.0
+"""How often the world checks collisions, latches and stages (Hz)."""
 DECK = 0.30
 """Height of the UGV's deck (m): robot_models/ugv/ugv.urdf."""
 _STATIC_CONTACTS = frozenset({("contact", "floor", "ugv"), ("contact", "arm", "floor"), ("contact", "floor", "wall")})
@@ -98,7 +100,7 @@ class WindowWorld:
         self.robots: dict[str, Any] = {"ugv": self.ugv, "arm": self.arm}
         self.vocabulary = Vocabulary.build(ENTITIES, RELATION_KINDS)
         self.pre_step_hooks: list[Callable[[WindowWorld], None]] = []
-        self._check_every = max(1, int(round(t.physics_hz / t.tick_hz)))
+        self._check_every = max(1, int(round(t.physics_hz / MONITOR_HZ)))
         self._arm_links = list(range(1, p.getNumJoints(self.arm.body_id, physicsClientId=self._c)))
         self._saved = self.physics.save()
         self.seed: int | None = None

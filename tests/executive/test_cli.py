@@ -114,11 +114,19 @@ def test_skills_lists_the_registered_skills(capsys: pytest.CaptureFixture[str]) 
         "chassis_to_location drive the chassis to a named location (goal: location)",
         "chassis_to_pose  drive the chassis to a pose (goal: pose = x, y, yaw)",
         "detach           switch the suction off and wait until nothing is held",
+        "drive_to         drive a steered vehicle to a named place along a path its steering can follow "
+        "(goal: location)",
         "grasp            grasp the panel presented at the cup with the suction (fails if nothing is there)",
-        "position         carry the panel to a wall slot: arm to installation, chassis to installation_<slot> "
-        "(goal: slot)",
+        "install          carry the held object to a located target and insert it along the target axis "
+        "(goal: object, target)",
+        "pick             pick a located object with the suction cup by its top face and lift it (goal: "
+        "object)",
+        "position         carry the panel to a wall slot: arm to installation, chassis to "
+        "installation_<slot> (goal: slot)",
         "release          release the held panel (success when no longer holding)",
         "reposition       return to receive the next panel: chassis to receiving, then arm to receiving",
+        "retract          back the cup off along its axis, then move the arm to a named configuration "
+        "(default home)",
     ]
 
 

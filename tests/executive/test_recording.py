@@ -151,3 +151,27 @@ def test_a_huge_value_is_shown_shortened(tmp_path: Path) -> None:
         read_recording(path)
     assert info.value.problems[0].startswith(f'{path}:2: variables: expected an object {{name: value}}, found ["xx')
     assert len(info.value.problems[0]) < len(str(path)) + 300
+
+
+@pytest.mark.parametrize("agent, ok", [("robot", True), (None, True), ("panel_0", False), ("nobody", False)])
+def test_a_behaviour_record_may_name_its_agent(tmp_path: Path, agent: str | None, ok: bool) -> None:
+    import json
+
+    from executive.recording import RecordingError, read_recording
+
+    path = tmp_path / "agents.jsonl"
+    header = {"kind": "header", "format": "wrc-demo/1", "task": "t", "robot": "robot",
+              "entities": [{"id": "robot", "category": "agent", "type": "robot"},
+                           {"id": "panel_0", "category": "movable", "type": "panel"}],
+              "relations": {"contact": "spatial"}, "variables": {}}
+    call = {"kind": "behaviour", "t": 0.5, "name": "grasp", "params": {}}
+    if agent is not None:
+        call["agent"] = agent
+    frame = {"kind": "frame", "t": 0.0, "relations": []}
+    path.write_text("\n".join(json.dumps(r) for r in (header, frame, call)) + "\n")
+    if ok:
+        rec = read_recording(path)
+        assert rec.behaviours[0].agent == agent and rec.behaviours[0].made_by("robot", rec.header.robot)
+    else:
+        with pytest.raises(RecordingError, match="agent: expected the id of an agent declared in the header"):
+            read_recording(path)

@@ -1,0 +1,228 @@
+"""The window task with both robots: a demonstration recorded with a scripted two-robot operator, and an episode run
+by two executives (the UGV's policy and the arm's), each robot its own runtime, one world (``executive.team``).
+
+``wrc record --task window_installation -o demo.jsonl [--seed S]`` and ``wrc run --task window_installation
+[--seed S] [--log run.jsonl]`` land here (``sim.task.scene_of`` says which world a task file builds).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from executive.compiler import CompiledPolicy, compile_tree
+from executive.datafiles import policy_default
+from executive.esec import ESECModel
+from executive.guards import GuardSet, load_guards
+from executive.learning import DEFAULT_FLICKER_WINDOW
+from executive.matching import Observation
+from executive.observability import Observability, load_observability
+from executive.policy import guard_schema, load_policy
+from executive.recording import RecordingWriter
+from executive.runtime import RunLogWriter, Runtime, SkillDriver
+from executive.team import AgentLog, Team
+from sim.window.world import RELATION_KINDS, VARIABLES, Outcome, WindowWorld
+from skills import registry
+
+POLICIES = Path(__file__).resolve().parents[2] / "policies" / "window_installation"
+"""The shipped policies of the task: ``ugv.yaml`` and ``arm.yaml`` (learned from ``demonstration.jsonl``), the
+``guards.yaml`` and ``perception.yaml`` both use."""
+TASK = "window_installation"
+
+SCRIPT: tuple[tuple[str, str, dict[str, Any]], ...] = (
+    ("ugv", "drive_to", {"location": "goal"}),
+    ("arm", "pick", {"object": "window"}),
+    ("arm", "install", {"object": "window", "target": "opening"}),
+    ("arm", "release", {}),
+    ("arm", "retract", {}),
+)
+"""The scripted operator's calls, in order: each starts once the one before it has ended (and the UGV is at rest)."""
+
+
+def shipped(name: str) -> Path:
+    """A file of the task's shipped policy folder."""
+    return POLICIES / name
+
+
+# ------------------------------------------------------------------------------------------------ demonstration
+
+
+def record(world: WindowWorld, path: str | Path, *, seed: int) -> Outcome:
+    """Reset ``world`` to ``seed``, let the scripted operator drive both robots through the task and write the
+    demonstration (``wrc-demo/1``: frames at the task's record rate, every call with its ``agent``)."""
+    world.reset(seed)
+    writer = RecordingWriter(path, task=TASK, robot="arm", entities=world.entities, relations=RELATION_KINDS,
+                             variables=VARIABLES, agents=list(world.robots), scene="window", seed=seed)
+    drivers = {agent: SkillDriver() for agent in world.robots}
+    world.pre_step_hooks.append(lambda w: [d.step() for d in drivers.values()])
+    period = max(1, int(round(world.task.physics_hz / world.task.record_hz)))
+    steps = 0
+    queue = list(SCRIPT)
+    current: tuple[str, Any] | None = None
+    try:
+        while not world.finished:
+            if current is not None and not drivers[current[0]].busy:
+                if current[1].status.value != "SUCCESS":
+                    world.fail("skill_failure", skill=current[1].name, message=current[1].feedback_message)
+                    break
+                current = None
+            if current is None and queue and world.variables()["ugv_speed"] <= world.task.arrive_speed:
+                agent, name, goal = queue.pop(0)
+                skill = registry.make(name, model=world.models[agent])
+                skill.setup(world.robots[agent])
+                skill.start(goal)
+                drivers[agent].run(skill, goal)
+                writer.behaviour(world.time, name, goal, agent=agent)
+                world.behaviour_started(agent, name)
+                current = (agent, skill)
+            if steps % period == 0:
+                writer.frame(world.time, world.ground_truth().relations, world.variables())
+            world.step()
+            steps += 1
+        writer.frame(world.time, world.ground_truth().relations, world.variables())
+        outcome = world.outcome()
+        writer.record("outcome", world.time, **outcome.record_fields())
+    finally:
+        writer.close()
+    return outcome
+
+
+# ------------------------------------------------------------------------------------------------ executives
+
+
+class AgentWorld:
+    """The world as one robot's runtime sees it (``executive.runtime.World``): its robot, every relation of the
+    site's perception (cameras and the arm's force sensor), the monitored variables. The team steps the world."""
+
+    def __init__(self, world: WindowWorld, agent: str, observability: Observability) -> None:
+        self.world = world
+        self.agent = agent
+        self.observability = observability
+        self._ids = [e.id for e in world.entities]
+
+    @property
+    def robot(self) -> Any:
+        return self.world.robots[self.agent]
+
+    @property
+    def time(self) -> float:
+        return self.world.time
+
+    @property
+    def control_period(self) -> float:
+        return float(self.world.physics.timestep)
+
+    @property
+    def finished(self) -> bool:
+        return self.world.finished
+
+    def perceive(self) -> tuple[Observation, Mapping[str, Any]]:
+        obs = Observation.build(self.world.time, self.world.ground_truth().relations, self.world.vocabulary,
+                                self.observability, self._ids)
+        return obs, self.world.variables()
+
+    def step(self) -> None:
+        """Nothing: the team steps the shared world once per control cycle."""
+
+    def outcome(self) -> Mapping[str, Any]:
+        return self.world.outcome().record_fields()
+
+    def activity(self) -> str | None:
+        return None
+
+    def behaviour_started(self, name: str) -> None:
+        self.world.behaviour_started(self.agent, name)
+
+
+def compile_agent(model: ESECModel, robot_model: str, guards: GuardSet | None,
+                  observability: Observability) -> CompiledPolicy:
+    return compile_tree(model, guards, observability, robot_model=robot_model, smoothing=DEFAULT_FLICKER_WINDOW)
+
+
+def load_agents(policies: Mapping[str, str | Path], guards: str | Path | None, perception: str | Path | None,
+                task_agents: Mapping[str, str]) -> dict[str, CompiledPolicy]:
+    """Each robot's compiled policy (its model is the one learned for it: ``robot`` = the agent)."""
+    out: dict[str, CompiledPolicy] = {}
+    for agent, path in policies.items():
+        model = next((m for m in load_policy(path).models if m.robot == agent), None)
+        if model is None:
+            raise ValueError(f"{path}: no model of the policy is learned for {agent!r} (wrc learn --agent {agent})")
+        where = perception or policy_default(path, model.task, "perception.yaml") or shipped("perception.yaml")
+        observability = load_observability(where)
+        guard_set = load_guards(guards, guard_schema(model)) if guards else None
+        out[agent] = compile_agent(model, task_agents[agent], guard_set, observability)
+    return out
+
+
+def run_window(compiled: Mapping[str, CompiledPolicy], *, seed: int, world: WindowWorld | None = None,
+               log_path: str | Path | None = None, tick_hz: float | None = None,
+               log_sink: Any = None, **log_header: Any) -> tuple[Outcome, dict[str, Any]]:
+    """One episode with every robot run by its own executive; returns the world's outcome and each runtime's
+    result."""
+    own = world is None
+    w = world or WindowWorld(TASK)
+    try:
+        w.reset(seed)
+        hz = tick_hz or w.task.tick_hz
+        log = RunLogWriter(log_path, sink=log_sink, task=TASK, agents=list(compiled), seed=seed, tick_hz=hz,
+                           **log_header)
+        runtimes = {}
+        for agent, policy in compiled.items():
+            policy.reset()
+            view = AgentWorld(w, agent, policy.maker.observability)
+            runtimes[agent] = Runtime(policy, view, tick_hz=hz, log=AgentLog(log, agent))
+        team = Team(runtimes, step=w.step, finished=lambda: w.finished, clock=lambda: w.time, log=log)
+        results = team.run()
+        return w.outcome(), results
+    finally:
+        if own:
+            w.close()
+
+
+# ------------------------------------------------------------------------------------------------ CLI
+
+
+def record_main(args: argparse.Namespace) -> int:
+    """``wrc record --task window_installation``."""
+    with WindowWorld(args.task, gui=getattr(args, "gui", False)) as world:
+        outcome = record(world, args.output, seed=args.seed)
+    verdict = "success" if outcome.success else f"failure ({outcome.reason})"
+    stages = ", ".join(f"{k} {'yes' if v is not None else 'no'}" for k, v in outcome.stages.items())
+    print(f"{args.output}: window installation, seed {args.seed}: {verdict} at t={outcome.t:.2f} s ({stages})")
+    return 0
+
+
+def run_main(args: argparse.Namespace) -> int:
+    """``wrc run --task window_installation``: both robots' shipped policies (``--policy AGENT=FILE`` to give
+    others). Exit 0 when the window is installed."""
+    policies: dict[str, str | Path] = {"ugv": shipped("ugv.yaml"), "arm": shipped("arm.yaml")}
+    for item in getattr(args, "agent_policy", None) or []:
+        agent, _, path = item.partition("=")
+        if agent not in policies or not path:
+            raise ValueError(f"--agent-policy {item!r}: expected AGENT=FILE with AGENT one of {', '.join(policies)}")
+        policies[agent] = path
+    guards = None if args.no_guards else (args.guards or shipped("guards.yaml"))
+    start = time.perf_counter()
+    with WindowWorld(args.task, gui=args.gui) as world:
+        compiled = load_agents(policies, guards, args.perception, world.task.agents)
+        Path(args.log).parent.mkdir(parents=True, exist_ok=True)
+        outcome, results = run_window(compiled, seed=args.seed, world=world, log_path=args.log,
+                                      policies={k: str(v) for k, v in policies.items()},
+                                      guards=str(guards) if guards else None)
+    wall = time.perf_counter() - start
+    verdict = "success" if outcome.success else f"failure ({outcome.reason})"
+    stages = ", ".join(f"{k} {'yes' if v is not None else 'no'}" for k, v in outcome.stages.items())
+    ticks = sum(r.ticks for r in results.values())
+    print(f"{verdict}: window installation, seed {args.seed} ({stages}), {outcome.t:.1f} s simulated in {wall:.1f} s "
+          f"({outcome.t / wall:.0f}x real time), {ticks} ticks of {len(results)} executives; run log {args.log}")
+    if args.picture:
+        from executive.display import render_tree
+
+        for agent, policy in compiled.items():
+            target = Path(args.picture)
+            written = render_tree(policy.root, target.with_name(f"{target.stem}_{agent}{target.suffix}"))
+            print(f"tree picture ({agent}) {written}")
+    return 0 if outcome.success else 1
