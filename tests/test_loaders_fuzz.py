@@ -381,10 +381,10 @@ def test_brief_shows_json_and_cuts_huge_or_deep_values() -> None:
 
 def test_one_lookup_for_shipped_names_and_paths(tmp_path: Path) -> None:
     assert shipped_names("sim", "strategies") == ["panel_and_gun", "panel_first", "two_then_two"]
-    assert shipped_names("robot_models", pattern="{name}/robot.yaml") == ["mobile_manipulator"]
+    assert shipped_names("robot_models", pattern="{name}/robot.yaml") == ["kuka_iiwa", "mobile_manipulator", "ugv"]
     assert resolve("panels", package="sim", folder="tasks", what="task", error=TaskError) == \
         (ROOT / "sim/tasks/panels.yaml").resolve()
-    with pytest.raises(TaskError, match=r"^unknown task 'pannels'; known: panels \(or pass a path to a YAML\)$"):
+    with pytest.raises(TaskError, match=r"^unknown task 'pannels'; known: panels, window_installation \(or pass a path to a YAML\)$"):
         resolve("pannels", package="sim", folder="tasks", what="task", error=TaskError)
     with pytest.raises(RobotModelError, match=r"robot model file .*nothere\.yaml does not exist"):
         load_robot(tmp_path / "nothere.yaml")

@@ -100,5 +100,5 @@ def test_loader_by_name_and_path(model: RobotModel, tmp_path: Path) -> None:
     assert again.yaml_path == model.yaml_path and again.joint_names == model.joint_names
     assert model.holding_force > 0 and model.tool_frame == "tool0"
     assert set(model.locations) >= {"receiving", *(f"installation_{i}" for i in range(4))}
-    with pytest.raises(RobotModelError, match="unknown robot model 'r2d2'; known: mobile_manipulator"):
+    with pytest.raises(RobotModelError, match="unknown robot model 'r2d2'; known: kuka_iiwa, mobile_manipulator, ugv"):
         load("r2d2")
