@@ -45,6 +45,10 @@ class Suction:
 
 Step = Move | Suction
 
+REST_WINDOW = 8
+"""Control cycles over which the rest check at a waypoint measures the arm's motion (an even number: a servo's
+chatter every other cycle cancels)."""
+
 _FLIPS = (np.eye(3), np.diag([1.0, -1.0, -1.0]), np.diag([-1.0, 1.0, -1.0]), np.diag([-1.0, -1.0, 1.0]))
 """A box's rotational symmetries (identity and half turns about its three axes)."""
 
@@ -63,6 +67,24 @@ def _inverse(t: np.ndarray) -> np.ndarray:
     return out
 
 
+def _fraction(rotation: np.ndarray, s: float) -> np.ndarray:
+    """The rotation ``s`` (0..1) of the way along ``rotation`` (about its axis, Rodrigues' formula)."""
+    angle = math.acos(max(-1.0, min(1.0, (float(np.trace(rotation)) - 1.0) / 2.0)))
+    if angle < 1e-6:  # no turn worth interpolating (and no axis to speak of)
+        return np.eye(3)
+    if math.pi - angle < 1e-6:  # a half turn: the axis from the symmetric part
+        axis = np.sqrt(np.maximum(np.diag(rotation) + 1.0, 0.0) / 2.0)
+        k = int(np.argmax(axis))
+        axis = (rotation[:, k] + np.eye(3)[:, k]) / (2.0 * axis[k])
+    else:
+        axis = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
+                         rotation[1, 0] - rotation[0, 1]]) / (2.0 * math.sin(angle))
+    axis = axis / np.linalg.norm(axis)
+    k_matrix = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    a = s * angle
+    return np.eye(3) + math.sin(a) * k_matrix + (1.0 - math.cos(a)) * (k_matrix @ k_matrix)
+
+
 def _angle(a: np.ndarray, b: np.ndarray) -> float:
     """The rotation angle between two rotation matrices (rad)."""
     return float(math.acos(max(-1.0, min(1.0, (np.trace(a.T @ b) - 1.0) / 2.0))))
@@ -77,6 +99,10 @@ class ArmPlanSkill(Skill):
     parameters: ClassVar[Mapping[str, Any]] = {"position_tolerance": 0.01, "tracking_tolerance": 0.08,
                                                "settle_time": 1.0, "rest_velocity": 0.02}
     moves: ClassVar[frozenset[str]] = frozenset({"arm"})
+    line_step: ClassVar[float] = 0.01
+    """m: the step along a straight cup path at which :meth:`_trace` checks the arm stays on its branch."""
+    line_joint_step: ClassVar[float] = 0.25
+    """rad: the most a joint may move over one ``line_step`` of a straight cup path."""
     keep_holding: ClassVar[bool] = False
     """Whether the cup must hold throughout (a grip lost on the way aborts the skill)."""
 
@@ -123,6 +149,56 @@ class ArmPlanSkill(Skill):
         except UnreachablePoseError as err:
             raise SkillError(f"skill {self.name!r}: {label} unreachable: {err}") from err
 
+    def _solutions(self, tool: np.ndarray, seed: np.ndarray, label: str, attempts: int = 8) -> list[np.ndarray]:
+        """Distinct IK solutions (all joints) for the cup at ``tool``: the one nearest ``seed`` first, then those
+        found from deterministic random configurations (the arm's other branches). SkillError if there is none."""
+        rotation = tool[:3, :3]
+        flange = tool[:3, 3] - rotation @ np.asarray(self.model.tool_offset)
+        rng = np.random.default_rng(0)
+        lo, hi = self.kinematics.lower[self._arm], self.kinematics.upper[self._arm]
+        found: list[np.ndarray] = []
+        last: UnreachablePoseError | None = None
+        for attempt in range(attempts + 1):
+            start = np.asarray(seed, float).copy()
+            if attempt:
+                start[self._arm] = rng.uniform(np.maximum(lo, -np.pi), np.minimum(hi, np.pi))
+            try:
+                q = self.kinematics.ik(flange, rotation, start, joints=self._arm, frame=self.model.tool_frame,
+                                       seeds=1, max_iterations=400 if not attempt else 150).q
+            except UnreachablePoseError as err:
+                last = err
+                continue
+            if all(float(np.max(np.abs(q[self._arm] - other[self._arm]))) > 0.1 for other in found):
+                found.append(q)
+        if not found:
+            raise SkillError(f"skill {self.name!r}: {label} unreachable: {last}")
+        return found
+
+    def _trace(self, q: np.ndarray, start: np.ndarray, end: np.ndarray, label: str) -> np.ndarray:
+        """Joint positions (all joints) for the cup at ``end``, from ``q`` (the cup at ``start``) along the straight
+        line between them in steps of at most ``line_step`` m, each solved from the one before: the solution stays
+        on ``q``'s branch, so a joint move between the two stays near the line. SkillError if a step is unreachable
+        or would jump to another branch (a joint moving more than ``line_joint_step`` rad in one step)."""
+        length = float(np.linalg.norm(end[:3, 3] - start[:3, 3]))
+        n = max(1, math.ceil(length / self.line_step))
+        relative = start[:3, :3].T @ end[:3, :3]
+        for i in range(1, n + 1):
+            s = i / n
+            pose = _pose(start[:3, 3] + s * (end[:3, 3] - start[:3, 3]), start[:3, :3] @ _fraction(relative, s))
+            flange = pose[:3, 3] - pose[:3, :3] @ np.asarray(self.model.tool_offset)
+            try:
+                nxt = self.kinematics.ik(flange, pose[:3, :3], q, joints=self._arm, frame=self.model.tool_frame,
+                                         seeds=1, max_iterations=100).q
+            except UnreachablePoseError as err:
+                raise SkillError(f"skill {self.name!r}: the line to {label} is unreachable {s * length:.3f} m "
+                                 f"along: {err}") from err
+            jump = float(np.max(np.abs(nxt[self._arm] - q[self._arm])))
+            if jump > self.line_joint_step:
+                raise SkillError(f"skill {self.name!r}: the line to {label} leaves the arm's branch "
+                                 f"{s * length:.3f} m along (a joint moves {jump:.2f} rad in one step)")
+            q = nxt
+        return q
+
     def _path(self, tools: list[tuple[np.ndarray, str]]) -> list[Step]:
         """Moves through cup poses, each IK seeded with the previous solution."""
         q = self._q()
@@ -149,6 +225,7 @@ class ArmPlanSkill(Skill):
         assert self.robot is not None
         self._i += 1
         self._finished_at: float | None = None
+        self._history: list[np.ndarray] = []  # the measured joints while settling at this step's waypoint
         if self._i >= len(self._steps):
             return
         step = self._steps[self._i]
@@ -204,7 +281,7 @@ class ArmPlanSkill(Skill):
         now = self.robot.time()
         self._finished_at = now if self._finished_at is None else self._finished_at
         error = float(np.max(np.abs(measured - step.q)))
-        speed = float(np.max(np.abs(self._qd()[self._arm])))
+        speed = self._motion(measured)
         if error <= self.params["position_tolerance"] and speed <= self.params["rest_velocity"]:
             self._next()
             return SkillStatus.RUNNING
@@ -212,6 +289,22 @@ class ArmPlanSkill(Skill):
             return self._fail(f"did not reach {step.label}: {error:.4f} rad off")
         self.feedback_message = f"settling at {step.label}"
         return SkillStatus.RUNNING
+
+    def _motion(self, measured: np.ndarray) -> float:
+        """How fast the arm moves (rad/s, the fastest joint), for the rest check at a waypoint: the measured joints'
+        displacement over the last ``REST_WINDOW`` control cycles, unless the reported joint velocity is well above
+        the rest velocity. A simulator's position servo can chatter about a set-point it holds (PyBullet's does, a
+        few 1e-4 rad every other cycle, reporting a few hundredths of a rad/s), which must not keep the arm from
+        ever counting as at rest."""
+        assert self.robot is not None
+        history = self._history
+        history.append(measured.copy())
+        del history[:-(REST_WINDOW + 1)]
+        if len(history) <= REST_WINDOW:
+            return float("inf")
+        moved = float(np.max(np.abs(history[-1] - history[0]))) / (REST_WINDOW * self.robot.control_period)
+        reported = float(np.max(np.abs(self._qd()[self._arm])))
+        return moved if reported <= 5 * self.params["rest_velocity"] else max(moved, reported)
 
     def _fail(self, message: str) -> SkillStatus:
         self.feedback_message = message
@@ -316,31 +409,57 @@ class Install(ArmPlanSkill):
             if float(candidate[:3, 2] @ axis) < 0.5:
                 continue  # the cup must push the object in, not pull it
             # Upright first, where it is (at the target's height, no nearer the target than the stand-off), then
-            # to the stand-off, then in along the axis in short steps (joint interpolation stays near the line).
+            # to the stand-off, then in along the axis: the in-line poses are traced back from each solution at
+            # the target, so the whole insertion lies on one branch of the arm (joint moves stay near the line).
             upright = candidate.copy()
             upright[:3, 3] += (np.append(obj_pos[:2], target_pos[2]) - target_pos)
             back = float((upright[:3, 3] - (candidate[:3, 3] - axis * self.params["standoff"])) @ axis)
             if back > 0:
                 upright[:3, 3] -= axis * back
-            poses = [(upright, "upright, at the target's height")]
-            for distance, label in ((self.params["standoff"], "the stand-off before the target"),
-                                    (self.params["approach"], "in front of the target"),
-                                    (self.params["approach"] / 2, "half-way in"), (0.0, "the target")):
-                pose = candidate.copy()
-                pose[:3, 3] -= axis * distance
-                poses.append((pose, label))
             try:
-                steps = self._path(poses)
+                q_upright = self._ik(upright, self._q(), "upright, at the target's height")
+                ends = self._solutions(candidate, q_upright, "the target")
             except SkillError as err:
                 problems.append(str(err))
                 continue
-            cost = float(np.sum(np.abs(steps[0].q - self._q()[self._arm])))  # type: ignore[union-attr]
-            if best is None or cost < best[0]:
-                best = (cost, steps)
+            for q_end in ends:
+                try:
+                    line = self._line_in(candidate, axis, q_end)
+                except SkillError as err:
+                    problems.append(str(err))
+                    continue
+                steps: list[Step] = [Move(q_upright[self._arm], "upright, at the target's height"), *line]
+                moves = [s.q for s in steps if isinstance(s, Move)]
+                cost = float(np.sum(np.abs(moves[0] - self._q()[self._arm])) + np.sum(np.abs(moves[1] - moves[0])))
+                cost += self._limit_penalty(moves[1:])
+                if best is None or cost < best[0]:
+                    best = (cost, steps)
         if best is None:
             raise SkillError(f"skill {self.name!r}: no way to install {self._object!r} at {self._target_name!r}: "
                              + ("; ".join(problems) or "the cup would pull it in"))
         return best[1]
+
+    def _limit_penalty(self, moves: list[np.ndarray], margin: float = 0.1) -> float:
+        """How close the moves come to the joint limits (0 when every joint stays ``margin`` rad inside them; a
+        joint at its limit costs as much as 5 rad of travel): an insertion at a limit has no room to correct."""
+        lo, hi = self.kinematics.lower[self._arm], self.kinematics.upper[self._arm]
+        short = [np.maximum(0.0, margin - np.minimum(q - lo, hi - q)) for q in moves]
+        return float(5.0 * np.sum(short) / margin)
+
+    def _line_in(self, target: np.ndarray, axis: np.ndarray, q_end: np.ndarray) -> list[Step]:
+        """The moves from the stand-off in to the cup pose ``target`` along ``axis``, traced back from the
+        solution ``q_end`` at the target."""
+        labelled = [(self.params["approach"] / 2, "half-way in"), (self.params["approach"], "in front of the target"),
+                    (self.params["standoff"], "the stand-off before the target")]
+        q, at = q_end, target
+        moves: list[Step] = [Move(q_end[self._arm], "the target")]
+        for distance, label in labelled:
+            pose = target.copy()
+            pose[:3, 3] -= axis * distance
+            q = self._trace(q, at, pose, label)
+            at = pose
+            moves.insert(0, Move(q[self._arm], label))
+        return moves
 
     def _finish(self) -> SkillStatus:
         pos, rot, _ = self._locate(self._object)
@@ -370,4 +489,5 @@ class Retract(ArmPlanSkill):
             rest = self.model.configuration(name)
         except KeyError as err:
             raise SkillError(f"skill {self.name!r}: {err.args[0]}") from err
-        return [*self._path([(back, "backed off")]), Move(rest, f"arm configuration {name!r}")]
+        q = self._trace(self._q(), tool, back, "backed off")  # straight out: the cup must not drag the object
+        return [Move(q[self._arm], "backed off"), Move(rest, f"arm configuration {name!r}")]

@@ -71,11 +71,12 @@ def test_the_scripted_demonstration_installs_the_window_and_each_robot_learns_it
         learn([path], agent="window")
 
 
-def test_two_executives_install_the_window_in_one_episode(world: WindowWorld, tmp_path: Path) -> None:
+@pytest.mark.parametrize("seed", [1, 0])  # seed 0: an insertion the arm's first IK branch cannot finish
+def test_two_executives_install_the_window_in_one_episode(world: WindowWorld, tmp_path: Path, seed: int) -> None:
     compiled = load_agents({"ugv": shipped("ugv.yaml"), "arm": shipped("arm.yaml")}, shipped("guards.yaml"), None,
                            world.task.agents)
     log = tmp_path / "run.jsonl"
-    outcome, results = run_window(compiled, seed=1, world=world, log_path=log)
+    outcome, results = run_window(compiled, seed=seed, world=world, log_path=log)
     assert outcome.success, outcome.record_fields()
     assert set(results) == {"ugv", "arm"}
     from executive.runlog import read_runlog
