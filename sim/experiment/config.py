@@ -22,8 +22,10 @@ TOP_KEYS = ("name", "description", "task", "guards", "perception", "representati
 LIMIT_KEYS = ("wall_seconds", "idle_stop", "keep_runlogs")
 DEMO_KEYS = ("subjects", "seeds", "strategy", "plain", "panels", "camera", "noise", "overrides")
 POLICY_KEYS = ("each", "merged", "files")
-EVAL_KEYS = ("name", "policies", "subjects", "seeds", "seed_start", "seed_offset", "attempts", "strategy", "plain",
-             "panels", "camera", "noise", "intruder", "faults", "overrides", "tick_hz")
+EVAL_KEYS = ("name", "policies", "subjects", "trials", "seeds", "seed_start", "seed_offset", "attempts", "strategy",
+             "plain", "panels", "camera", "noise", "intruder", "faults", "overrides", "tick_hz")
+PANEL_ONLY_KEYS = ("strategy", "plain", "panels", "camera", "noise", "intruder", "faults", "overrides")
+"""Evaluation keys about the panel world's worker, panels and cameras: not for a task of another scene."""
 INTRUDER_KEYS = ("during", "for", "delay", "route")
 FAULT_KEYS = ("kind", "during", "after", "for")
 CAMERAS = ("segmentation", "frustum")
@@ -106,11 +108,14 @@ class Config:
     demonstrations: tuple[DemoSpec, ...]
     each: bool
     merged: Mapping[str, tuple[str, ...]]
-    files: Mapping[str, str]
-    """Policies given as files (NAME -> path): evaluated as they are, nothing learned."""
+    files: Mapping[str, str | Mapping[str, str]]
+    """Policies given as files (NAME -> path): evaluated as they are, nothing learned. For a task of several
+    robots (the ``window`` scene) each is a mapping AGENT -> path, one policy per robot."""
     evaluations: tuple[EvalSet, ...]
     hash: str = ""
     raw: Mapping[str, Any] = field(default_factory=dict)
+    scene: str = "panels"
+    """The world the task builds (``sim.task.scene_of``): ``panels`` or ``window``."""
 
     def policy_ids(self) -> list[str]:
         """Every policy the config makes, in order: one per demonstration (when ``each``), then the merged ones."""
@@ -355,7 +360,8 @@ def _demonstrations(chk: _Checker, data: Any, base: Path) -> list[DemoSpec]:
     return out
 
 
-def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequence[str]) -> EvalSet | None:
+def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequence[str], scene: str = "panels",
+                default_tick_hz: float = 30.0) -> EvalSet | None:
     where = f"evaluations[{i}]"
     if not isinstance(data, Mapping):
         chk.add(data, None, where, "a mapping", data)
@@ -380,7 +386,20 @@ def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequen
         chk.add(data, "policies", f"{where}.policies", "each, representative, all or a list of policy ids",
                 raw_policies)
         policies = "each"
+    if scene != "panels":
+        for key in PANEL_ONLY_KEYS:
+            if key in data:
+                chk.add(data, key, f"{where}.{key}", f"no {key} (a key of the panels task; this task's scene is "
+                        f"{scene})", data[key])
     raw_subjects = data.get("subjects")
+    if "trials" in data:  # trials: N = subjects 0..N-1 (a trial of a task with no worker is one drawn episode)
+        if "subjects" in data:
+            chk.add(data, "trials", f"{where}.trials", "either trials or subjects, not both", data["trials"])
+        trials = chk.integer(data, "trials", f"{where}.trials", data["trials"], 1, 100_000)
+        raw_subjects = f"0..{(trials or 1) - 1}"
+    elif scene != "panels" and "subjects" not in data:
+        chk.add(data, None, f"{where}.trials", "trials: N (how many episodes; this task has no demonstrator)", None)
+        raw_subjects = "0..0"
     subjects = None if raw_subjects == "demonstrator" else chk.subjects(data, "subjects", f"{where}.subjects",
                                                                        raw_subjects)
     seed_keys = [k for k in ("seeds", "seed_start", "seed_offset") if k in data]
@@ -412,7 +431,8 @@ def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequen
     intruder = _intruder(chk, data, "intruder", f"{where}.intruder", data.get("intruder"))
     faults = _faults(chk, data, "faults", f"{where}.faults", data.get("faults"))
     overrides = _subject_overrides(chk, data, "overrides", f"{where}.overrides", data.get("overrides"))
-    tick_hz = chk.number(data, "tick_hz", f"{where}.tick_hz", data.get("tick_hz", 30.0), 1.0, 1000.0) or 30.0
+    tick_hz = chk.number(data, "tick_hz", f"{where}.tick_hz", data.get("tick_hz", default_tick_hz), 1.0,
+                         1000.0) or default_tick_hz
     return EvalSet(name, policies, subjects, seeds, seed_start, seed_offset, attempts, strategies, plain, panels,
                    camera, noise, intruder, overrides, tick_hz, line_of(data), faults)
 
@@ -437,15 +457,24 @@ def load_config(path: str | os.PathLike[str]) -> Config:
     if not isinstance(task, str):
         chk.add(data, "task", "task", "a task name or a task YAML path", task)
         task = "panels"
-    elif task.endswith((".yaml", ".yml")):
+    given_path = isinstance(task, str) and task.endswith((".yaml", ".yml"))
+    if given_path:
         task = chk.path_or(data, "task", "task", task, base, ()) or "panels"
-    else:
-        from sim.task import load_task
+    scene, default_tick_hz = "panels", 30.0
+    if isinstance(task, str) and task:
+        from sim.task import load_task, scene_of
 
         try:
-            load_task(task)
+            scene = scene_of(task)
+            if scene == "window":
+                from sim.window.task import load_window_task
+
+                default_tick_hz = load_window_task(task).tick_hz
+            elif not given_path:
+                load_task(task)
         except ValueError as err:
             chk.add(data, "task", "task", "a shipped task name or a task YAML path", f"{task} ({err})")
+            scene = "panels"
     guards = chk.path_or(data, "guards", "guards", data.get("guards", "shipped"), base, ("shipped", "none"))
     perception = chk.path_or(data, "perception", "perception", data.get("perception", "shipped"), base,
                              ("shipped",))
@@ -456,7 +485,11 @@ def load_config(path: str | os.PathLike[str]) -> Config:
     idle_stop = None if idle_raw is None else chk.number(limits, "idle_stop", "limits.idle_stop", idle_raw, 1.0)
     keep = chk.choice(limits, "keep_runlogs", "limits.keep_runlogs", limits.get("keep_runlogs", "failures"),
                       KEEP_RUNLOGS) or "failures"
-    demos = _demonstrations(chk, data.get("demonstrations"), base) if "demonstrations" in data else []
+    if scene != "panels" and "demonstrations" in data:
+        chk.add(data, "demonstrations", "demonstrations", f"no demonstrations (the {scene} task evaluates given "
+                "policies: policies.files)", "a list")
+    demos = (_demonstrations(chk, data.get("demonstrations"), base)
+             if "demonstrations" in data and scene == "panels" else [])
     policies = chk.mapping(data, "policies", "policies", data.get("policies")) or {}
     chk.keys(policies, POLICY_KEYS, "policies.")
     each = chk.boolean(policies, "each", "policies.each", policies.get("each", True))
@@ -475,12 +508,17 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         else:
             chk.add(raw_merged, mname, where, f"all or a list of demonstration ids ({', '.join(demo_ids[:4])}, ...)",
                     members)
-    files: dict[str, str] = {}
+    files: dict[str, str | Mapping[str, str]] = {}
     raw_files = chk.mapping(policies, "files", "policies.files", policies.get("files")) or {}
     for fname, fpath in raw_files.items():
         where = f"policies.files.{fname}"
         if not isinstance(fname, str) or fname in demo_ids or fname in merged:
             chk.add(raw_files, fname, where, "a policy name not used by a demonstration or a merged policy", fname)
+            continue
+        if scene == "window":
+            team = _team_files(chk, raw_files, fname, where, fpath, base, task)
+            if team is not None:
+                files[fname] = team
             continue
         resolved = chk.path_or(raw_files, fname, where, fpath, base, ("shipped",))
         if resolved == "shipped":
@@ -503,7 +541,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         chk.add(data, "evaluations", "evaluations", "a non-empty list of evaluation sets", raw_evals)
     else:
         for i, item in enumerate(raw_evals):
-            ev = _evaluation(chk, item, i, base, policy_ids)
+            ev = _evaluation(chk, item, i, base, policy_ids, scene, default_tick_hz)
             if ev is not None:
                 if any(e.name == ev.name for e in evals):
                     chk.add(item, "name", f"evaluations[{i}].name", "a name not used by another set", ev.name)
@@ -522,8 +560,36 @@ def load_config(path: str | os.PathLike[str]) -> Config:
     if chk.problems:
         raise ConfigError(path, chk.problems)
     config = Config(path, name, description, task, guards, perception, str(representative), wall, idle_stop, keep,
-                    tuple(demos), each, merged, files, tuple(evals))
+                    tuple(demos), each, merged, files, tuple(evals), scene=scene)
     return _with_hash(config, data)
+
+
+def _team_files(chk: _Checker, container: Any, key: str, where: str, value: Any, base: Path,
+                task: str) -> dict[str, str] | None:
+    """A team's policy files: ``shipped`` (the task's shipped policy of every robot) or AGENT -> path | shipped."""
+    from sim.window.run import shipped as window_shipped
+    from sim.window.task import load_window_task
+
+    agents = list(load_window_task(task).agents)
+    if value == "shipped":
+        return {agent: str(window_shipped(f"{agent}.yaml")) for agent in agents}
+    data = chk.mapping(container, key, where, value)
+    if not data:
+        chk.add(container, key, where, f"shipped or a mapping of each robot ({', '.join(agents)}) to its policy file",
+                value)
+        return None
+    out: dict[str, str] = {}
+    for agent in agents:
+        if agent not in data:
+            chk.add(data, None, f"{where}.{agent}", "this robot's policy (a file or shipped)", None)
+    for agent, fpath in data.items():
+        if agent not in agents:
+            chk.add(data, agent, f"{where}.{agent}", f"a robot of the task ({', '.join(agents)})", agent)
+            continue
+        resolved = chk.path_or(data, agent, f"{where}.{agent}", fpath, base, ("shipped",))
+        if resolved is not None:
+            out[agent] = str(window_shipped(f"{agent}.yaml")) if resolved == "shipped" else resolved
+    return out
 
 
 def _file_digest(path: str | None) -> str | None:
@@ -538,13 +604,16 @@ def _with_hash(config: Config, raw: Any) -> Config:
     from dataclasses import asdict, replace
 
     body = asdict(replace(config, path="", raw={}))
+    if body["scene"] == "panels":  # the field came later: panel configs keep the hashes they had
+        del body["scene"]
     files = {p: _file_digest(p) for p in _named_files(config)}
     text = json.dumps({"config": body, "files": files}, sort_keys=True, default=str)
     return replace(config, hash=hashlib.sha256(text.encode()).hexdigest()[:16], raw=dict(raw))
 
 
 def _named_files(config: Config) -> list[str]:
-    names = [config.guards, config.perception, config.task, *config.files.values()]
+    names = [config.guards, config.perception, config.task]
+    names += [p for f in config.files.values() for p in ([f] if isinstance(f, str) else f.values())]
     names += [d.strategy for d in config.demonstrations]
     names += [s for e in config.evaluations for s in e.strategies]
     return sorted({n for n in names if n and (n.endswith((".yaml", ".yml")))})

@@ -107,6 +107,8 @@ def _faults(job: Mapping[str, Any]) -> list[Any]:
 
 
 def _episode(job: Mapping[str, Any]) -> dict[str, Any]:
+    if job.get("scene", "panels") == "window":
+        return _team_episode(job)
     from sim.run import compile_for, run_episode
 
     policy_path = _policy_file(job["policy_text"])
@@ -138,3 +140,42 @@ def _episode(job: Mapping[str, Any]) -> dict[str, Any]:
             "worker_contacts_at_rest": int(outcome.get("worker_contacts_at_rest", 0) or 0),
             "min_safety_margin": outcome.get("min_safety_margin"), "runlog": runlog, "summary": summary.to_json(),
             **({"faults": outcome["faults"]} if outcome.get("faults") else {})}
+
+
+def _team_episode(job: Mapping[str, Any]) -> dict[str, Any]:
+    """One episode of a task of several robots (the ``window`` scene), each robot run by its own executive; the
+    result carries the world's stage flags (``stages``: stage -> reached) and times."""
+    import json
+
+    from sim.window.run import load_agents, run_window
+    from sim.window.world import WindowWorld
+
+    texts = json.loads(job["policy_text"])
+    policies = {agent: _policy_file(text) for agent, text in texts.items()}
+    with WindowWorld(job["task"]) as world:
+        try:
+            compiled = load_agents(policies, job.get("guards"), job.get("perception"), world.task.agents)
+        except ValueError as err:
+            problems = "; ".join(line.strip() for line in str(err).splitlines() if line.strip())
+            return {"success": False, "class": "policy_error", "why": f"the policy does not compile: {problems}"[:600]}
+        log_path = Path(job["runlog"])
+        log_path.parent.mkdir(parents=True, exist_ok=True)
+        summary = RunSummary()
+        outcome, results = run_window(compiled, seed=int(job["seed"]), world=world, log_path=log_path,
+                                      tick_hz=float(job["tick_hz"]) if job.get("tick_hz") else None,
+                                      log_sink=summary, policy=job["policy"], guards=job.get("guards"),
+                                      experiment=job.get("id"))
+    fields = outcome.record_fields()
+    reason = "panel_dropped" if outcome.reason == "window_dropped" else outcome.reason  # the window is a panel
+    cls, why = summary.classify({**fields, "reason": reason, "t": round(outcome.t, 3), "entity": fields.get("contact"),
+                                 "panel": "the window", "skill": fields.get("skill")})
+    keep = job.get("keep_runlogs", "failures")
+    if keep == "none" or (keep == "failures" and outcome.success):
+        log_path.unlink(missing_ok=True)
+        runlog = None
+    else:
+        runlog = str(log_path)
+    return {"success": bool(outcome.success), "class": cls, "why": why, "reason": outcome.reason,
+            "sim_time": round(outcome.t, 3), "ticks": sum(r.ticks for r in results.values()),
+            "stages": fields["stages"], "stage_times": fields["stage_times"], "runlog": runlog,
+            "summary": summary.to_json()}

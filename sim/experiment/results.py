@@ -30,6 +30,19 @@ the first attempt with their demonstrator; the representative policy succeeded f
 subjects. The paper gives no count for four panels."""
 
 
+PAPER_TABLE_I = {
+    "groups": [(100, 98, 93, 78), (100, 97, 95, 79), (100, 98, 95, 79), (100, 96, 92, 80), (100, 97, 95, 82),
+               (100, 97, 94, 75), (100, 100, 97, 79), (100, 98, 96, 85), (100, 97, 95, 80), (100, 97, 96, 79)],
+    "total": (1000, 975, 948, 796),
+    "pick_given_arrive": 0.972,
+    "install_given_arrive": 0.816,
+    "install_given_arrive_and_pick": 0.840,
+}
+"""The DRL paper's Table I (trials, arrive, pick, install per group of 100 randomised UGV starts) and the
+conditional rates of its text (section IV)."""
+STAGES = ("arrive", "pick", "install")
+
+
 def wilson(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
     """The 95% Wilson score interval of a proportion (0, 0 for n = 0)."""
     if n == 0:
@@ -137,6 +150,7 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
         "representative": representative,
         "representative_sets": {name: sets[name]["first_attempt"] for name in rep_sets},
     }
+    stage_table = _stage_table(config, sets, episodes) if config.scene != "panels" else None
     failed = [{"key": r["key"], "class": r.get("class"), "why": r.get("why", ""), "runlog": r.get("runlog")}
               for r in sorted(episodes, key=lambda r: str(r["key"])) if not r.get("success")]
     return {
@@ -153,12 +167,82 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
         "sim_seconds": round(math.fsum(float(r.get("sim_time", 0.0) or 0.0) for r in records), 1),
         "job_wall_seconds": round(math.fsum(float(r.get("wall", 0.0) or 0.0) for r in records), 1),
         "timing": dict(timing or {}),
+        **({"stage_table": stage_table} if stage_table is not None else {}),
     }
+
+
+def _stage_table(config: Config, sets: Mapping[str, Any], episodes: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Table I: per evaluation set (a group of trials) how many first attempts reached each stage; the totals with
+    their rates, and the conditional rates the paper's text gives (pick | arrive, install | arrive, install | arrive
+    and pick)."""
+    rows = []
+    totals = {"trials": 0, **{s: 0 for s in STAGES}}
+    both = [0, 0]  # arrived and picked; of those, installed
+    install_after_arrive = 0
+    for ev in config.evaluations:
+        first = [g[0] for g in _groups(r for r in episodes if r.get("set") == ev.name).values()]
+        counts = {s: sum(bool(dict(r.get("stages") or {}).get(s)) for r in first) for s in STAGES}
+        rows.append({"set": ev.name, "trials": len(first), **counts})
+        totals["trials"] += len(first)
+        for s in STAGES:
+            totals[s] += counts[s]
+        for r in first:
+            st = dict(r.get("stages") or {})
+            if st.get("arrive"):
+                install_after_arrive += int(bool(st.get("install")))
+                if st.get("pick"):
+                    both[0] += 1
+                    both[1] += int(bool(st.get("install")))
+    n = totals["trials"]
+    arrived = totals["arrive"]
+    picked_after_arrive = sum(1 for r in episodes if int(r.get("attempt", 0)) == 0
+                              and dict(r.get("stages") or {}).get("arrive") and dict(r.get("stages") or {}).get("pick"))
+    return {"rows": rows, "totals": totals, "rates": {s: _rate(totals[s], n) for s in STAGES},
+            "pick_given_arrive": _rate(picked_after_arrive, arrived),
+            "install_given_arrive": _rate(install_after_arrive, arrived),
+            "install_given_arrive_and_pick": _rate(both[1], both[0]),
+            "collisions": sum(1 for r in episodes if r.get("class") == "collision")}
+
+
+def _pct(rate: Mapping[str, Any]) -> str:
+    """``k/n (xx.x%) [lo–hi%]`` with the 95% Wilson interval."""
+    if not rate["n"]:
+        return "0/0"
+    lo, hi = rate["ci95"]
+    return f"{rate['successes']}/{rate['n']} ({100 * rate['rate']:.1f}%) [{100 * lo:.1f}–{100 * hi:.1f}%]"
+
+
+def stage_markdown(summary: Mapping[str, Any]) -> list[str]:
+    """Table I side by side with the paper's (groups, totals, rates and conditional rates, 95% intervals)."""
+    t = summary["stage_table"]
+    paper = PAPER_TABLE_I
+    lines = [f"# Experiment `{summary['experiment']}` (config hash {summary['config_hash']})", "",
+             "## Table I: arrivals, pickups and installations (paper | ours)", "",
+             "| group | trials | arrive | pick | install |", "|---|---|---|---|---|"]
+    for i, row in enumerate(t["rows"]):
+        ref = paper["groups"][i] if i < len(paper["groups"]) else None
+        cells = [f"{ref[k]} \\| {row[key]}" if ref else f"— \\| {row[key]}"
+                 for k, key in enumerate(("trials", *STAGES))]
+        lines.append(f"| {i + 1} (`{row['set']}`) | " + " | ".join(cells) + " |")
+    tot = t["totals"]
+    lines.append("| total | " + " | ".join(f"{paper['total'][k]} \\| {tot[key]}"
+                                          for k, key in enumerate(("trials", *STAGES))) + " |")
+    lines += ["", "| rate | paper | ours (95% CI) |", "|---|---|---|"]
+    for k, stage in enumerate(STAGES, start=1):
+        lines.append(f"| {stage} | {100 * paper['total'][k] / paper['total'][0]:.1f}% | {_pct(t['rates'][stage])} |")
+    for key, label in (("pick_given_arrive", "pick given arrive"), ("install_given_arrive", "install given arrive"),
+                       ("install_given_arrive_and_pick", "install given arrive and pick")):
+        lines.append(f"| {label} | {100 * paper[key]:.1f}% | {_pct(t[key])} |")
+    lines.append(f"| collisions | — | {t['collisions']} |")
+    return lines
 
 
 def markdown(summary: Mapping[str, Any]) -> str:
     """The results as Markdown: the paper's table first."""
     t = summary["table"]
+    if "stage_table" in summary:
+        lines = stage_markdown(summary)
+        return "\n".join(lines + _common_markdown(summary, panels=False)) + "\n"
     lines = [f"# Experiment `{summary['experiment']}` (config hash {summary['config_hash']})", "",
              "| measure | paper | ours | 95% CI |", "|---|---|---|---|"]
     if t["states"]:
@@ -185,7 +269,14 @@ def markdown(summary: Mapping[str, Any]) -> str:
     lines.append(f"| SSM violations / collisions | — | {safety['ssm_violations']} / {safety['collisions']} | |")
     lines.append(f"| worker walked into the robot at rest (contacts / episodes) | — | "
                  f"{safety['worker_contacts_at_rest']} / {safety['episodes_with_worker_contacts_at_rest']} | |")
-    lines += ["", "## Evaluation sets", "",
+    lines += _common_markdown(summary)
+    return "\n".join(lines) + "\n"
+
+
+def _common_markdown(summary: Mapping[str, Any], panels: bool = True) -> list[str]:
+    """The sections after the paper's table: evaluation sets, failure classes, waits, failures, cost (the
+    panel world's strategies and subjects when ``panels``)."""
+    lines = ["", "## Evaluation sets", "",
               "| set | policies | panels | first attempt | 95% CI | within attempts | time to complete (s, min / "
               "median / max) |", "|---|---|---|---|---|---|---|"]
     for name, s in summary["sets"].items():
@@ -194,11 +285,13 @@ def markdown(summary: Mapping[str, Any]) -> str:
         ttc = " / ".join(f"{x:g}" for x in s["time_to_complete"]) if s["time_to_complete"] else "—"
         pol = ", ".join(s["policies"]) if len(s["policies"]) <= 2 else f"{len(s['policies'])} policies"
         lines.append(f"| {name} | {pol} | {s['panels']} | {first} | {ci} | {eventually} | {ttc} |")
-    lines += ["", "## By strategy (first attempts)", "", "| set | strategy | success | 95% CI |", "|---|---|---|---|"]
-    for name, s in summary["sets"].items():
-        for strategy, rate in s["by_strategy"].items():
-            ours, ci = _fmt(rate)
-            lines.append(f"| {name} | {strategy} | {ours} | {ci} |")
+    if panels:
+        lines += ["", "## By strategy (first attempts)", "", "| set | strategy | success | 95% CI |",
+                  "|---|---|---|---|"]
+        for name, s in summary["sets"].items():
+            for strategy, rate in s["by_strategy"].items():
+                ours, ci = _fmt(rate)
+                lines.append(f"| {name} | {strategy} | {ours} | {ci} |")
     lines += ["", "## Failure classes", "", "| class | episodes |", "|---|---|"]
     for cls, count in summary["failure_classes"].items():
         lines.append(f"| {cls} | {count} |")
@@ -209,12 +302,13 @@ def markdown(summary: Mapping[str, Any]) -> str:
     for name, s in summary["sets"].items():
         lines.append(f"| {name} | " + " | ".join(f"{s['waited_seconds'].get(r, 0.0):g}" for r in WAIT_REASONS)
                      + " |")
-    lines += ["", "## Per subject (first attempts)", "", "| set | subject | seed | policy | strategy | result |",
-              "|---|---|---|---|---|---|"]
-    for name, s in summary["sets"].items():
-        for row in s["subjects"]:
-            lines.append(f"| {name} | {row['subject']} | {row['seed']} | {row['policy']} | {row['strategy']} | "
-                         f"{row['class']} |")
+    if panels:
+        lines += ["", "## Per subject (first attempts)", "", "| set | subject | seed | policy | strategy | result |",
+                  "|---|---|---|---|---|---|"]
+        for name, s in summary["sets"].items():
+            for row in s["subjects"]:
+                lines.append(f"| {name} | {row['subject']} | {row['seed']} | {row['policy']} | {row['strategy']} | "
+                             f"{row['class']} |")
     lines += ["", f"## Failed episodes ({len(summary['failed'])})", ""]
     lines += [f"- `{f['key']}` **{f['class']}**: {f['why']}" for f in summary["failed"]] or ["(none)"]
     timing = summary["timing"]
@@ -224,7 +318,7 @@ def markdown(summary: Mapping[str, Any]) -> str:
               + (f"; this run: {timing['jobs']} jobs in {timing['elapsed']:.0f} s wall on {timing['engine']} "
                  f"({timing['workers']} workers), {timing['jobs_per_minute']:.1f} jobs/min" if timing.get("jobs")
                  else "; this run ran no job (everything was already done)") + "."]
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 def table_text(summary: Mapping[str, Any]) -> str:

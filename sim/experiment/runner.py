@@ -281,7 +281,11 @@ class Runner:
             save_policy(policy, target)
             self.policy_text[name] = dump_policy(policy)
         for name, path in self.config.files.items():
-            self.policy_text[name] = Path(path).read_text(encoding="utf-8")
+            if isinstance(path, str):
+                self.policy_text[name] = Path(path).read_text(encoding="utf-8")
+            else:  # one policy per robot: the texts travel together, as JSON
+                self.policy_text[name] = json.dumps({agent: Path(p).read_text(encoding="utf-8")
+                                                     for agent, p in path.items()}, sort_keys=True)
 
     # -- stage 3/4: evaluations ------------------------------------------------------------------------------------
     def _policies_of(self, ev: EvalSet, representative: str | None) -> list[str]:
@@ -305,7 +309,8 @@ class Runner:
                 "base_seed": group.seed, "attempt": attempt, "strategy": group.strategy, "plain": ev.plain,
                 "overrides": overrides, "panels": ev.panels, "camera": ev.camera, "noise": vars(ev.noise),
                 "faults": [dict(f) for f in ev.faults],
-                "tick_hz": ev.tick_hz, "task": cfg.task, "guards": _guards(cfg), "perception": _perception(cfg),
+                "tick_hz": ev.tick_hz, "task": cfg.task, "scene": cfg.scene, "guards": _guards(cfg),
+                "perception": _perception(cfg),
                 "idle_stop": cfg.idle_stop, "keep_runlogs": cfg.keep_runlogs,
                 "runlog": str(self.folder / "runs" / f"{key.replace('/', '__')}.jsonl")}
 
@@ -369,6 +374,10 @@ def _guards(config: Config) -> str | None:
     if config.guards == "none":
         return None
     if config.guards in (None, "shipped"):
+        if config.scene == "window":
+            from sim.window.run import shipped as window_shipped
+
+            return str(window_shipped("guards.yaml"))
         from sim.run import shipped
 
         return str(shipped("guards.yaml"))
