@@ -6,7 +6,7 @@ waited and why, how long it acted, lost grips, and the state it was last stuck i
 turns that and the outcome into a class (``docs/experiments.md`` lists them):
 
 ``success``, ``collision``, ``safety_violation``, ``skill_failure``, ``lost_grip``, ``panel_dropped``,
-``deadlock`` (both agents waiting), ``guard_blocked`` (a behaviour was decided but its guard held it for good),
+``nailed_off_slot`` (the worker nailed a panel before it reached its slot), ``deadlock`` (both agents waiting), ``guard_blocked`` (a behaviour was decided but its guard held it for good),
 ``timeout_acting`` (the robot was still acting when time ran out), ``timeout`` (anything else that ran out of
 time), and, set by the experiment engine, ``policy_error``, ``error``, ``crashed`` and ``hung``.
 """
@@ -19,8 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-FAILURE_CLASSES = ("collision", "safety_violation", "skill_failure", "lost_grip", "panel_dropped", "deadlock",
-                   "guard_blocked", "timeout_acting", "timeout", "policy_error", "error", "crashed", "hung")
+FAILURE_CLASSES = ("collision", "safety_violation", "skill_failure", "lost_grip", "panel_dropped",
+                   "nailed_off_slot", "deadlock", "guard_blocked", "timeout_acting", "timeout", "policy_error", "error", "crashed", "hung")
 """Every failure class, most specific first."""
 
 WAIT_REASONS = ("ambiguous", "no robot behaviour", "no match", "dynamic filter", "guard", "other")
@@ -146,6 +146,15 @@ class RunSummary:
         last = self._last
         worker = out.get("worker") or last.get("worker") or "?"
         stuck = f"{self.stuck_for:.1f} s"
+        off = [p for p in out.get("panels", ()) if isinstance(p, Mapping) and not p.get("ok")
+               and p.get("nails") and float(p.get("error", 0.0) or 0.0) > 0.0]
+        if off and reason in ("deadlock", "timeout"):
+            # Not a wait the robot could have ended: the panel is fixed where it is (a worker who did not wait for it
+            # at the slot, nailing it while the robot was held by a guard).
+            p = off[0]
+            return "nailed_off_slot", (f"{p.get('panel', 'a panel')} was nailed {_num(p.get('error'), 2)} m off its slot "
+                                       f"({p.get('nails')} nail(s)) before the robot had placed it; ended {reason}; "
+                                       f"worker: {worker}")
         if last.get("active") and reason in ("timeout", "deadlock"):
             return "timeout_acting", (f"time ran out while {last['active']} was active "
                                       f"({last.get('feedback', '')}); worker: {worker}")
@@ -170,9 +179,9 @@ class RunSummary:
                 "lost_grips": self.lost_grips, "events": dict(sorted(self.events.items())), "ticks": self.ticks}
 
 
-def _num(value: Any) -> str:
+def _num(value: Any, digits: int = 1) -> str:
     try:
-        return f"{float(value):.1f}"
+        return f"{float(value):.{digits}f}"
     except (TypeError, ValueError):
         return "?"
 

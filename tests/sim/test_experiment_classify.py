@@ -49,6 +49,20 @@ def test_a_timeout_while_waiting_is_a_deadlock_and_while_acting_is_not() -> None
     assert run(acting, {"success": False, "reason": "timeout"}).classify()[0] == "timeout_acting"
 
 
+@pytest.mark.parametrize("reason", ["deadlock", "timeout"])
+def test_a_panel_nailed_off_its_slot_is_named_so_not_a_deadlock(reason: str) -> None:
+    waiting = [tick(float(k), note="no learned state matches the observation", worker="waiting: robot_released")
+               for k in range(5)]
+    panels = [{"panel": "panel_0", "error": 0.0916, "angle": 0.0, "nails": 4, "ok": False}]
+    cls, why = run(waiting, {"success": False, "reason": reason, "panels": panels}).classify()
+    assert cls == "nailed_off_slot"
+    assert why == (f"panel_0 was nailed 0.09 m off its slot (4 nail(s)) before the robot had placed it; ended {reason}; "
+                   "worker: waiting: robot_released")
+    # A panel not yet nailed, or one at its slot, is no such failure: the wait is the robot's.
+    for panel in ({**panels[0], "nails": 0}, {**panels[0], "error": 0.0}):
+        assert run(waiting, {"success": False, "reason": reason, "panels": [panel]}).classify()[0] == "deadlock"
+
+
 def test_guard_held_for_good() -> None:
     ticks = [tick(float(k), "position", guards={"separation": False, "other": True}) for k in range(30)]
     cls, why = run(ticks, {"success": False, "reason": "timeout"}).classify()
