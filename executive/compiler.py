@@ -28,8 +28,9 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import py_trees
+from py_trees.common import Status
 
-from executive.context import Activity, ExecutiveContext
+from executive.context import Activity, EpisodeNode, ExecutiveContext
 from executive.esec import ESECModel, SkillCall, Transition
 from executive.guard_decorator import GuardCondition
 from executive.guards import GuardSet
@@ -88,10 +89,22 @@ class CompiledPolicy:
     smoother: RelationSmoother | None = None
 
     def reset(self) -> None:
-        """Forget the last run (matching history, smoothing): before the next episode."""
+        """Forget the last run before the next episode: the shared context (events, decision, active behaviour,
+        blocked behaviours, key frames, ...), matching history, smoothing, and every node's status and what a node
+        remembers of the episode (:meth:`~executive.context.EpisodeNode.reset_episode`). The configuration (model, guards, tree) stays.
+
+        Nothing is stopped: a skill still running when the last episode ended belonged to that episode's robot."""
+        self.context.reset()
         self.maker.reset()
         if self.smoother is not None:
             self.smoother.reset()
+        for node in self.root.iterate():
+            node.status = Status.INVALID
+            node.feedback_message = ""
+            if isinstance(node, py_trees.composites.Composite):
+                node.current_child = None
+            if isinstance(node, EpisodeNode):
+                node.reset_episode()
 
 
 def releasing_behaviours(model: ESECModel) -> frozenset[str]:

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import MISSING, dataclass, field, fields
+from typing import Any, Protocol, runtime_checkable
 
 from executive.guards import GuardContext
 from executive.matching import Decision, Observation
@@ -25,6 +25,15 @@ class Activity(str, enum.Enum):
     """A behaviour's skills are executing."""
     HALTED = "halted"
     """A behaviour was interrupted (guard false) and resumes when its guards hold again."""
+
+
+@runtime_checkable
+class EpisodeNode(Protocol):
+    """A node that remembers something of the episode besides the context (a grip it saw, when its guards came
+    back): :meth:`~executive.compiler.CompiledPolicy.reset` makes it forget before the next one."""
+
+    def reset_episode(self) -> None:
+        """Forget the last episode; the configuration stays."""
 
 
 @dataclass
@@ -49,6 +58,14 @@ class ExecutiveContext:
     """The behaviour the robot started last ("" before any): the robot knows what it did."""
     fault: str | None = None
     """A fault noticed in the observation (a lost grip) that the active behaviour must not run on with."""
+
+    def reset(self) -> None:
+        """Forget the episode: every field back to its default (the context holds nothing else)."""
+        for f in fields(self):
+            if f.default_factory is not MISSING:
+                setattr(self, f.name, f.default_factory())
+            else:
+                setattr(self, f.name, f.default)
 
     def event(self, kind: str, behaviour: str | None, detail: str = "") -> None:
         t = self.observation.t if self.observation is not None else 0.0

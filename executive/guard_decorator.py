@@ -85,6 +85,9 @@ class GuardCondition(py_trees.decorators.EternalGuard):
         self.feedback_message = "holds"
         return True
 
+    def reset_episode(self) -> None:
+        self._holding_since = None
+
     def _resume_now(self) -> bool:
         now = self.context.observation.t if self.context.observation is not None else 0.0
         if self._holding_since is None:

@@ -52,6 +52,9 @@ class Perceive(py_trees.behaviour.Behaviour):
     def setup(self, **kwargs: Any) -> None:
         self._source = kwargs.get("perceive")
 
+    def reset_episode(self) -> None:
+        self._held = frozenset()
+
     def update(self) -> Status:
         if self._source is None:
             self.feedback_message = "no perception connected (setup(perceive=...))"
@@ -181,6 +184,9 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
             skill = factory(call.name, self.robot_model)
             skill.setup(robot)
             self._skills.append(skill)
+
+    def reset_episode(self) -> None:
+        self._index, self._started, self._running = 0, False, None
 
     def _goal(self, call: SkillCall) -> dict[str, Any]:
         """The call's goal now: a parameter named like a monitored variable takes its value; a place learned as

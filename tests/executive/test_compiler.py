@@ -12,14 +12,14 @@ from typing import Any
 import pytest
 from py_trees.common import Status
 
-from executive.compiler import Activity, compile_tree, guard_schema
+from executive.compiler import Activity, ExecutiveContext, compile_tree, guard_schema
 from executive.esec import ESECModel
 from executive.guards import load_guards
 from executive.learning import learn_model
 from executive.matching import Observation
 from executive.observability import Observability, PerceptibleRule
 from executive.recording import read_recording
-from executive.runtime import Runtime
+from executive.runtime import Runtime, RunLogWriter
 from executive.world import Vocabulary
 from tests.demo_builder import write_demo
 
@@ -329,6 +329,49 @@ def test_a_skill_failure_is_reported_and_not_repeated_blindly(demo: tuple[ESECMo
     h.world.show(h.state("grasp"))
     h.tick()
     assert len(h.skills["grasp"].starts) == 2
+
+
+def _end_halted(h: Harness) -> None:
+    h.world.show(h.state("position"))
+    h.tick()
+    h.world.show(h.state("position"), worker_robot_distance=0.4, robot_speed=0.5)
+    h.tick()
+
+
+def _end_running(h: Harness) -> None:
+    h.world.show(h.state("position"))
+    h.tick()
+
+
+def _end_failed(h: Harness) -> None:
+    h.world.show(h.state("grasp"))
+    for _ in range(6):
+        h.tick()
+
+
+@pytest.mark.parametrize("ending", [_end_halted, _end_running, _end_failed], ids=["halted", "running", "failed"])
+def test_a_reset_policy_starts_the_next_episode_clean(demo: tuple[ESECModel, Vocabulary], ending: Any) -> None:
+    # Episode 1 ends mid-way: position halted by a guard while holding the panel / position still running, holding
+    # the panel / grasp failed (blocked at its key frame).
+    h = Harness(*demo, position={"cycles": 200, "brake": 10}, grasp={"cycles": 3, "fail": True})
+    ending(h)
+    assert h.compiled.context.events and h.compiled.context.decision is not None
+    h.compiled.reset()
+    # The context is as compiled, every node INVALID; the policy is the same.
+    assert h.compiled.context == ExecutiveContext()
+    assert {n.name: n.status for n in h.compiled.root.iterate()} == {n: Status.INVALID for n in h.nodes}
+    assert h.compiled.branches.keys() == {"grasp", "position", "release", "reposition"}
+    # Episode 2, a new world where the robot holds nothing and grasp is due: grasp starts (nothing owns the robot
+    # any more, no lost grip is seen), and its log holds only its own event.
+    world = FakeWorld(demo[1])
+    world.show(h.state("grasp"))
+    records: list[Mapping[str, Any]] = []
+    runtime = Runtime(h.compiled, world, tick_hz=30.0, log=RunLogWriter(None, sink=records.append),
+                      skill_factory=lambda name, model: FakeSkill(name, cycles=100))
+    assert runtime.tick() == Status.RUNNING
+    assert [(e["event"], e["behaviour"]) for e in h.compiled.context.events] == [("skill_started", "grasp")]
+    assert [(r["event"], r["behaviour"]) for r in records if r["kind"] == "event"] == [("skill_started", "grasp")]
+    assert h.compiled.context.active == "grasp" and h.compiled.context.keyframe == 1
 
 
 def test_the_root_succeeds_when_only_the_final_state_matches(demo: tuple[ESECModel, Vocabulary]) -> None:
