@@ -15,6 +15,10 @@ recording reader. A truncated last line (the run was interrupted) is a warning a
     {"kind": "event", "t": ..., "event": "skill_started" | "skill_succeeded" | "skill_failed" | "skill_halted"
      | "guard_false" | ..., "behaviour": ..., "detail": ...}
     {"kind": "outcome", "t": ..., "success": true | false, "reason": ..., ...}
+
+Several robots in one episode (``executive.team``) write one log: the header lists them (``"agents": [...]``) and
+every tick and event record carries its robot's ``"agent"``; :meth:`RunLog.agents` names them and
+:meth:`RunLog.of` is one robot's part. A record without ``agent`` is the one robot's of a single-robot log.
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ import enum
 import json
 import os
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -106,6 +110,8 @@ class Tick:
     relations: tuple[tuple[str, str, str], ...] = ()
     static: tuple[str, ...] = ()
     dynamic: tuple[str, ...] = ()
+    agent: str | None = None
+    """The robot whose executive ticked (several robots in one log); None in a single-robot log."""
 
 
 @dataclass(frozen=True)
@@ -115,6 +121,8 @@ class Event:
     behaviour: str | None
     detail: str
     line: int
+    agent: str | None = None
+    """The robot it happened to (several robots in one log); None in a single-robot log."""
 
 
 @dataclass(frozen=True)
@@ -161,6 +169,26 @@ class RunLog:
         times = [x.t for x in self.ticks]
         index = bisect.bisect_right(times, t) - 1
         return self.ticks[max(index, 0)]
+
+    def agents(self) -> list[str]:
+        """The robots whose records the log holds, in order of first appearance (the header's ``agents`` first);
+        empty for a single-robot log (no record names its agent)."""
+        seen: dict[str, None] = {}
+        named = [x.agent for x in self.ticks] + [e.agent for e in self.events]
+        if any(a is not None for a in named):
+            listed = self.header.extra.get("agents")
+            for name in listed if isinstance(listed, list) else []:
+                if isinstance(name, str):
+                    seen.setdefault(name, None)
+            for name in named:
+                if name is not None:
+                    seen.setdefault(name, None)
+        return list(seen)
+
+    def of(self, agent: str) -> RunLog:
+        """One robot's part of the log: its ticks and events (the header, outcome and other records are shared)."""
+        return replace(self, ticks=[x for x in self.ticks if x.agent == agent],
+                       events=[e for e in self.events if e.agent == agent])
 
     def guard_names(self) -> list[str]:
         """Every guard named in any tick, in order of first appearance."""
@@ -215,6 +243,7 @@ def _parse_tick(rec: Mapping[str, Any], t: float, line: int, problems: Problems)
     active = _optional_str(rec, "active", line, problems)
     feedback = _optional_str(rec, "feedback", line, problems)
     worker = _optional_str(rec, "worker", line, problems)
+    agent = _optional_str(rec, "agent", line, problems)
     guards = rec.get("guards", {})
     if not isinstance(guards, dict) or not all(isinstance(v, bool) for v in guards.values()):
         problems.add(line, "guards", "an object {guard name: true | false}", guards)
@@ -242,7 +271,7 @@ def _parse_tick(rec: Mapping[str, Any], t: float, line: int, problems: Problems)
     if len(problems.items) > n:
         return None
     return Tick(t, decision, line, note, active, dict(guards), dict(statuses), feedback, worker, observed,
-                tuple(relations), static, dynamic)
+                tuple(relations), static, dynamic, agent)
 
 
 def _parse_event(rec: Mapping[str, Any], t: float, line: int, problems: Problems) -> Event | None:
@@ -251,12 +280,13 @@ def _parse_event(rec: Mapping[str, Any], t: float, line: int, problems: Problems
     if not isinstance(name, str) or not name:
         problems.add(line, "event", f"an event name ({', '.join(EVENTS)})", name)
     behaviour = _optional_str(rec, "behaviour", line, problems)
+    agent = _optional_str(rec, "agent", line, problems)
     detail = rec.get("detail")
     if detail is not None and not isinstance(detail, str):
         detail = json.dumps(detail)
     if len(problems.items) > n:
         return None
-    return Event(t, name, behaviour, detail or "", line)
+    return Event(t, name, behaviour, detail or "", line, agent)
 
 
 def _parse_outcome(rec: Mapping[str, Any], t: float, line: int, problems: Problems) -> RunOutcome | None:

@@ -1,6 +1,6 @@
 """The picture of a run (a ``wrc-run/1`` run log) against time: lanes for the worker's activity, the robot's
 active behaviour (hatched while halted), the decision, the waits coloured by their cause, every guard's value,
-the events and the outcome::
+the events and the outcome; a log several robots wrote has one lane of those rows per robot (:func:`run_lanes`)::
 
     render_run(read_runlog("run.jsonl"), "run.png")     # .png or .svg
 
@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 
     from executive.runlog import RunLog, Tick
 
-__all__ = ["TIMELINE_FORMATS", "render_run"]
+__all__ = ["TIMELINE_FORMATS", "Lane", "render_run", "run_lanes"]
 
 TIMELINE_FORMATS = ("png", "svg")
 """The formats a timeline can be written in."""
@@ -71,6 +71,39 @@ def _behaviour_colours(names: Iterable[str]) -> dict[str, str]:
     return {name: palette[i % len(palette)] for i, name in enumerate(dict.fromkeys(names))}
 
 
+@dataclass(frozen=True)
+class Lane:
+    """One robot's rows of a timeline: its active behaviour, its decision, its waits, each of its guards."""
+
+    name: str
+    """The robot's agent id; ``robot`` in a single-robot log."""
+    log: RunLog
+    """Its part of the run log (the whole log for a single robot)."""
+    rows: tuple[str, ...]
+    """The rows' labels, top-down."""
+
+
+def run_lanes(log: RunLog) -> list[Lane]:
+    """The lanes of a run's timeline: one per robot of a log several robots wrote (:meth:`RunLog.agents`), its
+    rows named after it (``ugv``, ``ugv decision``, ``ugv waiting``, ``ugv guard: G``); one lane ``robot`` with the
+    rows ``robot``, ``decision``, ``waiting``, ``guard: G`` for a single-robot log."""
+    agents = log.agents()
+    if not agents:
+        return [Lane("robot", log, ("robot", "decision", "waiting", *[f"guard: {g}" for g in log.guard_names()]))]
+    lanes = []
+    for agent in agents:
+        own = log.of(agent)
+        lanes.append(Lane(agent, own, (agent, f"{agent} decision", f"{agent} waiting",
+                                       *[f"{agent} guard: {g}" for g in own.guard_names()])))
+    return lanes
+
+
+_MARKS = {"skill_started": (">", "#333333", 0), "skill_resumed": (">", "#777777", 0),
+          "skill_succeeded": ("o", "#2e7d32", 0), "skill_failed": ("X", "#c62828", 0),
+          "skill_halted": ("s", "#ef6c00", 0), "guard_false": ("v", "#c62828", 2)}
+"""Event -> marker, colour and the row of its robot's lane it is drawn on (0: the active behaviour, 2: waiting)."""
+
+
 def _run_figure(log: RunLog, title: str | None) -> Figure:
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
@@ -81,13 +114,16 @@ def _run_figure(log: RunLog, title: str | None) -> Figure:
     end = max(log.end, (ticks[-1].t + step) if ticks else log.end)
     if end <= start:
         end = start + 1.0
-    guards = log.guard_names()
-    lanes = ["worker", "robot", "decision", "waiting", *[f"guard: {g}" for g in guards]]
+    robots = run_lanes(log)
+    several = bool(log.agents())
+    show_worker = not several or any(t.worker for t in ticks)
+    lanes = (["worker"] if show_worker else []) + [row for robot in robots for row in robot.rows]
     behaviours = [t.active for t in ticks if t.active] + [t.decision for t in ticks if t.decision != "wait"]
     behaviours += [e.behaviour for e in log.events if e.behaviour]
     colours = _behaviour_colours(behaviours)
-    waits = _spans(ticks, end, lambda x: _wait_cause(x) if _waiting(x) else None)
-    causes = list(dict.fromkeys(s.value for s in waits))
+    waits = {robot.name: _spans(robot.log.ticks, end, lambda x, who=(f"{robot.name}: " if several else ""): (
+        who + _wait_cause(x)) if _waiting(x) else None) for robot in robots}
+    causes = list(dict.fromkeys(s.value for spans in waits.values() for s in spans))
     cause_palette = ["#f4a261", "#e76f51", "#e9c46a", "#a8dadc", "#cdb4db", "#b5838d", "#adb5bd", "#90be6d"]
     cause_colours = {c: cause_palette[i % len(cause_palette)] for i, c in enumerate(causes)}
     height = 1.5 + 0.55 * len(lanes) + 0.25 * (len(causes) + len(colours)) / 2 + 0.9
@@ -115,35 +151,25 @@ def _run_figure(log: RunLog, title: str | None) -> Figure:
             ax.text((span.start + span.end) / 2, lane, label, ha="center", va="center", fontsize=FONT_SIZE - 0.5,
                     color=text_colour, family=FONT, clip_on=True)
 
-    worker_spans = _spans(ticks, end, lambda x: x.worker)
-    for span in worker_spans:
-        bar(0, span, "#c9c9c9", str(span.value))
-    if not worker_spans:
-        ax.text(start, 0, "  (the run log does not say what the worker did)", va="center", fontsize=FONT_SIZE - 0.5,
-                color="#777777", family=FONT)
-    for span in _spans(ticks, end, lambda x: (x.active, _waiting(x)) if x.active else None):
-        name, waiting = span.value
-        bar(1, _Span(span.start, span.end, name), colours[name], name if not waiting else f"{name} (halted)",
-            hatch="///" if waiting else None, alpha=0.45 if waiting else 1.0,
-            text_colour="black" if waiting else "white")
-    for span in _spans(ticks, end, lambda x: x.decision):
-        colour = "#d9d9d9" if span.value == "wait" else colours.get(span.value, "#999999")
-        bar(2, span, colour, str(span.value), alpha=1.0 if span.value == "wait" else 0.55)
-    for span in waits:
-        bar(3, span, cause_colours[span.value])
-    for i, guard in enumerate(guards):
-        for span in _spans(ticks, end, lambda x, g=guard: x.guards.get(g)):
-            bar(4 + i, span, STATUS_COLOURS["SUCCESS"] if span.value else STATUS_COLOURS["FAILURE"],
-                "true" if span.value else "false")
-    marks = {"skill_started": (">", "#333333", 1), "skill_resumed": (">", "#777777", 1),
-             "skill_succeeded": ("o", "#2e7d32", 1), "skill_failed": ("X", "#c62828", 1),
-             "skill_halted": ("s", "#ef6c00", 1), "guard_false": ("v", "#c62828", 3)}
+    if show_worker:
+        worker_spans = _spans(ticks, end, lambda x: x.worker)
+        for span in worker_spans:
+            bar(0, span, "#c9c9c9", str(span.value))
+        if not worker_spans:
+            ax.text(start, 0, "  (the run log does not say what the worker did)", va="center",
+                    fontsize=FONT_SIZE - 0.5, color="#777777", family=FONT)
     shown: dict[str, Any] = {}
-    for event in log.events:
-        marker, colour, lane = marks.get(event.event, ("d", "#555555", 1))
-        handle = ax.scatter([event.t], [lane - 0.38], marker=marker, s=36, color=colour, zorder=5,
-                            edgecolors="white", linewidths=0.5)
-        shown.setdefault(event.event.replace("_", " "), handle)
+    row = 1 if show_worker else 0
+    for robot in robots:
+        if several and row > 0:
+            ax.axhline(row - 0.5, color="#999999", lw=0.8)
+        _draw_lane(robot, row, end, bar, colours, cause_colours, waits[robot.name])
+        for event in robot.log.events:
+            marker, colour, offset = _MARKS.get(event.event, ("d", "#555555", 0))
+            handle = ax.scatter([event.t], [row + offset - 0.38], marker=marker, s=36, color=colour, zorder=5,
+                                edgecolors="white", linewidths=0.5)
+            shown.setdefault(event.event.replace("_", " "), handle)
+        row += len(robot.rows)
     if log.outcome is not None:
         colour = "#2e7d32" if log.outcome.success else "#c62828"
         ax.axvline(log.outcome.t, color=colour, lw=2.0, zorder=6)
@@ -155,6 +181,7 @@ def _run_figure(log: RunLog, title: str | None) -> Figure:
     head = title or " · ".join(x for x in (
         f"run of {header.task}" if header.task else "run",
         f"policy {Path(header.policy).name}" if header.policy else "",
+        f"robots {', '.join(r.name for r in robots)}" if several else "",
         f"subject {header.extra['subject']}" if "subject" in header.extra else "",
         f"seed {header.extra['seed']}" if "seed" in header.extra else "",
         f"{len(ticks)} ticks") if x)
@@ -162,17 +189,38 @@ def _run_figure(log: RunLog, title: str | None) -> Figure:
     handles = [Patch(facecolor=c, label=f"waiting: {short(cause, 60)}") for cause, c in cause_colours.items()]
     if handles:
         fig.legend(handles=handles, loc="lower left", bbox_to_anchor=(left, 0.0), ncol=2, fontsize=FONT_SIZE - 0.5,
-                   frameon=False, title="why the robot waited", title_fontsize=FONT_SIZE)
+                   frameon=False, title="why the robots waited" if several else "why the robot waited",
+                   title_fontsize=FONT_SIZE)
     if shown:
         fig.legend(handles=list(shown.values()), labels=list(shown), loc="upper right",
                    bbox_to_anchor=(0.97, 1 - 0.5 / height), ncol=len(shown), fontsize=FONT_SIZE - 0.5, frameon=False)
     return fig
 
 
+def _draw_lane(robot: Lane, row: int, end: float, bar: Callable[..., None], colours: dict[str, str],
+               cause_colours: dict[str, str], waits: list[_Span]) -> None:
+    """One robot's rows from ``row`` down: active behaviour (hatched while halted), decision, waits, guards."""
+    ticks = robot.log.ticks
+    for span in _spans(ticks, end, lambda x: (x.active, _waiting(x)) if x.active else None):
+        name, waiting = span.value
+        bar(row, _Span(span.start, span.end, name), colours[name], name if not waiting else f"{name} (halted)",
+            hatch="///" if waiting else None, alpha=0.45 if waiting else 1.0,
+            text_colour="black" if waiting else "white")
+    for span in _spans(ticks, end, lambda x: x.decision):
+        colour = "#d9d9d9" if span.value == "wait" else colours.get(span.value, "#999999")
+        bar(row + 1, span, colour, str(span.value), alpha=1.0 if span.value == "wait" else 0.55)
+    for span in waits:
+        bar(row + 2, span, cause_colours[span.value])
+    for i, guard in enumerate(robot.log.guard_names()):
+        for span in _spans(ticks, end, lambda x, g=guard: x.guards.get(g)):
+            bar(row + 3 + i, span, STATUS_COLOURS["SUCCESS"] if span.value else STATUS_COLOURS["FAILURE"],
+                "true" if span.value else "false")
+
+
 def render_run(log: RunLog, path: str | Path, *, title: str | None = None) -> Rendered:
     """Draw a run's timeline to ``path`` (.png or .svg): lanes for the worker's activity, the robot's active
     behaviour (hatched while halted), the decision, the waits coloured by their cause, every guard's value, the
-    events and the outcome."""
+    events and the outcome; one lane of the robot's rows per robot in a log several robots wrote."""
     target, fmt = writable(path, TIMELINE_FORMATS)
     if not log.ticks:
         raise ValueError(f"{log.path}: the run log has no tick records; nothing to draw")

@@ -22,7 +22,7 @@ from executive.policy import Policy, save_policy
 from executive.recording import read_recording
 from executive.runlog import read_runlog
 from tests.demo_builder import write_demo
-from tests.test_runlog import RUNLOG_TEXT
+from tests.test_runlog import RUNLOG_TEXT, write_team_log
 
 PNG = b"\x89PNG\r\n\x1a\n"
 NO_GRAPHVIZ = pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz's dot is not installed")
@@ -281,6 +281,29 @@ def test_the_run_timeline(tmp_path: Path, files: dict[str, Path]) -> None:
     assert "the worker acts here" in svg and "success: panel installed" in svg
 
 
+@pytest.mark.parametrize("team, lanes", [
+    (False, {"robot": ("robot", "decision", "waiting", "guard: separation")}),
+    (True, {"ugv": ("ugv", "ugv decision", "ugv waiting", "ugv guard: separation"),
+            "arm": ("arm", "arm decision", "arm waiting", "arm guard: gap")}),
+], ids=["one robot", "two robots"])
+def test_the_timeline_has_a_lane_per_robot(tmp_path: Path, files: dict[str, Path], team: bool,
+                                           lanes: dict[str, tuple[str, ...]]) -> None:
+    log = read_runlog(write_team_log(tmp_path / "team.jsonl") if team else files["runlog"])
+    drawn = timeline.run_lanes(log)
+    assert {lane.name: lane.rows for lane in drawn} == lanes
+    assert [len(lane.log.ticks) for lane in drawn] == [7] * len(lanes)
+    svg = timeline.render_run(log, tmp_path / "run.svg").path.read_text(encoding="utf-8")
+    for rows in lanes.values():
+        for row in rows:
+            assert row in svg, row
+    assert ("carrying the panel" in svg) != team  # the worker's lane; a team log without a worker has none
+    if team:
+        assert "ugv: position halted: guard separation false" in svg and "arm: position halted: guard gap false" in svg
+        assert "why the robots waited" in svg and "robots ugv, arm" in svg
+        height = pixels(timeline.render_run(log, tmp_path / "run.png").path).shape[0]
+        assert height > 635  # eight rows against the single robot's five
+
+
 def test_a_timeline_is_not_dot(tmp_path: Path, files: dict[str, Path]) -> None:
     with pytest.raises(ValueError, match=r"run.dot: expected a file name ending in .png, .svg, found '.dot'"):
         timeline.render_run(read_runlog(files["runlog"]), tmp_path / "run.dot")
@@ -364,6 +387,16 @@ def test_wrc_viz_bad_inputs(tmp_path: Path, files: dict[str, Path]) -> None:
         run(["viz", "esec", str(files["policy"]), "-o", str(tmp_path / "x.gif")])
     with pytest.raises(ValueError, match="--at needs --runlog"):
         run(["viz", "tree", str(files["policy"]), "--no-guards", "-o", str(tmp_path / "x.png"), "--at", "1"])
+    team = str(write_team_log(tmp_path / "team.jsonl"))
+    tree = ["viz", "tree", str(files["policy"]), "--no-guards", "-o", str(tmp_path / "x.png"), "--runlog"]
+    with pytest.raises(ValueError, match="team.jsonl: the run log holds the robots ugv, arm; say whose tree with "
+                                         "--agent NAME"):
+        run([*tree, team])
+    with pytest.raises(ValueError, match="team.jsonl: no robot 'crane' in the run log; it holds ugv, arm"):
+        run([*tree, team, "--agent", "crane"])
+    with pytest.raises(ValueError, match=r"run.jsonl: no robot 'arm' in the run log; it is a single robot's"):
+        run([*tree, str(files["runlog"]), "--agent", "arm"])
+    assert run([*tree, team, "--agent", "arm"]) == 0
     bad = tmp_path / "bad.jsonl"
     bad.write_text(RUNLOG_TEXT.replace('"t": 1.5, "decision"', '"t": "later", "decision"'), encoding="utf-8")
     with pytest.raises(ValueError, match=r"bad.jsonl:7: t: expected a finite number of seconds, found \"later\""):

@@ -8,6 +8,8 @@ from pathlib import Path
 import pytest
 
 from executive.runlog import RunLogError, read_runlog
+from executive.runtime import RunLogWriter
+from executive.team import AgentLog
 
 # A short run: the worker brings the panel, the robot grasps it, positions it, is halted by the separation guard
 # while the worker walks up, resumes, and the run ends.
@@ -47,6 +49,20 @@ RECORDS = [
 RUNLOG_TEXT = "".join(json.dumps(r) + "\n" for r in RECORDS)
 
 
+def write_team_log(path: Path) -> Path:
+    """A two-robot run log as a team writes it (``executive.team.AgentLog``): the example's ticks and events for
+    ``ugv``, the same with guard ``gap`` for ``arm``, one outcome; no worker (there is none in the window task)."""
+    log = RunLogWriter(path, task="window_installation", agents=["ugv", "arm"], seed=3, tick_hz=2)
+    agents = {"ugv": AgentLog(log, "ugv"), "arm": AgentLog(log, "arm")}
+    for rec in ({k: v for k, v in r.items() if k != "worker"} for r in RECORDS[1:-1]):
+        agents["ugv"].write(rec)
+        agents["arm"].write({**rec, "guards": {"gap": v for v in rec.get("guards", {}).values()}}
+                            if rec["kind"] == "tick" else rec)
+    log.write(RECORDS[-1])
+    log.close()
+    return path
+
+
 def write(tmp_path: Path, text: str, name: str = "run.jsonl") -> Path:
     path = tmp_path / name
     path.write_text(text, encoding="utf-8")
@@ -63,6 +79,17 @@ def test_the_example_reads_whole(tmp_path: Path) -> None:
     assert log.guard_names() == ["separation"]
     assert (log.start, log.end) == (0.0, 3.5)
     assert not log.warnings
+
+
+def test_a_team_log_is_read_per_robot(tmp_path: Path) -> None:
+    log = read_runlog(write_team_log(tmp_path / "team.jsonl"))
+    assert log.agents() == ["ugv", "arm"] and len(log.ticks) == 14 and len(log.events) == 14
+    ugv, arm = log.of("ugv"), log.of("arm")
+    assert {x.agent for x in ugv.ticks + ugv.events} == {"ugv"} and len(ugv.ticks) == 7 and len(ugv.events) == 7
+    assert ugv.guard_names() == ["separation"] and arm.guard_names() == ["gap"]
+    assert ugv.outcome == arm.outcome == log.outcome and log.outcome is not None and log.outcome.success
+    single = read_runlog(write(tmp_path, RUNLOG_TEXT))
+    assert single.agents() == [] and {x.agent for x in single.ticks + single.events} == {None}
 
 
 def test_tick_at_is_the_last_tick_at_or_before_the_time(tmp_path: Path) -> None:

@@ -76,14 +76,16 @@ def cmd_viz_tree(args: argparse.Namespace) -> int:
     root = _compile(model, guards)
     statuses = None
     title = f"{model.name}: compiled behaviour tree"
-    if args.at is not None and args.runlog is None:
-        raise ValueError("--at needs --runlog: the statuses come from a run log")
+    if (args.at is not None or args.agent is not None) and args.runlog is None:
+        raise ValueError(f"{'--at' if args.at is not None else '--agent'} needs --runlog: the statuses come from a "
+                         "run log")
     if args.runlog is not None:
         from executive.runlog import read_runlog
 
         log = read_runlog(args.runlog)
         for warning in log.warnings:
             print(f"warning: {warning}", file=sys.stderr)
+        log = _one_robot(log, args.agent)
         at = args.at if args.at is not None else log.ticks[-1].t if log.ticks else 0.0
         tick = log.tick_at(at)
         statuses = dict(tick.statuses)
@@ -91,6 +93,18 @@ def cmd_viz_tree(args: argparse.Namespace) -> int:
                                                                           else ")")
     _report(render_tree(root, target, statuses=statuses, title=title, renderer=args.renderer))
     return 0
+
+
+def _one_robot(log: Any, agent: str | None) -> Any:
+    """The part of a run log of the robot ``agent`` (a log several robots wrote needs one named)."""
+    agents = log.agents()
+    if agent is None and agents:
+        raise ValueError(f"{log.path}: the run log holds the robots {', '.join(agents)}; say whose tree with "
+                         "--agent NAME")
+    if agent is not None and agent not in agents:
+        raise ValueError(f"{log.path}: no robot {agent!r} in the run log; "
+                         + (f"it holds {', '.join(agents)}" if agents else "it is a single robot's (no --agent)"))
+    return log.of(agent) if agent is not None else log
 
 
 def cmd_viz_esec(args: argparse.Namespace) -> int:
@@ -164,6 +178,8 @@ def add_viz(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, help=f"picture to write ({formats}, by extension)")
     p.add_argument("--runlog", help="colour the nodes by their statuses in this run log (wrc-run/1)")
     p.add_argument("--at", type=float, metavar="T", help="the time in the run log, seconds (default: its last tick)")
+    p.add_argument("--agent", metavar="NAME", help="the robot whose statuses to show, in a run log several robots "
+                                                   "wrote (wrc run --task window_installation)")
     p.add_argument("--renderer", choices=RENDERERS, default="auto",
                    help="auto (Graphviz when installed, else matplotlib), graphviz or matplotlib")
     p.set_defaults(func=cmd_viz_tree)
@@ -175,7 +191,8 @@ def add_viz(subparsers: Any) -> argparse.ArgumentParser:
                    help="auto (Graphviz when installed, else matplotlib), graphviz or matplotlib")
     p.set_defaults(func=cmd_viz_esec)
 
-    p = pictures.add_parser("run", help="a run's timeline: worker, robot, waits and why, guards, outcome")
+    p = pictures.add_parser("run", help="a run's timeline: worker, robot (one lane per robot), waits and why, "
+                                        "guards, outcome")
     p.add_argument("runlog", help="run log (wrc-run/1 JSON Lines)")
     p.add_argument("-o", "--output", required=True, help="picture to write (.png or .svg)")
     p.set_defaults(func=cmd_viz_run)
