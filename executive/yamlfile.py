@@ -17,11 +17,17 @@ Nothing a file says can run code, hang the reader or blow up memory:
 Mappings load as :class:`LineDict` and sequences as :class:`LineList` (``dict`` and ``list`` that know their
 lines); :func:`line_of` finds the line of a key or an item; :func:`load_mapping` reads a file whose top level must be a
 mapping, raising the loader's own error.
+
+A text parsed once is remembered (:data:`PARSED_TEXTS` of them, each at most :data:`MAX_REMEMBERED_BYTES`): parsing
+it again hands out a fresh copy of what was read, so an experiment's worker that loads the same robot models,
+policies and guards for every episode parses each once (the pure-Python reader is ~15x slower than the copy).
 """
 
 from __future__ import annotations
 
+import copy
 import os
+from collections import OrderedDict
 from collections.abc import Callable, Hashable, Mapping
 from typing import Any
 
@@ -41,6 +47,10 @@ MAX_NUMBER_CHARS = 1000
 """Longest text of a number."""
 MAX_INT = 2**63
 """Integers must be smaller than this in magnitude."""
+PARSED_TEXTS = 64
+"""How many parsed texts are remembered (the least recently parsed is forgotten first)."""
+MAX_REMEMBERED_BYTES = 256 * 1024
+"""Longer texts are parsed every time."""
 
 
 class YamlFileError(ValueError):
@@ -234,8 +244,25 @@ def _line_of_position(text: str, position: int) -> int:
     return text.count("\n", 0, max(position, 0)) + 1
 
 
+_PARSED: OrderedDict[tuple[str, str], Any] = OrderedDict()
+
+
 def parse_yaml(text: str, path: str | os.PathLike[str] = "<string>") -> Any:
-    """Parse YAML text as :func:`load_yaml` does; errors name ``path``."""
+    """Parse YAML text as :func:`load_yaml` does; errors name ``path``. A text parsed before (under the same
+    ``path``) is not parsed again: the caller gets its own copy of what was read."""
+    key = (os.fspath(path), text)
+    if key in _PARSED:
+        _PARSED.move_to_end(key)
+        return copy.deepcopy(_PARSED[key])
+    data = _parse(text, path)
+    if len(text) <= MAX_REMEMBERED_BYTES:
+        _PARSED[key] = copy.deepcopy(data)
+        while len(_PARSED) > PARSED_TEXTS:
+            _PARSED.popitem(last=False)
+    return data
+
+
+def _parse(text: str, path: str | os.PathLike[str]) -> Any:
     loader: _LineLoader | None = None
     try:
         loader = _LineLoader(text)

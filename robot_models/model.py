@@ -1,6 +1,7 @@
 """`RobotModel`: a robot's URDF plus its operating description (limits, suction, named configurations and places)."""
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -24,6 +25,11 @@ class RobotModelError(FileProblems):
 
     what = "robot description"
     lead_with_first = True
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,15 +84,16 @@ class RobotModel:
             out.append(self.joint_names.index(j))
         return np.asarray(out, dtype=int)
 
-    @property
+    @functools.cached_property
     def arm_indices(self) -> np.ndarray:
-        """Indices of the arm joints in the full joint vector."""
-        return self.indices(list(self.arm_joints))
+        """Indices of the arm joints in the full joint vector (read-only; worked out once: a skill indexes with
+        them every control cycle)."""
+        return _read_only(self.indices(list(self.arm_joints)))
 
-    @property
+    @functools.cached_property
     def base_indices(self) -> np.ndarray:
-        """Indices of the base joints (x, y, yaw) in the full joint vector."""
-        return self.indices(list(self.base_joints))
+        """Indices of the base joints (x, y, yaw) in the full joint vector (read-only, worked out once)."""
+        return _read_only(self.indices(list(self.base_joints)))
 
     def configuration(self, name: str) -> np.ndarray:
         """The named arm configuration; raises KeyError listing the known ones."""

@@ -133,6 +133,8 @@ class Kinematics:
         fid = self.frame_id(frame)
         moving = np.arange(self.n) if joints is None else np.asarray(joints, dtype=int)
         lo, hi = self.lower[moving], self.upper[moving]
+        columns = self._to_pin[moving]
+        damped = damping * np.eye(6)
         rng = np.random.default_rng(rng_seed)
         base = np.clip(np.asarray(seed, float), self.lower, self.upper)
         best: tuple[float, float, np.ndarray] | None = None
@@ -154,8 +156,8 @@ class Kinematics:
                 if pos_err < position_tolerance and ang_err < angle_tolerance:
                     return IKResult(q, pos_err, ang_err, total)
                 jac = pin.computeFrameJacobian(self.model, self.data, pq, fid, pin.ReferenceFrame.LOCAL)
-                jm = jac[:, self._to_pin[moving]]
-                dq = jm.T @ np.linalg.solve(jm @ jm.T + damping * np.eye(6), err)
+                jm = jac[:, columns]
+                dq = jm.T @ np.linalg.solve(jm @ jm.T + damped, err)
                 biggest = float(np.max(np.abs(dq)))
                 if biggest > max_step:
                     dq *= max_step / biggest

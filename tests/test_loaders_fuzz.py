@@ -356,6 +356,23 @@ def test_the_yaml_reader_reads_plain_data_with_lines() -> None:
     assert data.line_of("b") == 2 and data["b"].line_of("c") == 3 and data["a"].line_at(4) == 1
 
 
+def test_the_yaml_reader_hands_out_a_fresh_copy_of_a_text_read_before(tmp_path: Path) -> None:
+    path = tmp_path / "a.yaml"
+    path.write_text("a: [1, 2]\nb: {c: 3}\n", encoding="utf-8")
+    first = load_yaml(path)
+    first["a"].append(99)  # a caller changing what it was given changes nothing for the next one
+    first["b"]["c"] = 4
+    again = load_yaml(path)
+    assert again == {"a": [1, 2], "b": {"c": 3}} and again is not first
+    assert again.line_of("b") == 2 and again["a"].line_at(1) == 1
+    path.write_text("a: [1, 2]\nb: {c: 5}\n", encoding="utf-8")
+    assert load_yaml(path)["b"]["c"] == 5  # a changed file is read anew
+    with pytest.raises(YamlFileError, match=r"other\.yaml:2: YAML value: duplicate key"):
+        parse_yaml("a: 1\na: 2", tmp_path / "other.yaml")
+    with pytest.raises(YamlFileError, match=r"other\.yaml:2: YAML value: duplicate key"):
+        parse_yaml("a: 1\na: 2", tmp_path / "other.yaml")  # an error is raised every time
+
+
 def test_the_yaml_reader_bounds_the_file_size(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     path = tmp_path / "big.yaml"
     path.write_text("a: 1\n" * 10)

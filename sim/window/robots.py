@@ -118,6 +118,9 @@ class SimArm(_Joints):
         ``integral_limit`` rad): what a real joint controller does against gravity, so a held load does not make
         the arm sag off its set-point."""
         q = np.asarray(positions, float)
+        if not self.integral_gain:  # no integral term: the set-points as given (nothing to measure)
+            super().set_joint_targets(q, velocities)
+            return
         error = q - self.joint_positions()
         self._integral = np.clip(self._integral + error * self.control_period * self.integral_gain,
                                  -self.integral_limit, self.integral_limit)

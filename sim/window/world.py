@@ -101,7 +101,7 @@ class WindowWorld:
         self.vocabulary = Vocabulary.build(ENTITIES, RELATION_KINDS)
         self.pre_step_hooks: list[Callable[[WindowWorld], None]] = []
         self._check_every = max(1, int(round(t.physics_hz / MONITOR_HZ)))
-        self._arm_links = list(range(1, p.getNumJoints(self.arm.body_id, physicsClientId=self._c)))
+        self._arm_links = frozenset(range(1, p.getNumJoints(self.arm.body_id, physicsClientId=self._c)))
         self._saved = self.physics.save()
         self.seed: int | None = None
         self._bookkeeping()
@@ -253,10 +253,11 @@ class WindowWorld:
                 self.collisions.append(what)
                 self.fail("collision", contact=what)
                 return
-        for link in self._arm_links:
-            if p.getContactPoints(self.arm.body_id, self.physics.floor_id, link, -1, physicsClientId=c):
-                self.fail("collision", contact="arm-floor")
-                return
+        links = self._arm_links  # any link but the base (on the floor by design); field 3 is the arm's link
+        if any(point[3] in links for point in p.getContactPoints(self.arm.body_id, self.physics.floor_id,
+                                                                  physicsClientId=c)):
+            self.fail("collision", contact="arm-floor")
+            return
         if p.getContactPoints(self.window_id, self.physics.floor_id, physicsClientId=c):
             self.fail("window_dropped")
             return
