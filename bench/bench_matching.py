@@ -3,7 +3,13 @@
     python bench/bench_matching.py [--repeat N]
 
 Prints the median and 95th percentile time of `DecisionMaker.decide` over distinct observations (every one a new
-key frame, so nothing is answered from the unchanged-observation shortcut). Targets: 1 ms and 20 ms.
+key frame, so nothing is answered from the unchanged-observation shortcut), against the targets: paper-sized p95
+0.5 ms; synthetic median 20 ms and p95 40 ms.
+
+Beside it, the baseline: the plain rule (`tests.matching_reference`: every state, exhaustive typed binding) on the
+same observations, once each. The matcher's candidates and bindings must equal the baseline's on every observation
+(the bench stops otherwise), and the speed-up of static matching, baseline over matcher, is measured in the same
+run (target: 10x on the synthetic policy).
 """
 
 from __future__ import annotations
@@ -20,11 +26,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from executive.esec import ESECModel, Provenance, SkillCall, State, Transition  # noqa: E402
 from executive.learning import learn_model  # noqa: E402
-from executive.matching import DecisionMaker, Observation  # noqa: E402
+from executive.matching import DecisionMaker, Observation, StaticMatcher  # noqa: E402
 from executive.observability import Observability, PerceptibleRule  # noqa: E402
 from executive.recording import read_recording  # noqa: E402
 from executive.world import Category, Entity, SemanticGraph, Vocabulary  # noqa: E402
 from tests.demo_builder import PANEL_FIRST, RELATIONS, write_demo  # noqa: E402
+from tests.matching_reference import reference_match  # noqa: E402
 
 PERCEPTION = Observability((PerceptibleRule("contact"), PerceptibleRule("attached", ("robot", "panel"))))
 
@@ -110,12 +117,41 @@ def time_decisions(maker: DecisionMaker, observations: list[Observation], repeat
     return times
 
 
-def report(label: str, times: list[float], target_ms: float) -> None:
-    times = sorted(times)
-    med = statistics.median(times) * 1e3
-    p95 = times[int(0.95 * (len(times) - 1))] * 1e3
-    verdict = "ok" if p95 <= target_ms else "OVER TARGET"
-    print(f"{label:<58} median {med:7.3f} ms   p95 {p95:7.3f} ms   (target {target_ms} ms: {verdict})")
+def p95(times: list[float]) -> float:
+    return sorted(times)[int(0.95 * (len(times) - 1))]
+
+
+def report(label: str, times: list[float], median_target_ms: float | None, p95_target_ms: float) -> None:
+    med, top = statistics.median(times) * 1e3, p95(times) * 1e3
+    ok = top <= p95_target_ms and (median_target_ms is None or med <= median_target_ms)
+    target = (f"median {median_target_ms} ms, " if median_target_ms is not None else "") + f"p95 {p95_target_ms} ms"
+    print(f"{label:<58} median {med:7.3f} ms   p95 {top:7.3f} ms   (target {target}: {'ok' if ok else 'OVER TARGET'})")
+
+
+def against_baseline(label: str, matcher: StaticMatcher, observations: list[Observation], repeat: int,
+                     speedup_target: float | None) -> None:
+    """Static matching by the matcher and by the plain rule on the same observations: identical candidates and
+    bindings on every one, and the ratio of their median times."""
+    fast: list[float] = []
+    for _ in range(repeat):
+        for obs in observations:
+            t0 = time.perf_counter()
+            matcher.match(obs)
+            fast.append(time.perf_counter() - t0)
+    slow: list[float] = []
+    for obs in observations:
+        t0 = time.perf_counter()
+        expected = reference_match(matcher.model, matcher.observability, obs)
+        slow.append(time.perf_counter() - t0)
+        got = {r.state: (dict(r.binding) if r.matched else None) for r in matcher.match(obs)}
+        if got != expected:
+            wrong = sorted(s for s in got if got[s] != expected[s])
+            sys.exit(f"{label}: the matcher and the baseline differ at t={obs.t} on {', '.join(wrong[:10])}")
+    ratio = statistics.median(slow) / statistics.median(fast)
+    verdict = "" if speedup_target is None else f"   (target {speedup_target:g}x: {'ok' if ratio >= speedup_target else 'UNDER TARGET'})"
+    print(f"  static match: matcher median {statistics.median(fast) * 1e3:8.3f} ms, baseline (plain rule) median "
+          f"{statistics.median(slow) * 1e3:9.3f} ms: {ratio:6.1f}x; same candidates and bindings on all "
+          f"{len(observations)} obs{verdict}")
 
 
 def main() -> None:
@@ -130,11 +166,13 @@ def main() -> None:
     n_entities = len({e for s in model.states.values() for e in s.graph.entities})
     maker = DecisionMaker(model, PERCEPTION)
     report(f"paper-sized: {len(model.states)} states, {n_entities} entities, 4-panel scene "
-           f"({len(observations)} obs)", time_decisions(maker, observations, args.repeat), 1.0)
+           f"({len(observations)} obs)", time_decisions(maker, observations, args.repeat), None, 0.5)
+    against_baseline("paper-sized", maker.matcher, observations, args.repeat, None)
     big, _, big_obs = synthetic(args.states, 50)
     maker = DecisionMaker(big, Observability((PerceptibleRule("contact"),)))
     report(f"synthetic: {len(big.states)} states, 50 entities ({len(big_obs)} obs)",
-           time_decisions(maker, big_obs, max(1, args.repeat // 10)), 20.0)
+           time_decisions(maker, big_obs, max(1, args.repeat // 10)), 20.0, 40.0)
+    against_baseline("synthetic", maker.matcher, big_obs, 1, 10.0)
 
 
 if __name__ == "__main__":

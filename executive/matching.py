@@ -31,11 +31,12 @@ candidate, is ``wait``.
 
 from __future__ import annotations
 
-from collections import Counter
-from collections.abc import Callable, Iterable, Mapping
+from collections import ChainMap, Counter
+from collections.abc import Callable, Iterable, Iterator, Mapping, MutableMapping
 from dataclasses import dataclass, field
 
 from executive.esec import ESECModel, Transition
+from executive.matching_index import IndexedState, ObservedCounts, StateIndex, class_counts
 from executive.observability import Observability
 from executive.world import Category, Relation, RelationKind, SemanticGraph, Vocabulary
 
@@ -113,9 +114,45 @@ class StaticResult:
     matched: bool
     binding: Mapping[str, str]
     """learned entity -> observed entity (unbound learned entities are absent)."""
-    reason: str = ""
+    explanation: str | Callable[[], str] = field(default="", repr=False, compare=False)
+    """Why the state does not match: the text, or how to write it (it is written when first read)."""
     undetermined: bool = False
-    """The binding search ran out of its step budget: the state is kept as a candidate (ambiguity means wait)."""
+    """Never set: the search is exact (kept for callers that test it)."""
+
+    @property
+    def reason(self) -> str:
+        """Why the state does not match ("" when it does)."""
+        if callable(self.explanation):
+            object.__setattr__(self, "explanation", self.explanation())
+        assert isinstance(self.explanation, str)
+        return self.explanation
+
+
+class Reasons(MutableMapping[str, str]):
+    """State -> why it is not a candidate, in the order the states were rejected. The static reasons of the
+    matcher's results are written only when read (explaining a rejection can cost more than deciding it)."""
+
+    def __init__(self, results: Iterable[StaticResult]) -> None:
+        self._items: dict[str, StaticResult | str] = {r.state: r for r in results if not r.matched}
+
+    def __getitem__(self, state: str) -> str:
+        item = self._items[state]
+        return item if isinstance(item, str) else f"static: {item.reason}"
+
+    def __setitem__(self, state: str, reason: str) -> None:
+        self._items[state] = reason
+
+    def __delitem__(self, state: str) -> None:
+        del self._items[state]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __repr__(self) -> str:
+        return f"Reasons({dict(self)!r})"
 
 
 @dataclass
@@ -129,6 +166,7 @@ class _CompiledState:
     degree: dict[str, int]
     required_neighbours: dict[str, tuple[str, ...]]  # learned entity -> those it must be seen related to
     done_at: dict[str, int]  # type -> search position of its last learned entity
+    twin_before: dict[str, str]  # learned entity -> the interchangeable one before it in the search order
 
 
 def _describe(labels: Iterable[Label], u: str, v: str) -> str:
@@ -136,10 +174,6 @@ def _describe(labels: Iterable[Label], u: str, v: str) -> str:
     for rtype, d in sorted(labels):
         parts.append(f"{rtype}({u}, {v})" if d in (0, 2) else f"{rtype}({v}, {u})")
     return ", ".join(parts)
-
-
-class _BudgetExceeded(Exception):
-    pass
 
 
 def _foreground(view: Iterable[str], neighbours: Mapping[str, set[str]],
@@ -159,17 +193,49 @@ def _foreground(view: Iterable[str], neighbours: Mapping[str, set[str]],
     return front
 
 
-class StaticMatcher:
-    """Algorithm 2 with typed binding, for every state of one ESEC model.
+@dataclass(frozen=True)
+class _Scene:
+    """One observation, prepared for matching every state against it (entities of the model's types only)."""
 
-    ``budget`` bounds the binding search per state (steps). Many interchangeable entities of one type can make the
-    search explode; a state whose search runs out of budget is kept as an *undetermined* candidate, so the decision
-    can only become more cautious (wait), and the decision time stays bounded.
+    by_type: dict[str, list[str]]  # type -> observed entities, sorted
+    labels: dict[tuple[str, str], frozenset[Label]]
+    neighbours: dict[str, set[str]]
+    categories: Mapping[str, Category]
+    types: Mapping[str, str]
+    seen_counts: Counter[str]
+    twin_class: dict[str, int]
+    """Observed entity -> its class of interchangeable entities: same type, category and labelled neighbours."""
+
+
+EXPLAIN_BUDGET = 200_000
+"""Search steps spent on explaining one state the index rejected, before the index's own reason is given instead."""
+
+
+class _StepsExceeded(Exception):
+    pass
+
+
+class StaticMatcher:
+    """Algorithm 2 with typed binding, for every state of one ESEC model, exactly.
+
+    Each observation is first screened by a :class:`~executive.matching_index.StateIndex`, which discards only
+    states that no binding can match (invariants implied by the rule, proved there). The remaining states are
+    searched depth-first, exhaustively: the answer is exact, and no state is ever kept as a candidate because its
+    search was cut short. A discarded state's reason is written when first read, by the same search as for the
+    others (so it is the same text), or, should that search not finish within ``EXPLAIN_BUDGET`` steps, by the index.
+
+    The search (rule 4: fixed variable order, candidates in sorted id order, "unbound" last; the first binding found
+    is reported) breaks symmetries without changing what it reports. It skips a subtree when a symmetry of the
+    problem maps it onto a subtree searched earlier: between two interchangeable observed entities (same type,
+    category and labelled neighbours), the second is not tried where the first, unused, was; between two
+    interchangeable learned entities u before v in the search order, v's image must come after u's (unbound
+    counting as last). Such a skipped subtree holds no binding (its image, earlier, held none, or the search would
+    have stopped there), and every failure in it has an image of the same depth earlier, so the first binding and the
+    first deepest failure, whose text is the reason, are those of the search without symmetry breaking.
     """
 
-    def __init__(self, model: ESECModel, observability: Observability, budget: int = 500) -> None:
+    def __init__(self, model: ESECModel, observability: Observability) -> None:
         self.model = model
-        self.budget = budget
         self.observability = observability
         vocab = model.vocabulary
         self._kinds = vocab.relation_kinds
@@ -178,6 +244,10 @@ class StaticMatcher:
         self._categories = {e.id: e.category for e in vocab.entities.values()}
         self._states = [self._compile(sid) for sid in model.states]
         self._by_id = {cs.id: cs for cs in self._states}
+        self._index = StateIndex([
+            IndexedState(cs.count_by_type, class_counts(cs.labels, cs.types),
+                         class_counts({k: v for k, v in cs.required.items() if v}, cs.types))
+            for cs in self._states])
 
     def _compile(self, state_id: str) -> _CompiledState:
         vocab = self.model.vocabulary
@@ -198,26 +268,25 @@ class StaticMatcher:
             required[(u, v)] = frozenset(req)
         degree = Counter(u for (u, _v) in labels)
         counts = Counter(types.values())
-        # Search order: breadth-first over relations; among the frontier agents first, then rarer types.
-        order: list[str] = []
-        remaining = set(types)
-
-        def rank(e: str) -> tuple[int, int, int, str]:
-            agent = 0 if self._categories[e] is Category.AGENT else 1
-            return (agent, counts[types[e]], -degree[e], e)
-
-        while remaining:
-            frontier = [e for e in remaining if any((o, e) in labels for o in order)]
-            pick = min(frontier or remaining, key=rank)
-            order.append(pick)
-            remaining.discard(pick)
+        order = search_order(types, labels, self._categories)
         required_neighbours: dict[str, list[str]] = {}
         for (u, v), req in required.items():
             if req:
                 required_neighbours.setdefault(u, []).append(v)
         done_at = {types[e]: k for k, e in enumerate(order)}
+        # Interchangeable learned entities: same type, category and labelled neighbours in the state.
+        neighbourhood: dict[str, set[tuple[str, frozenset[Label]]]] = {}
+        for (u, v), labs in labels.items():
+            neighbourhood.setdefault(u, set()).add((v, labs))
+        last_of_class: dict[tuple[str, Category, frozenset[tuple[str, frozenset[Label]]]], str] = {}
+        twin_before: dict[str, str] = {}
+        for u in order:
+            key = (types[u], self._categories[u], frozenset(neighbourhood.get(u, ())))
+            if key in last_of_class:
+                twin_before[u] = last_of_class[key]
+            last_of_class[key] = u
         return _CompiledState(state_id, tuple(order), types, labels, required, counts, dict(degree),
-                              {u: tuple(vs) for u, vs in required_neighbours.items()}, done_at)
+                              {u: tuple(vs) for u, vs in required_neighbours.items()}, done_at, twin_before)
 
     def consistent(self, state_id: str, obs: Observation, binding: Mapping[str, str]) -> bool:
         """Algorithm 2 between ``obs`` and state ``state_id`` under a given binding (learned -> observed), on the
@@ -237,8 +306,9 @@ class StaticMatcher:
 
     # -------------------------------------------------------------------------------------------- matching
 
-    def match(self, obs: Observation) -> list[StaticResult]:
-        """The static match of every state against ``obs`` (matched or not, with a binding or a reason)."""
+    def scene(self, obs: Observation) -> _Scene:
+        """``obs`` prepared for matching: entities of types the model does not know dropped, and how many of each
+        type must be the model's (rule 1)."""
         view = [e for e in sorted(obs.graph.entities) if obs.types[e] in self._model_types]
         view_set = set(view)
         by_type: dict[str, list[str]] = {}
@@ -256,26 +326,57 @@ class StaticMatcher:
             extra = max(0, obs.population.get(t, 0) - self._model_counts.get(t, 0))
             background = sum(1 for e in members if e not in foreground)
             seen_counts[t] = len(members) - min(extra, background)
-        return [self._match_state(cs, obs, by_type, obs_labels, neighbours, seen_counts) for cs in self._states]
+        classes: dict[object, int] = {}
+        twin_class = {
+            e: classes.setdefault((obs.types[e], obs.categories[e],
+                                   frozenset((p, obs_labels[(e, p)]) for p in neighbours.get(e, ()))), len(classes))
+            for e in view}
+        return _Scene(by_type, obs_labels, neighbours, obs.categories, {e: obs.types[e] for e in view}, seen_counts,
+                      twin_class)
 
-    def _match_state(
-        self,
-        cs: _CompiledState,
-        obs: Observation,
-        by_type: dict[str, list[str]],
-        obs_labels: dict[tuple[str, str], frozenset[Label]],
-        neighbours: dict[str, set[str]],
-        seen_counts: Counter[str],
-    ) -> StaticResult:
+    def match(self, obs: Observation) -> list[StaticResult]:
+        """The static match of every state against ``obs`` (matched or not, with a binding or a reason)."""
+        scene = self.scene(obs)
+        counts = ObservedCounts(scene.types, scene.categories, scene.labels, scene.neighbours, scene.seen_counts)
+        candidates = self._index.candidates(counts)
+        results = []
+        for i, cs in enumerate(self._states):
+            if candidates >> i & 1:
+                binding, reason = self._search(cs, scene)
+                results.append(StaticResult(cs.id, binding is not None, binding or {}, reason))
+            else:
+                results.append(StaticResult(cs.id, False, {}, self._explainer(cs, scene, i, counts)))
+        return results
+
+    def _explainer(self, cs: _CompiledState, scene: _Scene, i: int, counts: ObservedCounts) -> Callable[[], str]:
+        """How to write the reason of a state the index discarded: the search's, or the index's if that search
+        takes too long."""
+
+        def explain() -> str:
+            try:
+                binding, reason = self._search(cs, scene, EXPLAIN_BUDGET)
+            except _StepsExceeded:
+                return self._index.reason(i, counts) or (f"no binding satisfies the rule (the explanation stopped "
+                                                         f"after {EXPLAIN_BUDGET} search steps)")
+            assert binding is None, f"the index discarded {cs.id}, which matches"
+            return reason()
+
+        return explain
+
+    def _search(self, cs: _CompiledState, scene: _Scene,
+                budget: int | None = None) -> tuple[dict[str, str] | None, Callable[[], str]]:
+        """The first binding of ``cs`` to ``scene`` in the search order, or None and why (the deepest failure).
+        ``budget``: raise :class:`_StepsExceeded` after that many steps (only when explaining)."""
+        by_type, obs_labels, neighbours, categories = scene.by_type, scene.labels, scene.neighbours, scene.categories
+        obs_types, twin_class = scene.types, scene.twin_class
         # Rule 1: of each type, as many learned entities must be bound as there are observed entities that must be
         # the model's (all, less the background ones that may be the scene's extra instances).
-        slack = {t: max(0, n - seen_counts.get(t, 0)) for t, n in cs.count_by_type.items()}
+        slack = {t: max(0, n - scene.seen_counts.get(t, 0)) for t, n in cs.count_by_type.items()}
         binding: dict[str, str] = {}
         used: set[str] = set()
         unbound: Counter[str] = Counter()
         order = cs.entities
         best: list[object] = [-1, ""]  # deepest failure: (depth, reason)
-        categories = obs.categories
 
         def fail(depth: int, reason: Callable[[], str]) -> None:
             # Reasons are formatted only for the deepest failure: the search rejects many candidates.
@@ -331,7 +432,7 @@ class StaticMatcher:
         def loose_neighbour(o: str, k: int) -> bool:
             """Rule 3, early: o (just bound, not static) touches an unbound entity of a type already done."""
             for x in neighbours.get(o, ()):
-                if x not in used and cs.done_at.get(obs.types[x], -1) < k:
+                if x not in used and cs.done_at.get(obs_types[x], -1) < k:
                     fail(k, lambda: f"observed relation between {o} and {x} is not explained by the state "
                                     f"(the state does not explain it)")
                     return True
@@ -351,51 +452,90 @@ class StaticMatcher:
                         return True
             return False
 
+        def after_twin(u: str, o: str | None) -> bool:
+            """Learned symmetry: u's image (None: unbound, last) comes after that of its interchangeable
+            predecessor in the search order."""
+            twin = cs.twin_before.get(u)
+            if twin is None:
+                return True
+            prev = binding.get(twin)
+            if prev is None:  # the twin is unbound: so must u be
+                return o is None
+            return o is None or o > prev
+
         steps = [0]
 
         def search(k: int) -> bool:
             steps[0] += 1
-            if steps[0] > self.budget:
-                raise _BudgetExceeded
+            if budget is not None and steps[0] > budget:
+                raise _StepsExceeded
             if k == len(order):
                 return explained(k)
             u = order[k]
             t = cs.types[u]
             last_of_type = cs.done_at[t] == k
+            tried: set[int] = set()  # twin classes of the unused candidates tried at this node
             for o in by_type.get(t, ()):
-                if o in used or not consistent(u, o, k):
+                if o in used:
+                    continue
+                twin = twin_class[o]
+                if twin in tried:
+                    continue
+                tried.add(twin)
+                if not consistent(u, o, k):
                     continue
                 binding[u] = o
                 inverse[o] = u
                 used.add(o)
                 ok = not (categories[o] is not Category.STATIC and loose_neighbour(o, k))
                 ok = ok and not (last_of_type and type_done_loose(t, k))
-                if ok and search(k + 1):
+                if ok and after_twin(u, o) and search(k + 1):
                     return True
                 del binding[u]
                 del inverse[o]
                 used.discard(o)
             if unbound[t] < slack.get(t, 0):
                 unbound[t] += 1
-                if not (last_of_type and type_done_loose(t, k)) and search(k + 1):
+                if not (last_of_type and type_done_loose(t, k)) and after_twin(u, None) and search(k + 1):
                     return True
                 unbound[t] -= 1
             elif not by_type.get(t):
                 fail(k, lambda: f"no observed entity of type {t!r} for {u}")
             return False
 
-        try:
-            found = search(0)
-        except _BudgetExceeded:
-            return StaticResult(cs.id, True, dict(binding), f"undetermined: binding search exceeded {self.budget} "
-                                "steps; kept as a candidate", undetermined=True)
-        if found:
-            return StaticResult(cs.id, True, dict(binding))
+        if search(0):
+            return dict(binding), lambda: ""
         reason = best[1]
-        return StaticResult(cs.id, False, {}, reason() if callable(reason) else "no binding")
+        return None, (reason if callable(reason) else lambda: "no binding")  # type: ignore[return-value]
+
+
+def search_order(types: Mapping[str, str], labels: Mapping[tuple[str, str], object],
+                 categories: Mapping[str, Category]) -> list[str]:
+    """The order in which a state's entities are bound (rule 4): breadth-first over relations; among the frontier
+    agents first, then rarer types, then more related entities, then by id."""
+    counts = Counter(types.values())
+    degree = Counter(u for (u, _v) in labels)
+    order: list[str] = []
+    remaining = set(types)
+
+    def rank(e: str) -> tuple[int, int, int, str]:
+        agent = 0 if categories[e] is Category.AGENT else 1
+        return (agent, counts[types[e]], -degree[e], e)
+
+    while remaining:
+        frontier = [e for e in remaining if any((o, e) in labels for o in order)]
+        pick = min(frontier or remaining, key=rank)
+        order.append(pick)
+        remaining.discard(pick)
+    return order
 
 
 # ------------------------------------------------------------------------------------------------ deciding
+
+
+def _overlay(base: Mapping[str, str], extra: dict[str, str]) -> Mapping[str, str]:
+    """``base`` with ``extra`` over it, without writing the reasons of ``base`` that are written only when read."""
+    return ChainMap(extra, base if isinstance(base, MutableMapping) else dict(base))
 
 
 @dataclass(frozen=True)
@@ -509,7 +649,7 @@ class DecisionMaker:
                                 self._match_note, keyframe=False)
         results = self.matcher.match(obs)
         static = {r.state: r for r in results if r.matched}
-        reasons = {r.state: f"static: {r.reason}" for r in results if not r.matched}
+        reasons = Reasons(results)
         note = ""
         if self._prev_obs is None or self._skip_dynamic or not self._prev_static:
             # Nothing to reason from: the first observation, one after dynamic matching filtered out every
@@ -579,9 +719,9 @@ class DecisionMaker:
         elif stale and not note:
             note = f"set aside as stale (the worker did not act as there): {', '.join(stale)}"
         if stale:
-            reasons = {**reasons, **{sid: (f"stale: a candidate for {self._watched[sid]:.1f} s, longer than the "
-                                           f"worker took there ({self.patience[sid]:.1f} s with margin)")
-                                     for sid in stale}}
+            reasons = _overlay(reasons, {sid: (f"stale: a candidate for {self._watched[sid]:.1f} s, longer than the "
+                                               f"worker took there ({self.patience[sid]:.1f} s with margin)")
+                                         for sid in stale})
         reached = frozenset(b for b, targets in self._leads_to.items() if dynamic and set(dynamic) <= targets)
         return Decision(t, static, dynamic, behaviour, tuple(transitions), reasons, bindings, note, keyframe=keyframe,
                         reached=reached)

@@ -9,6 +9,7 @@ from executive.observability import Observability, PerceptibleRule
 from executive.recording import read_recording
 from executive.world import Category, Entity, SemanticGraph, Vocabulary
 from tests.demo_builder import RELATIONS, entities, write_demo
+from tests.matching_reference import reference_match
 
 PANEL_PERCEPTION = Observability((PerceptibleRule("contact"), PerceptibleRule("attached", ("robot", "panel"))))
 
@@ -244,15 +245,17 @@ def test_replaying_the_demonstration_decides_each_behaviour_at_its_state(tmp_pat
     assert decided == ["grasp", "position", "release", "reposition"]
 
 
-def test_a_search_out_of_budget_keeps_the_state_as_an_undetermined_candidate(panel_model: ESECModel) -> None:
+def test_many_interchangeable_entities_are_matched_exactly(panel_model: ESECModel) -> None:
     rels = BACKGROUND + installed("p0", 0) + installed("p1", 4) + [
         ("contact", "p3", "table"), ("holding", "worker", "p2"), ("contact", "p2", "worker"),
         ("contact", "p2", "robot")]
-    results = StaticMatcher(panel_model, PANEL_PERCEPTION, budget=3).match(scene_obs(0.0, rels))
-    undetermined = [r for r in results if r.undetermined]
-    assert undetermined and all(r.matched and "undetermined" in r.reason for r in undetermined)
-    # With a normal budget the same observation is decided.
-    assert not any(r.undetermined for r in StaticMatcher(panel_model, PANEL_PERCEPTION).match(scene_obs(0.0, rels)))
+    obs = scene_obs(0.0, rels)
+    results = StaticMatcher(panel_model, PANEL_PERCEPTION).match(obs)
+    # No search is cut short: every state is decided, and as the plain exhaustive search decides it.
+    assert not any(r.undetermined for r in results)
+    expected = reference_match(panel_model, PANEL_PERCEPTION, obs)
+    assert {r.state: (dict(r.binding) if r.matched else None) for r in results} == expected
+    assert all(r.reason for r in results if not r.matched)
 
 
 # --------------------------------------------------------------------------- agents in every state, who acts
