@@ -7,9 +7,12 @@ key frame, so nothing is answered from the unchanged-observation shortcut), agai
 0.5 ms; synthetic median 20 ms and p95 40 ms.
 
 Beside it, the baseline: the plain rule (`tests.matching_reference`: every state, exhaustive typed binding) on the
-same observations, once each. The matcher's candidates and bindings must equal the baseline's on every observation
-(the bench stops otherwise), and the speed-up of static matching, baseline over matcher, is measured in the same
-run (target: 10x on the synthetic policy).
+same observations, once each (on the synthetic policy a sample of them, evenly spread, by default: the plain rule
+takes seconds per observation there; `--baseline-sample 0` runs it on all). The matcher's candidates and bindings
+must equal the baseline's on every observation compared (the bench stops otherwise), and the speed-up of static
+matching, baseline over matcher, is measured in the same run on the same observations (target: 10x on the
+synthetic policy). The matcher keeps no results between observations here (`cache_size = 0`): every observation
+is matched.
 """
 
 from __future__ import annotations
@@ -129,17 +132,24 @@ def report(label: str, times: list[float], median_target_ms: float | None, p95_t
 
 
 def against_baseline(label: str, matcher: StaticMatcher, observations: list[Observation], repeat: int,
-                     speedup_target: float | None) -> None:
+                     speedup_target: float | None, sample: int) -> None:
     """Static matching by the matcher and by the plain rule on the same observations: identical candidates and
-    bindings on every one, and the ratio of their median times."""
+    bindings on every one compared, and the ratio of their median times on those observations. ``sample``: compare
+    on that many observations, evenly spread (0: all)."""
+    if 0 < sample < len(observations):
+        step = len(observations) / sample
+        chosen = [observations[int(k * step)] for k in range(sample)]
+    else:
+        chosen = observations
     fast: list[float] = []
     for _ in range(repeat):
-        for obs in observations:
+        for obs in chosen:
+            matcher.clear_cache()
             t0 = time.perf_counter()
             matcher.match(obs)
             fast.append(time.perf_counter() - t0)
     slow: list[float] = []
-    for obs in observations:
+    for obs in chosen:
         t0 = time.perf_counter()
         expected = reference_match(matcher.model, matcher.observability, obs)
         slow.append(time.perf_counter() - t0)
@@ -149,15 +159,21 @@ def against_baseline(label: str, matcher: StaticMatcher, observations: list[Obse
             sys.exit(f"{label}: the matcher and the baseline differ at t={obs.t} on {', '.join(wrong[:10])}")
     ratio = statistics.median(slow) / statistics.median(fast)
     verdict = "" if speedup_target is None else f"   (target {speedup_target:g}x: {'ok' if ratio >= speedup_target else 'UNDER TARGET'})"
-    print(f"  static match: matcher median {statistics.median(fast) * 1e3:8.3f} ms, baseline (plain rule) median "
-          f"{statistics.median(slow) * 1e3:9.3f} ms: {ratio:6.1f}x; same candidates and bindings on all "
-          f"{len(observations)} obs{verdict}")
+    which = (f"all {len(chosen)} obs" if chosen is observations else
+             f"a sample of {len(chosen)} of the {len(observations)} obs, evenly spread (--baseline-sample; the plain "
+             f"rule took {sum(slow):.0f} s on them)")
+    print(f"  static match on {which}:\n    matcher median {statistics.median(fast) * 1e3:8.3f} ms, baseline (plain rule: "
+          f"every state, exhaustive typed binding) median {statistics.median(slow) * 1e3:9.3f} ms: {ratio:6.1f}x faster; "
+          f"same candidates and bindings on every one{verdict}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=20)
     parser.add_argument("--states", type=int, default=1000, help="states of the synthetic policy")
+    parser.add_argument("--baseline-sample", type=int, default=10,
+                        help="synthetic observations the plain rule is run on, evenly spread (0: all; it takes seconds "
+                             "per observation)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         path = write_demo(Path(tmp) / "paper.jsonl", paper_sized_steps())
@@ -165,14 +181,16 @@ def main() -> None:
         _, observations = four_panel_observations(path)
     n_entities = len({e for s in model.states.values() for e in s.graph.entities})
     maker = DecisionMaker(model, PERCEPTION)
+    maker.matcher.cache_size = 0  # every observation is matched (no results kept from an earlier repeat)
     report(f"paper-sized: {len(model.states)} states, {n_entities} entities, 4-panel scene "
            f"({len(observations)} obs)", time_decisions(maker, observations, args.repeat), None, 0.5)
-    against_baseline("paper-sized", maker.matcher, observations, args.repeat, None)
+    against_baseline("paper-sized", maker.matcher, observations, args.repeat, None, 0)
     big, _, big_obs = synthetic(args.states, 50)
     maker = DecisionMaker(big, Observability((PerceptibleRule("contact"),)))
+    maker.matcher.cache_size = 0
     report(f"synthetic: {len(big.states)} states, 50 entities ({len(big_obs)} obs)",
            time_decisions(maker, big_obs, max(1, args.repeat // 10)), 20.0, 40.0)
-    against_baseline("synthetic", maker.matcher, big_obs, 1, 10.0)
+    against_baseline("synthetic", maker.matcher, big_obs, max(1, args.repeat // 10), 10.0, args.baseline_sample)
 
 
 if __name__ == "__main__":

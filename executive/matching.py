@@ -31,12 +31,15 @@ candidate, is ``wait``.
 
 from __future__ import annotations
 
-from collections import ChainMap, Counter
+from collections import ChainMap, Counter, OrderedDict
 from collections.abc import Callable, Iterable, Iterator, Mapping, MutableMapping
 from dataclasses import dataclass, field
+from functools import cached_property
+from types import MappingProxyType
 
 from executive.esec import ESECModel, Transition
-from executive.matching_index import IndexedState, ObservedCounts, StateIndex, class_counts
+from executive.matching_index import EntityIndex, IndexedState, ObservedCounts, ObservedEntities, StateIndex, class_counts
+from executive.matching_search import UNBOUND, BindingSearch, PairKeys, SceneBits, StateProblem
 from executive.observability import Observability
 from executive.world import Category, Relation, RelationKind, SemanticGraph, Vocabulary
 
@@ -46,9 +49,13 @@ Label = tuple[str, int]
 """A relation seen from an ordered pair (u, v): (type, 0 = u holds v | 1 = v holds u | 2 = spatial)."""
 
 _EMPTY: frozenset[Label] = frozenset()
+_NO_BINDING: Mapping[str, str] = MappingProxyType({})
 
 
-def _pair_labels(relations: Iterable[Relation], kinds: Mapping[str, RelationKind]) -> dict[tuple[str, str], frozenset[Label]]:
+def _pair_labels(relations: Iterable[Relation], kinds: Mapping[str, RelationKind],
+                 shared: dict[frozenset[Label], frozenset[Label]] | None = None) -> dict[tuple[str, str], frozenset[Label]]:
+    """Ordered pair -> its labels. ``shared``: equal label sets are one object (a model has few distinct ones and
+    many pairs: the garbage collector then has few objects to walk)."""
     out: dict[tuple[str, str], set[Label]] = {}
     for rtype, a, b in relations:
         if kinds.get(rtype) is RelationKind.KINEMATIC:
@@ -57,7 +64,9 @@ def _pair_labels(relations: Iterable[Relation], kinds: Mapping[str, RelationKind
         else:
             out.setdefault((a, b), set()).add((rtype, 2))
             out.setdefault((b, a), set()).add((rtype, 2))
-    return {k: frozenset(v) for k, v in out.items()}
+    if shared is None:
+        return {k: frozenset(v) for k, v in out.items()}
+    return {k: shared.setdefault(fs, fs) for k, v in out.items() if (fs := frozenset(v)) is not None}
 
 
 @dataclass(frozen=True)
@@ -108,14 +117,15 @@ class Observation:
         return (self.graph.entities, self.graph.relations)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class StaticResult:
     state: str
     matched: bool
     binding: Mapping[str, str]
     """learned entity -> observed entity (unbound learned entities are absent)."""
-    explanation: str | Callable[[], str] = field(default="", repr=False, compare=False)
-    """Why the state does not match: the text, or how to write it (it is written when first read)."""
+    explanation: str | Callable[[str], str] = field(default="", repr=False, compare=False)
+    """Why the state does not match: the text, or how to write it given the state (written when first read; one
+    writer serves every state rejected on one observation)."""
     undetermined: bool = False
     """Never set: the search is exact (kept for callers that test it)."""
 
@@ -123,7 +133,7 @@ class StaticResult:
     def reason(self) -> str:
         """Why the state does not match ("" when it does)."""
         if callable(self.explanation):
-            object.__setattr__(self, "explanation", self.explanation())
+            object.__setattr__(self, "explanation", self.explanation(self.state))
         assert isinstance(self.explanation, str)
         return self.explanation
 
@@ -157,16 +167,70 @@ class Reasons(MutableMapping[str, str]):
 
 @dataclass
 class _CompiledState:
+    """One state, compiled. The matcher needs only the first fields; the explaining search and dynamic matching
+    read the others, which are derived when first read (a model has many states and pairs, and what is built for
+    every one of them lives as long as the matcher: the garbage collector walks it all at every full collection)."""
+
     id: str
     entities: tuple[str, ...]  # search order
     types: dict[str, str]
-    labels: dict[tuple[str, str], frozenset[Label]]  # allowed relations per ordered learned pair
-    required: dict[tuple[str, str], frozenset[Label]]  # the perceptible ones: must be observed
-    count_by_type: Counter[str]
-    degree: dict[str, int]
-    required_neighbours: dict[str, tuple[str, ...]]  # learned entity -> those it must be seen related to
-    done_at: dict[str, int]  # type -> search position of its last learned entity
-    twin_before: dict[str, str]  # learned entity -> the interchangeable one before it in the search order
+    pairs: dict[tuple[str, str], int]  # ordered learned pair with labels -> its PairKeys id
+    count_by_type: dict[str, int]
+    problem: StateProblem  # the same, for the exact search
+    keys: PairKeys = field(repr=False)
+    categories: Mapping[str, Category] = field(repr=False)
+
+    @cached_property
+    def labels(self) -> dict[tuple[str, str], frozenset[Label]]:
+        """Allowed relations per ordered learned pair."""
+        keys = self.keys.keys
+        return {pair: keys[kid][1] for pair, kid in self.pairs.items()}
+
+    @cached_property
+    def required(self) -> dict[tuple[str, str], frozenset[Label]]:
+        """The perceptible ones: they must be observed."""
+        keys = self.keys.keys
+        return {pair: keys[kid][0] for pair, kid in self.pairs.items()}
+
+    @cached_property
+    def degree(self) -> dict[str, int]:
+        return dict(Counter(u for (u, _v) in self.pairs))
+
+    @cached_property
+    def required_neighbours(self) -> dict[str, tuple[str, ...]]:
+        """Learned entity -> those it must be seen related to."""
+        out: dict[str, list[str]] = {}
+        keys = self.keys.keys
+        for (u, v), kid in self.pairs.items():
+            if keys[kid][0]:
+                out.setdefault(u, []).append(v)
+        return {u: tuple(vs) for u, vs in out.items()}
+
+    @cached_property
+    def done_at(self) -> dict[str, int]:
+        """Type -> search position of its last learned entity."""
+        return {self.types[e]: k for k, e in enumerate(self.entities)}
+
+    @cached_property
+    def twin_before(self) -> dict[str, str]:
+        """Learned entity -> the interchangeable one before it in the search order."""
+        keys = _twin_keys(self.entities, self.types, self.pairs, self.categories)
+        last_of_class: dict[object, str] = {}
+        out: dict[str, str] = {}
+        for u in self.entities:
+            if keys[u] in last_of_class:
+                out[u] = last_of_class[keys[u]]
+            last_of_class[keys[u]] = u
+        return out
+
+
+def _twin_keys(order: Iterable[str], types: Mapping[str, str], pairs: Mapping[tuple[str, str], int],
+               categories: Mapping[str, Category]) -> dict[str, object]:
+    """Interchangeable learned entities have one key: same type, category and labelled neighbours in the state."""
+    neighbourhood: dict[str, set[tuple[str, int]]] = {}
+    for (u, v), kid in pairs.items():
+        neighbourhood.setdefault(u, set()).add((v, kid))
+    return {u: (types[u], categories[u], frozenset(neighbourhood.get(u, ()))) for u in order}
 
 
 def _describe(labels: Iterable[Label], u: str, v: str) -> str:
@@ -218,38 +282,59 @@ class _StepsExceeded(Exception):
 class StaticMatcher:
     """Algorithm 2 with typed binding, for every state of one ESEC model, exactly.
 
-    Each observation is first screened by a :class:`~executive.matching_index.StateIndex`, which discards only
-    states that no binding can match (invariants implied by the rule, proved there). The remaining states are
-    searched depth-first, exhaustively: the answer is exact, and no state is ever kept as a candidate because its
-    search was cut short. A discarded state's reason is written when first read, by the same search as for the
-    others (so it is the same text), or, should that search not finish within ``EXPLAIN_BUDGET`` steps, by the index.
+    Three steps, none of which can turn a state that was not searched into a candidate:
 
-    The search (rule 4: fixed variable order, candidates in sorted id order, "unbound" last; the first binding found
-    is reported) breaks symmetries without changing what it reports. It skips a subtree when a symmetry of the
-    problem maps it onto a subtree searched earlier: between two interchangeable observed entities (same type,
+    1. A :class:`~executive.matching_index.StateIndex` discards the states whose counts of typed relations show
+       that no binding can match (invariants implied by the rule, proved there).
+    2. An :class:`~executive.matching_index.EntityIndex` gives, in every state at once, the learned entities each
+       observed entity can be bound to, by how it is related to the others (by type and relation); a state where
+       an observed entity that must be bound has none is discarded, and the others start their search with these
+       domains.
+    3. :class:`~executive.matching_search.BindingSearch` decides each remaining state exhaustively (forward
+       checking, most constrained choice first, symmetries between interchangeable entities broken) and reports the
+       first binding in the rule's order (rule 4), the one the plain depth-first search reports.
+
+    The answer is exact: a state is a candidate only with a binding, and rejected only when none exists. A
+    rejected state's reason is written when first read, by the plain depth-first search (its deepest failure,
+    the text the rule's search always gave), or, should that search not finish within ``EXPLAIN_BUDGET`` steps,
+    by the index that rejected the state. Results are kept for the last ``cache_size`` distinct observations: an
+    observation seen again (the view went back to what it was) is not matched again.
+
+    The explaining search breaks symmetries without changing what it reports. It skips a subtree when a symmetry of
+    the problem maps it onto a subtree searched earlier: between two interchangeable observed entities (same type,
     category and labelled neighbours), the second is not tried where the first, unused, was; between two
     interchangeable learned entities u before v in the search order, v's image must come after u's (unbound
     counting as last). Such a skipped subtree holds no binding (its image, earlier, held none, or the search would
-    have stopped there), and every failure in it has an image of the same depth earlier, so the first binding and the
-    first deepest failure, whose text is the reason, are those of the search without symmetry breaking.
+    have stopped there), and every failure in it has an image of the same depth earlier, so the first deepest
+    failure, whose text is the reason, is that of the search without symmetry breaking.
     """
 
-    def __init__(self, model: ESECModel, observability: Observability) -> None:
+    def __init__(self, model: ESECModel, observability: Observability, cache_size: int = 16) -> None:
         self.model = model
         self.observability = observability
+        self.cache_size = cache_size
         vocab = model.vocabulary
         self._kinds = vocab.relation_kinds
         self._model_types = model.entity_types()
         self._model_counts = Counter(e.type for e in vocab.entities.values())
         self._categories = {e.id: e.category for e in vocab.entities.values()}
-        self._states = [self._compile(sid) for sid in model.states]
+        self._keys = PairKeys()
+        self._perceptible: dict[tuple[str, int, str, str], bool] = {}
+        self._shared: dict[frozenset[Label], frozenset[Label]] = {}
+        compiled = [self._compile(sid) for sid in model.states]
+        self._states = [cs for cs, _labels, _required in compiled]
         self._by_id = {cs.id: cs for cs in self._states}
+        self._position = {cs.id: i for i, cs in enumerate(self._states)}
         self._index = StateIndex([
-            IndexedState(cs.count_by_type, class_counts(cs.labels, cs.types),
-                         class_counts({k: v for k, v in cs.required.items() if v}, cs.types))
-            for cs in self._states])
+            IndexedState(cs.count_by_type, class_counts(labels, cs.types),
+                         class_counts({k: v for k, v in required.items() if v}, cs.types))
+            for cs, labels, required in compiled])
+        self._entities = EntityIndex([(cs.types, required) for cs, _labels, required in compiled])
+        self._cache: OrderedDict[object, tuple[StaticResult, ...]] = OrderedDict()
 
-    def _compile(self, state_id: str) -> _CompiledState:
+    def _compile(self, state_id: str) -> tuple[_CompiledState, dict[tuple[str, str], frozenset[Label]],
+                                               dict[tuple[str, str], frozenset[Label]]]:
+        """The compiled state, with its labels and required labels per ordered pair (for the indexes)."""
         vocab = self.model.vocabulary
         graph = self.model.states[state_id].graph
         # Every agent is in every state, related or not: an agent touching nothing is still there, and whatever it
@@ -257,36 +342,18 @@ class StaticMatcher:
         # (an unfired nail is nowhere to be seen).
         agents = {e.id for e in vocab.entities.values() if e.category is Category.AGENT}
         types = {e: vocab.type_of(e) for e in sorted(graph.entities | agents)}
-        labels = _pair_labels(graph.relations, self._kinds)
+        shared = self._shared
+        labels = _pair_labels(graph.relations, self._kinds, shared)
         required: dict[tuple[str, str], frozenset[Label]] = {}
         for (u, v), labs in labels.items():
-            req = set()
-            for rtype, d in labs:
-                holder, other = (u, v) if d in (0, 2) else (v, u)
-                if self.observability.perceptible(rtype, types[holder], types[other]):
-                    req.add((rtype, d))
-            required[(u, v)] = frozenset(req)
-        degree = Counter(u for (u, _v) in labels)
-        counts = Counter(types.values())
+            req = frozenset(lab for lab in labs if self._is_perceptible(lab, u, v, types))
+            required[(u, v)] = shared.setdefault(req, req)
+        counts = dict(Counter(types.values()))
         order = search_order(types, labels, self._categories)
-        required_neighbours: dict[str, list[str]] = {}
-        for (u, v), req in required.items():
-            if req:
-                required_neighbours.setdefault(u, []).append(v)
-        done_at = {types[e]: k for k, e in enumerate(order)}
-        # Interchangeable learned entities: same type, category and labelled neighbours in the state.
-        neighbourhood: dict[str, set[tuple[str, frozenset[Label]]]] = {}
-        for (u, v), labs in labels.items():
-            neighbourhood.setdefault(u, set()).add((v, labs))
-        last_of_class: dict[tuple[str, Category, frozenset[tuple[str, frozenset[Label]]]], str] = {}
-        twin_before: dict[str, str] = {}
-        for u in order:
-            key = (types[u], self._categories[u], frozenset(neighbourhood.get(u, ())))
-            if key in last_of_class:
-                twin_before[u] = last_of_class[key]
-            last_of_class[key] = u
-        return _CompiledState(state_id, tuple(order), types, labels, required, counts, dict(degree),
-                              {u: tuple(vs) for u, vs in required_neighbours.items()}, done_at, twin_before)
+        pairs = {pair: self._keys.id((required[pair], labs)) for pair, labs in labels.items()}
+        problem = StateProblem.build(order, types, pairs, _twin_keys(order, types, pairs, self._categories))
+        cs = _CompiledState(state_id, tuple(order), types, pairs, counts, problem, self._keys, self._categories)
+        return cs, labels, required
 
     def consistent(self, state_id: str, obs: Observation, binding: Mapping[str, str]) -> bool:
         """Algorithm 2 between ``obs`` and state ``state_id`` under a given binding (learned -> observed), on the
@@ -296,10 +363,12 @@ class StaticMatcher:
         seen = {u: o for u, o in binding.items() if o in obs.graph.entities and u in cs.types}
         inverse = {o: u for u, o in seen.items()}
         obs_labels = _pair_labels([r for r in obs.graph.relations if r[1] in inverse and r[2] in inverse], self._kinds)
+        keys = self._keys.keys
         for (a, b), labs in obs_labels.items():
-            if not labs <= cs.labels.get((inverse[a], inverse[b]), _EMPTY):
+            if not labs <= keys[cs.pairs.get((inverse[a], inverse[b]), 0)][1]:
                 return False
-        for (u, v), req in cs.required.items():
+        for (u, v), kid in cs.pairs.items():
+            req = keys[kid][0]
             if req and u in seen and v in seen and not req <= obs_labels.get((seen[u], seen[v]), _EMPTY):
                 return False
         return True
@@ -336,29 +405,92 @@ class StaticMatcher:
 
     def match(self, obs: Observation) -> list[StaticResult]:
         """The static match of every state against ``obs`` (matched or not, with a binding or a reason)."""
+        key = (obs.graph.entities, obs.graph.relations, frozenset(obs.types.items()),
+               frozenset(obs.categories.items()), frozenset(obs.population.items()))
+        cached = self._cache.get(key)
+        if cached is not None:
+            self._cache.move_to_end(key)
+            return list(cached)
+        results = self._match(obs)
+        if self.cache_size > 0:
+            self._cache[key] = tuple(results)
+            while len(self._cache) > self.cache_size:
+                self._cache.popitem(last=False)
+        return results
+
+    def clear_cache(self) -> None:
+        """Forget the results kept for the last observations."""
+        self._cache.clear()
+
+    def _match(self, obs: Observation) -> list[StaticResult]:
         scene = self.scene(obs)
         counts = ObservedCounts(scene.types, scene.categories, scene.labels, scene.neighbours, scene.seen_counts)
         candidates = self._index.candidates(counts)
+        perceptible = {pair: p for pair, labs in scene.labels.items()
+                       if (p := frozenset(lab for lab in labs if self._is_perceptible(lab, *pair, scene.types)))}
+        entities = ObservedEntities(scene.types, scene.categories, perceptible, scene.neighbours, scene.seen_counts)
+        survivors, masks = self._entities.domains(entities)
+        candidates &= survivors
+        bits = self._bits(scene, perceptible)
+        index_of = {o: i for i, o in enumerate(bits.view)}
+        passes: dict[str, list[tuple[int, int]]] = {}  # learned u -> (observed bit, states where u passes for it)
+        for o, row in masks.items():
+            for u, m in row.items():
+                passes.setdefault(u, []).append((1 << index_of[o], m))
         results = []
+        explain = self._explainer(scene, counts, entities, masks)
         for i, cs in enumerate(self._states):
             if candidates >> i & 1:
-                binding, reason = self._search(cs, scene)
-                results.append(StaticResult(cs.id, binding is not None, binding or {}, reason))
-            else:
-                results.append(StaticResult(cs.id, False, {}, self._explainer(cs, scene, i, counts)))
+                domains = [sum(b for b, m in passes.get(u, ()) if m >> i & 1) for u in cs.entities]
+                values = BindingSearch(cs.problem, bits, domains).first()
+                if values is not None:
+                    binding = {u: bits.view[v] for u, v in zip(cs.entities, values) if v != UNBOUND}
+                    results.append(StaticResult(cs.id, True, binding, ""))
+                    continue
+            results.append(StaticResult(cs.id, False, _NO_BINDING, explain))
         return results
 
-    def _explainer(self, cs: _CompiledState, scene: _Scene, i: int, counts: ObservedCounts) -> Callable[[], str]:
-        """How to write the reason of a state the index discarded: the search's, or the index's if that search
-        takes too long."""
+    def _is_perceptible(self, label: Label, a: str, b: str, types: Mapping[str, str]) -> bool:
+        rtype, d = label
+        key = (rtype, d, types[a], types[b])
+        known = self._perceptible.get(key)
+        if known is None:
+            holder, other = (a, b) if d in (0, 2) else (b, a)
+            known = self._perceptible[key] = self.observability.perceptible(rtype, types[holder], types[other])
+        return known
 
-        def explain() -> str:
+    def _bits(self, scene: _Scene, perceptible: Mapping[tuple[str, str], frozenset[Label]]) -> SceneBits:
+        view = tuple(sorted(scene.types))
+        index_of = {o: i for i, o in enumerate(view)}
+        type_bits: dict[str, int] = {}
+        for i, o in enumerate(view):
+            type_bits[scene.types[o]] = type_bits.get(scene.types[o], 0) | 1 << i
+        related = []
+        neighbours = []
+        for o in view:
+            near = sorted(scene.neighbours.get(o, ()))
+            neighbours.append(sum(1 << index_of[p] for p in near))
+            related.append(tuple((index_of[p], (seen := perceptible.get((o, p), _EMPTY)), scene.labels[(o, p)] - seen)
+                                 for p in near))
+        return SceneBits(view, type_bits, tuple(scene.categories[o] is not Category.STATIC for o in view),
+                         tuple(neighbours), tuple(related), tuple(scene.twin_class[o] for o in view),
+                         scene.seen_counts, self._keys)
+
+    def _explainer(self, scene: _Scene, counts: ObservedCounts, entities: ObservedEntities,
+                   masks: Mapping[str, Mapping[str, int]]) -> Callable[[str], str]:
+        """How to write the reason of a state without a binding on this observation: the plain search's deepest
+        failure, or, if that search takes too long, what the index saw."""
+
+        def explain(state_id: str) -> str:
+            i = self._position[state_id]
+            cs = self._states[i]
             try:
                 binding, reason = self._search(cs, scene, EXPLAIN_BUDGET)
             except _StepsExceeded:
-                return self._index.reason(i, counts) or (f"no binding satisfies the rule (the explanation stopped "
-                                                         f"after {EXPLAIN_BUDGET} search steps)")
-            assert binding is None, f"the index discarded {cs.id}, which matches"
+                return (self._index.reason(i, counts) or self._entities.reason(i, entities, masks)
+                        or f"no binding satisfies the rule (exhaustive search; the explanation stopped after "
+                           f"{EXPLAIN_BUDGET} steps)")
+            assert binding is None, f"the matcher found no binding of {cs.id}, the explaining search did"
             return reason()
 
         return explain
@@ -515,18 +647,23 @@ def search_order(types: Mapping[str, str], labels: Mapping[tuple[str, str], obje
     agents first, then rarer types, then more related entities, then by id."""
     counts = Counter(types.values())
     degree = Counter(u for (u, _v) in labels)
+    neighbours: dict[str, set[str]] = {}
+    for u, v in labels:
+        neighbours.setdefault(u, set()).add(v)
     order: list[str] = []
     remaining = set(types)
+    frontier: set[str] = set()
 
     def rank(e: str) -> tuple[int, int, int, str]:
         agent = 0 if categories[e] is Category.AGENT else 1
         return (agent, counts[types[e]], -degree[e], e)
 
     while remaining:
-        frontier = [e for e in remaining if any((o, e) in labels for o in order)]
         pick = min(frontier or remaining, key=rank)
         order.append(pick)
         remaining.discard(pick)
+        frontier.discard(pick)
+        frontier |= neighbours.get(pick, set()) & remaining
     return order
 
 

@@ -61,9 +61,9 @@ class IndexedState:
     """What the index keeps of one state."""
 
     count_by_type: Mapping[str, int]
-    labels: Counter[LabelClass]
+    labels: Mapping[LabelClass, int]
     """Ordered learned pairs carrying each class (every label, perceptible or not)."""
-    required: Counter[LabelClass]
+    required: Mapping[LabelClass, int]
     """Ordered learned pairs required to carry each class (the perceptible labels)."""
 
 
@@ -102,7 +102,9 @@ class StateIndex:
     """Invariants I1 and I2 for every state of a model, screened on one observation at a time."""
 
     def __init__(self, states: Sequence[IndexedState]) -> None:
-        self.states = list(states)
+        # Plain dicts: the index lives as long as the matcher, and the collector walks what it keeps.
+        self.states = [IndexedState(dict(s.count_by_type), dict(s.labels), dict(s.required))
+                       for s in states]
         self._all = (1 << len(self.states)) - 1
         groups: dict[tuple[tuple[str, int], ...], int] = {}
         for i, s in enumerate(self.states):
@@ -178,3 +180,180 @@ class StateIndex:
 def _class_text(c: LabelClass) -> str:
     rtype, d, a, b = c
     return f"{rtype}({a}, {b})" if d in (0, 2) else f"{rtype}({b}, {a})"
+
+
+# ------------------------------------------------------------------------------------------ entity index
+
+_NONE: frozenset[tuple[str, int]] = frozenset()
+
+Feature = tuple[str, frozenset[tuple[str, int]]]
+"""(type T', labels P): of a learned entity u, the entities v != u of type T' whose perceptible labels with u are
+exactly P (P empty: none)."""
+
+
+@dataclass(frozen=True)
+class ObservedEntities:
+    """The observation as the entity index needs it (entities of the model's types only)."""
+
+    types: Mapping[str, str]
+    categories: Mapping[str, Category]
+    perceptible: Mapping[tuple[str, str], frozenset[tuple[str, int]]]
+    """Ordered observed pair -> the perceptible labels seen on it (pairs with none are absent)."""
+    neighbours: Mapping[str, Iterable[str]]
+    seen_counts: Mapping[str, int]
+
+
+class EntityIndex:
+    """Which learned entity each observed entity can be bound to, in every state at once (bit i: state i).
+
+    If o is bound to u, then (rule 2) every other bound observed p is bound to a distinct v != u of p's type whose
+    perceptible labels with u are exactly those seen on (o, p) — required labels must be seen, and a seen label
+    that is perceptible, being in the state, is required. So for every feature (T', P), u has at least as many such
+    v as o has such p among the observed entities *known to be bound*: o's observed neighbours when o is not
+    static (rule 3), and every observed entity of T' in a state where rule 1 binds them all (seen_T' = #observed
+    of T' <= the state's count of T'). ``domains`` gives, per observed o and learned u of its type, the states where
+    u passes for o; a state in which an observed entity that rule 1 binds passes for no learned entity has no
+    binding. Entities of a learned state are named alike across states (they are the model's), which is what
+    lets one bit mask per (u, feature, count) speak of every state.
+    """
+
+    def __init__(self, states: Sequence[tuple[Mapping[str, str], Mapping[tuple[str, str], frozenset[tuple[str, int]]]]]
+                 ) -> None:
+        """``states``: per state, its entities' types and the perceptible labels of its ordered pairs."""
+        n = len(states)
+        self._all = (1 << n) - 1
+        exact: dict[str, dict[Feature, dict[int, int]]] = {}  # u -> feature -> count -> states with that count
+        present: dict[str, int] = {}
+        type_exact: dict[str, dict[int, int]] = {}
+        self._types: dict[str, str] = {}
+        for i, (types, required) in enumerate(states):
+            bit = 1 << i
+            n_of: dict[str, int] = {}
+            for u, t in types.items():
+                n_of[t] = n_of.get(t, 0) + 1
+                present[u] = present.get(u, 0) | bit
+                self._types[u] = t
+            for t, c in n_of.items():
+                row = type_exact.setdefault(t, {})
+                row[c] = row.get(c, 0) | bit
+            labelled: dict[str, dict[Feature, int]] = {u: {} for u in types}
+            for (u, v), labs in required.items():
+                if labs and u in types and v in types:
+                    f = (types[v], labs)
+                    labelled[u][f] = labelled[u].get(f, 0) + 1
+            for u, feats in labelled.items():
+                per_type = dict(n_of)
+                per_type[types[u]] -= 1
+                for (t, _labs), c in feats.items():
+                    per_type[t] -= c
+                counts = exact.setdefault(u, {})
+                for f, c in list(feats.items()) + [((t, frozenset()), c) for t, c in per_type.items() if c]:
+                    row = counts.setdefault(f, {})
+                    row[c] = row.get(c, 0) | bit
+        self._present = present
+        self._at_least = {u: {f: _cumulative(row, present[u]) for f, row in feats.items()} for u, feats in exact.items()}
+        self._type_at_least = {t: _cumulative(row, self._all) for t, row in type_exact.items()}
+        self._by_type: dict[str, list[str]] = {}
+        for u in sorted(present):
+            self._by_type.setdefault(self._types[u], []).append(u)
+
+    def _full(self, obs: ObservedEntities, by_type: Mapping[str, list[str]]) -> dict[str, int]:
+        """Type -> the states in which rule 1 binds every observed entity of that type."""
+        out = {}
+        for t, members in by_type.items():
+            if obs.seen_counts.get(t, 0) == len(members):
+                levels = self._type_at_least.get(t, [self._all])
+                out[t] = levels[len(members)] if len(members) < len(levels) else 0
+        return out
+
+    @staticmethod
+    def _features(obs: ObservedEntities, o: str, related: Iterable[tuple[str, frozenset[tuple[str, int]]]],
+                  by_type: Mapping[str, list[str]], full: Mapping[str, int]) -> list[tuple[Feature, int, int, int]]:
+        """o's features: (feature, count among all observed of T', count among o's neighbours, states where the
+        first count applies). ``related``: o's observed entities with perceptible labels, and those labels."""
+        types = obs.types
+        every: dict[Feature, int] = {}
+        for p, labs in related:
+            f = (types[p], labs)
+            every[f] = every.get(f, 0) + 1
+        near: dict[Feature, int] = {}
+        if obs.categories[o] is not Category.STATIC:
+            for p in obs.neighbours.get(o, ()):
+                f = (types[p], obs.perceptible.get((o, p), _NONE))
+                near[f] = near.get(f, 0) + 1
+        out = []
+        for t, where in full.items():
+            unrelated = len(by_type[t]) - (1 if types[o] == t else 0)
+            for f, c in every.items():
+                if f[0] == t:
+                    unrelated -= c
+                    out.append((f, c, near.get(f, 0), where))
+            if unrelated:
+                f = (t, _NONE)
+                out.append((f, unrelated, near.get(f, 0), where))
+        for f, c in near.items():
+            if f[0] not in full:
+                out.append((f, c, c, 0))
+        return out
+
+    def domains(self, obs: ObservedEntities) -> tuple[int, dict[str, dict[str, int]]]:
+        """(the states that may match, {observed o: {learned u: the states where u passes for o}})."""
+        everything = self._all
+        by_type: dict[str, list[str]] = {}
+        for o in sorted(obs.types):
+            by_type.setdefault(obs.types[o], []).append(o)
+        full = self._full(obs, by_type)
+        related: dict[str, list[tuple[str, frozenset[tuple[str, int]]]]] = {}
+        for (o, p), labs in obs.perceptible.items():
+            related.setdefault(o, []).append((p, labs))
+        survivors = everything
+        out: dict[str, dict[str, int]] = {}
+        for o, t in obs.types.items():
+            feats = self._features(obs, o, related.get(o, ()), by_type, full)
+            row: dict[str, int] = {}
+            passes = 0
+            for u in self._by_type.get(t, ()):
+                at_least = self._at_least.get(u, {})
+                m = self._present[u]
+                none = [m]  # a feature u never has: a count of 0 in every state
+                for f, c_all, c_near, where in feats:
+                    levels = at_least.get(f, none)
+                    near = levels[c_near] if c_near < len(levels) else 0
+                    if where and c_all != c_near:
+                        some = levels[c_all] if c_all < len(levels) else 0
+                        m &= (some & where) | (near & (everything ^ where))
+                    else:
+                        m &= near
+                    if not m:
+                        break
+                row[u] = m
+                passes |= m
+            out[o] = row
+            if t in full:
+                survivors &= (everything ^ full[t]) | passes
+        return survivors, out
+
+    def reason(self, i: int, obs: ObservedEntities, masks: Mapping[str, Mapping[str, int]]) -> str:
+        """Why state ``i`` has no binding by this index ('' if it passes)."""
+        by_type: dict[str, list[str]] = {}
+        for o in sorted(obs.types):
+            by_type.setdefault(obs.types[o], []).append(o)
+        full = self._full(obs, by_type)
+        for o in sorted(obs.types):
+            t = obs.types[o]
+            if full.get(t, 0) >> i & 1 and not any(m >> i & 1 for m in masks.get(o, {}).values()):
+                return (f"{o} must be bound (every observed {t!r} is), and no {t!r} of the state is related to the "
+                        f"others as {o} is (counting relations by type)")
+        return ""
+
+
+def _cumulative(exact: Mapping[int, int], base: int) -> list[int]:
+    """{count: states with exactly that count} -> [c]: states with at least c, c = 0 .. max (0: ``base``)."""
+    top = max(exact, default=0)
+    out = [0] * (top + 1)
+    acc = 0
+    for c in range(top, 0, -1):
+        acc |= exact.get(c, 0)
+        out[c] = acc
+    out[0] = base
+    return out

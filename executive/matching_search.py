@@ -1,0 +1,367 @@
+"""The exact binding search of static matching, for one learned state against one observation, on bit sets.
+
+:mod:`executive.matching` states the rule; here it is a constraint problem. The *positions* are the state's learned
+entities in the rule's search order; a position's value is an observed entity of its type (a bit of the scene's
+sorted view) or *unbound*. A binding satisfies the rule when
+
+- R1: of each type T at most ``slack[T]`` positions are unbound;
+- R2: for every two bound positions u -> o, v -> p, the perceptible labels seen on (o, p) are exactly the required
+  (perceptible) labels of (u, v), and the other labels seen on (o, p) are among the state's labels of (u, v) (this
+  is Algorithm 2: seen ⊆ state, and required ⊆ seen; an observed label that is perceptible is required when in the
+  state);
+- R3: every observed neighbour of a bound non-static observed entity is bound.
+
+The rule's answer is the *first* binding in the order of the plain depth-first search (positions in order,
+values in sorted id order, unbound last): the lexicographically least solution. It is found in two steps, both
+exhaustive:
+
+1. :meth:`BindingSearch.exists` decides whether any binding extends a partial one: forward checking on the
+   domains (bit sets of observed entities), R1 counted per type (a position whose domain is empty must be
+   unbound; pigeonhole), R3 as a set of observed entities that must be bound and still have a position to take
+   them, branching on the most constrained choice — a position with the fewest values, or an observed entity
+   that must be bound with the fewest positions that can take it — and skipping choices that a symmetry of the
+   problem maps onto one already tried (two interchangeable unused observed entities, two interchangeable free
+   learned positions with equal domains). Symmetric choices have symmetric subtrees, so existence is unchanged.
+2. :meth:`BindingSearch.first` walks the positions in order; at each it keeps the first value that has a
+   completion. A witness (a complete binding, from step 1) that agrees with the prefix answers for its own value
+   without a new search; only earlier values are checked with :meth:`exists`.
+
+The domains a search starts from may be narrowed beforehand by any sound filter (one that removes only values no
+binding uses: :class:`executive.matching_index.EntityIndex`); the answer is the same.
+"""
+
+from __future__ import annotations
+
+from array import array
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+Label = tuple[str, int]
+LabelSet = frozenset[Label]
+PairKey = tuple[LabelSet, LabelSet]
+"""A learned ordered pair as the search needs it: (required = perceptible labels, every label)."""
+
+UNASSIGNED = -2
+UNBOUND = -1
+_NO_LABELS: LabelSet = frozenset()
+
+
+class PairKeys:
+    """Small ints for the distinct :data:`PairKey` of a model (0: a pair with no labels)."""
+
+    def __init__(self) -> None:
+        self.keys: list[PairKey] = [(_NO_LABELS, _NO_LABELS)]
+        self._ids: dict[PairKey, int] = {self.keys[0]: 0}
+
+    def id(self, key: PairKey) -> int:
+        kid = self._ids.get(key)
+        if kid is None:
+            kid = self._ids[key] = len(self.keys)
+            self.keys.append(key)
+        return kid
+
+
+@dataclass(frozen=True)
+class StateProblem:
+    """One learned state, compiled for the search."""
+
+    entities: tuple[str, ...]
+    """The positions: learned entities in the rule's search order."""
+    types: tuple[int, ...]
+    """The type of each position, as an index into ``type_names``."""
+    type_names: tuple[str, ...]
+    kids: array
+    """``kids[p * k + q]``: the :class:`PairKeys` id of the ordered pair (position p, position q)."""
+    twins: tuple[int, ...]
+    """Per position, its class of interchangeable learned entities (same type, category and labelled neighbours)."""
+    count_by_type: tuple[int, ...]
+    """Per type index, how many positions have it."""
+
+    @classmethod
+    def build(cls, order: Sequence[str], types: Mapping[str, str], pairs: Mapping[tuple[str, str], int],
+              twin_keys: Mapping[str, object]) -> StateProblem:
+        """``pairs``: ordered learned pair -> its :class:`PairKeys` id (pairs without labels: absent)."""
+        k = len(order)
+        pos = {u: i for i, u in enumerate(order)}
+        kids = array("I", bytes(4 * k * k))
+        for (u, v), kid in pairs.items():
+            kids[pos[u] * k + pos[v]] = kid
+        classes: dict[object, int] = {}
+        twins = tuple(classes.setdefault(twin_keys[u], len(classes)) for u in order)
+        names = tuple(sorted({types[u] for u in order}))
+        index = {t: i for i, t in enumerate(names)}
+        counts = [0] * len(names)
+        for u in order:
+            counts[index[types[u]]] += 1
+        return cls(tuple(order), tuple(index[types[u]] for u in order), names, kids, twins, tuple(counts))
+
+
+@dataclass
+class SceneBits:
+    """One observation as the search needs it: the view (entities of the model's types, sorted by id; entity i is
+    bit i), what each sees of the others, and how many of each type must be the model's (rule 1)."""
+
+    view: tuple[str, ...]
+    type_bits: dict[str, int]
+    nonstatic: tuple[bool, ...]
+    neighbours: tuple[int, ...]
+    """Bit set of each entity's observed neighbours."""
+    related: tuple[tuple[tuple[int, LabelSet, LabelSet], ...], ...]
+    """Per entity: (neighbour, perceptible labels seen, other labels seen)."""
+    twins: tuple[int, ...]
+    """Per entity, its class of interchangeable observed entities (same type, category, labelled neighbours)."""
+    seen_counts: Mapping[str, int]
+    keys: PairKeys
+    _rows: list[list[int] | None] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self._rows = [None] * len(self.view)
+
+    def compat(self, i: int) -> list[int]:
+        """Per pair key: the entities j that may be bound to v when entity i is bound to u and (u, v) has that key
+        (the perceptible labels seen on (i, j) are exactly the pair's required labels, the others among its
+        labels)."""
+        row = self._rows[i]
+        if row is None:
+            plain = ((1 << len(self.view)) - 1) & ~(self.neighbours[i] | 1 << i)
+            row = []
+            for required, labels in self.keys.keys:
+                mask = plain if not required else 0
+                for j, perceptible, other in self.related[i]:
+                    if perceptible == required and other <= labels:
+                        mask |= 1 << j
+                row.append(mask)
+            self._rows[i] = row
+        return row
+
+    def forced(self, count_by_type: Mapping[str, int]) -> int:
+        """The observed entities every binding binds, by rule 1 alone: all of a type T when the entities of T in
+        view must all be the model's (seen_T = #in view) and the state has at least as many."""
+        out = 0
+        for t, bits in self.type_bits.items():
+            n = bits.bit_count()
+            if self.seen_counts.get(t, 0) == n <= count_by_type.get(t, 0):
+                out |= bits
+        return out
+
+
+class _Node:
+    """A partial binding with the domains of its free positions (after forward checking)."""
+
+    __slots__ = ("domains", "values", "free", "left", "image", "must")
+
+    def __init__(self, domains: list[int], values: list[int], free: list[int], left: list[int], image: int,
+                 must: int) -> None:
+        self.domains = domains
+        self.values = values
+        self.free = free
+        self.left = left
+        """Per type index: how many more positions of that type may stay unbound."""
+        self.image = image
+        self.must = must
+        """Observed entities that must be bound (rule 1, and rule 3 for the bound ones)."""
+
+
+class BindingSearch:
+    """The exact search for one state and one scene (see the module's docstring)."""
+
+    def __init__(self, problem: StateProblem, scene: SceneBits, domains: Sequence[int]) -> None:
+        self.problem = problem
+        self.scene = scene
+        self._k = len(problem.entities)
+        names = problem.type_names
+        self._type_bits = [scene.type_bits.get(t, 0) for t in names]
+        self._others = 0  # observed entities of types the state does not have
+        for t, bits in scene.type_bits.items():
+            if t not in names:
+                self._others |= bits
+        slack = [max(0, n - scene.seen_counts.get(t, 0)) for t, n in zip(names, problem.count_by_type)]
+        type_bits = self._type_bits
+        start = [d & type_bits[t] for d, t in zip(domains, problem.types)]
+        self._start = start
+        self.root = self._propagate(start[:], [UNASSIGNED] * self._k, list(range(self._k)), slack, 0,
+                                    scene.forced(dict(zip(names, problem.count_by_type))))
+
+    def first(self) -> list[int] | None:
+        """The first binding in the rule's order (per position: an observed entity's bit, or UNBOUND), or None."""
+        node = self.root
+        if node is None:
+            return None
+        witness = self.exists(node)
+        if witness is None:
+            return None
+        p = self._agrees(witness)
+        if p == self._k:
+            return witness
+        # Replay the witness up to the first position where a smaller value may have a completion, then walk on.
+        for q in range(p):
+            if node.values[q] == UNASSIGNED:
+                child = self._assign(node, q, witness[q])
+                assert child is not None, "a witness's value failed forward checking"
+                node = child
+        for p in range(p, self._k):
+            if node.values[p] != UNASSIGNED:
+                continue
+            values = self._values(node.domains[p])
+            if node.left[self.problem.types[p]] > 0:
+                values.append(UNBOUND)
+            for value in values:
+                if value == witness[p]:
+                    child = self._assign(node, p, value)
+                    assert child is not None, "a witness's value failed forward checking"
+                    node = child
+                    break
+                child = self._assign(node, p, value)
+                if child is None:
+                    continue
+                found = self.exists(child)
+                if found is not None:
+                    node, witness = child, found
+                    break
+            else:  # pragma: no cover - the witness's value is among the values
+                raise AssertionError("no value of a position extends the binding")
+        return node.values
+
+    def _agrees(self, witness: list[int]) -> int:
+        """The first position at which the walk in order would try a value before the witness's (its domain, given
+        the witness's earlier values, has a smaller one); the number of positions if none."""
+        kids, k, compat = self.problem.kids, self._k, self.scene.compat
+        bound: list[tuple[int, list[int]]] = []  # (position, compat row of its value)
+        image = 0
+        for p in range(k):
+            d = self._start[p] & ~image
+            for q, row in bound:
+                d &= row[kids[q * k + p]]
+            w = witness[p]
+            if w == UNBOUND:
+                if d:
+                    return p
+                continue
+            if d & ((1 << w) - 1):
+                return p
+            bound.append((p, compat(w)))
+            image |= 1 << w
+        return k
+
+    @staticmethod
+    def _values(bits: int) -> list[int]:
+        out = []
+        while bits:
+            low = bits & -bits
+            out.append(low.bit_length() - 1)
+            bits ^= low
+        return out
+
+    def exists(self, node: _Node) -> list[int] | None:
+        """Some complete binding extending ``node`` (its values per position), or None when there is none."""
+        if not node.free:
+            return node.values
+        problem, scene = self.problem, self.scene
+        types = problem.types
+        domains, left = node.domains, node.left
+        best, best_n = -1, 1 << 30
+        for q in node.free:
+            n = domains[q].bit_count() + (1 if left[types[q]] > 0 else 0)
+            if n < best_n:
+                best, best_n = q, n
+                if n <= 1:
+                    break
+        pending = node.must & ~node.image
+        if best_n > 1 and pending:
+            # An observed entity that must be bound, with the fewest positions that can take it.
+            target, takers = -1, list[int]()
+            bits = pending
+            while bits:
+                low = bits & -bits
+                bits ^= low
+                can = [q for q in node.free if domains[q] & low]
+                if target < 0 or len(can) < len(takers):
+                    target, takers = low.bit_length() - 1, can
+            if len(takers) < best_n:
+                tried: list[tuple[int, int]] = []
+                for q in takers:
+                    sym = (problem.twins[q], domains[q])
+                    if sym in tried:
+                        continue
+                    tried.append(sym)
+                    child = self._assign(node, q, target)
+                    if child is not None:
+                        found = self.exists(child)
+                        if found is not None:
+                            return found
+                return None
+        seen_twins: set[int] = set()
+        for value in self._values(domains[best]):
+            twin = scene.twins[value]
+            if twin in seen_twins:
+                continue
+            seen_twins.add(twin)
+            child = self._assign(node, best, value)
+            if child is not None:
+                found = self.exists(child)
+                if found is not None:
+                    return found
+        if left[types[best]] > 0:
+            child = self._assign(node, best, UNBOUND)
+            if child is not None:
+                return self.exists(child)
+        return None
+
+    def _assign(self, node: _Node, p: int, value: int) -> _Node | None:
+        domains = node.domains[:]
+        values = node.values[:]
+        values[p] = value
+        free = [q for q in node.free if q != p]
+        left = node.left
+        image, must = node.image, node.must
+        if value == UNBOUND:
+            t = self.problem.types[p]
+            if left[t] <= 0:
+                return None
+            left = left[:]
+            left[t] -= 1
+        else:
+            scene = self.scene
+            image |= 1 << value
+            if scene.nonstatic[value]:
+                must |= scene.neighbours[value]
+            kids, base, row = self.problem.kids, p * self._k, scene.compat(value)
+            for q in free:
+                domains[q] &= row[kids[base + q]]
+        return self._propagate(domains, values, free, left, image, must)
+
+    def _propagate(self, domains: list[int], values: list[int], free: list[int], left: list[int], image: int,
+                   must: int) -> _Node | None:
+        """Positions left with no value are unbound; then the counts of rule 1 and rule 3 per type."""
+        types = self.problem.types
+        live = []
+        copied = False
+        union = [0] * len(left)
+        count = [0] * len(left)
+        for q in free:
+            d = domains[q]
+            t = types[q]
+            if not d:
+                if not copied:
+                    left, copied = left[:], True
+                if left[t] <= 0:
+                    return None
+                left[t] -= 1
+                values[q] = UNBOUND
+                continue
+            live.append(q)
+            union[t] |= d
+            count[t] += 1
+        for t, n in enumerate(count):
+            # Pigeonhole: at most popcount(union) of these positions can be bound; the others are unbound.
+            if n and n - union[t].bit_count() > left[t]:
+                return None
+        pending = must & ~image
+        if pending:
+            if pending & self._others:
+                return None
+            for t, bits in enumerate(self._type_bits):
+                need = pending & bits
+                if need and (need & ~union[t] or need.bit_count() > count[t]):
+                    return None
+        return _Node(domains, values, live, left, image, must)
