@@ -6,13 +6,14 @@ Prints the median and 95th percentile time of `DecisionMaker.decide` over distin
 key frame, so nothing is answered from the unchanged-observation shortcut), against the targets: paper-sized p95
 0.5 ms; synthetic median 20 ms and p95 40 ms.
 
-Beside it, the baseline: the plain rule (`tests.matching_reference`: every state, exhaustive typed binding) on the
-same observations, once each (on the synthetic policy a sample of them, evenly spread, by default: the plain rule
-takes seconds per observation there; `--baseline-sample 0` runs it on all). The matcher's candidates and bindings
-must equal the baseline's on every observation compared (the bench stops otherwise), and the speed-up of static
-matching, baseline over matcher, is measured in the same run on the same observations (target: 10x on the
-synthetic policy). The matcher keeps no results between observations here (`cache_size = 0`): every observation
-is matched.
+Beside it, the baseline: a plain scan (`tests.matching_reference.plain_scan`: Algorithm 2 on every state, with an
+exhaustive typed binding searched from the observation's side) on the same observations, once each (all of them
+by default; `--baseline-sample N` runs it on N, evenly spread, and says so). The matcher's candidates must equal
+the baseline's on every observation compared and each of its bindings must satisfy the rule (the bench stops
+otherwise); on the paper-sized policy its bindings must also be the rule's first (`reference_match`, the rule's
+own depth-first search, too slow for the synthetic one). The speed-up of static matching, baseline over matcher,
+is measured in the same run on the same observations (target: 10x on the synthetic policy). The matcher keeps no
+results between observations here (`cache_size = 0`): every observation is matched.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from executive.observability import Observability, PerceptibleRule  # noqa: E402
 from executive.recording import read_recording  # noqa: E402
 from executive.world import Category, Entity, SemanticGraph, Vocabulary  # noqa: E402
 from tests.demo_builder import PANEL_FIRST, RELATIONS, write_demo  # noqa: E402
-from tests.matching_reference import reference_match  # noqa: E402
+from tests.matching_reference import plain_scan, reference_match, satisfies_rule  # noqa: E402
 
 PERCEPTION = Observability((PerceptibleRule("contact"), PerceptibleRule("attached", ("robot", "panel"))))
 
@@ -109,14 +110,17 @@ def synthetic(n_states: int, n_entities: int, seed: int = 1) -> tuple[ESECModel,
     return model, vocab, observations
 
 
-def time_decisions(maker: DecisionMaker, observations: list[Observation], repeat: int) -> list[float]:
+def time_decisions(maker: DecisionMaker, observations: list[Observation], repeat: int) -> list[list[float]]:
+    """Per repeat, the time of each decision (the observations in order, from a reset decision maker)."""
     times = []
     for _ in range(repeat):
         maker.reset()
+        run = []
         for obs in observations:
             t0 = time.perf_counter()
             maker.decide(obs)
-            times.append(time.perf_counter() - t0)
+            run.append(time.perf_counter() - t0)
+        times.append(run)
     return times
 
 
@@ -124,18 +128,25 @@ def p95(times: list[float]) -> float:
     return sorted(times)[int(0.95 * (len(times) - 1))]
 
 
-def report(label: str, times: list[float], median_target_ms: float | None, p95_target_ms: float) -> None:
-    med, top = statistics.median(times) * 1e3, p95(times) * 1e3
-    ok = top <= p95_target_ms and (median_target_ms is None or med <= median_target_ms)
+def report(label: str, runs: list[list[float]], median_target_ms: float | None, p95_target_ms: float) -> None:
+    """Median and p95 over every decision; and, on a second line, over each observation's best of the repeats
+    (a decision the scheduler interrupted is then not counted: on a loaded machine that is a few ms now and then)."""
     target = (f"median {median_target_ms} ms, " if median_target_ms is not None else "") + f"p95 {p95_target_ms} ms"
-    print(f"{label:<58} median {med:7.3f} ms   p95 {top:7.3f} ms   (target {target}: {'ok' if ok else 'OVER TARGET'})")
+    best = [min(run[k] for run in runs) for k in range(len(runs[0]))]
+    for name, times in ((label, [t for run in runs for t in run]),
+                        (f"  best of {len(runs)} per obs", best)):
+        med, top = statistics.median(times) * 1e3, p95(times) * 1e3
+        ok = top <= p95_target_ms and (median_target_ms is None or med <= median_target_ms)
+        print(f"{name:<58} median {med:7.3f} ms   p95 {top:7.3f} ms   (target {target}: {'ok' if ok else 'OVER TARGET'})")
 
 
 def against_baseline(label: str, matcher: StaticMatcher, observations: list[Observation], repeat: int,
-                     speedup_target: float | None, sample: int) -> None:
-    """Static matching by the matcher and by the plain rule on the same observations: identical candidates and
-    bindings on every one compared, and the ratio of their median times on those observations. ``sample``: compare
-    on that many observations, evenly spread (0: all)."""
+                     speedup_target: float | None, sample: int, first_binding: bool) -> None:
+    """Static matching by the matcher and by the plain scan on the same observations: the same candidates on every
+    one compared, each of the matcher's bindings satisfying the rule (checked plainly) and, with ``first_binding``,
+    equal to the first in the rule's order (the plain depth-first search of the rule, slower still); and the ratio
+    of their median times on those observations. ``sample``: compare on that many observations, evenly spread
+    (0: all)."""
     if 0 < sample < len(observations):
         step = len(observations) / sample
         chosen = [observations[int(k * step)] for k in range(sample)]
@@ -149,31 +160,41 @@ def against_baseline(label: str, matcher: StaticMatcher, observations: list[Obse
             matcher.match(obs)
             fast.append(time.perf_counter() - t0)
     slow: list[float] = []
+    model, perception = matcher.model, matcher.observability
     for obs in chosen:
         t0 = time.perf_counter()
-        expected = reference_match(matcher.model, matcher.observability, obs)
+        expected = plain_scan(model, perception, obs)
         slow.append(time.perf_counter() - t0)
-        got = {r.state: (dict(r.binding) if r.matched else None) for r in matcher.match(obs)}
-        if got != expected:
-            wrong = sorted(s for s in got if got[s] != expected[s])
+        results = matcher.match(obs)
+        wrong = sorted(r.state for r in results if r.matched != (expected[r.state] is not None))
+        if wrong:
             sys.exit(f"{label}: the matcher and the baseline differ at t={obs.t} on {', '.join(wrong[:10])}")
+        bad = [r.state for r in results if r.matched and not satisfies_rule(model, perception, obs, r.state, r.binding)]
+        if bad:
+            sys.exit(f"{label}: at t={obs.t} the matcher's binding of {', '.join(bad[:10])} breaks the rule")
+        if first_binding:
+            rule = reference_match(model, perception, obs)
+            differ = [r.state for r in results if r.matched and dict(r.binding) != rule[r.state]]
+            if differ:
+                sys.exit(f"{label}: at t={obs.t} the matcher's binding of {', '.join(differ[:10])} is not the rule's first")
     ratio = statistics.median(slow) / statistics.median(fast)
     verdict = "" if speedup_target is None else f"   (target {speedup_target:g}x: {'ok' if ratio >= speedup_target else 'UNDER TARGET'})"
     which = (f"all {len(chosen)} obs" if chosen is observations else
-             f"a sample of {len(chosen)} of the {len(observations)} obs, evenly spread (--baseline-sample; the plain "
-             f"rule took {sum(slow):.0f} s on them)")
-    print(f"  static match on {which}:\n    matcher median {statistics.median(fast) * 1e3:8.3f} ms, baseline (plain rule: "
-          f"every state, exhaustive typed binding) median {statistics.median(slow) * 1e3:9.3f} ms: {ratio:6.1f}x faster; "
-          f"same candidates and bindings on every one{verdict}")
+             f"a SAMPLE of {len(chosen)} of the {len(observations)} obs, evenly spread (--baseline-sample)")
+    checked = "same candidates" + (", same (first) bindings" if first_binding else ", every binding checked against the rule")
+    print(f"  static match on {which}, baseline run once per obs ({sum(slow):.0f} s in all):\n"
+          f"    matcher median {statistics.median(fast) * 1e3:8.3f} ms, baseline (plain scan: every state, exhaustive "
+          f"typed binding) median {statistics.median(slow) * 1e3:9.3f} ms: {ratio:6.1f}x faster{verdict}\n"
+          f"    {checked} on every one")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=20)
     parser.add_argument("--states", type=int, default=1000, help="states of the synthetic policy")
-    parser.add_argument("--baseline-sample", type=int, default=10,
-                        help="synthetic observations the plain rule is run on, evenly spread (0: all; it takes seconds "
-                             "per observation)")
+    parser.add_argument("--baseline-sample", type=int, default=0,
+                        help="synthetic observations the baseline is run on, evenly spread (default 0: all; it takes "
+                             "seconds per observation, minutes in all)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         path = write_demo(Path(tmp) / "paper.jsonl", paper_sized_steps())
@@ -184,13 +205,13 @@ def main() -> None:
     maker.matcher.cache_size = 0  # every observation is matched (no results kept from an earlier repeat)
     report(f"paper-sized: {len(model.states)} states, {n_entities} entities, 4-panel scene "
            f"({len(observations)} obs)", time_decisions(maker, observations, args.repeat), None, 0.5)
-    against_baseline("paper-sized", maker.matcher, observations, args.repeat, None, 0)
+    against_baseline("paper-sized", maker.matcher, observations, args.repeat, None, 0, True)
     big, _, big_obs = synthetic(args.states, 50)
     maker = DecisionMaker(big, Observability((PerceptibleRule("contact"),)))
     maker.matcher.cache_size = 0
     report(f"synthetic: {len(big.states)} states, 50 entities ({len(big_obs)} obs)",
            time_decisions(maker, big_obs, max(1, args.repeat // 10)), 20.0, 40.0)
-    against_baseline("synthetic", maker.matcher, big_obs, max(1, args.repeat // 10), 10.0, args.baseline_sample)
+    against_baseline("synthetic", maker.matcher, big_obs, max(1, args.repeat // 10), 10.0, args.baseline_sample, False)
 
 
 if __name__ == "__main__":

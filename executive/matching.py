@@ -275,6 +275,10 @@ EXPLAIN_BUDGET = 200_000
 """Search steps spent on explaining one state the index rejected, before the index's own reason is given instead."""
 
 
+ENTITY_INDEX_FROM = 16
+"""The entity index is consulted when the state index leaves at least this many states (a matter of speed only)."""
+
+
 class _StepsExceeded(Exception):
     pass
 
@@ -309,10 +313,12 @@ class StaticMatcher:
     failure, whose text is the reason, is that of the search without symmetry breaking.
     """
 
-    def __init__(self, model: ESECModel, observability: Observability, cache_size: int = 16) -> None:
+    def __init__(self, model: ESECModel, observability: Observability, cache_size: int = 16,
+                 entity_index_from: int = ENTITY_INDEX_FROM) -> None:
         self.model = model
         self.observability = observability
         self.cache_size = cache_size
+        self.entity_index_from = entity_index_from
         vocab = model.vocabulary
         self._kinds = vocab.relation_kinds
         self._model_types = model.entity_types()
@@ -429,8 +435,12 @@ class StaticMatcher:
         perceptible = {pair: p for pair, labs in scene.labels.items()
                        if (p := frozenset(lab for lab in labs if self._is_perceptible(lab, *pair, scene.types)))}
         entities = ObservedEntities(scene.types, scene.categories, perceptible, scene.neighbours, scene.seen_counts)
-        survivors, masks = self._entities.domains(entities)
-        candidates &= survivors
+        masks: dict[str, dict[str, int]] = {}
+        # The entity index pays when many states are left; on a few, the search alone is quicker.
+        screened = candidates.bit_count() >= self.entity_index_from
+        if screened:
+            survivors, masks = self._entities.domains(entities)
+            candidates &= survivors
         bits = self._bits(scene, perceptible)
         index_of = {o: i for i, o in enumerate(bits.view)}
         passes: dict[str, list[tuple[int, int]]] = {}  # learned u -> (observed bit, states where u passes for it)
@@ -441,7 +451,10 @@ class StaticMatcher:
         explain = self._explainer(scene, counts, entities, masks)
         for i, cs in enumerate(self._states):
             if candidates >> i & 1:
-                domains = [sum(b for b, m in passes.get(u, ()) if m >> i & 1) for u in cs.entities]
+                if screened:
+                    domains = [sum(b for b, m in passes.get(u, ()) if m >> i & 1) for u in cs.entities]
+                else:
+                    domains = [-1] * len(cs.entities)
                 values = BindingSearch(cs.problem, bits, domains).first()
                 if values is not None:
                     binding = {u: bits.view[v] for u, v in zip(cs.entities, values) if v != UNBOUND}

@@ -1,4 +1,6 @@
-"""A sound pre-filter for static matching: which learned states an observation can possibly match.
+"""Sound pre-filters for static matching: which learned states an observation can possibly match
+(:class:`StateIndex`, on counts of typed relations), and which learned entity each observed entity can be bound to,
+in every state at once (:class:`EntityIndex`, on how each entity is related to the others).
 
 :class:`executive.matching.StaticMatcher` asks of every state whether some *binding* (learned entities mapped one
 to one, type-preserving, to observed ones) satisfies the matching rule (see :mod:`executive.matching`):
@@ -119,12 +121,25 @@ class StateIndex:
     def candidates(self, obs: ObservedCounts) -> int:
         """Bit mask of the states that satisfy I1 and I2 on ``obs`` (the others match no binding)."""
         observed_all: Counter[LabelClass] | None = None
+        in_view: dict[str, int] = {}
+        for t in obs.types.values():
+            in_view[t] = in_view.get(t, 0) + 1
+        # F depends on a state's counts only through the types it binds whole: groups alike share it.
+        by_whole: dict[frozenset[str], tuple[dict[str, int], Counter[LabelClass]]] = {}
         survivors = 0
         for counts, mask in self._groups:
-            forced = self.forced(obs, counts)
-            if any(n > counts.get(t, 0) for t, n in Counter(obs.types[o] for o in forced).items()):
+            whole = frozenset(t for t, n in in_view.items() if obs.seen_counts.get(t, 0) == n <= counts.get(t, 0))
+            known = by_whole.get(whole)
+            if known is None:
+                forced = self._forced_from(obs, whole)
+                forced_types: dict[str, int] = {}
+                for o in forced:
+                    forced_types[obs.types[o]] = forced_types.get(obs.types[o], 0) + 1
+                known = by_whole[whole] = (forced_types, class_counts(obs.labels, obs.types, forced))
+            forced_types, forced_classes = known
+            if any(n > counts.get(t, 0) for t, n in forced_types.items()):
                 continue
-            for c, n in class_counts(obs.labels, obs.types, forced).items():
+            for c, n in forced_classes.items():
                 at_least = self._at_least.get(c)
                 mask &= at_least[n] if at_least is not None and n < len(at_least) else 0
                 if not mask:
@@ -146,7 +161,14 @@ class StateIndex:
     def forced(obs: ObservedCounts, counts: Mapping[str, int]) -> set[str]:
         """F for a state with these type counts: the observed entities every binding binds (I1)."""
         observed = Counter(obs.types.values())
-        front = [o for o, t in obs.types.items() if obs.seen_counts.get(t, 0) == observed[t] <= counts.get(t, 0)]
+        whole = {t for t, n in observed.items() if obs.seen_counts.get(t, 0) == n <= counts.get(t, 0)}
+        return StateIndex._forced_from(obs, whole)
+
+    @staticmethod
+    def _forced_from(obs: ObservedCounts, whole: Iterable[str]) -> set[str]:
+        """The observed entities of the ``whole`` types, closed under rule 3."""
+        inside = set(whole)
+        front = [o for o, t in obs.types.items() if t in inside]
         forced = set(front)
         while front:
             o = front.pop()

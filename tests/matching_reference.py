@@ -111,3 +111,132 @@ def _first_binding(order: list[str], types: Mapping[str, str], labels: Labels, r
         return unbound < slack[t] and nothing_unexplained(k + 1) and search(k + 1)
 
     return dict(binding) if search(0) else None
+
+
+def plain_scan(model: ESECModel, observability: Observability, obs: Observation) -> dict[str, dict[str, str] | None]:
+    """The baseline of the bench: Algorithm 2 over every state, with an exhaustive typed binding searched from the
+    observation's side (each observed entity, in sorted order, bound to a learned entity of its type, or left
+    unbound where rule 1 allows), checking Algorithm 2 on every observed pair as soon as both are decided and rule 3
+    as soon as an unbound entity meets a bound agent or movable. State -> some binding that satisfies the rule (not
+    necessarily the first in the rule's order), or None. The same candidates as :func:`reference_match`, sooner on
+    large views."""
+    scene = _PlainScene(model, obs)
+    out: dict[str, dict[str, str] | None] = {}
+    for sid in model.states:
+        state = _PlainState(model, observability, sid, scene)
+        choices = {o: state.learned.get(obs.types[o], []) for o in scene.view}
+        out[sid] = _plain_binding(scene, obs, state, choices, set())
+    return out
+
+
+def satisfies_rule(model: ESECModel, observability: Observability, obs: Observation, state_id: str,
+                   binding: Mapping[str, str]) -> bool:
+    """Whether ``binding`` (learned -> observed) satisfies the rule for the state on ``obs``: the plain scan with
+    each observed entity's choice fixed by the binding."""
+    scene = _PlainScene(model, obs)
+    state = _PlainState(model, observability, state_id, scene)
+    inverse = {o: u for u, o in binding.items()}
+    if (len(inverse) != len(binding) or not set(inverse) <= set(scene.view)
+            or any(state.types.get(u) != obs.types[o] for u, o in binding.items())):
+        return False
+    choices = {o: [inverse[o]] if o in inverse else [] for o in scene.view}
+    return _plain_binding(scene, obs, state, choices, set(inverse)) is not None
+
+
+class _PlainScene:
+    def __init__(self, model: ESECModel, obs: Observation) -> None:
+        vocab = model.vocabulary
+        model_types = model.entity_types()
+        self.view = sorted(e for e in obs.graph.entities if obs.types[e] in model_types)
+        self.seen_labels = pair_labels([r for r in obs.graph.relations if r[1] in self.view and r[2] in self.view],
+                                       vocab.relation_kinds)
+        self.neighbours: dict[str, set[str]] = {e: set() for e in self.view}
+        for a, b in self.seen_labels:
+            self.neighbours[a].add(b)
+        front = {e for e in self.view if obs.categories[e] is Category.AGENT}
+        grown = True
+        while grown:
+            more = {p for e in front for p in self.neighbours[e] if obs.categories[p] is not Category.STATIC} - front
+            grown = bool(more)
+            front |= more
+        model_counts = Counter(e.type for e in vocab.entities.values())
+        self.in_view = Counter(obs.types[e] for e in self.view)
+        self.seen_count: Counter[str] = Counter()
+        for t in self.in_view:
+            extra = max(0, obs.population.get(t, 0) - model_counts[t])
+            background = sum(1 for e in self.view if obs.types[e] == t and e not in front)
+            self.seen_count[t] = self.in_view[t] - min(extra, background)
+
+
+class _PlainState:
+    def __init__(self, model: ESECModel, observability: Observability, state_id: str, scene: _PlainScene) -> None:
+        vocab = model.vocabulary
+        graph = model.states[state_id].graph
+        agents = {e.id for e in vocab.entities.values() if e.category is Category.AGENT}
+        self.types = {e: vocab.type_of(e) for e in sorted(graph.entities | agents)}
+        types = self.types
+        self.labels = pair_labels(graph.relations, vocab.relation_kinds)
+        self.required = {
+            pair: {(r, d) for r, d in labs
+                   if observability.perceptible(r, *((types[pair[0]], types[pair[1]]) if d in (0, 2)
+                                                     else (types[pair[1]], types[pair[0]])))}
+            for pair, labs in self.labels.items()}
+        n_of = Counter(types.values())
+        # Rule 1 from the observation's side: of type T, at least min(n_T, seen_T) observed entities are bound.
+        self.may_skip = {t: scene.in_view[t] - min(n_of[t], scene.seen_count[t]) for t in scene.in_view}
+        self.learned = {t: sorted(e for e in types if types[e] == t) for t in n_of}
+
+
+def _plain_binding(scene: _PlainScene, obs: Observation, state: _PlainState, choices: Mapping[str, list[str]],
+                   keep: set[str]) -> dict[str, str] | None:
+    """Some binding, each observed entity taking one of its ``choices`` or none (not those in ``keep``)."""
+    view, neighbours, seen_labels = scene.view, scene.neighbours, scene.seen_labels
+    labels, required = state.labels, state.required
+    image: dict[str, str] = {}  # observed -> learned
+    skipped: Counter[str] = Counter()
+    decided: list[str] = []
+    unbound: set[str] = set()
+
+    def fits(o: str, u: str) -> bool:
+        for p in decided:
+            if p in unbound:
+                if o in neighbours[p] and obs.categories[o] is not Category.STATIC:
+                    return False
+                continue
+            v = image[p]
+            for a, b, x, y in ((u, v, o, p), (v, u, p, o)):
+                seen = seen_labels.get((x, y), set())
+                if not seen <= labels.get((a, b), set()) or not required.get((a, b), set()) <= seen:
+                    return False
+        return True
+
+    def may_leave(o: str) -> bool:
+        return all(not (o in neighbours[p] and p not in unbound and obs.categories[p] is not Category.STATIC)
+                   for p in decided)
+
+    def search(k: int) -> bool:
+        if k == len(view):
+            return True
+        o = view[k]
+        t = obs.types[o]
+        used = set(image.values())
+        for u in choices[o]:
+            if u not in used and fits(o, u):
+                image[o] = u
+                decided.append(o)
+                if search(k + 1):
+                    return True
+                decided.pop()
+                del image[o]
+        if o not in keep and skipped[t] < state.may_skip.get(t, 0) and may_leave(o):
+            skipped[t] += 1
+            unbound.add(o)
+            decided.append(o)
+            if search(k + 1):
+                return True
+            decided.pop()
+            unbound.discard(o)
+            skipped[t] -= 1
+        return False
+
+    return {u: o for o, u in image.items()} if search(0) else None

@@ -1,5 +1,7 @@
-"""The matcher (index, symmetry breaking) decides every state as the plain exhaustive search does, on small random
-models and observations: same candidates, same first binding; and every rejection has a reason."""
+"""The matcher (indexes, bit-set search, symmetry breaking) decides every state as the plain exhaustive searches do,
+on small random models and observations: same candidates, same first binding; and every rejection has a reason. The
+bench's baseline (a plain scan from the observation's side) gives the same candidates, and its bindings satisfy
+the rule."""
 
 from __future__ import annotations
 
@@ -8,10 +10,10 @@ import random
 import pytest
 
 from executive.esec import ESECModel, Provenance, State, Transition
-from executive.matching import Observation, StaticMatcher
+from executive.matching import ENTITY_INDEX_FROM, Observation, StaticMatcher
 from executive.observability import Observability, PerceptibleRule
 from executive.world import Category, Entity, SemanticGraph, Vocabulary
-from tests.matching_reference import reference_match
+from tests.matching_reference import plain_scan, reference_match, satisfies_rule
 
 PERCEPTIONS = {
     "contact only": Observability((PerceptibleRule("contact"),)),
@@ -64,13 +66,45 @@ def random_case(seed: int) -> tuple[ESECModel, Vocabulary, list[Observation], Ob
     return model, scene, observations, perception
 
 
-@pytest.mark.parametrize("seed", range(60))
-def test_the_matcher_decides_as_the_exhaustive_search(seed: int) -> None:
+@pytest.mark.parametrize("entity_index_from", [0, ENTITY_INDEX_FROM], ids=["entity index", "default"])
+@pytest.mark.parametrize("seed", range(200))
+def test_the_matcher_decides_as_the_exhaustive_search(seed: int, entity_index_from: int) -> None:
     model, _, observations, perception = random_case(seed)
-    matcher = StaticMatcher(model, perception)
+    matcher = StaticMatcher(model, perception, entity_index_from=entity_index_from)
     for obs in observations:
         results = matcher.match(obs)
         assert {r.state: (dict(r.binding) if r.matched else None) for r in results} == reference_match(
             model, perception, obs)
         assert all(r.reason for r in results if not r.matched)
         assert not any(r.undetermined for r in results)
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_the_baseline_finds_the_same_candidates(seed: int) -> None:
+    model, _, observations, perception = random_case(seed)
+    for obs in observations:
+        rule = reference_match(model, perception, obs)
+        plain = plain_scan(model, perception, obs)
+        assert {s for s, b in plain.items() if b is not None} == {s for s, b in rule.items() if b is not None}
+        for state, binding in plain.items():
+            if binding is not None:
+                assert satisfies_rule(model, perception, obs, state, binding)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_the_rule_check_refutes_a_broken_binding(seed: int) -> None:
+    model, _, observations, perception = random_case(seed)
+    for obs in observations:
+        for state, binding in reference_match(model, perception, obs).items():
+            if binding:
+                u = sorted(binding)[0]
+                assert not satisfies_rule(model, perception, obs, state, {**binding, u: "nowhere"})
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_a_repeated_observation_is_answered_as_the_first_time(seed: int) -> None:
+    model, _, observations, perception = random_case(seed)
+    cached, fresh = StaticMatcher(model, perception), StaticMatcher(model, perception, cache_size=0)
+    for obs in observations + observations:
+        assert [(r.state, r.matched, dict(r.binding), r.reason) for r in cached.match(obs)] == [
+            (r.state, r.matched, dict(r.binding), r.reason) for r in fresh.match(obs)]
