@@ -160,6 +160,7 @@ def against_baseline(label: str, matcher: StaticMatcher, observations: list[Obse
             matcher.match(obs)
             fast.append(time.perf_counter() - t0)
     slow: list[float] = []
+    rule_times: list[float] = []
     model, perception = matcher.model, matcher.observability
     for obs in chosen:
         t0 = time.perf_counter()
@@ -173,7 +174,9 @@ def against_baseline(label: str, matcher: StaticMatcher, observations: list[Obse
         if bad:
             sys.exit(f"{label}: at t={obs.t} the matcher's binding of {', '.join(bad[:10])} breaks the rule")
         if first_binding:
+            t0 = time.perf_counter()
             rule = reference_match(model, perception, obs)
+            rule_times.append(time.perf_counter() - t0)
             differ = [r.state for r in results if r.matched and dict(r.binding) != rule[r.state]]
             if differ:
                 sys.exit(f"{label}: at t={obs.t} the matcher's binding of {', '.join(differ[:10])} is not the rule's first")
@@ -186,6 +189,10 @@ def against_baseline(label: str, matcher: StaticMatcher, observations: list[Obse
           f"    matcher median {statistics.median(fast) * 1e3:8.3f} ms, baseline (plain scan: every state, exhaustive "
           f"typed binding) median {statistics.median(slow) * 1e3:9.3f} ms: {ratio:6.1f}x faster{verdict}\n"
           f"    {checked} on every one")
+    if rule_times:
+        print(f"    (the rule's own depth-first search, the first-binding check: median "
+              f"{statistics.median(rule_times) * 1e3:.3f} ms, {statistics.median(rule_times) / statistics.median(fast):.1f}x "
+              f"the matcher)")
 
 
 def main() -> None:
