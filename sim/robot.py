@@ -23,6 +23,10 @@ from skills.kinematics import Kinematics
 from skills.trajectory import StopPlanner
 
 
+COMMANDED_REST = 1e-4
+"""Set-points that move slower than this (m/s or rad/s, per joint), with feed-forward velocities below it too, ask
+for no motion: the tail of a protective stop moves its last set-points by some 1e-8 per cycle."""
+
 ACCELERATION_WINDOW = 0.1
 """Seconds over which `SimRobot.stopping()` differentiates the measured velocities (longer: taken as unknown, 0)."""
 
@@ -77,8 +81,9 @@ class SimRobot:
         self.vacuum_failed = False
         """Simulation extra: a vacuum fault (the suction cup holds nothing while it is set; sim.faults)."""
         self.commanded_motion = False
-        """The last set-points asked for motion (non-zero velocities): False while the robot holds still, even when
-        something pushes it (the world scores a contact with a robot holding still apart from a collision)."""
+        """The last set-points asked for motion (set-points or feed-forward velocities moving faster than
+        :data:`COMMANDED_REST`): False while the robot holds still, even when something pushes it (the world scores a
+        contact with a robot holding still apart from a collision)."""
         self._held_link = -1
         self._constraint: int | None = None
         self._child_frame: tuple[Sequence[float], Sequence[float]] | None = None
@@ -133,8 +138,8 @@ class SimRobot:
             raise ValueError(f"positions must have shape ({len(self._joints)},), got {q.shape}")
         qd = np.zeros_like(q) if velocities is None else np.asarray(velocities, float)
         last, self._last_target = self._last_target, q.copy()
-        self.commanded_motion = bool(np.any(np.abs(qd) > 1e-9)) or last is None or bool(
-            np.any(np.abs(q - last) > 1e-9))
+        self.commanded_motion = bool(np.any(np.abs(qd) > COMMANDED_REST)) or last is None or bool(
+            np.any(np.abs(q - last) > COMMANDED_REST * self._period))
         n = len(self._joints)
         p.setJointMotorControlArray(self.body_id, self._joints, p.POSITION_CONTROL, targetPositions=q.tolist(),
                                     targetVelocities=qd.tolist(), forces=self._forces.tolist(),

@@ -113,3 +113,10 @@ def test_commanded_motion_is_the_robots_own_not_a_push(physics: Physics, model: 
     assert robot.commanded_motion is False
     robot.set_joint_targets(moving, np.eye(len(moving))[0] * 0.2)
     assert robot.commanded_motion is True
+    # The last set-point of a protective stop, 2e-8 rad from the one before (seen in a run: the flag then stayed up
+    # while the robot stood still, and a later jolt counted as the robot moving): holding still.
+    robot.set_joint_targets(moving)
+    tail = moving.copy()
+    tail[4] += 2e-8
+    robot.set_joint_targets(tail, np.full(len(tail), 4e-17))
+    assert robot.commanded_motion is False
