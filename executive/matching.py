@@ -862,12 +862,12 @@ class DecisionMaker:
         if not dynamic and not note:
             note = "no learned state matches the observation"
         elif dynamic and not live:
-            note = (f"every candidate is a state where the worker acts, and the worker has not acted for longer than "
+            note = (f"every candidate is a state where another agent acts, and none has acted for longer than "
                     f"the demonstrations took ({', '.join(stale)} stale)")
         elif behaviour == WAIT and live and not note:
             note = "candidates map to different behaviours" if transitions else "no robot behaviour from the candidates"
         elif stale and not note:
-            note = f"set aside as stale (the worker did not act as there): {', '.join(stale)}"
+            note = f"set aside as stale (no other agent acted as there): {', '.join(stale)}"
         if stale:
             reasons = _overlay(reasons, {sid: (f"stale: a candidate for {self._watched[sid]:.1f} s, longer than the "
                                                f"worker took there ({self.patience[sid]:.1f} s with margin)")

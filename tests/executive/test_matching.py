@@ -327,7 +327,7 @@ def test_when_every_candidate_is_stale_the_robot_waits_and_says_why() -> None:
     maker.decide(fig_obs(0.0, seen))
     late = maker.decide(fig_obs(10.0, seen))
     assert late.behaviour == WAIT
-    assert late.note.startswith("every candidate is a state where the worker acts")
+    assert late.note.startswith("every candidate is a state where another agent acts")
 
 
 def test_without_dwell_times_nothing_goes_stale() -> None:
