@@ -65,6 +65,9 @@ class Rendered:
     path: Path
     renderer: str
 
+    def __str__(self) -> str:
+        return f"{self.path} (drawn with {self.renderer})"
+
 
 def short(value: Any, width: int = 24) -> str:
     """``value`` as text (``repr`` unless a string), cut to ``width`` characters with an ellipsis."""

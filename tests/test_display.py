@@ -401,3 +401,9 @@ def test_wrc_viz_bad_inputs(tmp_path: Path, files: dict[str, Path]) -> None:
     bad.write_text(RUNLOG_TEXT.replace('"t": 1.5, "decision"', '"t": "later", "decision"'), encoding="utf-8")
     with pytest.raises(ValueError, match=r"bad.jsonl:7: t: expected a finite number of seconds, found \"later\""):
         run(["viz", "run", str(bad), "-o", str(tmp_path / "run.png")])
+
+
+def test_a_written_picture_reads_as_its_path_and_renderer(tmp_path: Path) -> None:
+    from executive.picture import Rendered
+
+    assert str(Rendered(tmp_path / "tree.png", "matplotlib")) == f"{tmp_path / 'tree.png'} (drawn with matplotlib)"
