@@ -872,7 +872,9 @@ class DecisionMaker:
             reasons = _overlay(reasons, {sid: (f"stale: a candidate for {self._watched[sid]:.1f} s, longer than the "
                                                f"worker took there ({self.patience[sid]:.1f} s with margin)")
                                          for sid in stale})
-        reached = frozenset(b for b, targets in self._leads_to.items() if dynamic and set(dynamic) <= targets)
+        candidates = set(dynamic)
+        reached = frozenset(b for b, targets in self._leads_to.items() if candidates <= targets) if candidates \
+            else frozenset()
         return Decision(t, static, dynamic, behaviour, tuple(transitions), reasons, bindings, note, keyframe=keyframe,
                         reached=reached)
 

@@ -1,8 +1,10 @@
 """`Physics`: one PyBullet client (no module globals): fixed 240 Hz step, gravity, floor, post-step hooks, save/restore."""
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Callable
 
+import numpy as np
 import pybullet as p
 
 PostStepHook = Callable[["Physics"], None]
@@ -14,6 +16,12 @@ def connect(gui: bool = False) -> int:
     if client < 0:
         raise RuntimeError(f"could not connect to PyBullet ({'GUI' if gui else 'DIRECT'})")
     return client
+
+
+def joint_states(body: int, joints: Sequence[int], field: int, client: int) -> np.ndarray:
+    """One field of ``getJointStates`` for ``joints`` of ``body``, in their order: 0 positions, 1 velocities."""
+    states = p.getJointStates(body, joints, physicsClientId=client)
+    return np.fromiter((s[field] for s in states), float, len(joints))
 
 
 class Physics:

@@ -128,18 +128,23 @@ def _episode(job: Mapping[str, Any]) -> dict[str, Any]:
                          experiment=job.get("id"), faults=_faults(job))
     outcome = dict(result.outcome)
     cls, why = summary.classify({**outcome, "t": round(result.sim_time, 3)})
-    keep = job.get("keep_runlogs", "failures")
-    if keep == "none" or (keep == "failures" and result.success):
-        log_path.unlink(missing_ok=True)
-        runlog = None
-    else:
-        runlog = str(log_path)
+    runlog = _kept_runlog(job, log_path, bool(result.success))
     return {"success": bool(result.success), "class": cls, "why": why, "reason": outcome.get("reason"),
             "sim_time": round(result.sim_time, 3), "ticks": result.ticks, "strategy": subject.strategy,
             "safety_violations": int(outcome.get("safety_violations", 0) or 0),
             "worker_contacts_at_rest": int(outcome.get("worker_contacts_at_rest", 0) or 0),
             "min_safety_margin": outcome.get("min_safety_margin"), "runlog": runlog, "summary": summary.to_json(),
             **({"faults": outcome["faults"]} if outcome.get("faults") else {})}
+
+
+def _kept_runlog(job: Mapping[str, Any], log_path: Path, success: bool) -> str | None:
+    """The run log's path if the job's ``keep_runlogs`` (``all``, ``failures``: the default, ``none``) keeps it; else
+    the file is deleted and None."""
+    keep = job.get("keep_runlogs", "failures")
+    if keep == "none" or (keep == "failures" and success):
+        log_path.unlink(missing_ok=True)
+        return None
+    return str(log_path)
 
 
 def _team_episode(job: Mapping[str, Any]) -> dict[str, Any]:
@@ -169,12 +174,7 @@ def _team_episode(job: Mapping[str, Any]) -> dict[str, Any]:
     reason = "panel_dropped" if outcome.reason == "window_dropped" else outcome.reason  # the window is a panel
     cls, why = summary.classify({**fields, "reason": reason, "t": round(outcome.t, 3), "entity": fields.get("contact"),
                                  "panel": "the window", "skill": fields.get("skill")})
-    keep = job.get("keep_runlogs", "failures")
-    if keep == "none" or (keep == "failures" and outcome.success):
-        log_path.unlink(missing_ok=True)
-        runlog = None
-    else:
-        runlog = str(log_path)
+    runlog = _kept_runlog(job, log_path, bool(outcome.success))
     return {"success": bool(outcome.success), "class": cls, "why": why, "reason": outcome.reason,
             "sim_time": round(outcome.t, 3), "ticks": sum(r.ticks for r in results.values()),
             "stages": fields["stages"], "stage_times": fields["stage_times"], "runlog": runlog,

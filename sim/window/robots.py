@@ -16,7 +16,7 @@ import numpy as np
 import pybullet as p
 
 from robot_models.model import RobotModel
-from sim.physics import Physics
+from sim.physics import Physics, joint_states
 from skills.kinematics import Kinematics
 from skills.trajectory import StopPlanner
 
@@ -59,12 +59,10 @@ class _Joints:
         return self.physics.time
 
     def joint_positions(self) -> np.ndarray:
-        states = p.getJointStates(self.body_id, self._joints, physicsClientId=self._c)
-        return np.fromiter((s[0] for s in states), float, len(self._joints))
+        return joint_states(self.body_id, self._joints, 0, self._c)
 
     def joint_velocities(self) -> np.ndarray:
-        states = p.getJointStates(self.body_id, self._joints, physicsClientId=self._c)
-        return np.fromiter((s[1] for s in states), float, len(self._joints))
+        return joint_states(self.body_id, self._joints, 1, self._c)
 
     def set_joint_targets(self, positions: np.ndarray, velocities: np.ndarray | None = None) -> None:
         q = np.asarray(positions, float)

@@ -199,13 +199,19 @@ def test_a_guard_turning_false_halts_the_skill_and_the_tree_waits_then_resumes(d
     assert events == ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
 
 
-def test_a_halted_behaviour_the_decision_no_longer_selects_is_abandoned(demo: tuple[ESECModel, Vocabulary]) -> None:
+def halted_position(demo: tuple[ESECModel, Vocabulary]) -> Harness:
+    """A harness whose position was started, then halted by the separation guard (the worker stepped close)."""
     h = Harness(*demo, position={"cycles": 200, "brake": 10})
     h.world.show(h.state("position"))
     h.tick()
     h.world.show(h.state("position"), worker_robot_distance=0.4, robot_speed=0.5)
     h.tick()
     assert h.compiled.context.activity is Activity.HALTED
+    return h
+
+
+def test_a_halted_behaviour_the_decision_no_longer_selects_is_abandoned(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = halted_position(demo)
     # Meanwhile the world moved on: the observation is now the release state. Position must not resume there.
     h.world.show(h.state("release"), worker_robot_distance=0.4)
     h.tick()
@@ -221,12 +227,7 @@ def test_a_halted_behaviour_the_decision_no_longer_selects_is_abandoned(demo: tu
 
 
 def test_a_halted_behaviour_whose_own_progress_is_observed_resumes(demo: tuple[ESECModel, Vocabulary]) -> None:
-    h = Harness(*demo, position={"cycles": 200, "brake": 10})
-    h.world.show(h.state("position"))
-    h.tick()
-    h.world.show(h.state("position"), worker_robot_distance=0.4, robot_speed=0.5)
-    h.tick()
-    assert h.compiled.context.activity is Activity.HALTED
+    h = halted_position(demo)
     # Braking, the panel has already reached the wall: the state position brings about, not a new situation.
     h.world.show(h.state("position", after=True))
     h.tick()
