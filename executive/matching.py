@@ -809,16 +809,36 @@ class DecisionMaker:
                 note = "dynamic matching skipped after it filtered out every candidate"
             self._skip_dynamic = False
         else:
-            dynamic = []
+            dynamic, tracked, untracked = [], [], {}
             back = self._back
+            last_bindings = self._last.bindings if self._last is not None else {}
+            in_view = obs.graph.entities
             for sid, res in static.items():
-                why = self._dynamic_reason(sid, res, obs)
+                # A last candidate leads to sid only if sid's binding still explains every entity in view that the
+                # candidate's binding explained (interchangeable ones may swap): a state does not stand by leaving
+                # the panel it was about unbound while that panel is in view.
+                images = set(res.binding.values())
+                same = frozenset(p for p, b in last_bindings.items() if images >= in_view.intersection(b.values()))
+                why, source = self._dynamic_reason(sid, res, obs, first=same)
                 if why is not None and back is not None and back[0] == obs.key() and sid in back[1]:
-                    why = None  # the last change was undone: back where the robot was (a rollback, as in learning)
+                    # The last change was undone: back where the robot was (a rollback, as in learning).
+                    why, source = None, ""
                 if why is None:
                     dynamic.append(sid)
+                    if not source or source in same:
+                        tracked.append(sid)
+                    else:
+                        untracked[sid] = source
                 else:
                     reasons[sid] = f"dynamic: {why}"
+            if tracked and len(tracked) < len(dynamic):
+                # Tracking: of the states the observed change leads to, those that follow from the last candidates
+                # (not only from any static match of the last key observation) are the candidates.
+                for sid, source in untracked.items():
+                    reasons[sid] = (f"dynamic: no successor of the last candidates ({', '.join(last_bindings)}) "
+                                    f"under a binding that keeps what they bound in view (follows only from "
+                                    f"{source} as a static match)")
+                dynamic = tracked
             if static and not dynamic:
                 self._skip_dynamic = True
                 note = "dynamic matching filtered out every static match; matching statically at the next key frame"
@@ -878,8 +898,11 @@ class DecisionMaker:
         return Decision(t, static, dynamic, behaviour, tuple(transitions), reasons, bindings, note, keyframe=keyframe,
                         reached=reached)
 
-    def _dynamic_reason(self, sid: str, res: StaticResult, obs: Observation) -> str | None:
-        """Why ``sid`` cannot follow any previous candidate (None: it can), under one binding, the current one.
+    def _dynamic_reason(self, sid: str, res: StaticResult, obs: Observation,
+                        first: frozenset[str] = frozenset()) -> tuple[str | None, str]:
+        """Why ``sid`` cannot follow any previous static match (None: it can), under one binding, the current one,
+        and the previous state it follows from (states in ``first``, the last candidates, are tried first, so the
+        one returned is among them if any of them leads to ``sid``).
 
         The previous observation must fit the previous state under that binding, and the observed change must be the
         states' change. What the previous observation did not see (an entity that has just come into view) is taken
@@ -893,7 +916,8 @@ class DecisionMaker:
         images = {o for o in binding.values() if o in now_seen}
         types, perceptible = self._learned_types, self.observability.perceptible
         failures, unseen = [], []
-        for pid in self._prev_static:
+        previous = sorted(self._prev_static, key=lambda pid: pid not in first) if first else self._prev_static
+        for pid in previous:
             if pid != sid and (pid, sid) not in self._edges:
                 continue
             if not self.matcher.consistent(pid, prev_obs, binding):
@@ -911,13 +935,16 @@ class DecisionMaker:
             before = {r for r in prev_obs.graph.relations | predicted if r[1] in images and r[2] in images}
             after = {r for r in obs.graph.relations if r[1] in images and r[2] in images}
             if before ^ after == {(r[0], binding[r[1]], binding[r[2]]) for r in learned}:
-                return None
+                return None, pid
             failures.append(pid)
+        if first:  # in the order of the previous static matches, as they are reported
+            failures = [pid for pid in self._prev_static if pid in set(failures)]
+            unseen = [pid for pid in self._prev_static if pid in set(unseen)]
         if failures:
-            return f"observed change differs from the change from {', '.join(failures)} (under the current binding)"
+            return f"observed change differs from the change from {', '.join(failures)} (under the current binding)", ""
         if unseen:
-            return f"the change from {', '.join(unseen)} is not in view (an entity of it unseen): not observed"
-        return f"no transition from a previous candidate ({', '.join(self._prev_static)})"
+            return f"the change from {', '.join(unseen)} is not in view (an entity of it unseen): not observed", ""
+        return f"no transition from a previous candidate ({', '.join(self._prev_static)})", ""
 
     def _effect(self, t: Transition) -> frozenset[tuple[str, str, str, str]]:
         """What a robot transition changes in the robot's sphere: (+/-, relation, type, type) of the learned

@@ -57,6 +57,8 @@ class RunSummary:
     ticks: int = 0
     _t: float | None = None
     _attached: frozenset[str] = frozenset()
+    _letting_go: bool = False
+    """A release-like behaviour started since the robot last gained a grip."""
     _last: dict[str, Any] = field(default_factory=dict)
     _stuck_since: float = 0.0
     _stuck_key: tuple[Any, ...] = ()
@@ -74,6 +76,8 @@ class RunSummary:
             self.events[name] = self.events.get(name, 0) + 1
             if name in ("skill_started", "skill_resumed"):
                 self._last_started = record.get("behaviour")
+                if any(word in str(self._last_started or "") for word in _RELEASING):
+                    self._letting_go = True
             elif name == "skill_failed":
                 self.skill_failures.append({"t": record.get("t"), "behaviour": record.get("behaviour"),
                                             "detail": record.get("detail", "")})
@@ -96,9 +100,13 @@ class RunSummary:
         attached = frozenset(b for r, a, b in (tuple(x) for x in rec.get("relations", [])) if r == "attached"
                              and a == "robot")
         active = rec.get("active")
+        if attached - self._attached:
+            self._letting_go = False  # a new grip: a release before it does not account for losing this one
         for gone in sorted(self._attached - attached):
             doing = str(active or self._last_started or "")
-            if not any(word in doing for word in _RELEASING):
+            # A release that ran since the grip accounts for it even if the relation (smoothed, as logged) vanishes
+            # only once the next behaviour has started.
+            if not self._letting_go and not any(word in doing for word in _RELEASING):
                 during = active or (f"after {self._last_started}" if self._last_started else None)
                 self.lost_grips.append({"t": t, "entity": gone, "during": during})
         self._attached = attached

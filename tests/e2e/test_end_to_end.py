@@ -93,8 +93,13 @@ def test_four_panels_with_a_policy_learned_on_one(learned: Path) -> None:
     compiled = compile_for(learned, GUARDS, None)
     result = run_episode(compiled, subject=Subject.draw(0, 4).plain(), seed=4, panels=4)
     started = [e["behaviour"] for e in result.events if e["event"] == "skill_started"]
-    assert started == ["grasp", "position", "release", "reposition"] * 4
-    assert events(result).count("skill_succeeded") == 16 and "skill_failed" not in events(result)
+    # Between panels the robot may run reposition again where it already is (it succeeds at once): with the worker
+    # away fetching the next panel, the camera cannot tell "released, cup at the panel" bound to a panel out of
+    # view from "gone back", and the robot's belief keeps the former until the worker brings the next panel.
+    collapsed = [b for i, b in enumerate(started) if i == 0 or b != started[i - 1]]
+    assert collapsed == ["grasp", "position", "release", "reposition"] * 4
+    assert set(started[i] for i in range(1, len(started)) if started[i] == started[i - 1]) <= {"reposition"}
+    assert events(result).count("skill_succeeded") == len(started) and "skill_failed" not in events(result)
     assert result.outcome["safety_violations"] == 0
     # Every panel at its own slot within 1 cm, held by four nails. (The 1 degree tolerance is the world's: a held
     # panel creeps by up to ~1 degree before its first nail, so the episode's own verdict is reported, not asserted.)

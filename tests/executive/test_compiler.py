@@ -5,7 +5,7 @@ Legend per tick: decision (from the observation), then the expected status of th
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -81,14 +81,18 @@ class FakeWorld:
         self.vocabulary = vocabulary
         self.time = 0.0
         self.relations: frozenset = frozenset()
+        self.observed: list[str] | None = None
         self.variables = dict(SAFE)
 
-    def show(self, relations: frozenset, **variables: float) -> None:
+    def show(self, relations: frozenset, observed: Iterable[str] | None = None, **variables: float) -> None:
+        """What the robot perceives next: ``relations`` among ``observed`` (default: every entity in view)."""
         self.relations = relations
+        self.observed = None if observed is None else list(observed)
         self.variables = {**SAFE, **variables}
 
     def perceive(self) -> tuple[Observation, Mapping[str, Any]]:
-        return Observation.build(self.time, self.relations, self.vocabulary, PERCEPTION), self.variables
+        return (Observation.build(self.time, self.relations, self.vocabulary, PERCEPTION, observed=self.observed),
+                self.variables)
 
     def step(self) -> None:
         self.time += self.control_period
@@ -234,6 +238,33 @@ def test_a_halted_behaviour_whose_own_progress_is_observed_resumes(demo: tuple[E
     decision = h.compiled.context.decision
     assert decision is not None and decision.behaviour != "position" and "position" in decision.reached
     assert h.compiled.context.active == "position"
+    for _ in range(20):
+        h.tick()
+    assert len(h.skills["position"].starts) == 2 and h.status("position()") == Status.RUNNING
+    events = [e["event"] for e in h.compiled.context.events]
+    assert events == ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
+
+
+def test_a_halted_behaviour_is_not_dropped_when_states_ruled_out_come_back_into_question(
+        demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = halted_position(demo)
+    everything = list(h.world.vocabulary.entities)
+    at_cup = h.state("position")
+    # Halted by the separation guard, the worker steps out of the camera's view, then the nail gun too. The
+    # paper's rule would let s4 (the worker still holding the panel at the cup: wait) lead on as itself, the
+    # candidates would map to different behaviours, and position would be abandoned. s4 was ruled out when the
+    # worker let go; tracking keeps it out: the candidate is s5, where position was decided.
+    for hidden in (["worker"], ["worker", "nail_gun"]):
+        view = [e for e in everything if e not in hidden]
+        h.world.show(frozenset(r for r in at_cup if r[1] in view and r[2] in view), observed=view,
+                     worker_robot_distance=0.4)
+        h.tick()
+        decision = h.compiled.context.decision
+        assert decision is not None and decision.dynamic == ("s5",) and decision.behaviour == "position"
+    assert decision.reasons["s4"].startswith("dynamic: no successor of the last candidates (s5)")
+    assert h.compiled.context.active == "position" and h.status("decided: position") == Status.SUCCESS
+    # The worker is far again (the guard holds): position resumes.
+    h.world.show(frozenset(r for r in at_cup if r[1] in view and r[2] in view), observed=view)
     for _ in range(20):
         h.tick()
     assert len(h.skills["position"].starts) == 2 and h.status("position()") == Status.RUNNING

@@ -476,3 +476,31 @@ def test_an_agent_coming_back_into_view_shows_what_it_did_out_of_it() -> None:
     same.decide(seen(0.0, AT_ROBOT))
     same.decide(seen(0.5, [("contact", "box", "robot")], "robot", "box", "shelf"))
     assert same.decide(seen(1.0, AT_ROBOT)).dynamic == ("s0",)  # as it was: no change
+
+
+def test_candidates_ruled_out_stay_out_when_the_view_shrinks() -> None:
+    # Tracking: the paper's rule lets every static match of the last key observation lead on, so the moment the
+    # view changes without a visible change (here the shelf leaves it), states already ruled out come back: s1-s3
+    # stand as themselves. Only states that follow from the last *candidates* are candidates: the robot still takes.
+    maker = DecisionMaker(brush_model(), CONTACT_ONLY)
+    assert maker.decide(seen(0.0, AT_ROBOT)).dynamic == ("s0",)
+    gone = maker.decide(seen(0.5, [("contact", "box", "robot")], "robot", "box", "shelf"))
+    assert set(gone.static) == {"s0", "s1", "s2", "s3"} and gone.dynamic == ("s0",)
+    less = maker.decide(seen(0.8, [("contact", "box", "robot")], "robot", "box"))
+    assert set(less.static) == {"s0", "s1", "s2", "s3"}
+    assert less.dynamic == ("s0",) and less.behaviour == "take"
+    for sid in ("s1", "s2", "s3"):
+        assert less.reasons[sid] == ("dynamic: no successor of the last candidates (s0) under a binding that keeps "
+                                     f"what they bound in view (follows only from {sid} as a static match)")
+
+
+def test_when_no_last_candidate_explains_the_change_the_papers_rule_decides() -> None:
+    # Out of view the worker brushed the shelf and let go (s0 -> s1 -> s3): no one step from the last candidate s0
+    # explains what the camera then shows, so the static matches of the last key observation lead on (section
+    # 3.3.2), and s3 follows from s1. Tracking only ever narrows what the paper's rule accepts.
+    maker = DecisionMaker(brush_model(), CONTACT_ONLY)
+    maker.decide(seen(0.0, AT_ROBOT))
+    assert maker.decide(seen(0.5, [("contact", "box", "robot")], "robot", "box", "shelf")).dynamic == ("s0",)
+    back = maker.decide(seen(1.0, [("contact", "box", "robot"), ("contact", "shelf", "worker")]))
+    assert back.static == back.dynamic == ("s3",)
+    assert back.behaviour == WAIT and back.note == "no robot behaviour from the candidates"

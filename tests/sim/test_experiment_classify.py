@@ -84,6 +84,22 @@ def test_lost_grip_is_an_attachment_gone_without_a_release() -> None:
     assert run(released, {"success": True, "reason": "success"}).lost_grips == []
 
 
+def test_a_grip_logged_as_gone_after_its_release_ended_is_no_lost_grip() -> None:
+    # The logged (smoothed) relation can outlast the release: it vanishes once reposition has started. A release
+    # since the grip accounts for it; a grip gained after that release and then lost is lost.
+    held = [["attached", "robot", "panel_0"]]
+    records = [tick(-1.0, "grasp", active="grasp", relations=held),
+               {"kind": "event", "event": "skill_started", "behaviour": "release"},
+               tick(0.0, "release", active="release", relations=held), tick(0.1, relations=held),
+               {"kind": "event", "event": "skill_started", "behaviour": "reposition"},
+               tick(0.3, "reposition", active="reposition"),
+               {"kind": "event", "event": "skill_started", "behaviour": "grasp"},
+               tick(5.0, "grasp", active="grasp", relations=[["attached", "robot", "panel_1"]]),
+               {"kind": "event", "event": "skill_started", "behaviour": "position"},
+               tick(6.0, "position", active="position"), {"kind": "outcome", "reason": "timeout"}]
+    assert summarise_records(records).lost_grips == [{"t": 6.0, "entity": "panel_1", "during": "position"}]
+
+
 def test_waiting_is_counted_by_reason() -> None:
     ticks = [tick(0.0, note="candidates map to different behaviours"), tick(2.0, note="no learned state matches"),
              tick(3.0, "position", guards={"separation": False}), tick(4.5, "position", active="position"),
