@@ -3,8 +3,10 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from skills.interface import RobotInterface
-from skills.primitives import ArmToConfiguration, Attach, ChassisToLocation, Detach
+from skills.primitives import ArmToConfiguration, Attach, ChassisToLocation, Detach, MotionSkill
 from skills.skill import Skill, SkillError, SkillStatus
 
 
@@ -50,6 +52,81 @@ class SequenceSkill(Skill):
         return status is not SkillStatus.RUNNING and child.at_rest
 
 
+class _SharedSetpoint:
+    """The one set-point vector of a robot that concurrent motions each write their own joints of."""
+
+    def __init__(self, robot: RobotInterface) -> None:
+        self.robot = robot
+        self.q = np.asarray(robot.joint_positions(), float).copy()
+        self.qd = np.zeros_like(self.q)
+
+
+class _JointGroupView:
+    """A robot as one child of a :class:`ParallelSkill` sees it: its set-points change only the joints it owns
+    (``owned``, robot order), the others keep what their own motion last commanded. Everything else is the robot's."""
+
+    def __init__(self, shared: _SharedSetpoint, owned: np.ndarray) -> None:
+        self._shared = shared
+        self._owned = owned
+
+    def set_joint_targets(self, positions: np.ndarray, velocities: np.ndarray | None = None) -> None:
+        s = self._shared
+        s.q[self._owned] = np.asarray(positions, float)[self._owned]
+        s.qd[self._owned] = 0.0 if velocities is None else np.asarray(velocities, float)[self._owned]
+        s.robot.set_joint_targets(s.q.copy(), s.qd.copy())
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._shared.robot, name)
+
+
+class ParallelSkill(Skill):
+    """Runs motion children of disjoint joint groups at once (the arm while the chassis drives); SUCCESS when
+    every child has succeeded; the first child that fails brakes the others and ends it in FAILURE with that child's
+    message. A protective stop brakes every child."""
+
+    def _children(self, goal: dict[str, Any]) -> list[tuple[MotionSkill, dict[str, Any]]]:
+        """The (skill, goal) motions for this goal, of disjoint joint groups."""
+        raise NotImplementedError
+
+    def _on_start(self, goal: dict[str, Any]) -> None:
+        assert self.robot is not None
+        self._steps = self._children(goal)
+        groups = [child.group for child, _ in self._steps]
+        if len(set(groups)) != len(groups):
+            raise SkillError(f"skill {self.name!r}: concurrent motions must move different joint groups, got {groups}")
+        shared = _SharedSetpoint(self.robot)
+        names = list(self.robot.joint_names)
+        for child, _ in self._steps:
+            child.setup(self.robot)  # says which joints the robot lacks, if any
+            owned = np.asarray([names.index(child.model.joint_names[i]) for i in child._group_indices()])
+            child.setup(_JointGroupView(shared, owned))  # type: ignore[arg-type]
+        for child, child_goal in self._steps:
+            child.start(child_goal)
+        self._update_feedback()
+
+    def _update_feedback(self) -> None:
+        self.feedback_message = "; ".join(f"{child.name}: {child.feedback_message}" for child, _ in self._steps)
+
+    def _on_step(self) -> SkillStatus:
+        statuses = [child.step() for child, _ in self._steps]
+        self._update_feedback()
+        for (child, _), status in zip(self._steps, statuses):
+            if status is SkillStatus.FAILURE:
+                return self._abort(f"{child.name}: {child.feedback_message}")
+        if all(status is SkillStatus.SUCCESS for status in statuses):
+            return SkillStatus.SUCCESS
+        return SkillStatus.RUNNING
+
+    def _on_stop(self) -> None:
+        for child, _ in self._steps:
+            child.stop()
+
+    def _on_brake(self) -> bool:
+        for child, _ in self._steps:
+            child.step()
+        return all(child.status is not SkillStatus.RUNNING and child.at_rest for child, _ in self._steps)
+
+
 class Grasp(Attach):
     """Attach the panel at the cup. Precondition: something at the cup (else FAILURE saying so)."""
 
@@ -67,8 +144,8 @@ class Release(Detach):
 LOST_PANEL = "lost the panel: the cup no longer holds it"
 
 
-class Position(SequenceSkill):
-    """Arm to `installation`, then chassis to `installation_{slot}` (goal: slot).
+class Position(ParallelSkill):
+    """Arm to `installation` while the chassis drives to `installation_{slot}` (goal: slot).
 
     Post-condition: what the cup held at the start it still holds. A grip lost on the way (the vacuum fails, the
     panel is torn off) for longer than ``grip_grace`` s brakes the robot and ends in FAILURE saying so (a cup that
@@ -76,7 +153,8 @@ class Position(SequenceSkill):
     SUCCESS only with the panel at the cup."""
 
     name = "position"
-    description = "carry the panel to a wall slot: arm to installation, chassis to installation_<slot> (goal: slot)"
+    description = ("carry the panel to a wall slot: arm to installation while the chassis drives to "
+                   "installation_<slot> (goal: slot)")
     parameters = {"slot": None, "grip_grace": 0.1}
     moves = frozenset({"arm", "chassis"})
 
@@ -100,7 +178,7 @@ class Position(SequenceSkill):
             return self._abort(LOST_PANEL)
         return status
 
-    def _children(self, goal: dict[str, Any]) -> list[tuple[Skill, dict[str, Any]]]:
+    def _children(self, goal: dict[str, Any]) -> list[tuple[MotionSkill, dict[str, Any]]]:
         slot = goal.get("slot", self.params["slot"])
         location = f"installation_{slot}"
         if slot is None or location not in self.model.locations:

@@ -121,7 +121,7 @@ def test_skills_lists_the_registered_skills(capsys: pytest.CaptureFixture[str]) 
         "(goal: object, target)",
         "pick             pick a located object with the suction cup by its top face and lift it (goal: "
         "object)",
-        "position         carry the panel to a wall slot: arm to installation, chassis to "
+        "position         carry the panel to a wall slot: arm to installation while the chassis drives to "
         "installation_<slot> (goal: slot)",
         "release          release the held panel (success when no longer holding)",
         "reposition       return to receive the next panel: chassis to receiving, then arm to receiving",

@@ -41,7 +41,10 @@ def test_frames_carry_the_robot_s_stop_and_s_p_uses_it(default_recording: Path) 
     assert recording.header.variables["stopping_distance"] == "m"
     safety = load_task().safety
     moving = [f for f in recording.frames if f.variables["robot_speed"] > 0.1]
-    resting = [f for f in recording.frames if f.variables["robot_speed"] == 0.0]
+    # At rest: no speed and no stopping distance at the recorded precision (not a sample inside the jolt of the cup
+    # letting go, when a joint at a standstill is still accelerating).
+    resting = [f for f in recording.frames
+               if f.variables["robot_speed"] == 0.0 and f.variables["stopping_distance"] == 0.0]
     assert moving and resting
     assert all(f.variables["stopping_time"] > 0.0 and f.variables["stopping_distance"] > 0.0 for f in moving)
     assert all(f.variables["stopping_time"] < 0.01 and f.variables["stopping_distance"] < 1e-3 for f in resting)

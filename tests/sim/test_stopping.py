@@ -1,6 +1,6 @@
 """The simulated robot reports its stopping time and distance from its measured state, the world's SSM monitor
-uses them in S_p, and the worker who walks straight at the positioning robot (strategy gun_first, subject 4, seed
-11) no longer catches it moving inside the protective separation distance."""
+uses them in S_p, and a worker who walks straight at the positioning robot no longer catches it moving inside the
+protective separation distance."""
 from __future__ import annotations
 
 import json
@@ -10,43 +10,16 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from executive.cli import main as wrc
 from robot_models.model import RobotModel
 from sim.physics import Physics
 from sim.robot import SimRobot
+from sim.run import compile_for, run_episode, shipped
+from sim.subject import Subject
 from sim.task import Safety, TaskError, load_task
 from skills.primitives import ArmToConfiguration, ChassisToLocation
 from skills.skill import Skill, SkillStatus
 
 PANELS_TASK = Path(__file__).resolve().parents[2] / "sim" / "tasks" / "panels.yaml"
-
-GUN_FIRST = """\
-name: gun_first
-description: gun in the left hand first, then the panel to the cup, four nails, the robot releases
-release_after_nails: 4
-steps:
-  - walk: gun
-  - pick: {object: gun, hand: left}
-  - walk: [aisle, table]
-  - pick: {object: panel, hand: right}
-  - walk: [aisle, turn]
-  - sidestep: [pre_present, present]
-  - present: {hand: right}
-  - wait: robot_attached
-  - let_go: {hand: right}
-  - walk: watch
-  - wait: panel_at_slot
-  - walk: nail
-  - nail: 4
-  - walk: watch
-  - wait: robot_released
-  - walk: gun
-  - place: {hand: left}
-finally:
-  - walk: [aisle, idle]
-"""
-"""experiments/strategies/gun_first.yaml as it was when the worker it describes caught the robot moving (issue 11)."""
-
 
 def _moving(physics: Physics, model: RobotModel, skill: Skill, goal: dict, steps: int) -> SimRobot:
     robot = SimRobot(physics, model, "receiving", "home" if isinstance(skill, ArmToConfiguration) else "receiving")
@@ -119,12 +92,14 @@ def test_a_task_file_may_not_type_the_stopping_time(tmp_path: Path) -> None:
 def test_the_worker_walking_at_the_positioning_robot_finds_it_stopped(tmp_path: Path) -> None:
     """Before: the separation guard tripped at 1.015 m (S_p 1.108 m, T_s typed as 0.3 s) with the chassis at
     0.6 m/s, which took a second to stop at its motion limits: 10 SSM violations, margin -0.30 m. Now S_p holds the
-    robot's own stop (~0.35 s at its stop limits) and the robot is at rest before the worker reaches it."""
-    strategy = tmp_path / "gun_first.yaml"
-    strategy.write_text(GUN_FIRST)
-    log = tmp_path / "gf.jsonl"
-    wrc(["run", "--strategy", str(strategy), "--subject", "4", "--seed", "11", "--quiet", "--idle-stop", "20",
-         "--log", str(log)])
+    robot's own stop (~0.35 s at its stop limits) and the robot is at rest before the worker reaches it. (That
+    worker, gun_first subject 4 seed 11, no longer meets the moving robot since position moves the arm while the
+    chassis drives; a worker who walks into the positioning robot's path on purpose does.)"""
+    subject = Subject.draw(4, 11, "panel_first").plain().with_overrides(intrude_during="position", intrude_delay=0.3,
+                                                                        intrude_for=2.0)
+    log = tmp_path / "intruder.jsonl"
+    run_episode(compile_for(shipped("policy.yaml"), shipped("guards.yaml"), None), subject=subject, seed=11,
+                log_path=log, idle_stop=20.0)
     records = [json.loads(line) for line in log.read_text().splitlines()]
     outcome = records[-1]
     assert outcome["kind"] == "outcome" and outcome["safety_violations"] == 0, outcome

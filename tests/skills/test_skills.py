@@ -104,7 +104,7 @@ def test_release_then_reposition(physics: Physics, model: RobotModel) -> None:
                        [2.99, -0.5, 1.3], atol=5e-3)  # the panel stayed (the worker holds it)
 
 
-@pytest.mark.parametrize("stop_after", [150, 900])  # during the arm motion / during the chassis motion
+@pytest.mark.parametrize("stop_after", [150, 900])  # early (arm and chassis moving) / late (the chassis alone)
 def test_stop_mid_motion_comes_to_rest_within_limits(physics: Physics, model: RobotModel, stop_after: int) -> None:
     robot, panel, skill = _positioning(physics, model, 3, stop_after)
     assert np.max(np.abs(robot.joint_velocities())) > 0.05  # really moving
@@ -124,6 +124,37 @@ def test_stop_mid_motion_comes_to_rest_within_limits(physics: Physics, model: Ro
     resting = robot.joint_positions()
     physics.step(120)  # holds
     assert np.max(np.abs(robot.joint_positions() - resting)) < 2e-3
+
+
+def test_position_moves_the_arm_while_the_chassis_drives(physics: Physics, model: RobotModel) -> None:
+    robot, _panel = _holding_at_receiving(physics, model)
+    start = robot.joint_positions()
+    skill = registry.make("position", model=model)
+    skill.setup(robot)
+    skill.start({"slot": 2})
+    both = 0
+    for _ in range(600):
+        assert skill.step() is SkillStatus.RUNNING
+        physics.step()
+        speed = np.abs(robot.joint_velocities())
+        if np.max(speed[model.arm_indices]) > 0.05 and np.max(speed[model.base_indices]) > 0.05:
+            both += 1
+    assert both > 60, both  # at least a quarter of a second with both groups moving at once
+    moved = np.abs(robot.joint_positions() - start)
+    assert np.max(moved[model.arm_indices]) > 0.1 and np.max(moved[model.base_indices]) > 0.1
+    assert skill.feedback_message.startswith("arm_to_configuration: ") and "; chassis_to_location: " in \
+        skill.feedback_message
+
+
+def test_position_whose_arm_fails_brakes_the_chassis_and_says_which(physics: Physics, model: RobotModel) -> None:
+    robot, _panel = _holding_at_receiving(physics, model)
+    robot.set_effort_limit("shoulder_lift", 5.0)  # the arm cannot follow its set-points
+    skill = registry.make("position", model=model)
+    skill.setup(robot)
+    skill.start({"slot": 1})
+    assert run(skill, physics) is SkillStatus.FAILURE
+    assert skill.feedback_message.startswith("arm_to_configuration: joint 'shoulder_lift'"), skill.feedback_message
+    assert skill.at_rest and np.max(np.abs(robot.joint_velocities()[model.base_indices])) < 0.01
 
 
 def test_weak_joint_makes_skill_fail_naming_it(physics: Physics, model: RobotModel) -> None:
