@@ -1,6 +1,6 @@
 """Decision time per observation: a policy of the paper's size on a four-panel scene, and a synthetic large one.
 
-    python bench/bench_matching.py [--repeat N]
+    python bench/bench_matching.py [--repeat N] [--only paper|synthetic]
 
 Prints the median and 95th percentile time of `DecisionMaker.decide` over distinct observations (every one a new
 key frame, so nothing is answered from the unchanged-observation shortcut), against the targets: paper-sized p95
@@ -195,14 +195,8 @@ def against_baseline(label: str, matcher: StaticMatcher, observations: list[Obse
               f"the matcher)")
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=20)
-    parser.add_argument("--states", type=int, default=1000, help="states of the synthetic policy")
-    parser.add_argument("--baseline-sample", type=int, default=0,
-                        help="synthetic observations the baseline is run on, evenly spread (default 0: all; it takes "
-                             "seconds per observation, minutes in all)")
-    args = parser.parse_args()
+def paper(repeat: int) -> None:
+    """The paper-sized policy on the four-panel scene, against the baseline on every observation."""
     with tempfile.TemporaryDirectory() as tmp:
         path = write_demo(Path(tmp) / "paper.jsonl", paper_sized_steps())
         model, _ = learn_model(read_recording(path))
@@ -211,14 +205,35 @@ def main() -> None:
     maker = DecisionMaker(model, PERCEPTION)
     maker.matcher.cache_size = 0  # every observation is matched (no results kept from an earlier repeat)
     report(f"paper-sized: {len(model.states)} states, {n_entities} entities, 4-panel scene "
-           f"({len(observations)} obs)", time_decisions(maker, observations, args.repeat), None, 0.5)
-    against_baseline("paper-sized", maker.matcher, observations, args.repeat, None, 0, True)
-    big, _, big_obs = synthetic(args.states, 50)
+           f"({len(observations)} obs)", time_decisions(maker, observations, repeat), None, 0.5)
+    against_baseline("paper-sized", maker.matcher, observations, repeat, None, 0, True)
+
+
+def large(repeat: int, states: int, baseline_sample: int) -> None:
+    """The synthetic policy of ``states`` states and 50 entities, against the baseline on ``baseline_sample``
+    observations (0: all)."""
+    big, _, big_obs = synthetic(states, 50)
     maker = DecisionMaker(big, Observability((PerceptibleRule("contact"),)))
     maker.matcher.cache_size = 0
     report(f"synthetic: {len(big.states)} states, 50 entities ({len(big_obs)} obs)",
-           time_decisions(maker, big_obs, max(1, args.repeat // 10)), 20.0, 40.0)
-    against_baseline("synthetic", maker.matcher, big_obs, max(1, args.repeat // 10), 10.0, args.baseline_sample, False)
+           time_decisions(maker, big_obs, max(1, repeat // 10)), 20.0, 40.0)
+    against_baseline("synthetic", maker.matcher, big_obs, max(1, repeat // 10), 10.0, baseline_sample, False)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=20)
+    parser.add_argument("--states", type=int, default=1000, help="states of the synthetic policy")
+    parser.add_argument("--baseline-sample", type=int, default=0,
+                        help="synthetic observations the baseline is run on, evenly spread (default 0: all; it takes "
+                             "seconds per observation, minutes in all)")
+    parser.add_argument("--only", choices=("paper", "synthetic"),
+                        help="run only the paper-sized policy (seconds) or only the synthetic one (minutes)")
+    args = parser.parse_args()
+    if args.only != "synthetic":
+        paper(args.repeat)
+    if args.only != "paper":
+        large(args.repeat, args.states, args.baseline_sample)
 
 
 if __name__ == "__main__":
