@@ -269,6 +269,8 @@ class _Scene:
     seen_counts: Counter[str]
     twin_class: dict[str, int]
     """Observed entity -> its class of interchangeable entities: same type, category and labelled neighbours."""
+    perceptible: dict[tuple[str, str], frozenset[Label]]
+    """Ordered pair -> the perceptible labels among its labels (pairs with none are absent)."""
 
 
 EXPLAIN_BUDGET = 200_000
@@ -326,6 +328,8 @@ class StaticMatcher:
         self._categories = {e.id: e.category for e in vocab.entities.values()}
         self._keys = PairKeys()
         self._perceptible: dict[tuple[str, int, str, str], bool] = {}
+        self._views: dict[tuple[str, str, str], tuple[tuple[frozenset[Label], frozenset[Label]],
+                                                      tuple[frozenset[Label], frozenset[Label]]]] = {}
         self._shared: dict[frozenset[Label], frozenset[Label]] = {}
         compiled = [self._compile(sid) for sid in model.states]
         self._states = [cs for cs, _labels, _required in compiled]
@@ -337,6 +341,7 @@ class StaticMatcher:
             for cs, labels, required in compiled])
         self._entities = EntityIndex([(cs.types, required) for cs, _labels, required in compiled])
         self._cache: OrderedDict[object, tuple[StaticResult, ...]] = OrderedDict()
+        self._last_labels: tuple[frozenset[Relation], dict[tuple[str, str], frozenset[Label]]] | None = None
 
     def _compile(self, state_id: str) -> tuple[_CompiledState, dict[tuple[str, str], frozenset[Label]],
                                                dict[tuple[str, str], frozenset[Label]]]:
@@ -352,7 +357,7 @@ class StaticMatcher:
         labels = _pair_labels(graph.relations, self._kinds, shared)
         required: dict[tuple[str, str], frozenset[Label]] = {}
         for (u, v), labs in labels.items():
-            req = frozenset(lab for lab in labs if self._is_perceptible(lab, u, v, types))
+            req = frozenset(lab for lab in labs if self._is_perceptible(lab, types[u], types[v]))
             required[(u, v)] = shared.setdefault(req, req)
         counts = dict(Counter(types.values()))
         order = search_order(types, labels, self._categories)
@@ -368,10 +373,10 @@ class StaticMatcher:
         cs = self._by_id[state_id]
         seen = {u: o for u, o in binding.items() if o in obs.graph.entities and u in cs.types}
         inverse = {o: u for u, o in seen.items()}
-        obs_labels = _pair_labels([r for r in obs.graph.relations if r[1] in inverse and r[2] in inverse], self._kinds)
+        obs_labels = self._labels_of(obs)
         keys = self._keys.keys
         for (a, b), labs in obs_labels.items():
-            if not labs <= keys[cs.pairs.get((inverse[a], inverse[b]), 0)][1]:
+            if a in inverse and b in inverse and not labs <= keys[cs.pairs.get((inverse[a], inverse[b]), 0)][1]:
                 return False
         for (u, v), kid in cs.pairs.items():
             req = keys[kid][0]
@@ -379,22 +384,46 @@ class StaticMatcher:
                 return False
         return True
 
+    def _labels_of(self, obs: Observation) -> dict[tuple[str, str], frozenset[Label]]:
+        """The labels of every observed pair of ``obs``, kept for the last observation asked about (dynamic matching
+        asks about the previous one for every pair of states)."""
+        relations = obs.graph.relations
+        last = self._last_labels
+        if last is None or last[0] is not relations:
+            last = self._last_labels = (relations, _pair_labels(relations, self._kinds))
+        return last[1]
+
     # -------------------------------------------------------------------------------------------- matching
 
     def scene(self, obs: Observation) -> _Scene:
         """``obs`` prepared for matching: entities of types the model does not know dropped, and how many of each
         type must be the model's (rule 1)."""
-        view = [e for e in sorted(obs.graph.entities) if obs.types[e] in self._model_types]
-        view_set = set(view)
+        model_types, obs_types, categories = self._model_types, obs.types, obs.categories
+        types = {e: t for e in sorted(obs.graph.entities) if (t := obs_types[e]) in model_types}
         by_type: dict[str, list[str]] = {}
-        for e in view:
-            by_type.setdefault(obs.types[e], []).append(e)
-        obs_rels = [r for r in obs.graph.relations if r[1] in view_set and r[2] in view_set]
-        obs_labels = _pair_labels(obs_rels, self._kinds)
+        for e, t in types.items():
+            by_type.setdefault(t, []).append(e)
+        # The labels of each ordered pair (as _pair_labels gives them, in the same order), its perceptible ones,
+        # and each entity's neighbours, in one pass.
+        labels: dict[tuple[str, str], frozenset[Label]] = {}
+        perceptible: dict[tuple[str, str], frozenset[Label]] = {}
         neighbours: dict[str, set[str]] = {}
-        for (a, b) in obs_labels:
-            neighbours.setdefault(a, set()).add(b)
-        foreground = _foreground(view, neighbours, obs.categories)
+        for rtype, a, b in obs.graph.relations:
+            ta, tb = types.get(a), types.get(b)
+            if ta is None or tb is None:
+                continue
+            (la, lb), (pa, pb) = self._label_views(rtype, ta, tb)
+            for pair, lab, seen in (((a, b), la, pa), ((b, a), lb, pb)):
+                known = labels.get(pair)
+                if known is None:
+                    labels[pair] = lab
+                    neighbours.setdefault(pair[0], set()).add(pair[1])
+                elif not lab <= known:
+                    labels[pair] = known | lab
+                if seen:
+                    known = perceptible.get(pair)
+                    perceptible[pair] = seen if known is None else known | seen
+        foreground = _foreground(types, neighbours, categories)
         seen_counts: Counter[str] = Counter()
         for t, members in by_type.items():
             # Background entities may be other instances of the task, as many as the scene has beyond the model.
@@ -403,11 +432,26 @@ class StaticMatcher:
             seen_counts[t] = len(members) - min(extra, background)
         classes: dict[object, int] = {}
         twin_class = {
-            e: classes.setdefault((obs.types[e], obs.categories[e],
-                                   frozenset((p, obs_labels[(e, p)]) for p in neighbours.get(e, ()))), len(classes))
-            for e in view}
-        return _Scene(by_type, obs_labels, neighbours, obs.categories, {e: obs.types[e] for e in view}, seen_counts,
-                      twin_class)
+            e: classes.setdefault((t, categories[e], frozenset((p, labels[(e, p)]) for p in neighbours.get(e, ()))),
+                                  len(classes))
+            for e, t in types.items()}
+        return _Scene(by_type, labels, neighbours, categories, types, seen_counts, twin_class, perceptible)
+
+    def _label_views(self, rtype: str, type_a: str, type_b: str) -> tuple[tuple[frozenset[Label], frozenset[Label]],
+                                                                            tuple[frozenset[Label], frozenset[Label]]]:
+        """For a relation (rtype, a, b) between entities of these types: the labels it puts on (a, b) and on (b, a),
+        and the perceptible ones among them (kept per relation type and entity types)."""
+        key = (rtype, type_a, type_b)
+        views = self._views.get(key)
+        if views is None:
+            if self._kinds.get(rtype) is RelationKind.KINEMATIC:
+                la, lb = (rtype, 0), (rtype, 1)
+            else:
+                la = lb = (rtype, 2)
+            pa, pb = self._is_perceptible(la, type_a, type_b), self._is_perceptible(lb, type_b, type_a)
+            views = self._views[key] = ((frozenset((la,)), frozenset((lb,))),
+                                        (frozenset((la,)) if pa else _EMPTY, frozenset((lb,)) if pb else _EMPTY))
+        return views
 
     def match(self, obs: Observation) -> list[StaticResult]:
         """The static match of every state against ``obs`` (matched or not, with a binding or a reason)."""
@@ -432,8 +476,7 @@ class StaticMatcher:
         scene = self.scene(obs)
         counts = ObservedCounts(scene.types, scene.categories, scene.labels, scene.neighbours, scene.seen_counts)
         candidates = self._index.candidates(counts)
-        perceptible = {pair: p for pair, labs in scene.labels.items()
-                       if (p := frozenset(lab for lab in labs if self._is_perceptible(lab, *pair, scene.types)))}
+        perceptible = scene.perceptible
         entities = ObservedEntities(scene.types, scene.categories, perceptible, scene.neighbours, scene.seen_counts)
         masks: dict[str, dict[str, int]] = {}
         # The entity index pays when many states are left; on a few, the search alone is quicker.
@@ -463,13 +506,15 @@ class StaticMatcher:
             results.append(StaticResult(cs.id, False, _NO_BINDING, explain))
         return results
 
-    def _is_perceptible(self, label: Label, a: str, b: str, types: Mapping[str, str]) -> bool:
+    def _is_perceptible(self, label: Label, type_u: str, type_v: str) -> bool:
+        """Whether ``label`` on an ordered pair (u, v) of entities of these types is perceptible (kept per label and
+        types)."""
         rtype, d = label
-        key = (rtype, d, types[a], types[b])
+        key = (rtype, d, type_u, type_v)
         known = self._perceptible.get(key)
         if known is None:
-            holder, other = (a, b) if d in (0, 2) else (b, a)
-            known = self._perceptible[key] = self.observability.perceptible(rtype, types[holder], types[other])
+            holder, other = (type_u, type_v) if d in (0, 2) else (type_v, type_u)
+            known = self._perceptible[key] = self.observability.perceptible(rtype, holder, other)
         return known
 
     def _bits(self, scene: _Scene, perceptible: Mapping[tuple[str, str], frozenset[Label]]) -> SceneBits:
@@ -478,15 +523,15 @@ class StaticMatcher:
         type_bits: dict[str, int] = {}
         for i, o in enumerate(view):
             type_bits[scene.types[o]] = type_bits.get(scene.types[o], 0) | 1 << i
-        related = []
         neighbours = []
         for o in view:
-            near = sorted(scene.neighbours.get(o, ()))
-            neighbours.append(sum(1 << index_of[p] for p in near))
-            related.append(tuple((index_of[p], (seen := perceptible.get((o, p), _EMPTY)), scene.labels[(o, p)] - seen)
-                                 for p in near))
-        return SceneBits(view, type_bits, tuple(scene.categories[o] is not Category.STATIC for o in view),
-                         tuple(neighbours), tuple(related), tuple(scene.twin_class[o] for o in view),
+            near = 0
+            for p in scene.neighbours.get(o, ()):
+                near |= 1 << index_of[p]
+            neighbours.append(near)
+        categories, twin_class = scene.categories, scene.twin_class
+        return SceneBits(view, type_bits, tuple(categories[o] is not Category.STATIC for o in view),
+                         tuple(neighbours), scene.labels, perceptible, tuple(twin_class[o] for o in view),
                          scene.seen_counts, self._keys)
 
     def _explainer(self, scene: _Scene, counts: ObservedCounts, entities: ObservedEntities,
@@ -760,7 +805,14 @@ class DecisionMaker:
         self.matcher = StaticMatcher(self.model, self.observability)
         self._learned_types = {e.id: e.type for e in self.model.vocabulary.entities.values()}
         self._kinds = self.model.vocabulary.relation_kinds
-        self._edges = {(t.source, t.target) for t in self.model.transitions}
+        self._sources: dict[str, set[str]] = {sid: {sid} for sid in self.model.states}
+        """State -> the states it can follow: itself, and the sources of the transitions into it."""
+        for t in self.model.transitions:
+            self._sources.setdefault(t.target, {t.target}).add(t.source)
+        self._changes: dict[tuple[str, str], tuple[Relation, ...]] = {}
+        """(p, s) -> the perceptible relations of the learned change from p to s (computed when first needed)."""
+        self._seen_relations: dict[str, tuple[Relation, ...]] = {}
+        """State -> its perceptible relations (computed when first needed)."""
         self._effects: dict[str, frozenset[tuple[str, str, str, str]]] = {}
         self._robot_from: dict[str, list[Transition]] = {}
         self._leads_to: dict[str, set[str]] = {}
@@ -811,10 +863,10 @@ class DecisionMaker:
         else:
             dynamic = []
             back = self._back
+            # The last change undone: back where the robot was (a rollback, as in learning).
+            undone = back[1] if back is not None and back[0] == obs.key() else ()
             for sid, res in static.items():
-                why = self._dynamic_reason(sid, res, obs)
-                if why is not None and back is not None and back[0] == obs.key() and sid in back[1]:
-                    why = None  # the last change was undone: back where the robot was (a rollback, as in learning)
+                why = None if sid in undone else self._dynamic_reason(sid, res, obs)
                 if why is None:
                     dynamic.append(sid)
                 else:
@@ -889,28 +941,30 @@ class DecisionMaker:
         prev_obs = self._prev_obs
         assert prev_obs is not None
         binding = res.binding
+        sources = self._sources[sid]
+        failures, unseen = [], []
         before_seen, now_seen = prev_obs.graph.entities, obs.graph.entities
         images = {o for o in binding.values() if o in now_seen}
-        types, perceptible = self._learned_types, self.observability.perceptible
-        failures, unseen = [], []
+        after: set[Relation] | None = None
+        seen_before: set[Relation] = set()
         for pid in self._prev_static:
-            if pid != sid and (pid, sid) not in self._edges:
+            if pid not in sources:
                 continue
             if not self.matcher.consistent(pid, prev_obs, binding):
                 failures.append(pid)
                 continue
-            learned = [r for r in self.model.difference(pid, sid) if perceptible(r[0], types[r[1]], types[r[2]])]
-            if any(binding.get(r[1]) not in images or binding.get(r[2]) not in images for r in learned):
+            learned = self._change(pid, sid)
+            if any(binding.get(a) not in images or binding.get(b) not in images for _r, a, b in learned):
                 unseen.append(pid)
                 continue
-            predicted = {(r[0], binding[r[1]], binding[r[2]])
-                         for r in self.model.states[pid].graph.relations
-                         if r[1] in binding and r[2] in binding
-                         and (binding[r[1]] not in before_seen or binding[r[2]] not in before_seen)
-                         and perceptible(r[0], types[r[1]], types[r[2]])}
-            before = {r for r in prev_obs.graph.relations | predicted if r[1] in images and r[2] in images}
-            after = {r for r in obs.graph.relations if r[1] in images and r[2] in images}
-            if before ^ after == {(r[0], binding[r[1]], binding[r[2]]) for r in learned}:
+            if after is None:  # the same for every pid: the observations on the bound entities in view now
+                after = {r for r in obs.graph.relations if r[1] in images and r[2] in images}
+                seen_before = {r for r in prev_obs.graph.relations if r[1] in images and r[2] in images}
+            predicted = {(r, binding[a], binding[b]) for r, a, b in self._perceptible_relations(pid)
+                         if a in binding and b in binding
+                         and (binding[a] not in before_seen or binding[b] not in before_seen)
+                         and binding[a] in images and binding[b] in images}
+            if (seen_before | predicted) ^ after == {(r, binding[a], binding[b]) for r, a, b in learned}:
                 return None
             failures.append(pid)
         if failures:
@@ -918,6 +972,25 @@ class DecisionMaker:
         if unseen:
             return f"the change from {', '.join(unseen)} is not in view (an entity of it unseen): not observed"
         return f"no transition from a previous candidate ({', '.join(self._prev_static)})"
+
+    def _change(self, pid: str, sid: str) -> tuple[Relation, ...]:
+        """The perceptible relations of the learned change from ``pid`` to ``sid`` (a property of the model: computed
+        once per pair)."""
+        change = self._changes.get((pid, sid))
+        if change is None:
+            types, perceptible = self._learned_types, self.observability.perceptible
+            change = self._changes[(pid, sid)] = tuple(
+                r for r in self.model.difference(pid, sid) if perceptible(r[0], types[r[1]], types[r[2]]))
+        return change
+
+    def _perceptible_relations(self, sid: str) -> tuple[Relation, ...]:
+        """The perceptible relations of state ``sid`` (computed once per state)."""
+        rels = self._seen_relations.get(sid)
+        if rels is None:
+            types, perceptible = self._learned_types, self.observability.perceptible
+            rels = self._seen_relations[sid] = tuple(
+                r for r in self.model.states[sid].graph.relations if perceptible(r[0], types[r[1]], types[r[2]]))
+        return rels
 
     def _effect(self, t: Transition) -> frozenset[tuple[str, str, str, str]]:
         """What a robot transition changes in the robot's sphere: (+/-, relation, type, type) of the learned

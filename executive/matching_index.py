@@ -120,42 +120,52 @@ class StateIndex:
 
     def candidates(self, obs: ObservedCounts) -> int:
         """Bit mask of the states that satisfy I1 and I2 on ``obs`` (the others match no binding)."""
-        observed_all: Counter[LabelClass] | None = None
+        types = obs.types
+        labelled = [(a, b, (rtype, d, types[a], types[b])) for (a, b), labs in obs.labels.items() for rtype, d in labs]
         in_view: dict[str, int] = {}
-        for t in obs.types.values():
+        for t in types.values():
             in_view[t] = in_view.get(t, 0) + 1
-        # F depends on a state's counts only through the types it binds whole: groups alike share it.
-        by_whole: dict[frozenset[str], tuple[dict[str, int], Counter[LabelClass]]] = {}
+        # I2's bounds do not depend on the state: the states requiring at most what is observed of each class.
+        observed_all = Counter(c for _a, _b, c in labelled)
+        bounds = [(c[2], c[3], at_most[m]) for c, at_most in self._at_most.items()
+                  if (m := observed_all.get(c, 0)) < len(at_most)]
+        # F depends on a state's counts only through the types it binds whole: groups alike share it, and what I1
+        # allows of it.
+        by_whole: dict[frozenset[str], tuple[dict[str, int], int]] = {}
         survivors = 0
         for counts, mask in self._groups:
             whole = frozenset(t for t, n in in_view.items() if obs.seen_counts.get(t, 0) == n <= counts.get(t, 0))
             known = by_whole.get(whole)
             if known is None:
-                forced = self._forced_from(obs, whole)
-                forced_types: dict[str, int] = {}
-                for o in forced:
-                    forced_types[obs.types[o]] = forced_types.get(obs.types[o], 0) + 1
-                known = by_whole[whole] = (forced_types, class_counts(obs.labels, obs.types, forced))
-            forced_types, forced_classes = known
+                known = by_whole[whole] = self._explained(obs, whole, labelled)
+            forced_types, allowed = known
             if any(n > counts.get(t, 0) for t, n in forced_types.items()):
                 continue
-            for c, n in forced_classes.items():
-                at_least = self._at_least.get(c)
-                mask &= at_least[n] if at_least is not None and n < len(at_least) else 0
-                if not mask:
-                    break
+            mask &= allowed
             if not mask:
                 continue
-            if observed_all is None:
-                observed_all = class_counts(obs.labels, obs.types)
             must = {t for t, n in counts.items() if n <= obs.seen_counts.get(t, 0)}
-            for c, at_most in self._at_most.items():
-                if c[2] in must and c[3] in must:
-                    m = observed_all.get(c, 0)
-                    if m < len(at_most):
-                        mask &= at_most[m]
+            for type_a, type_b, at_most in bounds:
+                if type_a in must and type_b in must:
+                    mask &= at_most
             survivors |= mask
         return survivors
+
+    def _explained(self, obs: ObservedCounts, whole: Iterable[str],
+                   labelled: Iterable[tuple[str, str, LabelClass]]) -> tuple[dict[str, int], int]:
+        """For F of the ``whole`` types: how many of each type it has, and the states with at least as many pairs of
+        each class as F has (I1)."""
+        forced = self._forced_from(obs, whole)
+        forced_types: dict[str, int] = {}
+        for o in forced:
+            forced_types[obs.types[o]] = forced_types.get(obs.types[o], 0) + 1
+        allowed = self._all
+        for c, n in Counter(c for a, b, c in labelled if a in forced and b in forced).items():
+            at_least = self._at_least.get(c)
+            allowed &= at_least[n] if at_least is not None and n < len(at_least) else 0
+            if not allowed:
+                break
+        return forced_types, allowed
 
     @staticmethod
     def forced(obs: ObservedCounts, counts: Mapping[str, int]) -> set[str]:

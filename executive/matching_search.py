@@ -52,12 +52,19 @@ class PairKeys:
     def __init__(self) -> None:
         self.keys: list[PairKey] = [(_NO_LABELS, _NO_LABELS)]
         self._ids: dict[PairKey, int] = {self.keys[0]: 0}
+        self.by_required: dict[LabelSet, list[tuple[int, LabelSet]]] = {_NO_LABELS: [(0, _NO_LABELS)]}
+        """Required labels -> the keys with them: (id, every label)."""
+        self.unconstrained: list[int] = [0]
+        """The keys without required labels (any unrelated observed pair fits them)."""
 
     def id(self, key: PairKey) -> int:
         kid = self._ids.get(key)
         if kid is None:
             kid = self._ids[key] = len(self.keys)
             self.keys.append(key)
+            self.by_required.setdefault(key[0], []).append((kid, key[1]))
+            if not key[0]:
+                self.unconstrained.append(kid)
         return kid
 
 
@@ -76,6 +83,8 @@ class StateProblem:
     """Per position, its class of interchangeable learned entities (same type, category and labelled neighbours)."""
     count_by_type: tuple[int, ...]
     """Per type index, how many positions have it."""
+    types_counted: tuple[tuple[str, int], ...]
+    """(type name, how many positions have it), per type index."""
 
     @classmethod
     def build(cls, order: Sequence[str], types: Mapping[str, str], pairs: Mapping[tuple[str, str], int],
@@ -93,7 +102,8 @@ class StateProblem:
         counts = [0] * len(names)
         for u in order:
             counts[index[types[u]]] += 1
-        return cls(tuple(order), tuple(index[types[u]] for u in order), names, kids, twins, tuple(counts))
+        return cls(tuple(order), tuple(index[types[u]] for u in order), names, kids, twins, tuple(counts),
+                   tuple(zip(names, counts)))
 
 
 @dataclass
@@ -106,8 +116,10 @@ class SceneBits:
     nonstatic: tuple[bool, ...]
     neighbours: tuple[int, ...]
     """Bit set of each entity's observed neighbours."""
-    related: tuple[tuple[tuple[int, LabelSet, LabelSet], ...], ...]
-    """Per entity: (neighbour, perceptible labels seen, other labels seen)."""
+    labels: Mapping[tuple[str, str], LabelSet]
+    """Ordered observed pair -> the labels seen on it (related pairs only)."""
+    perceptible: Mapping[tuple[str, str], LabelSet]
+    """Ordered observed pair -> the perceptible ones (pairs with none are absent)."""
     twins: tuple[int, ...]
     """Per entity, its class of interchangeable observed entities (same type, category, labelled neighbours)."""
     seen_counts: Mapping[str, int]
@@ -123,24 +135,32 @@ class SceneBits:
         labels)."""
         row = self._rows[i]
         if row is None:
+            keys = self.keys
             plain = ((1 << len(self.view)) - 1) & ~(self.neighbours[i] | 1 << i)
-            row = []
-            for required, labels in self.keys.keys:
-                mask = plain if not required else 0
-                for j, perceptible, other in self.related[i]:
-                    if perceptible == required and other <= labels:
-                        mask |= 1 << j
-                row.append(mask)
+            row = [0] * len(keys.keys)
+            for kid in keys.unconstrained:
+                row[kid] = plain
+            view, o, near = self.view, self.view[i], self.neighbours[i]
+            while near:
+                low = near & -near
+                near ^= low
+                pair = (o, view[low.bit_length() - 1])
+                perceptible = self.perceptible.get(pair, _NO_LABELS)
+                other = self.labels[pair] - perceptible if perceptible else self.labels[pair]
+                for kid, labels in keys.by_required.get(perceptible, ()):
+                    if other <= labels:
+                        row[kid] |= low
             self._rows[i] = row
         return row
 
-    def forced(self, count_by_type: Mapping[str, int]) -> int:
+    def forced(self, types_counted: Sequence[tuple[str, int]]) -> int:
         """The observed entities every binding binds, by rule 1 alone: all of a type T when the entities of T in
-        view must all be the model's (seen_T = #in view) and the state has at least as many."""
+        view must all be the model's (seen_T = #in view) and the state has at least as many (``types_counted``:
+        the state's types and counts)."""
         out = 0
-        for t, bits in self.type_bits.items():
-            n = bits.bit_count()
-            if self.seen_counts.get(t, 0) == n <= count_by_type.get(t, 0):
+        for t, count in types_counted:
+            bits = self.type_bits.get(t, 0)
+            if bits and self.seen_counts.get(t, 0) == bits.bit_count() <= count:
                 out |= bits
         return out
 
@@ -179,8 +199,8 @@ class BindingSearch:
         type_bits = self._type_bits
         start = [d & type_bits[t] for d, t in zip(domains, problem.types)]
         self._start = start
-        self.root = self._propagate(start[:], [UNASSIGNED] * self._k, list(range(self._k)), slack, 0,
-                                    scene.forced(dict(zip(names, problem.count_by_type))))
+        self.root = self._propagate(start[:], [UNASSIGNED] * self._k, range(self._k), slack, 0,
+                                    scene.forced(problem.types_counted))
 
     def first(self) -> list[int] | None:
         """The first binding in the rule's order (per position: an observed entity's bit, or UNBOUND), or None."""
@@ -259,6 +279,10 @@ class BindingSearch:
         problem, scene = self.problem, self.scene
         types = problem.types
         domains, left = node.domains, node.left
+        forced = [q for q in node.free if not domains[q] & (domains[q] - 1) and left[types[q]] <= 0]
+        if forced:
+            child = self._assign_forced(node, forced)
+            return None if child is None else self.exists(child)
         best, best_n = -1, 1 << 30
         for q in node.free:
             n = domains[q].bit_count() + (1 if left[types[q]] > 0 else 0)
@@ -307,11 +331,40 @@ class BindingSearch:
                 return self.exists(child)
         return None
 
-    def _assign(self, node: _Node, p: int, value: int) -> _Node | None:
+    def _assign_forced(self, node: _Node, forced: Sequence[int]) -> _Node | None:
+        """``node`` with each position of ``forced`` given the one value of its domain: they cannot stay unbound (no
+        more of their type may), so every binding extending ``node`` gives them these values. All at once: the
+        domains of the others narrowed by every new value, and each forced value checked against the others."""
+        scene, kids, k = self.scene, self.problem.kids, self._k
+        values = node.values[:]
+        image, must = node.image, node.must
+        rows = []
+        for q in forced:
+            domains_q = node.domains[q]
+            value = domains_q.bit_length() - 1
+            values[q] = value
+            image |= domains_q
+            if scene.nonstatic[value]:
+                must |= scene.neighbours[value]
+            rows.append((q, q * k, scene.compat(value)))
         domains = node.domains[:]
+        rest = []
+        for q in node.free:
+            d = domains[q]
+            for p, base, row in rows:
+                if p != q:
+                    d &= row[kids[base + q]]
+            if values[q] != UNASSIGNED:
+                if not d:  # its value conflicts with another forced one's (two can never share one value)
+                    return None
+            else:
+                domains[q] = d
+                rest.append(q)
+        return self._propagate(domains, values, rest, node.left, image, must)
+
+    def _assign(self, node: _Node, p: int, value: int) -> _Node | None:
         values = node.values[:]
         values[p] = value
-        free = [q for q in node.free if q != p]
         left = node.left
         image, must = node.image, node.must
         if value == UNBOUND:
@@ -320,26 +373,34 @@ class BindingSearch:
                 return None
             left = left[:]
             left[t] -= 1
-        else:
-            scene = self.scene
-            image |= 1 << value
-            if scene.nonstatic[value]:
-                must |= scene.neighbours[value]
-            kids, base, row = self.problem.kids, p * self._k, scene.compat(value)
-            for q in free:
-                domains[q] &= row[kids[base + q]]
-        return self._propagate(domains, values, free, left, image, must)
+            return self._propagate(node.domains, values, node.free, left, image, must, skip=p)
+        scene = self.scene
+        image |= 1 << value
+        if scene.nonstatic[value]:
+            must |= scene.neighbours[value]
+        return self._propagate(node.domains, values, node.free, left, image, must, skip=p,
+                               row=scene.compat(value), base=p * self._k)
 
-    def _propagate(self, domains: list[int], values: list[int], free: list[int], left: list[int], image: int,
-                   must: int) -> _Node | None:
-        """Positions left with no value are unbound; then the counts of rule 1 and rule 3 per type."""
+    def _propagate(self, domains: list[int], values: list[int], free: Sequence[int], left: list[int], image: int,
+                   must: int, *, skip: int = -1, row: list[int] | None = None, base: int = 0) -> _Node | None:
+        """The node of ``values`` with the free positions but ``skip``: with ``row`` (the compat row of the value
+        just given to position ``skip``), their domains first narrowed by it (forward checking, on a copy); then
+        positions left with no value are unbound, and the counts of rule 1 and rule 3 are checked per type."""
         types = self.problem.types
+        if row is not None:
+            domains = domains[:]
+            kids = self.problem.kids
         live = []
         copied = False
         union = [0] * len(left)
         count = [0] * len(left)
         for q in free:
-            d = domains[q]
+            if q == skip:
+                continue
+            if row is not None:
+                d = domains[q] = domains[q] & row[kids[base + q]]
+            else:
+                d = domains[q]
             t = types[q]
             if not d:
                 if not copied:
