@@ -32,7 +32,7 @@ candidate, is ``wait``.
 from __future__ import annotations
 
 from collections import ChainMap, Counter, OrderedDict
-from collections.abc import Callable, Iterable, Iterator, Mapping, MutableMapping
+from collections.abc import Callable, Iterable, Iterator, Mapping, MutableMapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
@@ -138,16 +138,52 @@ class StaticResult:
         return self.explanation
 
 
-class Reasons(MutableMapping[str, str]):
-    """State -> why it is not a candidate, in the order the states were rejected. The static reasons of the
-    matcher's results are written only when read (explaining a rejection can cost more than deciding it)."""
+class StaticMatches:
+    """The static match of every state against one observation: the states with a binding (their results, in the
+    model's order), and the others, whose reasons are written when first read (explaining a rejection can cost more
+    than deciding it)."""
 
-    def __init__(self, results: Iterable[StaticResult]) -> None:
-        self._items: dict[str, StaticResult | str] = {r.state: r for r in results if not r.matched}
+    def __init__(self, states: Sequence[str], matched: dict[str, StaticResult], explain: Callable[[str], str]) -> None:
+        self.matched = matched
+        """State -> its result, for the states with a binding (not to be changed: the matcher keeps it)."""
+        self._states = states
+        self._explain = explain
+        self._reasons: dict[str, str] = {}
+        self._results: tuple[StaticResult, ...] | None = None
+
+    def rejected(self) -> list[str]:
+        """The states without a binding, in the model's order."""
+        matched = self.matched
+        return [s for s in self._states if s not in matched]
+
+    def reason(self, state: str) -> str:
+        """Why ``state`` has no binding (written once)."""
+        text = self._reasons.get(state)
+        if text is None:
+            text = self._reasons[state] = self._explain(state)
+        return text
+
+    def results(self) -> tuple[StaticResult, ...]:
+        """Every state's result, in the model's order."""
+        if self._results is None:
+            matched = self.matched
+            self._results = tuple(matched.get(s) or StaticResult(s, False, _NO_BINDING, self.reason)
+                                  for s in self._states)
+        return self._results
+
+
+class Reasons(MutableMapping[str, str]):
+    """State -> why it is not a candidate, in the order the states were rejected. The static reasons are written
+    only when read."""
+
+    def __init__(self, static: StaticMatches) -> None:
+        self._static = static
+        self._items: dict[str, str | None] = dict.fromkeys(static.rejected())
+        """State -> its reason, None for a static one not yet read."""
 
     def __getitem__(self, state: str) -> str:
         item = self._items[state]
-        return item if isinstance(item, str) else f"static: {item.reason}"
+        return f"static: {self._static.reason(state)}" if item is None else item
 
     def __setitem__(self, state: str, reason: str) -> None:
         self._items[state] = reason
@@ -193,6 +229,16 @@ class _CompiledState:
         return {pair: keys[kid][0] for pair, kid in self.pairs.items()}
 
     @cached_property
+    def relations(self) -> frozenset[Relation]:
+        """The state's relations, a spatial one with its entities in sorted order (as labels tell them apart)."""
+        return _relations_of(self.labels)
+
+    @cached_property
+    def perceptible_relations(self) -> frozenset[Relation]:
+        """The perceptible ones (they must be observed), in the same form."""
+        return _relations_of(self.required)
+
+    @cached_property
     def degree(self) -> dict[str, int]:
         return dict(Counter(u for (u, _v) in self.pairs))
 
@@ -222,6 +268,18 @@ class _CompiledState:
                 out[u] = last_of_class[keys[u]]
             last_of_class[keys[u]] = u
         return out
+
+
+def _relations_of(labels: Mapping[tuple[str, str], frozenset[Label]]) -> frozenset[Relation]:
+    """The relations that give these pair labels: a kinematic one holder first, a spatial one in sorted order."""
+    out: set[Relation] = set()
+    for (u, v), labs in labels.items():
+        for rtype, d in labs:
+            if d == 0:
+                out.add((rtype, u, v))
+            elif d == 2:
+                out.add((rtype, u, v) if u <= v else (rtype, v, u))
+    return frozenset(out)
 
 
 def _twin_keys(order: Iterable[str], types: Mapping[str, str], pairs: Mapping[tuple[str, str], int],
@@ -334,14 +392,14 @@ class StaticMatcher:
         compiled = [self._compile(sid) for sid in model.states]
         self._states = [cs for cs, _labels, _required in compiled]
         self._by_id = {cs.id: cs for cs in self._states}
+        self._state_ids = tuple(cs.id for cs in self._states)
         self._position = {cs.id: i for i, cs in enumerate(self._states)}
         self._index = StateIndex([
             IndexedState(cs.count_by_type, class_counts(labels, cs.types),
                          class_counts({k: v for k, v in required.items() if v}, cs.types))
             for cs, labels, required in compiled])
         self._entities = EntityIndex([(cs.types, required) for cs, _labels, required in compiled])
-        self._cache: OrderedDict[object, tuple[StaticResult, ...]] = OrderedDict()
-        self._last_labels: tuple[frozenset[Relation], dict[tuple[str, str], frozenset[Label]]] | None = None
+        self._cache: OrderedDict[object, StaticMatches] = OrderedDict()
 
     def _compile(self, state_id: str) -> tuple[_CompiledState, dict[tuple[str, str], frozenset[Label]],
                                                dict[tuple[str, str], frozenset[Label]]]:
@@ -370,28 +428,35 @@ class StaticMatcher:
         """Algorithm 2 between ``obs`` and state ``state_id`` under a given binding (learned -> observed), on the
         bound entities that ``obs`` sees: no observed relation the state lacks, no perceptible state relation
         unobserved."""
-        cs = self._by_id[state_id]
-        seen = {u: o for u, o in binding.items() if o in obs.graph.entities and u in cs.types}
-        inverse = {o: u for u, o in seen.items()}
-        obs_labels = self._labels_of(obs)
-        keys = self._keys.keys
-        for (a, b), labs in obs_labels.items():
-            if a in inverse and b in inverse and not labs <= keys[cs.pairs.get((inverse[a], inverse[b]), 0)][1]:
-                return False
-        for (u, v), kid in cs.pairs.items():
-            req = keys[kid][0]
-            if req and u in seen and v in seen and not req <= obs_labels.get((seen[u], seen[v]), _EMPTY):
-                return False
-        return True
+        return self.consistency(obs, binding)(state_id)
 
-    def _labels_of(self, obs: Observation) -> dict[tuple[str, str], frozenset[Label]]:
-        """The labels of every observed pair of ``obs``, kept for the last observation asked about (dynamic matching
-        asks about the previous one for every pair of states)."""
-        relations = obs.graph.relations
-        last = self._last_labels
-        if last is None or last[0] is not relations:
-            last = self._last_labels = (relations, _pair_labels(relations, self._kinds))
-        return last[1]
+    def consistency(self, obs: Observation, binding: Mapping[str, str]) -> Callable[[str], bool]:
+        """:meth:`consistent` for any state under one binding: what the states share (the observed relations among
+        the bound entities in view, named as the learned ones) is computed once."""
+        in_view = obs.graph.entities
+        inverse = {o: u for u, o in binding.items() if o in in_view}
+        kinds, kinematic = self._kinds, RelationKind.KINEMATIC
+        named = set()  # spatial relations with their entities in sorted order, as in _CompiledState.relations
+        for rtype, a, b in obs.graph.relations:
+            u, v = inverse.get(a), inverse.get(b)
+            if u is not None and v is not None:
+                named.add((rtype, u, v) if kinds.get(rtype) is kinematic or u <= v else (rtype, v, u))
+        everyone = set(inverse.values())
+
+        def consistent(state_id: str) -> bool:
+            cs = self._by_id[state_id]
+            if everyone <= cs.types.keys():
+                bound, seen = everyone, named
+            else:  # only the state's own entities count
+                bound = {u for u in everyone if u in cs.types}
+                seen = {r for r in named if r[1] in bound and r[2] in bound}
+            if not seen <= cs.relations:
+                return False
+            if cs.types.keys() <= bound:  # every entity of the state bound and in view
+                return cs.perceptible_relations <= seen
+            return all(r in seen for r in cs.perceptible_relations if r[1] in bound and r[2] in bound)
+
+        return consistent
 
     # -------------------------------------------------------------------------------------------- matching
 
@@ -413,28 +478,40 @@ class StaticMatcher:
             if ta is None or tb is None:
                 continue
             (la, lb), (pa, pb) = self._label_views(rtype, ta, tb)
-            for pair, lab, seen in (((a, b), la, pa), ((b, a), lb, pb)):
-                known = labels.get(pair)
-                if known is None:
-                    labels[pair] = lab
-                    neighbours.setdefault(pair[0], set()).add(pair[1])
-                elif not lab <= known:
-                    labels[pair] = known | lab
-                if seen:
-                    known = perceptible.get(pair)
-                    perceptible[pair] = seen if known is None else known | seen
+            ab, ba = (a, b), (b, a)
+            known = labels.get(ab)
+            if known is None:
+                labels[ab] = la
+                neighbours.setdefault(a, set()).add(b)
+            elif not la <= known:
+                labels[ab] = known | la
+            known = labels.get(ba)
+            if known is None:
+                labels[ba] = lb
+                neighbours.setdefault(b, set()).add(a)
+            elif not lb <= known:
+                labels[ba] = known | lb
+            if pa:
+                known = perceptible.get(ab)
+                perceptible[ab] = pa if known is None else known | pa
+            if pb:
+                known = perceptible.get(ba)
+                perceptible[ba] = pb if known is None else known | pb
         foreground = _foreground(types, neighbours, categories)
         seen_counts: Counter[str] = Counter()
         for t, members in by_type.items():
             # Background entities may be other instances of the task, as many as the scene has beyond the model.
             extra = max(0, obs.population.get(t, 0) - self._model_counts.get(t, 0))
-            background = sum(1 for e in members if e not in foreground)
+            background = sum(1 for e in members if e not in foreground) if extra > 0 else 0
             seen_counts[t] = len(members) - min(extra, background)
+        # Interchangeable entities: of one type (an entity alone of its type in view is in a class of its own),
+        # category and labelled neighbours.
         classes: dict[object, int] = {}
-        twin_class = {
-            e: classes.setdefault((t, categories[e], frozenset((p, labels[(e, p)]) for p in neighbours.get(e, ()))),
-                                  len(classes))
-            for e, t in types.items()}
+        twin_class = {}
+        for e, t in types.items():
+            key: object = e if len(by_type[t]) == 1 else (
+                t, categories[e], frozenset((p, labels[(e, p)]) for p in neighbours.get(e, ())))
+            twin_class[e] = classes.setdefault(key, len(classes))
         return _Scene(by_type, labels, neighbours, categories, types, seen_counts, twin_class, perceptible)
 
     def _label_views(self, rtype: str, type_a: str, type_b: str) -> tuple[tuple[frozenset[Label], frozenset[Label]],
@@ -455,24 +532,30 @@ class StaticMatcher:
 
     def match(self, obs: Observation) -> list[StaticResult]:
         """The static match of every state against ``obs`` (matched or not, with a binding or a reason)."""
+        return list(self.matches(obs).results())
+
+    def matches(self, obs: Observation) -> StaticMatches:
+        """The static match of every state against ``obs``: the states with a binding, and why not the others."""
+        if self.cache_size <= 0 and not self._cache:
+            return self._match(obs)
         key = (obs.graph.entities, obs.graph.relations, frozenset(obs.types.items()),
                frozenset(obs.categories.items()), frozenset(obs.population.items()))
         cached = self._cache.get(key)
         if cached is not None:
             self._cache.move_to_end(key)
-            return list(cached)
-        results = self._match(obs)
+            return cached
+        found = self._match(obs)
         if self.cache_size > 0:
-            self._cache[key] = tuple(results)
+            self._cache[key] = found
             while len(self._cache) > self.cache_size:
                 self._cache.popitem(last=False)
-        return results
+        return found
 
     def clear_cache(self) -> None:
         """Forget the results kept for the last observations."""
         self._cache.clear()
 
-    def _match(self, obs: Observation) -> list[StaticResult]:
+    def _match(self, obs: Observation) -> StaticMatches:
         scene = self.scene(obs)
         counts = ObservedCounts(scene.types, scene.categories, scene.labels, scene.neighbours, scene.seen_counts)
         candidates = self._index.candidates(counts)
@@ -490,21 +573,22 @@ class StaticMatcher:
         for o, row in masks.items():
             for u, m in row.items():
                 passes.setdefault(u, []).append((1 << index_of[o], m))
-        results = []
-        explain = self._explainer(scene, counts, entities, masks)
-        for i, cs in enumerate(self._states):
-            if candidates >> i & 1:
-                if screened:
-                    domains = [sum(b for b, m in passes.get(u, ()) if m >> i & 1) for u in cs.entities]
-                else:
-                    domains = [-1] * len(cs.entities)
-                values = BindingSearch(cs.problem, bits, domains).first()
-                if values is not None:
-                    binding = {u: bits.view[v] for u, v in zip(cs.entities, values) if v != UNBOUND}
-                    results.append(StaticResult(cs.id, True, binding, ""))
-                    continue
-            results.append(StaticResult(cs.id, False, _NO_BINDING, explain))
-        return results
+        matched: dict[str, StaticResult] = {}
+        states = self._states
+        while candidates:
+            low = candidates & -candidates
+            candidates ^= low
+            i = low.bit_length() - 1
+            cs = states[i]
+            if screened:
+                domains = [sum(b for b, m in passes.get(u, ()) if m >> i & 1) for u in cs.entities]
+            else:
+                domains = [-1] * len(cs.entities)
+            values = BindingSearch(cs.problem, bits, domains).first()
+            if values is not None:
+                binding = {u: bits.view[v] for u, v in zip(cs.entities, values) if v != UNBOUND}
+                matched[cs.id] = StaticResult(cs.id, True, binding, "")
+        return StaticMatches(self._state_ids, matched, self._explainer(scene, counts, entities, masks))
 
     def _is_perceptible(self, label: Label, type_u: str, type_v: str) -> bool:
         """Whether ``label`` on an ordered pair (u, v) of entities of these types is perceptible (kept per label and
@@ -849,9 +933,9 @@ class DecisionMaker:
             last = self._last
             return self._choose(obs.t, last.static, last.dynamic, self._match_reasons, last.bindings,
                                 self._match_note, keyframe=False)
-        results = self.matcher.match(obs)
-        static = {r.state: r for r in results if r.matched}
-        reasons = Reasons(results)
+        matches = self.matcher.matches(obs)
+        static = matches.matched
+        reasons = Reasons(matches)
         note = ""
         if self._prev_obs is None or self._skip_dynamic or not self._prev_static:
             # Nothing to reason from: the first observation, one after dynamic matching filtered out every
@@ -947,10 +1031,13 @@ class DecisionMaker:
         images = {o for o in binding.values() if o in now_seen}
         after: set[Relation] | None = None
         seen_before: set[Relation] = set()
+        fits: Callable[[str], bool] | None = None
         for pid in self._prev_static:
             if pid not in sources:
                 continue
-            if not self.matcher.consistent(pid, prev_obs, binding):
+            if fits is None:
+                fits = self.matcher.consistency(prev_obs, binding)
+            if not fits(pid):
                 failures.append(pid)
                 continue
             learned = self._change(pid, sid)
