@@ -38,7 +38,8 @@ from functools import cached_property
 from types import MappingProxyType
 
 from executive.esec import ESECModel, Transition
-from executive.matching_index import EntityIndex, IndexedState, ObservedCounts, ObservedEntities, StateIndex, class_counts
+from executive.matching_index import (EntityIndex, IndexedState, LabelClass, ObservedCounts, ObservedEntities, StateIndex,
+                                      class_counts)
 from executive.matching_search import UNBOUND, BindingSearch, PairKeys, SceneBits, StateProblem
 from executive.observability import Observability
 from executive.world import Category, Relation, RelationKind, SemanticGraph, Vocabulary
@@ -324,11 +325,33 @@ class _Scene:
     neighbours: dict[str, set[str]]
     categories: Mapping[str, Category]
     types: Mapping[str, str]
-    seen_counts: Counter[str]
-    twin_class: dict[str, int]
-    """Observed entity -> its class of interchangeable entities: same type, category and labelled neighbours."""
+    """Observed entity -> its type, in id order."""
+    seen_counts: dict[str, int]
     perceptible: dict[tuple[str, str], frozenset[Label]]
     """Ordered pair -> the perceptible labels among its labels (pairs with none are absent)."""
+    classes: list[tuple[tuple[str, str], LabelClass]]
+    """Each label of each ordered pair, as its class (relation, direction, types)."""
+    bit: dict[str, int]
+    """Observed entity -> its bit (entities in id order)."""
+    near: dict[str, int]
+    """Observed entity -> the bits of its neighbours."""
+
+    @cached_property
+    def twin_class(self) -> dict[str, int]:
+        """Observed entity -> its class of interchangeable entities: same type, category and labelled neighbours
+        (an entity alone of its type in view is in a class of its own)."""
+        classes: dict[object, int] = {}
+        out = {}
+        for e, t in self.types.items():
+            key: object = e if len(self.by_type[t]) == 1 else (
+                t, self.categories[e], frozenset((p, self.labels[(e, p)]) for p in self.neighbours.get(e, ())))
+            out[e] = classes.setdefault(key, len(classes))
+        return out
+
+
+_LabelViews = tuple[tuple[frozenset[Label], frozenset[Label]], tuple[frozenset[Label], frozenset[Label]],
+                    tuple[LabelClass, LabelClass]]
+"""Of a relation (rtype, a, b): the labels it puts on (a, b) and (b, a), the perceptible ones, and their classes."""
 
 
 EXPLAIN_BUDGET = 200_000
@@ -386,8 +409,7 @@ class StaticMatcher:
         self._categories = {e.id: e.category for e in vocab.entities.values()}
         self._keys = PairKeys()
         self._perceptible: dict[tuple[str, int, str, str], bool] = {}
-        self._views: dict[tuple[str, str, str], tuple[tuple[frozenset[Label], frozenset[Label]],
-                                                      tuple[frozenset[Label], frozenset[Label]]]] = {}
+        self._views: dict[tuple[str, str, str], _LabelViews] = {}
         self._shared: dict[frozenset[Label], frozenset[Label]] = {}
         compiled = [self._compile(sid) for sid in model.states]
         self._states = [cs for cs, _labels, _required in compiled]
@@ -473,24 +495,33 @@ class StaticMatcher:
         labels: dict[tuple[str, str], frozenset[Label]] = {}
         perceptible: dict[tuple[str, str], frozenset[Label]] = {}
         neighbours: dict[str, set[str]] = {}
+        classes: list[tuple[tuple[str, str], LabelClass]] = []
+        bit = {e: 1 << i for i, e in enumerate(types)}
+        near = dict.fromkeys(types, 0)
         for rtype, a, b in obs.graph.relations:
             ta, tb = types.get(a), types.get(b)
             if ta is None or tb is None:
                 continue
-            (la, lb), (pa, pb) = self._label_views(rtype, ta, tb)
+            (la, lb), (pa, pb), (ca, cb) = self._label_views(rtype, ta, tb)
             ab, ba = (a, b), (b, a)
             known = labels.get(ab)
             if known is None:
                 labels[ab] = la
                 neighbours.setdefault(a, set()).add(b)
+                near[a] |= bit[b]
+                classes.append((ab, ca))
             elif not la <= known:
                 labels[ab] = known | la
+                classes.append((ab, ca))
             known = labels.get(ba)
             if known is None:
                 labels[ba] = lb
                 neighbours.setdefault(b, set()).add(a)
+                near[b] |= bit[a]
+                classes.append((ba, cb))
             elif not lb <= known:
                 labels[ba] = known | lb
+                classes.append((ba, cb))
             if pa:
                 known = perceptible.get(ab)
                 perceptible[ab] = pa if known is None else known | pa
@@ -498,26 +529,17 @@ class StaticMatcher:
                 known = perceptible.get(ba)
                 perceptible[ba] = pb if known is None else known | pb
         foreground = _foreground(types, neighbours, categories)
-        seen_counts: Counter[str] = Counter()
+        seen_counts: dict[str, int] = {}
         for t, members in by_type.items():
             # Background entities may be other instances of the task, as many as the scene has beyond the model.
             extra = max(0, obs.population.get(t, 0) - self._model_counts.get(t, 0))
             background = sum(1 for e in members if e not in foreground) if extra > 0 else 0
             seen_counts[t] = len(members) - min(extra, background)
-        # Interchangeable entities: of one type (an entity alone of its type in view is in a class of its own),
-        # category and labelled neighbours.
-        classes: dict[object, int] = {}
-        twin_class = {}
-        for e, t in types.items():
-            key: object = e if len(by_type[t]) == 1 else (
-                t, categories[e], frozenset((p, labels[(e, p)]) for p in neighbours.get(e, ())))
-            twin_class[e] = classes.setdefault(key, len(classes))
-        return _Scene(by_type, labels, neighbours, categories, types, seen_counts, twin_class, perceptible)
+        return _Scene(by_type, labels, neighbours, categories, types, seen_counts, perceptible, classes, bit, near)
 
-    def _label_views(self, rtype: str, type_a: str, type_b: str) -> tuple[tuple[frozenset[Label], frozenset[Label]],
-                                                                            tuple[frozenset[Label], frozenset[Label]]]:
+    def _label_views(self, rtype: str, type_a: str, type_b: str) -> _LabelViews:
         """For a relation (rtype, a, b) between entities of these types: the labels it puts on (a, b) and on (b, a),
-        and the perceptible ones among them (kept per relation type and entity types)."""
+        the perceptible ones among them, and their classes (kept per relation type and entity types)."""
         key = (rtype, type_a, type_b)
         views = self._views.get(key)
         if views is None:
@@ -527,7 +549,8 @@ class StaticMatcher:
                 la = lb = (rtype, 2)
             pa, pb = self._is_perceptible(la, type_a, type_b), self._is_perceptible(lb, type_b, type_a)
             views = self._views[key] = ((frozenset((la,)), frozenset((lb,))),
-                                        (frozenset((la,)) if pa else _EMPTY, frozenset((lb,)) if pb else _EMPTY))
+                                        (frozenset((la,)) if pa else _EMPTY, frozenset((lb,)) if pb else _EMPTY),
+                                        ((rtype, la[1], type_a, type_b), (rtype, lb[1], type_b, type_a)))
         return views
 
     def match(self, obs: Observation) -> list[StaticResult]:
@@ -557,7 +580,8 @@ class StaticMatcher:
 
     def _match(self, obs: Observation) -> StaticMatches:
         scene = self.scene(obs)
-        counts = ObservedCounts(scene.types, scene.categories, scene.labels, scene.neighbours, scene.seen_counts)
+        counts = ObservedCounts(scene.types, scene.categories, scene.labels, scene.neighbours, scene.seen_counts,
+                                scene.classes)
         candidates = self._index.candidates(counts)
         perceptible = scene.perceptible
         entities = ObservedEntities(scene.types, scene.categories, perceptible, scene.neighbours, scene.seen_counts)
@@ -580,10 +604,7 @@ class StaticMatcher:
             candidates ^= low
             i = low.bit_length() - 1
             cs = states[i]
-            if screened:
-                domains = [sum(b for b, m in passes.get(u, ()) if m >> i & 1) for u in cs.entities]
-            else:
-                domains = [-1] * len(cs.entities)
+            domains = [sum(b for b, m in passes.get(u, ()) if m >> i & 1) for u in cs.entities] if screened else None
             values = BindingSearch(cs.problem, bits, domains).first()
             if values is not None:
                 binding = {u: bits.view[v] for u, v in zip(cs.entities, values) if v != UNBOUND}
@@ -602,21 +623,11 @@ class StaticMatcher:
         return known
 
     def _bits(self, scene: _Scene, perceptible: Mapping[tuple[str, str], frozenset[Label]]) -> SceneBits:
-        view = tuple(sorted(scene.types))
-        index_of = {o: i for i, o in enumerate(view)}
-        type_bits: dict[str, int] = {}
-        for i, o in enumerate(view):
-            type_bits[scene.types[o]] = type_bits.get(scene.types[o], 0) | 1 << i
-        neighbours = []
-        for o in view:
-            near = 0
-            for p in scene.neighbours.get(o, ()):
-                near |= 1 << index_of[p]
-            neighbours.append(near)
-        categories, twin_class = scene.categories, scene.twin_class
-        return SceneBits(view, type_bits, tuple(categories[o] is not Category.STATIC for o in view),
-                         tuple(neighbours), scene.labels, perceptible, tuple(twin_class[o] for o in view),
-                         scene.seen_counts, self._keys)
+        type_bits = {t: sum(scene.bit[o] for o in members) for t, members in scene.by_type.items()}
+        categories = tuple(scene.categories[o] for o in scene.types)
+        return SceneBits(tuple(scene.types), tuple(scene.types.values()), categories, type_bits,
+                         tuple(c is not Category.STATIC for c in categories), tuple(scene.near.values()),
+                         scene.labels, perceptible, scene.seen_counts, self._keys)
 
     def _explainer(self, scene: _Scene, counts: ObservedCounts, entities: ObservedEntities,
                    masks: Mapping[str, Mapping[str, int]]) -> Callable[[str], str]:

@@ -78,6 +78,8 @@ class ObservedCounts:
     labels: Labels
     neighbours: Mapping[str, Iterable[str]]
     seen_counts: Mapping[str, int]
+    classes: Sequence[tuple[tuple[str, str], LabelClass]]
+    """Each label of each ordered pair in ``labels``, as its class."""
 
 
 def _masks_at_least(values: Sequence[int]) -> list[int]:
@@ -120,24 +122,23 @@ class StateIndex:
 
     def candidates(self, obs: ObservedCounts) -> int:
         """Bit mask of the states that satisfy I1 and I2 on ``obs`` (the others match no binding)."""
-        types = obs.types
-        labelled = [(a, b, (rtype, d, types[a], types[b])) for (a, b), labs in obs.labels.items() for rtype, d in labs]
         in_view: dict[str, int] = {}
-        for t in types.values():
+        for t in obs.types.values():
             in_view[t] = in_view.get(t, 0) + 1
         # I2's bounds do not depend on the state: the states requiring at most what is observed of each class.
-        observed_all = Counter(c for _a, _b, c in labelled)
+        observed_all = Counter(c for _pair, c in obs.classes)
         bounds = [(c[2], c[3], at_most[m]) for c, at_most in self._at_most.items()
                   if (m := observed_all.get(c, 0)) < len(at_most)]
         # F depends on a state's counts only through the types it binds whole: groups alike share it, and what I1
         # allows of it.
         by_whole: dict[frozenset[str], tuple[dict[str, int], int]] = {}
+        all_seen = [(t, n) for t, n in in_view.items() if obs.seen_counts.get(t, 0) == n]  # all must be the model's
         survivors = 0
         for counts, mask in self._groups:
-            whole = frozenset(t for t, n in in_view.items() if obs.seen_counts.get(t, 0) == n <= counts.get(t, 0))
+            whole = frozenset(t for t, n in all_seen if n <= counts.get(t, 0))
             known = by_whole.get(whole)
             if known is None:
-                known = by_whole[whole] = self._explained(obs, whole, labelled)
+                known = by_whole[whole] = self._explained(obs, whole)
             forced_types, allowed = known
             if any(n > counts.get(t, 0) for t, n in forced_types.items()):
                 continue
@@ -151,8 +152,7 @@ class StateIndex:
             survivors |= mask
         return survivors
 
-    def _explained(self, obs: ObservedCounts, whole: Iterable[str],
-                   labelled: Iterable[tuple[str, str, LabelClass]]) -> tuple[dict[str, int], int]:
+    def _explained(self, obs: ObservedCounts, whole: Iterable[str]) -> tuple[dict[str, int], int]:
         """For F of the ``whole`` types: how many of each type it has, and the states with at least as many pairs of
         each class as F has (I1)."""
         forced = self._forced_from(obs, whole)
@@ -160,7 +160,7 @@ class StateIndex:
         for o in forced:
             forced_types[obs.types[o]] = forced_types.get(obs.types[o], 0) + 1
         allowed = self._all
-        for c, n in Counter(c for a, b, c in labelled if a in forced and b in forced).items():
+        for c, n in Counter(c for (a, b), c in obs.classes if a in forced and b in forced).items():
             at_least = self._at_least.get(c)
             allowed &= at_least[n] if at_least is not None and n < len(at_least) else 0
             if not allowed:

@@ -36,6 +36,8 @@ from array import array
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+from executive.world import Category
+
 Label = tuple[str, int]
 LabelSet = frozenset[Label]
 PairKey = tuple[LabelSet, LabelSet]
@@ -85,6 +87,8 @@ class StateProblem:
     """Per type index, how many positions have it."""
     types_counted: tuple[tuple[str, int], ...]
     """(type name, how many positions have it), per type index."""
+    shared_types: tuple[int, ...]
+    """The type indexes of several positions (only there can positions outnumber their values)."""
 
     @classmethod
     def build(cls, order: Sequence[str], types: Mapping[str, str], pairs: Mapping[tuple[str, str], int],
@@ -103,7 +107,7 @@ class StateProblem:
         for u in order:
             counts[index[types[u]]] += 1
         return cls(tuple(order), tuple(index[types[u]] for u in order), names, kids, twins, tuple(counts),
-                   tuple(zip(names, counts)))
+                   tuple(zip(names, counts)), tuple(t for t, n in enumerate(counts) if n > 1))
 
 
 @dataclass
@@ -112,6 +116,8 @@ class SceneBits:
     bit i), what each sees of the others, and how many of each type must be the model's (rule 1)."""
 
     view: tuple[str, ...]
+    types: tuple[str, ...]
+    categories: tuple[Category, ...]
     type_bits: dict[str, int]
     nonstatic: tuple[bool, ...]
     neighbours: tuple[int, ...]
@@ -120,14 +126,35 @@ class SceneBits:
     """Ordered observed pair -> the labels seen on it (related pairs only)."""
     perceptible: Mapping[tuple[str, str], LabelSet]
     """Ordered observed pair -> the perceptible ones (pairs with none are absent)."""
-    twins: tuple[int, ...]
-    """Per entity, its class of interchangeable observed entities (same type, category, labelled neighbours)."""
     seen_counts: Mapping[str, int]
     keys: PairKeys
     _rows: list[list[int] | None] = field(default_factory=list)
+    _for_types: dict[tuple[tuple[str, int], ...], tuple[list[int], int, list[int], int]] = field(default_factory=dict)
+    _twins: list[int | None] = field(default_factory=list)
+    _twin_ids: dict[object, int] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self._rows = [None] * len(self.view)
+        self._twins = [None] * len(self.view)
+
+    def twin(self, i: int) -> int:
+        """Entity i's class of interchangeable observed entities: same type, category and labelled neighbours (an
+        entity alone of its type in view is in a class of its own). Computed when first asked."""
+        twin = self._twins[i]
+        if twin is None:
+            o, t = self.view[i], self.types[i]
+            key: object = i
+            if self.type_bits[t] & (self.type_bits[t] - 1):  # others of its type in view
+                near, view, labels = self.neighbours[i], self.view, self.labels
+                related = []
+                while near:
+                    low = near & -near
+                    near ^= low
+                    p = view[low.bit_length() - 1]
+                    related.append((p, labels[(o, p)]))
+                key = (t, self.categories[i], frozenset(related))
+            twin = self._twins[i] = self._twin_ids.setdefault(key, len(self._twin_ids))
+        return twin
 
     def compat(self, i: int) -> list[int]:
         """Per pair key: the entities j that may be bound to v when entity i is bound to u and (u, v) has that key
@@ -152,6 +179,22 @@ class SceneBits:
                         row[kid] |= low
             self._rows[i] = row
         return row
+
+    def for_types(self, types_counted: tuple[tuple[str, int], ...]) -> tuple[list[int], int, list[int], int]:
+        """What a search needs of the scene for a state of these types and counts, kept per types and counts (states
+        alike share it; not to be changed): per type, its entities; the entities of other types; per type, how many
+        positions may stay unbound (rule 1); the entities that rule 1 binds."""
+        known = self._for_types.get(types_counted)
+        if known is None:
+            names = {t for t, _n in types_counted}
+            others = 0
+            for t, bits in self.type_bits.items():
+                if t not in names:
+                    others |= bits
+            known = self._for_types[types_counted] = (
+                [self.type_bits.get(t, 0) for t, _n in types_counted], others,
+                [max(0, n - self.seen_counts.get(t, 0)) for t, n in types_counted], self.forced(types_counted))
+        return known
 
     def forced(self, types_counted: Sequence[tuple[str, int]]) -> int:
         """The observed entities every binding binds, by rule 1 alone: all of a type T when the entities of T in
@@ -185,22 +228,19 @@ class _Node:
 class BindingSearch:
     """The exact search for one state and one scene (see the module's docstring)."""
 
-    def __init__(self, problem: StateProblem, scene: SceneBits, domains: Sequence[int]) -> None:
+    def __init__(self, problem: StateProblem, scene: SceneBits, domains: Sequence[int] | None = None) -> None:
+        """``domains``: per position, the observed entities it may take (None: any of its type)."""
         self.problem = problem
         self.scene = scene
         self._k = len(problem.entities)
-        names = problem.type_names
-        self._type_bits = [scene.type_bits.get(t, 0) for t in names]
-        self._others = 0  # observed entities of types the state does not have
-        for t, bits in scene.type_bits.items():
-            if t not in names:
-                self._others |= bits
-        slack = [max(0, n - scene.seen_counts.get(t, 0)) for t, n in zip(names, problem.count_by_type)]
-        type_bits = self._type_bits
-        start = [d & type_bits[t] for d, t in zip(domains, problem.types)]
+        type_bits, self._others, slack, forced = scene.for_types(problem.types_counted)
+        self._type_bits = type_bits
+        if domains is None:
+            start = [type_bits[t] for t in problem.types]
+        else:
+            start = [d & type_bits[t] for d, t in zip(domains, problem.types)]
         self._start = start
-        self.root = self._propagate(start[:], [UNASSIGNED] * self._k, range(self._k), slack, 0,
-                                    scene.forced(problem.types_counted))
+        self.root = self._propagate(start[:], [UNASSIGNED] * self._k, range(self._k), slack, 0, forced)
 
     def first(self) -> list[int] | None:
         """The first binding in the rule's order (per position: an observed entity's bit, or UNBOUND), or None."""
@@ -316,7 +356,7 @@ class BindingSearch:
                 return None
         seen_twins: set[int] = set()
         for value in self._values(domains[best]):
-            twin = scene.twins[value]
+            twin = scene.twin(value)
             if twin in seen_twins:
                 continue
             seen_twins.add(twin)
@@ -413,9 +453,11 @@ class BindingSearch:
             live.append(q)
             union[t] |= d
             count[t] += 1
-        for t, n in enumerate(count):
-            # Pigeonhole: at most popcount(union) of these positions can be bound; the others are unbound.
-            if n and n - union[t].bit_count() > left[t]:
+        for t in self.problem.shared_types:
+            # Pigeonhole: at most popcount(union) of these positions can be bound; the others are unbound. (One
+            # live position has a value: it cannot fail.)
+            n = count[t]
+            if n > 1 and n - union[t].bit_count() > left[t]:
                 return None
         pending = must & ~image
         if pending:
