@@ -126,9 +126,14 @@ class StateIndex:
         for t in obs.types.values():
             in_view[t] = in_view.get(t, 0) + 1
         # I2's bounds do not depend on the state: the states requiring at most what is observed of each class.
+        # Per pair of types, for the states where I2 applies to both.
         observed_all = Counter(c for _pair, c in obs.classes)
-        bounds = [(c[2], c[3], at_most[m]) for c, at_most in self._at_most.items()
-                  if (m := observed_all.get(c, 0)) < len(at_most)]
+        bounds: dict[tuple[str, str], int] = {}
+        for c, at_most in self._at_most.items():
+            m = observed_all.get(c, 0)
+            if m < len(at_most):
+                both = (c[2], c[3])
+                bounds[both] = bounds.get(both, self._all) & at_most[m]
         # F depends on a state's counts only through the types it binds whole: groups alike share it, and what I1
         # allows of it.
         by_whole: dict[frozenset[str], tuple[dict[str, int], int]] = {}
@@ -146,7 +151,7 @@ class StateIndex:
             if not mask:
                 continue
             must = {t for t, n in counts.items() if n <= obs.seen_counts.get(t, 0)}
-            for type_a, type_b, at_most in bounds:
+            for (type_a, type_b), at_most in bounds.items():
                 if type_a in must and type_b in must:
                     mask &= at_most
             survivors |= mask
