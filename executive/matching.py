@@ -1058,11 +1058,13 @@ class DecisionMaker:
             if after is None:  # the same for every pid: the observations on the bound entities in view now
                 after = {r for r in obs.graph.relations if r[1] in images and r[2] in images}
                 seen_before = {r for r in prev_obs.graph.relations if r[1] in images and r[2] in images}
-            predicted = {(r, binding[a], binding[b]) for r, a, b in self._perceptible_relations(pid)
-                         if a in binding and b in binding
-                         and (binding[a] not in before_seen or binding[b] not in before_seen)
-                         and binding[a] in images and binding[b] in images}
-            if (seen_before | predicted) ^ after == {(r, binding[a], binding[b]) for r, a, b in learned}:
+            before = seen_before
+            if not images <= before_seen:  # what has just come into view is as the previous state says it was
+                before = seen_before | {(r, binding[a], binding[b]) for r, a, b in self._perceptible_relations(pid)
+                                        if a in binding and b in binding
+                                        and (binding[a] not in before_seen or binding[b] not in before_seen)
+                                        and binding[a] in images and binding[b] in images}
+            if before ^ after == {(r, binding[a], binding[b]) for r, a, b in learned}:
                 return None
             failures.append(pid)
         if failures:

@@ -377,29 +377,23 @@ class BindingSearch:
         domains of the others narrowed by every new value, and each forced value checked against the others."""
         scene, kids, k = self.scene, self.problem.kids, self._k
         values = node.values[:]
+        domains = node.domains[:]
         image, must = node.image, node.must
-        rows = []
-        for q in forced:
-            domains_q = node.domains[q]
-            value = domains_q.bit_length() - 1
-            values[q] = value
-            image |= domains_q
+        free = node.free
+        for p in forced:
+            value = node.domains[p].bit_length() - 1
+            values[p] = value
+            image |= 1 << value
             if scene.nonstatic[value]:
                 must |= scene.neighbours[value]
-            rows.append((q, q * k, scene.compat(value)))
-        domains = node.domains[:]
-        rest = []
-        for q in node.free:
-            d = domains[q]
-            for p, base, row in rows:
-                if p != q:
-                    d &= row[kids[base + q]]
-            if values[q] != UNASSIGNED:
-                if not d:  # its value conflicts with another forced one's (two can never share one value)
-                    return None
-            else:
-                domains[q] = d
-                rest.append(q)
+            row, of_p = scene.compat(value), kids[p * k:(p + 1) * k]
+            for q in free:
+                if q != p:
+                    domains[q] &= row[of_p[q]]
+        for p in forced:
+            if not domains[p]:  # its value conflicts with another forced one's (two can never share one value)
+                return None
+        rest = [q for q in free if values[q] == UNASSIGNED]
         return self._propagate(domains, values, rest, node.left, image, must)
 
     def _assign(self, node: _Node, p: int, value: int) -> _Node | None:
@@ -429,7 +423,7 @@ class BindingSearch:
         types = self.problem.types
         if row is not None:
             domains = domains[:]
-            kids = self.problem.kids
+            of_skip = self.problem.kids[base:base + self._k]
         live = []
         copied = False
         union = [0] * len(left)
@@ -438,7 +432,7 @@ class BindingSearch:
             if q == skip:
                 continue
             if row is not None:
-                d = domains[q] = domains[q] & row[kids[base + q]]
+                d = domains[q] = domains[q] & row[of_skip[q]]
             else:
                 d = domains[q]
             t = types[q]

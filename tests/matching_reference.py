@@ -240,3 +240,69 @@ def _plain_binding(scene: _PlainScene, obs: Observation, state: _PlainState, cho
         return False
 
     return {u: o for o, u in image.items()} if search(0) else None
+
+
+def plain_dynamic_reason(model: ESECModel, observability: Observability, prev_obs: Observation,
+                         prev_static: Mapping[str, object], state_id: str, binding: Mapping[str, str],
+                         obs: Observation) -> str | None:
+    """Dynamic matching written plainly: why state ``state_id``, statically matched on ``obs`` under ``binding``,
+    follows none of the previous observation's static matches ``prev_static`` (None: it follows one). Every previous
+    match is tried in turn (the matcher only looks at those that lead to the state); Algorithm 2 on the previous
+    observation is checked on pair labels; the learned change is the states' difference, its perceptible relations
+    compared with the observed change under the binding."""
+    kinds = model.vocabulary.relation_kinds
+    types = {e.id: e.type for e in model.vocabulary.entities.values()}
+    edges = {(t.source, t.target) for t in model.transitions}
+    before_seen, now_seen = prev_obs.graph.entities, obs.graph.entities
+    images = {o for o in binding.values() if o in now_seen}
+    failures, unseen = [], []
+    for pid in prev_static:
+        if pid != state_id and (pid, state_id) not in edges:
+            continue
+        if not _fits(model, observability, pid, prev_obs, binding, kinds, types):
+            failures.append(pid)
+            continue
+        learned = [r for r in model.difference(pid, state_id) if observability.perceptible(r[0], types[r[1]], types[r[2]])]
+        if any(binding.get(r[1]) not in images or binding.get(r[2]) not in images for r in learned):
+            unseen.append(pid)
+            continue
+        predicted = {(r[0], binding[r[1]], binding[r[2]]) for r in model.states[pid].graph.relations
+                     if r[1] in binding and r[2] in binding
+                     and (binding[r[1]] not in before_seen or binding[r[2]] not in before_seen)
+                     and observability.perceptible(r[0], types[r[1]], types[r[2]])}
+        before = {r for r in prev_obs.graph.relations | predicted if r[1] in images and r[2] in images}
+        after = {r for r in obs.graph.relations if r[1] in images and r[2] in images}
+        if before ^ after == {(r[0], binding[r[1]], binding[r[2]]) for r in learned}:
+            return None
+        failures.append(pid)
+    if failures:
+        return f"observed change differs from the change from {', '.join(failures)} (under the current binding)"
+    if unseen:
+        return f"the change from {', '.join(unseen)} is not in view (an entity of it unseen): not observed"
+    return f"no transition from a previous candidate ({', '.join(prev_static)})"
+
+
+def _fits(model: ESECModel, observability: Observability, state_id: str, obs: Observation,
+          binding: Mapping[str, str], kinds: Mapping[str, RelationKind], types: Mapping[str, str]) -> bool:
+    """Algorithm 2 between ``obs`` and the state under ``binding``, on the bound entities of the state that ``obs``
+    sees: no observed label the state lacks on a pair, no perceptible label of the state unobserved."""
+    vocab = model.vocabulary
+    agents = {e.id for e in vocab.entities.values() if e.category is Category.AGENT}
+    graph = model.states[state_id].graph
+    entities = graph.entities | agents
+    seen = {u: o for u, o in binding.items() if o in obs.graph.entities and u in entities}
+    inverse = {o: u for u, o in seen.items()}
+    observed = pair_labels([r for r in obs.graph.relations if r[1] in inverse and r[2] in inverse], kinds)
+    labels = pair_labels(graph.relations, kinds)
+    for (a, b), labs in observed.items():
+        if not labs <= labels.get((inverse[a], inverse[b]), set()):
+            return False
+    for (u, v), labs in labels.items():
+        if u not in seen or v not in seen:
+            continue
+        for r, d in labs:
+            holder, other = (u, v) if d in (0, 2) else (v, u)
+            if observability.perceptible(r, types[holder], types[other]) and (r, d) not in observed.get(
+                    (seen[u], seen[v]), set()):
+                return False
+    return True

@@ -66,12 +66,21 @@ def random_case(seed: int) -> tuple[ESECModel, Vocabulary, list[Observation], Ob
     return model, scene, observations, perception
 
 
+def with_population(obs: Observation, population: str) -> Observation:
+    """``obs`` with the scene's counts as built ("scene"), absent ("none": as many as the model has), or two fewer of
+    each type ("fewer")."""
+    counts = {"scene": obs.population, "none": {},
+              "fewer": {t: max(0, n - 2) for t, n in obs.population.items()}}[population]
+    return Observation(obs.t, obs.graph, obs.types, obs.categories, dict(counts))
+
+
+@pytest.mark.parametrize("population", ["scene", "none", "fewer"])
 @pytest.mark.parametrize("entity_index_from", [0, ENTITY_INDEX_FROM], ids=["entity index", "default"])
 @pytest.mark.parametrize("seed", range(200))
-def test_the_matcher_decides_as_the_exhaustive_search(seed: int, entity_index_from: int) -> None:
+def test_the_matcher_decides_as_the_exhaustive_search(seed: int, entity_index_from: int, population: str) -> None:
     model, _, observations, perception = random_case(seed)
     matcher = StaticMatcher(model, perception, entity_index_from=entity_index_from)
-    for obs in observations:
+    for obs in (with_population(o, population) for o in observations):
         results = matcher.match(obs)
         assert {r.state: (dict(r.binding) if r.matched else None) for r in results} == reference_match(
             model, perception, obs)
@@ -108,3 +117,19 @@ def test_a_repeated_observation_is_answered_as_the_first_time(seed: int) -> None
     for obs in observations + observations:
         assert [(r.state, r.matched, dict(r.binding), r.reason) for r in cached.match(obs)] == [
             (r.state, r.matched, dict(r.binding), r.reason) for r in fresh.match(obs)]
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_the_static_matches_are_every_states_result(seed: int) -> None:
+    """``matches`` (what a decision reads: the matched states, the others' reasons when read) and ``match`` (every
+    state's result) say the same, the reason written once."""
+    model, _, observations, perception = random_case(seed)
+    matcher = StaticMatcher(model, perception)
+    for obs in observations:
+        found = matcher.matches(obs)
+        results = matcher.match(obs)
+        assert [r.state for r in results] == list(model.states)
+        assert {r.state: dict(r.binding) for r in results if r.matched} == {
+            s: dict(r.binding) for s, r in found.matched.items()}
+        assert [r.state for r in results if not r.matched] == found.rejected()
+        assert all(r.reason == found.reason(r.state) and r.reason for r in results if not r.matched)
