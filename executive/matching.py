@@ -38,8 +38,8 @@ from functools import cached_property
 from types import MappingProxyType
 
 from executive.esec import ESECModel, Transition
-from executive.matching_index import (EntityIndex, IndexedState, LabelClass, ObservedCounts, ObservedEntities, StateIndex,
-                                      class_counts)
+from executive.matching_index import (EntityIndex, IndexedState, LabelClass, ObservedCounts, ObservedEntities,
+                                      StateIndex, class_counts)
 from executive.matching_search import UNBOUND, BindingSearch, PairKeys, SceneBits, StateProblem
 from executive.observability import Observability
 from executive.world import Category, Relation, RelationKind, SemanticGraph, Vocabulary

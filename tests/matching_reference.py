@@ -262,7 +262,8 @@ def plain_dynamic_reason(model: ESECModel, observability: Observability, prev_ob
         if not _fits(model, observability, pid, prev_obs, binding, kinds, types):
             failures.append(pid)
             continue
-        learned = [r for r in model.difference(pid, state_id) if observability.perceptible(r[0], types[r[1]], types[r[2]])]
+        learned = [r for r in model.difference(pid, state_id)
+                   if observability.perceptible(r[0], types[r[1]], types[r[2]])]
         if any(binding.get(r[1]) not in images or binding.get(r[2]) not in images for r in learned):
             unseen.append(pid)
             continue
