@@ -58,6 +58,7 @@ class PairKeys:
         """Required labels -> the keys with them: (id, every label)."""
         self.unconstrained: list[int] = [0]
         """The keys without required labels (any unrelated observed pair fits them)."""
+        self._fitting: dict[tuple[LabelSet, LabelSet], tuple[int, ...]] = {}
 
     def id(self, key: PairKey) -> int:
         kid = self._ids.get(key)
@@ -67,7 +68,18 @@ class PairKeys:
             self.by_required.setdefault(key[0], []).append((kid, key[1]))
             if not key[0]:
                 self.unconstrained.append(kid)
+            self._fitting.clear()
         return kid
+
+    def fitting(self, labels: LabelSet, perceptible: LabelSet) -> tuple[int, ...]:
+        """The keys an observed pair with these labels, ``perceptible`` of them perceptible, fits: its perceptible
+        labels are exactly the key's required ones, and the others among the key's labels (kept per labels seen)."""
+        fits = self._fitting.get((labels, perceptible))
+        if fits is None:
+            other = labels - perceptible
+            fits = self._fitting[(labels, perceptible)] = tuple(
+                kid for kid, allowed in self.by_required.get(perceptible, ()) if other <= allowed)
+        return fits
 
 
 @dataclass(frozen=True)
@@ -172,11 +184,8 @@ class SceneBits:
                 low = near & -near
                 near ^= low
                 pair = (o, view[low.bit_length() - 1])
-                perceptible = self.perceptible.get(pair, _NO_LABELS)
-                other = self.labels[pair] - perceptible if perceptible else self.labels[pair]
-                for kid, labels in keys.by_required.get(perceptible, ()):
-                    if other <= labels:
-                        row[kid] |= low
+                for kid in keys.fitting(self.labels[pair], self.perceptible.get(pair, _NO_LABELS)):
+                    row[kid] |= low
             self._rows[i] = row
         return row
 
