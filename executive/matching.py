@@ -450,28 +450,41 @@ class StaticMatcher:
         """Algorithm 2 between ``obs`` and state ``state_id`` under a given binding (learned -> observed), on the
         bound entities that ``obs`` sees: no observed relation the state lacks, no perceptible state relation
         unobserved."""
-        return self.consistency(obs, binding)(state_id)
+        return self.consistency(obs, binding)(state_id, None)
 
-    def consistency(self, obs: Observation, binding: Mapping[str, str]) -> Callable[[str], bool]:
+    def consistency(self, obs: Observation, binding: Mapping[str, str]
+                    ) -> Callable[[str, Mapping[str, str] | None], bool]:
         """:meth:`consistent` for any state under one binding: what the states share (the observed relations among
-        the bound entities in view, named as the learned ones) is computed once."""
+        the bound entities in view, named as the learned ones) is computed once, when first needed. The function
+        returned takes the state and, optionally, a binding known to satisfy the rule for that state on ``obs``
+        (its static match): where the two agree on every entity checked, ``obs`` fits the state, as under that
+        one."""
         in_view = obs.graph.entities
         inverse = {o: u for u, o in binding.items() if o in in_view}
-        kinds, kinematic = self._kinds, RelationKind.KINEMATIC
-        named = set()  # spatial relations with their entities in sorted order, as in _CompiledState.relations
-        for rtype, a, b in obs.graph.relations:
-            u, v = inverse.get(a), inverse.get(b)
-            if u is not None and v is not None:
-                named.add((rtype, u, v) if kinds.get(rtype) is kinematic or u <= v else (rtype, v, u))
+        shared: list[set[Relation]] = []
+
+        def named() -> set[Relation]:
+            if not shared:
+                kinds, kinematic = self._kinds, RelationKind.KINEMATIC
+                out = set()  # spatial relations with their entities in sorted order, as in _CompiledState.relations
+                for rtype, a, b in obs.graph.relations:
+                    u, v = inverse.get(a), inverse.get(b)
+                    if u is not None and v is not None:
+                        out.add((rtype, u, v) if kinds.get(rtype) is kinematic or u <= v else (rtype, v, u))
+                shared.append(out)
+            return shared[0]
+
         everyone = set(inverse.values())
 
-        def consistent(state_id: str) -> bool:
+        def consistent(state_id: str, known: Mapping[str, str] | None = None) -> bool:
             cs = self._by_id[state_id]
+            if known is not None and all(known.get(u) == o for o, u in inverse.items() if u in cs.types):
+                return True
             if everyone <= cs.types.keys():
-                bound, seen = everyone, named
+                bound, seen = everyone, named()
             else:  # only the state's own entities count
                 bound = {u for u in everyone if u in cs.types}
-                seen = {r for r in named if r[1] in bound and r[2] in bound}
+                seen = {r for r in named() if r[1] in bound and r[2] in bound}
             if not seen <= cs.relations:
                 return False
             if cs.types.keys() <= bound:  # every entity of the state bound and in view
@@ -895,6 +908,8 @@ class DecisionMaker:
     _last_behaviour: str | None = field(default=None, init=False)
     _back: tuple[tuple[frozenset[str], frozenset[Relation]], tuple[str, ...]] | None = field(default=None, init=False)
     """The key frame before the previous one: its observation's key and its candidates (a rollback returns there)."""
+    _changed: frozenset[Relation] = field(default=frozenset(), init=False)
+    """While deciding on a key frame: the relations that differ from the previous key frame's."""
 
     def __post_init__(self) -> None:
         self.matcher = StaticMatcher(self.model, self.observability)
@@ -960,6 +975,7 @@ class DecisionMaker:
             back = self._back
             # The last change undone: back where the robot was (a rollback, as in learning).
             undone = back[1] if back is not None and back[0] == obs.key() else ()
+            self._changed = self._prev_obs.graph.relations ^ obs.graph.relations
             for sid, res in static.items():
                 why = None if sid in undone else self._dynamic_reason(sid, res, obs)
                 if why is None:
@@ -1040,31 +1056,36 @@ class DecisionMaker:
         failures, unseen = [], []
         before_seen, now_seen = prev_obs.graph.entities, obs.graph.entities
         images = {o for o in binding.values() if o in now_seen}
-        after: set[Relation] | None = None
-        seen_before: set[Relation] = set()
-        fits: Callable[[str], bool] | None = None
+        changed: set[Relation] | None = None
+        fits: Callable[[str, Mapping[str, str] | None], bool] | None = None
         for pid in self._prev_static:
             if pid not in sources:
                 continue
             if fits is None:
                 fits = self.matcher.consistency(prev_obs, binding)
-            if not fits(pid):
+            if not fits(pid, self._prev_static[pid].binding):
                 failures.append(pid)
                 continue
             learned = self._change(pid, sid)
             if any(binding.get(a) not in images or binding.get(b) not in images for _r, a, b in learned):
                 unseen.append(pid)
                 continue
-            if after is None:  # the same for every pid: the observations on the bound entities in view now
-                after = {r for r in obs.graph.relations if r[1] in images and r[2] in images}
+            # The observed change on the bound entities in view now (the same for every pid): the previous
+            # observation's relations among them, and what has just come into view as the previous state says it
+            # was, against the observation's. As sets: (seen before | predicted) ^ now is
+            # (seen before ^ now) ^ (predicted - seen before), and the first is the change of the whole observation
+            # among those entities.
+            if changed is None:
+                changed = {r for r in self._changed if r[1] in images and r[2] in images}
+            observed = changed
+            if not images <= before_seen:
                 seen_before = {r for r in prev_obs.graph.relations if r[1] in images and r[2] in images}
-            before = seen_before
-            if not images <= before_seen:  # what has just come into view is as the previous state says it was
-                before = seen_before | {(r, binding[a], binding[b]) for r, a, b in self._perceptible_relations(pid)
-                                        if a in binding and b in binding
-                                        and (binding[a] not in before_seen or binding[b] not in before_seen)
-                                        and binding[a] in images and binding[b] in images}
-            if before ^ after == {(r, binding[a], binding[b]) for r, a, b in learned}:
+                predicted = {(r, binding[a], binding[b]) for r, a, b in self._perceptible_relations(pid)
+                             if a in binding and b in binding
+                             and (binding[a] not in before_seen or binding[b] not in before_seen)
+                             and binding[a] in images and binding[b] in images}
+                observed = changed ^ (predicted - seen_before)
+            if observed == {(r, binding[a], binding[b]) for r, a, b in learned}:
                 return None
             failures.append(pid)
         if failures:
