@@ -195,26 +195,20 @@ class SceneBits:
         positions may stay unbound (rule 1); the entities that rule 1 binds."""
         known = self._for_types.get(types_counted)
         if known is None:
+            type_bits, slack, forced, others = [], [], 0, 0
+            for t, count in types_counted:
+                bits = self.type_bits.get(t, 0)
+                seen = self.seen_counts.get(t, 0)
+                type_bits.append(bits)
+                slack.append(max(0, count - seen))
+                if bits and seen == bits.bit_count() <= count:
+                    forced |= bits
             names = {t for t, _n in types_counted}
-            others = 0
             for t, bits in self.type_bits.items():
                 if t not in names:
                     others |= bits
-            known = self._for_types[types_counted] = (
-                [self.type_bits.get(t, 0) for t, _n in types_counted], others,
-                [max(0, n - self.seen_counts.get(t, 0)) for t, n in types_counted], self.forced(types_counted))
+            known = self._for_types[types_counted] = (type_bits, others, slack, forced)
         return known
-
-    def forced(self, types_counted: Sequence[tuple[str, int]]) -> int:
-        """The observed entities every binding binds, by rule 1 alone: all of a type T when the entities of T in
-        view must all be the model's (seen_T = #in view) and the state has at least as many (``types_counted``:
-        the state's types and counts)."""
-        out = 0
-        for t, count in types_counted:
-            bits = self.type_bits.get(t, 0)
-            if bits and self.seen_counts.get(t, 0) == bits.bit_count() <= count:
-                out |= bits
-        return out
 
 
 class _Node:
@@ -295,12 +289,10 @@ class BindingSearch:
         """The first position at which the walk in order would try a value before the witness's (its domain, given
         the witness's earlier values, has a smaller one); the number of positions if none."""
         kids, k, compat = self.problem.kids, self._k, self.scene.compat
-        bound: list[tuple[int, list[int]]] = []  # (position, compat row of its value)
+        domains = self._start[:]  # narrowed by the witness's values so far
         image = 0
         for p in range(k):
-            d = self._start[p] & ~image
-            for q, row in bound:
-                d &= row[kids[q * k + p]]
+            d = domains[p] & ~image
             w = witness[p]
             if w == UNBOUND:
                 if d:
@@ -308,7 +300,9 @@ class BindingSearch:
                 continue
             if d & ((1 << w) - 1):
                 return p
-            bound.append((p, compat(w)))
+            row, of_p = compat(w), kids[p * k:(p + 1) * k]
+            for q in range(p + 1, k):
+                domains[q] &= row[of_p[q]]
             image |= 1 << w
         return k
 
