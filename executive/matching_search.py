@@ -195,19 +195,19 @@ class SceneBits:
         positions may stay unbound (rule 1); the entities that rule 1 binds."""
         known = self._for_types.get(types_counted)
         if known is None:
-            type_bits, slack, forced, others = [], [], 0, 0
-            for t, count in types_counted:
-                bits = self.type_bits.get(t, 0)
-                seen = self.seen_counts.get(t, 0)
-                type_bits.append(bits)
-                slack.append(max(0, count - seen))
-                if bits and seen == bits.bit_count() <= count:
+            seen = self.seen_counts
+            type_bits = [self.type_bits.get(t, 0) for t, _n in types_counted]
+            forced = 0
+            for bits, (t, count) in zip(type_bits, types_counted):
+                if bits and seen.get(t, 0) == bits.bit_count() <= count:
                     forced |= bits
             names = {t for t, _n in types_counted}
+            others = 0
             for t, bits in self.type_bits.items():
                 if t not in names:
                     others |= bits
-            known = self._for_types[types_counted] = (type_bits, others, slack, forced)
+            known = self._for_types[types_counted] = (
+                type_bits, others, [max(0, n - seen.get(t, 0)) for t, n in types_counted], forced)
         return known
 
 
@@ -289,10 +289,12 @@ class BindingSearch:
         """The first position at which the walk in order would try a value before the witness's (its domain, given
         the witness's earlier values, has a smaller one); the number of positions if none."""
         kids, k, compat = self.problem.kids, self._k, self.scene.compat
-        domains = self._start[:]  # narrowed by the witness's values so far
+        bound: list[tuple[int, list[int]]] = []  # (position, compat row of its value)
         image = 0
         for p in range(k):
-            d = domains[p] & ~image
+            d = self._start[p] & ~image
+            for q, row in bound:
+                d &= row[kids[q * k + p]]
             w = witness[p]
             if w == UNBOUND:
                 if d:
@@ -300,9 +302,7 @@ class BindingSearch:
                 continue
             if d & ((1 << w) - 1):
                 return p
-            row, of_p = compat(w), kids[p * k:(p + 1) * k]
-            for q in range(p + 1, k):
-                domains[q] &= row[of_p[q]]
+            bound.append((p, compat(w)))
             image |= 1 << w
         return k
 
