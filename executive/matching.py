@@ -349,9 +349,9 @@ class _Scene:
         return out
 
 
-_LabelViews = tuple[tuple[frozenset[Label], frozenset[Label]], tuple[frozenset[Label], frozenset[Label]],
-                    tuple[LabelClass, LabelClass]]
-"""Of a relation (rtype, a, b): the labels it puts on (a, b) and (b, a), the perceptible ones, and their classes."""
+_LabelViews = tuple[frozenset[Label], frozenset[Label], frozenset[Label], frozenset[Label], LabelClass, LabelClass]
+"""Of a relation (rtype, a, b) between two types: the labels it puts on (a, b) and (b, a), the perceptible ones among
+them (empty if not), and their classes."""
 
 
 EXPLAIN_BUDGET = 200_000
@@ -507,40 +507,43 @@ class StaticMatcher:
         # and each entity's neighbours, in one pass.
         labels: dict[tuple[str, str], frozenset[Label]] = {}
         perceptible: dict[tuple[str, str], frozenset[Label]] = {}
-        neighbours: dict[str, set[str]] = {}
+        neighbours: dict[str, set[str]] = {e: set() for e in types}
         classes: list[tuple[tuple[str, str], LabelClass]] = []
         bit = {e: 1 << i for i, e in enumerate(types)}
         near = dict.fromkeys(types, 0)
+        views, view_of = self._views, self._label_views
         for rtype, a, b in obs.graph.relations:
             ta, tb = types.get(a), types.get(b)
             if ta is None or tb is None:
                 continue
-            (la, lb), (pa, pb), (ca, cb) = self._label_views(rtype, ta, tb)
+            la, lb, pa, pb, ca, cb = views.get((rtype, ta, tb)) or view_of(rtype, ta, tb)
             ab, ba = (a, b), (b, a)
             known = labels.get(ab)
             if known is None:
                 labels[ab] = la
-                neighbours.setdefault(a, set()).add(b)
+                if pa:
+                    perceptible[ab] = pa
+                neighbours[a].add(b)
                 near[a] |= bit[b]
                 classes.append((ab, ca))
             elif not la <= known:
                 labels[ab] = known | la
+                if pa:
+                    perceptible[ab] = perceptible.get(ab, _EMPTY) | pa
                 classes.append((ab, ca))
             known = labels.get(ba)
             if known is None:
                 labels[ba] = lb
-                neighbours.setdefault(b, set()).add(a)
+                if pb:
+                    perceptible[ba] = pb
+                neighbours[b].add(a)
                 near[b] |= bit[a]
                 classes.append((ba, cb))
             elif not lb <= known:
                 labels[ba] = known | lb
+                if pb:
+                    perceptible[ba] = perceptible.get(ba, _EMPTY) | pb
                 classes.append((ba, cb))
-            if pa:
-                known = perceptible.get(ab)
-                perceptible[ab] = pa if known is None else known | pa
-            if pb:
-                known = perceptible.get(ba)
-                perceptible[ba] = pb if known is None else known | pb
         foreground = _foreground(types, neighbours, categories)
         seen_counts: dict[str, int] = {}
         for t, members in by_type.items():
@@ -561,9 +564,9 @@ class StaticMatcher:
             else:
                 la = lb = (rtype, 2)
             pa, pb = self._is_perceptible(la, type_a, type_b), self._is_perceptible(lb, type_b, type_a)
-            views = self._views[key] = ((frozenset((la,)), frozenset((lb,))),
-                                        (frozenset((la,)) if pa else _EMPTY, frozenset((lb,)) if pb else _EMPTY),
-                                        ((rtype, la[1], type_a, type_b), (rtype, lb[1], type_b, type_a)))
+            views = self._views[key] = (frozenset((la,)), frozenset((lb,)),
+                                        frozenset((la,)) if pa else _EMPTY, frozenset((lb,)) if pb else _EMPTY,
+                                        (rtype, la[1], type_a, type_b), (rtype, lb[1], type_b, type_a))
         return views
 
     def match(self, obs: Observation) -> list[StaticResult]:
