@@ -118,59 +118,72 @@ class StateIndex:
         classes = {c for s in self.states for c in s.labels}
         self._at_least = {c: _masks_at_least([s.labels.get(c, 0) for s in self.states]) for c in classes}
         required = {c for s in self.states for c in s.required}
-        self._at_most = {c: _masks_at_most([s.required.get(c, 0) for s in self.states]) for c in required}
+        by_pair: dict[tuple[str, str], list[tuple[LabelClass, list[int]]]] = {}
+        for c in sorted(required):
+            at_most = _masks_at_most([s.required.get(c, 0) for s in self.states])
+            by_pair.setdefault((c[2], c[3]), []).append((c, at_most))
+        self._at_most = list(by_pair.items())
+        """Per pair of types, its classes some state must see: (class, [m] -> the states requiring at most m pairs of
+        it)."""
+        types = {t for s in self.states for t in s.count_by_type}
+        self._of_type = {t: _masks_at_least([s.count_by_type.get(t, 0) for s in self.states]) for t in types}
+        """Per type: [n] -> the states with at least n entities of it."""
 
     def candidates(self, obs: ObservedCounts) -> int:
         """Bit mask of the states that satisfy I1 and I2 on ``obs`` (the others match no binding)."""
-        in_view: dict[str, int] = {}
-        for t in obs.types.values():
-            in_view[t] = in_view.get(t, 0) + 1
-        # I2's bounds do not depend on the state: the states requiring at most what is observed of each class.
-        # Per pair of types, for the states where I2 applies to both.
-        observed_all = Counter(c for _pair, c in obs.classes)
-        bounds: dict[tuple[str, str], int] = {}
-        for c, at_most in self._at_most.items():
-            m = observed_all.get(c, 0)
-            if m < len(at_most):
-                both = (c[2], c[3])
-                bounds[both] = bounds.get(both, self._all) & at_most[m]
-        # F depends on a state's counts only through the types it binds whole: groups alike share it, and what I1
-        # allows of it.
-        by_whole: dict[frozenset[str], tuple[dict[str, int], int]] = {}
-        all_seen = [(t, n) for t, n in in_view.items() if obs.seen_counts.get(t, 0) == n]  # all must be the model's
+        in_view = Counter(obs.types.values())
+        seen = obs.seen_counts
+        # I1. F depends on a state's counts only through the types it binds whole: groups alike share it, and the
+        # states it allows.
+        all_seen = [(t, n) for t, n in in_view.items() if seen.get(t, 0) == n]  # all must be the model's
+        by_whole: dict[frozenset[str], int] = {}
         survivors = 0
         for counts, mask in self._groups:
             whole = frozenset(t for t, n in all_seen if n <= counts.get(t, 0))
-            known = by_whole.get(whole)
-            if known is None:
-                known = by_whole[whole] = self._explained(obs, whole)
-            forced_types, allowed = known
-            if any(n > counts.get(t, 0) for t, n in forced_types.items()):
+            allowed = by_whole.get(whole)
+            if allowed is None:
+                allowed = by_whole[whole] = self._explained(obs, whole)
+            survivors |= mask & allowed
+        # I2, per pair of types: the states requiring at most what is observed of each class over them, among those
+        # where every binding binds all the state's entities of both types (it has some of each, and no more than
+        # must be seen).
+        observed_all = Counter(c for _pair, c in obs.classes)
+        everything = self._all
+        loose: dict[str, int] = {}  # type -> the states where I2 does not apply to it
+        for both, classes in self._at_most:
+            bound = everything
+            for c, at_most in classes:
+                m = observed_all.get(c, 0)
+                if m < len(at_most):
+                    bound &= at_most[m]
+            if bound == everything:
                 continue
-            mask &= allowed
-            if not mask:
-                continue
-            must = {t for t, n in counts.items() if n <= obs.seen_counts.get(t, 0)}
-            for (type_a, type_b), at_most in bounds.items():
-                if type_a in must and type_b in must:
-                    mask &= at_most
-            survivors |= mask
+            for t in both:
+                if t not in loose:
+                    levels = self._of_type.get(t, [everything])
+                    over = seen.get(t, 0) + 1
+                    loose[t] = (everything ^ levels[1] if len(levels) > 1 else everything) | (
+                        levels[over] if over < len(levels) else 0)
+            survivors &= bound | loose[both[0]] | loose[both[1]]
         return survivors
 
-    def _explained(self, obs: ObservedCounts, whole: Iterable[str]) -> tuple[dict[str, int], int]:
-        """For F of the ``whole`` types: how many of each type it has, and the states with at least as many pairs of
-        each class as F has (I1)."""
+    def _explained(self, obs: ObservedCounts, whole: Iterable[str]) -> int:
+        """The states that F of the ``whole`` types allows by I1: with at least as many entities of each type, and
+        at least as many pairs of each class, as F has."""
         forced = self._forced_from(obs, whole)
         forced_types: dict[str, int] = {}
         for o in forced:
             forced_types[obs.types[o]] = forced_types.get(obs.types[o], 0) + 1
         allowed = self._all
+        for t, n in forced_types.items():
+            levels = self._of_type.get(t)
+            allowed &= levels[n] if levels is not None and n < len(levels) else 0
         for c, n in Counter(c for (a, b), c in obs.classes if a in forced and b in forced).items():
             at_least = self._at_least.get(c)
             allowed &= at_least[n] if at_least is not None and n < len(at_least) else 0
             if not allowed:
                 break
-        return forced_types, allowed
+        return allowed
 
     @staticmethod
     def forced(obs: ObservedCounts, counts: Mapping[str, int]) -> set[str]:
