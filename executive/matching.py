@@ -32,13 +32,14 @@ candidate, is ``wait``.
 from __future__ import annotations
 
 from collections import ChainMap, Counter, OrderedDict
-from collections.abc import Callable, Iterable, Iterator, Mapping, MutableMapping
+from collections.abc import Callable, Iterable, Iterator, Mapping, MutableMapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
 
 from executive.esec import ESECModel, Transition
-from executive.matching_index import EntityIndex, IndexedState, ObservedCounts, ObservedEntities, StateIndex, class_counts
+from executive.matching_index import (EntityIndex, IndexedState, LabelClass, ObservedCounts, ObservedEntities,
+                                      StateIndex, class_counts)
 from executive.matching_search import UNBOUND, BindingSearch, PairKeys, SceneBits, StateProblem
 from executive.observability import Observability
 from executive.world import Category, Relation, RelationKind, SemanticGraph, Vocabulary
@@ -138,16 +139,52 @@ class StaticResult:
         return self.explanation
 
 
-class Reasons(MutableMapping[str, str]):
-    """State -> why it is not a candidate, in the order the states were rejected. The static reasons of the
-    matcher's results are written only when read (explaining a rejection can cost more than deciding it)."""
+class StaticMatches:
+    """The static match of every state against one observation: the states with a binding (their results, in the
+    model's order), and the others, whose reasons are written when first read (explaining a rejection can cost more
+    than deciding it)."""
 
-    def __init__(self, results: Iterable[StaticResult]) -> None:
-        self._items: dict[str, StaticResult | str] = {r.state: r for r in results if not r.matched}
+    def __init__(self, states: Sequence[str], matched: dict[str, StaticResult], explain: Callable[[str], str]) -> None:
+        self.matched = matched
+        """State -> its result, for the states with a binding (not to be changed: the matcher keeps it)."""
+        self._states = states
+        self._explain = explain
+        self._reasons: dict[str, str] = {}
+        self._results: tuple[StaticResult, ...] | None = None
+
+    def rejected(self) -> list[str]:
+        """The states without a binding, in the model's order."""
+        matched = self.matched
+        return [s for s in self._states if s not in matched]
+
+    def reason(self, state: str) -> str:
+        """Why ``state`` has no binding (written once)."""
+        text = self._reasons.get(state)
+        if text is None:
+            text = self._reasons[state] = self._explain(state)
+        return text
+
+    def results(self) -> tuple[StaticResult, ...]:
+        """Every state's result, in the model's order."""
+        if self._results is None:
+            matched = self.matched
+            self._results = tuple(matched.get(s) or StaticResult(s, False, _NO_BINDING, self.reason)
+                                  for s in self._states)
+        return self._results
+
+
+class Reasons(MutableMapping[str, str]):
+    """State -> why it is not a candidate, in the order the states were rejected. The static reasons are written
+    only when read."""
+
+    def __init__(self, static: StaticMatches) -> None:
+        self._static = static
+        self._items: dict[str, str | None] = dict.fromkeys(static.rejected())
+        """State -> its reason, None for a static one not yet read."""
 
     def __getitem__(self, state: str) -> str:
         item = self._items[state]
-        return item if isinstance(item, str) else f"static: {item.reason}"
+        return f"static: {self._static.reason(state)}" if item is None else item
 
     def __setitem__(self, state: str, reason: str) -> None:
         self._items[state] = reason
@@ -193,6 +230,16 @@ class _CompiledState:
         return {pair: keys[kid][0] for pair, kid in self.pairs.items()}
 
     @cached_property
+    def relations(self) -> frozenset[Relation]:
+        """The state's relations, a spatial one with its entities in sorted order (as labels tell them apart)."""
+        return _relations_of(self.labels)
+
+    @cached_property
+    def perceptible_relations(self) -> frozenset[Relation]:
+        """The perceptible ones (they must be observed), in the same form."""
+        return _relations_of(self.required)
+
+    @cached_property
     def degree(self) -> dict[str, int]:
         return dict(Counter(u for (u, _v) in self.pairs))
 
@@ -222,6 +269,18 @@ class _CompiledState:
                 out[u] = last_of_class[keys[u]]
             last_of_class[keys[u]] = u
         return out
+
+
+def _relations_of(labels: Mapping[tuple[str, str], frozenset[Label]]) -> frozenset[Relation]:
+    """The relations that give these pair labels: a kinematic one holder first, a spatial one in sorted order."""
+    out: set[Relation] = set()
+    for (u, v), labs in labels.items():
+        for rtype, d in labs:
+            if d == 0:
+                out.add((rtype, u, v))
+            elif d == 2:
+                out.add((rtype, u, v) if u <= v else (rtype, v, u))
+    return frozenset(out)
 
 
 def _twin_keys(order: Iterable[str], types: Mapping[str, str], pairs: Mapping[tuple[str, str], int],
@@ -266,9 +325,33 @@ class _Scene:
     neighbours: dict[str, set[str]]
     categories: Mapping[str, Category]
     types: Mapping[str, str]
-    seen_counts: Counter[str]
-    twin_class: dict[str, int]
-    """Observed entity -> its class of interchangeable entities: same type, category and labelled neighbours."""
+    """Observed entity -> its type, in id order."""
+    seen_counts: dict[str, int]
+    perceptible: dict[tuple[str, str], frozenset[Label]]
+    """Ordered pair -> the perceptible labels among its labels (pairs with none are absent)."""
+    classes: list[tuple[tuple[str, str], LabelClass]]
+    """Each label of each ordered pair, as its class (relation, direction, types)."""
+    bit: dict[str, int]
+    """Observed entity -> its bit (entities in id order)."""
+    near: dict[str, int]
+    """Observed entity -> the bits of its neighbours."""
+
+    @cached_property
+    def twin_class(self) -> dict[str, int]:
+        """Observed entity -> its class of interchangeable entities: same type, category and labelled neighbours
+        (an entity alone of its type in view is in a class of its own)."""
+        classes: dict[object, int] = {}
+        out = {}
+        for e, t in self.types.items():
+            key: object = e if len(self.by_type[t]) == 1 else (
+                t, self.categories[e], frozenset((p, self.labels[(e, p)]) for p in self.neighbours.get(e, ())))
+            out[e] = classes.setdefault(key, len(classes))
+        return out
+
+
+_LabelViews = tuple[frozenset[Label], frozenset[Label], frozenset[Label], frozenset[Label], LabelClass, LabelClass]
+"""Of a relation (rtype, a, b) between two types: the labels it puts on (a, b) and (b, a), the perceptible ones among
+them (empty if not), and their classes."""
 
 
 EXPLAIN_BUDGET = 200_000
@@ -326,17 +409,19 @@ class StaticMatcher:
         self._categories = {e.id: e.category for e in vocab.entities.values()}
         self._keys = PairKeys()
         self._perceptible: dict[tuple[str, int, str, str], bool] = {}
+        self._views: dict[tuple[str, str, str], _LabelViews] = {}
         self._shared: dict[frozenset[Label], frozenset[Label]] = {}
         compiled = [self._compile(sid) for sid in model.states]
         self._states = [cs for cs, _labels, _required in compiled]
         self._by_id = {cs.id: cs for cs in self._states}
+        self._state_ids = tuple(cs.id for cs in self._states)
         self._position = {cs.id: i for i, cs in enumerate(self._states)}
         self._index = StateIndex([
             IndexedState(cs.count_by_type, class_counts(labels, cs.types),
                          class_counts({k: v for k, v in required.items() if v}, cs.types))
             for cs, labels, required in compiled])
         self._entities = EntityIndex([(cs.types, required) for cs, _labels, required in compiled])
-        self._cache: OrderedDict[object, tuple[StaticResult, ...]] = OrderedDict()
+        self._cache: OrderedDict[object, StaticMatches] = OrderedDict()
 
     def _compile(self, state_id: str) -> tuple[_CompiledState, dict[tuple[str, str], frozenset[Label]],
                                                dict[tuple[str, str], frozenset[Label]]]:
@@ -352,7 +437,7 @@ class StaticMatcher:
         labels = _pair_labels(graph.relations, self._kinds, shared)
         required: dict[tuple[str, str], frozenset[Label]] = {}
         for (u, v), labs in labels.items():
-            req = frozenset(lab for lab in labs if self._is_perceptible(lab, u, v, types))
+            req = frozenset(lab for lab in labs if self._is_perceptible(lab, types[u], types[v]))
             required[(u, v)] = shared.setdefault(req, req)
         counts = dict(Counter(types.values()))
         order = search_order(types, labels, self._categories)
@@ -365,75 +450,156 @@ class StaticMatcher:
         """Algorithm 2 between ``obs`` and state ``state_id`` under a given binding (learned -> observed), on the
         bound entities that ``obs`` sees: no observed relation the state lacks, no perceptible state relation
         unobserved."""
-        cs = self._by_id[state_id]
-        seen = {u: o for u, o in binding.items() if o in obs.graph.entities and u in cs.types}
-        inverse = {o: u for u, o in seen.items()}
-        obs_labels = _pair_labels([r for r in obs.graph.relations if r[1] in inverse and r[2] in inverse], self._kinds)
-        keys = self._keys.keys
-        for (a, b), labs in obs_labels.items():
-            if not labs <= keys[cs.pairs.get((inverse[a], inverse[b]), 0)][1]:
+        return self.consistency(obs, binding)(state_id, None)
+
+    def consistency(self, obs: Observation, binding: Mapping[str, str]
+                    ) -> Callable[[str, Mapping[str, str] | None], bool]:
+        """:meth:`consistent` for any state under one binding: what the states share (the observed relations among
+        the bound entities in view, named as the learned ones) is computed once, when first needed. The function
+        returned takes the state and, optionally, a binding known to satisfy the rule for that state on ``obs``
+        (its static match): where the two agree on every entity checked, ``obs`` fits the state, as under that
+        one."""
+        in_view = obs.graph.entities
+        inverse = {o: u for u, o in binding.items() if o in in_view}
+        shared: list[set[Relation]] = []
+
+        def named() -> set[Relation]:
+            if not shared:
+                kinds, kinematic = self._kinds, RelationKind.KINEMATIC
+                out = set()  # spatial relations with their entities in sorted order, as in _CompiledState.relations
+                for rtype, a, b in obs.graph.relations:
+                    u, v = inverse.get(a), inverse.get(b)
+                    if u is not None and v is not None:
+                        out.add((rtype, u, v) if kinds.get(rtype) is kinematic or u <= v else (rtype, v, u))
+                shared.append(out)
+            return shared[0]
+
+        everyone = set(inverse.values())
+
+        def consistent(state_id: str, known: Mapping[str, str] | None = None) -> bool:
+            cs = self._by_id[state_id]
+            if known is not None and all(known.get(u) == o for o, u in inverse.items() if u in cs.types):
+                return True
+            if everyone <= cs.types.keys():
+                bound, seen = everyone, named()
+            else:  # only the state's own entities count
+                bound = {u for u in everyone if u in cs.types}
+                seen = {r for r in named() if r[1] in bound and r[2] in bound}
+            if not seen <= cs.relations:
                 return False
-        for (u, v), kid in cs.pairs.items():
-            req = keys[kid][0]
-            if req and u in seen and v in seen and not req <= obs_labels.get((seen[u], seen[v]), _EMPTY):
-                return False
-        return True
+            if cs.types.keys() <= bound:  # every entity of the state bound and in view
+                return cs.perceptible_relations <= seen
+            return all(r in seen for r in cs.perceptible_relations if r[1] in bound and r[2] in bound)
+
+        return consistent
 
     # -------------------------------------------------------------------------------------------- matching
 
     def scene(self, obs: Observation) -> _Scene:
         """``obs`` prepared for matching: entities of types the model does not know dropped, and how many of each
         type must be the model's (rule 1)."""
-        view = [e for e in sorted(obs.graph.entities) if obs.types[e] in self._model_types]
-        view_set = set(view)
+        model_types, obs_types, categories = self._model_types, obs.types, obs.categories
+        types = {e: t for e in sorted(obs.graph.entities) if (t := obs_types[e]) in model_types}
         by_type: dict[str, list[str]] = {}
-        for e in view:
-            by_type.setdefault(obs.types[e], []).append(e)
-        obs_rels = [r for r in obs.graph.relations if r[1] in view_set and r[2] in view_set]
-        obs_labels = _pair_labels(obs_rels, self._kinds)
-        neighbours: dict[str, set[str]] = {}
-        for (a, b) in obs_labels:
-            neighbours.setdefault(a, set()).add(b)
-        foreground = _foreground(view, neighbours, obs.categories)
-        seen_counts: Counter[str] = Counter()
+        for e, t in types.items():
+            by_type.setdefault(t, []).append(e)
+        # The labels of each ordered pair (as _pair_labels gives them, in the same order), its perceptible ones,
+        # and each entity's neighbours, in one pass.
+        labels: dict[tuple[str, str], frozenset[Label]] = {}
+        perceptible: dict[tuple[str, str], frozenset[Label]] = {}
+        neighbours: dict[str, set[str]] = {e: set() for e in types}
+        classes: list[tuple[tuple[str, str], LabelClass]] = []
+        bit = {e: 1 << i for i, e in enumerate(types)}
+        near = dict.fromkeys(types, 0)
+        views, view_of = self._views, self._label_views
+        for rtype, a, b in obs.graph.relations:
+            ta, tb = types.get(a), types.get(b)
+            if ta is None or tb is None:
+                continue
+            la, lb, pa, pb, ca, cb = views.get((rtype, ta, tb)) or view_of(rtype, ta, tb)
+            ab, ba = (a, b), (b, a)
+            known = labels.get(ab)
+            if known is None:
+                labels[ab] = la
+                if pa:
+                    perceptible[ab] = pa
+                neighbours[a].add(b)
+                near[a] |= bit[b]
+                classes.append((ab, ca))
+            elif not la <= known:
+                labels[ab] = known | la
+                if pa:
+                    perceptible[ab] = perceptible.get(ab, _EMPTY) | pa
+                classes.append((ab, ca))
+            known = labels.get(ba)
+            if known is None:
+                labels[ba] = lb
+                if pb:
+                    perceptible[ba] = pb
+                neighbours[b].add(a)
+                near[b] |= bit[a]
+                classes.append((ba, cb))
+            elif not lb <= known:
+                labels[ba] = known | lb
+                if pb:
+                    perceptible[ba] = perceptible.get(ba, _EMPTY) | pb
+                classes.append((ba, cb))
+        foreground = _foreground(types, neighbours, categories)
+        seen_counts: dict[str, int] = {}
         for t, members in by_type.items():
             # Background entities may be other instances of the task, as many as the scene has beyond the model.
             extra = max(0, obs.population.get(t, 0) - self._model_counts.get(t, 0))
-            background = sum(1 for e in members if e not in foreground)
+            background = sum(1 for e in members if e not in foreground) if extra > 0 else 0
             seen_counts[t] = len(members) - min(extra, background)
-        classes: dict[object, int] = {}
-        twin_class = {
-            e: classes.setdefault((obs.types[e], obs.categories[e],
-                                   frozenset((p, obs_labels[(e, p)]) for p in neighbours.get(e, ()))), len(classes))
-            for e in view}
-        return _Scene(by_type, obs_labels, neighbours, obs.categories, {e: obs.types[e] for e in view}, seen_counts,
-                      twin_class)
+        return _Scene(by_type, labels, neighbours, categories, types, seen_counts, perceptible, classes, bit, near)
+
+    def _label_views(self, rtype: str, type_a: str, type_b: str) -> _LabelViews:
+        """For a relation (rtype, a, b) between entities of these types: the labels it puts on (a, b) and on (b, a),
+        the perceptible ones among them, and their classes (kept per relation type and entity types)."""
+        key = (rtype, type_a, type_b)
+        views = self._views.get(key)
+        if views is None:
+            if self._kinds.get(rtype) is RelationKind.KINEMATIC:
+                la, lb = (rtype, 0), (rtype, 1)
+            else:
+                la = lb = (rtype, 2)
+            pa, pb = self._is_perceptible(la, type_a, type_b), self._is_perceptible(lb, type_b, type_a)
+            views = self._views[key] = (frozenset((la,)), frozenset((lb,)),
+                                        frozenset((la,)) if pa else _EMPTY, frozenset((lb,)) if pb else _EMPTY,
+                                        (rtype, la[1], type_a, type_b), (rtype, lb[1], type_b, type_a))
+        return views
 
     def match(self, obs: Observation) -> list[StaticResult]:
         """The static match of every state against ``obs`` (matched or not, with a binding or a reason)."""
+        return list(self.matches(obs).results())
+
+    def matches(self, obs: Observation) -> StaticMatches:
+        """The static match of every state against ``obs``: the states with a binding, and why not the others."""
+        if self.cache_size <= 0 and not self._cache:
+            return self._match(obs)
         key = (obs.graph.entities, obs.graph.relations, frozenset(obs.types.items()),
                frozenset(obs.categories.items()), frozenset(obs.population.items()))
         cached = self._cache.get(key)
         if cached is not None:
             self._cache.move_to_end(key)
-            return list(cached)
-        results = self._match(obs)
+            return cached
+        found = self._match(obs)
         if self.cache_size > 0:
-            self._cache[key] = tuple(results)
+            self._cache[key] = found
             while len(self._cache) > self.cache_size:
                 self._cache.popitem(last=False)
-        return results
+        return found
 
     def clear_cache(self) -> None:
         """Forget the results kept for the last observations."""
         self._cache.clear()
 
-    def _match(self, obs: Observation) -> list[StaticResult]:
+    def _match(self, obs: Observation) -> StaticMatches:
         scene = self.scene(obs)
-        counts = ObservedCounts(scene.types, scene.categories, scene.labels, scene.neighbours, scene.seen_counts)
+        counts = ObservedCounts(scene.types, scene.categories, scene.labels, scene.neighbours, scene.seen_counts,
+                                scene.classes)
         candidates = self._index.candidates(counts)
-        perceptible = {pair: p for pair, labs in scene.labels.items()
-                       if (p := frozenset(lab for lab in labs if self._is_perceptible(lab, *pair, scene.types)))}
+        perceptible = scene.perceptible
         entities = ObservedEntities(scene.types, scene.categories, perceptible, scene.neighbours, scene.seen_counts)
         masks: dict[str, dict[str, int]] = {}
         # The entity index pays when many states are left; on a few, the search alone is quicker.
@@ -447,47 +613,37 @@ class StaticMatcher:
         for o, row in masks.items():
             for u, m in row.items():
                 passes.setdefault(u, []).append((1 << index_of[o], m))
-        results = []
-        explain = self._explainer(scene, counts, entities, masks)
-        for i, cs in enumerate(self._states):
-            if candidates >> i & 1:
-                if screened:
-                    domains = [sum(b for b, m in passes.get(u, ()) if m >> i & 1) for u in cs.entities]
-                else:
-                    domains = [-1] * len(cs.entities)
-                values = BindingSearch(cs.problem, bits, domains).first()
-                if values is not None:
-                    binding = {u: bits.view[v] for u, v in zip(cs.entities, values) if v != UNBOUND}
-                    results.append(StaticResult(cs.id, True, binding, ""))
-                    continue
-            results.append(StaticResult(cs.id, False, _NO_BINDING, explain))
-        return results
+        matched: dict[str, StaticResult] = {}
+        states = self._states
+        while candidates:
+            low = candidates & -candidates
+            candidates ^= low
+            i = low.bit_length() - 1
+            cs = states[i]
+            domains = [sum(b for b, m in passes.get(u, ()) if m >> i & 1) for u in cs.entities] if screened else None
+            values = BindingSearch(cs.problem, bits, domains).first()
+            if values is not None:
+                binding = {u: bits.view[v] for u, v in zip(cs.entities, values) if v != UNBOUND}
+                matched[cs.id] = StaticResult(cs.id, True, binding, "")
+        return StaticMatches(self._state_ids, matched, self._explainer(scene, counts, entities, masks))
 
-    def _is_perceptible(self, label: Label, a: str, b: str, types: Mapping[str, str]) -> bool:
+    def _is_perceptible(self, label: Label, type_u: str, type_v: str) -> bool:
+        """Whether ``label`` on an ordered pair (u, v) of entities of these types is perceptible (kept per label and
+        types)."""
         rtype, d = label
-        key = (rtype, d, types[a], types[b])
+        key = (rtype, d, type_u, type_v)
         known = self._perceptible.get(key)
         if known is None:
-            holder, other = (a, b) if d in (0, 2) else (b, a)
-            known = self._perceptible[key] = self.observability.perceptible(rtype, types[holder], types[other])
+            holder, other = (type_u, type_v) if d in (0, 2) else (type_v, type_u)
+            known = self._perceptible[key] = self.observability.perceptible(rtype, holder, other)
         return known
 
     def _bits(self, scene: _Scene, perceptible: Mapping[tuple[str, str], frozenset[Label]]) -> SceneBits:
-        view = tuple(sorted(scene.types))
-        index_of = {o: i for i, o in enumerate(view)}
-        type_bits: dict[str, int] = {}
-        for i, o in enumerate(view):
-            type_bits[scene.types[o]] = type_bits.get(scene.types[o], 0) | 1 << i
-        related = []
-        neighbours = []
-        for o in view:
-            near = sorted(scene.neighbours.get(o, ()))
-            neighbours.append(sum(1 << index_of[p] for p in near))
-            related.append(tuple((index_of[p], (seen := perceptible.get((o, p), _EMPTY)), scene.labels[(o, p)] - seen)
-                                 for p in near))
-        return SceneBits(view, type_bits, tuple(scene.categories[o] is not Category.STATIC for o in view),
-                         tuple(neighbours), tuple(related), tuple(scene.twin_class[o] for o in view),
-                         scene.seen_counts, self._keys)
+        type_bits = {t: sum(scene.bit[o] for o in members) for t, members in scene.by_type.items()}
+        categories = tuple(scene.categories[o] for o in scene.types)
+        return SceneBits(tuple(scene.types), tuple(scene.types.values()), categories, type_bits,
+                         tuple(c is not Category.STATIC for c in categories), tuple(scene.near.values()),
+                         scene.labels, perceptible, scene.seen_counts, self._keys)
 
     def _explainer(self, scene: _Scene, counts: ObservedCounts, entities: ObservedEntities,
                    masks: Mapping[str, Mapping[str, int]]) -> Callable[[str], str]:
@@ -755,12 +911,21 @@ class DecisionMaker:
     _last_behaviour: str | None = field(default=None, init=False)
     _back: tuple[tuple[frozenset[str], frozenset[Relation]], tuple[str, ...]] | None = field(default=None, init=False)
     """The key frame before the previous one: its observation's key and its candidates (a rollback returns there)."""
+    _changed: frozenset[Relation] = field(default=frozenset(), init=False)
+    """While deciding on a key frame: the relations that differ from the previous key frame's."""
 
     def __post_init__(self) -> None:
         self.matcher = StaticMatcher(self.model, self.observability)
         self._learned_types = {e.id: e.type for e in self.model.vocabulary.entities.values()}
         self._kinds = self.model.vocabulary.relation_kinds
-        self._edges = {(t.source, t.target) for t in self.model.transitions}
+        self._sources: dict[str, set[str]] = {sid: {sid} for sid in self.model.states}
+        """State -> the states it can follow: itself, and the sources of the transitions into it."""
+        for t in self.model.transitions:
+            self._sources.setdefault(t.target, {t.target}).add(t.source)
+        self._changes: dict[tuple[str, str], tuple[Relation, ...]] = {}
+        """(p, s) -> the perceptible relations of the learned change from p to s (computed when first needed)."""
+        self._seen_relations: dict[str, tuple[Relation, ...]] = {}
+        """State -> its perceptible relations (computed when first needed)."""
         self._effects: dict[str, frozenset[tuple[str, str, str, str]]] = {}
         self._robot_from: dict[str, list[Transition]] = {}
         self._leads_to: dict[str, set[str]] = {}
@@ -797,9 +962,9 @@ class DecisionMaker:
             last = self._last
             return self._choose(obs.t, last.static, last.dynamic, self._match_reasons, last.bindings,
                                 self._match_note, keyframe=False)
-        results = self.matcher.match(obs)
-        static = {r.state: r for r in results if r.matched}
-        reasons = Reasons(results)
+        matches = self.matcher.matches(obs)
+        static = matches.matched
+        reasons = Reasons(matches)
         note = ""
         if self._prev_obs is None or self._skip_dynamic or not self._prev_static:
             # Nothing to reason from: the first observation, one after dynamic matching filtered out every
@@ -811,6 +976,9 @@ class DecisionMaker:
         else:
             dynamic, tracked, untracked = [], [], {}
             back = self._back
+            # The last change undone: back where the robot was (a rollback, as in learning).
+            undone = back[1] if back is not None and back[0] == obs.key() else ()
+            self._changed = self._prev_obs.graph.relations ^ obs.graph.relations
             last_bindings = self._last.bindings if self._last is not None else {}
             in_view = obs.graph.entities
             for sid, res in static.items():
@@ -819,10 +987,7 @@ class DecisionMaker:
                 # the panel it was about unbound while that panel is in view.
                 images = set(res.binding.values())
                 same = frozenset(p for p, b in last_bindings.items() if images >= in_view.intersection(b.values()))
-                why, source = self._dynamic_reason(sid, res, obs, first=same)
-                if why is not None and back is not None and back[0] == obs.key() and sid in back[1]:
-                    # The last change was undone: back where the robot was (a rollback, as in learning).
-                    why, source = None, ""
+                why, source = (None, "") if sid in undone else self._dynamic_reason(sid, res, obs, first=same)
                 if why is None:
                     dynamic.append(sid)
                     if not source or source in same:
@@ -912,29 +1077,41 @@ class DecisionMaker:
         prev_obs = self._prev_obs
         assert prev_obs is not None
         binding = res.binding
+        sources = self._sources[sid]
+        failures, unseen = [], []
         before_seen, now_seen = prev_obs.graph.entities, obs.graph.entities
         images = {o for o in binding.values() if o in now_seen}
-        types, perceptible = self._learned_types, self.observability.perceptible
-        failures, unseen = [], []
+        changed: set[Relation] | None = None
+        fits: Callable[[str, Mapping[str, str] | None], bool] | None = None
         previous = sorted(self._prev_static, key=lambda pid: pid not in first) if first else self._prev_static
         for pid in previous:
-            if pid != sid and (pid, sid) not in self._edges:
+            if pid not in sources:
                 continue
-            if not self.matcher.consistent(pid, prev_obs, binding):
+            if fits is None:
+                fits = self.matcher.consistency(prev_obs, binding)
+            if not fits(pid, self._prev_static[pid].binding):
                 failures.append(pid)
                 continue
-            learned = [r for r in self.model.difference(pid, sid) if perceptible(r[0], types[r[1]], types[r[2]])]
-            if any(binding.get(r[1]) not in images or binding.get(r[2]) not in images for r in learned):
+            learned = self._change(pid, sid)
+            if any(binding.get(a) not in images or binding.get(b) not in images for _r, a, b in learned):
                 unseen.append(pid)
                 continue
-            predicted = {(r[0], binding[r[1]], binding[r[2]])
-                         for r in self.model.states[pid].graph.relations
-                         if r[1] in binding and r[2] in binding
-                         and (binding[r[1]] not in before_seen or binding[r[2]] not in before_seen)
-                         and perceptible(r[0], types[r[1]], types[r[2]])}
-            before = {r for r in prev_obs.graph.relations | predicted if r[1] in images and r[2] in images}
-            after = {r for r in obs.graph.relations if r[1] in images and r[2] in images}
-            if before ^ after == {(r[0], binding[r[1]], binding[r[2]]) for r in learned}:
+            # The observed change on the bound entities in view now (the same for every pid): the previous
+            # observation's relations among them, and what has just come into view as the previous state says it
+            # was, against the observation's. As sets: (seen before | predicted) ^ now is
+            # (seen before ^ now) ^ (predicted - seen before), and the first is the change of the whole observation
+            # among those entities.
+            if changed is None:
+                changed = {r for r in self._changed if r[1] in images and r[2] in images}
+            observed = changed
+            if not images <= before_seen:
+                seen_before = {r for r in prev_obs.graph.relations if r[1] in images and r[2] in images}
+                predicted = {(r, binding[a], binding[b]) for r, a, b in self._perceptible_relations(pid)
+                             if a in binding and b in binding
+                             and (binding[a] not in before_seen or binding[b] not in before_seen)
+                             and binding[a] in images and binding[b] in images}
+                observed = changed ^ (predicted - seen_before)
+            if observed == {(r, binding[a], binding[b]) for r, a, b in learned}:
                 return None, pid
             failures.append(pid)
         if first:  # in the order of the previous static matches, as they are reported
@@ -945,6 +1122,25 @@ class DecisionMaker:
         if unseen:
             return f"the change from {', '.join(unseen)} is not in view (an entity of it unseen): not observed", ""
         return f"no transition from a previous candidate ({', '.join(self._prev_static)})", ""
+
+    def _change(self, pid: str, sid: str) -> tuple[Relation, ...]:
+        """The perceptible relations of the learned change from ``pid`` to ``sid`` (a property of the model: computed
+        once per pair)."""
+        change = self._changes.get((pid, sid))
+        if change is None:
+            types, perceptible = self._learned_types, self.observability.perceptible
+            change = self._changes[(pid, sid)] = tuple(
+                r for r in self.model.difference(pid, sid) if perceptible(r[0], types[r[1]], types[r[2]]))
+        return change
+
+    def _perceptible_relations(self, sid: str) -> tuple[Relation, ...]:
+        """The perceptible relations of state ``sid`` (computed once per state)."""
+        rels = self._seen_relations.get(sid)
+        if rels is None:
+            types, perceptible = self._learned_types, self.observability.perceptible
+            rels = self._seen_relations[sid] = tuple(
+                r for r in self.model.states[sid].graph.relations if perceptible(r[0], types[r[1]], types[r[2]]))
+        return rels
 
     def _effect(self, t: Transition) -> frozenset[tuple[str, str, str, str]]:
         """What a robot transition changes in the robot's sphere: (+/-, relation, type, type) of the learned

@@ -36,6 +36,8 @@ from array import array
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+from executive.world import Category
+
 Label = tuple[str, int]
 LabelSet = frozenset[Label]
 PairKey = tuple[LabelSet, LabelSet]
@@ -52,13 +54,32 @@ class PairKeys:
     def __init__(self) -> None:
         self.keys: list[PairKey] = [(_NO_LABELS, _NO_LABELS)]
         self._ids: dict[PairKey, int] = {self.keys[0]: 0}
+        self.by_required: dict[LabelSet, list[tuple[int, LabelSet]]] = {_NO_LABELS: [(0, _NO_LABELS)]}
+        """Required labels -> the keys with them: (id, every label)."""
+        self.unconstrained: list[int] = [0]
+        """The keys without required labels (any unrelated observed pair fits them)."""
+        self._fitting: dict[tuple[LabelSet, LabelSet], tuple[int, ...]] = {}
 
     def id(self, key: PairKey) -> int:
         kid = self._ids.get(key)
         if kid is None:
             kid = self._ids[key] = len(self.keys)
             self.keys.append(key)
+            self.by_required.setdefault(key[0], []).append((kid, key[1]))
+            if not key[0]:
+                self.unconstrained.append(kid)
+            self._fitting.clear()
         return kid
+
+    def fitting(self, labels: LabelSet, perceptible: LabelSet) -> tuple[int, ...]:
+        """The keys an observed pair with these labels, ``perceptible`` of them perceptible, fits: its perceptible
+        labels are exactly the key's required ones, and the others among the key's labels (kept per labels seen)."""
+        fits = self._fitting.get((labels, perceptible))
+        if fits is None:
+            other = labels - perceptible
+            fits = self._fitting[(labels, perceptible)] = tuple(
+                kid for kid, allowed in self.by_required.get(perceptible, ()) if other <= allowed)
+        return fits
 
 
 @dataclass(frozen=True)
@@ -76,6 +97,10 @@ class StateProblem:
     """Per position, its class of interchangeable learned entities (same type, category and labelled neighbours)."""
     count_by_type: tuple[int, ...]
     """Per type index, how many positions have it."""
+    types_counted: tuple[tuple[str, int], ...]
+    """(type name, how many positions have it), per type index."""
+    shared_types: tuple[int, ...]
+    """The type indexes of several positions (only there can positions outnumber their values)."""
 
     @classmethod
     def build(cls, order: Sequence[str], types: Mapping[str, str], pairs: Mapping[tuple[str, str], int],
@@ -93,7 +118,8 @@ class StateProblem:
         counts = [0] * len(names)
         for u in order:
             counts[index[types[u]]] += 1
-        return cls(tuple(order), tuple(index[types[u]] for u in order), names, kids, twins, tuple(counts))
+        return cls(tuple(order), tuple(index[types[u]] for u in order), names, kids, twins, tuple(counts),
+                   tuple(zip(names, counts)), tuple(t for t, n in enumerate(counts) if n > 1))
 
 
 @dataclass
@@ -102,20 +128,45 @@ class SceneBits:
     bit i), what each sees of the others, and how many of each type must be the model's (rule 1)."""
 
     view: tuple[str, ...]
+    types: tuple[str, ...]
+    categories: tuple[Category, ...]
     type_bits: dict[str, int]
     nonstatic: tuple[bool, ...]
     neighbours: tuple[int, ...]
     """Bit set of each entity's observed neighbours."""
-    related: tuple[tuple[tuple[int, LabelSet, LabelSet], ...], ...]
-    """Per entity: (neighbour, perceptible labels seen, other labels seen)."""
-    twins: tuple[int, ...]
-    """Per entity, its class of interchangeable observed entities (same type, category, labelled neighbours)."""
+    labels: Mapping[tuple[str, str], LabelSet]
+    """Ordered observed pair -> the labels seen on it (related pairs only)."""
+    perceptible: Mapping[tuple[str, str], LabelSet]
+    """Ordered observed pair -> the perceptible ones (pairs with none are absent)."""
     seen_counts: Mapping[str, int]
     keys: PairKeys
     _rows: list[list[int] | None] = field(default_factory=list)
+    _for_types: dict[tuple[tuple[str, int], ...], tuple[list[int], int, list[int], int]] = field(default_factory=dict)
+    _twins: list[int | None] = field(default_factory=list)
+    _twin_ids: dict[object, int] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self._rows = [None] * len(self.view)
+        self._twins = [None] * len(self.view)
+
+    def twin(self, i: int) -> int:
+        """Entity i's class of interchangeable observed entities: same type, category and labelled neighbours (an
+        entity alone of its type in view is in a class of its own). Computed when first asked."""
+        twin = self._twins[i]
+        if twin is None:
+            o, t = self.view[i], self.types[i]
+            key: object = i
+            if self.type_bits[t] & (self.type_bits[t] - 1):  # others of its type in view
+                near, view, labels = self.neighbours[i], self.view, self.labels
+                related = []
+                while near:
+                    low = near & -near
+                    near ^= low
+                    p = view[low.bit_length() - 1]
+                    related.append((p, labels[(o, p)]))
+                key = (t, self.categories[i], frozenset(related))
+            twin = self._twins[i] = self._twin_ids.setdefault(key, len(self._twin_ids))
+        return twin
 
     def compat(self, i: int) -> list[int]:
         """Per pair key: the entities j that may be bound to v when entity i is bound to u and (u, v) has that key
@@ -123,26 +174,41 @@ class SceneBits:
         labels)."""
         row = self._rows[i]
         if row is None:
+            keys = self.keys
             plain = ((1 << len(self.view)) - 1) & ~(self.neighbours[i] | 1 << i)
-            row = []
-            for required, labels in self.keys.keys:
-                mask = plain if not required else 0
-                for j, perceptible, other in self.related[i]:
-                    if perceptible == required and other <= labels:
-                        mask |= 1 << j
-                row.append(mask)
+            row = [0] * len(keys.keys)
+            for kid in keys.unconstrained:
+                row[kid] = plain
+            view, o, near = self.view, self.view[i], self.neighbours[i]
+            while near:
+                low = near & -near
+                near ^= low
+                pair = (o, view[low.bit_length() - 1])
+                for kid in keys.fitting(self.labels[pair], self.perceptible.get(pair, _NO_LABELS)):
+                    row[kid] |= low
             self._rows[i] = row
         return row
 
-    def forced(self, count_by_type: Mapping[str, int]) -> int:
-        """The observed entities every binding binds, by rule 1 alone: all of a type T when the entities of T in
-        view must all be the model's (seen_T = #in view) and the state has at least as many."""
-        out = 0
-        for t, bits in self.type_bits.items():
-            n = bits.bit_count()
-            if self.seen_counts.get(t, 0) == n <= count_by_type.get(t, 0):
-                out |= bits
-        return out
+    def for_types(self, types_counted: tuple[tuple[str, int], ...]) -> tuple[list[int], int, list[int], int]:
+        """What a search needs of the scene for a state of these types and counts, kept per types and counts (states
+        alike share it; not to be changed): per type, its entities; the entities of other types; per type, how many
+        positions may stay unbound (rule 1); the entities that rule 1 binds."""
+        known = self._for_types.get(types_counted)
+        if known is None:
+            seen = self.seen_counts
+            type_bits = [self.type_bits.get(t, 0) for t, _n in types_counted]
+            forced = 0
+            for bits, (t, count) in zip(type_bits, types_counted):
+                if bits and seen.get(t, 0) == bits.bit_count() <= count:
+                    forced |= bits
+            names = {t for t, _n in types_counted}
+            others = 0
+            for t, bits in self.type_bits.items():
+                if t not in names:
+                    others |= bits
+            known = self._for_types[types_counted] = (
+                type_bits, others, [max(0, n - seen.get(t, 0)) for t, n in types_counted], forced)
+        return known
 
 
 class _Node:
@@ -165,22 +231,19 @@ class _Node:
 class BindingSearch:
     """The exact search for one state and one scene (see the module's docstring)."""
 
-    def __init__(self, problem: StateProblem, scene: SceneBits, domains: Sequence[int]) -> None:
+    def __init__(self, problem: StateProblem, scene: SceneBits, domains: Sequence[int] | None = None) -> None:
+        """``domains``: per position, the observed entities it may take (None: any of its type)."""
         self.problem = problem
         self.scene = scene
         self._k = len(problem.entities)
-        names = problem.type_names
-        self._type_bits = [scene.type_bits.get(t, 0) for t in names]
-        self._others = 0  # observed entities of types the state does not have
-        for t, bits in scene.type_bits.items():
-            if t not in names:
-                self._others |= bits
-        slack = [max(0, n - scene.seen_counts.get(t, 0)) for t, n in zip(names, problem.count_by_type)]
-        type_bits = self._type_bits
-        start = [d & type_bits[t] for d, t in zip(domains, problem.types)]
+        type_bits, self._others, slack, forced = scene.for_types(problem.types_counted)
+        self._type_bits = type_bits
+        if domains is None:
+            start = [type_bits[t] for t in problem.types]
+        else:
+            start = [d & type_bits[t] for d, t in zip(domains, problem.types)]
         self._start = start
-        self.root = self._propagate(start[:], [UNASSIGNED] * self._k, list(range(self._k)), slack, 0,
-                                    scene.forced(dict(zip(names, problem.count_by_type))))
+        self.root = self._propagate(start[:], [UNASSIGNED] * self._k, range(self._k), slack, 0, forced)
 
     def first(self) -> list[int] | None:
         """The first binding in the rule's order (per position: an observed entity's bit, or UNBOUND), or None."""
@@ -259,6 +322,10 @@ class BindingSearch:
         problem, scene = self.problem, self.scene
         types = problem.types
         domains, left = node.domains, node.left
+        forced = [q for q in node.free if not domains[q] & (domains[q] - 1) and left[types[q]] <= 0]
+        if forced:
+            child = self._assign_forced(node, forced)
+            return None if child is None else self.exists(child)
         best, best_n = -1, 1 << 30
         for q in node.free:
             n = domains[q].bit_count() + (1 if left[types[q]] > 0 else 0)
@@ -292,7 +359,7 @@ class BindingSearch:
                 return None
         seen_twins: set[int] = set()
         for value in self._values(domains[best]):
-            twin = scene.twins[value]
+            twin = scene.twin(value)
             if twin in seen_twins:
                 continue
             seen_twins.add(twin)
@@ -307,11 +374,34 @@ class BindingSearch:
                 return self.exists(child)
         return None
 
-    def _assign(self, node: _Node, p: int, value: int) -> _Node | None:
+    def _assign_forced(self, node: _Node, forced: Sequence[int]) -> _Node | None:
+        """``node`` with each position of ``forced`` given the one value of its domain: they cannot stay unbound (no
+        more of their type may), so every binding extending ``node`` gives them these values. All at once: the
+        domains of the others narrowed by every new value, and each forced value checked against the others."""
+        scene, kids, k = self.scene, self.problem.kids, self._k
+        values = node.values[:]
         domains = node.domains[:]
+        image, must = node.image, node.must
+        free = node.free
+        for p in forced:
+            value = node.domains[p].bit_length() - 1
+            values[p] = value
+            image |= 1 << value
+            if scene.nonstatic[value]:
+                must |= scene.neighbours[value]
+            row, of_p = scene.compat(value), kids[p * k:(p + 1) * k]
+            for q in free:
+                if q != p:
+                    domains[q] &= row[of_p[q]]
+        for p in forced:
+            if not domains[p]:  # its value conflicts with another forced one's (two can never share one value)
+                return None
+        rest = [q for q in free if values[q] == UNASSIGNED]
+        return self._propagate(domains, values, rest, node.left, image, must)
+
+    def _assign(self, node: _Node, p: int, value: int) -> _Node | None:
         values = node.values[:]
         values[p] = value
-        free = [q for q in node.free if q != p]
         left = node.left
         image, must = node.image, node.must
         if value == UNBOUND:
@@ -320,26 +410,34 @@ class BindingSearch:
                 return None
             left = left[:]
             left[t] -= 1
-        else:
-            scene = self.scene
-            image |= 1 << value
-            if scene.nonstatic[value]:
-                must |= scene.neighbours[value]
-            kids, base, row = self.problem.kids, p * self._k, scene.compat(value)
-            for q in free:
-                domains[q] &= row[kids[base + q]]
-        return self._propagate(domains, values, free, left, image, must)
+            return self._propagate(node.domains, values, node.free, left, image, must, skip=p)
+        scene = self.scene
+        image |= 1 << value
+        if scene.nonstatic[value]:
+            must |= scene.neighbours[value]
+        return self._propagate(node.domains, values, node.free, left, image, must, skip=p,
+                               row=scene.compat(value), base=p * self._k)
 
-    def _propagate(self, domains: list[int], values: list[int], free: list[int], left: list[int], image: int,
-                   must: int) -> _Node | None:
-        """Positions left with no value are unbound; then the counts of rule 1 and rule 3 per type."""
+    def _propagate(self, domains: list[int], values: list[int], free: Sequence[int], left: list[int], image: int,
+                   must: int, *, skip: int = -1, row: list[int] | None = None, base: int = 0) -> _Node | None:
+        """The node of ``values`` with the free positions but ``skip``: with ``row`` (the compat row of the value
+        just given to position ``skip``), their domains first narrowed by it (forward checking, on a copy); then
+        positions left with no value are unbound, and the counts of rule 1 and rule 3 are checked per type."""
         types = self.problem.types
+        if row is not None:
+            domains = domains[:]
+            of_skip = self.problem.kids[base:base + self._k]
         live = []
         copied = False
         union = [0] * len(left)
         count = [0] * len(left)
         for q in free:
-            d = domains[q]
+            if q == skip:
+                continue
+            if row is not None:
+                d = domains[q] = domains[q] & row[of_skip[q]]
+            else:
+                d = domains[q]
             t = types[q]
             if not d:
                 if not copied:
@@ -352,9 +450,11 @@ class BindingSearch:
             live.append(q)
             union[t] |= d
             count[t] += 1
-        for t, n in enumerate(count):
-            # Pigeonhole: at most popcount(union) of these positions can be bound; the others are unbound.
-            if n and n - union[t].bit_count() > left[t]:
+        for t in self.problem.shared_types:
+            # Pigeonhole: at most popcount(union) of these positions can be bound; the others are unbound. (One
+            # live position has a value: it cannot fail.)
+            n = count[t]
+            if n > 1 and n - union[t].bit_count() > left[t]:
                 return None
         pending = must & ~image
         if pending:
