@@ -73,6 +73,8 @@ class EventName(str, enum.Enum):
     """The safety layer let a held skill go on: its motion guards held again."""
     SAFETY_ABANDON = "safety_abandon"
     """The safety layer ended a held skill instead: the robot's sphere changed while it was held."""
+    SAFETY_SPEED = "safety_speed"
+    """The safety layer changed the robot's speed override (slower near a person, faster again as they leave)."""
 
 
 EVENTS = tuple(event.value for event in EventName)

@@ -12,8 +12,15 @@ Resume only what is still right: when the robot's sphere (the relations touching
 changed while it was held — the worker nailed the held panel, or took it back — the skill is not started again: it
 ends at rest in FAILURE, ``abandoned: changed while held: ...``, and its commander decides afresh.
 
-Each hold, resume and abandon is reported through ``on_event(kind, skill, detail)`` (``safety_hold``,
-``safety_resume``, ``safety_abandon``): the run log and a demonstration's recording keep them.
+Slow before stopping: given ``govern`` (the world as the guards would see it with the robot's speed override at a
+fraction k of its velocity limits, looking further ahead than the guards) and ``set_speed`` (the robot's override),
+the layer picks, each period, the largest of ``speed_levels`` at which every motion guard still holds, and sets it: a
+robot near a person goes on at reduced speed (ISO/TS 15066 speed and separation monitoring allows any speed whose
+protective separation distance the separation keeps) instead of stopping and starting again. Where no level holds the
+override stays at the lowest and the guards decide, as without a governor: a protective stop.
+
+Each hold, resume, abandon and change of speed is reported through ``on_event(kind, skill, detail)`` (``safety_hold``,
+``safety_resume``, ``safety_abandon``, ``safety_speed``): the run log and a demonstration's recording keep them.
 """
 
 from __future__ import annotations
@@ -51,6 +58,16 @@ class SafetyLayer:
     kinematic: frozenset[str] = field(default=frozenset(), kw_only=True)
     """The kinematic relation types (held, attached, fixed): the robot's sphere is made of these (empty: every
     relation), so a worker brushing the held panel does not count as the world moving on."""
+    govern: Callable[[float], GuardContext] | None = field(default=None, kw_only=True)
+    """The world as the guards would see it with the speed override at fraction k (None: no governor)."""
+    set_speed: Callable[[float], None] | None = field(default=None, kw_only=True)
+    """Sets the robot's speed override (a fraction of its velocity limits)."""
+    speed_levels: tuple[float, ...] = field(default=(1.0, 0.5, 0.25, 0.125), kw_only=True)
+    """The overrides the governor chooses from, fastest first."""
+    speed: float = field(default=1.0, init=False)
+    """The override last set."""
+    observers: list[OnEvent] = field(default_factory=list, kw_only=True)
+    """Told of every event too, whoever sets ``on_event`` (the world's referee notes each hold)."""
     holds: int = field(default=0, init=False)
     """How many times a skill was held."""
     _next: float = field(default=float("-inf"), init=False)
@@ -75,6 +92,27 @@ class SafetyLayer:
                                                  if not self.guards.evaluate(n, ctx))
         return self._failing[moves]
 
+    def governs(self) -> bool:
+        """Whether the layer slows the robot (it has a governor and a way to set the speed)."""
+        return self.govern is not None and self.set_speed is not None
+
+    def pick_speed(self, moves: frozenset[str], skill: str) -> float:
+        """Set the robot's override to the fastest of ``speed_levels`` at which every motion guard of a skill
+        moving ``moves`` holds (the slowest where none does); returns it."""
+        assert self.govern is not None and self.set_speed is not None
+        names = self.guards.attached(moves=moves & MOVING_PARTS)
+        chosen = self.speed_levels[-1]
+        for level in self.speed_levels:
+            ctx = self.govern(level)
+            if all(self.guards.evaluate(n, ctx) for n in names):
+                chosen = level
+                break
+        if chosen != self.speed:
+            self.event("safety_speed", skill, f"speed override {self.speed:g} -> {chosen:g}")
+            self.speed = chosen
+            self.set_speed(chosen)
+        return chosen
+
     def due(self) -> bool:
         """Whether the guards are evaluated again at the next :meth:`failing` (else its answers stand)."""
         return self.clock() >= self._next
@@ -95,6 +133,8 @@ class SafetyLayer:
             self.holds += 1
         if self.on_event is not None:
             self.on_event(kind, skill, detail)
+        for observer in self.observers:
+            observer(kind, skill, detail)
 
 
 def _change(relation: tuple[str, str, str], before: frozenset[tuple[str, str, str]]) -> str:
@@ -146,6 +186,8 @@ class Safeguarded:
         if not self._held:
             if skill.status is not None and skill.status.value == "RUNNING" and (self._first or self.layer.due()):
                 self._first = False
+                if self.layer.governs():
+                    self.layer.pick_speed(self.moves, self.name)
                 why = self.layer.failing(self.moves)
                 if why:
                     self._held, self._why, self._latest, self._clear_since = True, why, why, None

@@ -27,15 +27,17 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
+import pybullet as p
 
 from executive.matching import Observation
 from executive.observability import Observability
 from executive.world import Entity, SemanticGraph, Vocabulary
 from robot_models.model import RobotModel, load
 from sim.faults import FaultInjector
-from sim.outcome import Outcome, Reason, SafetyLog
+from sim.outcome import Outcome, Reason
 from sim.perception import CameraView, Noise, Perception
 from sim.physics import Physics
+from sim.referee import Referee, StopBound
 from sim.robot import SimRobot
 from sim.scene import NAILS_PER_PANEL, RELATION_KINDS, Scene, entities
 from sim.semantics import VARIABLES, Semantics
@@ -44,7 +46,12 @@ from sim.worker import Strategy, Subject, Worker, load_strategy
 
 _OBSERVABILITY: Observability | None = None
 _COLLIDERS = ("worker", "table", "wall", "floor")
-"""Entities the robot must never touch (contact robot–X is a collision)."""
+"""Entities the robot and its load must never touch (a contact is a collision; with the worker only while the robot
+moves), but for the intended contact of a held panel with the wall at its slot (:data:`INSTALLING`)."""
+INSTALLING = (0.05, 5.0)
+"""(m, deg): a held panel touching the wall is installing, not colliding, while its centre is within this distance
+of its own slot's centre and its orientation within this angle of the slot's (the last centimetres of
+``position``); anywhere else a held panel touching the wall is a collision like any other."""
 
 
 class Episode:
@@ -74,7 +81,7 @@ class Episode:
         self.robot = SimRobot(self.physics, self.model, "receiving", "receiving")
         self.scene.register(self.robot.body_id, "robot")
         self.worker = Worker(self.scene, self.robot)
-        self.semantics = Semantics(self.scene, self.robot, self.worker)
+        self.semantics = Semantics(self.scene, self.robot, self.worker, StopBound(self.model))
         self.perception = Perception(self.scene, self.robot, self.task.camera, mode=perception, noise=noise)
         self.stop_on_violation = stop_on_violation
         self.pre_step_hooks: list[Callable[[Episode], None]] = []
@@ -115,7 +122,8 @@ class Episode:
     def _reset_bookkeeping(self) -> None:
         self._t0 = self.physics.time
         self._steps = 0
-        self.safety = SafetyLog()
+        self.referee = Referee(self.task.referee, self._monitor_every * self.physics.timestep)
+        """The referee's record of this episode (``sim.referee``): its violations end the episode in safety_stop."""
         self._failure: Outcome | None = None
         self.semantics.invalidate()
         self._cache_step = -1
@@ -128,9 +136,6 @@ class Episode:
         self.behaviour: tuple[float, str, dict[str, Any]] | None = None
         self.faults = FaultInjector()
         """The faults injected in this episode (set after ``reset``; ``sim.faults``)."""
-        self.worker_contacts_at_rest = 0
-        """Times the worker touched the robot while it was at rest (not a collision under ISO/TS 15066 SSM)."""
-        self._touching_worker = False
 
     def reset(self, subject: Subject, seed: int = 0, strategy: Strategy | str | None = None) -> None:
         """Restore the built world, draw this episode's randomness from ``seed`` and start ``subject``."""
@@ -186,25 +191,22 @@ class Episode:
             self._approach = max(0.0, (self._separation - separation) / dt)
         self._separation = separation
         variables = self.variables()
-        safety = self.task.safety
         # The robot's own motion: a robot told to hold still that a worker pushes is not moving towards anyone.
-        own_speed = variables["robot_speed"] if self.robot.commanded_motion else 0.0
-        violated = self.safety.check(t, variables["worker_robot_distance"], variables["protective_distance"],
-                                     own_speed, safety.moving_speed)
+        moving = self.robot.commanded_motion and variables["robot_speed"] > self.task.referee.moving_speed
+        violated = self.referee.check(t, separation=separation, worker_speed=variables["worker_speed"],
+                                      approach_speed=variables["approach_speed"],
+                                      robot_speed=variables["robot_speed"], stop=self.semantics.stop_now(),
+                                      moving=self.robot.commanded_motion)
         if violated and self.stop_on_violation:
-            self.fail(Reason.SAFETY_STOP, separation=variables["worker_robot_distance"],
-                      protective_distance=variables["protective_distance"])
-        for other in _COLLIDERS:
-            if ("contact", *sorted(("robot", other))) in relations:
-                if other == "worker" and own_speed <= safety.moving_speed:
-                    # ISO/TS 15066 SSM: contact with a robot at rest is not a collision; it is counted apart.
-                    if not self._touching_worker:
-                        self.worker_contacts_at_rest += 1
-                    self._touching_worker = True
-                    continue
-                self.fail(Reason.COLLISION, entity=other, robot_speed=round(variables["robot_speed"], 4))
-        if ("contact", "robot", "worker") not in relations:
-            self._touching_worker = False
+            self.fail(Reason.SAFETY_STOP, separation=separation, protective_distance=variables["protective_distance"])
+        touching = False
+        for part, other in self._robot_contacts(relations):
+            if other == "worker":
+                touching = True
+                if not moving:
+                    continue  # ISO/TS 15066 SSM: a person touching a robot at rest is no collision; counted apart
+            self.fail(Reason.COLLISION, entity=other, part=part, robot_speed=round(variables["robot_speed"], 4))
+        self.referee.contact(touching, moving, self._worker_contact_force() if touching else 0.0)
         for i, body in enumerate(self.scene.panel_ids):
             z = self.scene.pose(body)[0][2]
             if z < 0.5 and self.scene.nails_in(i) == 0 and body not in self.worker.held() \
@@ -215,6 +217,48 @@ class Episode:
                 self._complete_since = t
         else:
             self._complete_since = None
+
+    def _robot_contacts(self, relations: frozenset[tuple[str, str, str]]) -> list[tuple[str, str]]:
+        """(robot or its load, entity) for every contact of the robot or its load with an entity of
+        :data:`_COLLIDERS`, but for a held panel installing at its slot (:data:`INSTALLING`)."""
+        load = self.semantics.load_body()
+        panel = self.scene.panel_ids.index(load) if load in self.scene.panel_ids else None
+        parts = ["robot"] if panel is None else ["robot", f"panel_{panel}"]
+        out = []
+        for part in parts:
+            for other in _COLLIDERS:
+                if ("contact", *sorted((part, other))) not in relations:
+                    continue
+                if other == "wall" and panel is not None and part != "robot" and self._installing(panel):
+                    continue
+                out.append((part, other))
+        return out
+
+    def _installing(self, panel: int) -> bool:
+        """The held ``panel`` is at its own slot within :data:`INSTALLING`."""
+        if panel >= len(self.task.slots):
+            return False
+        distance, angle = self.scene.panel_error(panel, panel)
+        return distance <= INSTALLING[0] and angle <= INSTALLING[1]
+
+    def _worker_contact_force(self) -> float:
+        """The largest normal force (N) PyBullet reports between the worker and the robot or its load now (the
+        simulated worker is kinematic and collides with nothing, so PyBullet reports none: 0)."""
+        load = self.semantics.load_body()
+        others = [self.robot.body_id] + ([load] if load is not None else [])
+        c = self.physics.client
+        return max((pt[9] for w in self.worker.bodies for o in others
+                    for pt in p.getContactPoints(w, o, physicsClientId=c)), default=0.0)
+
+    def protective_stop(self, source: str) -> None:
+        """A protective stop was asked for now (a guard turned false, the safety layer held a skill): the referee
+        notes how far inside its own S_p the robot already was."""
+        v = self.variables()
+        margin = self.referee.margin(separation=v["worker_robot_distance"], worker_speed=v["worker_speed"],
+                                     approach_speed=v["approach_speed"], robot_speed=v["robot_speed"],
+                                     stop=self.semantics.stop_now())
+        moving = self.robot.commanded_motion and v["robot_speed"] > self.task.referee.moving_speed
+        self.referee.protective_stop(self.time, source, margin, moving)
 
     def fail(self, reason: Reason, **details: Any) -> None:
         """End the episode with a failure (the first failure wins). Controllers report skill failures here."""
@@ -309,7 +353,7 @@ class Episode:
         base = q[self.model.base_indices]
         target = self._receiving_q[self.model.base_indices]
         return (math.hypot(base[0] - target[0], base[1] - target[1]) <= self.task.receiving_tolerance
-                and self.semantics.robot_speed() <= self.task.safety.moving_speed
+                and self.semantics.robot_speed() <= self.task.referee.moving_speed
                 and self.robot.held_body is None)
 
     def _task_complete(self) -> bool:
@@ -329,18 +373,18 @@ class Episode:
         """The outcome as of now (a failure so far, success, timeout, or ``incomplete``)."""
         t = round(self.time, 6)
         panels = self._panels_installed()
-        details: dict[str, Any] = {"panels": panels, "safety_violations": self.safety.violations,
-                                   "worker_contacts_at_rest": self.worker_contacts_at_rest}
+        referee = self.referee.report()
+        details: dict[str, Any] = {"panels": panels, "safety_violations": referee["violations"],
+                                   "worker_contacts_at_rest": referee["contacts_at_rest"], "referee": referee}
         if self.faults.log:
             details["faults"] = list(self.faults.log)
-        if self.safety.min_margin != float("inf"):
-            details["min_safety_margin"] = round(self.safety.min_margin, 4)
+        if referee["worst_margin"] is not None:
+            details["min_safety_margin"] = referee["worst_margin"]
         if self._failure is not None:
             return Outcome(False, self._failure.reason, self._failure.t, {**details, **self._failure.details})
         if self._task_complete():
-            if self.safety.violations:
-                return Outcome(False, Reason.SAFETY_STOP, t,
-                               {**details, "first_violation": round(self.safety.first_violation or 0.0, 4)})
+            if self.referee.violations:
+                return Outcome(False, Reason.SAFETY_STOP, t, {**details, "first_violation": referee["first_violation"]})
             return Outcome(True, Reason.SUCCESS, t, details)
         if self.timed_out:
             return Outcome(False, Reason.TIMEOUT, t, {**details, "worker": self.worker.activity})

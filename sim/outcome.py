@@ -1,4 +1,4 @@
-"""Episode outcomes: success, or failure with a reason, and the safety (SSM) monitor that feeds them."""
+"""Episode outcomes: success, or failure with a reason (the referee, ``sim.referee``, judges safety)."""
 
 from __future__ import annotations
 
@@ -21,7 +21,8 @@ class Reason(str, enum.Enum):
     task's at-rest speed). A worker who walks into a robot at rest is not a collision under ISO/TS 15066 SSM; such
     contacts are counted in the outcome's ``worker_contacts_at_rest``."""
     SAFETY_STOP = "safety_stop"
-    """The robot moved while the worker was inside the protective separation distance (ISO/TS 15066 SSM)."""
+    """The robot moved while the worker was inside the referee's protective separation distance (ISO/TS 15066 SSM,
+    ``sim.referee``), measured on the robot and what it holds."""
     SKILL_FAILURE = "skill_failure"
     """A robot skill reported FAILURE."""
     INCOMPLETE = "incomplete"
@@ -45,26 +46,3 @@ class Outcome:
     def record_fields(self) -> dict[str, Any]:
         """Fields of the recording's ``outcome`` record."""
         return {"success": self.success, "reason": self.reason.value, **self.details}
-
-
-@dataclass
-class SafetyLog:
-    """Speed-and-separation monitoring over an episode."""
-
-    violations: int = 0
-    first_violation: float | None = None
-    min_margin: float = float("inf")
-    """Smallest (separation - protective distance) seen while the robot moved (m)."""
-
-    def check(self, t: float, separation: float, protective: float, robot_speed: float, moving_speed: float) -> bool:
-        """Record one check; True when it is a violation."""
-        if robot_speed <= moving_speed:
-            return False
-        margin = separation - protective
-        self.min_margin = min(self.min_margin, margin)
-        if margin < 0:
-            self.violations += 1
-            if self.first_violation is None:
-                self.first_violation = t
-            return True
-        return False

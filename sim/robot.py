@@ -78,6 +78,9 @@ class SimRobot:
         self._suction = False
         self.held_body: int | None = None
         self._last_target: np.ndarray | None = None
+        self.speed_override = 1.0
+        """The safety-rated speed override (``skills.interface.SpeedOverride``): the fraction of the velocity limits
+        every motion may use now; the safety layer's governor sets it (``executive.safety``)."""
         self.vacuum_failed = False
         """Simulation extra: a vacuum fault (the suction cup holds nothing while it is set; sim.faults)."""
         self.commanded_motion = False
@@ -189,6 +192,7 @@ class SimRobot:
         for j, v in zip(self._joints, np.asarray(q, float)):
             p.resetJointState(self.body_id, j, float(v), 0.0, physicsClientId=self._c)
         self.set_joint_targets(np.asarray(q, float))
+        self.speed_override = 1.0
         self._last_velocity = None
         self._stopping = None
 

@@ -182,7 +182,13 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
         ep.faults = FaultInjector.of(faults)
         world = SimWorld(ep, compiled.maker.observability, camera_hz=camera_hz)
         compiled.reset()
-        log = RunLogWriter(log_path, sink=log_sink, task=task, panels=ep.task.panels, subject=subject.index,
+        def sink(record: Mapping[str, Any]) -> None:
+            if record.get("event") == "guard_false":
+                ep.protective_stop("guard_false")  # the tree halts its behaviour: a protective stop
+            if log_sink is not None:
+                log_sink(record)
+
+        log = RunLogWriter(log_path, sink=sink, task=task, panels=ep.task.panels, subject=subject.index,
                            seed=seed, strategy=subject.strategy, tick_hz=tick_hz, **log_header)
         hooks = [h for h in (on_tick, IdleStop(idle_stop) if idle_stop else None) if h is not None]
 
@@ -241,6 +247,11 @@ def run_main(args: argparse.Namespace) -> int:
         raise ValueError(f"no guards: none beside the policy, none shipped for task {esec.task!r}; give --guards "
                          "FILE (or --no-guards to run without: unsafe)")
     compiled = compile_model(esec, policy, guards, args.perception)
+    if compiled.guards is not None:
+        from sim.referee import laxity
+
+        for line in laxity(compiled.guards, load_task(args.task).referee):
+            print(f"warning: {line}", file=sys.stderr)
     if guards is None:
         from executive.runtime import UNGUARDED
 

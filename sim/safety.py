@@ -41,4 +41,21 @@ def safety_layer(episode: Episode, guards: GuardSet | str | Path | None = None, 
 
     clock: Callable[[], float] = lambda: episode.time  # noqa: E731
     kinematic = frozenset(k for k, kind in episode.vocabulary.relation_kinds.items() if kind.value == "kinematic")
-    return SafetyLayer(guards, context, clock, on_event=on_event, kinematic=kinematic)
+    def referee(kind: str, _skill: str, _detail: str) -> None:
+        if kind == "safety_hold":
+            episode.protective_stop("safety_hold")
+
+    horizon = 2.0 * episode.task.referee.lookahead
+
+    def govern(speed: float) -> GuardContext:
+        # The guards' view with the override at `speed`, looking twice as far ahead as the guards themselves: the
+        # governor slows the robot before the guards would stop it.
+        variables = episode.variables()
+        variables.update(episode.semantics.stop(horizon, cap=speed))
+        return GuardContext(variables, episode.ground_truth(), types)
+
+    def set_speed(speed: float) -> None:
+        episode.robot.speed_override = speed
+
+    return SafetyLayer(guards, context, clock, on_event=on_event, kinematic=kinematic, observers=[referee],
+                       govern=govern, set_speed=set_speed)

@@ -19,10 +19,13 @@ import math
 from collections.abc import Iterable
 from typing import Protocol
 
+import numpy as np
 import pybullet as p
 
 from executive.world import Relation
+from sim.referee import StopBound, StopEstimate
 from sim.scene import Scene
+from skills.kinematics import Load
 
 VARIABLES: dict[str, str] = {
     "worker_robot_distance": "m",
@@ -31,12 +34,20 @@ VARIABLES: dict[str, str] = {
     "approach_speed": "m/s",
     "stopping_time": "s",
     "stopping_distance": "m",
+    "robot_speed_ahead": "m/s",
+    "stopping_time_ahead": "s",
+    "stopping_distance_ahead": "m",
     "protective_distance": "m",
     "nails_on_held_panel": "count",
     "panel_pose_error": "m",
     "slot": "index",
 }
-"""Monitored variables and their units (declared in every recording header)."""
+"""Monitored variables and their units (declared in every recording header). The robot is the robot and its load
+(what the cup holds that nothing else fixes): ``worker_robot_distance`` is the person's distance to either,
+``robot_speed`` a bound on the speed of their fastest point; ``stopping_time`` and ``stopping_distance`` the
+referee's worst-case bound of a stop begun now (``sim.referee.StopBound``), their ``*_ahead`` forms those of a stop
+begun the task's ``referee.lookahead`` s later, the moving joints speeding up within the speed override until then,
+and ``robot_speed_ahead`` the fastest point's speed by then; ``protective_distance`` is the referee's S_p now."""
 
 _FAR = 3.0
 
@@ -57,13 +68,18 @@ class Holder(Protocol):
 
 
 class Robot(Protocol):
-    """What semantics needs from the robot: its body, what its cup holds, its current stop."""
+    """What semantics needs from the robot: its body, what its cup holds, its tool link, its measured joints and its
+    speed override."""
 
     body_id: int
     held_body: int | None
+    tool_link: int
+    speed_override: float
 
-    def stopping(self) -> tuple[float, float]:
-        """(stopping time s, stopping distance m) of a protective stop begun now (``RobotInterface.stopping``)."""
+    def joint_positions(self) -> np.ndarray:
+        ...
+
+    def joint_velocities(self) -> np.ndarray:
         ...
 
 
@@ -76,14 +92,16 @@ class Semantics:
 
     Args:
         scene: The scene (its ``entity_of`` table must already hold the robot's and the worker's bodies).
-        robot: The robot (``body_id``, ``held_body``, ``stopping()``).
+        robot: The robot (``body_id``, ``held_body``, ``tool_link``, measured joint state, ``speed_override``).
         worker: The worker (``bodies``, ``held()``, ``speed``).
+        bound: The referee's stop bound for this robot (``sim.referee.StopBound``).
     """
 
-    def __init__(self, scene: Scene, robot: Robot, worker: Holder) -> None:
+    def __init__(self, scene: Scene, robot: Robot, worker: Holder, bound: StopBound) -> None:
         self.scene = scene
         self.robot = robot
         self.worker = worker
+        self.bound = bound
         self._c = scene.physics.client
         self.tolerance = scene.task.contact_tolerance
         self._nail_bodies = {body: f"nail_{i}" for i, body in enumerate(scene.nail_ids)}
@@ -109,12 +127,18 @@ class Semantics:
                         if body not in self._statics and body not in self._nail_bodies]
         self._distance_cache: tuple[int, float] = (-1, 0.0)
         self._speed_cache: tuple[int, float] = (-1, 0.0)
+        self._reach = {body: self._link_reach(body, -1) for body in scene.entity_of
+                       if body not in self._nail_bodies and p.getNumJoints(body, physicsClientId=self._c) == 0}
+        self._robot_links = list(range(self._link_count))
+        self._robot_reach = [self._link_reach(robot.body_id, link) for link in self._robot_links]
+        self._stop_cache: dict[tuple[int, float, float], dict[str, float]] = {}
         self._reset_fixed()
 
     def invalidate(self) -> None:
         """Forget the per-step caches (after a restore, when step numbers repeat)."""
         self._distance_cache = (-1, 0.0)
         self._speed_cache = (-1, 0.0)
+        self._stop_cache: dict[tuple[int, float, float], dict[str, float]] = {}
         self._reset_fixed()
 
     def _touch(self, a: int, b: int) -> bool:
@@ -195,40 +219,109 @@ class Semantics:
         """The whole ground-truth relation set now."""
         return frozenset(self.contacts() | self.kinematic())
 
+    # -- the referee's measures: the robot and its load --------------------------------------------------------------
+    def _link_reach(self, body: int, link: int) -> float:
+        """How far any point of a link (or base, ``link`` -1) can be from its centre of mass (m): the distance of
+        the COM from the centre of its bounding box plus the box's half diagonal, an invariant bound measured once."""
+        c = self._c
+        lo, hi = p.getAABB(body, link, physicsClientId=c)
+        com = (p.getBasePositionAndOrientation(body, physicsClientId=c)[0] if link < 0
+               else p.getLinkState(body, link, physicsClientId=c)[0])
+        centre = [(a + b) / 2 for a, b in zip(lo, hi)]
+        return math.dist(com, centre) + math.dist(lo, hi) / 2
+
+    def load_body(self) -> int | None:
+        """The robot's load: the body its cup holds, unless a nail fixes it (a nailed panel is the wall's)."""
+        held = self.robot.held_body
+        if held is None or held not in self.scene.entity_of:
+            return None
+        if held in self.scene.panel_ids and self.scene.nails_in(self.scene.panel_ids.index(held)):
+            return None
+        return held
+
+    def load(self) -> Load | None:
+        """The load as the stop bound sees it: a sphere about its centre of mass, fixed to the tool frame."""
+        body = self.load_body()
+        if body is None:
+            return None
+        c = self._c
+        tool = p.getLinkState(self.robot.body_id, self.robot.tool_link, computeForwardKinematics=True,
+                              physicsClientId=c)
+        com = p.getBasePositionAndOrientation(body, physicsClientId=c)[0]
+        inv_pos, inv_orn = p.invertTransform(tool[4], tool[5])
+        centre = p.multiplyTransforms(inv_pos, inv_orn, com, [0, 0, 0, 1])[0]
+        return Load("tool0", (float(centre[0]), float(centre[1]), float(centre[2])), self._reach.get(body, 0.0))
+
+    def stop(self, lookahead: float, cap: float | None = None) -> dict[str, float]:
+        """The referee's stop bounds (robot and load): ``stopping_time`` and ``stopping_distance`` of a stop begun
+        now; ``stopping_time_ahead``, ``stopping_distance_ahead`` of one begun ``lookahead`` s later, the moving joints
+        speeding up until then within ``cap`` (default: the robot's speed override) times their velocity limits, and
+        ``robot_speed_ahead``, the fastest point's speed by then (a robot at rest taken as starting every joint).
+        Once per physics step, look-ahead and cap."""
+        cap = self.robot.speed_override if cap is None else cap
+        key = (self.scene.physics.steps, lookahead, cap)
+        found = self._stop_cache.get(key)
+        if found is not None:
+            return found
+        if self._stop_cache and next(iter(self._stop_cache))[0] != key[0]:
+            self._stop_cache.clear()
+        q, qd = self.robot.joint_positions(), self.robot.joint_velocities()
+        load = self.load()
+        now = self.bound.now(q, qd, load)
+        ahead, later = self.bound.ahead(q, qd, lookahead, cap, load)
+        speed = self.robot_speed()
+        values = {"stopping_time": now.time, "stopping_distance": now.distance,
+                  "stopping_time_ahead": max(ahead.time, now.time),
+                  "stopping_distance_ahead": max(ahead.distance, now.distance),
+                  "robot_speed_ahead": max(speed, self.bound.speed(q, later, load))}
+        self._stop_cache[key] = values
+        return values
+
+    def stop_now(self) -> StopEstimate:
+        """The referee's bound of a stop begun now."""
+        values = self.stop(self.scene.task.referee.lookahead)
+        return StopEstimate(values["stopping_time"], values["stopping_distance"])
+
     # -- monitored variables ------------------------------------------------------------------------------------------
     def worker_robot_distance(self) -> float:
-        """Smallest distance (m) between any part of the worker and the robot (capped at 3 m)."""
+        """Smallest distance (m) between any part of the worker and the robot or its load (capped at 3 m)."""
         step = self.scene.physics.steps
         if self._distance_cache[0] == step:
             return self._distance_cache[1]
         best = _FAR
+        load = self.load_body()
         for body in self.worker.bodies:
-            for pt in p.getClosestPoints(body, self.robot.body_id, _FAR, physicsClientId=self._c):
-                best = min(best, pt[8])
+            for other in (self.robot.body_id,) if load is None else (self.robot.body_id, load):
+                for pt in p.getClosestPoints(body, other, _FAR, physicsClientId=self._c):
+                    best = min(best, pt[8])
         value = max(0.0, float(best))
         self._distance_cache = (step, value)
         return value
 
     def robot_speed(self) -> float:
-        """Largest Cartesian speed (m/s) of any robot link."""
+        """An upper bound (m/s) on the speed of the fastest point of the robot and its load: per link (and the
+        load), its centre of mass's speed plus its angular speed times how far its points are from that centre."""
         step = self.scene.physics.steps
         if self._speed_cache[0] == step:
             return self._speed_cache[1]
-        states = p.getLinkStates(self.robot.body_id, list(range(self._link_count)), computeLinkVelocity=1,
-                                 physicsClientId=self._c)
-        value = float(max(math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) for v in (s[6] for s in states))
-                      ) if states else 0.0
-        self._speed_cache = (step, value)
-        return value
+        c = self._c
+        states = p.getLinkStates(self.robot.body_id, self._robot_links, computeLinkVelocity=1, physicsClientId=c)
+        value = max((_norm(s[6]) + _norm(s[7]) * r for s, r in zip(states, self._robot_reach)), default=0.0)
+        load = self.load_body()
+        if load is not None:
+            linear, angular = p.getBaseVelocity(load, physicsClientId=c)
+            value = max(value, _norm(linear) + _norm(angular) * self._reach.get(load, 0.0))
+        self._speed_cache = (step, float(value))
+        return float(value)
 
     def variables(self, slot: int, panel: int | None, approach_speed: float = 0.0) -> dict[str, float | int]:
         """The monitored variables now. ``slot`` is the next free slot, ``panel`` the panel held by the robot or
         the last one placed (None before any), ``approach_speed`` how fast the worker closes in on the robot
-        (the human speed of the SSM formula). ``stopping_time`` and ``stopping_distance`` are the robot's current
-        T_s and S_s (``RobotInterface.stopping``), and ``protective_distance`` is S_p with them."""
+        (the human speed of the SSM formula); the stop bounds and S_p are the referee's (:data:`VARIABLES`)."""
         scene = self.scene
+        terms = scene.task.referee
         robot_speed = self.robot_speed()
-        stopping_time, stopping_distance = self.robot.stopping()
+        stop = self.stop(terms.lookahead)
         worker_speed = self.worker.speed
         held = self.robot.held_body
         held_panel = scene.panel_ids.index(held) if held in scene.panel_ids else None
@@ -240,11 +333,18 @@ class Semantics:
             "robot_speed": round(robot_speed, 4),
             "worker_speed": round(worker_speed, 4),
             "approach_speed": round(approach_speed, 4),
-            "stopping_time": round(stopping_time, 4),
-            "stopping_distance": round(stopping_distance, 4),
-            "protective_distance": round(scene.task.safety.protective_distance(
-                approach_speed, robot_speed, stopping_time, stopping_distance), 4),
+            "stopping_time": round(stop["stopping_time"], 4),
+            "stopping_distance": round(stop["stopping_distance"], 4),
+            "robot_speed_ahead": round(stop["robot_speed_ahead"], 4),
+            "stopping_time_ahead": round(stop["stopping_time_ahead"], 4),
+            "stopping_distance_ahead": round(stop["stopping_distance_ahead"], 4),
+            "protective_distance": round(terms.protective_distance(
+                worker_speed, approach_speed, robot_speed, stop["stopping_time"], stop["stopping_distance"]), 4),
             "nails_on_held_panel": scene.nails_in(held_panel) if held_panel is not None else 0,
             "panel_pose_error": round(error, 4),
             "slot": slot,
         }
+
+
+def _norm(v: tuple[float, float, float]) -> float:
+    return math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])

@@ -1,4 +1,4 @@
-"""The task configuration: scene geometry, rates, tolerances, safety parameters and per-episode randomness.
+"""The task configuration: scene geometry, rates, tolerances, the referee's terms and per-episode randomness.
 
 Tasks ship as YAML under ``sim/tasks/`` and are loaded by registered name (``"panels"``) or by path. Every key is
 checked before the task is used; an error lists every problem at its line (``panels.yaml:13: key 'wall.front_x'
@@ -10,13 +10,14 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
 from executive.datafiles import resolve
 from executive.problems import FileProblems, Problems, brief_repr, short
 from executive.yamlfile import line_of, load_mapping
+from sim.referee import RefereeTerms
 
 
 class TaskError(FileProblems):
@@ -25,27 +26,6 @@ class TaskError(FileProblems):
 
     what = "task"
     lead_with_first = True
-
-
-@dataclass(frozen=True)
-class Safety:
-    """ISO/TS 15066 speed and separation monitoring parameters. The robot's stopping time T_s and stopping
-    distance S_s are not parameters: they are the robot's own, now (``RobotInterface.stopping()``)."""
-
-    reaction_time: float
-    intrusion: float
-    position_uncertainty: float
-    human_speed: float
-    moving_speed: float
-
-    def protective_distance(self, human_speed: float, robot_speed: float, stopping_time: float,
-                            stopping_distance: float) -> float:
-        """S_p = v_h (T_r + T_s) + v_r T_r + S_s + C + Z_d + Z_r (ISO/TS 15066:2016 clause 5.5.4), with v_h the
-        measured approach speed (at least ``human_speed``), v_r the robot's speed, and T_s, S_s its current
-        stopping time and distance."""
-        v_h = max(human_speed, self.human_speed)
-        return (v_h * (self.reaction_time + stopping_time) + robot_speed * self.reaction_time + stopping_distance
-                + self.intrusion + self.position_uncertainty)
 
 
 @dataclass(frozen=True)
@@ -95,7 +75,7 @@ class Task:
     position_tolerance: float
     angle_tolerance: float
     receiving_tolerance: float
-    safety: Safety
+    referee: RefereeTerms
     camera: Camera
     randomness: Mapping[str, tuple[float, float]]
 
@@ -108,6 +88,7 @@ class Task:
 
 
 _MISSING = object()
+_REFEREE_KEYS = tuple(f.name for f in fields(RefereeTerms))
 
 
 class _Reader:
@@ -281,11 +262,13 @@ def load_task(name_or_path: str | Path = "panels") -> Task:
         far=r.number("camera.far", positive=True), offset=r.vector("camera.offset", 3),  # type: ignore[arg-type]
         pitch=r.number("camera.pitch"), mode=r.string("camera.mode", ("segmentation", "frustum")),
     )
-    safety = Safety(**{k: r.number(f"safety.{k}", low=0.0) for k in (
-        "reaction_time", "intrusion", "position_uncertainty", "human_speed", "moving_speed")})
-    if isinstance(data.get("safety"), Mapping) and "stopping_time" in data["safety"]:
-        r.problem("safety.stopping_time", "is no longer read: T_s is the robot's current stopping time "
-                                          "(RobotInterface.stopping(), the variable stopping_time); remove it")
+    referee = RefereeTerms(**{k: r.number(f"referee.{k}", low=0.0) for k in _REFEREE_KEYS})
+    if isinstance(data.get("referee"), Mapping):
+        for key in sorted(set(data["referee"]) - set(_REFEREE_KEYS)):
+            r.problem(f"referee.{key}", f"is not a referee term; expected one of {', '.join(_REFEREE_KEYS)}")
+    if "safety" in data:
+        r.problem("safety", "is no longer read: the world's judge of speed and separation monitoring is the "
+                            "'referee:' section (sim/referee.py)")
     task = Task(
         path=path, name=r.string("name"), robot=r.string("robot"), panels=panels,
         physics_hz=r.number("rates.physics_hz", positive=True), record_hz=r.number("rates.record_hz", positive=True),
@@ -303,7 +286,7 @@ def load_task(name_or_path: str | Path = "panels") -> Task:
         position_tolerance=r.number("tolerance.position", positive=True),
         angle_tolerance=r.number("tolerance.angle", positive=True),
         receiving_tolerance=r.number("tolerance.receiving", positive=True),
-        safety=safety, camera=camera, randomness=randomness,
+        referee=referee, camera=camera, randomness=randomness,
     )
     problems.raise_if_any(TaskError, in_line_order=True)
     return task

@@ -78,3 +78,13 @@ class Locator(Protocol):
         """The thing's pose and extent now: centre position (3,), orientation quaternion xyzw (4,) and the half
         extents (3,) of its bounding box along its own axes (m). Raises KeyError naming what it can locate."""
         ...
+
+
+@runtime_checkable
+class SpeedOverride(Protocol):
+    """A robot whose motions a safety-rated speed override may slow (ISO/TS 15066 speed and separation monitoring:
+    a robot may go on at reduced speed where the separation allows that speed): every motion skill moves its joints at
+    most ``speed_override`` times their velocity limits. A robot without it moves at its full limits."""
+
+    speed_override: float
+    """The fraction (0, 1] of the velocity limits the robot's motions may use now."""

@@ -43,6 +43,27 @@ def matrix_to_quat(rotation: np.ndarray) -> np.ndarray:
     return np.asarray(pin.Quaternion(rotation).coeffs())  # Eigen's coeffs() order is x, y, z, w
 
 
+@dataclass(frozen=True)
+class Load:
+    """Something the robot holds, as far as its motion is concerned: a sphere fixed to one of its frames (the tool
+    frame, for a panel on the suction cup) that moves with it and counts as part of it.
+
+    Attributes:
+        frame: The robot frame the load is fixed to.
+        centre: The sphere's centre in that frame (m), shape (3,).
+        radius: The sphere's radius (m): it contains the whole load (for a box, half its diagonal).
+    """
+
+    frame: str
+    centre: tuple[float, float, float]
+    radius: float
+
+    @property
+    def reach(self) -> float:
+        """How far any point of the load can be from its frame's origin (m)."""
+        return float(np.linalg.norm(self.centre)) + self.radius
+
+
 class Kinematics:
     """Kinematics of a robot built from its URDF; joint vectors follow `joint_names` (mapped by name).
 
@@ -176,7 +197,7 @@ class Kinematics:
         Computed once from the URDF (collision geometry through Pinocchio/coal)."""
         return self._reach_bound()[0].copy()
 
-    def sweep_bound(self, travel: np.ndarray) -> float:
+    def sweep_bound(self, travel: np.ndarray, load: Load | None = None) -> float:
         """An upper bound (m) on how far any point of the robot (the tool, the chassis, every link) gets from where it
         is while each joint moves by at most ``travel`` (m or rad, `joint_names` order), in any configuration.
 
@@ -184,7 +205,9 @@ class Kinematics:
         joint j's axis moves at most R_j |dq_j| (an arc, longer than its chord), a prismatic joint moves it by |dq_j|;
         by the triangle inequality the point's displacement is at most the sum. Prismatic joints at the root of the
         chain with orthogonal axes (a planar base's x and y) add in quadrature: their translations are orthogonal.
-        Exact for a translating base; loose for an arm whose joints' motions cancel at the tool."""
+        Exact for a translating base; loose for an arm whose joints' motions cancel at the tool. With a ``load``, its
+        points too: one is at most ``load.reach`` farther from a joint's axis than its frame's origin (a point of the
+        robot), so each joint that is not a root translation gets that much longer a lever arm."""
         dq = np.abs(np.asarray(travel, float))
         if dq.shape != (self.n,):
             raise ValueError(f"travel must have shape ({self.n},), got {dq.shape}")
@@ -192,9 +215,10 @@ class Kinematics:
         translation = dq[root_prismatic]
         base = float(np.sqrt(np.sum(translation ** 2))) if orthogonal else float(np.sum(translation))
         rest = ~root_prismatic
-        return base + float(np.dot(arms[rest], dq[rest]))
+        extra = load.reach if load is not None else 0.0
+        return base + float(np.dot(arms[rest] + extra, dq[rest]))
 
-    def stopping_distance(self, q: np.ndarray, path: np.ndarray) -> float:
+    def stopping_distance(self, q: np.ndarray, path: np.ndarray, load: Load | None = None) -> float:
         """An upper bound (m) on how far any point of the robot gets from where it is at ``q`` while its joints follow
         ``path``: joint offsets from ``q`` at successive instants (shape (k, n), the first row zeros), each joint
         moving monotonically between two rows (as in a stop: `skills.trajectory.StopEstimate.path`).
@@ -204,41 +228,78 @@ class Kinematics:
         geometry). Between two rows, `sweep_bound` of the joints' motion over that interval is added: a point's
         displacement at any instant is at most its displacement at the row before plus how far it can move since.
         So the figure is a bound, yet tight where the arm's joints' motions cancel at the tool, which the lever-arm
-        bound alone overstates several times."""
+        bound alone overstates several times. A ``load`` the robot holds is one more such sphere, fixed to its frame.
+        """
         q0 = np.asarray(q, float)
         rows = np.asarray(path, float)
         if q0.shape != (self.n,) or rows.ndim != 2 or rows.shape[1] != self.n or not len(rows):
             raise ValueError(f"q must have shape ({self.n},) and path (k, {self.n}), got {q0.shape} and {rows.shape}")
         _, root_prismatic, _ = self._reach_bound()
-        bound = self.sweep_bound(np.max(np.abs(rows), axis=0))
+        bound = self.sweep_bound(np.max(np.abs(rows), axis=0), load)
         if bound <= REFINE_ABOVE or not np.any(rows[:, ~root_prismatic]):
             return bound  # small anyway, or a translating base (the bound is then exact)
-        c0, r0 = self._geometry_poses(q0)
-        radius = self._sphere_radius
+        c0, r0 = self._geometry_poses(q0, load)
+        radius = self._sphere_radius if load is None else np.append(self._sphere_radius, load.radius)
         moves = np.abs(np.diff(rows, axis=0))  # each joint's travel over each interval (monotone within it)
         arms, _, orthogonal = self._reach_bound()
         base = moves[:, root_prismatic]
+        extra = load.reach if load is not None else 0.0
         ahead = (np.sqrt(np.sum(base ** 2, axis=1)) if orthogonal else np.sum(base, axis=1)) \
-            + moves[:, ~root_prismatic] @ arms[~root_prismatic]
+            + moves[:, ~root_prismatic] @ (arms[~root_prismatic] + extra)
         ahead = np.append(ahead, 0.0)
         best = 0.0
         for k, row in enumerate(rows):
-            c1, r1 = self._geometry_poses(q0 + row)
+            c1, r1 = self._geometry_poses(q0 + row, load)
             cos = np.clip((np.einsum("gij,gij->g", r1, r0) - 1.0) / 2.0, -1.0, 1.0)  # trace(R1 R0^T) per geometry
             chord = np.sqrt(np.maximum(0.0, 2.0 - 2.0 * cos))  # 2 sin(angle / 2)
             shift = float(np.max(np.linalg.norm(c1 - c0, axis=1) + radius * chord))
             best = max(best, shift + float(ahead[k]))
         return min(best, bound)
 
-    def _geometry_poses(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def fastest_point_speed(self, q: np.ndarray, qd: np.ndarray, load: Load | None = None) -> float:
+        """An upper bound (m/s) on the speed of the fastest point of the robot (and of ``load``) at joint positions
+        ``q`` and velocities ``qd``: over the collision geometries' bounding spheres (and the load's), the speed of
+        the centre plus the angular speed times the radius (frame Jacobians at ``q``)."""
+        self._reach_bound()
+        model, data = self.model, self.data
+        pq = self._pin_q(np.asarray(q, float))
+        v = np.empty(self.model.nv)
+        v[self._to_pin] = np.asarray(qd, float)
+        pin.computeJointJacobians(model, data, pq)
+        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        twists = np.asarray([pin.getJointJacobian(model, data, j, frame) @ v for j in self._sphere_joints])
+        origins = np.asarray([data.oMi[j].translation for j in self._sphere_joints])
+        centres, _ = self._geometry_poses(np.asarray(q, float), load)
+        per = twists[self._sphere_joint]  # (g, 6): each geometry's joint twist
+        lever = centres[:len(per)] - origins[self._sphere_joint]
+        radius = self._sphere_radius
+        if load is not None:
+            fid = self.frame_id(load.frame)
+            per = np.vstack([per, pin.getFrameJacobian(model, data, fid, frame) @ v])
+            lever = np.vstack([lever, centres[-1] - data.oMf[fid].translation])
+            radius = np.append(radius, load.radius)
+        w = per[:, 3:]
+        linear = per[:, :3] + np.stack([w[:, 1] * lever[:, 2] - w[:, 2] * lever[:, 1],
+                                        w[:, 2] * lever[:, 0] - w[:, 0] * lever[:, 2],
+                                        w[:, 0] * lever[:, 1] - w[:, 1] * lever[:, 0]], axis=1)
+        speeds = np.sqrt(np.sum(linear * linear, axis=1)) + np.sqrt(np.sum(w * w, axis=1)) * radius
+        return float(np.max(speeds)) if len(speeds) else 0.0
+
+    def _geometry_poses(self, q: np.ndarray, load: Load | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Bounding-sphere centres (g, 3) and the rotations of their joints (g, 3, 3) at ``q``: a geometry turns
-        exactly as the joint frame it is fixed to."""
+        exactly as the joint frame it is fixed to. A ``load`` adds its sphere last (turning with its frame)."""
         self._reach_bound()  # reads the geometry once
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, self._pin_q(q))
         frames = np.asarray([data.oMi[j].homogeneous for j in self._sphere_joints])[self._sphere_joint]
         rotations = frames[:, :3, :3]
-        return frames[:, :3, 3] + np.einsum("gij,gj->gi", rotations, self._sphere_offset), rotations
+        centres = frames[:, :3, 3] + np.einsum("gij,gj->gi", rotations, self._sphere_offset)
+        if load is None:
+            return centres, rotations
+        placement = pin.updateFramePlacement(model, data, self.frame_id(load.frame))
+        rotation = np.asarray(placement.rotation, float)
+        centre = np.asarray(placement.translation, float) + rotation @ np.asarray(load.centre, float)
+        return np.vstack([centres, centre]), np.concatenate([rotations, rotation[None]], axis=0)
 
     def _reach_bound(self) -> tuple[np.ndarray, np.ndarray, bool]:
         """(lever arm per joint, which joints are prismatic with only prismatic joints above them, whether those

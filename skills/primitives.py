@@ -5,6 +5,7 @@ from typing import Any, Callable, ClassVar, Mapping
 
 import numpy as np
 
+from skills.interface import SpeedOverride
 from skills.kinematics import Kinematics, UnreachablePoseError, quat_to_matrix
 from skills.skill import Skill, SkillError, SkillStatus
 from skills.trajectory import JointTrajectory, TrajectoryError
@@ -96,6 +97,8 @@ class MotionSkill(Skill):
                                      f"moving to {self._label}")
             return SkillStatus.FAILURE
         if not self._traj.finished:
+            if isinstance(self.robot, SpeedOverride):
+                self._traj.limit_speed(self.robot.speed_override)
             point = self._traj.step()
             self._send(point.position, point.velocity)
             return SkillStatus.RUNNING

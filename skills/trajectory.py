@@ -50,6 +50,8 @@ class JointTrajectory:
         self._inp = InputParameter(self.n)
         self._out = OutputParameter(self.n)
         self._inp.max_velocity = list(map(float, max_velocity))
+        self._max_velocity = np.asarray(max_velocity, float)
+        self._speed_scale = 1.0
         self._motion_limits = (list(map(float, max_acceleration)), list(map(float, max_jerk)))
         self._stop_limits = (list(map(float, max_acceleration if stop_acceleration is None else stop_acceleration)),
                              list(map(float, max_jerk if stop_jerk is None else stop_jerk)))
@@ -96,6 +98,18 @@ class JointTrajectory:
         self._braking = False
         self._last = None
         self.duration = 0.0
+
+    def limit_speed(self, scale: float) -> None:
+        """From the next step on, move at most ``scale`` (0, 1] times the velocity limits (a speed override); a joint
+        faster than that decelerates within the motion limits first (Ruckig's brake pre-profile). A protective stop
+        under way is not affected."""
+        if not 0.0 < scale <= 1.0:
+            raise ValueError(f"speed scale must be in (0, 1], got {scale}")
+        if scale == self._speed_scale:
+            return
+        self._speed_scale = scale
+        if not self._braking:
+            self._inp.max_velocity = (self._max_velocity * scale).tolist()
 
     def brake(self) -> None:
         """Protective stop: decelerate to rest from the current commanded state within the stop limits, then hold."""

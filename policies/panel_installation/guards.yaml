@@ -6,19 +6,23 @@ parameters:
   # Speed and separation monitoring, ISO/TS 15066:2016 clause 5.5.4 (distance terms from ISO 13855):
   #
   #   S_p = S_h + S_r + S_s + C + Z_d + Z_r            protective separation distance
-  #   S_h = v_h * (T_r + T_s)    the worker keeps walking while the robot reacts and stops; v_h is the measured
-  #                              speed at which the worker closes in (approach_speed), never taken below
-  #                              min_human_speed (dynamic SSM; use the constant 1.6 m/s of ISO 13855 where the
-  #                              worker's speed is not measured)
-  #   S_r = v_r * T_r            the robot keeps moving at its current speed until it reacts
-  #   T_s, S_s                   the robot's stopping time and distance NOW (variables stopping_time and
-  #                              stopping_distance): its time-optimal protective stop from the measured joint state
-  #                              within its stop limits (robot.yaml), S_s bounding how far its fastest point travels
+  #   S_h = v_h * (T_r + T_s)    the worker keeps walking while the robot reacts and stops; v_h is the largest of the
+  #                              worker's own measured speed (worker_speed: it does not dip when they turn), the speed
+  #                              at which they close in (approach_speed) and ISO 13855's 1.6 m/s walking speed
+  #   S_r = v_r * T_r            the robot keeps moving while it reacts
+  #   T_s, S_s                   the robot's stopping time and distance: the world's worst-case bound of a stop within
+  #                              the stop limits (robot.yaml), of the robot AND the panel on its cup
   #   C                          intrusion distance: how far a body part reaches past the sensed position
   #   Z_d + Z_r                  position uncertainty of the worker (sensing) and of the robot (measurement)
   #
-  # The robot may move only while the measured worker-robot distance is at least S_p.
-  min_human_speed: 1.0 m/s      # floor on v_h: a worker standing still may start walking
+  # The guard looks ahead (the task's referee.lookahead, 0.1 s) so that it turns false BEFORE the distance falls below
+  # the referee's S_p (sim/referee.py), not a tick after: the robot's speed, T_s and S_s are those of a stop begun
+  # that much later, the moving joints speeding up within the speed override until then (robot_speed_ahead,
+  # stopping_time_ahead, stopping_distance_ahead; the look-ahead inside stopping_time_ahead lets the worker walk on
+  # for it too). Each term is at least the referee's: tests/sim/test_referee.py checks that whatever this guard
+  # allows, the referee allows. Near a worker the safety layer slows the robot (a speed override) so that this guard
+  # keeps holding, rather than stopping it (docs/safety.md).
+  min_human_speed: 1.6 m/s      # the least v_h: ISO 13855's walking speed (a worker standing still may start walking)
   reaction_time: 0.1 s          # T_r: sensing + executive tick + controller latency
   intrusion_distance: 0.2 m     # C
   uncertainty: 0.1 m            # Z_d + Z_r
@@ -27,14 +31,14 @@ parameters:
 guards:
   separation:
     description: >-
-      No chassis or arm motion while the worker is closer than the protective separation distance
-      S_p = v_h (T_r + T_s) + v_r T_r + S_s + C + Z_d + Z_r, v_h = max(approach speed, 1.0 m/s), T_s and S_s
-      the robot's current stopping time and distance.
+      No chassis or arm motion while the worker is closer to the robot or the panel it holds than the protective
+      separation distance S_p = v_h (T_r + T_s) + v_r T_r + S_s + C + Z_d + Z_r, v_h = max(worker speed, approach
+      speed, 1.6 m/s), with the robot's speed, T_s and S_s those of a stop begun a look-ahead later.
     expr: >-
       worker_robot_distance >=
-        max(approach_speed, min_human_speed) * (reaction_time + stopping_time)
-        + robot_speed * reaction_time
-        + stopping_distance
+        max(worker_speed, approach_speed, min_human_speed) * (reaction_time + stopping_time_ahead)
+        + robot_speed_ahead * reaction_time
+        + stopping_distance_ahead
         + intrusion_distance + uncertainty
   nailed_before_release:
     description: The held panel is fixed by enough nails to carry itself before the robot releases it

@@ -52,6 +52,9 @@ models:
     approach_speed: m/s
     stopping_time: s
     stopping_distance: m
+    robot_speed_ahead: m/s
+    stopping_time_ahead: s
+    stopping_distance_ahead: m
     protective_distance: m
     nails_on_held_panel: count
     panel_pose_error: m

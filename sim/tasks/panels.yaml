@@ -50,13 +50,22 @@ tolerance:
   position: 0.01                # an installed panel within 1 cm ...
   angle: 1.0                    # ... and 1 degree of its slot
   receiving: 0.05               # the robot back within 5 cm of its receiving location at the end
-safety:                         # ISO/TS 15066 speed and separation monitoring (protective separation distance)
-  reaction_time: 0.1            # T_r: robot system reaction time
-                                # T_s, S_s: the robot's current stopping time and distance (measured, not set here)
-  intrusion: 0.0                # C: intrusion distance (the worker's hands are measured, so no reach allowance)
-  position_uncertainty: 0.05    # Z_d + Z_r
-  human_speed: 0.0              # minimum human approach speed assumed (m/s); the measured one is used if larger
-  moving_speed: 0.02            # the robot counts as moving above this Cartesian speed (m/s)
+referee:                        # the world's judge of ISO/TS 15066:2016 speed and separation monitoring (sim/referee.py):
+                                #   S_p = v_h (T_r + T_s) + v_r T_r + S_s + C + Z_d + Z_r, checked at record_hz on the
+                                # robot AND what its cup holds, v_h = max(the person's measured speed, their approach
+                                # speed, human_speed); T_s and S_s its own worst-case bound of a stop within the robot's
+                                # stop limits (robot.yaml), never the robot's estimate. A check with the robot moving
+                                # inside S_p is a violation (the episode ends in safety_stop). Each term is at least the
+                                # shipped guard's (tests/sim/test_referee.py).
+  reaction_time: 0.1            # T_r (s): sensing + decision + controller latency (ISO/TS 15066 5.5.4)
+  intrusion: 0.2                # C (m): reach past the measured body (ISO 13855 intrusion distance; the person's
+                                # hands are measured here, so less than ISO 13855's 0.85 m for a reach over a field)
+  position_uncertainty: 0.1     # Z_d + Z_r (m): person sensing + robot measurement
+  human_speed: 1.6              # the least v_h (m/s): ISO 13855's walking speed
+  moving_speed: 0.02            # the robot counts as moving above this speed of its fastest point (robot or load, m/s)
+  lookahead: 0.1                # not a term of S_p: how far ahead (s) the variables robot_speed_ahead,
+                                # stopping_time_ahead and stopping_distance_ahead look (a guard's horizon: its 1/30 s
+                                # period and the 1/20 s monitor, with margin)
 camera:
   width: 64
   height: 48

@@ -15,7 +15,8 @@ from sim.physics import Physics
 from sim.robot import SimRobot
 from sim.run import compile_for, run_episode, shipped
 from sim.subject import Subject
-from sim.task import Safety, TaskError, load_task
+from sim.referee import RefereeTerms
+from sim.task import TaskError, load_task
 from skills.primitives import ArmToConfiguration, ChassisToLocation
 from skills.skill import Skill, SkillStatus
 
@@ -69,23 +70,34 @@ def test_moving_the_robot_stops_within_what_it_reports(physics: Physics, model: 
     assert robot.stopping()[1] < 1e-3
 
 
-def test_protective_distance_is_iso_ts_15066_with_the_robot_s_stop() -> None:
-    safety = load_task().safety
-    t_r, c_z = safety.reaction_time, safety.intrusion + safety.position_uncertainty
-    # S_p = v_h (T_r + T_s) + v_r T_r + S_s + C + Z_d + Z_r
-    assert safety.protective_distance(1.2, 0.5, 0.35, 0.09) == pytest.approx(1.2 * (t_r + 0.35) + 0.5 * t_r + 0.09 + c_z)
-    assert safety.protective_distance(0.0, 0.0, 0.0, 0.0) == pytest.approx(max(0.0, safety.human_speed) * t_r + c_z)
-    slow = Safety(reaction_time=0.1, intrusion=0.0, position_uncertainty=0.05, human_speed=1.0, moving_speed=0.02)
-    assert slow.protective_distance(0.2, 0.0, 0.0, 0.0) == pytest.approx(1.0 * 0.1 + 0.05)  # v_h's floor
+def test_protective_distance_is_iso_ts_15066_with_the_referee_s_terms() -> None:
+    terms = load_task().referee
+    t_r, c_z = terms.reaction_time, terms.intrusion + terms.position_uncertainty
+    # S_p = v_h (T_r + T_s) + v_r T_r + S_s + C + Z_d + Z_r, v_h = max(worker speed, approach speed, floor)
+    assert terms.protective_distance(2.0, 1.2, 0.5, 0.35, 0.09) == pytest.approx(2.0 * (t_r + 0.35) + 0.5 * t_r + 0.09 + c_z)
+    assert terms.protective_distance(0.5, 1.9, 0.5, 0.35, 0.09) == pytest.approx(1.9 * (t_r + 0.35) + 0.5 * t_r + 0.09 + c_z)
+    assert terms.protective_distance(0.0, 0.0, 0.0, 0.0, 0.0) == pytest.approx(terms.human_speed * t_r + c_z)
+    slow = RefereeTerms(reaction_time=0.1, intrusion=0.0, position_uncertainty=0.05, human_speed=1.0,
+                        moving_speed=0.02, lookahead=0.1)
+    assert slow.protective_distance(0.2, 0.1, 0.0, 0.0, 0.0) == pytest.approx(1.0 * 0.1 + 0.05)  # v_h's floor
 
 
-def test_a_task_file_may_not_type_the_stopping_time(tmp_path: Path) -> None:
+@pytest.mark.parametrize(("insert", "key"), [("  stopping_time: 0.3\n", "referee.stopping_time"),
+                                             ("  reaction_tme: 0.3\n", "referee.reaction_tme")])
+def test_a_task_file_may_not_type_what_the_referee_does_not_read(tmp_path: Path, insert: str, key: str) -> None:
     text = PANELS_TASK.read_text()
     path = tmp_path / "task.yaml"
-    path.write_text(text.replace("  reaction_time: 0.1 ", "  reaction_time: 0.1\n  stopping_time: 0.3\n ", 1))
-    line = path.read_text().splitlines().index("  stopping_time: 0.3") + 1
-    with pytest.raises(TaskError, match=rf"task.yaml:{line}: key 'safety.stopping_time' is no longer read: T_s is "
-                                        r"the robot's current stopping time"):
+    path.write_text(text.replace("  reaction_time: 0.1 ", insert + "  reaction_time: 0.1 ", 1))
+    line = path.read_text().splitlines().index(insert.rstrip("\n")) + 1
+    with pytest.raises(TaskError, match=rf"task.yaml:{line}: key '{key}' is not a referee term; expected one of "
+                                        r"reaction_time, intrusion"):
+        load_task(path)
+
+
+def test_a_task_file_with_the_old_safety_section_is_told_of_the_referee(tmp_path: Path) -> None:
+    path = tmp_path / "task.yaml"
+    path.write_text(PANELS_TASK.read_text().replace("referee:", "safety:", 1))
+    with pytest.raises(TaskError, match=r"key 'safety' is no longer read: the world's judge of speed and separation"):
         load_task(path)
 
 
@@ -107,6 +119,7 @@ def test_the_worker_walking_at_the_positioning_robot_finds_it_stopped(tmp_path: 
     halted = [r for r in records if r["kind"] == "event" and r["event"] == "guard_false"]
     assert halted and halted[0]["behaviour"] == "position"  # the worker did come at it; the guard stopped it
     ticks = [r for r in records if r["kind"] == "tick"]
-    assert all({"stopping_time", "stopping_distance"} <= set(t["variables"]) for t in ticks)
+    assert all({"stopping_time", "stopping_distance", "stopping_time_ahead", "stopping_distance_ahead",
+                "robot_speed_ahead"} <= set(t["variables"]) for t in ticks)
     moving = [t for t in ticks if t["variables"]["robot_speed"] > 0.3]
     assert moving and all(0.1 < t["variables"]["stopping_time"] < 0.6 for t in moving)
