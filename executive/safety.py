@@ -97,16 +97,24 @@ class SafetyLayer:
         return self.govern is not None and self.set_speed is not None
 
     def pick_speed(self, moves: frozenset[str], skill: str) -> float:
-        """Set the robot's override to the fastest of ``speed_levels`` at which every motion guard of a skill
-        moving ``moves`` holds (the slowest where none does); returns it."""
+        """Set the robot's override for a skill moving ``moves``: one level faster when every motion guard holds at
+        it, else the current level while they hold at it, else the fastest slower level at which they hold (the
+        slowest where none does); returns it."""
         assert self.govern is not None and self.set_speed is not None
         names = self.guards.attached(moves=moves & MOVING_PARTS)
-        chosen = self.speed_levels[-1]
-        for level in self.speed_levels:
-            ctx = self.govern(level)
-            if all(self.guards.evaluate(n, ctx) for n in names):
-                chosen = level
-                break
+        govern = self.govern
+
+        def holds(level: float) -> bool:
+            ctx = govern(level)
+            return all(self.guards.evaluate(n, ctx) for n in names)
+
+        levels = self.speed_levels
+        current = levels.index(self.speed) if self.speed in levels else 0
+        if holds(levels[current]):
+            # one level faster at a time (each period), while the faster one holds too
+            chosen = levels[current - 1] if current > 0 and holds(levels[current - 1]) else levels[current]
+        else:
+            chosen = next((level for level in levels[current + 1:] if holds(level)), levels[-1])
         if chosen != self.speed:
             self.event("safety_speed", skill, f"speed override {self.speed:g} -> {chosen:g}")
             self.speed = chosen

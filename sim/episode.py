@@ -190,22 +190,24 @@ class Episode:
             dt = self._monitor_every * self.physics.timestep
             self._approach = max(0.0, (self._separation - separation) / dt)
         self._separation = separation
-        variables = self.variables()
+        robot_speed = self.semantics.robot_speed()
         # The robot's own motion: a robot told to hold still that a worker pushes is not moving towards anyone.
-        moving = self.robot.commanded_motion and variables["robot_speed"] > self.task.referee.moving_speed
-        violated = self.referee.check(t, separation=separation, worker_speed=variables["worker_speed"],
-                                      approach_speed=variables["approach_speed"],
-                                      robot_speed=variables["robot_speed"], stop=self.semantics.stop_now(),
+        moving = self.robot.commanded_motion and robot_speed > self.task.referee.moving_speed
+        stop = self.semantics.stop_now()
+        violated = self.referee.check(t, separation=separation, worker_speed=self.worker.speed,
+                                      approach_speed=self._approach, robot_speed=robot_speed, stop=stop,
                                       moving=self.robot.commanded_motion)
         if violated and self.stop_on_violation:
-            self.fail(Reason.SAFETY_STOP, separation=separation, protective_distance=variables["protective_distance"])
+            self.fail(Reason.SAFETY_STOP, separation=separation, protective_distance=round(
+                self.task.referee.protective_distance(self.worker.speed, self._approach, robot_speed, stop.time,
+                                                      stop.distance), 4))
         touching = False
         for part, other in self._robot_contacts(relations):
             if other == "worker":
                 touching = True
                 if not moving:
                     continue  # ISO/TS 15066 SSM: a person touching a robot at rest is no collision; counted apart
-            self.fail(Reason.COLLISION, entity=other, part=part, robot_speed=round(variables["robot_speed"], 4))
+            self.fail(Reason.COLLISION, entity=other, part=part, robot_speed=round(robot_speed, 4))
         self.referee.contact(touching, moving, self._worker_contact_force() if touching else 0.0)
         for i, body in enumerate(self.scene.panel_ids):
             z = self.scene.pose(body)[0][2]

@@ -108,10 +108,11 @@ class StopBound:
 
     def ahead(self, q: np.ndarray, qd: np.ndarray, horizon: float, cap: float = 1.0,
               load: Load | None = None) -> tuple[StopEstimate, np.ndarray]:
-        """A stop begun ``horizon`` s from now, every moving joint speeding up at its motion limit until then, up to
-        ``cap`` times its velocity limit (a joint already faster keeps its speed: the override slows it within the
-        motion limits); with the joints' velocities by then (robot order). A robot at rest is taken as starting: every
-        joint may start (a motion starts only where the speed it will reach keeps S_p)."""
+        """A stop begun ``horizon`` s from now, every moving joint speeding up at its motion acceleration until then,
+        up to ``cap`` times its velocity limit (the speed override; a joint already faster keeps its speed: the
+        override slows it within the motion limits); with the joints' velocities by then (robot order). A robot at
+        rest is taken as starting: every joint may start (a motion starts only where the speed it will reach keeps
+        S_p)."""
         qd = np.asarray(qd, float)
         moving = np.abs(qd) > MOVING_JOINT
         if not np.any(moving):
@@ -122,9 +123,10 @@ class StopBound:
         sign = np.sign(qd)
         speed = np.abs(qd)
         limit = np.maximum(speed, self._velocity * cap)
-        later = np.where(moving, np.minimum(speed + self._acceleration * horizon, limit), speed)
+        acceleration = self._acceleration
+        later = np.where(moving, np.minimum(speed + acceleration * horizon, limit), speed)
         travel = sign * (speed + later) / 2.0 * horizon  # the speed grows monotonically meanwhile
-        stop = self._planner.plan(sign * later, sign * self._acceleration)
+        stop = self._planner.plan(sign * later, sign * acceleration)
         path = np.vstack([np.zeros((1, len(qd))), travel[None], travel[None] + stop.path])
         distance = self.kinematics.stopping_distance(q, path, load)
         return StopEstimate(horizon + stop.duration, distance), sign * later

@@ -132,6 +132,9 @@ class Semantics:
         self._robot_links = list(range(self._link_count))
         self._robot_reach = [self._link_reach(robot.body_id, link) for link in self._robot_links]
         self._stop_cache: dict[tuple[int, float, float], dict[str, float]] = {}
+        self._joint_cache: tuple[int, tuple[np.ndarray, np.ndarray]] = (-1, (np.zeros(0), np.zeros(0)))
+        self._load_cache: tuple[int, Load | None] = (-1, None)
+        self._now_cache: tuple[int, StopEstimate] = (-1, StopEstimate(0.0, 0.0))
         self._reset_fixed()
 
     def invalidate(self) -> None:
@@ -139,6 +142,9 @@ class Semantics:
         self._distance_cache = (-1, 0.0)
         self._speed_cache = (-1, 0.0)
         self._stop_cache: dict[tuple[int, float, float], dict[str, float]] = {}
+        self._joint_cache: tuple[int, tuple[np.ndarray, np.ndarray]] = (-1, (np.zeros(0), np.zeros(0)))
+        self._load_cache: tuple[int, Load | None] = (-1, None)
+        self._now_cache: tuple[int, StopEstimate] = (-1, StopEstimate(0.0, 0.0))
         self._reset_fixed()
 
     def _touch(self, a: int, b: int) -> bool:
@@ -254,33 +260,47 @@ class Semantics:
 
     def stop(self, lookahead: float, cap: float | None = None) -> dict[str, float]:
         """The referee's stop bounds (robot and load): ``stopping_time`` and ``stopping_distance`` of a stop begun
-        now; ``stopping_time_ahead``, ``stopping_distance_ahead`` of one begun ``lookahead`` s later, the moving joints
-        speeding up until then within ``cap`` (default: the robot's speed override) times their velocity limits, and
-        ``robot_speed_ahead``, the fastest point's speed by then (a robot at rest taken as starting every joint).
-        Once per physics step, look-ahead and cap."""
+        now (:meth:`stop_now`); ``stopping_time_ahead``, ``stopping_distance_ahead`` of one begun ``lookahead`` s
+        later, the moving joints speeding up until then within ``cap`` (default: the robot's speed override) times
+        their velocity limits, and ``robot_speed_ahead``, the fastest point's speed by then (a robot at rest taken as
+        starting every joint). Once per physics step, look-ahead and cap."""
         cap = self.robot.speed_override if cap is None else cap
         key = (self.scene.physics.steps, lookahead, cap)
         found = self._stop_cache.get(key)
         if found is not None:
             return found
-        if self._stop_cache and next(iter(self._stop_cache))[0] != key[0]:
-            self._stop_cache.clear()
-        q, qd = self.robot.joint_positions(), self.robot.joint_velocities()
-        load = self.load()
-        now = self.bound.now(q, qd, load)
+        now = self.stop_now()
+        q, qd = self._joints()
+        load = self._load_now()
         ahead, later = self.bound.ahead(q, qd, lookahead, cap, load)
-        speed = self.robot_speed()
         values = {"stopping_time": now.time, "stopping_distance": now.distance,
                   "stopping_time_ahead": max(ahead.time, now.time),
                   "stopping_distance_ahead": max(ahead.distance, now.distance),
-                  "robot_speed_ahead": max(speed, self.bound.speed(q, later, load))}
+                  "robot_speed_ahead": max(self.robot_speed(), self.bound.speed(q, later, load))}
         self._stop_cache[key] = values
         return values
 
+    def _joints(self) -> tuple[np.ndarray, np.ndarray]:
+        """The measured joint positions and velocities, once per physics step."""
+        step = self.scene.physics.steps
+        if self._joint_cache[0] != step:
+            self._joint_cache = (step, (self.robot.joint_positions(), self.robot.joint_velocities()))
+            self._stop_cache.clear()
+        return self._joint_cache[1]
+
+    def _load_now(self) -> Load | None:
+        step = self.scene.physics.steps
+        if self._load_cache[0] != step:
+            self._load_cache = (step, self.load())
+        return self._load_cache[1]
+
     def stop_now(self) -> StopEstimate:
-        """The referee's bound of a stop begun now."""
-        values = self.stop(self.scene.task.referee.lookahead)
-        return StopEstimate(values["stopping_time"], values["stopping_distance"])
+        """The referee's bound of a stop begun now (once per physics step)."""
+        q, qd = self._joints()
+        step = self.scene.physics.steps
+        if self._now_cache[0] != step:
+            self._now_cache = (step, self.bound.now(q, qd, self._load_now()))
+        return self._now_cache[1]
 
     # -- monitored variables ------------------------------------------------------------------------------------------
     def worker_robot_distance(self) -> float:

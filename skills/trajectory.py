@@ -84,7 +84,7 @@ class JointTrajectory:
                 i = int(np.argmax(bad))
                 raise TrajectoryError(f"target {target[i]:.4f} of joint {i} outside [{self.lower[i]}, {self.upper[i]}]")
         zeros = [0.0] * self.n
-        self._inp.max_acceleration, self._inp.max_jerk = self._motion_limits
+        self._apply_motion_limits()
         self._inp.control_interface = ControlInterface.Position
         self._inp.synchronization = Synchronization.Phase
         self._inp.current_position = list(map(float, position))
@@ -101,15 +101,21 @@ class JointTrajectory:
 
     def limit_speed(self, scale: float) -> None:
         """From the next step on, move at most ``scale`` (0, 1] times the velocity limits (a speed override); a joint
-        faster than that decelerates within the motion limits first (Ruckig's brake pre-profile). A protective stop
-        under way is not affected."""
+        faster than that slows within the motion limits first (Ruckig's brake pre-profile). The acceleration limits
+        stay: a lower one would leave a joint slowed near its target unable to stop there. A protective stop under
+        way is not affected."""
         if not 0.0 < scale <= 1.0:
             raise ValueError(f"speed scale must be in (0, 1], got {scale}")
         if scale == self._speed_scale:
             return
         self._speed_scale = scale
         if not self._braking:
-            self._inp.max_velocity = (self._max_velocity * scale).tolist()
+            self._apply_motion_limits()
+
+    def _apply_motion_limits(self) -> None:
+        scale = self._speed_scale
+        self._inp.max_velocity = (self._max_velocity * scale).tolist()
+        self._inp.max_acceleration, self._inp.max_jerk = self._motion_limits
 
     def brake(self) -> None:
         """Protective stop: decelerate to rest from the current commanded state within the stop limits, then hold."""

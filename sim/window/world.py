@@ -5,7 +5,7 @@ Entities: ``ugv`` and ``arm`` (agents), ``window`` (movable), ``wall`` (with the
 (static). Relations, from the physics: ``contact`` (spatial: closest points within the task's contact tolerance),
 ``within`` (spatial: the window's centre in the goal area), ``attached`` arm→window (the suction weld exists),
 ``fixed`` wall→window (the opening's latches hold it). Monitored variables: ``ugv_speed``, ``arm_speed`` (the
-fastest of the arm's elbow and flange), ``window_goal_distance`` and ``window_target_error``.
+fastest of the arm's elbow, its flange and the window it holds), ``window_goal_distance`` and ``window_target_error``.
 
 The world is built once and saved; :meth:`WindowWorld.reset` restores it and draws one episode's randomness (the
 UGV's start, uniform in the start area; the window's place on its deck). It advances one physics step at a time
@@ -43,6 +43,8 @@ MONITOR_HZ = 30.0
 """How often the world checks collisions, latches and stages (Hz)."""
 DECK = 0.30
 """Height of the UGV's deck (m): robot_models/ugv/ugv.urdf."""
+INSERTING = 0.05
+"""m: a held window touching the wall is installing, not colliding, while its centre is this close to the target."""
 _STATIC_CONTACTS = frozenset({("contact", "floor", "ugv"), ("contact", "arm", "floor"), ("contact", "floor", "wall")})
 _TARGET_ROTATION = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 """The installed window's axes in the world: its length along y, its width up, its thickness (+z) into the wall."""
@@ -262,6 +264,18 @@ class WindowWorld:
             self.fail("window_dropped")
             return
         if self._latch is None and self.arm.held_body == self.window_id:
+            # The window on the cup is part of the arm: against the UGV once it was picked off it, or against the
+            # wall anywhere but in the last centimetres of its insertion (INSERTING), it is a collision.
+            if self.stages["pick"] is not None and p.getContactPoints(self.window_id, self.ugv.body_id,
+                                                                      physicsClientId=c):
+                self.collisions.append("window-ugv")
+                self.fail("collision", contact="window-ugv")
+                return
+            if p.getContactPoints(self.window_id, self.wall_id, physicsClientId=c) and not self._inserting():
+                self.collisions.append("window-wall")
+                self.fail("collision", contact="window-wall")
+                return
+        if self._latch is None and self.arm.held_body == self.window_id:
             error, angle = self.target_error()
             if error <= self.task.latch_tolerance and angle <= math.radians(1.5):
                 pos, orn = p.getBasePositionAndOrientation(self.window_id, physicsClientId=c)
@@ -287,6 +301,13 @@ class WindowWorld:
         if self._done_at is None and installed and self.arm.held_body is None \
                 and ("contact", "arm", "window") not in rel and self._arm_home():
             self._done_at = now
+
+    def _inserting(self) -> bool:
+        """The held window is in the last centimetres of its insertion: its centre within :data:`INSERTING` of the
+        target and its axes within the task's angle tolerance of the target's (its intended contact with the
+        opening)."""
+        error, angle = self.target_error()
+        return error <= INSERTING and angle <= self.task.angle_tolerance
 
     def _arm_home(self) -> bool:
         """The arm at rest in its initial posture (within 0.02 rad a joint)."""
@@ -368,6 +389,11 @@ class WindowWorld:
             return self._vars[1]
         speeds = [float(np.linalg.norm(s[6])) for s in p.getLinkStates(
             self.arm.body_id, [3, self.arm.tool_link], computeLinkVelocity=1, physicsClientId=self._c)]
+        if self.arm.held_body == self.window_id and self._latch is None:
+            # The window on the cup is part of the arm: its fastest corner counts.
+            linear, angular = p.getBaseVelocity(self.window_id, physicsClientId=self._c)
+            speeds.append(float(np.linalg.norm(linear)) + float(np.linalg.norm(angular)) * float(
+                np.linalg.norm(self._half)))
         pos, _ = self.window_pose()
         values = {"ugv_speed": round(self.ugv.speed(), 5), "arm_speed": round(max(speeds), 5),
                   "window_goal_distance": round(math.dist(pos[:2], self.task.goal_centre), 5),
