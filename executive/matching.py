@@ -863,6 +863,10 @@ class Decision:
     reached: frozenset[str] = frozenset()
     """Robot behaviours whose learned transitions lead to every dynamic candidate: the candidates are what that
     behaviour brings about (the robot's own progress while it runs, not a new situation)."""
+    plain: str | None = None
+    """The decision the plain rule would take, with no candidate set aside as stale, when the patience rule changed
+    it (``behaviour`` is then the patience rule's); None when patience changed nothing. ``behaviour != "wait"`` and
+    ``plain == "wait"``: the robot acts because of patience where the paper's rule would wait."""
 
     @property
     def is_wait(self) -> bool:
@@ -1033,17 +1037,11 @@ class DecisionMaker:
         """Who acts: the behaviour of the live candidates (stale ones set aside), or wait."""
         stale = [sid for sid in dynamic if sid in self.patience and self._watched.get(sid, 0.0) > self.patience[sid]]
         live = [sid for sid in dynamic if sid not in stale]
-        behaviour, transitions = self._behaviour_of(live)
-        note = match_note
-        last = self._last_behaviour
-        if behaviour == WAIT and len(live) > 1 and last is not None:
-            after = [sid for sid in live if last in self.model.states[sid].after]
-            if after and len(after) < len(live):
-                preferred, preferred_transitions = self._behaviour_of(after)
-                if preferred != WAIT:
-                    behaviour, transitions = preferred, preferred_transitions
-                    note = note or (f"preferred {', '.join(after)}: the demonstrations were there after the robot's "
-                                    f"{last or 'start'}")
+        behaviour, transitions, preferred_note = self._select(live)
+        note = match_note or preferred_note
+        plain = None
+        if stale and (without := self._select(list(dynamic))[0]) != behaviour:
+            plain = without
         if not dynamic and not note:
             note = "no learned state matches the observation"
         elif dynamic and not live:
@@ -1061,7 +1059,21 @@ class DecisionMaker:
         reached = frozenset(b for b, targets in self._leads_to.items() if candidates <= targets) if candidates \
             else frozenset()
         return Decision(t, static, dynamic, behaviour, tuple(transitions), reasons, bindings, note, keyframe=keyframe,
-                        reached=reached)
+                        reached=reached, plain=plain)
+
+    def _select(self, candidates: list[str]) -> tuple[str, list[str], str]:
+        """The behaviour of ``candidates`` (or wait), its transitions, and a note when the robot's own last behaviour
+        broke a tie: among candidates that disagree, those the demonstrations entered after it are preferred."""
+        behaviour, transitions = self._behaviour_of(candidates)
+        last = self._last_behaviour
+        if behaviour == WAIT and len(candidates) > 1 and last is not None:
+            after = [sid for sid in candidates if last in self.model.states[sid].after]
+            if after and len(after) < len(candidates):
+                preferred, preferred_transitions = self._behaviour_of(after)
+                if preferred != WAIT:
+                    return preferred, preferred_transitions, (f"preferred {', '.join(after)}: the demonstrations "
+                                                              f"were there after the robot's {last or 'start'}")
+        return behaviour, transitions, ""
 
     def _dynamic_reason(self, sid: str, res: StaticResult, obs: Observation,
                         first: frozenset[str] = frozenset()) -> tuple[str | None, str]:

@@ -9,7 +9,12 @@ names and its reader are :mod:`executive.runlog`)::
      "decision": ..., "note": ..., "active": ..., "guards": {...}, "statuses": {...}, "feedback": ...,
      "worker": ...}                                               one per tree tick
     {"kind": "event", "t": ..., "event": "skill_started" | ..., "behaviour": ..., "detail": ...}
+    {"kind": "oracle", "t": ..., "ticks": ..., "agree": ..., ...}  with an oracle: its summary (executive.oracle)
     {"kind": "outcome", "t": ..., "success": ..., "reason": ...}   last line
+
+With an oracle (``Runtime(..., oracle=True)``; the world then has ``truth()``) every tick record also carries
+``"oracle": {"decision": ..., "dynamic": [...], "agree": ...}``: the decision on the ground truth, beside the
+executive's (:mod:`executive.oracle`); nothing else in the log changes.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ from py_trees.common import Status
 
 from executive.compiler import CompiledPolicy
 from executive.matching import Observation
+from executive.oracle import Oracle
 from executive.runlog import FORMAT, EventName
 from executive.safety import SafetyLayer
 
@@ -64,6 +70,8 @@ class World(Protocol):
         """What the other agents are doing, for the log (free text), or None."""
 
     # Optional: ``behaviour_started(name)`` is called when a behaviour starts or resumes (the world may react).
+    # Optional: ``truth()`` -> Observation: the whole ground truth now (every entity in view, every relation, no
+    # noise, no blackout), which an oracle (``Runtime(..., oracle=True)``) decides on; the robot never sees it.
 
 
 class SkillDriver:
@@ -142,6 +150,8 @@ class RunResult:
     sim_time: float
     tree_status: str
     events: list[dict[str, Any]] = field(default_factory=list)
+    oracle: dict[str, Any] | None = None
+    """With an oracle: its summary of the episode (``executive.oracle.Oracle.summary``)."""
 
 
 UNGUARDED = "no guards (--no-guards): every motion of this run is unguarded; the robot may move near a person"
@@ -152,8 +162,11 @@ class Runtime:
 
     def __init__(self, compiled: CompiledPolicy, world: World, *, tick_hz: float = 30.0,
                  log: RunLogWriter | None = None, on_tick: Callable[[Runtime], None] | None = None,
-                 skill_factory: Callable[[str, str], Any] | None = None, safety: SafetyLayer | None = None) -> None:
-        """``safety``: the layer under every skill this runtime runs (its holds and resumes become events)."""
+                 skill_factory: Callable[[str, str], Any] | None = None, safety: SafetyLayer | None = None,
+                 oracle: bool = False) -> None:
+        """``safety``: the layer under every skill this runtime runs (its holds and resumes become events).
+        ``oracle``: also decide on the world's ground truth every tick (``World.truth()``) and compare
+        (:mod:`executive.oracle`); it only observes."""
         if tick_hz <= 0:
             raise ValueError(f"tick rate must be positive, got {tick_hz}")
         self.compiled = compiled
@@ -168,6 +181,12 @@ class Runtime:
         self.driver = SkillDriver(safety)
         self.ticks = 0
         self._logged_events = 0
+        self.oracle: Oracle | None = None
+        if oracle:
+            if not callable(getattr(world, "truth", None)):
+                raise ValueError(f"an oracle needs the world's ground truth, but {type(world).__name__} has no "
+                                 "truth() method")
+            self.oracle = Oracle.beside(compiled, self.steps_per_tick * world.control_period)
         if compiled.guards is None:
             compiled.context.event("unguarded", None, UNGUARDED + (
                 "; only the safety layer's motion guards hold it" if safety is not None else ""))
@@ -181,9 +200,12 @@ class Runtime:
 
     def tick(self) -> Status:
         """One tree tick, logged."""
+        ctx = self.compiled.context
+        last_behaviour = ctx.last_behaviour  # what the tick's decision is taken with
         self.root.tick_once()
         self.ticks += 1
-        ctx = self.compiled.context
+        if self.oracle is not None:
+            self.oracle.tick(ctx, self.world.truth(), last_behaviour)  # type: ignore[attr-defined]
         if self.log.active:
             self._log_tick(ctx)
         notify = getattr(self.world, "behaviour_started", None)
@@ -215,6 +237,8 @@ class Runtime:
             "feedback": self._feedback(),
             "worker": self.world.activity(),
         }
+        if self.oracle is not None:
+            record["oracle"] = self.oracle.record
         self.log.write(record)
 
     def _feedback(self) -> str:
@@ -240,7 +264,10 @@ class Runtime:
         ``log_outcome`` is False (several robots' runtimes sharing one log write one outcome:
         :class:`executive.team.Team`)."""
         outcome = dict(self.world.outcome())
+        oracle = self.oracle.summary() if self.oracle is not None else None
+        if oracle is not None:
+            self.log.write({"kind": "oracle", "t": round(self.world.time, 4), **oracle})
         if log_outcome:
             self.log.write({"kind": "outcome", "t": round(self.world.time, 4), **outcome})
         return RunResult(bool(outcome.get("success")), outcome, self.ticks, self.world.time, self.root.status.value,
-                         list(self.compiled.context.events))
+                         list(self.compiled.context.events), oracle)

@@ -101,6 +101,9 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--idle-stop", type=float, metavar="SECONDS",
                    help="end the episode as a deadlock once robot and worker have both been idle this long")
     p.add_argument("--log", default="out/run.jsonl", help="run log to write (default out/run.jsonl)")
+    p.add_argument("--no-oracle", action="store_true",
+                   help="do not decide on the ground truth beside the executive (docs/matching.md: the oracle; on "
+                        "by default, it only observes)")
     p.add_argument("--picture", help="also draw the tree (PNG/SVG/DOT) with its final statuses")
     p.add_argument("--tree", action="store_true", help="print the tree with statuses at every decision change")
     p.add_argument("--gui", action="store_true", help="open the PyBullet GUI")

@@ -21,6 +21,7 @@ from executive.guards import load_guards
 from executive.learning import DEFAULT_FLICKER_WINDOW
 from executive.matching import Observation
 from executive.observability import Observability, load_observability
+from executive.oracle import summary_line
 from executive.policy import load_policy
 from executive.runtime import RunLogWriter, RunResult, Runtime
 from executive.world import Vocabulary
@@ -50,6 +51,8 @@ class SimWorld:
         self._view: frozenset[str] = frozenset()
         self._missed: frozenset[tuple[str, str, str]] = frozenset()
         self._false: frozenset[tuple[str, str, str]] = frozenset()
+        self._everything = Observability.everything(list(episode.relation_kinds))
+        self._ids = [e.id for e in episode.entities]
 
     @property
     def robot(self) -> Any:
@@ -95,6 +98,12 @@ class SimWorld:
                 relations.append(("attached", "robot", held))
         obs = Observation.build(t, relations, self.vocabulary, self.observability, view)
         return obs, self.episode.variables()
+
+    def truth(self) -> Observation:
+        """The whole ground truth now, for the oracle (``executive.oracle``): every entity in view, every relation
+        perceptible, no noise, no blackout. The robot never sees it."""
+        return Observation.build(self.episode.time, self.episode.ground_truth().relations, self.vocabulary,
+                                 self._everything, self._ids)
 
     def step(self) -> None:
         self.episode.step_physics(1)
@@ -167,13 +176,15 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
                 tick_hz: float = 30.0, camera_hz: float = 10.0, log_path: str | Path | None = None,
                 gui: bool = False, perception: str | None = None, noise: Noise | None = None,
                 episode: Episode | None = None, max_time: float | None = None, idle_stop: float | None = None,
-                on_tick: Any = None, log_sink: Any = None, faults: Sequence[Fault] = (),
+                on_tick: Any = None, log_sink: Any = None, faults: Sequence[Fault] = (), oracle: bool = False,
                 **log_header: Any) -> RunResult:
     """One episode of the executive in the sim (a given ``episode`` is reset and reused).
 
     ``idle_stop``: end the episode as a deadlock after this many seconds of both agents idle (:class:`IdleStop`).
     ``log_sink``: called with every run-log record as it is written.
     ``faults``: what the world injects (:mod:`sim.faults`); logged in the outcome record.
+    ``oracle``: decide on the ground truth beside the executive and compare (``executive.oracle``; it only observes:
+    the run log gains its fields, the result its summary).
     """
     own = episode is None
     ep = episode or Episode(task, panels=panels, gui=gui, perception=perception, noise=noise)
@@ -193,7 +204,7 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
         runtime = Runtime(compiled, world, tick_hz=tick_hz, log=log, on_tick=tick_hooks if hooks else None,
                           skill_factory=_skill_factory(ep.faults) if any(
                               f.kind == "unreachable" for f in ep.faults.faults) else None,
-                          safety=safety_layer(ep, compiled.guards))
+                          safety=safety_layer(ep, compiled.guards), oracle=oracle)
         return runtime.run(max_time=max_time)
     finally:
         if own:
@@ -270,6 +281,7 @@ def run_main(args: argparse.Namespace) -> int:
     result = run_episode(compiled, subject=subject, seed=args.seed, panels=args.panels, tick_hz=args.tick_hz,
                          log_path=args.log, gui=args.gui, perception=args.camera, on_tick=on_tick,
                          noise=Noise(*args.noise) if args.noise else None, idle_stop=args.idle_stop,
+                         oracle=not getattr(args, "no_oracle", False),
                          policy=str(policy), guards=str(guards) if guards else None)
     if not args.quiet and sys.stdout.isatty():
         sys.stdout.write("\n")
@@ -277,6 +289,8 @@ def run_main(args: argparse.Namespace) -> int:
     verdict = "success" if result.success else f"failure ({result.outcome.get('reason')})"
     print(f"{verdict}: {args.panels} panel(s), subject {args.subject} ({subject.strategy}), seed {args.seed}, "
           f"{result.sim_time:.1f} s simulated in {wall:.1f} s, {result.ticks} ticks; run log {args.log}")
+    if result.oracle is not None:
+        print(summary_line(result.oracle))
     if args.picture:
         from executive.display import render_tree
 

@@ -22,6 +22,7 @@ from executive.matching import Observation
 from executive.observability import Observability, load_observability
 from executive.policy import guard_schema, load_policy
 from executive.recording import RecordingWriter
+from executive.oracle import summary_line
 from executive.runtime import RunLogWriter, Runtime, SkillDriver
 from executive.team import AgentLog, Team
 from sim.window.world import RELATION_KINDS, VARIABLES, Outcome, WindowWorld
@@ -102,6 +103,7 @@ class AgentWorld:
         self.agent = agent
         self.observability = observability
         self._ids = [e.id for e in world.entities]
+        self._everything = Observability.everything(list(RELATION_KINDS))
 
     @property
     def robot(self) -> Any:
@@ -123,6 +125,11 @@ class AgentWorld:
         obs = Observation.build(self.world.time, self.world.ground_truth().relations, self.world.vocabulary,
                                 self.observability, self._ids)
         return obs, self.world.variables()
+
+    def truth(self) -> Observation:
+        """The whole ground truth now, for the oracle (``executive.oracle``): every entity, every relation."""
+        return Observation.build(self.world.time, self.world.ground_truth().relations, self.world.vocabulary,
+                                 self._everything, self._ids)
 
     def step(self) -> None:
         """Nothing: the team steps the shared world once per control cycle."""
@@ -159,9 +166,10 @@ def load_agents(policies: Mapping[str, str | Path], guards: str | Path | None, p
 
 def run_window(compiled: Mapping[str, CompiledPolicy], *, seed: int, world: WindowWorld | None = None,
                log_path: str | Path | None = None, tick_hz: float | None = None,
-               log_sink: Any = None, **log_header: Any) -> tuple[Outcome, dict[str, Any]]:
+               log_sink: Any = None, oracle: bool = False, **log_header: Any) -> tuple[Outcome, dict[str, Any]]:
     """One episode with every robot run by its own executive; returns the world's outcome and each runtime's
-    result."""
+    result. ``oracle``: an oracle per robot decides on the ground truth beside its executive (``executive.oracle``;
+    each runtime's result carries its summary)."""
     own = world is None
     w = world or WindowWorld(TASK)
     try:
@@ -173,7 +181,7 @@ def run_window(compiled: Mapping[str, CompiledPolicy], *, seed: int, world: Wind
         for agent, policy in compiled.items():
             policy.reset()
             view = AgentWorld(w, agent, policy.maker.observability)
-            runtimes[agent] = Runtime(policy, view, tick_hz=hz, log=AgentLog(log, agent))
+            runtimes[agent] = Runtime(policy, view, tick_hz=hz, log=AgentLog(log, agent), oracle=oracle)
         team = Team(runtimes, step=w.step, finished=lambda: w.finished, clock=lambda: w.time, log=log)
         results = team.run()
         return w.outcome(), results
@@ -210,6 +218,7 @@ def run_main(args: argparse.Namespace) -> int:
         compiled = load_agents(policies, guards, args.perception, world.task.agents)
         Path(args.log).parent.mkdir(parents=True, exist_ok=True)
         outcome, results = run_window(compiled, seed=args.seed, world=world, log_path=args.log,
+                                      oracle=not getattr(args, "no_oracle", False),
                                       policies={k: str(v) for k, v in policies.items()},
                                       guards=str(guards) if guards else None)
     wall = time.perf_counter() - start
@@ -218,6 +227,9 @@ def run_main(args: argparse.Namespace) -> int:
     ticks = sum(r.ticks for r in results.values())
     print(f"{verdict}: window installation, seed {args.seed} ({stages}), {outcome.t:.1f} s simulated in {wall:.1f} s "
           f"({outcome.t / wall:.0f}x real time), {ticks} ticks of {len(results)} executives; run log {args.log}")
+    for agent, result in results.items():
+        if result.oracle is not None:
+            print(f"{agent} {summary_line(result.oracle)}")
     if args.picture:
         from executive.display import render_tree
 
