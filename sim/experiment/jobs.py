@@ -125,7 +125,7 @@ def _episode(job: Mapping[str, Any]) -> dict[str, Any]:
                          task=job["task"], tick_hz=float(job.get("tick_hz", 30.0)), log_path=log_path,
                          perception=job.get("camera"), noise=_noise(job), idle_stop=job.get("idle_stop"),
                          log_sink=summary, policy=job["policy"], guards=job.get("guards"),
-                         experiment=job.get("id"), faults=_faults(job))
+                         experiment=job.get("id"), faults=_faults(job), oracle=bool(job.get("oracle", True)))
     outcome = dict(result.outcome)
     cls, why = summary.classify({**outcome, "t": round(result.sim_time, 3)})
     runlog = _kept_runlog(job, log_path, bool(result.success))
@@ -134,7 +134,8 @@ def _episode(job: Mapping[str, Any]) -> dict[str, Any]:
             "safety_violations": int(outcome.get("safety_violations", 0) or 0),
             "worker_contacts_at_rest": int(outcome.get("worker_contacts_at_rest", 0) or 0),
             "min_safety_margin": outcome.get("min_safety_margin"), "runlog": runlog, "summary": summary.to_json(),
-            **({"faults": outcome["faults"]} if outcome.get("faults") else {})}
+            **({"faults": outcome["faults"]} if outcome.get("faults") else {}),
+            **({"oracle": result.oracle} if result.oracle is not None else {})}
 
 
 def _kept_runlog(job: Mapping[str, Any], log_path: Path, success: bool) -> str | None:
@@ -169,7 +170,7 @@ def _team_episode(job: Mapping[str, Any]) -> dict[str, Any]:
         outcome, results = run_window(compiled, seed=int(job["seed"]), world=world, log_path=log_path,
                                       tick_hz=float(job["tick_hz"]) if job.get("tick_hz") else None,
                                       log_sink=summary, policy=job["policy"], guards=job.get("guards"),
-                                      experiment=job.get("id"))
+                                      experiment=job.get("id"), oracle=bool(job.get("oracle", True)))
     fields = outcome.record_fields()
     reason = "panel_dropped" if outcome.reason == "window_dropped" else outcome.reason  # the window is a panel
     cls, why = summary.classify({**fields, "reason": reason, "t": round(outcome.t, 3), "entity": fields.get("contact"),
@@ -178,4 +179,15 @@ def _team_episode(job: Mapping[str, Any]) -> dict[str, Any]:
     return {"success": bool(outcome.success), "class": cls, "why": why, "reason": outcome.reason,
             "sim_time": round(outcome.t, 3), "ticks": sum(r.ticks for r in results.values()),
             "stages": fields["stages"], "stage_times": fields["stage_times"], "runlog": runlog,
-            "summary": summary.to_json()}
+            "summary": summary.to_json(), **_team_oracle(results)}
+
+
+def _team_oracle(results: Mapping[str, Any]) -> dict[str, Any]:
+    """The oracle fields of a team episode's result: every robot's oracle summary added up as one episode, with each
+    robot's under ``agents`` (nothing when the runs had no oracle)."""
+    from executive.oracle import merge_summaries
+
+    per_agent = {agent: r.oracle for agent, r in results.items() if r.oracle is not None}
+    if not per_agent:
+        return {}
+    return {"oracle": {**merge_summaries(per_agent.values(), one_episode=True), "agents": per_agent}}

@@ -168,7 +168,43 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
         "job_wall_seconds": round(math.fsum(float(r.get("wall", 0.0) or 0.0) for r in records), 1),
         "timing": dict(timing or {}),
         **({"stage_table": stage_table} if stage_table is not None else {}),
+        "oracle": oracle_sets(config, episodes),
     }
+
+
+def oracle_sets(config: Config, episodes: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Per evaluation set, the oracle summaries of all its episodes (every attempt) added up
+    (``executive.oracle.merge_summaries``); a set none of whose episodes has one is left out."""
+    from executive.oracle import merge_summaries
+
+    out: dict[str, Any] = {}
+    for ev in config.evaluations:
+        eps = [r for r in episodes if r.get("set") == ev.name]
+        with_oracle = [r["oracle"] for r in eps if r.get("oracle")]
+        if with_oracle:
+            out[ev.name] = {**merge_summaries(with_oracle), "episodes_without": len(eps) - len(with_oracle)}
+    return out
+
+
+def oracle_markdown(summary: Mapping[str, Any]) -> list[str]:
+    """The "Oracle" table: per evaluation set, how the executive's decisions compare with the decisions on the ground
+    truth (docs/matching.md, "Checked against the truth")."""
+    sets = summary.get("oracle") or {}
+    if not sets:
+        return []
+    lines = ["", "## Oracle: decisions checked against the truth (all episodes of the set)", "",
+             "| set | episodes | ticks agreeing | acted where the oracle waits (episodes / ticks / starts) | "
+             "releases among them (ticks / starts) | waited where the oracle acts (ticks / s) | "
+             "patience fired / oracle agreed (ticks) |", "|---|---|---|---|---|---|---|"]
+    for name, o in sets.items():
+        acted, releases = o["acted_where_oracle_waits"], o["releases_where_oracle_waits"]
+        waited, patience = o["waited_where_oracle_acts"], o["patience"]
+        rate = f"{o['agree']}/{o['ticks']} ({100 * o['agree_rate']:.2f}%)" if o["ticks"] else "0/0"
+        missing = f" (+{o['episodes_without']} without)" if o.get("episodes_without") else ""
+        lines.append(f"| {name} | {o['episodes']}{missing} | {rate} | {acted['episodes']} / {acted['ticks']} / "
+                     f"{acted['started']} | {releases['ticks']} / {releases['started']} | {waited['ticks']} / "
+                     f"{waited['seconds']:.1f} | {patience['fired']} / {patience['oracle_agreed']} |")
+    return lines
 
 
 def _stage_table(config: Config, sets: Mapping[str, Any], episodes: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
@@ -302,6 +338,7 @@ def _common_markdown(summary: Mapping[str, Any], panels: bool = True) -> list[st
     for name, s in summary["sets"].items():
         lines.append(f"| {name} | " + " | ".join(f"{s['waited_seconds'].get(r, 0.0):g}" for r in WAIT_REASONS)
                      + " |")
+    lines += oracle_markdown(summary)
     if panels:
         lines += ["", "## Per subject (first attempts)", "", "| set | subject | seed | policy | strategy | result |",
                   "|---|---|---|---|---|---|"]
@@ -322,11 +359,12 @@ def _common_markdown(summary: Mapping[str, Any], panels: bool = True) -> list[st
 
 
 def table_text(summary: Mapping[str, Any]) -> str:
-    """The paper's table and the failure classes, for the terminal."""
+    """The paper's table, the failure classes and the oracle's table, for the terminal."""
     text = markdown(summary)
     head = text.split("\n## Evaluation sets")[0]
     classes = text.split("## Failure classes")[1].split("\n## ")[0]
-    return head.rstrip() + "\n\nFailure classes:" + classes.rstrip() + "\n"
+    oracle = "\n".join(oracle_markdown(summary)).replace("## Oracle", "Oracle", 1)
+    return head.rstrip() + "\n\nFailure classes:" + classes.rstrip() + "\n" + (oracle + "\n" if oracle else "")
 
 
 def write_results(folder: Path, summary: Mapping[str, Any], records: Sequence[Mapping[str, Any]]) -> list[Path]:
@@ -353,4 +391,5 @@ def write_results(folder: Path, summary: Mapping[str, Any], records: Sequence[Ma
     return written
 
 
-__all__ = ["FAILURE_CLASSES", "PAPER", "markdown", "summarise", "table_text", "wilson", "write_results"]
+__all__ = ["FAILURE_CLASSES", "PAPER", "markdown", "oracle_markdown", "oracle_sets", "summarise", "table_text", "wilson",
+           "write_results"]
