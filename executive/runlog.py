@@ -14,7 +14,11 @@ recording reader. A truncated last line (the run was interrupted) is a warning a
      "feedback": "...", "worker": "<what the worker is doing>" | null}
     {"kind": "event", "t": ..., "event": "skill_started" | "skill_succeeded" | "skill_failed" | "skill_halted"
      | "guard_false" | ..., "behaviour": ..., "detail": ...}
+    {"kind": "oracle", "t": ..., "ticks": ..., "agree": ..., ...}   with an oracle (executive.oracle): its summary
     {"kind": "outcome", "t": ..., "success": true | false, "reason": ..., ...}
+
+With an oracle, tick records also carry ``"oracle": {"decision": ..., "dynamic": [...], "agree": ...}``; the reader
+keeps the summary record among ``others``.
 
 Several robots in one episode (``executive.team``) write one log: the header lists them (``"agents": [...]``) and
 every tick and event record carries its robot's ``"agent"``; :meth:`RunLog.agents` names them and

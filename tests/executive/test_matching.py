@@ -306,6 +306,8 @@ def test_a_worker_only_candidate_goes_stale_after_the_time_the_worker_took() -> 
     assert "stale" in decisions[-1].reasons["s1"]
     assert decisions[-1].note.startswith("set aside as stale")
     assert decisions[-1].transitions == ("t2",)
+    # The paper's rule, with nothing set aside, would still wait: the decision says so (patience fired).
+    assert [d.plain for d in decisions] == [None, None, None, None, WAIT]
 
 
 def test_staleness_restarts_when_a_candidate_leaves_and_comes_back() -> None:
@@ -327,6 +329,7 @@ def test_when_every_candidate_is_stale_the_robot_waits_and_says_why() -> None:
     maker.decide(fig_obs(0.0, seen))
     late = maker.decide(fig_obs(10.0, seen))
     assert late.behaviour == WAIT
+    assert late.plain is None  # stale or not, the robot waits: patience changed nothing
     assert late.note.startswith("every candidate is a state where another agent acts")
 
 

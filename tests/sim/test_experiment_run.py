@@ -61,6 +61,15 @@ def test_smoke_results(smoke: Path) -> None:
     assert "| feasible single-demonstration policies | 18/20 (90%) | 1/1 (100%) | 21–100% |" in md
     for name in ("success.png", "time_to_complete.png", "waiting.png", "results.csv"):
         assert (smoke / name).stat().st_size > 0
+    # The oracle ran beside every episode: its figures per set add up the episodes' own.
+    episodes = [r for r in records if r["kind"] == "episode"]
+    assert all(r["oracle"]["ticks"] == r["ticks"] for r in episodes)
+    oracle = summary["oracle"]
+    assert set(oracle) == {"demonstrator", "new_subjects"}
+    assert [oracle[s]["episodes"] for s in ("demonstrator", "new_subjects")] == [1, 2]
+    assert oracle["new_subjects"]["ticks"] == sum(r["ticks"] for r in episodes if r["set"] == "new_subjects")
+    assert "## Oracle: decisions checked against the truth" in md
+    assert md.count("| demonstrator | 1 | ") == 1
 
 
 def test_existing_results_need_resume_and_the_same_config(smoke: Path, tmp_path: Path,
