@@ -4,7 +4,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +13,8 @@ import numpy as np
 from executive import datafiles
 from executive.problems import FileProblems, Problems, brief_repr, is_file, short
 from executive.yamlfile import line_of, load_mapping
+from robot_models import braking
+from robot_models.braking import BrakingSpec
 
 LIMIT_KEYS: tuple[str, ...] = ("position", "velocity", "acceleration", "jerk", "effort")
 STOP_KEYS: dict[str, str] = {"stop_acceleration": "acceleration", "stop_jerk": "jerk"}
@@ -74,6 +76,11 @@ class RobotModel:
     tool_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
     extra: Mapping[str, Any] = field(default_factory=dict)
     """Top-level sections this loader does not read (e.g. a vehicle's ``vehicle`` limits), for the skills that do."""
+    braking: BrakingSpec | None = None
+    """What a protective stop's physics needs (``braking:``: support polygon, friction, the heaviest load; see
+    :mod:`robot_models.braking`); None: not described, the stop limits are not checked against physics."""
+    stop_scale: float | None = None
+    """Set by :meth:`with_stop_scale`: the stop limits are this multiple of the motion limits (None: as shipped)."""
 
     def indices(self, joints: tuple[str, ...] | list[str]) -> np.ndarray:
         """Indices of `joints` in `joint_names`; raises KeyError naming an unknown joint."""
@@ -94,6 +101,21 @@ class RobotModel:
     def base_indices(self) -> np.ndarray:
         """Indices of the base joints (x, y, yaw) in the full joint vector (read-only, worked out once)."""
         return _read_only(self.indices(list(self.base_joints)))
+
+    def with_stop_scale(self, scale: float) -> RobotModel:
+        """This robot with every joint's stop_acceleration and stop_jerk set to ``scale`` times its motion
+        acceleration and jerk (1: the motion limits themselves). Raises :class:`RobotModelError` for a scale below 1
+        or one whose decelerations exceed a braking bound (naming the joint, its limit and the bound)."""
+        if not (isinstance(scale, (int, float)) and math.isfinite(scale) and scale >= 1.0):
+            raise RobotModelError(self.yaml_path, [f"{self.yaml_path}: stop limits scale must be a number >= 1 (1: "
+                                                   f"the motion limits), got {scale!r}"])
+        scaled = replace(self, stop_acceleration=self.acceleration * float(scale),
+                         stop_jerk=self.jerk * float(scale), stop_scale=float(scale))
+        problems = braking_problems(scaled)
+        if problems:
+            raise RobotModelError(self.yaml_path, [f"{self.yaml_path}: stop limits at {scale:g}x the motion limits: "
+                                                   f"{p}" for p in problems])
+        return scaled
 
     def configuration(self, name: str) -> np.ndarray:
         """The named arm configuration; raises KeyError listing the known ones."""
@@ -230,7 +252,7 @@ PACKAGE_URL = "package://"
 
 
 _READ_KEYS = ("name", "urdf", "tool_frame", "tool_offset", "suction", "joints", "base_joints", "arm_joints",
-              "configurations", "locations")
+              "configurations", "locations", "braking")
 
 
 def _package_file(url: str) -> Path | None:
@@ -312,6 +334,9 @@ def load(name_or_path: str | Path) -> RobotModel:
     if "tool_offset" in data:
         offset = keys.floats(data, "tool_offset", 3, "tool_offset")
         tool_offset = tuple(float(v) for v in offset) if offset is not None else tool_offset  # type: ignore[assignment]
+    spec = None
+    if "braking" in data and base is not None and arm is not None:
+        spec = braking.read_spec(data["braking"], keys.problem, arm_joints=len(arm), has_base=bool(base))
     problems.raise_if_any(RobotModelError, in_line_order=True)
     assert base is not None and arm is not None  # no problems: both were read
     model = RobotModel(
@@ -322,7 +347,7 @@ def load(name_or_path: str | Path) -> RobotModel:
         stop_acceleration=np.asarray(limits["stop_acceleration"]), stop_jerk=np.asarray(limits["stop_jerk"]),
         configurations=configs, locations={k: (float(v[0]), float(v[1]), float(v[2])) for k, v in locs.items()},
         tool_frame=tool_frame, tool_offset=tool_offset,
-        extra={str(k): v for k, v in data.items() if k not in _READ_KEYS},
+        extra={str(k): v for k, v in data.items() if k not in _READ_KEYS}, braking=spec,
     )
     arm_idx = model.arm_indices
     for cname, q in configs.items():
@@ -332,4 +357,30 @@ def load(name_or_path: str | Path) -> RobotModel:
             keys.problem(data["configurations"], cname,
                          f"key 'configurations.{short(cname)}' puts joint {j!r} outside its position limits")
     problems.raise_if_any(RobotModelError, in_line_order=True)
+    if spec is not None:
+        for joint, text in _braking_checks(model):
+            where = data["joints"][joint]
+            keys.problem(where, "stop_acceleration" if "stop_acceleration" in where else None,
+                         f"{braking.source(path)}: {text}")
+        problems.raise_if_any(RobotModelError, in_line_order=True)
     return model
+
+
+def _braking_checks(model: RobotModel) -> list[tuple[str, str]]:
+    """(joint, message) for every stop deceleration above a braking bound (each joint once, its tightest bound)."""
+    if model.braking is None:
+        return []
+    try:
+        bounds = braking.bounds_of(model)
+    except ValueError as err:
+        return [(model.joint_names[0], str(err))]
+    out: dict[str, str] = {}
+    for joint, limit, bound, which in bounds.violations():
+        out.setdefault(joint, braking.describe(model, bounds, joint, limit, bound, which))
+    return list(out.items())
+
+
+def braking_problems(model: RobotModel) -> list[str]:
+    """The messages of every stop deceleration of ``model`` above a braking bound (none: within them, or no
+    ``braking`` section)."""
+    return [text for _, text in _braking_checks(model)]

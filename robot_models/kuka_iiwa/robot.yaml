@@ -27,3 +27,15 @@ arm_joints: [lbr_iiwa_joint_1, lbr_iiwa_joint_2, lbr_iiwa_joint_3, lbr_iiwa_join
              lbr_iiwa_joint_6, lbr_iiwa_joint_7]
 configurations:
   home: [0.0, 0.0, 0.0, 1.57, 0.0, -1.57, 0.0]     # the paper's initial posture: joints 4 and 6 at 1.57 and -1.57
+# What a protective stop's physics needs (robot_models/braking.py; `wrc robot check kuka_iiwa`).
+braking:
+  fixed_base: true              # bolted to the floor: it cannot tip or skid; only the cup bounds its braking
+  # The heaviest load of the task: the window on the cup (sim/tasks/window_installation.yaml `window`: size
+  # [0.50, 0.40, 0.03], mass 2.0).
+  load: {name: window, mass: 2.0, size: [0.5, 0.4, 0.03], held: cup}
+  cup_safety_factor: 2.0        # suction.holding_force / 2 for inertia + gravity of the load
+  # Besides `home`: the arm stretched out horizontally (joint 2 at 90 degrees), the longest lever arms.
+  postures:
+    reach_out:  [0.0, 1.5707963, 0.0, 0.0, 0.0, 0.0, 0.0]
+    reach_bent: [0.0, 1.5707963, 0.0, -0.5, 0.0, 0.5, 0.0]
+  sample: {random: 24, seed: 0}  # and 24 postures drawn uniformly within the joint limits

@@ -7,32 +7,32 @@ suction:
   holding_force: 400.0        # N the cup holds before the panel tears off (an 8 kg panel weighs ~78 N)
 joints:                        # position [lower, upper], velocity, acceleration, jerk, effort (motor force/torque)
   # stop_acceleration / stop_jerk: what the drives do in a protective stop (a skill's stop(), i.e. the separation
-  # guard's halt); higher than the motion limits, as real controllers brake harder than they plan. Deceleration 4x:
-  # chassis 2 m/s^2 (0.2 g) is about half of both wheel-floor friction on a dusty construction floor (mu ~0.5:
-  # ~5 m/s^2) and the forward tipping limit with the arm out holding a panel (COM ~0.5 m up, ~0.2 m behind the front
-  # edge: ~4 m/s^2), and puts 16 N of inertia on a held 8 kg panel (the cup holds 400 N); arm 8-12 rad/s^2 needs
-  # ~400 N m at the shoulder with a panel held out (gravity included), well within its effort, ~10 m/s^2 and ~80 N on
-  # the panel at the cup. Jerk 8-10x: full braking within 0.1 s (stop_acceleration / stop_jerk), how fast servo drives
-  # build braking torque (milliseconds) with margin for the structure's compliance; the motion limits' jerk is for a
-  # smooth ride, not what the drives can do. Optional (default: the motion limits, below which they may not be).
+  # guard's halt). The decelerations are bounded by physics (robot_models/braking.py, `wrc robot check`): with the
+  # 8 kg panel on the cup, the arm in its worst reachable posture and every joint braking at once, the zero-moment
+  # point leaves the support polygon beyond ~1.25x the motion limits (tipping; the cup allows ~1.77x, skidding ~3.3x).
+  # They were 4x the motion decelerations (a comment's estimate, before they were checked); now the chassis 1.2x and
+  # the arm 1.15x (the bound with a margin of ~9%: at chassis 1.2x the arm may brake at 1.27x). Jerk 8-10x: full
+  # braking within a few hundredths of a second (stop_acceleration / stop_jerk), how fast servo drives build braking
+  # torque; the motion limits' jerk is for a smooth ride. Optional (default: the motion limits, below which they may
+  # not be).
   base_x:        {position: [-5.0, 5.0],   velocity: 0.5, acceleration: 0.5, jerk: 2.0,  effort: 5000.0,
-                  stop_acceleration: 2.0, stop_jerk: 20.0}
+                  stop_acceleration: 0.6, stop_jerk: 20.0}
   base_y:        {position: [-5.0, 5.0],   velocity: 0.5, acceleration: 0.5, jerk: 2.0,  effort: 5000.0,
-                  stop_acceleration: 2.0, stop_jerk: 20.0}
+                  stop_acceleration: 0.6, stop_jerk: 20.0}
   base_yaw:      {position: [-6.2831, 6.2831], velocity: 0.8, acceleration: 1.0, jerk: 4.0, effort: 3000.0,
-                  stop_acceleration: 4.0, stop_jerk: 40.0}
+                  stop_acceleration: 1.2, stop_jerk: 40.0}
   shoulder_pan:  {position: [-6.2831, 6.2831], velocity: 1.0, acceleration: 2.0, jerk: 10.0, effort: 1500.0,
-                  stop_acceleration: 8.0, stop_jerk: 80.0}
+                  stop_acceleration: 2.3, stop_jerk: 80.0}
   shoulder_lift: {position: [-3.1415, 3.1415], velocity: 1.0, acceleration: 2.0, jerk: 10.0, effort: 1500.0,
-                  stop_acceleration: 8.0, stop_jerk: 80.0}
+                  stop_acceleration: 2.3, stop_jerk: 80.0}
   elbow:         {position: [-2.9, 2.9],   velocity: 1.0, acceleration: 2.0, jerk: 10.0, effort: 800.0,
-                  stop_acceleration: 8.0, stop_jerk: 80.0}
+                  stop_acceleration: 2.3, stop_jerk: 80.0}
   wrist_1:       {position: [-6.2831, 6.2831], velocity: 1.5, acceleration: 3.0, jerk: 15.0, effort: 300.0,
-                  stop_acceleration: 12.0, stop_jerk: 120.0}
+                  stop_acceleration: 3.45, stop_jerk: 120.0}
   wrist_2:       {position: [-6.2831, 6.2831], velocity: 1.5, acceleration: 3.0, jerk: 15.0, effort: 300.0,
-                  stop_acceleration: 12.0, stop_jerk: 120.0}
+                  stop_acceleration: 3.45, stop_jerk: 120.0}
   wrist_3:       {position: [-6.2831, 6.2831], velocity: 1.5, acceleration: 3.0, jerk: 15.0, effort: 300.0,
-                  stop_acceleration: 12.0, stop_jerk: 120.0}
+                  stop_acceleration: 3.45, stop_jerk: 120.0}
 base_joints: [base_x, base_y, base_yaw]
 arm_joints: [shoulder_pan, shoulder_lift, elbow, wrist_1, wrist_2, wrist_3]
 # Named arm configurations (arm joints, rad). With wrist_1 = -(shoulder_lift + elbow) and wrist_2 = -pi/2 the cup
@@ -50,3 +50,24 @@ locations:
   installation_1: [1.690000, -0.5, 0.0]
   installation_2: [1.690000, 0.5, 0.0]
   installation_3: [1.690000, 1.5, 0.0]
+# What a protective stop's physics needs (robot_models/braking.py; `wrc robot check mobile_manipulator` prints the
+# bounds; the loader rejects a stop_acceleration above one). Masses and centre of mass come from the URDF (Pinocchio).
+braking:
+  # Wheel-floor contact points [x, y] in the chassis frame, counter-clockwise. The URDF's chassis floats (no wheel
+  # links): assumed, wheels 5 cm inside the corners of the 0.8 x 0.6 m footprint.
+  support_polygon: [[0.35, -0.25], [0.35, 0.25], [-0.35, 0.25], [-0.35, -0.25]]
+  # Wheel-floor friction: rubber or polyurethane wheels on a dusty construction floor (concrete with dust and
+  # debris), mu ~0.5 (assumed: clean dry concrete gives 0.6-0.8, dust lowers it); the skidding bound is mu * g.
+  friction: 0.5
+  # The heaviest load of the task: the wall panel on the cup (sim/tasks/panels.yaml `panel`: size [0.02, 0.9, 0.6],
+  # mass 8.0), its 0.9 m edge along the tool's x, 0.6 m along y, 0.02 m thick along z (the tool's z is out of the cup).
+  load: {name: panel, mass: 8.0, size: [0.9, 0.6, 0.02], held: cup}
+  cup_safety_factor: 2.0        # suction.holding_force / 2 for inertia + gravity of the load
+  # Postures besides the named configurations: the arm stretched out horizontally forward, sideways and backwards
+  # (the longest lever arms over the support polygon's edges), the cup facing out.
+  postures:
+    reach_forward: [0.0, 1.5707963, 0.0, 0.0, -1.5707963, 0.0]
+    reach_left:    [1.5707963, 1.5707963, 0.0, 0.0, -1.5707963, 0.0]
+    reach_right:   [-1.5707963, 1.5707963, 0.0, 0.0, -1.5707963, 0.0]
+    reach_back:    [3.1415926, 1.5707963, 0.0, 0.0, -1.5707963, 0.0]
+  sample: {random: 24, seed: 0}  # and 24 postures drawn uniformly within the joint limits (each joint within +-pi)
