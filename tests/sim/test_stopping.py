@@ -92,7 +92,7 @@ def test_a_task_file_may_not_type_the_stopping_time(tmp_path: Path) -> None:
 def test_the_worker_walking_at_the_positioning_robot_finds_it_stopped(tmp_path: Path) -> None:
     """Before: the separation guard tripped at 1.015 m (S_p 1.108 m, T_s typed as 0.3 s) with the chassis at
     0.6 m/s, which took a second to stop at its motion limits: 10 SSM violations, margin -0.30 m. Now S_p holds the
-    robot's own stop (~0.35 s at its stop limits) and the robot is at rest before the worker reaches it. (That
+    robot's own stop (up to ~0.9 s at its stop limits, 0.6 m/s^2 for the chassis) and the robot is at rest before the worker reaches it. (That
     worker, gun_first subject 4 seed 11, no longer meets the moving robot since position moves the arm while the
     chassis drives; a worker who walks into the positioning robot's path on purpose does.)"""
     subject = Subject.draw(4, 11, "panel_first").plain().with_overrides(intrude_during="position", intrude_delay=0.3,
@@ -109,4 +109,4 @@ def test_the_worker_walking_at_the_positioning_robot_finds_it_stopped(tmp_path: 
     ticks = [r for r in records if r["kind"] == "tick"]
     assert all({"stopping_time", "stopping_distance"} <= set(t["variables"]) for t in ticks)
     moving = [t for t in ticks if t["variables"]["robot_speed"] > 0.3]
-    assert moving and all(0.1 < t["variables"]["stopping_time"] < 0.6 for t in moving)
+    assert moving and all(0.1 < t["variables"]["stopping_time"] < 0.95 for t in moving)  # 0.5 / 0.6 + 0.03 s
