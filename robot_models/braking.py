@@ -348,6 +348,12 @@ class BrakingModel:
                 raise ValueError(f"{model.yaml_path}: joint {j!r} is not in {model.urdf_path}")
             to_pin.append(pm.joints[pm.getJointId(j)].idx_v)
         self._to_pin = np.asarray(to_pin, int)
+        self.reference = "configuration home" if "home" in model.configurations else "zero posture"
+        q_ref = np.zeros(len(model.joint_names))
+        if "home" in model.configurations:
+            q_ref[model.arm_indices] = model.configurations["home"]
+        self.robot_com = np.asarray(pin.centerOfMass(pm, pm.createData(), self._pin_q_of(pm, q_ref)), float).copy()
+        """The robot's own centre of mass (no load) in the reference posture, chassis frame."""
         self.load_frame: int | None = None
         load = spec.load
         if load is not None:
@@ -397,10 +403,13 @@ class BrakingModel:
             out.append((f"random #{drawn}", q))
         return out
 
-    def _pin_q(self, q: np.ndarray) -> np.ndarray:
-        pq = np.zeros(self.pin_model.nq)
+    def _pin_q_of(self, pm: Any, q: np.ndarray) -> np.ndarray:
+        pq = np.zeros(pm.nq)
         pq[self._to_pin] = q
         return pq
+
+    def _pin_q(self, q: np.ndarray) -> np.ndarray:
+        return self._pin_q_of(self.pin_model, q)
 
     def _load_height(self, q: np.ndarray) -> float:
         import pinocchio as pin

@@ -275,9 +275,14 @@ def resolve(name_or_path: str | Path) -> Path:
                              what="robot model", error=RobotModelError)
 
 
-def load(name_or_path: str | Path) -> RobotModel:
+def load(name_or_path: str | Path, *, stop_scale: float | None = None, check_braking: bool = True) -> RobotModel:
     """Load a robot model by registered name (e.g. "mobile_manipulator") or from a YAML path; validates every key
-    and raises :class:`RobotModelError` listing every problem at its line."""
+    and raises :class:`RobotModelError` listing every problem at its line.
+
+    With a ``braking:`` section, a stop_acceleration above a braking bound (:mod:`robot_models.braking`, worked out
+    once per process per robot) is a problem at its line, unless ``check_braking`` is False (``wrc robot check``
+    reads the limits as they are to print them beside their bounds). ``stop_scale``: the model with every stop limit
+    that multiple of its motion limit (:meth:`RobotModel.with_stop_scale`, checked against the bounds likewise)."""
     path = resolve(name_or_path)
     data = load_mapping(path, RobotModelError, "top level must be a mapping, got {found}")
     problems = Problems(path)
@@ -357,7 +362,9 @@ def load(name_or_path: str | Path) -> RobotModel:
             keys.problem(data["configurations"], cname,
                          f"key 'configurations.{short(cname)}' puts joint {j!r} outside its position limits")
     problems.raise_if_any(RobotModelError, in_line_order=True)
-    if spec is not None:
+    if stop_scale is not None:
+        return model.with_stop_scale(stop_scale)
+    if spec is not None and check_braking:
         for joint, text in _braking_checks(model):
             where = data["joints"][joint]
             keys.problem(where, "stop_acceleration" if "stop_acceleration" in where else None,
