@@ -58,6 +58,9 @@ class Episode:
         noise: Perception noise.
         stop_on_violation: End the episode at the first safety violation (default: record it and go on; the
             outcome is ``safety_stop`` either way).
+        stop_scale: The robot's stop limits at this multiple of its motion limits (an experiment's
+            ``robot.stop_limits_scale``; ``robot_models.model.RobotModel.with_stop_scale``, checked against the
+            braking bounds); None: the stop limits of its ``robot.yaml``.
     Attributes:
         task, physics, scene, robot (SimRobot), worker, semantics, perception, model (RobotModel), strategy, subject.
         pre_step_hooks: callables ``fn(episode)`` run before every physics step.
@@ -65,10 +68,10 @@ class Episode:
 
     def __init__(self, task: Task | str = "panels", *, panels: int | None = None, gui: bool = False,
                  perception: str | None = None, noise: Noise | None = None,
-                 stop_on_violation: bool = False) -> None:
+                 stop_on_violation: bool = False, stop_scale: float | None = None) -> None:
         base = task if isinstance(task, Task) else load_task(task)
         self.task: Task = base.with_panels(panels) if panels is not None else base
-        self.model: RobotModel = load(self.task.robot)
+        self.model: RobotModel = load(self.task.robot, stop_scale=stop_scale)
         self.physics = Physics(gui=gui, timestep=1.0 / self.task.physics_hz)
         self.scene = Scene(self.physics, self.task)
         self.robot = SimRobot(self.physics, self.model, "receiving", "receiving")
