@@ -168,20 +168,27 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
                 gui: bool = False, perception: str | None = None, noise: Noise | None = None,
                 episode: Episode | None = None, max_time: float | None = None, idle_stop: float | None = None,
                 on_tick: Any = None, log_sink: Any = None, faults: Sequence[Fault] = (),
-                **log_header: Any) -> RunResult:
+                stop_scale: float | None = None, **log_header: Any) -> RunResult:
     """One episode of the executive in the sim (a given ``episode`` is reset and reused).
 
     ``idle_stop``: end the episode as a deadlock after this many seconds of both agents idle (:class:`IdleStop`).
     ``log_sink``: called with every run-log record as it is written.
     ``faults``: what the world injects (:mod:`sim.faults`); logged in the outcome record.
+    ``stop_scale``: the robot's stop limits at this multiple of its motion limits, for the simulated robot and the
+    skills alike (``Episode(stop_scale=...)``; a given ``episode`` must have been built with it).
     """
     own = episode is None
-    ep = episode or Episode(task, panels=panels, gui=gui, perception=perception, noise=noise)
+    ep = episode or Episode(task, panels=panels, gui=gui, perception=perception, noise=noise, stop_scale=stop_scale)
+    if ep.model.stop_scale != stop_scale:
+        raise ValueError(f"run_episode: the episode's robot has stop limits scale {ep.model.stop_scale}, not "
+                         f"{stop_scale}")
     try:
         ep.reset(subject, seed=seed)
         ep.faults = FaultInjector.of(faults)
         world = SimWorld(ep, compiled.maker.observability, camera_hz=camera_hz)
         compiled.reset()
+        if stop_scale is not None:
+            log_header = {**log_header, "stop_limits_scale": stop_scale}
         log = RunLogWriter(log_path, sink=log_sink, task=task, panels=ep.task.panels, subject=subject.index,
                            seed=seed, strategy=subject.strategy, tick_hz=tick_hz, **log_header)
         hooks = [h for h in (on_tick, IdleStop(idle_stop) if idle_stop else None) if h is not None]
@@ -191,7 +198,7 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
                 hook(rt)
 
         runtime = Runtime(compiled, world, tick_hz=tick_hz, log=log, on_tick=tick_hooks if hooks else None,
-                          skill_factory=_skill_factory(ep.faults) if any(
+                          skill_factory=_skill_factory(ep.faults, ep.model) if stop_scale is not None or any(
                               f.kind == "unreachable" for f in ep.faults.faults) else None,
                           safety=safety_layer(ep, compiled.guards))
         return runtime.run(max_time=max_time)
@@ -200,13 +207,14 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
             ep.close()
 
 
-def _skill_factory(faults: FaultInjector) -> Any:
-    """Skills from the registry, those an ``unreachable`` fault names with every goal out of reach."""
+def _skill_factory(faults: FaultInjector, robot: Any = None) -> Any:
+    """Skills from the registry, those an ``unreachable`` fault names with every goal out of reach; a skill for the
+    episode's robot (``robot``, a RobotModel) gets that very model (its stop limits as the episode's robot has them)."""
     from robot_models.model import load
     from skills import registry
 
     def make(name: str, robot_model: str) -> Any:
-        model = load(robot_model)
+        model = robot if robot is not None and robot_model == robot.name else load(robot_model)
         return registry.make(name, model=out_of_reach(model) if faults.unreachable_for(name) else model)
 
     return make

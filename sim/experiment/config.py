@@ -17,14 +17,16 @@ from typing import Any
 
 from executive.yamlfile import line_of, load_mapping
 
-TOP_KEYS = ("name", "description", "task", "guards", "perception", "representative", "limits", "demonstrations",
-            "policies", "evaluations")
+TOP_KEYS = ("name", "description", "task", "guards", "perception", "representative", "limits", "robot",
+            "demonstrations", "policies", "evaluations")
 LIMIT_KEYS = ("wall_seconds", "idle_stop", "keep_runlogs")
 DEMO_KEYS = ("subjects", "seeds", "strategy", "plain", "panels", "camera", "noise", "overrides")
 POLICY_KEYS = ("each", "merged", "files")
 EVAL_KEYS = ("name", "policies", "subjects", "trials", "seeds", "seed_start", "seed_offset", "attempts", "strategy",
-             "plain", "panels", "camera", "noise", "intruder", "faults", "overrides", "tick_hz")
-PANEL_ONLY_KEYS = ("strategy", "plain", "panels", "camera", "noise", "intruder", "faults", "overrides")
+             "plain", "panels", "camera", "noise", "intruder", "faults", "overrides", "tick_hz", "robot")
+PANEL_ONLY_KEYS = ("strategy", "plain", "panels", "camera", "noise", "intruder", "faults", "overrides", "robot")
+ROBOT_KEYS = ("stop_limits_scale",)
+"""An experiment's robot override (``robot:`` at the top, or per evaluation set)."""
 """Evaluation keys about the panel world's worker, panels and cameras: not for a task of another scene."""
 INTRUDER_KEYS = ("during", "for", "delay", "route")
 FAULT_KEYS = ("kind", "during", "after", "for")
@@ -90,6 +92,9 @@ class EvalSet:
     line: int = 0
     faults: tuple[Mapping[str, Any], ...] = ()
     """What the world injects (``sim.faults``): kind, during, after, seconds."""
+    robot: Mapping[str, Any] | None = None
+    """The robot override of this set (``{stop_limits_scale: K}``: every stop limit K times its motion limit), the
+    config's top-level ``robot:`` unless the set has its own; None: the robot as described."""
 
 
 @dataclass(frozen=True)
@@ -329,6 +334,35 @@ def _faults(chk: _Checker, container: Any, key: str, where: str, value: Any) -> 
     return tuple(out)
 
 
+def _robot(chk: _Checker, container: Any, key: str, where: str, value: Any, task: str) -> Mapping[str, Any] | None:
+    """A robot override ``{stop_limits_scale: K}``: K >= 1, and the stop limits it makes within the robot's
+    braking bounds (``robot_models.braking``; the problem names the joint, its limit and the bound)."""
+    data = chk.mapping(container, key, where, value)
+    if not data:
+        return None
+    chk.keys(data, ROBOT_KEYS, f"{where}.")
+    if "stop_limits_scale" not in data:
+        chk.add(data, None, f"{where}.stop_limits_scale", "this key (the stop limits as a multiple of the motion "
+                "limits)", None)
+        return None
+    scale = chk.number(data, "stop_limits_scale", f"{where}.stop_limits_scale", data["stop_limits_scale"], 1.0)
+    if scale is None:
+        return None
+    from robot_models.model import RobotModelError, load
+    from sim.task import load_task
+
+    try:
+        load(load_task(task).robot, stop_scale=scale)
+    except (RobotModelError, ValueError) as err:
+        first = str(err).splitlines()[0]
+        chk.add(data, "stop_limits_scale", f"{where}.stop_limits_scale",
+                "a scale whose stop limits are within the robot's braking bounds (`wrc robot check`)",
+                scale)
+        chk.problems[-1] += f": {first}"
+        return None
+    return {"stop_limits_scale": scale}
+
+
 def _demonstrations(chk: _Checker, data: Any, base: Path) -> list[DemoSpec]:
     if not isinstance(data, list) or not data:
         chk.add(data, None, "demonstrations", "a non-empty list of demonstration groups", data)
@@ -361,7 +395,8 @@ def _demonstrations(chk: _Checker, data: Any, base: Path) -> list[DemoSpec]:
 
 
 def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequence[str], scene: str = "panels",
-                default_tick_hz: float = 30.0) -> EvalSet | None:
+                default_tick_hz: float = 30.0, task: str = "panels",
+                robot: Mapping[str, Any] | None = None) -> EvalSet | None:
     where = f"evaluations[{i}]"
     if not isinstance(data, Mapping):
         chk.add(data, None, where, "a mapping", data)
@@ -433,8 +468,10 @@ def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequen
     overrides = _subject_overrides(chk, data, "overrides", f"{where}.overrides", data.get("overrides"))
     tick_hz = chk.number(data, "tick_hz", f"{where}.tick_hz", data.get("tick_hz", default_tick_hz), 1.0,
                          1000.0) or default_tick_hz
+    if "robot" in data and scene == "panels":
+        robot = _robot(chk, data, "robot", f"{where}.robot", data["robot"], task)
     return EvalSet(name, policies, subjects, seeds, seed_start, seed_offset, attempts, strategies, plain, panels,
-                   camera, noise, intruder, overrides, tick_hz, line_of(data), faults)
+                   camera, noise, intruder, overrides, tick_hz, line_of(data), faults, robot)
 
 
 def load_config(path: str | os.PathLike[str]) -> Config:
@@ -485,6 +522,13 @@ def load_config(path: str | os.PathLike[str]) -> Config:
     idle_stop = None if idle_raw is None else chk.number(limits, "idle_stop", "limits.idle_stop", idle_raw, 1.0)
     keep = chk.choice(limits, "keep_runlogs", "limits.keep_runlogs", limits.get("keep_runlogs", "failures"),
                       KEEP_RUNLOGS) or "failures"
+    robot = None
+    if "robot" in data:
+        if scene != "panels":
+            chk.add(data, "robot", "robot", f"no robot override (a key of the panels task; this task's scene is "
+                    f"{scene})", data["robot"])
+        else:
+            robot = _robot(chk, data, "robot", "robot", data["robot"], str(task))
     if scene != "panels" and "demonstrations" in data:
         chk.add(data, "demonstrations", "demonstrations", f"no demonstrations (the {scene} task evaluates given "
                 "policies: policies.files)", "a list")
@@ -541,7 +585,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         chk.add(data, "evaluations", "evaluations", "a non-empty list of evaluation sets", raw_evals)
     else:
         for i, item in enumerate(raw_evals):
-            ev = _evaluation(chk, item, i, base, policy_ids, scene, default_tick_hz)
+            ev = _evaluation(chk, item, i, base, policy_ids, scene, default_tick_hz, str(task), robot)
             if ev is not None:
                 if any(e.name == ev.name for e in evals):
                     chk.add(item, "name", f"evaluations[{i}].name", "a name not used by another set", ev.name)
@@ -606,6 +650,9 @@ def _with_hash(config: Config, raw: Any) -> Config:
     body = asdict(replace(config, path="", raw={}))
     if body["scene"] == "panels":  # the field came later: panel configs keep the hashes they had
         del body["scene"]
+    for ev in body["evaluations"]:  # so did the robot override
+        if ev.get("robot") is None:
+            del ev["robot"]
     files = {p: _file_digest(p) for p in _named_files(config)}
     text = json.dumps({"config": body, "files": files}, sort_keys=True, default=str)
     return replace(config, hash=hashlib.sha256(text.encode()).hexdigest()[:16], raw=dict(raw))

@@ -125,7 +125,7 @@ def _episode(job: Mapping[str, Any]) -> dict[str, Any]:
                          task=job["task"], tick_hz=float(job.get("tick_hz", 30.0)), log_path=log_path,
                          perception=job.get("camera"), noise=_noise(job), idle_stop=job.get("idle_stop"),
                          log_sink=summary, policy=job["policy"], guards=job.get("guards"),
-                         experiment=job.get("id"), faults=_faults(job))
+                         experiment=job.get("id"), faults=_faults(job), stop_scale=_stop_scale(job))
     outcome = dict(result.outcome)
     cls, why = summary.classify({**outcome, "t": round(result.sim_time, 3)})
     runlog = _kept_runlog(job, log_path, bool(result.success))
@@ -135,6 +135,12 @@ def _episode(job: Mapping[str, Any]) -> dict[str, Any]:
             "worker_contacts_at_rest": int(outcome.get("worker_contacts_at_rest", 0) or 0),
             "min_safety_margin": outcome.get("min_safety_margin"), "runlog": runlog, "summary": summary.to_json(),
             **({"faults": outcome["faults"]} if outcome.get("faults") else {})}
+
+
+def _stop_scale(job: Mapping[str, Any]) -> float | None:
+    """The job's ``robot.stop_limits_scale`` (None: the robot's own stop limits)."""
+    scale = (job.get("robot") or {}).get("stop_limits_scale")
+    return None if scale is None else float(scale)
 
 
 def _kept_runlog(job: Mapping[str, Any], log_path: Path, success: bool) -> str | None:

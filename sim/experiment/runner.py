@@ -312,6 +312,7 @@ class Runner:
                 "tick_hz": ev.tick_hz, "task": cfg.task, "scene": cfg.scene, "guards": _guards(cfg),
                 "perception": _perception(cfg),
                 "idle_stop": cfg.idle_stop, "keep_runlogs": cfg.keep_runlogs,
+                **({"robot": dict(ev.robot)} if ev.robot else {}),
                 "runlog": str(self.folder / "runs" / f"{key.replace('/', '__')}.jsonl")}
 
     def _schedule(self, group: Group) -> None:

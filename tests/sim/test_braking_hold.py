@@ -61,3 +61,22 @@ def test_the_hardest_stop_keeps_the_panel_on_the_cup(stop_scale: float | None) -
         assert skill.at_rest and "stopped" in skill.feedback_message
         physics.step(120)
         assert robot.held_body == panel and robot.suction_holding()
+
+
+@pytest.mark.parametrize("stop_scale", [None, 1.1])
+def test_the_skills_get_the_episode_s_robot_model(stop_scale: float | None) -> None:
+    # sim.run's skill factory: the skills of an episode brake within the limits the simulated robot has.
+    from sim.faults import FaultInjector
+    from sim.run import _skill_factory
+
+    with Episode("panels", stop_scale=stop_scale) as ep:
+        skill = _skill_factory(FaultInjector(), ep.model)("position", "mobile_manipulator")
+        assert skill.model is ep.model and skill.model.stop_scale == stop_scale
+        if stop_scale is not None:
+            assert skill.model.stop_acceleration == pytest.approx(skill.model.acceleration * stop_scale)
+
+
+def test_a_job_s_robot_override_is_its_stop_scale() -> None:
+    from sim.experiment.jobs import _stop_scale
+
+    assert _stop_scale({"robot": {"stop_limits_scale": 1.2}}) == 1.2 and _stop_scale({}) is None

@@ -168,3 +168,43 @@ evaluations:
     bad = text.replace("mine: shipped", "mine: nowhere.yaml")
     with pytest.raises(ConfigError, match=r"c.yaml:4: policies.files.mine: expected shipped or an existing file"):
         load_config(write(tmp_path, bad))
+
+
+def test_the_braking_config_runs_each_stop_level_as_its_own_set() -> None:
+    config = load_config(ROOT / "experiments" / "braking.yaml")
+    assert [(e.name, dict(e.robot or {})) for e in config.evaluations] == [
+        ("stop_x1", {"stop_limits_scale": 1.0}), ("stop_x1_1", {"stop_limits_scale": 1.1}),
+        ("stop_x1_2", {"stop_limits_scale": 1.2})]
+    assert all(e.subjects == tuple(range(100, 140)) and e.seed_start == 3000 for e in config.evaluations)
+
+
+ROBOT_GOOD = GOOD.replace("evaluations:\n", "robot: {stop_limits_scale: 1.1}\nevaluations:\n").replace(
+    "    seed_start: 100\n", "    seed_start: 100\n    robot: {stop_limits_scale: 1.2}\n")
+
+
+def test_a_set_s_robot_override_wins_over_the_config_s(tmp_path: Path) -> None:
+    config = load_config(write(tmp_path, ROBOT_GOOD))
+    assert [dict(e.robot or {}) for e in config.evaluations] == [{"stop_limits_scale": 1.1},
+                                                                {"stop_limits_scale": 1.2}]
+    assert load_config(write(tmp_path, GOOD, "plain.yaml")).evaluations[0].robot is None
+    assert config.hash != load_config(write(tmp_path, GOOD, "plain.yaml")).hash
+
+
+@pytest.mark.parametrize("old,new,expected", [
+    ("stop_limits_scale: 1.1", "stop_limits_scale: 4.0",
+     r"c.yaml:5: robot.stop_limits_scale: expected a scale whose stop limits are within the robot's braking bounds "
+     r"\(`wrc robot check`\), found 4.0: .*robot.yaml: stop limits at 4x the motion limits: base_x stop_acceleration "
+     r"2 m/s\^2 exceeds the (cup|tipping) bound 0 m/s\^2"),
+    ("stop_limits_scale: 1.2", "stop_limits_scale: 1.3",
+     r"c.yaml:\d+: evaluations.new.robot.stop_limits_scale: expected a scale whose stop limits are within .* found 1.3: "
+     r".*base_x stop_acceleration 0.65 m/s\^2 exceeds the tipping bound 0.\d+ m/s\^2 \(ZMP outside the support"),
+    ("stop_limits_scale: 1.1", "stop_limits_scale: 0.5", r"c.yaml:5: robot.stop_limits_scale: expected a number >= 1.0"),
+    ("robot: {stop_limits_scale: 1.1}", "robot: {stop_scale: 2}",
+     r"c.yaml:5: robot.stop_scale: expected one of the keys stop_limits_scale, found 'stop_scale'"),
+    ("robot: {stop_limits_scale: 1.1}", "robot: 2", r"c.yaml:5: robot: expected a mapping, found 2"),
+])
+def test_robot_override_problems_name_file_line_field_and_bound(tmp_path: Path, old: str, new: str,
+                                                                 expected: str) -> None:
+    assert old in ROBOT_GOOD
+    with pytest.raises(ConfigError, match=expected):
+        load_config(write(tmp_path, ROBOT_GOOD.replace(old, new, 1)))
