@@ -47,7 +47,9 @@ def test_frames_carry_the_robot_s_stop_and_s_p_uses_it(default_recording: Path) 
                if f.variables["robot_speed"] == 0.0 and f.variables["stopping_distance"] == 0.0]
     assert moving and resting
     assert all(f.variables["stopping_time"] > 0.0 and f.variables["stopping_distance"] > 0.0 for f in moving)
-    assert all(f.variables["stopping_time"] < 0.01 and f.variables["stopping_distance"] < 1e-3 for f in resting)
+    # (At most the time to take out a stop-limit deceleration at the stop jerk, 0.6 / 20 = 0.03 s for the chassis, for a
+    # sample where a joint at a standstill is still accelerating.)
+    assert all(f.variables["stopping_time"] <= 0.03 and f.variables["stopping_distance"] < 1e-3 for f in resting)
     for f in moving:
         v = f.variables
         expected = safety.protective_distance(v["approach_speed"], v["robot_speed"], v["stopping_time"],
