@@ -177,7 +177,7 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
                 gui: bool = False, perception: str | None = None, noise: Noise | None = None,
                 episode: Episode | None = None, max_time: float | None = None, idle_stop: float | None = None,
                 on_tick: Any = None, log_sink: Any = None, faults: Sequence[Fault] = (), oracle: bool = False,
-                **log_header: Any) -> RunResult:
+                stop_scale: float | None = None, **log_header: Any) -> RunResult:
     """One episode of the executive in the sim (a given ``episode`` is reset and reused).
 
     ``idle_stop``: end the episode as a deadlock after this many seconds of both agents idle (:class:`IdleStop`).
@@ -185,9 +185,14 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
     ``faults``: what the world injects (:mod:`sim.faults`); logged in the outcome record.
     ``oracle``: decide on the ground truth beside the executive and compare (``executive.oracle``; it only observes:
     the run log gains its fields, the result its summary).
+    ``stop_scale``: the robot's stop limits at this multiple of its motion limits, for the simulated robot and the
+    skills alike (``Episode(stop_scale=...)``; a given ``episode`` must have been built with it).
     """
     own = episode is None
-    ep = episode or Episode(task, panels=panels, gui=gui, perception=perception, noise=noise)
+    ep = episode or Episode(task, panels=panels, gui=gui, perception=perception, noise=noise, stop_scale=stop_scale)
+    if ep.model.stop_scale != stop_scale:
+        raise ValueError(f"run_episode: the episode's robot has stop limits scale {ep.model.stop_scale}, not "
+                         f"{stop_scale}")
     try:
         ep.reset(subject, seed=seed)
         ep.faults = FaultInjector.of(faults)
@@ -199,6 +204,8 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
             if log_sink is not None:
                 log_sink(record)
 
+        if stop_scale is not None:
+            log_header = {**log_header, "stop_limits_scale": stop_scale}
         log = RunLogWriter(log_path, sink=sink, task=task, panels=ep.task.panels, subject=subject.index,
                            seed=seed, strategy=subject.strategy, tick_hz=tick_hz, **log_header)
         hooks = [h for h in (on_tick, IdleStop(idle_stop) if idle_stop else None) if h is not None]
@@ -208,7 +215,7 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
                 hook(rt)
 
         runtime = Runtime(compiled, world, tick_hz=tick_hz, log=log, on_tick=tick_hooks if hooks else None,
-                          skill_factory=_skill_factory(ep.faults) if any(
+                          skill_factory=_skill_factory(ep.faults, ep.model) if stop_scale is not None or any(
                               f.kind == "unreachable" for f in ep.faults.faults) else None,
                           safety=safety_layer(ep, compiled.guards), oracle=oracle)
         return runtime.run(max_time=max_time)
@@ -217,13 +224,14 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
             ep.close()
 
 
-def _skill_factory(faults: FaultInjector) -> Any:
-    """Skills from the registry, those an ``unreachable`` fault names with every goal out of reach."""
+def _skill_factory(faults: FaultInjector, robot: Any = None) -> Any:
+    """Skills from the registry, those an ``unreachable`` fault names with every goal out of reach; a skill for the
+    episode's robot (``robot``, a RobotModel) gets that very model (its stop limits as the episode's robot has them)."""
     from robot_models.model import load
     from skills import registry
 
     def make(name: str, robot_model: str) -> Any:
-        model = load(robot_model)
+        model = robot if robot is not None and robot_model == robot.name else load(robot_model)
         return registry.make(name, model=out_of_reach(model) if faults.unreachable_for(name) else model)
 
     return make
