@@ -108,11 +108,11 @@ class StopBound:
 
     def ahead(self, q: np.ndarray, qd: np.ndarray, horizon: float, cap: float = 1.0,
               load: Load | None = None) -> tuple[StopEstimate, np.ndarray]:
-        """A stop begun ``horizon`` s from now, every moving joint speeding up at its motion acceleration until then,
-        up to ``cap`` times its velocity limit (the speed override; a joint already faster keeps its speed: the
-        override slows it within the motion limits); with the joints' velocities by then (robot order). A robot at
-        rest is taken as starting: every joint may start (a motion starts only where the speed it will reach keeps
-        S_p)."""
+        """A stop begun ``horizon`` s from now, every moving joint speeding up until then at ``cap`` times its motion
+        acceleration, up to ``cap`` times its velocity limit (the speed override scales both; a joint already faster
+        keeps its speed: the override slows it within the motion limits); with the joints' velocities by then (robot
+        order). A robot at rest is taken as starting: every joint may start (a motion starts only where the speed it
+        will reach keeps S_p)."""
         qd = np.asarray(qd, float)
         moving = np.abs(qd) > MOVING_JOINT
         if not np.any(moving):
@@ -123,7 +123,7 @@ class StopBound:
         sign = np.sign(qd)
         speed = np.abs(qd)
         limit = np.maximum(speed, self._velocity * cap)
-        acceleration = self._acceleration
+        acceleration = self._acceleration * cap
         later = np.where(moving, np.minimum(speed + acceleration * horizon, limit), speed)
         travel = sign * (speed + later) / 2.0 * horizon  # the speed grows monotonically meanwhile
         stop = self._planner.plan(sign * later, sign * acceleration)

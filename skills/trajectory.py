@@ -84,13 +84,13 @@ class JointTrajectory:
                 i = int(np.argmax(bad))
                 raise TrajectoryError(f"target {target[i]:.4f} of joint {i} outside [{self.lower[i]}, {self.upper[i]}]")
         zeros = [0.0] * self.n
-        self._apply_motion_limits()
         self._inp.control_interface = ControlInterface.Position
         self._inp.synchronization = Synchronization.Phase
         self._inp.current_position = list(map(float, position))
         self._inp.current_velocity = zeros if velocity is None else list(map(float, velocity))
         self._inp.current_acceleration = zeros if acceleration is None else list(map(float, acceleration))
         self._inp.target_position = list(map(float, target))
+        self._apply_motion_limits()
         self._inp.target_velocity = zeros
         self._inp.target_acceleration = zeros
         self._otg.reset()
@@ -100,10 +100,11 @@ class JointTrajectory:
         self.duration = 0.0
 
     def limit_speed(self, scale: float) -> None:
-        """From the next step on, move at most ``scale`` (0, 1] times the velocity limits (a speed override); a joint
-        faster than that slows within the motion limits first (Ruckig's brake pre-profile). The acceleration limits
-        stay: a lower one would leave a joint slowed near its target unable to stop there. A protective stop under
-        way is not affected."""
+        """From the next step on, move at most ``scale`` (0, 1] times the velocity limits, and speed up at most
+        ``scale`` times the acceleration limits (a speed override: slower, and gentler to start); slowing down keeps
+        the full acceleration limits, so a joint slowed near its target still stops there, and a joint faster than
+        the new limit slows within the motion limits first (Ruckig's brake pre-profile). A protective stop under way
+        is not affected."""
         if not 0.0 < scale <= 1.0:
             raise ValueError(f"speed scale must be in (0, 1], got {scale}")
         if scale == self._speed_scale:
@@ -113,13 +114,24 @@ class JointTrajectory:
             self._apply_motion_limits()
 
     def _apply_motion_limits(self) -> None:
+        """The motion limits under the speed override: per joint, the acceleration towards its target scaled, the
+        one away from it (braking) whole."""
         scale = self._speed_scale
+        acceleration = np.asarray(self._motion_limits[0], float)
         self._inp.max_velocity = (self._max_velocity * scale).tolist()
-        self._inp.max_acceleration, self._inp.max_jerk = self._motion_limits
+        self._inp.max_jerk = self._motion_limits[1]
+        if scale == 1.0:
+            self._inp.max_acceleration = acceleration.tolist()
+            self._inp.min_acceleration = None
+            return
+        towards = np.sign(np.asarray(self._inp.target_position, float) - np.asarray(self._inp.current_position, float))
+        self._inp.max_acceleration = np.where(towards > 0, acceleration * scale, acceleration).tolist()
+        self._inp.min_acceleration = (-np.where(towards < 0, acceleration * scale, acceleration)).tolist()
 
     def brake(self) -> None:
         """Protective stop: decelerate to rest from the current commanded state within the stop limits, then hold."""
         self._inp.max_acceleration, self._inp.max_jerk = self._stop_limits
+        self._inp.min_acceleration = None
         self._inp.control_interface = ControlInterface.Velocity
         self._inp.target_velocity = [0.0] * self.n
         self._inp.target_acceleration = [0.0] * self.n

@@ -136,7 +136,8 @@ def _episode(job: Mapping[str, Any]) -> dict[str, Any]:
             "worker_contacts_at_rest": int(outcome.get("worker_contacts_at_rest", 0) or 0),
             "min_safety_margin": outcome.get("min_safety_margin"), "runlog": runlog, "summary": summary.to_json(),
             **({"faults": outcome["faults"]} if outcome.get("faults") else {}),
-            **({"oracle": result.oracle} if result.oracle is not None else {})}
+            **({"oracle": result.oracle} if result.oracle is not None else {}),
+            **({"referee": outcome["referee"]} if outcome.get("referee") else {})}
 
 
 def _stop_scale(job: Mapping[str, Any]) -> float | None:

@@ -169,7 +169,49 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
         "timing": dict(timing or {}),
         **({"stage_table": stage_table} if stage_table is not None else {}),
         "oracle": oracle_sets(config, episodes),
+        "referee": referee_sets(config, episodes),
     }
+
+
+_REFEREE_SUMS = ("violations", "violation_seconds", "contacts_moving", "contacts_at_rest", "stops", "stops_inside",
+                 "stops_rest_before_intrusion", "stops_intruded")
+
+
+def referee_sets(config: Config, episodes: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Per evaluation set, the referee's figures of all its episodes (every attempt; ``sim.referee``): sums, the
+    episodes with a violation, the worst margins; a set none of whose episodes has them is left out."""
+    out: dict[str, Any] = {}
+    for ev in config.evaluations:
+        reports = [r["referee"] for r in episodes if r.get("set") == ev.name and r.get("referee")]
+        if not reports:
+            continue
+        sums: dict[str, Any] = {k: round(math.fsum(float(rep.get(k) or 0) for rep in reports), 4) for k in _REFEREE_SUMS}
+        margins = [rep["worst_margin"] for rep in reports if rep.get("worst_margin") is not None]
+        stop_margins = [rep["worst_stop_margin"] for rep in reports if rep.get("worst_stop_margin") is not None]
+        out[ev.name] = {"episodes": len(reports), **sums,
+                        "episodes_with_violations": sum(1 for rep in reports if rep.get("violations")),
+                        "worst_margin": min(margins) if margins else None,
+                        "worst_stop_margin": min(stop_margins) if stop_margins else None,
+                        "peak_contact_force": max(float(rep.get("peak_contact_force") or 0) for rep in reports)}
+    return out
+
+
+def referee_markdown(summary: Mapping[str, Any]) -> list[str]:
+    """The "Referee" table: per evaluation set, what the world's SSM judge saw (docs/safety.md)."""
+    sets = summary.get("referee") or {}
+    if not sets:
+        return []
+    lines = ["", "## Referee: speed and separation, the robot and its load (all episodes of the set)", "",
+             "| set | episodes | violations (episodes / checks / s) | worst margin while moving (m) | contacts with a "
+             "person, moving / at rest | protective stops | of them inside S_p (worst margin, m) | at rest before the "
+             "person was within C / not |", "|---|---|---|---|---|---|---|---|"]
+    for name, r in sets.items():
+        worst = "—" if r["worst_margin"] is None else f"{r['worst_margin']:+.3f}"
+        inside = f"{r['stops_inside']:g}" + ("" if r["worst_stop_margin"] is None else f" ({r['worst_stop_margin']:+.3f})")
+        lines.append(f"| {name} | {r['episodes']} | {r['episodes_with_violations']} / {r['violations']:g} / "
+                     f"{r['violation_seconds']:g} | {worst} | {r['contacts_moving']:g} / {r['contacts_at_rest']:g} | "
+                     f"{r['stops']:g} | {inside} | {r['stops_rest_before_intrusion']:g} / {r['stops_intruded']:g} |")
+    return lines
 
 
 def oracle_sets(config: Config, episodes: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
@@ -338,6 +380,7 @@ def _common_markdown(summary: Mapping[str, Any], panels: bool = True) -> list[st
     for name, s in summary["sets"].items():
         lines.append(f"| {name} | " + " | ".join(f"{s['waited_seconds'].get(r, 0.0):g}" for r in WAIT_REASONS)
                      + " |")
+    lines += referee_markdown(summary)
     lines += oracle_markdown(summary)
     if panels:
         lines += ["", "## Per subject (first attempts)", "", "| set | subject | seed | policy | strategy | result |",
@@ -391,5 +434,5 @@ def write_results(folder: Path, summary: Mapping[str, Any], records: Sequence[Ma
     return written
 
 
-__all__ = ["FAILURE_CLASSES", "PAPER", "markdown", "oracle_markdown", "oracle_sets", "summarise", "table_text", "wilson",
+__all__ = ["FAILURE_CLASSES", "PAPER", "markdown", "oracle_markdown", "oracle_sets", "referee_markdown", "referee_sets", "summarise", "table_text", "wilson",
            "write_results"]
