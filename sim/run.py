@@ -141,8 +141,9 @@ def compile_model(esec: ESECModel, policy: str | Path, guards: str | Path | None
 class IdleStop:
     """Ends an episode as a ``deadlock`` once both agents have been idle for ``seconds`` of simulated time.
 
-    Idle means: the robot owns no behaviour (nothing started, running or halted), the worker is in a ``wait`` step
-    (or has finished its program), and the true semantic graph has not changed. Nothing in such a world moves, so
+    Idle means: the robot owns no behaviour (nothing started, running or halted) or the one it owns is held at rest
+    (a guard keeps it still: nothing is commanded to move), the worker is in a ``wait`` step (or has finished its
+    program), and the true semantic graph has not changed. Nothing in such a world moves, so
     without perception noise it would stay so until the task's timeout; stopping saves that time and names the
     state the robot was stuck in. Call it after every tree tick (the runtime's ``on_tick``).
     """
@@ -160,7 +161,9 @@ class IdleStop:
         ctx = rt.compiled.context
         activity = str(getattr(episode.worker, "activity", ""))
         graph = episode.ground_truth().relations
-        idle = ctx.active is None and (activity.startswith("waiting") or activity == "done")
+        at_rest = ctx.active is None or (not episode.robot.commanded_motion
+                                         and episode.semantics.robot_speed() <= episode.task.referee.moving_speed)
+        idle = at_rest and (activity.startswith("waiting") or activity == "done")
         if not idle or graph != self._graph or self._since is None:
             self._since = episode.time if idle else None
             self._graph = graph
