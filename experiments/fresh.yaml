@@ -1,3 +1,6 @@
+# A DEVELOPMENT SET: its episodes were used to find and fix failures (subjects 136, 142, 470, 471, ... were
+# re-run and debugged), so its figures are not those of unseen subjects. experiments/holdout.yaml is the set
+# that is not to be debugged on.
 # The policy merged from the paper's 20 demonstrations, with six more worker strategies written after the
 # matcher's last change and run here for the first time (experiments/strategies/: gun in the right hand and panel in
 # the left, a walk back between nails, a worker out of view after the hand-over, a panel put back and picked again,

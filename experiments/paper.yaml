@@ -1,3 +1,6 @@
+# A DEVELOPMENT SET: its episodes were used to find and fix failures (subjects 136, 142, 470, 471, ... were
+# re-run and debugged), so its figures are not those of unseen subjects. experiments/holdout.yaml is the set
+# that is not to be debugged on.
 # The protocol of Lin, Guo & Guo, section 4, in the simulated world (docs/experiments.md):
 # 10 subjects demonstrate twice each (20 demonstrations, 20 single-demonstration policies); each policy runs with
 # its own demonstrator (up to three attempts: a policy is feasible when one succeeds; the first attempt is what the

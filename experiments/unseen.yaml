@@ -1,3 +1,6 @@
+# A DEVELOPMENT SET: its episodes were used to find and fix failures (subjects 136, 142, 470, 471, ... were
+# re-run and debugged), so its figures are not those of unseen subjects. experiments/holdout.yaml is the set
+# that is not to be debugged on.
 # The policy merged from the paper's 20 demonstrations, run with worker strategies no demonstration used and the
 # project did not tune for (experiments/strategies/: other hands, orders, pauses and nail splits): every strategy with
 # 10 new subjects on one panel and 2 on two panels (84 episodes).
