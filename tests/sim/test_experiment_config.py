@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from sim.experiment.config import ConfigError, load_config
+from sim.experiment.config import ATTEMPT_SEED_STEP, Config, ConfigError, load_config
 from sim.experiment.runner import groups_of
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -208,3 +208,93 @@ def test_robot_override_problems_name_file_line_field_and_bound(tmp_path: Path, 
     assert old in ROBOT_GOOD
     with pytest.raises(ConfigError, match=expected):
         load_config(write(tmp_path, ROBOT_GOOD.replace(old, new, 1)))
+
+
+# -- the hold-out (issue 18, point 7): its subjects, seeds and strategies are nobody else's ----------------------------
+
+HOLDOUT = ("holdout.yaml", "holdout_window.yaml")
+HOLDOUT_STRATEGIES = ROOT / "experiments" / "holdout" / "strategies"
+
+
+def _episodes(config: Config) -> tuple[set[int], set[int], set[str]]:
+    """The subjects, seeds (every attempt's) and strategy files of a config's evaluation episodes."""
+    subjects: set[int] = set()
+    seeds: set[int] = set()
+    strategies: set[str] = set()
+    for ev in config.evaluations:
+        policies = ["?"] if ev.subjects is not None else [d.id for d in config.demonstrations]
+        for g in groups_of(ev, policies, config):
+            subjects.add(g.subject)
+            seeds.update(g.seed + ATTEMPT_SEED_STEP * attempt for attempt in range(ev.attempts))
+            if g.strategy and g.strategy.endswith((".yaml", ".yml")):
+                strategies.add(str(Path(g.strategy).resolve()))
+    return subjects, seeds, strategies
+
+
+def _used(config: Config) -> tuple[set[int], set[int], set[str]]:
+    """Everything a config uses: its episodes' subjects, seeds and strategy files and its demonstrations'."""
+    subjects, seeds, strategies = _episodes(config)
+    for d in config.demonstrations:
+        subjects.add(d.subject)
+        seeds.add(d.seed)
+        if d.strategy and d.strategy.endswith((".yaml", ".yml")):
+            strategies.add(str(Path(d.strategy).resolve()))
+    return subjects, seeds, strategies
+
+
+def reused_by(holdout: Config, other: Config) -> list[str]:
+    """What of the hold-out's episodes ``other`` uses too (subjects only within the panel task: a window trial is
+    named by its seed alone); empty when nothing is shared."""
+    subjects, seeds, strategies = _episodes(holdout)
+    o_subjects, o_seeds, o_strategies = _used(other)
+    out = []
+    if holdout.scene == "panels" and other.scene == "panels" and subjects & o_subjects:
+        out.append(f"subjects {sorted(subjects & o_subjects)[:5]}")
+    if seeds & o_seeds:
+        out.append(f"seeds {sorted(seeds & o_seeds)[:5]}")
+    if strategies & o_strategies:
+        out.append(f"strategies {sorted(Path(s).name for s in strategies & o_strategies)}")
+    return out
+
+
+def test_the_holdout_configs_load_with_the_merged_policy_and_their_own_strategies() -> None:
+    from sim.strategy import load_strategy
+    from sim.task import load_task
+
+    panels, window = (load_config(ROOT / "experiments" / name) for name in HOLDOUT)
+    assert (panels.scene, window.scene) == ("panels", "window")
+    merged = load_config(ROOT / "experiments" / "merged.yaml")
+    assert panels.demonstrations == merged.demonstrations and dict(panels.merged) == dict(merged.merged)
+    assert panels.policy_ids() == ["all20"] and panels.representative == merged.representative
+    assert {e.panels for e in panels.evaluations} == {1, 2, 4}
+    assert 80 <= sum(len(groups_of(e, ["?"], panels)) for e in panels.evaluations) <= 120
+    files = sorted(HOLDOUT_STRATEGIES.glob("*.yaml"))
+    assert len(files) >= 6
+    places = list(load_task("panels").places)  # the config's own check does not know the task's places
+    for path in files:
+        load_strategy(path, places=places)
+    used = _episodes(panels)[2]
+    assert used == {str(p.resolve()) for p in files}, "every hold-out strategy runs in holdout.yaml, and only those"
+    assert {e.strategies for e in panels.evaluations if "shipped" in e.name} == {(None,)}  # subject i: i % 3
+
+
+@pytest.mark.parametrize("name", HOLDOUT)
+def test_no_other_config_uses_the_holdout_s_subjects_seeds_or_strategies(name: str) -> None:
+    holdout = load_config(ROOT / "experiments" / name)
+    others = [p for p in sorted((ROOT / "experiments").glob("*.yaml")) if p.name not in HOLDOUT]
+    assert len(others) >= 8
+    reused = {p.name: why for p in others if (why := reused_by(holdout, load_config(p)))}
+    assert not reused, f"{name} is the untouched hold-out; these configs reuse its episodes: {reused}"
+    a, b = (_episodes(load_config(ROOT / "experiments" / n))[1] for n in HOLDOUT)
+    assert not a & b
+
+
+def test_a_config_reusing_a_holdout_subject_seed_or_strategy_is_caught(tmp_path: Path) -> None:
+    holdout = load_config(ROOT / "experiments" / "holdout.yaml")
+    strategy = HOLDOUT_STRATEGIES / "reloads_midway.yaml"
+    clean = GOOD.replace("strategy: [panel_first, two_then_two]", "strategy: panel_first")
+    assert reused_by(holdout, load_config(write(tmp_path, clean))) == []
+    for old, new, what in [("subjects: [5, 6, 7]", "subjects: [5, 905]", "subjects [905]"),
+                           ("seed_start: 100", "seed_start: 9000023", "seeds [9000023]"),
+                           ("strategy: panel_first", f"strategy: {strategy}", "strategies ['reloads_midway.yaml']")]:
+        assert reused_by(holdout, load_config(write(tmp_path, clean.replace(old, new), "r.yaml"))) == [what]
