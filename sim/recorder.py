@@ -38,9 +38,24 @@ def _interrupted(episode: Episode, by: str) -> Outcome:
     return Outcome(False, Reason.INTERRUPTED, round(episode.time, 6), {**episode.outcome().details, "by": by})
 
 
+def _idle(episode: Episode, graph: frozenset[Any], since: tuple[float, frozenset[Any]] | None,
+          seconds: float) -> tuple[float, frozenset[Any]] | None:
+    """(since when, graph) the world has been idle, or None; fails the episode as a deadlock after ``seconds``."""
+    activity = str(episode.worker.activity)
+    still = (not episode.robot.commanded_motion
+             and episode.semantics.robot_speed() <= episode.task.referee.moving_speed)
+    if not (still and (activity.startswith("waiting") or activity == "done")):
+        return None
+    if since is None or since[1] != graph:
+        return (episode.time, graph)
+    if episode.time - since[0] >= seconds:
+        episode.fail(Reason.DEADLOCK, idle_for=round(episode.time - since[0], 3), worker=activity)
+    return since
+
+
 def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: Callable[..., Operator], *,
                    observe: bool = True, realtime: bool = False, status: TextIO | None = None,
-                   max_time: float | None = None) -> Outcome:
+                   max_time: float | None = None, idle_stop: float | None = None) -> Outcome:
     """Run the (already reset) episode to its end, writing frames, behaviour calls and the outcome.
 
     Args:
@@ -48,6 +63,8 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
         observe: Also record the robot's observation at the perception rate.
         realtime: Pace the simulation to the wall clock (for interactive operators).
         status: Where to print a one-line status once a second of sim time (None: silent).
+        idle_stop: End as a ``deadlock`` once the robot has been at rest (nothing commanded to move), the worker
+            waiting or done and the true semantic graph unchanged for this many seconds (as ``sim.run.IdleStop``).
         max_time: Stop (as ``incomplete``) after this much sim time.
     """
     def on_call(t: float, name: str, params: dict[str, Any]) -> None:
@@ -65,6 +82,7 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
     start = wallclock.monotonic()
     frame = 0
     outcome: Outcome | None = None
+    idle: tuple[float, frozenset[Any]] | None = None
     try:
         while not episode.finished and not getattr(operator, "quit", False):
             if max_time is not None and episode.time >= max_time:
@@ -78,6 +96,8 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
                 extra["observed_relations"] = [list(r) for r in sorted(view.relations)]
             writer.frame(episode.time, graph.relations, episode.variables(), observed=observed, **extra)
             operator.tick(graph)
+            if idle_stop is not None:
+                idle = _idle(episode, graph.relations, idle, idle_stop)
             if status is not None and frame % int(task.record_hz) == 0:
                 line = getattr(operator, "status", lambda: "")()
                 print(f"\r[{episode.time:7.2f} s] {episode.worker.activity:<28} {line:<50}", end="", file=status,

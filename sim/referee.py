@@ -100,7 +100,8 @@ class StopBound:
     def now(self, q: np.ndarray, qd: np.ndarray, load: Load | None = None) -> StopEstimate:
         """A stop begun now at joint positions ``q`` and velocities ``qd``."""
         qd = np.asarray(qd, float)
-        stop = self._planner.plan(qd, np.sign(qd) * self._acceleration)
+        moving = np.abs(qd) > MOVING_JOINT  # a joint at rest (measurement noise) is not speeding up
+        stop = self._planner.plan(qd, np.where(moving, np.sign(qd) * self._acceleration, 0.0))
         if not stop.duration:
             return StopEstimate(0.0, 0.0)
         return StopEstimate(stop.duration, self.kinematics.stopping_distance(q, stop.path, load))

@@ -13,8 +13,9 @@ from executive.recording import RecordingWriter
 from executive.world import Category, Entity
 
 RELATIONS = {"contact": "spatial", "holding": "kinematic", "attached": "kinematic", "fixed": "kinematic"}
-VARIABLES = {"worker_robot_distance": "m", "robot_speed": "m/s", "approach_speed": "m/s", "stopping_time": "s",
-             "stopping_distance": "m", "nails_on_held_panel": "count"}
+VARIABLES = {"worker_robot_distance": "m", "robot_speed": "m/s", "worker_speed": "m/s", "approach_speed": "m/s",
+             "stopping_time": "s", "stopping_distance": "m", "robot_speed_ahead": "m/s", "stopping_time_ahead": "s",
+             "stopping_distance_ahead": "m", "nails_on_held_panel": "count"}
 
 
 def entities(panels: int = 1, nails: int = 4) -> list[Entity]:

@@ -30,7 +30,7 @@ from skills import registry as skill_registry
 from tests.demo_builder import VARIABLES
 
 PANEL_SCHEMA = GuardSchema(
-    variables={**VARIABLES, "worker_speed": "m/s", "panel_pose_error": "m", "slot": "count"},  # the demo's and 3 more
+    variables={**VARIABLES, "panel_pose_error": "m", "slot": "count"},  # the demo's and 2 more
     entity_types={"worker", "robot", "panel", "nail_gun", "nail", "table", "wall", "floor"},
     relation_types={
         "contact": RelationKind.SPATIAL,
@@ -596,15 +596,17 @@ T_s = v / a + a / j, S_s = v T_s / 2 (the jerk-limited stop's closed form when v
 
 
 def stopping(v_r: float) -> dict[str, float]:
-    """The robot's monitored stopping variables at speed ``v_r`` (a chassis stop, `STOP`)."""
+    """The robot's monitored stopping variables at speed ``v_r`` (a chassis stop, `STOP`), the look-ahead ones the
+    same (a robot that will not speed up meanwhile)."""
     t_s, s_s = STOP[v_r]
-    return {"robot_speed": v_r, "stopping_time": t_s, "stopping_distance": s_s}
+    return {"robot_speed": v_r, "stopping_time": t_s, "stopping_distance": s_s, "robot_speed_ahead": v_r,
+            "stopping_time_ahead": t_s, "stopping_distance_ahead": s_s, "worker_speed": 0.0}
 
 
-def protective_distance(v_r: float, v_approach: float = 1.6) -> float:
+def protective_distance(v_r: float, v_approach: float = 1.6, v_worker: float = 0.0) -> float:
     """ISO/TS 15066 S_p with the shipped parameters and the robot's stopping time and distance at ``v_r``,
     computed independently of the guard file."""
-    v_h, t_r, c, z = max(v_approach, 1.0), 0.1, 0.2, 0.1
+    v_h, t_r, c, z = max(v_approach, v_worker, 1.6), 0.1, 0.2, 0.1
     t_s, s_s = STOP[v_r]
     return v_h * (t_r + t_s) + v_r * t_r + s_s + c + z
 
@@ -620,29 +622,36 @@ def test_separation(shipped: GuardSet, distance: float, speed: float, expected: 
     assert shipped.evaluate("separation", context) is expected
 
 
-@pytest.mark.parametrize(("distance", "approach", "expected"),
-                         [(0.9, 0.0, True), (0.85, 0.0, False), (1.1, 1.5, False), (1.15, 1.5, True)])
-def test_separation_uses_the_measured_approach_speed_with_a_floor(
-    shipped: GuardSet, distance: float, approach: float, expected: bool
+@pytest.mark.parametrize(("distance", "approach", "worker", "expected"),
+                         [(1.2, 0.0, 0.0, True), (1.15, 0.0, 0.0, False), (1.3, 2.0, 0.0, False),
+                          (1.35, 2.0, 0.0, True), (1.3, 0.0, 2.0, False), (1.35, 0.5, 2.0, True)])
+def test_separation_takes_the_fastest_of_the_worker_s_speed_their_approach_and_the_floor(
+    shipped: GuardSet, distance: float, approach: float, worker: float, expected: bool
 ) -> None:
-    assert protective_distance(0.5, approach) < distance if expected else protective_distance(0.5, approach) > distance
-    context = GuardContext({"worker_robot_distance": distance, "approach_speed": approach, **stopping(0.5)})
+    """v_h = max(worker_speed, approach_speed, 1.6 m/s): the worker's own speed counts, not only its component
+    towards the robot, which dips as they turn."""
+    limit = protective_distance(0.5, approach, worker)
+    assert limit < distance if expected else limit > distance
+    context = GuardContext({"worker_robot_distance": distance, "approach_speed": approach,
+                            **stopping(0.5), "worker_speed": worker})
     assert shipped.evaluate("separation", context) is expected
 
 
-def test_separation_uses_the_robots_stopping_time_and_distance(shipped: GuardSet) -> None:
-    """The same distance and speed: safe with the stop the robot reports, not with a longer one (the chassis' motion
-    limits, 0.5 m/s² and 2 m/s³, need 1.25 s and 0.31 m from 0.5 m/s); and at rest S_p shrinks to v_h T_r + C + Z."""
-    moving = {"worker_robot_distance": 1.0, "approach_speed": 0.0, "robot_speed": 0.5}
-    assert shipped.evaluate("separation", GuardContext({**moving, "stopping_time": 0.35, "stopping_distance": 0.0875}))
-    assert not shipped.evaluate("separation", GuardContext({**moving, "stopping_time": 1.25,
-                                                            "stopping_distance": 0.0875}))
-    assert not shipped.evaluate("separation", GuardContext({**moving, "stopping_time": 0.35,
-                                                            "stopping_distance": 0.31}))
-    assert not shipped.evaluate("separation", GuardContext({"worker_robot_distance": 1.0, "approach_speed": 0.0,
-                                                            "robot_speed": 0.5}))  # unknown stop: fail safe
-    at_rest = GuardContext({"worker_robot_distance": 0.41, "approach_speed": 0.0, **stopping(0.0)})
-    assert shipped.evaluate("separation", at_rest) and protective_distance(0.0, 0.0) == pytest.approx(0.4)
+def test_separation_uses_the_look_ahead_stopping_time_and_distance(shipped: GuardSet) -> None:
+    """The same distance and speed: safe with the stop the world bounds a look-ahead later, not with a longer one
+    (the chassis' motion limits, 0.5 m/s² and 2 m/s³, need 1.25 s and 0.31 m from 0.5 m/s); and at rest S_p shrinks
+    to v_h T_r + C + Z."""
+    moving = {"worker_robot_distance": 1.2, "approach_speed": 0.0, "worker_speed": 0.0, "robot_speed": 0.5,
+              "robot_speed_ahead": 0.5, "stopping_time": 0.35, "stopping_distance": 0.0875}
+    assert shipped.evaluate("separation", GuardContext({**moving, "stopping_time_ahead": 0.35,
+                                                        "stopping_distance_ahead": 0.0875}))
+    assert not shipped.evaluate("separation", GuardContext({**moving, "stopping_time_ahead": 1.25,
+                                                            "stopping_distance_ahead": 0.0875}))
+    assert not shipped.evaluate("separation", GuardContext({**moving, "stopping_time_ahead": 0.35,
+                                                            "stopping_distance_ahead": 0.31}))
+    assert not shipped.evaluate("separation", GuardContext(moving))  # unknown look-ahead stop: fail safe
+    at_rest = GuardContext({"worker_robot_distance": 0.47, "approach_speed": 0.0, **stopping(0.0)})
+    assert shipped.evaluate("separation", at_rest) and protective_distance(0.0, 0.0) == pytest.approx(0.46)
 
 
 def test_separation_explains_why_it_is_false(shipped: GuardSet) -> None:
@@ -683,11 +692,11 @@ def test_evaluating_runs_what_check_compiled(shipped: GuardSet, monkeypatch: pyt
     moving = {"approach_speed": 0.0, **stopping(0.5)}
     values = [shipped.evaluate("separation", GuardContext({"worker_robot_distance": 0.001 * i, **moving}))
               for i in range(n)]
-    # false closer than S_p = 1.0 m/s * (0.1 s + 0.35 s) + 0.5 m/s * 0.1 s + 0.0875 m + 0.2 m + 0.1 m = 0.8875 m
+    # false closer than S_p = 1.6 m/s * (0.1 s + 0.35 s) + 0.5 m/s * 0.1 s + 0.0875 m + 0.2 m + 0.1 m = 1.1575 m
     first = values.index(True)
-    assert values == [False] * first + [True] * (n - first) and abs(0.001 * first - 0.8875) <= 0.001
+    assert values == [False] * first + [True] * (n - first) and abs(0.001 * first - 1.1575) <= 0.001
     explanation = shipped.explain("separation", GuardContext({"worker_robot_distance": 0.8, **moving}))
-    assert str(explanation) == "separation: false: worker_robot_distance = 0.8 m < 0.8875 m"
+    assert str(explanation) == "separation: false: worker_robot_distance = 0.8 m < 1.158 m"
 
 
 # ------------------------------------------------------------------------------------------ fail safe
@@ -805,7 +814,7 @@ def test_cli_with_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str], mon
     assert guards_check([str(shipped_guards("panel_installation")), "--policy", "p"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[-1] == "ok: 2 guards" and len(out) == 2
-    assert out[0].endswith(":48:5: note: behaviour 'detach' is a known skill this policy does not use")
+    assert out[0].endswith(":52:5: note: behaviour 'detach' is a known skill this policy does not use")
 
 
 def test_cli_subcommand_wiring() -> None:
@@ -837,8 +846,9 @@ def test_wrc_guards_check_against_a_real_policy(tmp_path: Path, capsys: pytest.C
     assert wrc(["guards", "check", str(path), "--policy", str(SHIPPED_POLICY)]) == 2
     assert capsys.readouterr().err.splitlines() == [
         f"{path}:7:11: unknown variable 'slto' (did you mean 'slot'?); expected a monitored variable "
-        "(approach_speed, nails_on_held_panel, panel_pose_error, protective_distance, robot_speed, slot, "
-        "stopping_distance, stopping_time, worker_robot_distance, worker_speed) or a parameter",
+        "(approach_speed, nails_on_held_panel, panel_pose_error, protective_distance, robot_speed, "
+        "robot_speed_ahead, slot, stopping_distance, stopping_distance_ahead, stopping_time, stopping_time_ahead, "
+        "worker_robot_distance, worker_speed) or a parameter",
         f"{path}:10:5: unknown behaviour 'positoin' (did you mean 'position' or 'reposition'?); expected one of "
         "grasp, position, release, reposition",
         f"{path}:13:5: unknown transition 't20' (did you mean 't2' or 't0' or 't12'?); expected one of t0, t1, "

@@ -72,7 +72,7 @@ def _record(job: Mapping[str, Any]) -> dict[str, Any]:
                  noise=_noise(job)) as episode:
         episode.reset(subject, seed=int(job["seed"]))
         writer = open_writer(partial, episode, seed=int(job["seed"]))
-        outcome = record_episode(episode, writer, ScriptedOperator)
+        outcome = record_episode(episode, writer, ScriptedOperator, idle_stop=job.get("idle_stop"))
         sim_time = episode.time
     os.replace(partial, path)
     policy, reports = learn([path])

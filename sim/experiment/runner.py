@@ -243,7 +243,7 @@ class Runner:
             job = {"kind": "record", "key": key, "id": demo.id, "task": self.config.task, "subject": demo.subject,
                    "seed": demo.seed, "strategy": demo.strategy, "plain": demo.plain, "panels": demo.panels,
                    "camera": demo.camera, "noise": vars(demo.noise), "overrides": dict(demo.overrides),
-                   "recording": str(recording)}
+                   "recording": str(recording), "idle_stop": self.config.idle_stop}
             self._enqueue(job, self._demo_done)
         self._drain()
 

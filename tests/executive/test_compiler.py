@@ -25,8 +25,9 @@ from tests.demo_builder import write_demo
 
 PERCEPTION = Observability((PerceptibleRule("contact"), PerceptibleRule("attached", ("robot", "panel"))))
 GUARDS = Path(__file__).resolve().parents[2] / "policies" / "panel_installation" / "guards.yaml"
-SAFE = {"worker_robot_distance": 3.0, "robot_speed": 0.0, "approach_speed": 0.0, "stopping_time": 0.0,
-        "stopping_distance": 0.0, "nails_on_held_panel": 0}
+SAFE = {"worker_robot_distance": 3.0, "robot_speed": 0.0, "worker_speed": 0.0, "approach_speed": 0.0,
+        "stopping_time": 0.0, "stopping_distance": 0.0, "robot_speed_ahead": 0.0, "stopping_time_ahead": 0.0,
+        "stopping_distance_ahead": 0.0, "nails_on_held_panel": 0}
 
 
 class FakeStatus:

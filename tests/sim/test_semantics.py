@@ -33,13 +33,14 @@ def test_hand_over_creates_and_removes_holding_and_attachment(default_recording:
 
 def test_frames_carry_the_robot_s_stop_and_s_p_uses_it(default_recording: Path) -> None:
     """``stopping_time`` (s) and ``stopping_distance`` (m) are monitored variables: 0 at rest, positive while the
-    robot moves, and ``protective_distance`` is ISO/TS 15066's S_p with them (sim/task.py ``Safety``)."""
+    robot moves, and ``protective_distance`` is ISO/TS 15066's S_p with them and the referee's terms
+    (``sim.referee.RefereeTerms``)."""
     from sim.task import load_task
 
     recording = read_recording(default_recording)
     assert recording.header.variables["stopping_time"] == "s"
     assert recording.header.variables["stopping_distance"] == "m"
-    safety = load_task().safety
+    terms = load_task().referee
     moving = [f for f in recording.frames if f.variables["robot_speed"] > 0.1]
     # At rest: no speed and no stopping distance at the recorded precision (not a sample inside the jolt of the cup
     # letting go, when a joint at a standstill is still accelerating).
@@ -52,6 +53,6 @@ def test_frames_carry_the_robot_s_stop_and_s_p_uses_it(default_recording: Path) 
     assert all(f.variables["stopping_time"] <= 0.03 and f.variables["stopping_distance"] < 1e-3 for f in resting)
     for f in moving:
         v = f.variables
-        expected = safety.protective_distance(v["approach_speed"], v["robot_speed"], v["stopping_time"],
-                                              v["stopping_distance"])
+        expected = terms.protective_distance(v["worker_speed"], v["approach_speed"], v["robot_speed"],
+                                             v["stopping_time"], v["stopping_distance"])
         assert abs(v["protective_distance"] - expected) < 2e-4  # each variable is rounded to 0.1 mm
