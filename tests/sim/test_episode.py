@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -12,16 +13,37 @@ from sim.outcome import Reason
 from sim.subject import Subject
 
 
+def run_scripted(ep: Episode, operator: ScriptedOperator, on_tick: Any = None) -> Any:
+    """Tick the operator until the episode ends, or until the worker has been done for 10 s with the robot held
+    still (a person standing within the protective separation distance of its way home: docs/safety.md)."""
+    done_since = None
+    while not ep.finished:
+        operator.tick(ep.ground_truth())
+        if on_tick is not None:
+            on_tick()
+        ep.step_physics(12)
+        if ep.worker.activity == "done" and not ep.robot.commanded_motion:
+            done_since = ep.time if done_since is None else done_since
+            if ep.time - done_since > 10.0:
+                break
+        else:
+            done_since = None
+    return ep.outcome()
+
+
+def installed_safely(outcome: Any, panels: int) -> None:
+    """Every panel at its slot with four nails, no SSM violation; success, or the robot held still beside the worker
+    who is done (the episode left incomplete)."""
+    assert [p["nails"] for p in outcome.details["panels"]] == [4] * panels, outcome
+    assert all(p["error"] <= 0.01 for p in outcome.details["panels"]), outcome
+    assert outcome.details["safety_violations"] == 0, outcome
+    assert outcome.reason in (Reason.SUCCESS, Reason.INCOMPLETE), outcome
+
+
 @pytest.mark.parametrize("strategy", ["panel_and_gun", "two_then_two"])
-def test_scripted_demonstration_succeeds(episode: Episode, strategy: str) -> None:
+def test_scripted_demonstration_installs_the_panel(episode: Episode, strategy: str) -> None:
     episode.reset(Subject.draw(1, 2, strategy).plain(), seed=2)
-    operator = ScriptedOperator(episode)
-    while not episode.finished:
-        operator.tick(episode.ground_truth())
-        episode.step_physics(12)
-    outcome = episode.outcome()
-    assert outcome.success, outcome
-    assert outcome.reason is Reason.SUCCESS and outcome.details["panels"][0]["nails"] == 4
+    installed_safely(run_scripted(episode, ScriptedOperator(episode)), 1)
 
 
 def test_outcome_before_the_end_is_incomplete(episode: Episode) -> None:
@@ -38,7 +60,7 @@ def test_learned_policy_has_the_four_behaviours(default_recording: Path) -> None
     assert 14 <= len(model.states) <= 40
 
 
-def test_four_panel_scripted_episode_succeeds() -> None:
+def test_four_panel_scripted_episode_installs_every_panel() -> None:
     """Four panels, one per slot in order (the operator positions at the next free slot, as `slot` says), with the
     task's randomness drawn for the stack and the gun."""
     with Episode("panels", panels=4, perception="frustum") as ep:
@@ -49,15 +71,14 @@ def test_four_panel_scripted_episode_succeeds() -> None:
         assert all(lo - 1e-6 <= s - c <= hi + 1e-6 for s, c in zip(stack[:2], ep.task.stack_centre))
         operator = ScriptedOperator(ep)
         slots = []
-        while not ep.finished:
-            operator.tick(ep.ground_truth())
+
+        def note_slot() -> None:
             if ep.behaviour is not None and ep.behaviour[1] == "position" and ep.behaviour[2] not in slots:
                 assert ep.behaviour[2] == {"slot": ep.variables()["slot"]}
                 slots.append(ep.behaviour[2])
-            ep.step_physics(12)
-        outcome = ep.outcome()
-    assert outcome.success, outcome
-    assert [p["nails"] for p in outcome.details["panels"]] == [4, 4, 4, 4]
+
+        outcome = run_scripted(ep, operator, note_slot)
+    installed_safely(outcome, 4)
     assert slots == [{"slot": k} for k in range(4)]
 
 

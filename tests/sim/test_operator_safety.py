@@ -28,8 +28,11 @@ def test_a_call_towards_a_close_worker_is_held(call: tuple[str, dict]) -> None:
         q0 = ep.robot.joint_positions()
         runner.call(call)
         ep.step_physics(24)  # 0.1 s
-        assert events and events[0][0] == "safety_hold" and events[0][1] == call[0]
-        assert "separation: false" in events[0][2]
+        # The governor first slows the robot to its lowest speed; at none does the separation hold: a hold.
+        assert events and events[0] == ("safety_speed", call[0], "speed override 1 -> 0.125"), events
+        holds = [e for e in events if e[0] != "safety_speed"]
+        assert holds and holds[0][0] == "safety_hold" and holds[0][1] == call[0]
+        assert "separation: false" in holds[0][2]
         ep.step_physics(120)
         if ep.semantics.worker_robot_distance() < 1.0:  # still close: still held, at rest
             assert runner.active is not None and runner.active.held

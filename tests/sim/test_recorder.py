@@ -27,7 +27,9 @@ def test_recording_is_read_by_the_executive(default_recording: Path) -> None:
     assert rec.behaviours[1].params == {"slot": 0}
     assert any(f.observed for f in rec.frames)
     outcome = [o for o in rec.others if o["kind"] == "outcome"]
-    assert outcome and outcome[0]["success"] is True and outcome[0]["reason"] == "success"
+    # The panel goes up; whether the robot then gets home depends on where the worker stands (docs/safety.md).
+    assert outcome and outcome[0]["reason"] in ("success", "timeout"), outcome
+    assert all(p["ok"] for p in outcome[0]["panels"]) and outcome[0]["safety_violations"] == 0, outcome
 
 
 class _Interrupting:

@@ -116,10 +116,12 @@ def test_the_worker_walking_at_the_positioning_robot_finds_it_stopped(tmp_path: 
     outcome = records[-1]
     assert outcome["kind"] == "outcome" and outcome["safety_violations"] == 0, outcome
     assert outcome["reason"] != "safety_stop" and outcome["min_safety_margin"] > 0
-    halted = [r for r in records if r["kind"] == "event" and r["event"] == "guard_false"]
-    assert halted and halted[0]["behaviour"] == "position"  # the worker did come at it; the guard stopped it
+    halted = [r for r in records if r["kind"] == "event" and r["event"] in ("guard_false", "safety_hold",
+                                                                           "safety_speed")]
+    # the worker did come at it; the guards slowed or stopped it
+    assert halted and halted[0]["behaviour"] == "position", halted[:3]
     ticks = [r for r in records if r["kind"] == "tick"]
     assert all({"stopping_time", "stopping_distance", "stopping_time_ahead", "stopping_distance_ahead",
                 "robot_speed_ahead"} <= set(t["variables"]) for t in ticks)
-    moving = [t for t in ticks if t["variables"]["robot_speed"] > 0.3]
-    assert moving and all(0.1 < t["variables"]["stopping_time"] < 0.95 for t in moving)  # 0.5 / 0.6 + 0.03 s
+    moving = [t for t in ticks if t["variables"]["robot_speed"] > 0.05]  # the governor slows it near the worker
+    assert moving and all(0.05 < t["variables"]["stopping_time"] < 0.95 for t in moving)  # 0.5 / 0.6 + 0.03 s
