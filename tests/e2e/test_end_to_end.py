@@ -109,10 +109,11 @@ def test_four_panels_with_a_policy_learned_on_one(learned: Path) -> None:
         assert panel["error"] <= 0.01 and panel["nails"] == 4, panel
 
 
-def test_a_worker_stepping_into_the_robots_path_halts_it(learned: Path, one_panel: Episode) -> None:
+def test_a_worker_stepping_into_the_robots_path_halts_it(learned: Path) -> None:
     compiled = compile_for(learned, GUARDS, None)
     subject = Subject.draw(0, 5).plain().with_overrides(intrude_during="position", intrude_for=3.0)
-    result = run_episode(compiled, subject=subject, seed=5, episode=one_panel, idle_stop=30.0)
+    # A world of its own: a reused one is not bit-for-bit the same after other episodes.
+    result = run_episode(compiled, subject=subject, seed=5, idle_stop=30.0)
     got = events(result)
     assert ("guard_false" in got and "skill_halted" in got) or "safety_hold" in got, got
     # After each halt the behaviour resumes only if the decision still selects it; otherwise it is abandoned and
