@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig, Synchronization, Trajectory
+from ruckig import (ControlInterface, InputParameter, OutputParameter, Result, Ruckig, RuckigError, Synchronization,
+                    Trajectory)
 
 
 class TrajectoryError(RuntimeError):
@@ -145,7 +146,16 @@ class JointTrajectory:
         if self._finished:
             pos = np.asarray(self._inp.current_position, float)
             return TrajectoryPoint(pos, np.zeros(self.n), np.zeros(self.n), True)
-        result = self._otg.update(self._inp, self._out)
+        try:
+            result = self._otg.update(self._inp, self._out)
+        except RuckigError:
+            if self._inp.min_acceleration is None:
+                raise
+            # Ruckig could not synchronise the joints under the override's one-sided acceleration limits: go on with
+            # the whole limits both ways (the start is no longer gentle; the speed limit stays).
+            self._inp.max_acceleration = self._motion_limits[0]
+            self._inp.min_acceleration = None
+            result = self._otg.update(self._inp, self._out)
         if result not in (Result.Working, Result.Finished):
             raise TrajectoryError(f"Ruckig update failed with {result} for input {self._inp}")
         if self._out.new_calculation:
