@@ -24,7 +24,8 @@ from typing import Any
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from executive.compiler import behaviour_moves  # noqa: E402
-from executive.matching import DecisionMaker, Observation  # noqa: E402
+from executive.decision import DecisionMaker  # noqa: E402
+from executive.observation import Observation  # noqa: E402
 from executive.runtime import Runtime  # noqa: E402
 from sim.episode import Episode  # noqa: E402
 from sim.run import SimWorld, compile_for, shipped  # noqa: E402

@@ -28,10 +28,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from executive.decision import DecisionMaker  # noqa: E402
 from executive.esec import ESECModel, Provenance, SkillCall, State, Transition  # noqa: E402
 from executive.learning import learn_model  # noqa: E402
-from executive.matching import DecisionMaker, Observation, StaticMatcher  # noqa: E402
+from executive.matching import StaticMatcher  # noqa: E402
 from executive.observability import Observability, PerceptibleRule  # noqa: E402
+from executive.observation import Observation  # noqa: E402
 from executive.recording import read_recording  # noqa: E402
 from executive.world import Category, Entity, SemanticGraph, Vocabulary  # noqa: E402
 from tests.demo_builder import PANEL_FIRST, RELATIONS, write_demo  # noqa: E402

@@ -31,11 +31,11 @@ import py_trees
 from py_trees.common import Status
 
 from executive.context import Activity, EpisodeNode, ExecutiveContext
+from executive.decision import DecisionMaker
 from executive.esec import ESECModel, SkillCall, Transition
 from executive.guard_decorator import GuardCondition
 from executive.guards import GuardSet
 from executive.leaves import Decide, Decided, Perceive, SkillLeaf, TaskDone, Wait
-from executive.matching import DecisionMaker
 from executive.observability import Observability
 from executive.policy import guard_schema
 from executive.smoothing import RelationSmoother

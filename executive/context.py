@@ -12,8 +12,9 @@ from collections.abc import Mapping
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any, Protocol, runtime_checkable
 
+from executive.decision import Decision
 from executive.guards import GuardContext
-from executive.matching import Decision, Observation
+from executive.observation import Observation
 
 
 class Activity(str, enum.Enum):

@@ -17,7 +17,7 @@
 5. A transition seen again (same s, s' and calls with the same parameters) is one transition with another
    occurrence: every occurrence keeps its provenance (recording, time) and its *dwell* — how long the demonstration
    stayed in s before the change (or before the robot's call). Decisions use the dwell times
-   (:mod:`executive.matching`, "who acts").
+   (:mod:`executive.decision`, patience).
 
 Several recordings of the same task (same entities and relation types) are learned into one model this way.
 """

@@ -26,8 +26,9 @@ import py_trees
 from py_trees.common import Status
 
 from executive.context import Activity, ExecutiveContext
+from executive.decision import WAIT, DecisionMaker
 from executive.esec import SkillCall
-from executive.matching import WAIT, DecisionMaker, Observation
+from executive.observation import Observation
 from executive.smoothing import RelationSmoother
 
 

@@ -3,7 +3,7 @@
 Each tick, the :class:`Oracle` takes the ground truth (every entity in view, every relation perceptible, no noise,
 no blackout: ``World.truth()``), smooths it with the policy's own flicker window (the learned states are smoothed
 graphs: the demonstrations were smoothed ground truth), and decides with its **own**
-:class:`~executive.matching.DecisionMaker` of the same model — its own dynamic-matching history and patience clocks,
+:class:`~executive.decision.DecisionMaker` of the same model — its own dynamic-matching history and patience clocks,
 fed the truth every tick, and the robot's own last behaviour as the executive's decision maker had it that tick
 (the robot knows what it did). It then compares that decision with the one the executive's decision maker produced
 the same tick. Nothing of it reaches the tree, the context or the robot.
@@ -38,10 +38,11 @@ from typing import Any
 
 from executive.compiler import CompiledPolicy, releasing_behaviours
 from executive.context import ExecutiveContext
+from executive.decision import WAIT, Decision, DecisionMaker
 from executive.guard_decorator import GuardCondition
 from executive.guards import GuardSet
-from executive.matching import WAIT, Decision, DecisionMaker, Observation
 from executive.observability import Observability
+from executive.observation import Observation
 from executive.runlog import EventName
 from executive.smoothing import RelationSmoother
 

@@ -29,7 +29,7 @@ import py_trees
 from py_trees.common import Status
 
 from executive.compiler import CompiledPolicy
-from executive.matching import Observation
+from executive.observation import Observation
 from executive.oracle import Oracle
 from executive.runlog import FORMAT, EventName
 from executive.safety import SafetyLayer

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from executive.matching import Observation
+from executive.observation import Observation
 from executive.world import Category, Relation, SemanticGraph
 
 

@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
-from executive.matching import Observation
 from executive.observability import Observability
+from executive.observation import Observation
 from executive.world import Entity, SemanticGraph, Vocabulary
 from robot_models.model import RobotModel, load
 from sim.faults import FaultInjector
@@ -295,12 +295,12 @@ class Episode:
 
     def observe_graph(self) -> tuple[frozenset[str], frozenset[tuple[str, str, str]]]:
         """``(observed entity ids, perceived relations)`` now: the arguments ``observed`` and ``relations`` of
-        ``executive.matching.Observation.build``."""
+        ``executive.observation.Observation.build``."""
         view = self.observe()
         return view.entities, view.relations
 
     def observation(self, observability: Observability | None = None) -> Observation:
-        """The robot's observation now as an ``executive.matching.Observation`` (time = episode time), filtered by
+        """The robot's observation now as an ``executive.observation.Observation`` (time = episode time), filtered by
         ``observability`` (default: the panel-installation policy's ``perception.yaml``)."""
         observed, relations = self.observe_graph()
         if observability is None:

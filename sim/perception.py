@@ -37,7 +37,7 @@ _HEAD_MARGIN = 0.015
 @dataclass(frozen=True)
 class CameraView:
     """What the robot perceives at one instant: the entities in view and the relations sensed among them (the
-    matcher's ``executive.matching.Observation`` is built from it)."""
+    matcher's ``executive.observation.Observation`` is built from it)."""
 
     entities: frozenset[str]
     relations: frozenset[Relation]

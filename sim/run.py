@@ -19,8 +19,8 @@ from executive.datafiles import policy_default, shipped_policy
 from executive.esec import ESECModel
 from executive.guards import load_guards
 from executive.learning import DEFAULT_FLICKER_WINDOW
-from executive.matching import Observation
 from executive.observability import Observability, load_observability
+from executive.observation import Observation
 from executive.oracle import summary_line
 from executive.policy import load_policy
 from executive.runtime import RunLogWriter, RunResult, Runtime

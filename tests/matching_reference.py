@@ -1,7 +1,7 @@
 """The matching rule of :mod:`executive.matching`, written plainly: a reference to check the matcher against.
 
 Every state is tried (no index); the binding search is exhaustive backtracking over the rule's order (the search
-order of :func:`executive.matching.search_order`, candidates in sorted id order, "unbound" last), checking
+order of :func:`executive.matching_prepare.search_order`, candidates in sorted id order, "unbound" last), checking
 Algorithm 2 against the entities bound so far, the unbound count of rule 1, and rule 3 once nothing can bind a
 loose neighbour any more. No symmetry breaking, no propagation, no step budget: slow, and obviously the rule.
 """
@@ -12,8 +12,9 @@ from collections import Counter
 from collections.abc import Mapping
 
 from executive.esec import ESECModel
-from executive.matching import Observation, search_order
+from executive.matching_prepare import search_order
 from executive.observability import Observability
+from executive.observation import Observation
 from executive.world import Category, RelationKind
 
 Label = tuple[str, int]

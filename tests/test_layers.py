@@ -79,6 +79,8 @@ VIOLATIONS = [
     ("executive/policy.py", "import executive.compiler", "no import cycles inside executive", ".policy -> .compiler"),
     ("executive/runlog.py", "import executive.runtime", "executive: layers only point down",
      "executive.runlog -> executive.runtime"),
+    ("executive/matching.py", "import executive.decision", "executive: layers only point down",
+     "executive.matching -> executive.decision"),
     ("executive/unplaced.py", "x = 1", "executive: layers only point down", "- executive.unplaced"),
 ]
 

@@ -149,7 +149,8 @@ def load_observability(path: str | None, policy: str, task: str, relation_types:
 
 def decide_main(args: argparse.Namespace) -> int:
     """Print (or write as JSON) the decision at every frame of the observations."""
-    from executive.matching import DecisionMaker, Observation
+    from executive.decision import DecisionMaker
+    from executive.observation import Observation
     from executive.policy import load_policy
     from executive.recording import read_recording
 

@@ -30,7 +30,7 @@ _RELEASING = ("release", "detach")
 
 
 def wait_reason(note: str) -> str:
-    """The wait category of a decision note (see ``executive.matching``)."""
+    """The wait category of a decision note (see ``executive.decision``)."""
     if "different behaviours" in note:
         return "ambiguous"
     if "no robot behaviour" in note:

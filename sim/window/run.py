@@ -18,11 +18,11 @@ from executive.datafiles import policy_default
 from executive.esec import ESECModel
 from executive.guards import GuardSet, load_guards
 from executive.learning import DEFAULT_FLICKER_WINDOW
-from executive.matching import Observation
 from executive.observability import Observability, load_observability
+from executive.observation import Observation
+from executive.oracle import summary_line
 from executive.policy import guard_schema, load_policy
 from executive.recording import RecordingWriter
-from executive.oracle import summary_line
 from executive.runtime import RunLogWriter, Runtime, SkillDriver
 from executive.team import AgentLog, Team
 from sim.window.world import RELATION_KINDS, VARIABLES, Outcome, WindowWorld

@@ -16,8 +16,8 @@ from executive.compiler import Activity, ExecutiveContext, compile_tree, guard_s
 from executive.esec import ESECModel
 from executive.guards import load_guards
 from executive.learning import learn_model
-from executive.matching import Observation
 from executive.observability import Observability, PerceptibleRule
+from executive.observation import Observation
 from executive.recording import read_recording
 from executive.runtime import Runtime, RunLogWriter
 from executive.world import Vocabulary

@@ -12,10 +12,12 @@ from pathlib import Path
 
 import pytest
 
+from executive.decision import Decision, DecisionMaker
 from executive.esec import ESECModel
 from executive.learning import learn_model
-from executive.matching import Decision, DecisionMaker, Observation, StaticResult
+from executive.matching import StaticResult
 from executive.observability import Observability, PerceptibleRule
+from executive.observation import Observation
 from executive.recording import read_recording
 from executive.world import Vocabulary
 from tests.demo_builder import write_demo

@@ -2,10 +2,13 @@ from pathlib import Path
 
 import pytest
 
+from executive import matching_explain
+from executive.decision import WAIT, DecisionMaker
 from executive.esec import ESECModel, Provenance, SkillCall, State, Transition
 from executive.learning import learn_model
-from executive.matching import WAIT, DecisionMaker, Observation, StaticMatcher
+from executive.matching import StaticMatcher
 from executive.observability import Observability, PerceptibleRule
+from executive.observation import Observation
 from executive.recording import read_recording
 from executive.world import Category, Entity, SemanticGraph, Vocabulary
 from tests.demo_builder import RELATIONS, entities, write_demo
@@ -256,6 +259,20 @@ def test_many_interchangeable_entities_are_matched_exactly(panel_model: ESECMode
     expected = reference_match(panel_model, PANEL_PERCEPTION, obs)
     assert {r.state: (dict(r.binding) if r.matched else None) for r in results} == expected
     assert all(r.reason for r in results if not r.matched)
+
+
+def test_a_rejection_is_explained_when_the_explaining_search_runs_out_of_steps(
+        panel_model: ESECModel, monkeypatch: pytest.MonkeyPatch) -> None:
+    rels = BACKGROUND + installed("p0", 0) + [("contact", "p3", "table"), ("holding", "worker", "p2"),
+                                              ("contact", "p2", "worker"), ("contact", "p2", "robot")]
+    obs = scene_obs(0.0, rels)
+    exact = {r.state: r.reason for r in StaticMatcher(panel_model, PANEL_PERCEPTION).match(obs)}
+    monkeypatch.setattr(matching_explain, "EXPLAIN_BUDGET", 1)
+    results = StaticMatcher(panel_model, PANEL_PERCEPTION).match(obs)
+    # The same states are rejected, each still with a reason: the index's, or that the search stopped.
+    assert {r.state for r in results if not r.matched} == {s for s, reason in exact.items() if reason}
+    assert all(r.reason for r in results if not r.matched)
+    assert any(r.reason != exact[r.state] for r in results if not r.matched)
 
 
 # --------------------------------------------------------------------------- agents in every state, who acts

@@ -10,8 +10,9 @@ import random
 import pytest
 
 from executive.esec import ESECModel, Provenance, State, Transition
-from executive.matching import ENTITY_INDEX_FROM, Observation, StaticMatcher
+from executive.matching import ENTITY_INDEX_FROM, StaticMatcher
 from executive.observability import Observability, PerceptibleRule
+from executive.observation import Observation
 from executive.world import Category, Entity, SemanticGraph, Vocabulary
 from tests.matching_reference import plain_scan, reference_match, satisfies_rule
 

@@ -15,11 +15,12 @@ import pytest
 
 from executive.compiler import compile_tree, guard_schema
 from executive.context import ExecutiveContext
+from executive.decision import WAIT, DecisionMaker
 from executive.esec import ESECModel, Provenance, SkillCall, State, Transition
 from executive.guards import load_guards
 from executive.learning import learn_model
-from executive.matching import WAIT, DecisionMaker, Observation
 from executive.observability import Observability, PerceptibleRule
+from executive.observation import Observation
 from executive.oracle import BehaviourGuards, Oracle, merge_summaries, summary_line
 from executive.recording import read_recording
 from executive.runtime import Runtime, RunLogWriter

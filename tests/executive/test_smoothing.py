@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import pytest
 
-from executive.matching import Observation
 from executive.observability import Observability
+from executive.observation import Observation
 from executive.smoothing import RelationSmoother
 from executive.world import Category, Entity, Vocabulary
 

@@ -88,7 +88,7 @@ def test_four_panel_scripted_episode_installs_every_panel() -> None:
 def test_the_runtime_api(episode: Episode) -> None:
     """What an executive runtime needs: stepping with hooks, the observation as the matcher takes it, variables,
     the vocabulary, behaviour reports and skill failures."""
-    from executive.matching import Observation as MatchObservation
+    from executive.observation import Observation as MatchObservation
     from executive.world import Vocabulary
 
     episode.reset(Subject.draw(0, 0).plain(), seed=0)
