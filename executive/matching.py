@@ -53,18 +53,14 @@ class StaticResult:
     binding: Mapping[str, str]
     """learned entity -> observed entity (unbound learned entities are absent)."""
     explanation: str | Callable[[str], str] = field(default="", repr=False, compare=False)
-    """Why the state does not match: the text, or how to write it given the state (written when first read; one
-    writer serves every state rejected on one observation)."""
-    undetermined: bool = False
-    """Never set: the search is exact (kept for callers that test it)."""
+    """Why the state does not match: the text, or how to write it given the state (:meth:`StaticMatches.reason`,
+    which writes each state's text once, when first read, for every result of one observation)."""
 
     @property
     def reason(self) -> str:
         """Why the state does not match ("" when it does)."""
-        if callable(self.explanation):
-            object.__setattr__(self, "explanation", self.explanation(self.state))
-        assert isinstance(self.explanation, str)
-        return self.explanation
+        explanation = self.explanation
+        return explanation(self.state) if callable(explanation) else explanation
 
 
 class StaticMatches:

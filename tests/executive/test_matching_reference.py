@@ -86,7 +86,6 @@ def test_the_matcher_decides_as_the_exhaustive_search(seed: int, entity_index_fr
         assert {r.state: (dict(r.binding) if r.matched else None) for r in results} == reference_match(
             model, perception, obs)
         assert all(r.reason for r in results if not r.matched)
-        assert not any(r.undetermined for r in results)
 
 
 @pytest.mark.parametrize("seed", range(60))
