@@ -4,9 +4,10 @@ patience and the choice of a behaviour.
 **Dynamic matching** keeps a current static match s (:mod:`executive.matching`) only when some static match p of
 the previous key observation leads to it: either p = s and the observation's semantic difference is empty, or a
 transition p → s exists and the difference between the observations equals the states' difference. Differences are
-compared as multisets of typed relations (relation type, entity types), over entities seen in both observations and
-relations the robot can perceive. When dynamic matching filters out every static match, the decision at that key
-observation is ``wait`` and the next key observation is matched statically only.
+compared under one binding, the current static match's, relation for relation, on the bound entities in view and the
+relations the robot can perceive (an entity that has just come into view is taken as p says it was; a learned change
+the robot cannot see now is not taken). When dynamic matching filters out every static match, the decision at that
+key observation is ``wait`` and the next key observation is matched statically only.
 
 **Patience** (this project's rule beside the paper's, docs/matching.md). A candidate state in which only another
 agent was seen to act is set aside as *stale* once it has been a candidate for longer than the demonstrations stayed
