@@ -1,4 +1,5 @@
-"""The handlers of ``wrc record`` and ``wrc snapshot`` (their options: ``sim.commands``, which registers them)."""
+"""The panel task's ``wrc record`` (reached through its plugin, ``sim.panel_task``) and ``wrc snapshot`` (their
+options: ``sim.commands``, which registers them)."""
 
 from __future__ import annotations
 
@@ -15,13 +16,8 @@ from sim.worker import Subject
 
 
 def record_main(args: argparse.Namespace) -> int:
-    """Record one demonstration; prints the outcome. Exit code 0 when recorded (whatever the outcome)."""
-    from sim.task import scene_of
-
-    if scene_of(args.task) == "window":
-        from sim.window.run import record_main as window_main
-
-        return window_main(args)
+    """``wrc record`` for the panel task (``sim.panel_task``): record one demonstration; prints the outcome. Exit code
+    0 when recorded (whatever the outcome)."""
     noise = Noise(*args.noise) if args.noise else None
     with Episode(args.task, panels=args.panels, gui=args.gui, perception=args.camera, noise=noise) as episode:
         subject = Subject.draw(args.subject, args.seed, check_strategy(args.strategy, args.task))
@@ -72,3 +68,4 @@ def snapshot_main(args: argparse.Namespace) -> int:
         if args.camera_view:
             print(snapshot.write_png(args.camera_view, snapshot.camera_image(episode)))
     return 0
+

@@ -1,7 +1,8 @@
 """The simulator's ``wrc`` commands: ``record``, ``snapshot``, ``run``, ``experiment`` (``wrc.commands`` entry points).
 
 Registration only, and light: building the ``wrc`` parser imports this module and nothing of PyBullet. Each command's
-handler is imported when it runs (``sim.cli_commands`` for record and snapshot, ``sim.run`` for run,
+handler is imported when it runs (``sim.taskplugin`` for record and run, which hand over to the ``--task``'s plugin;
+``sim.cli_commands`` for snapshot,
 ``sim.experiment.cli`` for experiment); without PyBullet they say so and exit 2.
 
 ``--camera`` is the camera model (``segmentation`` or ``frustum``) in ``record`` and ``run``; ``--perception`` is
@@ -56,7 +57,7 @@ def add_record(subparsers: Any) -> argparse.ArgumentParser:
                      help=argparse.SUPPRESS)
     rec.add_argument("--noise", type=float, nargs=2, metavar=("MISS", "FALSE"), help="perception error rates")
     rec.add_argument("--plain", action="store_true", help="a clean subject: no rollback, mistake or hesitation")
-    rec.set_defaults(func=handler("sim.cli_commands:record_main"))
+    rec.set_defaults(func=handler("sim.taskplugin:record_main"))
     return rec
 
 
@@ -108,7 +109,7 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--tree", action="store_true", help="print the tree with statuses at every decision change")
     p.add_argument("--gui", action="store_true", help="open the PyBullet GUI")
     p.add_argument("--quiet", action="store_true", help="no live progress line")
-    p.set_defaults(func=handler("sim.run:run_main"))
+    p.set_defaults(func=handler("sim.taskplugin:run_main"))
     return p
 
 
@@ -129,4 +130,15 @@ def add_experiment(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--check", action="store_true", help="only check the config and print what it would run")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=handler("sim.experiment.cli:experiment_main"))
+    return p
+
+
+def add_tasks(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``tasks``: the installed task plugins."""
+    p: argparse.ArgumentParser = subparsers.add_parser(
+        "tasks", help="list the installed tasks (wrc.tasks plugins) and their shipped task files",
+        description="List the installed task plugins (the wrc.tasks entry points): each one's name (the 'scene' of "
+                    "its task files), what it is, its shipped task files (the values --task takes) and its shipped "
+                    "policy folder. Example: wrc tasks")
+    p.set_defaults(func=handler("sim.taskplugin:tasks_main"))
     return p

@@ -252,16 +252,11 @@ def check_strategy(name_or_path: str | None, task: str = "panels") -> str | None
 
 
 def run_main(args: argparse.Namespace) -> int:
-    """``wrc run`` (options: ``sim.commands.add_run``). Exit 0 when the task succeeded, 1 when it did not, 2 on bad
+    """``wrc run`` for the panel task, reached through its plugin (``sim.panel_task``; options:
+    ``sim.commands.add_run``). Exit 0 when the task succeeded, 1 when it did not, 2 on bad
     input."""
     import py_trees
 
-    from sim.task import scene_of
-
-    if scene_of(getattr(args, "task", "panels")) == "window":
-        from sim.window.run import run_main as window_main
-
-        return window_main(args)
     policy = args.policy or shipped_policy()
     esec = load_policy(policy).model(args.model)
     guards = None if args.no_guards else (args.guards or policy_default(policy, esec.task, "guards.yaml"))

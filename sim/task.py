@@ -221,22 +221,6 @@ RANDOMNESS = ("stack_xy", "stack_yaw", "gun_xy", "gun_yaw")
 """The per-episode draws every task gives."""
 
 
-def scene_of(name_or_path: str | Path) -> str:
-    """Which world a task file builds: its ``scene`` key (``panels`` when it has none: the wall-panel world of this
-    module; ``window``: ``sim.window``)."""
-    path = resolve(name_or_path, package="sim", folder="tasks", what="task", error=TaskError)
-    data = load_mapping(path, TaskError, "the top level must be a mapping, got {found}")
-    scene = data.get("scene", "panels")
-    if scene not in SCENES:
-        raise TaskError(path, [f"{path}:{line_of(data, 'scene')}: key 'scene' must be one of {', '.join(SCENES)}, "
-                               f"got {brief_repr(scene)}"])
-    return str(scene)
-
-
-SCENES = ("panels", "window")
-"""The worlds a task file can build (its ``scene``)."""
-
-
 def load_task(name_or_path: str | Path = "panels") -> Task:
     """Load and check a task by registered name (``sim/tasks/<name>.yaml``) or path; raises :class:`TaskError`
     listing every problem of the file at its line."""

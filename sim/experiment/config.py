@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from executive.yamlfile import line_of, load_mapping
+from sim.taskplugin import TaskInfo, TaskPlugin, plugin_for
 
 TOP_KEYS = ("name", "description", "task", "guards", "perception", "representative", "limits", "robot",
             "demonstrations", "policies", "evaluations")
@@ -24,10 +25,15 @@ DEMO_KEYS = ("subjects", "seeds", "strategy", "plain", "panels", "camera", "nois
 POLICY_KEYS = ("each", "merged", "files")
 EVAL_KEYS = ("name", "policies", "subjects", "trials", "seeds", "seed_start", "seed_offset", "attempts", "strategy",
              "plain", "panels", "camera", "noise", "intruder", "faults", "overrides", "tick_hz", "robot")
-PANEL_ONLY_KEYS = ("strategy", "plain", "panels", "camera", "noise", "intruder", "faults", "overrides", "robot")
+TASK_KEYS = ("strategy", "plain", "panels", "camera", "noise", "intruder", "faults", "overrides", "robot")
+"""Evaluation keys a task takes only if its plugin says so (``TaskInfo.evaluation_keys``): a worker's strategy and
+variety, panels, cameras, faults, the robot override."""
 ROBOT_KEYS = ("stop_limits_scale",)
 """An experiment's robot override (``robot:`` at the top, or per evaluation set)."""
-"""Evaluation keys about the panel world's worker, panels and cameras: not for a task of another scene."""
+ANY_TASK = TaskInfo(tick_hz=30.0, demonstrations=True, subjects=True, evaluation_keys=frozenset(TASK_KEYS),
+                    robot_override=True)
+"""What is assumed of a task that could not be loaded (its problem is reported): everything, so that one bad task
+name does not cascade into a problem for every key that depends on it."""
 INTRUDER_KEYS = ("during", "for", "delay", "route")
 FAULT_KEYS = ("kind", "during", "after", "for")
 CAMERAS = ("segmentation", "frustum")
@@ -115,12 +121,12 @@ class Config:
     merged: Mapping[str, tuple[str, ...]]
     files: Mapping[str, str | Mapping[str, str]]
     """Policies given as files (NAME -> path): evaluated as they are, nothing learned. For a task of several
-    robots (the ``window`` scene) each is a mapping AGENT -> path, one policy per robot."""
+    robots (a team: ``TaskInfo.agents``) each is a mapping AGENT -> path, one policy per robot."""
     evaluations: tuple[EvalSet, ...]
     hash: str = ""
     raw: Mapping[str, Any] = field(default_factory=dict)
     scene: str = "panels"
-    """The world the task builds (``sim.task.scene_of``): ``panels`` or ``window``."""
+    """The task plugin that builds the task's world (``sim.taskplugin``; the task file's ``scene``)."""
 
     def policy_ids(self) -> list[str]:
         """Every policy the config makes, in order: one per demonstration (when ``each``), then the merged ones."""
@@ -394,9 +400,8 @@ def _demonstrations(chk: _Checker, data: Any, base: Path) -> list[DemoSpec]:
     return out
 
 
-def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequence[str], scene: str = "panels",
-                default_tick_hz: float = 30.0, task: str = "panels",
-                robot: Mapping[str, Any] | None = None) -> EvalSet | None:
+def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequence[str], scene: str,
+                info: TaskInfo, task: str, robot: Mapping[str, Any] | None = None) -> EvalSet | None:
     where = f"evaluations[{i}]"
     if not isinstance(data, Mapping):
         chk.add(data, None, where, "a mapping", data)
@@ -421,18 +426,16 @@ def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequen
         chk.add(data, "policies", f"{where}.policies", "each, representative, all or a list of policy ids",
                 raw_policies)
         policies = "each"
-    if scene != "panels":
-        for key in PANEL_ONLY_KEYS:
-            if key in data:
-                chk.add(data, key, f"{where}.{key}", f"no {key} (a key of the panels task; this task's scene is "
-                        f"{scene})", data[key])
+    for key in TASK_KEYS:
+        if key in data and key not in info.evaluation_keys:
+            chk.add(data, key, f"{where}.{key}", f"no {key} (task {scene!r} takes none)", data[key])
     raw_subjects = data.get("subjects")
     if "trials" in data:  # trials: N = subjects 0..N-1 (a trial of a task with no worker is one drawn episode)
         if "subjects" in data:
             chk.add(data, "trials", f"{where}.trials", "either trials or subjects, not both", data["trials"])
         trials = chk.integer(data, "trials", f"{where}.trials", data["trials"], 1, 100_000)
         raw_subjects = f"0..{(trials or 1) - 1}"
-    elif scene != "panels" and "subjects" not in data:
+    elif not info.subjects and "subjects" not in data:
         chk.add(data, None, f"{where}.trials", "trials: N (how many episodes; this task has no demonstrator)", None)
         raw_subjects = "0..0"
     subjects = None if raw_subjects == "demonstrator" else chk.subjects(data, "subjects", f"{where}.subjects",
@@ -466,9 +469,9 @@ def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequen
     intruder = _intruder(chk, data, "intruder", f"{where}.intruder", data.get("intruder"))
     faults = _faults(chk, data, "faults", f"{where}.faults", data.get("faults"))
     overrides = _subject_overrides(chk, data, "overrides", f"{where}.overrides", data.get("overrides"))
-    tick_hz = chk.number(data, "tick_hz", f"{where}.tick_hz", data.get("tick_hz", default_tick_hz), 1.0,
-                         1000.0) or default_tick_hz
-    if "robot" in data and scene == "panels":
+    tick_hz = chk.number(data, "tick_hz", f"{where}.tick_hz", data.get("tick_hz", info.tick_hz), 1.0,
+                         1000.0) or info.tick_hz
+    if "robot" in data and info.robot_override:
         robot = _robot(chk, data, "robot", f"{where}.robot", data["robot"], task)
     return EvalSet(name, policies, subjects, seeds, seed_start, seed_offset, attempts, strategies, plain, panels,
                    camera, noise, intruder, overrides, tick_hz, line_of(data), faults, robot)
@@ -497,21 +500,14 @@ def load_config(path: str | os.PathLike[str]) -> Config:
     given_path = isinstance(task, str) and task.endswith((".yaml", ".yml"))
     if given_path:
         task = chk.path_or(data, "task", "task", task, base, ()) or "panels"
-    scene, default_tick_hz = "panels", 30.0
+    scene, info = "", ANY_TASK
+    task_plugin_found: TaskPlugin | None = None
     if isinstance(task, str) and task:
-        from sim.task import load_task, scene_of
-
         try:
-            scene = scene_of(task)
-            if scene == "window":
-                from sim.window.task import load_window_task
-
-                default_tick_hz = load_window_task(task).tick_hz
-            elif not given_path:
-                load_task(task)
+            task_plugin_found = plugin_for(task)
+            scene, info = task_plugin_found.name, task_plugin_found.info(task)
         except ValueError as err:
             chk.add(data, "task", "task", "a shipped task name or a task YAML path", f"{task} ({err})")
-            scene = "panels"
     guards = chk.path_or(data, "guards", "guards", data.get("guards", "shipped"), base, ("shipped", "none"))
     perception = chk.path_or(data, "perception", "perception", data.get("perception", "shipped"), base,
                              ("shipped",))
@@ -524,16 +520,15 @@ def load_config(path: str | os.PathLike[str]) -> Config:
                       KEEP_RUNLOGS) or "failures"
     robot = None
     if "robot" in data:
-        if scene != "panels":
-            chk.add(data, "robot", "robot", f"no robot override (a key of the panels task; this task's scene is "
-                    f"{scene})", data["robot"])
+        if not info.robot_override:
+            chk.add(data, "robot", "robot", f"no robot override (task {scene!r} takes none)", data["robot"])
         else:
             robot = _robot(chk, data, "robot", "robot", data["robot"], str(task))
-    if scene != "panels" and "demonstrations" in data:
-        chk.add(data, "demonstrations", "demonstrations", f"no demonstrations (the {scene} task evaluates given "
-                "policies: policies.files)", "a list")
+    if not info.demonstrations and "demonstrations" in data:
+        chk.add(data, "demonstrations", "demonstrations", f"no demonstrations (task {scene!r} records none: it "
+                "evaluates given policies, policies.files)", "a list")
     demos = (_demonstrations(chk, data.get("demonstrations"), base)
-             if "demonstrations" in data and scene == "panels" else [])
+             if "demonstrations" in data and info.demonstrations else [])
     policies = chk.mapping(data, "policies", "policies", data.get("policies")) or {}
     chk.keys(policies, POLICY_KEYS, "policies.")
     each = chk.boolean(policies, "each", "policies.each", policies.get("each", True))
@@ -559,16 +554,14 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         if not isinstance(fname, str) or fname in demo_ids or fname in merged:
             chk.add(raw_files, fname, where, "a policy name not used by a demonstration or a merged policy", fname)
             continue
-        if scene == "window":
-            team = _team_files(chk, raw_files, fname, where, fpath, base, task)
+        if info.agents:
+            team = _team_files(chk, raw_files, fname, where, fpath, base, task, info.agents)
             if team is not None:
                 files[fname] = team
             continue
         resolved = chk.path_or(raw_files, fname, where, fpath, base, ("shipped",))
-        if resolved == "shipped":
-            from sim.run import shipped
-
-            resolved = str(shipped("policy.yaml"))
+        if resolved == "shipped" and task_plugin_found is not None:
+            resolved = str(task_plugin_found.shipped_policies(task))
         if resolved is not None:
             files[fname] = resolved
     policy_ids = (demo_ids if each else []) + list(merged) + list(files)
@@ -585,7 +578,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         chk.add(data, "evaluations", "evaluations", "a non-empty list of evaluation sets", raw_evals)
     else:
         for i, item in enumerate(raw_evals):
-            ev = _evaluation(chk, item, i, base, policy_ids, scene, default_tick_hz, str(task), robot)
+            ev = _evaluation(chk, item, i, base, policy_ids, scene, info, str(task), robot)
             if ev is not None:
                 if any(e.name == ev.name for e in evals):
                     chk.add(item, "name", f"evaluations[{i}].name", "a name not used by another set", ev.name)
@@ -609,14 +602,12 @@ def load_config(path: str | os.PathLike[str]) -> Config:
 
 
 def _team_files(chk: _Checker, container: Any, key: str, where: str, value: Any, base: Path,
-                task: str) -> dict[str, str] | None:
+                task: str, agents: Sequence[str]) -> dict[str, str] | None:
     """A team's policy files: ``shipped`` (the task's shipped policy of every robot) or AGENT -> path | shipped."""
-    from sim.window.run import shipped as window_shipped
-    from sim.window.task import load_window_task
-
-    agents = list(load_window_task(task).agents)
+    shipped = plugin_for(task).shipped_policies(task)
+    assert isinstance(shipped, dict), "a team task ships a policy per robot"
     if value == "shipped":
-        return {agent: str(window_shipped(f"{agent}.yaml")) for agent in agents}
+        return dict(shipped)
     data = chk.mapping(container, key, where, value)
     if not data:
         chk.add(container, key, where, f"shipped or a mapping of each robot ({', '.join(agents)}) to its policy file",
@@ -632,7 +623,7 @@ def _team_files(chk: _Checker, container: Any, key: str, where: str, value: Any,
             continue
         resolved = chk.path_or(data, agent, f"{where}.{agent}", fpath, base, ("shipped",))
         if resolved is not None:
-            out[agent] = str(window_shipped(f"{agent}.yaml")) if resolved == "shipped" else resolved
+            out[agent] = shipped[agent] if resolved == "shipped" else resolved
     return out
 
 

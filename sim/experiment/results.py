@@ -150,7 +150,7 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
         "representative": representative,
         "representative_sets": {name: sets[name]["first_attempt"] for name in rep_sets},
     }
-    stage_table = _stage_table(config, sets, episodes) if config.scene != "panels" else None
+    stage_table = _stage_table(config, sets, episodes) if any("stages" in r for r in episodes) else None
     failed = [{"key": r["key"], "class": r.get("class"), "why": r.get("why", ""), "runlog": r.get("runlog")}
               for r in sorted(episodes, key=lambda r: str(r["key"])) if not r.get("success")]
     return {

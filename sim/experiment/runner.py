@@ -240,7 +240,8 @@ class Runner:
             if key in self.results.records and policy.is_file():
                 self.policy_text[demo.id] = policy.read_text(encoding="utf-8")
                 continue
-            job = {"kind": "record", "key": key, "id": demo.id, "task": self.config.task, "subject": demo.subject,
+            job = {"kind": "record", "key": key, "id": demo.id, "task": self.config.task, "scene": self.config.scene,
+                   "subject": demo.subject,
                    "seed": demo.seed, "strategy": demo.strategy, "plain": demo.plain, "panels": demo.panels,
                    "camera": demo.camera, "noise": vars(demo.noise), "overrides": dict(demo.overrides),
                    "recording": str(recording), "idle_stop": self.config.idle_stop}
@@ -375,13 +376,9 @@ def _guards(config: Config) -> str | None:
     if config.guards == "none":
         return None
     if config.guards in (None, "shipped"):
-        if config.scene == "window":
-            from sim.window.run import shipped as window_shipped
+        from sim.taskplugin import plugin
 
-            return str(window_shipped("guards.yaml"))
-        from sim.run import shipped
-
-        return str(shipped("guards.yaml"))
+        return str(plugin(config.scene).shipped("guards.yaml"))
     return config.guards
 
 

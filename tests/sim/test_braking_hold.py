@@ -76,7 +76,7 @@ def test_the_skills_get_the_episode_s_robot_model(stop_scale: float | None) -> N
             assert skill.model.stop_acceleration == pytest.approx(skill.model.acceleration * stop_scale)
 
 
-def test_a_job_s_robot_override_is_its_stop_scale() -> None:
-    from sim.experiment.jobs import _stop_scale
+def test_a_job_s_robot_override_is_itsstop_scale() -> None:
+    from sim.experiment.jobs import stop_scale
 
-    assert _stop_scale({"robot": {"stop_limits_scale": 1.2}}) == 1.2 and _stop_scale({}) is None
+    assert stop_scale({"robot": {"stop_limits_scale": 1.2}}) == 1.2 and stop_scale({}) is None

@@ -10,7 +10,8 @@ import pytest
 
 from executive.learning import learn
 from executive.recording import read_recording
-from sim.task import TaskError, scene_of
+from sim.task import TaskError
+from sim.taskplugin import plugin_for
 from sim.window.run import load_agents, record, run_window, shipped
 from sim.window.task import load_window_task
 from sim.window.world import STAGES, WindowWorld
@@ -25,7 +26,7 @@ def world() -> WindowWorld:
 
 @pytest.mark.parametrize("task, scene", [("panels", "panels"), ("window_installation", "window")])
 def test_a_task_file_says_which_world_it_builds(task: str, scene: str) -> None:
-    assert scene_of(task) == scene
+    assert plugin_for(task).name == scene
 
 
 @pytest.mark.parametrize("key, bad, message", [

@@ -1,0 +1,198 @@
+"""Tasks as plugins: what a task gives the simulator's commands and its experiment engine.
+
+A task is one :class:`TaskPlugin`, registered under the ``wrc.tasks`` entry-point group of its distribution::
+
+    [project.entry-points."wrc.tasks"]
+    box_handover = "box_handover.plugin:BoxHandover"
+
+The entry point names the plugin (a :class:`TaskPlugin` subclass taking no arguments, or an instance); its task files
+name it in their ``scene`` key, and their shipped ones lie in the plugin's ``task_package``/``task_folder``. ``wrc
+record``, ``wrc run``, experiment configs and experiment jobs reach a task only through its plugin
+(:func:`plugin_for`); ``wrc tasks`` lists the installed ones. Each call reads the installed plugins afresh, as the
+skill registry does.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.metadata as metadata
+from abc import ABC, abstractmethod
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from executive.datafiles import is_path, resolve, shipped_names
+from executive.problems import FileProblems, brief_repr
+from executive.yamlfile import line_of, load_mapping
+
+GROUP = "wrc.tasks"
+
+
+class TaskFileError(FileProblems):
+    """A task file or name that no installed task plugin takes: the message names the file, the line and the
+    installed tasks."""
+
+    what = "task"
+    lead_with_first = True
+
+
+@dataclass(frozen=True)
+class TaskInfo:
+    """What the experiment engine must know of one task file before it plans any job."""
+
+    tick_hz: float
+    """The executive's default tick rate (Hz)."""
+    agents: tuple[str, ...] = ()
+    """The robots of a team, each run by its own executive with its own policy (``policies.files`` maps each to a
+    file); empty: one robot, one policy file."""
+    demonstrations: bool = False
+    """Whether the task records demonstrations (an experiment may learn its policies)."""
+    subjects: bool = False
+    """Whether episodes are drawn per worker subject (``subjects:``); else an evaluation set gives ``trials: N``."""
+    evaluation_keys: frozenset[str] = field(default_factory=frozenset)
+    """The evaluation-set keys this task takes beyond the common ones (``name``, ``policies``, ``subjects``/``trials``,
+    seeds, ``attempts``, ``tick_hz``)."""
+    robot_override: bool = False
+    """Whether an experiment may override the robot's description (``robot: {stop_limits_scale: K}``)."""
+
+
+class TaskPlugin(ABC):
+    """One task: its world, its scripted operator, its episodes and its experiment jobs.
+
+    Subclasses set the class attributes and implement the abstract methods; every method takes the task file by
+    shipped name or path (the ``--task`` value). A job is a JSON-ready mapping that the experiment engine builds
+    (``sim.experiment.runner``) and its result a JSON-ready dict (``sim.experiment.jobs``).
+    """
+
+    name: str = ""
+    """The plugin's name: its entry point's name and the ``scene`` of its task files."""
+    description: str = ""
+    """One line for ``wrc tasks``."""
+    task_package: str = ""
+    """The package whose ``task_folder`` holds the shipped task files (``NAME.yaml``)."""
+    task_folder: str = "tasks"
+    policy_folder: Path | None = None
+    """The folder of the shipped demonstration, policies, guards and perception (``policies/NAME/``)."""
+
+    def shipped_tasks(self) -> list[str]:
+        """The names of this plugin's shipped task files that are of its scene."""
+        names = shipped_names(self.task_package, self.task_folder, "{name}.yaml")
+        return [n for n in names if _scene(resolve(n, package=self.task_package, folder=self.task_folder,
+                                                   what="task", error=TaskFileError)) == self.name]
+
+    def shipped(self, name: str) -> Path:
+        """A file of the task's shipped policy folder (``guards.yaml``, ``policy.yaml``, ...)."""
+        if self.policy_folder is None:
+            raise FileNotFoundError(f"task {self.name!r} ships no policy folder")
+        return self.policy_folder / name
+
+    @abstractmethod
+    def info(self, task: str | Path) -> TaskInfo:
+        """Load and check the task file; what the experiment engine must know of it."""
+
+    @abstractmethod
+    def shipped_policies(self, task: str | Path) -> str | dict[str, str]:
+        """The shipped policy file (one robot) or the file of each robot of the team (``agent -> path``)."""
+
+    @abstractmethod
+    def record_main(self, args: argparse.Namespace) -> int:
+        """``wrc record``: one demonstration by the task's scripted (or interactive) operator."""
+
+    @abstractmethod
+    def run_main(self, args: argparse.Namespace) -> int:
+        """``wrc run``: one episode under the executive; exit 0 when the task succeeded, 1 when not."""
+
+    def record_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
+        """An experiment's demonstration job: record, learn, return the result with ``policy_text``."""
+        raise ValueError(f"task {self.name!r} records no demonstrations in experiments")
+
+    @abstractmethod
+    def episode_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
+        """An experiment's episode job: run it, return its result (``success``, ``class``, ``why``, ...)."""
+
+
+def _entry_points() -> list[metadata.EntryPoint]:
+    return list(metadata.entry_points(group=GROUP))
+
+
+def plugins(entry_points: Iterable[metadata.EntryPoint] | None = None) -> dict[str, TaskPlugin]:
+    """The installed task plugins by name (default: the ``wrc.tasks`` entry points of this environment)."""
+    found: dict[str, TaskPlugin] = {}
+    for ep in _entry_points() if entry_points is None else entry_points:
+        if ep.name in found:
+            continue
+        obj = ep.load()
+        plugin = obj() if isinstance(obj, type) else obj
+        if not isinstance(plugin, TaskPlugin):
+            raise TypeError(f"entry point {GROUP} {ep.name!r} = {ep.value!r} is not a TaskPlugin (subclass or "
+                            "instance)")
+        if plugin.name != ep.name:
+            raise TypeError(f"entry point {GROUP} {ep.name!r} = {ep.value!r}: the plugin calls itself "
+                            f"{plugin.name!r}; the two names must be the same")
+        found[ep.name] = plugin
+    return dict(sorted(found.items()))
+
+
+def plugin(name: str) -> TaskPlugin:
+    """The installed plugin ``name``; raises ``ValueError`` naming the installed ones."""
+    found = plugins()
+    if name not in found:
+        raise ValueError(f"unknown task plugin {name!r}; installed: {', '.join(found) or 'none'}")
+    return found[name]
+
+
+def task_path(name_or_path: str | Path) -> Path:
+    """The task file of a shipped task name (looked up in every installed plugin's task folder) or a path."""
+    if is_path(name_or_path):
+        return resolve(name_or_path, package="", what="task", error=TaskFileError)
+    known: list[str] = []
+    for p in plugins().values():
+        names = shipped_names(p.task_package, p.task_folder, "{name}.yaml")
+        if str(name_or_path) in names:
+            return resolve(name_or_path, package=p.task_package, folder=p.task_folder, what="task",
+                           error=TaskFileError)
+        known += names
+    raise TaskFileError(str(name_or_path), [f"unknown task {brief_repr(str(name_or_path))}; known: "
+                                            f"{', '.join(sorted(set(known))) or 'none'} (or pass a path to a YAML)"])
+
+
+def _scene(path: Path) -> Any:
+    data = load_mapping(path, TaskFileError, "the top level must be a mapping, got {found}")
+    return data.get("scene")
+
+
+def plugin_for(name_or_path: str | Path) -> TaskPlugin:
+    """The plugin of a task file (its ``scene`` key), by shipped name or path; raises :class:`TaskFileError` naming
+    the file, the line and the installed plugins."""
+    path = task_path(name_or_path)
+    data = load_mapping(path, TaskFileError, "the top level must be a mapping, got {found}")
+    found = plugins()
+    scene = data.get("scene")
+    if scene not in found:
+        got = "is missing" if "scene" not in data else f"is {brief_repr(scene)}"
+        raise TaskFileError(str(path), [f"{path}:{line_of(data, 'scene')}: key 'scene' {got}; expected the task "
+                                        f"plugin that builds this world, one of: {', '.join(found) or 'none'}"])
+    return found[scene]
+
+
+def record_main(args: argparse.Namespace) -> int:
+    """``wrc record``: the demonstration of the ``--task``'s plugin."""
+    return plugin_for(args.task).record_main(args)
+
+
+def run_main(args: argparse.Namespace) -> int:
+    """``wrc run``: an episode of the ``--task``'s plugin."""
+    return plugin_for(args.task).run_main(args)
+
+
+def tasks_main(args: argparse.Namespace) -> int:
+    """``wrc tasks``: one block per installed task plugin."""
+    for name, task in plugins().items():
+        print(f"{name}: {task.description}")
+        print(f"  task files: {', '.join(task.shipped_tasks()) or '(none shipped)'}")
+        try:
+            print(f"  shipped policy folder: {task.shipped('')}")
+        except FileNotFoundError:
+            print("  shipped policy folder: (none)")
+    return 0

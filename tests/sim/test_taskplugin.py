@@ -1,0 +1,163 @@
+"""Tasks as plugins (``sim.taskplugin``): registration through ``wrc.tasks``, finding a task file's plugin, and the
+experiment engine reaching a task only through it."""
+
+from __future__ import annotations
+
+import argparse
+import importlib.metadata as metadata
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from sim import taskplugin
+from sim.experiment.config import ConfigError, load_config
+from sim.experiment.jobs import run_job
+from sim.taskplugin import GROUP, TaskFileError, TaskInfo, TaskPlugin, plugin_for, plugins
+
+
+class ToyTask(TaskPlugin):
+    """A task written only against the plugin API: its episodes succeed when the seed is even."""
+
+    name = "toy"
+    description = "a toy task for the tests"
+    task_package = "sim"  # ships no file of its scene there: its task files are given by path
+
+    def info(self, task: str | Path) -> TaskInfo:
+        return TaskInfo(tick_hz=5.0)
+
+    def shipped_policies(self, task: str | Path) -> str:
+        return str(Path(task).with_name("toy_policy.yaml"))
+
+    def record_main(self, args: argparse.Namespace) -> int:
+        return 0
+
+    def run_main(self, args: argparse.Namespace) -> int:
+        return 0 if args.seed % 2 == 0 else 1
+
+    def episode_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
+        even = int(job["seed"]) % 2 == 0
+        return {"success": even, "class": "success" if even else "toy_failure", "why": "", "tick_hz": job["tick_hz"]}
+
+
+class NotAPlugin:
+    name = "toy"
+
+
+def _ep(name: str, value: str) -> metadata.EntryPoint:
+    return metadata.EntryPoint(name=name, value=value, group=GROUP)
+
+
+@pytest.fixture
+def with_toy(monkeypatch: pytest.MonkeyPatch) -> None:
+    installed = taskplugin._entry_points()
+    monkeypatch.setattr(taskplugin, "_entry_points", lambda: [*installed, _ep("toy", f"{__name__}:ToyTask")])
+
+
+@pytest.fixture
+def toy_task(tmp_path: Path) -> Path:
+    path = tmp_path / "toy.yaml"
+    path.write_text("name: toy\nscene: toy\n", encoding="utf-8")
+    return path
+
+
+def test_the_shipped_tasks_are_installed_plugins_named_as_their_scene() -> None:
+    found = plugins()
+    assert {"panels", "window"} <= set(found)
+    assert found["panels"].shipped_tasks() == ["panels"]
+    assert found["window"].shipped_tasks() == ["window_installation"]
+    for name, task in found.items():
+        assert task.name == name and task.description
+        assert task.shipped("guards.yaml").is_file()
+
+
+@pytest.mark.parametrize("task, name, tick_hz, agents", [
+    ("panels", "panels", 30.0, ()),
+    ("window_installation", "window", 10.0, ("ugv", "arm")),
+])
+def test_a_task_file_names_its_plugin(task: str, name: str, tick_hz: float, agents: tuple[str, ...]) -> None:
+    found = plugin_for(task)
+    assert found.name == name
+    info = found.info(task)
+    assert (info.tick_hz, info.agents) == (tick_hz, agents)
+    assert info.demonstrations is (name == "panels") and info.subjects is (name == "panels")
+
+
+def test_wrc_tasks_lists_every_installed_plugin(capsys: pytest.CaptureFixture[str], with_toy: None) -> None:
+    assert taskplugin.tasks_main(argparse.Namespace()) == 0
+    out = capsys.readouterr().out
+    assert "panels: a mobile manipulator" in out and "task files: window_installation" in out
+    assert "toy: a toy task for the tests" in out and "task files: (none shipped)" in out
+
+
+@pytest.mark.parametrize("text, message", [
+    ("name: x\nscene: drywall\n", r"x.yaml:2: key 'scene' is 'drywall'; expected the task plugin .* panels"),
+    ("name: x\n", r"x.yaml:\d+: key 'scene' is missing; expected the task plugin that builds this world, one of: "),
+    ("- a list\n", r"the top level must be a mapping"),
+])
+def test_a_task_file_no_plugin_takes_is_refused_naming_file_and_line(tmp_path: Path, text: str, message: str) -> None:
+    path = tmp_path / "x.yaml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(TaskFileError, match=message):
+        plugin_for(path)
+
+
+def test_an_unknown_task_name_lists_the_shipped_ones() -> None:
+    with pytest.raises(TaskFileError, match=r"unknown task 'drywall'; known: panels, window_installation"):
+        plugin_for("drywall")
+
+
+@pytest.mark.parametrize("value, message", [
+    (f"{__name__}:NotAPlugin", "is not a TaskPlugin"),
+    (f"{__name__}:ToyTask", "the plugin calls itself 'toy'"),
+])
+def test_a_broken_registration_is_an_error_naming_the_entry_point(value: str, message: str) -> None:
+    name = "toy" if value.endswith("NotAPlugin") else "other"
+    with pytest.raises(TypeError, match=message):
+        plugins([_ep(name, value)])
+
+
+def test_a_plugin_from_outside_is_found_by_its_task_files_scene(with_toy: None, toy_task: Path) -> None:
+    assert isinstance(plugin_for(toy_task), ToyTask)
+    assert taskplugin.run_main(argparse.Namespace(task=str(toy_task), seed=2)) == 0
+    assert taskplugin.run_main(argparse.Namespace(task=str(toy_task), seed=3)) == 1
+
+
+def _config(tmp_path: Path, task: Path, evaluation: str) -> Path:
+    path = tmp_path / "exp.yaml"
+    path.write_text(f"name: toy_exp\ntask: {task}\nguards: none\npolicies:\n  files: {{toy1: shipped}}\n"
+                    f"evaluations:\n  - {evaluation}\n", encoding="utf-8")
+    return path
+
+
+def test_an_experiment_on_a_plugin_task_takes_what_its_plugin_says(with_toy: None, toy_task: Path,
+                                                                    tmp_path: Path) -> None:
+    config = load_config(_config(tmp_path, toy_task, "{name: g, policies: [toy1], trials: 4, seed_start: 0}"))
+    assert config.scene == "toy"
+    assert config.files["toy1"] == str(toy_task.with_name("toy_policy.yaml"))
+    (ev,) = config.evaluations
+    assert ev.tick_hz == 5.0 and ev.subjects == (0, 1, 2, 3)
+
+
+@pytest.mark.parametrize("evaluation, message", [
+    ("{name: g, policies: [toy1], trials: 2, seed_start: 0, panels: 2}",
+     r"evaluations.g.panels: expected no panels \(task 'toy' takes none\)"),
+    ("{name: g, policies: [toy1], seed_start: 0}", "evaluations.g.trials: expected trials: N"),
+])
+def test_an_experiment_key_the_plugin_does_not_take_is_refused(with_toy: None, toy_task: Path, tmp_path: Path,
+                                                              evaluation: str, message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        load_config(_config(tmp_path, toy_task, evaluation))
+
+
+@pytest.mark.parametrize("kind, seed, success, cls", [
+    ("episode", 2, True, "success"),
+    ("episode", 3, False, "toy_failure"),
+    ("record", 2, False, "error"),  # the toy task records no demonstrations: the job says so
+])
+def test_a_job_runs_by_its_tasks_plugin(with_toy: None, kind: str, seed: int, success: bool, cls: str) -> None:
+    result = run_job({"kind": kind, "scene": "toy", "seed": seed, "tick_hz": 5.0})
+    assert (result["success"], result["class"]) == (success, cls)
+    if kind == "record":
+        assert "records no demonstrations" in result["why"]
