@@ -101,7 +101,7 @@ def test_kill_minus_nine_then_resume_gives_the_same_table(smoke: Path, tmp_path:
                             cwd=ROOT, env=env, start_new_session=True, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     results = folder / "episodes.jsonl"
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 900  # a wait, not a timing check: on a loaded machine the records come slowly
     while time.monotonic() < deadline and proc.poll() is None:
         if results.is_file() and len(results.read_text(encoding="utf-8").splitlines()) >= 2:
             break
