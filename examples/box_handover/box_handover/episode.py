@@ -1,0 +1,199 @@
+"""The box hand-over's episodes: a demonstration by the scripted operator (``wrc record``), and an episode run by the
+executive (``wrc run``) — the robot deciding from its own observations, its skills stepped by the runtime.
+
+``wrc record --task box_handover -o demo.jsonl [--subject N] [--seed S]`` and ``wrc run --task box_handover
+[--policy FILE] [--subject N] [--seed S] [--log run.jsonl]`` land here through the plugin (:mod:`box_handover.plugin`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from executive.compiler import CompiledPolicy, compile_tree
+from executive.datafiles import policy_default
+from executive.guards import load_guards
+from executive.learning import DEFAULT_FLICKER_WINDOW
+from executive.matching import Observation
+from executive.observability import Observability, load_observability
+from executive.oracle import summary_line
+from executive.policy import guard_schema, load_policy
+from executive.recording import RecordingWriter
+from executive.runtime import RunLogWriter, RunResult, Runtime, SkillDriver
+from skills import registry
+
+from box_handover.world import RELATION_KINDS, VARIABLES, HandoverWorld, Outcome
+
+POLICY = Path(__file__).resolve().parent / "policy"
+"""The shipped demonstration, policy, guards and perception of the task."""
+TASK = "box_handover"
+ROBOT = "arm"
+
+SCRIPT: tuple[tuple[str, dict[str, Any]], ...] = (
+    ("pick", {"object": "box"}),
+    ("install", {"object": "box", "target": "shelf_place"}),
+    ("release", {}),
+    ("retract", {}),
+)
+"""The scripted operator's calls, in order: the first once the worker presents the box (in the arm's workspace, at rest), each
+other once the one before it has ended."""
+STILL = 0.01
+"""m/s: the presented box counts as at rest (the operator's cue; the policy's guard ``box_still``)."""
+
+
+# ------------------------------------------------------------------------------------------------ demonstration
+
+
+def record(world: HandoverWorld, path: str | Path) -> Outcome:
+    """Let the scripted operator drive the arm through the hand-over and write the demonstration (``wrc-demo/1``:
+    frames at the task's record rate, every call of the operator)."""
+    writer = RecordingWriter(path, task=TASK, robot=ROBOT, entities=world.entities, relations=RELATION_KINDS,
+                             variables=VARIABLES, scene=TASK, subject=world.subject.index, seed=world.seed)
+    driver = SkillDriver()
+    world.pre_step_hooks.append(lambda w: driver.step())
+    period = max(1, int(round(world.task.physics_hz / world.task.record_hz)))
+    steps, queue, current = 0, list(SCRIPT), None
+    try:
+        while not world.finished:
+            if current is not None and not driver.busy:
+                if current.status.value != "SUCCESS":
+                    world.fail("skill_failure", skill=current.name, message=current.feedback_message)
+                    break
+                current = None
+            if current is None and queue and _cue(world, queue[0][0]):
+                name, goal = queue.pop(0)
+                current = registry.make(name, model=world.model)
+                current.setup(world.robot)
+                current.start(goal)
+                driver.run(current, goal)
+                writer.behaviour(world.time, name, goal)
+            if steps % period == 0:
+                writer.frame(world.time, world.ground_truth().relations, world.variables())
+            world.step()
+            steps += 1
+        writer.frame(world.time, world.ground_truth().relations, world.variables())
+        outcome = world.outcome()
+        writer.record("outcome", world.time, **outcome.record_fields())
+    finally:
+        writer.close()
+    return outcome
+
+
+def _cue(world: HandoverWorld, behaviour: str) -> bool:
+    """When the operator starts ``behaviour``: the pick once the box is presented and at rest, the others at once."""
+    if behaviour != "pick":
+        return True
+    return ("within", "box", "workspace") in world.ground_truth().relations \
+        and world.variables()["box_speed"] <= STILL
+
+
+# ------------------------------------------------------------------------------------------------ the executive
+
+
+class RobotView:
+    """The world as the robot's runtime sees it (``executive.runtime.World``): the relations its perception file
+    makes perceptible, the monitored variables, one physics step per control cycle."""
+
+    def __init__(self, world: HandoverWorld, observability: Observability) -> None:
+        self.world = world
+        self.observability = observability
+        self._ids = [e.id for e in world.entities]
+        self._everything = Observability.everything(list(RELATION_KINDS))
+
+    @property
+    def robot(self) -> Any:
+        return self.world.robot
+
+    @property
+    def time(self) -> float:
+        return self.world.time
+
+    @property
+    def control_period(self) -> float:
+        return float(self.world.physics.timestep)
+
+    @property
+    def finished(self) -> bool:
+        return self.world.finished
+
+    def perceive(self) -> tuple[Observation, Mapping[str, Any]]:
+        obs = Observation.build(self.world.time, self.world.ground_truth().relations, self.world.vocabulary,
+                                self.observability, self._ids)
+        return obs, self.world.variables()
+
+    def truth(self) -> Observation:
+        """The whole ground truth now, for the oracle (``executive.oracle``)."""
+        return Observation.build(self.world.time, self.world.ground_truth().relations, self.world.vocabulary,
+                                 self._everything, self._ids)
+
+    def step(self) -> None:
+        self.world.step()
+
+    def outcome(self) -> Mapping[str, Any]:
+        return self.world.outcome().record_fields()
+
+    def activity(self) -> str | None:
+        return f"worker {self.world.worker.phase}"
+
+
+def compile_policy(policy: str | Path, guards: str | Path | None, perception: str | Path | None,
+                   robot: str) -> CompiledPolicy:
+    """The policy's model for the arm compiled into a tree, with its guards and what the robot perceives (default:
+    the perception file beside the policy, else the shipped one), for the ``robot`` model."""
+    model = next((m for m in load_policy(policy).models if m.robot == ROBOT), None)
+    if model is None:
+        raise ValueError(f"{policy}: no model of the policy is learned for {ROBOT!r}")
+    where = perception or policy_default(policy, model.task, "perception.yaml") or POLICY / "perception.yaml"
+    guard_set = load_guards(guards, guard_schema(model)) if guards else None
+    return compile_tree(model, guard_set, load_observability(where), robot_model=robot,
+                        smoothing=DEFAULT_FLICKER_WINDOW)
+
+
+def run_episode(compiled: CompiledPolicy, world: HandoverWorld, *, log_path: str | Path | None = None,
+                log_sink: Any = None, oracle: bool = False, **log_header: Any) -> RunResult:
+    """One episode under the executive, at the task's tick rate."""
+    compiled.reset()
+    log = RunLogWriter(log_path, sink=log_sink, task=TASK, subject=world.subject.index, seed=world.seed,
+                       tick_hz=world.task.tick_hz, **log_header)
+    view = RobotView(world, compiled.maker.observability)
+    return Runtime(compiled, view, tick_hz=world.task.tick_hz, log=log, oracle=oracle).run()
+
+
+# ------------------------------------------------------------------------------------------------ CLI
+
+
+def record_main(args: argparse.Namespace) -> int:
+    """``wrc record --task box_handover``."""
+    with HandoverWorld(args.task, subject=args.subject, seed=args.seed, gui=getattr(args, "gui", False)) as world:
+        outcome = record(world, args.output)
+    verdict = "success" if outcome.success else f"failure ({outcome.reason})"
+    print(f"{args.output}: box hand-over, subject {args.subject}, seed {args.seed}: {verdict} at t={outcome.t:.2f} s")
+    return 0
+
+
+def run_main(args: argparse.Namespace) -> int:
+    """``wrc run --task box_handover``: the shipped policy unless ``--policy``; exit 0 when the box is shelved."""
+    policy = args.policy or POLICY / "policy.yaml"
+    guards = None if args.no_guards else (args.guards or policy_default(policy, TASK, "guards.yaml")
+                                          or POLICY / "guards.yaml")
+    start = time.perf_counter()
+    Path(args.log).parent.mkdir(parents=True, exist_ok=True)
+    with HandoverWorld(args.task, subject=args.subject, seed=args.seed, gui=args.gui) as world:
+        compiled = compile_policy(policy, guards, args.perception, world.task.robot)
+        result = run_episode(compiled, world, log_path=args.log, oracle=not getattr(args, "no_oracle", False),
+                             policy=str(policy), guards=str(guards) if guards else None)
+    wall = time.perf_counter() - start
+    out = result.outcome
+    verdict = "success" if result.success else f"failure ({out.get('reason')})"
+    print(f"{verdict}: box hand-over, subject {args.subject}, seed {args.seed}, {result.sim_time:.1f} s simulated in "
+          f"{wall:.1f} s, {result.ticks} ticks; run log {args.log}")
+    if result.oracle is not None:
+        print(summary_line(result.oracle))
+    if args.picture:
+        from executive.display import render_tree
+
+        print(f"tree picture {render_tree(compiled.root, args.picture)}")
+    return 0 if result.success else 1
