@@ -36,11 +36,12 @@ class PanelInstallation(TaskPlugin):
         return shipped_policy().parent
 
     def info(self, task: str | Path) -> TaskInfo:
+        from sim.experiment.results import PAPER
         from sim.task import load_task
 
         load_task(task)
         return TaskInfo(tick_hz=30.0, demonstrations=True, subjects=True, evaluation_keys=EVALUATION_KEYS,
-                        robot_override=True)
+                        robot_override=True, reference=PAPER)
 
     def shipped_policies(self, task: str | Path) -> str:
         return str(self.shipped("policy.yaml"))

@@ -55,6 +55,9 @@ class TaskInfo:
     seeds, ``attempts``, ``tick_hz``)."""
     robot_override: bool = False
     """Whether an experiment may override the robot's description (``robot: {stop_limits_scale: K}``)."""
+    reference: Mapping[str, Any] | None = None
+    """Published figures the results table sets beside ours (keys of ``sim.experiment.results.PAPER``); None: the
+    table has no paper column."""
 
 
 class TaskPlugin(ABC):

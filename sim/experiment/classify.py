@@ -8,7 +8,7 @@ turns that and the outcome into a class (``docs/experiments.md`` lists them):
 ``success``, ``collision``, ``safety_violation``, ``skill_failure``, ``lost_grip``, ``panel_dropped``,
 ``nailed_off_slot`` (the worker nailed a panel before it reached its slot), ``deadlock`` (both agents waiting), ``guard_blocked`` (a behaviour was decided but its guard held it for good),
 ``timeout_acting`` (the robot was still acting when time ran out), ``timeout`` (anything else that ran out of
-time), and, set by the experiment engine, ``policy_error``, ``error``, ``crashed`` and ``hung``.
+time), a task's own failure reason as its own class (``box_dropped``), and, set by the experiment engine, ``policy_error``, ``error``, ``crashed`` and ``hung``.
 """
 
 from __future__ import annotations
@@ -22,6 +22,10 @@ from typing import Any
 FAILURE_CLASSES = ("collision", "safety_violation", "skill_failure", "lost_grip", "panel_dropped",
                    "nailed_off_slot", "deadlock", "guard_blocked", "timeout_acting", "timeout", "policy_error", "error", "crashed", "hung")
 """Every failure class, most specific first."""
+
+RAN_OUT = ("timeout", "deadlock", "incomplete", "interrupted", "?")
+"""Outcome reasons of an episode that ran out (of time, of change, of the user's patience) rather than failed in a
+way of its own; any other failure reason a task's world gives is a class of its own."""
 
 WAIT_REASONS = ("ambiguous", "no robot behaviour", "no match", "dynamic filter", "guard", "other")
 """Why the robot waited, as the results count it (seconds of waiting per reason)."""
@@ -151,6 +155,8 @@ class RunSummary:
                                  f"({g['during'] or 'before any behaviour'}), without a release{more}; ended {reason}")
         if reason == "panel_dropped":
             return "panel_dropped", f"{out.get('panel', 'a panel')} fell at t={_num(t)} s"
+        if reason not in RAN_OUT:  # a task's own ending (``box_dropped``, ...): its own class
+            return reason, f"{reason} at t={_num(t)} s" + (f" ({out['entity']})" if out.get("entity") else "")
         last = self._last
         worker = out.get("worker") or last.get("worker") or "?"
         stuck = f"{self.stuck_for:.1f} s"

@@ -17,6 +17,7 @@ from typing import Any
 
 from sim.experiment.classify import FAILURE_CLASSES, WAIT_REASONS
 from sim.experiment.config import Config
+from sim.taskplugin import TaskInfo
 
 PAPER = {
     "states": "14–28",
@@ -151,10 +152,13 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
         "representative_sets": {name: sets[name]["first_attempt"] for name in rep_sets},
     }
     stage_table = _stage_table(config, sets, episodes) if any("stages" in r for r in episodes) else None
+    info = _task_info(config)
     failed = [{"key": r["key"], "class": r.get("class"), "why": r.get("why", ""), "runlog": r.get("runlog")}
               for r in sorted(episodes, key=lambda r: str(r["key"])) if not r.get("success")]
     return {
         "experiment": config.name, "config": config.path, "config_hash": config.hash,
+        "reference": dict(info.reference) if info is not None and info.reference is not None else None,
+        "panels": info is None or "panels" in info.evaluation_keys,
         "table": table, "sets": sets, "failure_classes": dict(sorted(classes.items(), key=lambda kv: -kv[1])),
         "demonstration_outcomes": demo_classes, "failed": failed,
         "safety": {"ssm_violations": sum(int(r.get("safety_violations", 0) or 0) for r in episodes),
@@ -171,6 +175,16 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
         "oracle": oracle_sets(config, episodes),
         "referee": referee_sets(config, episodes),
     }
+
+
+def _task_info(config: Config) -> TaskInfo | None:
+    """What the config's task plugin says of its task file (None: no installed plugin takes it)."""
+    from sim.taskplugin import plugin
+
+    try:
+        return plugin(config.scene).info(config.task)
+    except ValueError:
+        return None
 
 
 _REFEREE_SUMS = ("violations", "violation_seconds", "contacts_moving", "contacts_at_rest", "stops", "stops_inside",
@@ -321,33 +335,37 @@ def markdown(summary: Mapping[str, Any]) -> str:
     if "stage_table" in summary:
         lines = stage_markdown(summary)
         return "\n".join(lines + _common_markdown(summary, panels=False)) + "\n"
-    lines = [f"# Experiment `{summary['experiment']}` (config hash {summary['config_hash']})", "",
-             "| measure | paper | ours | 95% CI |", "|---|---|---|---|"]
+    paper = summary.get("reference", PAPER)
+    head, rule = ("| measure | paper | ours | 95% CI |", "|---|---|---|---|") if paper is not None else (
+        "| measure | ours | 95% CI |", "|---|---|---|")
+    lines = [f"# Experiment `{summary['experiment']}` (config hash {summary['config_hash']})", "", head, rule]
+
+    def row(label: str, figure: str | None, ours: str, ci: str) -> None:
+        start = f"| {label} | {figure} | {ours} |" if paper is not None else f"| {label} | {ours} |"
+        lines.append(start + (f" {ci} |" if ci else " |"))
+
     if t["states"]:
         lo, med, hi = t["states"]
-        lines.append(f"| states per learned model (min / median / max) | {PAPER['states']} | {lo} / {med:g} / {hi} "
-                     "| |")
-    ours, ci = _fmt(t["demonstrations_completed"])
-    lines.append(f"| demonstrations that completed the task | — | {ours} | {ci} |")
+        row("states per learned model (min / median / max)", paper and paper["states"], f"{lo} / {med:g} / {hi}", "")
+    row("demonstrations that completed the task", "—", *_fmt(t["demonstrations_completed"]))
     rows = [("feasible single-demonstration policies", "feasible"),
             ("first attempt with the demonstrator, of all policies", "first_attempt_all"),
             ("first attempt with the demonstrator, of feasible policies", "first_attempt_feasible")]
     for label, key in rows:
         if t.get(key) is not None:
-            k, n = PAPER[key]
-            ours, ci = _fmt(t[key])
-            lines.append(f"| {label} | {k}/{n} ({100 * k / n:.0f}%) | {ours} | {ci} |")
+            k, n = paper[key] if paper is not None else (0, 1)
+            row(label, f"{k}/{n} ({100 * k / n:.0f}%)", *_fmt(t[key]))
     for name, rate in t["representative_sets"].items():
         panels = summary["sets"][name]["panels"]
-        paper = "14/20 (70%)" if panels == 1 else "—"
-        ours, ci = _fmt(rate)
-        lines.append(f"| representative policy ({t['representative'] or 'none feasible'}), set `{name}`, "
-                     f"{panels} panel(s) | {paper} | {ours} | {ci} |")
+        k, n = paper["new_subjects"] if paper is not None else (0, 1)
+        row(f"representative policy ({t['representative'] or 'none feasible'}), set `{name}`"
+            + (f", {panels} panel(s)" if summary.get("panels", True) else ""),
+            f"{k}/{n} ({100 * k / n:.0f}%)" if panels == 1 else "—", *_fmt(rate))
     safety = summary["safety"]
-    lines.append(f"| SSM violations / collisions | — | {safety['ssm_violations']} / {safety['collisions']} | |")
-    lines.append(f"| worker walked into the robot at rest (contacts / episodes) | — | "
-                 f"{safety['worker_contacts_at_rest']} / {safety['episodes_with_worker_contacts_at_rest']} | |")
-    lines += _common_markdown(summary)
+    row("SSM violations / collisions", "—", f"{safety['ssm_violations']} / {safety['collisions']}", "")
+    row("worker walked into the robot at rest (contacts / episodes)", "—",
+        f"{safety['worker_contacts_at_rest']} / {safety['episodes_with_worker_contacts_at_rest']}", "")
+    lines += _common_markdown(summary, panels=summary.get("panels", True))
     return "\n".join(lines) + "\n"
 
 

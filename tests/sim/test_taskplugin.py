@@ -104,7 +104,8 @@ def test_a_task_file_no_plugin_takes_is_refused_naming_file_and_line(tmp_path: P
 
 
 def test_an_unknown_task_name_lists_the_shipped_ones() -> None:
-    with pytest.raises(TaskFileError, match=r"unknown task 'drywall'; known: panels, window_installation"):
+    # (with the example task installed, as CI does, its box_handover comes first)
+    with pytest.raises(TaskFileError, match=r"unknown task 'drywall'; known: (box_handover, )?panels, window_installation"):
         plugin_for("drywall")
 
 
