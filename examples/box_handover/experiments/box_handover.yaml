@@ -15,5 +15,7 @@ policies:
 evaluations:
   - name: new_subjects
     policies: [merged]
-    subjects: 100..149
-    seed_start: 1000
+    # Subjects 100..149 (seeds 1000..) were looked at while fixing the install's tracking error (the held box
+    # hit the arm's own links): they are a development set now, like 0..99. 200..249 with seeds 2000.. are fresh.
+    subjects: 200..249
+    seed_start: 2000
