@@ -82,7 +82,7 @@ models:
       after: [pick]
     s4:
       parent: s3
-      first_seen: 17.5
+      first_seen: 17.1
       relations:
       - [attached, arm, box]
       - [contact, arm, box]
@@ -94,24 +94,22 @@ models:
       after: [install]
     s5:
       parent: s4
-      first_seen: 17.7
+      first_seen: 17.3
       relations:
       - [contact, arm, box]
       - [contact, arm, floor]
       - [contact, box, shelf]
       - [contact, floor, shelf]
       - [contact, floor, worker]
-      - [within, box, workspace]
       after: [release+retract]
     s6:
       parent: s5
-      first_seen: 17.8
+      first_seen: 17.4
       relations:
       - [contact, arm, floor]
       - [contact, box, shelf]
       - [contact, floor, shelf]
       - [contact, floor, worker]
-      - [within, box, workspace]
       after: [release+retract]
   transitions:
   - id: t0
@@ -169,11 +167,11 @@ models:
     guard: null
     provenance:
       recording: demonstration.jsonl
-      t: 11.5875
+      t: 11.55
     added:
     - [contact, box, shelf]
     removed: []
-    dwell: [0.9875]
+    dwell: [0.95]
   - id: t4
     from: s4
     to: s5
@@ -186,11 +184,12 @@ models:
     guard: null
     provenance:
       recording: demonstration.jsonl
-      t: 17.6042
+      t: 17.2625
     added: []
     removed:
     - [attached, arm, box]
-    dwell: [0.1042]
+    - [within, box, workspace]
+    dwell: [0.1625]
   - id: t5
     from: s5
     to: s6
@@ -199,7 +198,7 @@ models:
     guard: null
     provenance:
       recording: demonstration.jsonl
-      t: 17.8
+      t: 17.4
     added: []
     removed:
     - [contact, arm, box]
