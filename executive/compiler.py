@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import py_trees
 from py_trees.common import Status
 
+from executive.catalogue import MOVING_PARTS, UnknownSkillError
 from executive.context import Activity, EpisodeNode, ExecutiveContext
 from executive.esec import ESECModel, SkillCall, Transition
 from executive.guard_decorator import GuardCondition
@@ -39,7 +40,6 @@ from executive.matching import DecisionMaker
 from executive.observability import Observability
 from executive.policy import guard_schema
 from executive.smoothing import RelationSmoother
-from skills.skill import MOVING_PARTS
 
 __all__ = [
     "Activity",  # re-exported from executive.context
@@ -131,7 +131,7 @@ def registered_moves() -> Callable[[str], frozenset[str]]:
     def moves(skill: str) -> frozenset[str]:
         try:
             return installed.get(skill).moves
-        except registry.UnknownSkillError:
+        except UnknownSkillError:
             return MOVING_PARTS
 
     return moves

@@ -29,8 +29,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from executive.catalogue import MOVING_PARTS, SkillStatus
 from executive.guards import GuardContext, GuardSet
-from skills.skill import MOVING_PARTS, SkillStatus
 
 OnEvent = Callable[[str, str, str], None]
 

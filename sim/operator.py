@@ -19,13 +19,14 @@ import threading
 from collections.abc import Callable, Mapping
 from typing import Any, TextIO
 
+from executive.catalogue import SkillStatus, UnknownSkillError
 from executive.safety import SafetyLayer
 from executive.world import SemanticGraph
 from sim.episode import Episode
 from sim.outcome import Reason
 from sim.safety import safety_layer
 from skills import primitives, registry, tasks  # noqa: F401  (imported up front: not inside an episode's first call)
-from skills.skill import Skill, SkillStatus
+from skills.skill import Skill
 
 OnCall = Callable[[float, str, dict[str, Any]], None]
 
@@ -38,7 +39,7 @@ def make_skill(name: str, episode: Episode) -> Skill:
     ``wrc.skills`` entry points are not installed)."""
     try:
         return registry.make(name, model=episode.model)
-    except registry.UnknownSkillError:
+    except UnknownSkillError:
         shipped: dict[str, type[Skill]] = {
             "grasp": tasks.Grasp, "position": tasks.Position, "release": tasks.Release,
             "reposition": tasks.Reposition, "attach": primitives.Attach, "detach": primitives.Detach,

@@ -5,9 +5,10 @@ from typing import Any, Callable, ClassVar, Mapping
 
 import numpy as np
 
+from executive.catalogue import SkillStatus
 from skills.interface import SpeedOverride
 from skills.kinematics import Kinematics, UnreachablePoseError, quat_to_matrix
-from skills.skill import Skill, SkillError, SkillStatus
+from skills.skill import Skill, SkillError
 from skills.trajectory import JointTrajectory, TrajectoryError
 
 

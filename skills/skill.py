@@ -7,33 +7,15 @@ is at rest (`at_rest` is then True).
 """
 from __future__ import annotations
 
-import enum
 from abc import ABC, abstractmethod
 from pathlib import Path
 from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
+from executive.catalogue import SkillStatus
 from robot_models.model import RobotModel, load
 from skills.interface import RobotInterface
-
-
-class SkillStatus(str, enum.Enum):
-    """Result of one `Skill.step()`."""
-
-    RUNNING = "RUNNING"
-    """The skill is still working (or still braking after `stop()`)."""
-    SUCCESS = "SUCCESS"
-    """The goal is reached, verified on the measured state."""
-    FAILURE = "FAILURE"
-    """The goal cannot be or was not reached (or the skill was stopped); `feedback_message` says why."""
-
-
-MOVING_PARTS = frozenset({"chassis", "arm"})
-"""The parts whose motion can reach a person: a skill that moves one of them runs under the motion guards."""
-
-PARTS = MOVING_PARTS | {"tool"}
-"""What a skill may declare it moves (`Skill.moves`): the chassis, the arm, the tool (the suction cup's vacuum)."""
 
 
 class SkillError(RuntimeError):
@@ -52,8 +34,8 @@ class Skill(ABC):
     description: ClassVar[str] = "a skill"
     parameters: ClassVar[Mapping[str, Any]] = {}
     moves: ClassVar[frozenset[str]] = frozenset()
-    """What the skill moves, among `PARTS`: the guard file's ``attach.motion`` guards every skill that moves the
-    chassis or the arm, whatever it is called."""
+    """What the skill moves, among `executive.catalogue.PARTS`: the guard file's ``attach.motion`` guards every skill
+    that moves the chassis or the arm, whatever it is called."""
 
     def __init__(self, model: RobotModel | str | Path = "mobile_manipulator", **params: Any) -> None:
         self.model: RobotModel = model if isinstance(model, RobotModel) else load(model)

@@ -21,9 +21,10 @@ from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
+from executive.catalogue import SkillStatus
 from skills.interface import Locator
 from skills.kinematics import Kinematics, UnreachablePoseError, quat_to_matrix
-from skills.skill import Skill, SkillError, SkillStatus
+from skills.skill import Skill, SkillError
 from skills.trajectory import JointTrajectory, TrajectoryError
 
 

@@ -5,9 +5,10 @@ from typing import Any
 
 import numpy as np
 
+from executive.catalogue import SkillStatus
 from skills.interface import RobotInterface
 from skills.primitives import ArmToConfiguration, Attach, ChassisToLocation, Detach, MotionSkill
-from skills.skill import Skill, SkillError, SkillStatus
+from skills.skill import Skill, SkillError
 
 
 class SequenceSkill(Skill):

@@ -20,7 +20,8 @@ from typing import Any, Mapping
 import numpy as np
 from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig
 
-from skills.skill import Skill, SkillError, SkillStatus
+from executive.catalogue import SkillStatus
+from skills.skill import Skill, SkillError
 
 VEHICLE_KEYS = ("wheelbase", "track", "reference", "max_steering", "max_speed", "max_acceleration", "max_jerk",
                 "stop_acceleration", "stop_jerk", "approach")

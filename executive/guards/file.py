@@ -53,7 +53,7 @@ GUARD_KEYS = ("expr", "description", "check")
 GUARD_CHECKS = ("always", "start")
 ATTACH_KEYS = ("behaviours", "transitions", "motion")
 MOTION_PARTS = ("chassis", "arm", "tool")
-"""What a skill can move (``skills.skill.PARTS``); ``attach.motion`` as a plain list guards the chassis and the arm."""
+"""What a skill can move (``executive.catalogue.PARTS``); ``attach.motion`` as a plain list guards the chassis and the arm."""
 MAX_FILE_SIZE = 256 * 1024
 """Characters (bytes, for a file) a guard file may have; the shipped one has under 3,000."""
 MAX_YAML_DEPTH = 32

@@ -9,9 +9,9 @@ from typing import Any
 
 import pytest
 
+from executive.catalogue import SkillStatus
 from executive.guards import GuardContext, parse_guards
 from executive.safety import SafetyLayer
-from skills.skill import SkillStatus
 from tests.test_guards import PANEL_SCHEMA
 
 GUARDS = """version: 1

@@ -8,9 +8,9 @@ import numpy as np
 import pybullet as p
 import pytest
 
+from executive.catalogue import SkillStatus
 from sim.episode import Episode
 from skills.primitives import MotionSkill
-from skills.skill import SkillStatus
 from tests.skills.scene_helpers import present_panel
 
 

@@ -13,11 +13,12 @@ import numpy as np
 import pybullet as p
 import pytest
 
+from executive.catalogue import SkillStatus
 from robot_models.model import RobotModel
 from sim.physics import Physics
 from sim.robot import SimRobot
 from skills import registry
-from skills.skill import Skill, SkillStatus
+from skills.skill import Skill
 
 PANEL_HALF = (0.01, 0.45, 0.30)  # 2 cm thick (x), 0.9 m wide (y), 0.6 m tall (z) when standing at the wall
 PANEL_MASS = 8.0

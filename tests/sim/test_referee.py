@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from executive.catalogue import SkillStatus
 from executive.guards import GuardContext, load_guards
 from executive.policy import schema_from_policy
 from sim.episode import Episode
@@ -18,7 +19,6 @@ from sim.run import shipped
 from sim.subject import Subject
 from sim.task import load_task
 from skills.primitives import ArmToConfiguration, ChassisToLocation
-from skills.skill import SkillStatus
 
 TERMS = load_task().referee
 GUARDS = shipped("guards.yaml")

@@ -6,13 +6,14 @@ import numpy as np
 import pybullet as p
 import pytest
 
+from executive.catalogue import SkillStatus
 from robot_models.model import RobotModel
 from sim.physics import Physics
 from sim.robot import SimRobot
 from skills.interface import RobotInterface
 from skills.kinematics import Kinematics
 from skills.primitives import ArmToPose, Attach, ChassisToPose
-from skills.skill import Skill, SkillStatus
+from skills.skill import Skill
 from tests.skills.scene_helpers import panel_in_tool, run
 
 TABLE = {"half": (0.6, 0.4, 0.375), "centre": (0.5, -2.6, 0.375)}  # worktable x∈[-0.1,1.1], y∈[-3,-2.2], top 0.75

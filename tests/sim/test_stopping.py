@@ -10,6 +10,7 @@ import numpy as np
 import pybullet as p
 import pytest
 
+from executive.catalogue import SkillStatus
 from robot_models.model import RobotModel
 from sim.physics import Physics
 from sim.robot import SimRobot
@@ -18,7 +19,7 @@ from sim.subject import Subject
 from sim.referee import RefereeTerms
 from sim.task import TaskError, load_task
 from skills.primitives import ArmToConfiguration, ChassisToLocation
-from skills.skill import Skill, SkillStatus
+from skills.skill import Skill
 
 PANELS_TASK = Path(__file__).resolve().parents[2] / "sim" / "tasks" / "panels.yaml"
 

@@ -8,8 +8,9 @@ from pathlib import Path
 
 import pytest
 
+from executive.catalogue import UnknownSkillError
 from skills import registry
-from skills.registry import SkillRegistry, UnknownSkillError
+from skills.registry import SkillRegistry
 from skills.skill import Skill
 
 EXPECTED = {"grasp", "position", "release", "reposition", "attach", "detach", "arm_to_configuration",
