@@ -30,6 +30,7 @@ from sim.episode import Episode  # noqa: E402
 from sim.run import SimWorld, compile_for, shipped  # noqa: E402
 from sim.safety import safety_layer  # noqa: E402
 from sim.worker import Subject  # noqa: E402
+from skills.registry import SkillRegistry  # noqa: E402
 
 
 class Timer:
@@ -53,6 +54,7 @@ def main() -> None:
     parser.add_argument("--camera", choices=("segmentation", "frustum"), default=None)
     args = parser.parse_args()
     compiled = compile_for(shipped("policy.yaml"), shipped("guards.yaml"), None)
+    skills = SkillRegistry()
     episode = Episode("panels", panels=args.panels, perception=args.camera)
     timer = Timer()
     build = Observation.build.__func__  # type: ignore[attr-defined]
@@ -83,7 +85,7 @@ def main() -> None:
             guards = compiled.guards
             calls = compiled.branches[decided][0].calls if decided in compiled.branches else ()
             holds = guards is None or all(guards.evaluate(g, ctx.guard_context())
-                                          for g in guards.attached(decided, moves=behaviour_moves(calls)))
+                                          for g in guards.attached(decided, moves=behaviour_moves(calls, skills)))
             for b in list(ready_since):
                 if b != decided or not holds:
                     del ready_since[b]

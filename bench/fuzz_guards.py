@@ -27,9 +27,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from executive.export import ExportError, guard_script  # noqa: E402
 from executive.guards import GuardError, GuardSchema, load_guards, shipped_guards  # noqa: E402
 from executive.policy import schema_from_policy  # noqa: E402
+from skills import registry  # noqa: E402
 
 SHIPPED = shipped_guards("panel_installation")
-SCHEMA: GuardSchema = schema_from_policy(SHIPPED.with_name("policy.yaml"))
+SCHEMA: GuardSchema = schema_from_policy(SHIPPED.with_name("policy.yaml"), registry.available())
 VARIABLES = dict(SCHEMA.variables)
 TOKENS = [
     " and ", " or ", " not ", "(", ")", "[", "]", "{", "}", ",", ":", "-", "+", "*", "/", "^", "<", "<=", "==", "!=",

@@ -20,17 +20,20 @@ The module is the compile step and the two idioms it builds with (:func:`guarded
 :class:`~executive.context.ExecutiveContext` passed at construction (no global blackboard). A tree can be built
 with no robot (to draw or export it); :meth:`py_trees.trees.BehaviourTree.setup` with ``robot=`` and ``driver=``
 connects the skill leaves.
+
+The compiler knows the skills only from the :class:`~executive.catalogue.SkillCatalogue` it is handed (what each
+moves, how to make one for a leaf): every skill a behaviour calls must be in it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import py_trees
 from py_trees.common import Status
 
-from executive.catalogue import MOVING_PARTS, UnknownSkillError
+from executive.catalogue import MOVING_PARTS, SkillCatalogue, unknown_skill
 from executive.context import Activity, EpisodeNode, ExecutiveContext
 from executive.esec import ESECModel, SkillCall, Transition
 from executive.guard_decorator import GuardCondition
@@ -45,6 +48,8 @@ __all__ = [
     "Activity",  # re-exported from executive.context
     "CompiledPolicy",
     "ExecutiveContext",  # re-exported from executive.context
+    "behaviour_moves",
+    "check_skills",
     "compile_tree",
     "guard_schema",  # re-exported from executive.policy
     "guarded_behaviour",
@@ -58,9 +63,9 @@ __all__ = [
 def guarded_behaviour(context: ExecutiveContext, behaviour: str, calls: Sequence[SkillCall],
                       guards: GuardSet | None, guard_names: Sequence[str], robot_model: str,
                       only_for: Mapping[str, set[str]] | None = None,
-                      resume_delay: float = 0.5) -> py_trees.behaviour.Behaviour:
-    """One learned behaviour: ``decided`` condition, its guards, its skill leaf."""
-    leaf: py_trees.behaviour.Behaviour = SkillLeaf(context, behaviour, calls, robot_model)
+                      resume_delay: float = 0.5, *, skills: SkillCatalogue) -> py_trees.behaviour.Behaviour:
+    """One learned behaviour: ``decided`` condition, its guards, its skill leaf (its skills made by ``skills``)."""
+    leaf: py_trees.behaviour.Behaviour = SkillLeaf(context, behaviour, calls, robot_model, skills=skills)
     if guards is not None and guard_names:
         leaf = GuardCondition(leaf, context, guards, guard_names, behaviour, only_for, resume_delay)
     branch = py_trees.composites.Sequence(behaviour, memory=False, children=[Decided(context, behaviour), leaf])
@@ -121,47 +126,41 @@ class UnguardedMotionError(ValueError):
     """A behaviour that moves the chassis or the arm would run with no guard checked while it runs."""
 
 
-def registered_moves() -> Callable[[str], frozenset[str]]:
-    """Skill name -> what it moves (``Skill.moves``), from the skills installed now (one registry read for every
-    lookup); a skill nobody registered may move anything, so it counts as moving the chassis and the arm."""
-    from skills import registry
-
-    installed = registry.SkillRegistry()
-
-    def moves(skill: str) -> frozenset[str]:
-        try:
-            return installed.get(skill).moves
-        except UnknownSkillError:
-            return MOVING_PARTS
-
-    return moves
+def check_skills(model: ESECModel, skills: SkillCatalogue) -> None:
+    """Every skill the robot's behaviours call is in ``skills``; else :class:`~executive.catalogue.UnknownSkillError`
+    naming the behaviour and listing the known skills."""
+    known = skills.names()
+    for t in model.robot_transitions:
+        for call in t.calls:
+            if call.name not in known:
+                raise unknown_skill(call.name, known, f"policy model {model.name!r}: behaviour {t.behaviour!r} "
+                                                      f"({t.id}) calls an ")
 
 
-def behaviour_moves(calls: Iterable[SkillCall],
-                    moves: Callable[[str], frozenset[str]] | None = None) -> frozenset[str]:
-    """What a behaviour's skill calls move (chassis, arm, tool), looked up with ``moves`` (default:
-    :func:`registered_moves`)."""
-    lookup = moves or registered_moves()
-    return frozenset().union(*(lookup(c.name) for c in calls))
+def behaviour_moves(calls: Iterable[SkillCall], skills: SkillCatalogue) -> frozenset[str]:
+    """What a behaviour's skill calls move (chassis, arm, tool), as ``skills`` says
+    (:attr:`~executive.catalogue.SkillInfo.moves`)."""
+    return frozenset().union(*(skills.info(c.name).moves for c in calls))
 
 
 def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Observability | None = None, *,
-                 robot_model: str = "mobile_manipulator", resume_delay: float = 0.5,
-                 moves: Callable[[str], frozenset[str]] | None = None,
+                 skills: SkillCatalogue, robot_model: str = "mobile_manipulator", resume_delay: float = 0.5,
                  smoothing: float = 0.0) -> CompiledPolicy:
     """Policy + guards (+ which relations the robot perceives) -> a py_trees tree (see the module doc).
 
-    With a guard file, every behaviour whose skills move the chassis or the arm (``moves``: skill name -> parts,
-    default the skill registry) must have at least one guard checked while it runs (``check: always``), from
-    ``attach.motion`` or by name; else :class:`UnguardedMotionError`. ``guards=None`` compiles an unguarded tree
+    ``skills``: the skills the tree may call (what each moves, how to make one); a behaviour calling a skill it
+    lacks is an :class:`~executive.catalogue.UnknownSkillError` listing the known ones (:func:`check_skills`).
+    With a guard file, every behaviour whose skills move the chassis or the arm must have at least one guard checked
+    while it runs (``check: always``), from ``attach.motion`` or by name; else :class:`UnguardedMotionError`; the
+    guard file may name every skill of ``skills`` as a behaviour. ``guards=None`` compiles an unguarded tree
     (``--no-guards``: the caller says so loudly).
 
     ``resume_delay``: seconds a halted behaviour's guards must hold again before it resumes. ``smoothing``: the
     flicker window of observations (:mod:`executive.smoothing`; use the one the policy was learned with)."""
     observability = observability or Observability.everything(model.vocabulary.relation_kinds)
+    check_skills(model, skills)
     if guards is not None:
-        guards.check(guard_schema(model))
-        moves = moves or registered_moves()
+        guards.check(guard_schema(model, skills.names()))
     context = ExecutiveContext()
     maker = DecisionMaker(model, observability)
     branches: dict[str, list[Transition]] = {}
@@ -172,7 +171,7 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
         names: list[str] = []
         only_for: dict[str, set[str]] = {}
         if guards is not None:
-            moved = behaviour_moves(transitions[0].calls, moves)
+            moved = behaviour_moves(transitions[0].calls, skills)
             names = list(guards.attached(behaviour=behaviour, moves=moved))
             own = set(names)
             for t in transitions:
@@ -188,7 +187,7 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
                     f" but no guard checked while it runs is attached to it; expected one under attach.motion "
                     f"(e.g. motion: [separation]) or attach.behaviours.{behaviour} (or run with --no-guards: unsafe)")
         children.append(guarded_behaviour(context, behaviour, transitions[0].calls, guards, names, robot_model,
-                                          only_for, resume_delay))
+                                          only_for, resume_delay, skills=skills))
     children.append(wait_fallback(context))
     act = py_trees.composites.Selector("act", memory=False, children=children)
     smoother = RelationSmoother(smoothing) if smoothing > 0 else None

@@ -2,8 +2,11 @@
 snake, robot transitions bold blue labelled with the behaviour and its guards, the other agents' dashed grey
 labelled with the change::
 
-    render_esec(model, "esec.svg", guards=guards)     # .png, .svg or .dot, by extension
-    esec_dot(model)                                   # the DOT source, with the layout pinned
+    render_esec(model, "esec.svg", guards=guards, skills=skills)   # .png, .svg or .dot, by extension
+    esec_dot(model)                                                 # the DOT source, with the layout pinned
+
+Labelling a behaviour with its guards needs the skill catalogue (``skills``: what each skill moves, for the guards
+of ``attach.motion``).
 
 Graphviz draws it when installed, matplotlib otherwise (the back-ends: :mod:`executive.picture`).
 """
@@ -11,7 +14,7 @@ Graphviz draws it when installed, matplotlib otherwise (the back-ends: :mod:`exe
 from __future__ import annotations
 
 import textwrap
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -22,6 +25,7 @@ from executive.picture import CHAR_W, FONT, FONT_SIZE
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from executive.catalogue import SkillCatalogue
     from executive.esec import ESECModel
     from executive.guards import GuardSet
 
@@ -144,24 +148,21 @@ def _esec_layout(model: ESECModel, per_row: int | None = None) -> tuple[dict[str
     return boxes, relation_summary(common), width, y - row_gap + margin
 
 
-def _moves(guards: GuardSet | None) -> Callable[[str], frozenset[str]] | None:
-    """What each skill moves (one registry read per picture), when there are guards to label."""
-    if guards is None:
-        return None
-    from executive.compiler import registered_moves
-
-    return registered_moves()
+def _check_skills(guards: GuardSet | None, skills: SkillCatalogue | None) -> None:
+    if guards is not None and skills is None:
+        raise ValueError("labelling the ESEC picture with its guards needs the skill catalogue (skills=): what each "
+                         "skill moves says which motion guards it gets")
 
 
 def _transition_label(model: ESECModel, transition: Any, guards: GuardSet | None,
-                      moves: Callable[[str], frozenset[str]] | None) -> str:
+                      skills: SkillCatalogue | None) -> str:
     if transition.is_robot:
         label = str(transition.behaviour)
-        if guards is not None:
+        if guards is not None and skills is not None:
             from executive.compiler import behaviour_moves
 
             names = guards.attached(behaviour=transition.behaviour, transition=transition.id,
-                                    moves=behaviour_moves(transition.calls, moves))
+                                    moves=behaviour_moves(transition.calls, skills))
             if names:
                 label += f"\n[{', '.join(names)}]"
         return label
@@ -170,7 +171,7 @@ def _transition_label(model: ESECModel, transition: Any, guards: GuardSet | None
     return "\n".join(change[:3] + (["…"] if len(change) > 3 else [])) or "(no change)"
 
 
-def esec_dot(model: ESECModel, guards: GuardSet | None = None) -> str:
+def esec_dot(model: ESECModel, guards: GuardSet | None = None, skills: SkillCatalogue | None = None) -> str:
     """DOT source of the ESEC graph, with the snake layout pinned (``layout=neato``; ``dot -Tpng`` honours it):
     states as boxes listing their relations (those common to every state in the graph's label), robot transitions
     bold blue labelled with the behaviour (and its guards), the other agents' grey labelled with the change."""
@@ -191,9 +192,9 @@ def esec_dot(model: ESECModel, guards: GuardSet | None = None) -> str:
         pen = 2.4 if box.initial or box.final else 1.0
         lines.append(f'  "{box.id}" [label="{label}", pos="{box.x:.2f},{height - box.y:.2f}!", '
                      f'fillcolor="{fill}", penwidth={pen}];')
-    moves = _moves(guards)
+    _check_skills(guards, skills)
     for t in model.transitions:
-        text = picture.dot_quote(_transition_label(model, t, guards, moves))
+        text = picture.dot_quote(_transition_label(model, t, guards, skills))
         if t.is_robot:
             lines.append(f'  "{t.source}" -> "{t.target}" [label={text}, color="{ROBOT_COLOUR}", '
                          f'fontcolor="{ROBOT_COLOUR}", penwidth=2.6];')
@@ -204,7 +205,7 @@ def esec_dot(model: ESECModel, guards: GuardSet | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _esec_figure(model: ESECModel, guards: GuardSet | None) -> Figure:
+def _esec_figure(model: ESECModel, guards: GuardSet | None, skills: SkillCatalogue | None) -> Figure:
     from matplotlib.patches import FancyArrowPatch
 
     boxes, common, width, height = _esec_layout(model)
@@ -213,7 +214,7 @@ def _esec_figure(model: ESECModel, guards: GuardSet | None) -> Figure:
     ax.text(0.4, 0.45, f"ESEC model {model.name}  (task {model.task}):  {len(model.states)} states, "
             f"{len(model.transitions)} transitions, {len(model.robot_transitions)} by the robot",
             fontsize=12, fontweight="bold", va="center", family=FONT)
-    moves = _moves(guards)
+    _check_skills(guards, skills)
     for t in model.transitions:
         a, b = boxes[t.source], boxes[t.target]
         robot = t.is_robot
@@ -237,7 +238,7 @@ def _esec_figure(model: ESECModel, guards: GuardSet | None) -> Figure:
         end = (b.x - dx / length * clip(b), b.y - dy / length * clip(b))
         arrow.set_positions(start, end)
         ax.add_patch(arrow)
-        label = _transition_label(model, t, guards, moves)
+        label = _transition_label(model, t, guards, skills)
         mx, my = (start[0] + end[0]) / 2, (start[1] + end[1]) / 2
         ax.text(mx, my - (0.14 if same_row else 0), label, ha="center", va="bottom" if same_row else "center",
                 fontsize=FONT_SIZE if robot else FONT_SIZE - 1.5, family=FONT,
@@ -262,7 +263,10 @@ def _esec_figure(model: ESECModel, guards: GuardSet | None) -> Figure:
 
 
 def render_esec(model: ESECModel, path: str | Path, *, guards: GuardSet | None = None,
-                renderer: str = "auto") -> picture.Rendered:
-    """Draw an ESEC model's state graph to ``path`` (.png, .svg or .dot)."""
-    return picture.write_picture(path, lambda: esec_dot(model, guards), lambda: _esec_figure(model, guards), renderer)
+                skills: SkillCatalogue | None = None, renderer: str = "auto") -> picture.Rendered:
+    """Draw an ESEC model's state graph to ``path`` (.png, .svg or .dot); with ``guards`` (and the ``skills`` they
+    guard) each robot behaviour is labelled with its guards."""
+    _check_skills(guards, skills)
+    return picture.write_picture(path, lambda: esec_dot(model, guards, skills),
+                                 lambda: _esec_figure(model, guards, skills), renderer)
 

@@ -20,6 +20,11 @@
    (:mod:`executive.matching`, "who acts").
 
 Several recordings of the same task (same entities and relation types) are learned into one model this way.
+
+What learning knows of the skills comes from the catalogue it is handed (``skills=``, a
+:class:`~executive.catalogue.SkillCatalogue`): the goal keys of the skills a recording calls say which monitored
+variables index places (:func:`place_variables`), and a call of a skill the catalogue lacks is an error. Without a
+catalogue only the recorded calls' own parameters count, and any skill name is taken as it is.
 """
 
 from __future__ import annotations
@@ -31,6 +36,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from executive.catalogue import SkillCatalogue, unknown_skill
 from executive.esec import ESECModel, Policy, Provenance, SkillCall, State, Transition
 from executive.recording import BehaviourCall, Frame, Recording, read_recording
 from executive.world import Relation, SemanticGraph
@@ -155,12 +161,14 @@ def _check_compatible(first: Recording, other: Recording) -> None:
 
 def learn_model(
     recordings: Recording | Sequence[Recording], *, flicker_window: float = DEFAULT_FLICKER_WINDOW,
-    name: str | None = None, agent: str | None = None
+    name: str | None = None, agent: str | None = None, skills: SkillCatalogue | None = None
 ) -> tuple[ESECModel, LearningReport]:
     """The ESEC model of one or more demonstrations of the same task, merged into one state graph.
 
     ``agent``: the robot whose policy to learn (default: the header's ``robot``). Its calls are its behaviours;
-    every other change of state, the other robots' calls included, is another agent's."""
+    every other change of state, the other robots' calls included, is another agent's. ``skills``: the catalogue
+    the calls are skills of (see the module doc; :class:`~executive.catalogue.UnknownSkillError` for a call it
+    lacks)."""
     recs = [recordings] if isinstance(recordings, Recording) else list(recordings)
     if not recs:
         raise ValueError("no recording given to learn from")
@@ -182,7 +190,7 @@ def learn_model(
         lasts.append(path[-1][1].id)
         if completed(rec) is not False:
             finals.append(path[-1][1].id)
-        steps = _add_transitions(rec, path, transitions, index, report)
+        steps = _add_transitions(rec, path, transitions, index, report, skills)
         last = ""
         for (_, node), behaviour in zip(path, steps + [None]):
             node.after.add(last)
@@ -264,18 +272,18 @@ def completed(rec: Recording) -> bool | None:
 _INDEXED = re.compile(r"^(\w+?)_(\d+)$")
 
 
-def place_variables(rec: Recording) -> frozenset[str]:
+def place_variables(rec: Recording, skills: SkillCatalogue | None = None) -> frozenset[str]:
     """The monitored variables that index places: those a skill takes as a goal parameter (``slot`` of
-    ``position``: the registered skills' parameters, and those the recording's calls use)."""
+    ``position``): the parameters the recording's calls use and, with ``skills``, the goal keys of the skills they
+    call (:attr:`~executive.catalogue.SkillInfo.goal_keys`). A call of a skill ``skills`` lacks is an
+    :class:`~executive.catalogue.UnknownSkillError` naming the call and listing the known skills."""
     names = {k for call in rec.behaviours for k in call.params}
-    try:
-        from skills import registry
-
-        installed = registry.SkillRegistry()
-        for skill in installed.available():
-            names.update(installed.get(skill).parameters)
-    except Exception:  # noqa: BLE001 - no skills installed: the recording's own parameter names
-        pass
+    if skills is not None:
+        known = skills.names()
+        for call in rec.behaviours:
+            if call.name not in known:
+                raise unknown_skill(call.name, known, f"{rec.path}:{call.line}: the recording calls an ")
+            names.update(skills.info(call.name).goal_keys)
     return frozenset(names) & frozenset(rec.header.variables)
 
 
@@ -338,14 +346,14 @@ def held_calls_released(rec: Recording, report: LearningReport | None = None) ->
 
 def _add_transitions(rec: Recording, path: list[tuple[float, _StateNode]], transitions: list[Transition],
                      index: dict[tuple[str, str, tuple[tuple[str, str], ...]], int],
-                     report: LearningReport) -> list[str | None]:
+                     report: LearningReport, skills: SkillCatalogue | None) -> list[str | None]:
     """Each change of state along ``path`` is a transition: the robot's, when calls began in the state before it
     (adjacent calls merge into one combined behaviour), else another agent's. Repeated ones add an occurrence.
     Returns the robot behaviour of each step (None where another agent acted)."""
     source = rec.path
     times = [t for t, _ in path]
     frame_times = [f.t for f in rec.frames]
-    places = place_variables(rec)
+    places = place_variables(rec, skills)
     calls_by_step: dict[int, list[BehaviourCall]] = {}
     for call in held_calls_released(rec, report):
         k = bisect.bisect_right(times, call.t) - 1
@@ -383,10 +391,11 @@ def _add_transitions(rec: Recording, path: list[tuple[float, _StateNode]], trans
 
 def learn(
     paths: Iterable[str | Path], *, flicker_window: float = DEFAULT_FLICKER_WINDOW, separate: bool = False,
-    agent: str | None = None
+    agent: str | None = None, skills: SkillCatalogue | None = None
 ) -> tuple[Policy, list[LearningReport]]:
     """Learn a policy from recordings: one model merged from all of them (default), or with ``separate`` one model
-    per recording, side by side. ``agent``: whose policy (default: each recording header's ``robot``)."""
+    per recording, side by side. ``agent``: whose policy (default: each recording header's ``robot``). ``skills``:
+    the catalogue the recordings' calls are skills of (:func:`learn_model`)."""
     recordings: list[Recording] = []
     reports: list[LearningReport] = []
     for path in paths:
@@ -395,7 +404,7 @@ def learn(
         raise ValueError("no recording given to learn from")
     if not separate:
         name = Path(recordings[0].path).stem if len(recordings) == 1 else f"merged_{len(recordings)}"
-        model, report = learn_model(recordings, flicker_window=flicker_window, name=name, agent=agent)
+        model, report = learn_model(recordings, flicker_window=flicker_window, name=name, agent=agent, skills=skills)
         report.warnings[:0] = [w for r in recordings for w in r.warnings]
         return Policy([model]), [report]
     models: list[ESECModel] = []
@@ -406,7 +415,7 @@ def learn(
         while name in names:
             name, i = f"{base}_{i}", i + 1
         names.add(name)
-        model, report = learn_model(recording, flicker_window=flicker_window, name=name, agent=agent)
+        model, report = learn_model(recording, flicker_window=flicker_window, name=name, agent=agent, skills=skills)
         report.warnings[:0] = recording.warnings
         models.append(model)
         reports.append(report)

@@ -25,6 +25,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
+from executive.catalogue import SkillCatalogue
 from executive.context import Activity, ExecutiveContext
 from executive.esec import SkillCall
 from executive.matching import WAIT, DecisionMaker, Observation
@@ -151,7 +152,7 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
     """
 
     def __init__(self, context: ExecutiveContext, behaviour: str, calls: Sequence[SkillCall],
-                 robot_model: str = "mobile_manipulator") -> None:
+                 robot_model: str = "mobile_manipulator", *, skills: SkillCatalogue) -> None:
         super().__init__(f"{behaviour}()")
         self.context = context
         self.behaviour = behaviour
@@ -159,6 +160,7 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
         self.skill_name = behaviour
         self.goal = {k: v for c in calls for k, v in c.params.items()}
         self.robot_model = robot_model
+        self.catalogue = skills
         self._skills: list[Any] = []
         self._driver: Any = None
         self._index = 0
@@ -167,17 +169,17 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
 
     def setup(self, **kwargs: Any) -> None:
         """Connect to the robot: ``robot``, ``driver`` (steps the skill every control cycle) and optionally
-        ``skill_factory`` (name, robot model -> skill; default: the skill registry)."""
+        ``skill_factory`` (name, robot model -> skill; default: the leaf's skill catalogue makes them)."""
         robot = kwargs.get("robot")
         self._driver = kwargs.get("driver")
         if robot is None or self._driver is None:
             return  # a tree to draw or export, not to run
         factory = kwargs.get("skill_factory")
         if factory is None:
-            from skills import registry
+            catalogue = self.catalogue
 
             def factory(name: str, model: str) -> Any:
-                return registry.make(name, model=model)
+                return catalogue.make(name, model=model)
 
         self._skills = []
         for call in self.calls:

@@ -385,17 +385,14 @@ def load_policy(path: str | os.PathLike[str]) -> Policy:
     return Policy(models, path_str)
 
 
-def guard_schema(model: ESECModel, known_behaviours: Iterable[str] | None = None) -> GuardSchema:
+def guard_schema(model: ESECModel, known_behaviours: Iterable[str]) -> GuardSchema:
     """What guards may speak of for this model: its variables, entity and relation types, behaviours, transitions.
 
-    ``known_behaviours`` (default: the registered skills, ``wrc skills``) may be named in a guard file although this
-    policy lacks them: one guard file serves policies whose operators called different skills."""
+    ``known_behaviours`` (the names of the skill catalogue the policy runs with, ``SkillCatalogue.names()``) may be
+    named in a guard file although this policy lacks them: one guard file serves policies whose operators called
+    different skills."""
     from executive.guards import GuardSchema
 
-    if known_behaviours is None:
-        from skills import registry
-
-        known_behaviours = registry.available()
     return GuardSchema(
         variables=dict(model.variables),
         entity_types=model.entity_types(),
@@ -406,11 +403,13 @@ def guard_schema(model: ESECModel, known_behaviours: Iterable[str] | None = None
     )
 
 
-def schema_from_policy(path: str | os.PathLike[str]) -> GuardSchema:
-    """What guards may speak of for a policy file: the union over its models (a ``GuardSchema``)."""
+def schema_from_policy(path: str | os.PathLike[str], known_behaviours: Iterable[str]) -> GuardSchema:
+    """What guards may speak of for a policy file: the union over its models (a ``GuardSchema``; ``known_behaviours``
+    as for :func:`guard_schema`)."""
     from executive.guards import GuardSchema
 
-    schemas = [guard_schema(m) for m in load_policy(path).models]
+    known = tuple(known_behaviours)
+    schemas = [guard_schema(m, known) for m in load_policy(path).models]
     return GuardSchema(
         variables={k: v for s in schemas for k, v in s.variables.items()},
         entity_types=set().union(*(s.entity_types for s in schemas)),

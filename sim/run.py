@@ -32,6 +32,7 @@ from sim.outcome import Reason
 from sim.perception import Noise
 from sim.task import load_task
 from sim.worker import Subject, load_strategy
+from skills.registry import SkillRegistry
 
 def shipped(name: str) -> Path:
     """A file of the shipped policy's folder (policy.yaml, guards.yaml, perception.yaml): the default policy of every
@@ -135,7 +136,7 @@ def compile_model(esec: ESECModel, policy: str | Path, guards: str | Path | None
                      else Observability.everything(list(esec.vocabulary.relation_kinds)))
     guard_set = load_guards(guards) if guards else None
     # Observations are smoothed with the window the demonstrations were smoothed with when learning.
-    return compile_tree(esec, guard_set, observability, smoothing=DEFAULT_FLICKER_WINDOW)
+    return compile_tree(esec, guard_set, observability, skills=SkillRegistry(), smoothing=DEFAULT_FLICKER_WINDOW)
 
 
 class IdleStop:

@@ -802,7 +802,7 @@ def test_cli_reports_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
 
 def test_cli_with_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     fake = types.ModuleType("executive.policy")
-    fake.schema_from_policy = lambda path: PANEL_SCHEMA  # type: ignore[attr-defined]
+    fake.schema_from_policy = lambda path, known_behaviours: PANEL_SCHEMA  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, "executive.policy", fake)
     import executive
 

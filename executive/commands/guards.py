@@ -3,7 +3,8 @@
 Prints ``ok: N guards`` and exits 0 when the file is fine; prints every problem as ``FILE:LINE:COL: ...`` and
 exits 2 (bad input, as every ``wrc`` command) when it is not. With ``--policy`` the names in the guards
 (variables, entity and relation types, behaviours, transitions) are checked against the policy; without it only
-the syntax and the units.
+the syntax and the units. A guard file may also name as a behaviour any installed skill
+(:class:`executive.catalogue.InstalledSkills`).
 """
 
 from __future__ import annotations
@@ -37,10 +38,11 @@ def check_main(args: argparse.Namespace) -> int:
     schema: GuardSchema | None = None
     note = " (syntax and units only; pass --policy to check names)"
     if args.policy:
+        from executive.catalogue import InstalledSkills  # noqa: PLC0415 - only this command needs the skills
         from executive.policy import schema_from_policy  # noqa: PLC0415 - only this command needs a policy
 
         try:
-            schema = schema_from_policy(args.policy)
+            schema = schema_from_policy(args.policy, InstalledSkills().names())
         except Exception as err:  # noqa: BLE001 - any failure to load the policy is reported, not raised
             print(f"{args.policy}: cannot load the policy: {err}", file=sys.stderr)
             return BAD_INPUT

@@ -1,7 +1,8 @@
 """``wrc learn``, ``wrc inspect``, ``wrc decide``: learn a policy from recordings, summarise it, replay observations.
 
 One registration function per command (the ``wrc.commands`` entry points ``learn``, ``inspect``, ``decide``); the
-handlers import the learner, the policy reader and the matcher when they run.
+handlers import the learner, the policy reader and the matcher when they run. ``wrc learn`` learns with the skills
+installed (:class:`executive.catalogue.InstalledSkills`): a recording calling a skill none installs is an error.
 """
 
 from __future__ import annotations
@@ -35,11 +36,12 @@ def add_learn(subparsers: Any) -> argparse.ArgumentParser:
 
 def learn_main(args: argparse.Namespace) -> int:
     """Learn and write the policy; prints one line per model and the file written."""
+    from executive.catalogue import InstalledSkills
     from executive.learning import learn
     from executive.policy import save_policy
 
     policy, reports = learn(args.recordings, flicker_window=args.flicker, separate=args.separate,
-                            agent=getattr(args, "agent", None))
+                            agent=getattr(args, "agent", None), skills=InstalledSkills())
     for report in reports:
         for warning in report.warnings:
             print(f"warning: {warning}", file=sys.stderr)

@@ -1,4 +1,5 @@
-"""``wrc skills``: list the robot skills registered through the ``wrc.skills`` entry points."""
+"""``wrc skills``: list the robot skills registered through the ``wrc.skills`` entry points
+(:class:`executive.catalogue.InstalledSkills`)."""
 
 from __future__ import annotations
 
@@ -15,8 +16,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def skills_main(args: argparse.Namespace) -> int:
     """Print every registered skill's name and one-line description."""
-    from skills import registry
+    from executive.catalogue import InstalledSkills
 
-    for name, description in registry.describe():
+    for name, description in InstalledSkills().describe():
         print(f"{name:<16} {description}")
     return 0

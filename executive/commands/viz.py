@@ -5,7 +5,8 @@
 and imports the compiler and the pictures when it runs. A user's mistake (a missing file, an unknown extension, a
 bad run log) raises ``ValueError``/``FileNotFoundError`` with a message for the CLI to print. The default policy and
 guards are found as by every command (``executive.datafiles``: ``shipped_policy``, ``policy_default``). See
-``docs/visualisation.md``.
+``docs/visualisation.md``. The skills a tree calls and what each moves come from the installed ones
+(:class:`executive.catalogue.InstalledSkills`, the ``wrc.skills`` entry points).
 """
 
 from __future__ import annotations
@@ -33,6 +34,12 @@ def _load_model(policy: str | None, model: str | None) -> Any:
     return load_policy(path).model(model)
 
 
+def _skills() -> Any:
+    from executive.catalogue import InstalledSkills
+
+    return InstalledSkills()
+
+
 def _load_guards(path: str | None, model: Any, no_guards: bool, policy: str | None) -> Any:
     """The guard file given; else ``guards.yaml`` beside the policy, else the one shipped for the model's task
     (:func:`~executive.datafiles.policy_default`); checked against the model. ``None`` with ``--no-guards`` or when
@@ -49,13 +56,13 @@ def _load_guards(path: str | None, model: Any, no_guards: bool, policy: str | No
                   "give --guards FILE", file=sys.stderr)
             return None
         path = str(default)
-    return load_guards(_existing(path, "guard file"), guard_schema(model))
+    return load_guards(_existing(path, "guard file"), guard_schema(model, _skills().names()))
 
 
 def _compile(model: Any, guards: Any) -> Any:
     from executive.compiler import compile_tree
 
-    compiled = compile_tree(model, guards)
+    compiled = compile_tree(model, guards, skills=_skills())
     return getattr(compiled, "root", compiled)
 
 
@@ -113,7 +120,7 @@ def cmd_viz_esec(args: argparse.Namespace) -> int:
     target = _check_output(args.output)
     model = _load_model(args.policy, args.model)
     guards = _load_guards(args.guards, model, args.no_guards, args.policy)
-    _report(render_esec(model, target, guards=guards, renderer=args.renderer))
+    _report(render_esec(model, target, guards=guards, skills=_skills(), renderer=args.renderer))
     return 0
 
 

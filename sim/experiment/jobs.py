@@ -63,6 +63,7 @@ def _record(job: Mapping[str, Any]) -> dict[str, Any]:
     from sim.episode import Episode
     from sim.operator import ScriptedOperator
     from sim.recorder import open_writer, record_episode
+    from skills.registry import SkillRegistry
 
     path = Path(job["recording"])
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -75,7 +76,7 @@ def _record(job: Mapping[str, Any]) -> dict[str, Any]:
         outcome = record_episode(episode, writer, ScriptedOperator, idle_stop=job.get("idle_stop"))
         sim_time = episode.time
     os.replace(partial, path)
-    policy, reports = learn([path])
+    policy, reports = learn([path], skills=SkillRegistry())
     model = policy.models[0]
     return {"success": True, "class": "success", "demo_outcome": outcome.reason.value,
             "demo_success": outcome.success, "sim_time": round(sim_time, 3),

@@ -264,6 +264,7 @@ class Runner:
     def _merged(self) -> None:
         from executive.learning import learn
         from executive.policy import dump_policy, save_policy
+        from skills.registry import SkillRegistry
 
         for name, members in self.config.merged.items():
             # A demonstration that did not complete the task does not demonstrate it: merged policies learn from
@@ -276,7 +277,7 @@ class Runner:
             paths = [self._paths(m)[0] for m in done if self._paths(m)[0].is_file()]
             if not paths:
                 continue
-            policy, _ = learn(paths)
+            policy, _ = learn(paths, skills=SkillRegistry())
             target = self.folder / "policies" / f"{name}.yaml"
             save_policy(policy, target)
             self.policy_text[name] = dump_policy(policy)

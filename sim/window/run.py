@@ -146,7 +146,8 @@ class AgentWorld:
 
 def compile_agent(model: ESECModel, robot_model: str, guards: GuardSet | None,
                   observability: Observability) -> CompiledPolicy:
-    return compile_tree(model, guards, observability, robot_model=robot_model, smoothing=DEFAULT_FLICKER_WINDOW)
+    return compile_tree(model, guards, observability, skills=registry.SkillRegistry(), robot_model=robot_model,
+                        smoothing=DEFAULT_FLICKER_WINDOW)
 
 
 def load_agents(policies: Mapping[str, str | Path], guards: str | Path | None, perception: str | Path | None,
@@ -159,7 +160,7 @@ def load_agents(policies: Mapping[str, str | Path], guards: str | Path | None, p
             raise ValueError(f"{path}: no model of the policy is learned for {agent!r} (wrc learn --agent {agent})")
         where = perception or policy_default(path, model.task, "perception.yaml") or shipped("perception.yaml")
         observability = load_observability(where)
-        guard_set = load_guards(guards, guard_schema(model)) if guards else None
+        guard_set = load_guards(guards, guard_schema(model, registry.available())) if guards else None
         out[agent] = compile_agent(model, task_agents[agent], guard_set, observability)
     return out
 

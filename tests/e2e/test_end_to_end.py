@@ -13,6 +13,7 @@ from executive.policy import save_policy
 from sim.episode import Episode
 from sim.run import compile_for, run_episode, shipped
 from sim.subject import Subject
+from skills.registry import SkillRegistry
 
 GUARDS = shipped("guards.yaml")
 
@@ -23,7 +24,7 @@ def learned(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("e2e")
     rec = folder / "demo.jsonl"
     assert wrc(["record", "--subject", "0", "--seed", "1", "--plain", "-o", str(rec)]) == 0
-    policy, _ = learn([rec])
+    policy, _ = learn([rec], skills=SkillRegistry())
     assert policy.models[0].behaviours == ["grasp", "position", "release", "reposition"]
     path = folder / "policy.yaml"
     save_policy(policy, path)

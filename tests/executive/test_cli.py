@@ -130,6 +130,31 @@ def test_skills_lists_the_registered_skills(capsys: pytest.CaptureFixture[str]) 
     ]
 
 
+def test_a_skill_none_installs_is_an_error_to_learn_and_to_compile(tmp_path: Path,
+                                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    from executive.learning import learn
+    from executive.policy import save_policy
+    from executive.recording import RecordingWriter
+    from executive.world import Category, Entity
+
+    demo = tmp_path / "weld.jsonl"
+    with RecordingWriter(demo, task="welding", robot="robot", entities=[Entity("robot", Category.AGENT, "robot"),
+                         Entity("seam", Category.MOVABLE, "seam")], relations={"welded": "kinematic"},
+                         variables={}) as w:
+        w.frame(0.0, [], {})
+        w.behaviour(0.5, "weld_seam", {})
+        w.frame(1.0, [("welded", "robot", "seam")], {})
+    policy = tmp_path / "weld.yaml"
+    assert main(["learn", str(demo), "-o", str(policy)]) == 2
+    err = capsys.readouterr().err
+    assert f"{demo}:3: the recording calls an unknown skill 'weld_seam'; known skills: arm_to_configuration, " in err
+    assert not policy.exists()
+    save_policy(learn([demo])[0], policy)  # learnt with no catalogue: any skill name is taken as it is
+    assert main(["export", str(policy), "--no-guards"]) == 2
+    err = capsys.readouterr().err
+    assert "policy model 'weld': behaviour 'weld_seam' (t0) calls an unknown skill 'weld_seam'; known skills: " in err
+
+
 # ------------------------------------------------------------------------------------------------ registration
 
 

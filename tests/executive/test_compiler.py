@@ -12,6 +12,7 @@ from typing import Any
 import pytest
 from py_trees.common import Status
 
+from executive.catalogue import SkillInfo, StaticCatalogue, UnknownSkillError
 from executive.compiler import Activity, ExecutiveContext, compile_tree, guard_schema
 from executive.esec import ESECModel
 from executive.guards import load_guards
@@ -21,6 +22,7 @@ from executive.observability import Observability, PerceptibleRule
 from executive.recording import read_recording
 from executive.runtime import Runtime, RunLogWriter
 from executive.world import Vocabulary
+from skills.registry import SkillRegistry
 from tests.demo_builder import write_demo
 
 PERCEPTION = Observability((PerceptibleRule("contact"), PerceptibleRule("attached", ("robot", "panel"))))
@@ -28,6 +30,8 @@ GUARDS = Path(__file__).resolve().parents[2] / "policies" / "panel_installation"
 SAFE = {"worker_robot_distance": 3.0, "robot_speed": 0.0, "worker_speed": 0.0, "approach_speed": 0.0,
         "stopping_time": 0.0, "stopping_distance": 0.0, "robot_speed_ahead": 0.0, "stopping_time_ahead": 0.0,
         "stopping_distance_ahead": 0.0, "nails_on_held_panel": 0}
+SKILLS = SkillRegistry()
+"""The installed skills: what the demonstration's skills move (the tests make fake ones with ``skill_factory``)."""
 
 
 class FakeStatus:
@@ -116,8 +120,8 @@ class Harness:
         self.model = model
         self.world = FakeWorld(vocab)
         self.skills: dict[str, FakeSkill] = {}
-        guards = load_guards(GUARDS, guard_schema(model))
-        self.compiled = compile_tree(model, guards, PERCEPTION)
+        guards = load_guards(GUARDS, guard_schema(model, SKILLS.names()))
+        self.compiled = compile_tree(model, guards, PERCEPTION, skills=SKILLS)
 
         def factory(name: str, robot_model: str) -> FakeSkill:
             self.skills[name] = FakeSkill(name, **skill_options.get(name, {}))
@@ -424,7 +428,7 @@ def test_parameters_named_like_variables_take_their_value(demo: tuple[ESECModel,
 
 
 def test_a_tree_can_be_built_without_a_robot(demo: tuple[ESECModel, Vocabulary]) -> None:
-    compiled = compile_tree(demo[0], None, PERCEPTION)
+    compiled = compile_tree(demo[0], None, PERCEPTION, skills=SKILLS)
     assert compiled.root.name == "wrc executive"
     assert [c.name for c in compiled.root.children] == ["perceive", "decide", "act"]
 
@@ -435,7 +439,7 @@ def _guards_with(tmp_path: Path, attach: str, model: ESECModel) -> Any:
     path = tmp_path / "g.yaml"
     path.write_text("version: 1\nguards:\n  far:\n    expr: worker_robot_distance > 1 m\n"
                     "  nailed:\n    expr: nails_on_held_panel >= 2\n    check: start\n" + attach)
-    return load_guards(path, guard_schema(model))
+    return load_guards(path, guard_schema(model, SKILLS.names()))
 
 
 def _guard_names(compiled: Any, behaviour: str) -> list[str]:
@@ -453,8 +457,8 @@ def test_a_moving_behaviour_gets_its_motion_guards(demo: tuple[ESECModel, Vocabu
                                                     attach: str, moves: dict[str, set[str]]) -> None:
     declared = {"grasp": {"tool"}, "release": {"tool"}, "position": {"arm", "chassis"},
                 "reposition": {"arm", "chassis"}, **moves}
-    compiled = compile_tree(demo[0], _guards_with(tmp_path, attach, demo[0]), PERCEPTION,
-                            moves=lambda name: frozenset(declared[name]))
+    skills = StaticCatalogue(SkillInfo(name, frozenset(parts), frozenset()) for name, parts in declared.items())
+    compiled = compile_tree(demo[0], _guards_with(tmp_path, attach, demo[0]), PERCEPTION, skills=skills)
     assert _guard_names(compiled, "position") == ["guard: far (position)"]
     assert _guard_names(compiled, "reposition") == ["guard: far (reposition)"]
     assert _guard_names(compiled, "grasp") == []  # the suction does not move towards anyone
@@ -469,21 +473,45 @@ def test_a_moving_behaviour_without_a_running_guard_does_not_compile(demo: tuple
 
     with pytest.raises(UnguardedMotionError, match=r"g.yaml: behaviour '(position|reposition)' moves the arm and "
                                                    r"the chassis but no guard checked while it runs"):
-        compile_tree(demo[0], _guards_with(tmp_path, attach, demo[0]), PERCEPTION)
+        compile_tree(demo[0], _guards_with(tmp_path, attach, demo[0]), PERCEPTION, skills=SKILLS)
 
 
-def test_an_unregistered_skill_counts_as_a_motion() -> None:
+def test_a_behaviour_moves_what_its_skills_move() -> None:
     from executive.compiler import behaviour_moves
     from executive.esec import SkillCall
 
-    assert behaviour_moves([SkillCall("grasp", {})]) == {"tool"}
-    assert behaviour_moves([SkillCall("weld_seam", {})]) == {"arm", "chassis"}
-    assert behaviour_moves([SkillCall("arm_to_configuration", {}), SkillCall("chassis_to_location", {})]) == {
-        "arm", "chassis"}
+    assert behaviour_moves([SkillCall("grasp", {})], SKILLS) == {"tool"}
+    assert behaviour_moves([SkillCall("arm_to_configuration", {}), SkillCall("chassis_to_location", {})],
+                           SKILLS) == {"arm", "chassis"}
+
+
+@pytest.mark.parametrize("guarded", [True, False])
+def test_a_behaviour_calling_an_unknown_skill_does_not_compile(demo: tuple[ESECModel, Vocabulary],
+                                                               guarded: bool) -> None:
+    skills = StaticCatalogue([SkillInfo("grasp", frozenset({"tool"}), frozenset()),
+                              SkillInfo("release", frozenset({"tool"}), frozenset())])
+    guards = load_guards(GUARDS, guard_schema(demo[0], SKILLS.names())) if guarded else None
+    with pytest.raises(UnknownSkillError, match=r"policy model 'demo': behaviour 'position' \(t\d+\) calls an "
+                                                r"unknown skill 'position'; known skills: grasp, release$"):
+        compile_tree(demo[0], guards, PERCEPTION, skills=skills)
+
+
+def test_the_skill_leaves_are_made_by_the_catalogue(demo: tuple[ESECModel, Vocabulary]) -> None:
+    made: list[tuple[str, Any]] = []
+
+    def make(name: str, **config: Any) -> FakeSkill:
+        made.append((name, config))
+        return FakeSkill(name)
+
+    skills = StaticCatalogue((SKILLS.info(n) for n in SKILLS.names()), make)
+    compiled = compile_tree(demo[0], None, PERCEPTION, skills=skills)
+    Runtime(compiled, FakeWorld(demo[1]))
+    assert sorted(name for name, _ in made) == ["grasp", "position", "release", "reposition"]
+    assert all(config == {"model": "mobile_manipulator"} for _, config in made)
 
 
 def test_an_unguarded_run_says_so_in_its_log(demo: tuple[ESECModel, Vocabulary]) -> None:
-    compiled = compile_tree(demo[0], None, PERCEPTION)
+    compiled = compile_tree(demo[0], None, PERCEPTION, skills=SKILLS)
     Runtime(compiled, FakeWorld(demo[1]), skill_factory=lambda name, model: FakeSkill(name))
     assert [(e["event"], e["detail"]) for e in compiled.context.events][:1] == [
         ("unguarded", "no guards (--no-guards): every motion of this run is unguarded; the robot may move near a "

@@ -2,7 +2,8 @@ from pathlib import Path
 
 import pytest
 
-from executive.learning import learn, learn_model, serialise_key_graphs, smooth_flicker
+from executive.catalogue import SkillInfo, StaticCatalogue, UnknownSkillError
+from executive.learning import learn, learn_model, place_variables, serialise_key_graphs, smooth_flicker
 from executive.recording import Frame, RecordingWriter, read_recording
 from executive.world import Category, Entity, SemanticGraph
 from tests.demo_builder import PANEL_FIRST, write_demo
@@ -262,3 +263,40 @@ def test_the_last_state_of_a_failed_demonstration_is_not_final(tmp_path: Path) -
     assert model.finals == whole.finals
     alone, report = learn_model([cut])
     assert len(alone.finals) == 1 and "no recording completed the task" in report.warnings[-1]
+
+
+# --------------------------------------------------------------------------- what learning knows of the skills
+
+def _one_call(tmp_path: Path, name: str, params: dict) -> Path:
+    """A recording in which the robot calls ``name`` with ``params`` (line 3) while the monitored slot is 0."""
+    path = tmp_path / "call.jsonl"
+    with RecordingWriter(path, task="t", robot="robot", entities=[Entity("robot", Category.AGENT, "robot"),
+                         Entity("box", Category.MOVABLE, "box")], relations={"contact": "spatial"},
+                         variables={"slot": "index", "row": "index"}) as w:
+        w.frame(0.0, [], {"slot": 0, "row": 1})
+        w.behaviour(0.5, name, params)
+        w.frame(1.0, [("contact", "robot", "box")], {"slot": 0, "row": 1})
+    return path
+
+
+CARRY = StaticCatalogue([SkillInfo("carry", frozenset({"arm"}), frozenset({"slot", "speed"})),
+                         SkillInfo("other", frozenset(), frozenset({"row"}))])
+"""``carry`` takes a slot; the catalogue's other skills take other goal keys."""
+
+
+def test_the_skills_goal_keys_say_which_variables_index_places(tmp_path: Path) -> None:
+    rec = read_recording(_one_call(tmp_path, "carry", {"place": "shelf_0"}))
+    assert place_variables(rec) == set()  # no catalogue: only the recorded parameters (none is a variable)
+    assert place_variables(rec, CARRY) == {"slot"}  # the goal keys of the skills called, not of every skill
+    (alone,) = learn_model(rec)[0].robot_transitions
+    (known,) = learn_model(rec, skills=CARRY)[0].robot_transitions
+    assert alone.calls[0].params == {"place": "shelf_0"}
+    assert known.calls[0].params == {"place": "shelf_{slot}"}
+
+
+def test_a_call_of_a_skill_the_catalogue_lacks_does_not_learn(tmp_path: Path) -> None:
+    path = _one_call(tmp_path, "wave", {})
+    with pytest.raises(UnknownSkillError, match=r"call.jsonl:3: the recording calls an unknown skill 'wave'; "
+                                                r"known skills: carry, other$"):
+        learn([path], skills=CARRY)
+    assert learn_model(read_recording(path))[0].behaviours == ["wave"]  # without a catalogue: any name

@@ -25,7 +25,7 @@ from executive.recording import read_recording
 from executive.runtime import Runtime, RunLogWriter
 from executive.world import Category, Entity, Relation, SemanticGraph, Vocabulary
 from tests.demo_builder import write_demo
-from tests.executive.test_compiler import GUARDS, PERCEPTION, FakeSkill, FakeWorld
+from tests.executive.test_compiler import GUARDS, PERCEPTION, SKILLS, FakeSkill, FakeWorld
 
 VOCAB = Vocabulary.build(
     [Entity("worker", Category.AGENT, "worker"), Entity("robot", Category.AGENT, "robot"),
@@ -184,7 +184,7 @@ def test_an_occurrence_says_which_guards_held_at_the_start(tmp_path: Path, dista
     path.write_text("version: 1\nguards:\n  apart:\n    expr: worker_robot_distance >= 1.0 m\n"
                     "attach:\n  behaviours: {take: [apart]}\n", encoding="utf-8")
     m = model()
-    guards = load_guards(path, guard_schema(m))
+    guards = load_guards(path, guard_schema(m, SKILLS.names()))
     oracle = oracle_for(m, guards=guards, behaviour_guards={"take": BehaviourGuards(("apart",), {})})
     *_, summary = run_stream(oracle, m, HANDOVER_SEEN, HANDOVER_SEEN, 9, start_at_first_action=True,
                              variables={"worker_robot_distance": distance})
@@ -197,7 +197,7 @@ def test_a_guard_of_other_transitions_does_not_count(tmp_path: Path) -> None:
     path = tmp_path / "guards.yaml"
     path.write_text("version: 1\nguards:\n  apart:\n    expr: worker_robot_distance >= 1.0 m\n", encoding="utf-8")
     m = model()
-    oracle = oracle_for(m, guards=load_guards(path, guard_schema(m)),
+    oracle = oracle_for(m, guards=load_guards(path, guard_schema(m, SKILLS.names())),
                         behaviour_guards={"take": BehaviourGuards(("apart",), {"apart": frozenset({"t9"})})})
     *_, summary = run_stream(oracle, m, HANDOVER_SEEN, HANDOVER_SEEN, 9, variables={"worker_robot_distance": 2.0})
     (occurrence,) = summary["acted_where_oracle_waits"]["occurrences"]
@@ -267,7 +267,7 @@ def panel(tmp_path_factory: pytest.TempPathFactory) -> tuple[ESECModel, Vocabula
 def test_a_runtime_logs_the_oracle_beside_every_tick(panel: tuple[ESECModel, Vocabulary],
                                                       hidden: tuple[str, ...], agree: bool) -> None:
     m, vocab = panel
-    compiled = compile_tree(m, load_guards(GUARDS, guard_schema(m)), PERCEPTION)
+    compiled = compile_tree(m, load_guards(GUARDS, guard_schema(m, SKILLS.names())), PERCEPTION, skills=SKILLS)
     world = TruthWorld(vocab)
     grasp = next(t.source for t in m.robot_transitions if t.behaviour == "grasp")
     world.true = m.states[grasp].graph.relations
@@ -296,6 +296,6 @@ def test_a_runtime_logs_the_oracle_beside_every_tick(panel: tuple[ESECModel, Voc
 
 def test_a_runtime_without_the_truth_cannot_have_an_oracle(panel: tuple[ESECModel, Vocabulary]) -> None:
     m, vocab = panel
-    compiled = compile_tree(m, load_guards(GUARDS, guard_schema(m)), PERCEPTION)
+    compiled = compile_tree(m, load_guards(GUARDS, guard_schema(m, SKILLS.names())), PERCEPTION, skills=SKILLS)
     with pytest.raises(ValueError, match="FakeWorld has no truth"):
         Runtime(compiled, FakeWorld(vocab), oracle=True, skill_factory=lambda name, robot_model: FakeSkill(name))

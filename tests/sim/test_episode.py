@@ -11,6 +11,7 @@ from sim.episode import Episode
 from sim.operator import ScriptedOperator
 from sim.outcome import Reason
 from sim.subject import Subject
+from skills.registry import SkillRegistry
 
 
 def run_scripted(ep: Episode, operator: ScriptedOperator, on_tick: Any = None) -> Any:
@@ -55,7 +56,7 @@ def test_outcome_before_the_end_is_incomplete(episode: Episode) -> None:
 
 def test_learned_policy_has_the_four_behaviours(default_recording: Path) -> None:
     learning = pytest.importorskip("executive.learning")
-    policy, _ = learning.learn([default_recording])
+    policy, _ = learning.learn([default_recording], skills=SkillRegistry())
     model = policy.model()
     assert sorted(model.behaviours) == ["grasp", "position", "release", "reposition"]
     assert 14 <= len(model.states) <= 40

@@ -18,6 +18,7 @@ from sim.referee import Referee, RefereeTerms, StopBound, StopEstimate, laxity
 from sim.run import shipped
 from sim.subject import Subject
 from sim.task import load_task
+from skills import registry
 from skills.primitives import ArmToConfiguration, ChassisToLocation
 
 TERMS = load_task().referee
@@ -26,7 +27,7 @@ GUARDS = shipped("guards.yaml")
 
 @pytest.fixture(scope="module")
 def separation():
-    return load_guards(GUARDS, schema_from_policy(shipped("policy.yaml")))
+    return load_guards(GUARDS, schema_from_policy(shipped("policy.yaml"), registry.available()))
 
 
 def test_the_referee_s_terms_are_at_least_the_shipped_guard_s(separation) -> None:
@@ -76,7 +77,7 @@ def test_a_laxer_guard_file_is_named_term_by_term(tmp_path: Path, old: str, new:
     assert old in text
     path = tmp_path / "guards.yaml"
     path.write_text(text.replace(old, new))
-    found = laxity(load_guards(path, schema_from_policy(shipped("policy.yaml"))), TERMS)
+    found = laxity(load_guards(path, schema_from_policy(shipped("policy.yaml"), registry.available())), TERMS)
     assert any(named in line for line in found), found
     assert all(line.startswith(str(path)) for line in found)
 

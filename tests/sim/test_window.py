@@ -14,6 +14,7 @@ from sim.task import TaskError, scene_of
 from sim.window.run import load_agents, record, run_window, shipped
 from sim.window.task import load_window_task
 from sim.window.world import STAGES, WindowWorld
+from skills.registry import SkillRegistry
 
 
 @pytest.fixture(scope="module")
@@ -63,8 +64,8 @@ def test_the_scripted_demonstration_installs_the_window_and_each_robot_learns_it
     assert outcome.success and all(outcome.stages[s] is not None for s in STAGES)
     rec = read_recording(path)
     assert {c.agent for c in rec.behaviours} == {"ugv", "arm"}
-    ugv, _ = learn([path], agent="ugv")
-    arm, _ = learn([path], agent="arm")
+    ugv, _ = learn([path], agent="ugv", skills=SkillRegistry())
+    arm, _ = learn([path], agent="arm", skills=SkillRegistry())
     assert ugv.models[0].robot == "ugv" and ugv.models[0].behaviours == ["drive_to"]
     assert arm.models[0].robot == "arm" and arm.models[0].behaviours[:2] == ["pick", "install"]
     with pytest.raises(ValueError, match="'window' is not an agent"):
