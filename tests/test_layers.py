@@ -2,7 +2,8 @@
 
 The first test runs ``lint-imports`` on the project: every contract must be kept. The others run it on a scratch
 copy of the packages with one forbidden import added, and check that the contract it breaks says so (a contract
-that would pass on anything is no contract).
+that would pass on anything is no contract); :func:`test_every_contract_can_break` checks every contract is among
+them.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ def lint_imports(cwd: Path) -> subprocess.CompletedProcess[str]:
 
 def test_every_contract_is_kept() -> None:
     names = contract_names()
-    assert len(names) == 4, names
+    assert len(names) == 5, names
     result = lint_imports(ROOT)
     assert result.returncode == 0, result.stdout + result.stderr
     for name in names:
@@ -65,8 +66,15 @@ def test_the_scratch_copy_keeps_every_contract(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stdout + result.stderr
 
 
+PACKAGES_CONTRACT = "between packages, imports only point down: sim, skills, robot_models, executive"
+
 # (file, line added to it, the contract that must break, the import chain it must name)
 VIOLATIONS = [
+    ("executive/compiler.py", "import skills.registry", PACKAGES_CONTRACT, "executive.compiler -> skills.registry"),
+    ("executive/learning.py", "import robot_models.model", PACKAGES_CONTRACT,
+     "executive.learning -> robot_models.model"),
+    ("robot_models/model.py", "import skills.skill", PACKAGES_CONTRACT, "robot_models.model -> skills.skill"),
+    ("skills/registry.py", "import sim.run", PACKAGES_CONTRACT, "skills.registry -> sim.run"),
     ("executive/matching.py", "import sim", "executive and skills never import the simulator or PyBullet",
      "executive.matching -> sim"),
     ("skills/registry.py", "import pybullet", "executive and skills never import the simulator or PyBullet",
@@ -95,3 +103,7 @@ def test_a_forbidden_import_breaks_its_contract(tmp_path: Path, path: str, line:
     assert result.returncode == 1, result.stdout + result.stderr
     assert f"{contract} BROKEN" in result.stdout, result.stdout
     assert chain in result.stdout.split("Broken contracts", 1)[1], result.stdout
+
+
+def test_every_contract_can_break() -> None:
+    assert {v[2] for v in VIOLATIONS} == set(contract_names())
