@@ -17,7 +17,7 @@ from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default
 from executive.guards import load_guards
 from executive.learning import DEFAULT_FLICKER_WINDOW
-from executive.matching import Observation
+from executive.observation import Observation
 from executive.observability import Observability, load_observability
 from executive.oracle import summary_line
 from executive.policy import guard_schema, load_policy
@@ -147,8 +147,9 @@ def compile_policy(policy: str | Path, guards: str | Path | None, perception: st
     if model is None:
         raise ValueError(f"{policy}: no model of the policy is learned for {ROBOT!r}")
     where = perception or policy_default(policy, model.task, "perception.yaml") or POLICY / "perception.yaml"
-    guard_set = load_guards(guards, guard_schema(model)) if guards else None
-    return compile_tree(model, guard_set, load_observability(where), robot_model=robot,
+    skills = registry.SkillRegistry()
+    guard_set = load_guards(guards, guard_schema(model, skills.names())) if guards else None
+    return compile_tree(model, guard_set, load_observability(where), skills=skills, robot_model=robot,
                         smoothing=DEFAULT_FLICKER_WINDOW)
 
 

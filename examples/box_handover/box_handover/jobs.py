@@ -13,6 +13,7 @@ from executive.learning import learn
 from executive.policy import dump_policy
 from sim.experiment.classify import RunSummary
 from sim.experiment.jobs import kept_runlog, policy_file
+from skills.registry import SkillRegistry
 
 from box_handover.episode import compile_policy, record, run_episode
 from box_handover.world import HandoverWorld
@@ -26,7 +27,7 @@ def record_job(job: Mapping[str, Any]) -> dict[str, Any]:
     with HandoverWorld(job["task"], subject=int(job["subject"]), seed=int(job["seed"])) as world:
         outcome = record(world, partial)
     os.replace(partial, path)
-    policy, reports = learn([path])
+    policy, reports = learn([path], skills=SkillRegistry())
     model = policy.models[0]
     return {"success": True, "class": "success", "demo_outcome": outcome.reason, "demo_success": outcome.success,
             "sim_time": round(outcome.t, 3), "states": len(model.states), "transitions": len(model.transitions),
