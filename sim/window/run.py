@@ -19,12 +19,12 @@ from executive.esec import ESECModel
 from executive.guards import GuardSet, load_guards
 from executive.learning import DEFAULT_FLICKER_WINDOW
 from executive.observability import Observability, load_observability
-from executive.observation import Observation
 from executive.oracle import summary_line
 from executive.policy import guard_schema, load_policy
 from executive.recording import RecordingWriter
 from executive.runtime import RunLogWriter, Runtime, SkillDriver
 from executive.team import AgentLog, Team
+from sim.siteview import SiteView
 from sim.window.world import RELATION_KINDS, VARIABLES, Outcome, WindowWorld
 from skills import registry
 
@@ -94,51 +94,20 @@ def record(world: WindowWorld, path: str | Path, *, seed: int) -> Outcome:
 # ------------------------------------------------------------------------------------------------ executives
 
 
-class AgentWorld:
+class AgentWorld(SiteView):
     """The world as one robot's runtime sees it (``executive.runtime.World``): its robot, every relation of the
     site's perception (cameras and the arm's force sensor), the monitored variables. The team steps the world."""
 
     def __init__(self, world: WindowWorld, agent: str, observability: Observability) -> None:
-        self.world = world
+        super().__init__(world, observability, RELATION_KINDS)
         self.agent = agent
-        self.observability = observability
-        self._ids = [e.id for e in world.entities]
-        self._everything = Observability.everything(list(RELATION_KINDS))
 
     @property
     def robot(self) -> Any:
         return self.world.robots[self.agent]
 
-    @property
-    def time(self) -> float:
-        return self.world.time
-
-    @property
-    def control_period(self) -> float:
-        return float(self.world.physics.timestep)
-
-    @property
-    def finished(self) -> bool:
-        return self.world.finished
-
-    def perceive(self) -> tuple[Observation, Mapping[str, Any]]:
-        obs = Observation.build(self.world.time, self.world.ground_truth().relations, self.world.vocabulary,
-                                self.observability, self._ids)
-        return obs, self.world.variables()
-
-    def truth(self) -> Observation:
-        """The whole ground truth now, for the oracle (``executive.oracle``): every entity, every relation."""
-        return Observation.build(self.world.time, self.world.ground_truth().relations, self.world.vocabulary,
-                                 self._everything, self._ids)
-
     def step(self) -> None:
         """Nothing: the team steps the shared world once per control cycle."""
-
-    def outcome(self) -> Mapping[str, Any]:
-        return self.world.outcome().record_fields()
-
-    def activity(self) -> str | None:
-        return None
 
     def behaviour_started(self, name: str) -> None:
         self.world.behaviour_started(self.agent, name)

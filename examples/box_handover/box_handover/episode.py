@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import time
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -17,12 +16,12 @@ from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default
 from executive.guards import load_guards
 from executive.learning import DEFAULT_FLICKER_WINDOW
-from executive.observation import Observation
 from executive.observability import Observability, load_observability
 from executive.oracle import summary_line
 from executive.policy import guard_schema, load_policy
 from executive.recording import RecordingWriter
 from executive.runtime import RunLogWriter, RunResult, Runtime, SkillDriver
+from sim.siteview import SiteView
 from skills import registry
 
 from box_handover.world import RELATION_KINDS, VARIABLES, HandoverWorld, Outcome
@@ -93,47 +92,16 @@ def _cue(world: HandoverWorld, behaviour: str) -> bool:
 # ------------------------------------------------------------------------------------------------ the executive
 
 
-class RobotView:
+class RobotView(SiteView):
     """The world as the robot's runtime sees it (``executive.runtime.World``): the relations its perception file
     makes perceptible, the monitored variables, one physics step per control cycle."""
 
     def __init__(self, world: HandoverWorld, observability: Observability) -> None:
-        self.world = world
-        self.observability = observability
-        self._ids = [e.id for e in world.entities]
-        self._everything = Observability.everything(list(RELATION_KINDS))
+        super().__init__(world, observability, RELATION_KINDS)
 
     @property
     def robot(self) -> Any:
         return self.world.robot
-
-    @property
-    def time(self) -> float:
-        return self.world.time
-
-    @property
-    def control_period(self) -> float:
-        return float(self.world.physics.timestep)
-
-    @property
-    def finished(self) -> bool:
-        return self.world.finished
-
-    def perceive(self) -> tuple[Observation, Mapping[str, Any]]:
-        obs = Observation.build(self.world.time, self.world.ground_truth().relations, self.world.vocabulary,
-                                self.observability, self._ids)
-        return obs, self.world.variables()
-
-    def truth(self) -> Observation:
-        """The whole ground truth now, for the oracle (``executive.oracle``)."""
-        return Observation.build(self.world.time, self.world.ground_truth().relations, self.world.vocabulary,
-                                 self._everything, self._ids)
-
-    def step(self) -> None:
-        self.world.step()
-
-    def outcome(self) -> Mapping[str, Any]:
-        return self.world.outcome().record_fields()
 
     def activity(self) -> str | None:
         return f"worker {self.world.worker.phase}"
