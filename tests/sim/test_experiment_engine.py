@@ -34,7 +34,9 @@ def test_jobs_run_in_parallel_workers() -> None:
 
 
 def test_a_hung_job_is_killed_and_a_crash_is_recorded_and_the_rest_goes_on() -> None:
-    engine = LocalEngine(2, wall_seconds=1.5, target=TARGET)
+    # The wall limit runs from the submit, so it also covers starting a worker process (the crashed one's
+    # replacement starts cold): ~0.5 s on a loaded machine, more beside other test processes (pytest -n).
+    engine = LocalEngine(2, wall_seconds=5, target=TARGET)
     try:
         results = drain(engine, [{"key": "hang", "action": "sleep", "seconds": 60},
                                  {"key": "crash", "action": "crash"},
@@ -42,7 +44,7 @@ def test_a_hung_job_is_killed_and_a_crash_is_recorded_and_the_rest_goes_on() -> 
     finally:
         engine.close()
     assert results["hang"]["class"] == "hung"
-    assert "wall limit of 1.5 s" in results["hang"]["why"]
+    assert "wall limit of 5 s" in results["hang"]["why"]
     assert results["crash"]["class"] == "crashed"
     assert "exit code 3" in results["crash"]["why"]
     assert results["after1"]["class"] == results["after2"]["class"] == "success"

@@ -3,29 +3,51 @@ safety layer holds a call towards the worker, and the session ends cleanly, with
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
+from typing import IO
+
+
+def _collect(stream: IO[bytes], into: list[bytes]) -> None:
+    while chunk := os.read(stream.fileno(), 4096):
+        into.append(chunk)
 
 
 def test_an_interactive_session_is_guarded_and_ends_cleanly(tmp_path: Path) -> None:
     out = tmp_path / "demo.jsonl"
     proc = subprocess.Popen([sys.executable, "-m", "executive.cli", "record", "--interactive", "-o", str(out)],
-                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert proc.stdin is not None
+                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stdin is not None and proc.stdout is not None and proc.stderr is not None
+    stdout: list[bytes] = []
+    stderr: list[bytes] = []
+    readers = [threading.Thread(target=_collect, args=(proc.stdout, stdout), daemon=True),
+               threading.Thread(target=_collect, args=(proc.stderr, stderr), daemon=True)]
+    for reader in readers:
+        reader.start()
     try:
-        proc.stdin.write("p\n")  # position at once, while the worker walks past the robot
+        # Type once the session runs (its first status line is out): starting it (imports, the world) takes a few
+        # seconds, longer on a busy machine, and keys typed before would all be taken at its first tick.
+        deadline = time.monotonic() + 120
+        while b"robot: " not in b"".join(stdout) and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert b"robot: " in b"".join(stdout), (b"".join(stdout) + b"".join(stderr)).decode(errors="replace")
+        proc.stdin.write(b"p\n")  # position at once, while the worker walks past the robot
         proc.stdin.flush()
         time.sleep(4.0)
-        proc.stdin.write("q\n")
+        proc.stdin.write(b"q\n")
         proc.stdin.flush()
         proc.wait(timeout=120)  # the terminal stays open: the reader thread is still blocked on it
-        stdout, stderr = proc.communicate(timeout=10)
+        for reader in readers:
+            reader.join(timeout=10)
     finally:
         proc.kill()
-    assert proc.returncode in (0, 1), stderr
-    assert "leaked" not in stderr and "nanobind" not in stderr
+    errors = b"".join(stderr).decode(errors="replace")
+    assert proc.returncode in (0, 1), errors
+    assert "leaked" not in errors and "nanobind" not in errors
     records = [json.loads(line) for line in out.read_text().splitlines()]
     outcome = records[-1]
     assert outcome["kind"] == "outcome" and outcome["reason"] == "interrupted"
