@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -28,7 +29,24 @@ def record(path: Path, subject: Subject, seed: int, panels: int = 1) -> None:
 
 @pytest.fixture(scope="session")
 def default_recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A clean panel_first demonstration (subject 0, seed 1)."""
-    path = tmp_path_factory.mktemp("rec") / "default.jsonl"
-    record(path, Subject.draw(0, 1, "panel_first").plain(), seed=1)
-    return path
+    """A clean panel_first demonstration (subject 0, seed 1).
+
+    Under pytest-xdist the workers of one run share it: the first to need it records it (a minute or more of
+    simulation) under a file lock in the run's temporary folder, the others wait and read it. Nothing is kept across
+    runs. A recording is byte-for-byte the same in any process (tests/sim/test_recorder.py compares one made again).
+    """
+    def make(path: Path) -> Path:
+        partial = path.with_suffix(".partial")
+        record(partial, Subject.draw(0, 1, "panel_first").plain(), seed=1)
+        os.replace(partial, path)
+        return path
+
+    if os.environ.get("PYTEST_XDIST_WORKER") is None:
+        return make(tmp_path_factory.mktemp("rec") / "default.jsonl")
+    from filelock import FileLock
+
+    shared = tmp_path_factory.getbasetemp().parent / "shared-rec"  # the run's folder, above each worker's own
+    shared.mkdir(exist_ok=True)
+    path = shared / "default.jsonl"
+    with FileLock(shared / "default.lock"):
+        return path if path.is_file() else make(path)
