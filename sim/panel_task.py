@@ -119,15 +119,14 @@ def _faults(job: Mapping[str, Any]) -> list[Any]:
 
 def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
     from sim.experiment.classify import RunSummary
-    from sim.experiment.jobs import kept_runlog, policy_file, stop_scale
+    from sim.experiment.jobs import kept_runlog, policy_error, policy_file, stop_scale
     from sim.run import compile_for, run_episode
 
     policy_path = policy_file(job["policy_text"])
     try:
         compiled = compile_for(policy_path, job.get("guards"), job.get("perception"))
     except ValueError as err:
-        problems = "; ".join(line.strip() for line in str(err).splitlines() if line.strip())
-        return {"success": False, "class": "policy_error", "why": f"the policy does not compile: {problems}"[:600]}
+        return policy_error(err)
     subject = _subject(job)
     log_path = Path(job["runlog"])
     log_path.parent.mkdir(parents=True, exist_ok=True)

@@ -54,6 +54,12 @@ def policy_file(text: str) -> str:
     return _POLICY_CACHE[digest]
 
 
+def policy_error(err: ValueError) -> dict[str, Any]:
+    """The result of an episode job whose policy does not compile (``err``: the compiler's problems, one a line)."""
+    problems = "; ".join(line.strip() for line in str(err).splitlines() if line.strip())
+    return {"success": False, "class": "policy_error", "why": f"the policy does not compile: {problems}"[:600]}
+
+
 def stop_scale(job: Mapping[str, Any]) -> float | None:
     """The job's ``robot.stop_limits_scale`` (None: the robot's own stop limits)."""
     scale = (job.get("robot") or {}).get("stop_limits_scale")

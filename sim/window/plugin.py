@@ -55,7 +55,7 @@ def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
     import json
 
     from sim.experiment.classify import RunSummary
-    from sim.experiment.jobs import kept_runlog, policy_file
+    from sim.experiment.jobs import kept_runlog, policy_error, policy_file
     from sim.window.run import load_agents, run_window
     from sim.window.world import WindowWorld
 
@@ -65,8 +65,7 @@ def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
         try:
             compiled = load_agents(policies, job.get("guards"), job.get("perception"), world.task.agents)
         except ValueError as err:
-            problems = "; ".join(line.strip() for line in str(err).splitlines() if line.strip())
-            return {"success": False, "class": "policy_error", "why": f"the policy does not compile: {problems}"[:600]}
+            return policy_error(err)
         log_path = Path(job["runlog"])
         log_path.parent.mkdir(parents=True, exist_ok=True)
         summary = RunSummary()

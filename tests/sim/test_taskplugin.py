@@ -162,3 +162,17 @@ def test_a_job_runs_by_its_tasks_plugin(with_toy: None, kind: str, seed: int, su
     assert (result["success"], result["class"]) == (success, cls)
     if kind == "record":
         assert "records no demonstrations" in result["why"]
+
+
+@pytest.mark.parametrize("scene, task, text", [
+    ("panels", "panels", "format: wrc-policy/1\nmodels: 3\n"),
+    ("window", "window_installation",
+     '{"ugv": "format: wrc-policy/1\\nmodels: 3\\n", "arm": "format: wrc-policy/1\\nmodels: 3\\n"}'),
+])
+def test_an_episode_job_whose_policy_does_not_compile_is_a_policy_error(tmp_path: Path, scene: str, task: str,
+                                                                        text: str) -> None:
+    result = run_job({"kind": "episode", "scene": scene, "task": task, "policy_text": text, "seed": 1, "subject": 0,
+                      "runlog": str(tmp_path / "run.jsonl"), "policy": "p"})
+    assert (result["success"], result["class"]) == (False, "policy_error")
+    assert result["why"].startswith("the policy does not compile: ") and "problem(s) in policy" in result["why"]
+    assert len(result["why"]) <= 600

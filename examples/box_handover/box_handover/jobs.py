@@ -12,7 +12,7 @@ from typing import Any
 from executive.learning import learn
 from executive.policy import dump_policy
 from sim.experiment.classify import RunSummary
-from sim.experiment.jobs import kept_runlog, policy_file
+from sim.experiment.jobs import kept_runlog, policy_error, policy_file
 from skills.registry import SkillRegistry
 
 from box_handover.episode import compile_policy, record, run_episode
@@ -43,8 +43,7 @@ def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
             compiled = compile_policy(policy_file(job["policy_text"]), job.get("guards"), job.get("perception"),
                                       world.task.robot)
         except ValueError as err:
-            problems = "; ".join(line.strip() for line in str(err).splitlines() if line.strip())
-            return {"success": False, "class": "policy_error", "why": f"the policy does not compile: {problems}"[:600]}
+            return policy_error(err)
         log_path = Path(job["runlog"])
         log_path.parent.mkdir(parents=True, exist_ok=True)
         summary = RunSummary()
