@@ -145,12 +145,13 @@ def plugin(name: str) -> TaskPlugin:
     return found[name]
 
 
-def task_path(name_or_path: str | Path) -> Path:
-    """The task file of a shipped task name (looked up in every installed plugin's task folder) or a path."""
+def task_path(name_or_path: str | Path, installed: Mapping[str, TaskPlugin] | None = None) -> Path:
+    """The task file of a shipped task name (looked up in the task folder of every plugin of ``installed``, default
+    :func:`plugins`) or a path."""
     if is_path(name_or_path):
         return resolve(name_or_path, package="", what="task", error=TaskFileError)
     known: list[str] = []
-    for p in plugins().values():
+    for p in (plugins() if installed is None else installed).values():
         names = shipped_names(p.task_package, p.task_folder, "{name}.yaml")
         if str(name_or_path) in names:
             return resolve(name_or_path, package=p.task_package, folder=p.task_folder, what="task",
@@ -168,9 +169,9 @@ def _scene(path: Path) -> Any:
 def plugin_for(name_or_path: str | Path) -> TaskPlugin:
     """The plugin of a task file (its ``scene`` key), by shipped name or path; raises :class:`TaskFileError` naming
     the file, the line and the installed plugins."""
-    path = task_path(name_or_path)
-    data = load_mapping(path, TaskFileError, "the top level must be a mapping, got {found}")
     found = plugins()
+    path = task_path(name_or_path, found)
+    data = load_mapping(path, TaskFileError, "the top level must be a mapping, got {found}")
     scene = data.get("scene")
     if scene not in found:
         got = "is missing" if "scene" not in data else f"is {brief_repr(scene)}"
