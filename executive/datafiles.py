@@ -138,3 +138,77 @@ def policy_default(policy: str | os.PathLike[str] | None, task: str, filename: s
         return None
     candidate = _root(POLICIES, folder).joinpath(filename)
     return Path(str(candidate)) if _exists(candidate) else None
+
+
+# ------------------------------------------------------------------------------------------------ a task's folder
+
+POLICY_GROUP = "wrc.policies"
+"""The entry-point group through which a task installed from outside names its policy folder: the entry point's
+name is the task's, its value ``package:folder`` (``box_handover = "box_handover:policy"``). The folder is read as
+package data; nothing is imported. The ``policies`` package's own folders need no entry point."""
+
+SIDE_FILES = frozenset({"guards.yaml", "perception.yaml"})
+"""The files of a policy folder that go with its policies and are not policies themselves."""
+
+
+class TaskPolicyError(LookupError):
+    """A ``--task`` that names no policy folder, or names one whose policy is ambiguous or missing."""
+
+
+def policy_folders() -> dict[str, Traversable]:
+    """Every task's shipped policy folder by the task's name: the folders of the ``policies`` package, and those
+    registered under :data:`POLICY_GROUP` (which may not shadow one of the package's)."""
+    import importlib.metadata  # noqa: PLC0415 - read only when a task's folder is looked for
+
+    root = _root(POLICIES, "")
+    folders: dict[str, Traversable] = {
+        entry.name: entry for entry in root.iterdir()
+        if entry.is_dir() and not entry.name.startswith(("_", ".")) and _policy_files(entry)}
+    for point in importlib.metadata.entry_points(group=POLICY_GROUP):
+        package, _, folder = point.value.partition(":")
+        if point.name not in folders:
+            folders[point.name] = _root(package.strip(), folder.strip())
+    return dict(sorted(folders.items()))
+
+
+def _policy_files(folder: Traversable) -> dict[str, Traversable]:
+    """A folder's policy files by their stem: every YAML file but the side files."""
+    return {entry.name[:-len(".yaml")]: entry for entry in folder.iterdir()
+            if entry.name.endswith(".yaml") and entry.name not in SIDE_FILES and _exists(entry)}
+
+
+def _task_folder(task: str) -> Traversable:
+    folders = policy_folders()
+    if task not in folders:
+        import difflib  # noqa: PLC0415 - only for the error
+
+        close = difflib.get_close_matches(task, list(folders), n=1, cutoff=0.5)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise TaskPolicyError(f"--task {short(repr(task))}: no policy folder is shipped for that task{hint} "
+                              f"(tasks with one: {', '.join(folders) or 'none'})")
+    return folders[task]
+
+
+def task_policy(task: str, agent: str | None = None) -> Path:
+    """The policy file shipped for ``task``: its folder's ``policy.yaml``, or, in the folder of a team (one file per
+    robot: ``arm.yaml``, ``ugv.yaml``), the file of ``agent``; raises :class:`TaskPolicyError` naming the task, the
+    agent and what is shipped."""
+    files = _policy_files(_task_folder(task))
+    if agent is not None:
+        if agent not in files:
+            raise TaskPolicyError(f"--agent {short(repr(agent))}: task {task!r} ships no policy for that robot "
+                                  f"(it ships: {', '.join(sorted(files))})")
+        return Path(str(files[agent]))
+    if "policy" in files:
+        return Path(str(files["policy"]))
+    if len(files) == 1:
+        return Path(str(next(iter(files.values()))))
+    raise TaskPolicyError(f"--task {task!r} ships one policy per robot ({', '.join(sorted(files)) or 'none'}); "
+                          "choose one with --agent NAME")
+
+
+def task_file(task: str, filename: str) -> Path | None:
+    """A file of the folder shipped for ``task`` (``guards.yaml``, ``perception.yaml``, ``demonstration.jsonl``),
+    None when the folder has none; raises :class:`TaskPolicyError` when no folder is shipped for ``task``."""
+    entry = _task_folder(task).joinpath(filename)
+    return Path(str(entry)) if _exists(entry) else None

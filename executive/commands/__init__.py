@@ -53,3 +53,27 @@ def handler(target: str) -> Handler:
 
     run.__qualname__ = run.__name__ = f"handler[{target}]"
     return run
+
+
+TASK_HELP = "a task's shipped policy, guards and perception instead of a policy file (wrc tasks lists the tasks)"
+"""The help of every command's ``--task``."""
+
+
+def add_task_option(parser: argparse.ArgumentParser, helptext: str = TASK_HELP) -> None:
+    """Add ``--task NAME``: the task whose shipped files the command uses."""
+    parser.add_argument("--task", metavar="NAME", help=helptext)
+
+
+def policy_path(policy: str | None, task: str | None, agent: str | None = None) -> str:
+    """The policy a command works on: the file given, else the one shipped for ``--task`` (the ``agent``'s in a
+    team's folder), else the default shipped policy; a file and ``--task`` together are a :class:`UsageError`."""
+    from executive.datafiles import TaskPolicyError, shipped_policy, task_policy  # noqa: PLC0415 - when run
+
+    if policy is not None and task is not None:
+        raise UsageError(f"give a policy file ({policy}) or --task {task}, not both")
+    if policy is not None:
+        return policy
+    try:
+        return str(task_policy(task, agent) if task is not None else shipped_policy())
+    except (TaskPolicyError, FileNotFoundError) as err:
+        raise UsageError(str(err)) from err

@@ -1,9 +1,10 @@
-"""``wrc guards check GUARDS.yaml [--policy POLICY]``: check a guard file before anything runs.
+"""``wrc guards check GUARDS.yaml [--policy POLICY | --task NAME]``: check a guard file before anything runs.
 
 Prints ``ok: N guards`` and exits 0 when the file is fine; prints every problem as ``FILE:LINE:COL: ...`` and
 exits 2 (bad input, as every ``wrc`` command) when it is not. With ``--policy`` the names in the guards
 (variables, entity and relation types, behaviours, transitions) are checked against the policy; without it only
-the syntax and the units. A guard file may also name as a behaviour any installed skill
+the syntax and the units; ``--task`` checks against the task's shipped policy, and the task's shipped guards when
+no file is given. A guard file may also name as a behaviour any installed skill
 (:class:`executive.catalogue.InstalledSkills`).
 """
 
@@ -11,7 +12,10 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+from executive.commands import UsageError, add_task_option, policy_path
 
 if TYPE_CHECKING:
     from executive.guards import GuardSchema
@@ -21,12 +25,15 @@ BAD_INPUT = 2
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
-    """Add ``guards check GUARDS.yaml [--policy P]`` to an argparse sub-parser collection."""
+    """Add ``guards check [GUARDS.yaml] [--policy P | --task NAME]`` to an argparse sub-parser collection."""
     parser = subparsers.add_parser("guards", help="work with guard files")
     commands = parser.add_subparsers(dest="guards_command", required=True)
     check = commands.add_parser("check", help="check a guard file before anything runs")
-    check.add_argument("guards", help="the guard file (YAML)")
+    check.add_argument("guards", nargs="?", help="the guard file (YAML; default with --task: the task's shipped one)")
     check.add_argument("--policy", help="a policy to check names against; without it, syntax and units only")
+    add_task_option(check, "check against the policy shipped for this task (and, with no file given, check the "
+                           "task's shipped guards)")
+    check.add_argument("--agent", metavar="NAME", help="with --task of a team: the robot whose policy")
     check.set_defaults(func=check_main)
     return parser
 
@@ -37,6 +44,12 @@ def check_main(args: argparse.Namespace) -> int:
 
     schema: GuardSchema | None = None
     note = " (syntax and units only; pass --policy to check names)"
+    if args.task is not None:
+        args.policy = policy_path(args.policy, args.task, args.agent)
+        if args.guards is None:
+            args.guards = str(Path(args.policy).with_name("guards.yaml"))
+    if args.guards is None:
+        raise UsageError("give the guard file to check, or --task NAME to check a task's shipped guards")
     if args.policy:
         from executive.catalogue import InstalledSkills  # noqa: PLC0415 - only this command needs the skills
         from executive.policy import schema_from_policy  # noqa: PLC0415 - only this command needs a policy

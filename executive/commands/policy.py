@@ -14,6 +14,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from executive.commands import UsageError, add_task_option, policy_path
+
 # ------------------------------------------------------------------------------------------------ learn
 
 
@@ -21,7 +23,8 @@ def add_learn(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``learn RECORDING... -o POLICY [--separate] [--flicker S]``."""
     p: argparse.ArgumentParser = subparsers.add_parser(
         "learn", help="learn an ESEC policy from one or more recordings (merged into one model)")
-    p.add_argument("recordings", nargs="+", help="recordings (wrc-demo/1 JSON Lines) of the same task")
+    p.add_argument("recordings", nargs="*", help="recordings (wrc-demo/1 JSON Lines) of the same task")
+    add_task_option(p, "learn from the demonstration shipped for this task instead of recordings")
     p.add_argument("--separate", action="store_true",
                    help="one model per recording, side by side, instead of one model merged from all")
     p.add_argument("-o", "--output", required=True, help="policy file to write (YAML)")
@@ -40,7 +43,8 @@ def learn_main(args: argparse.Namespace) -> int:
     from executive.learning import learn
     from executive.policy import save_policy
 
-    policy, reports = learn(args.recordings, flicker_window=args.flicker, separate=args.separate,
+    recordings = _recordings(args.recordings, args.task)
+    policy, reports = learn(recordings, flicker_window=args.flicker, separate=args.separate,
                             agent=getattr(args, "agent", None), skills=InstalledSkills())
     for report in reports:
         for warning in report.warnings:
@@ -55,13 +59,35 @@ def learn_main(args: argparse.Namespace) -> int:
     return 0
 
 
+def _recordings(recordings: list[str], task: str | None) -> list[str]:
+    """The recordings given, or the demonstration shipped for ``--task``; one of the two, not both, not neither."""
+    from executive.datafiles import TaskPolicyError, task_file
+
+    if recordings and task is not None:
+        raise UsageError(f"give recordings or --task {task}, not both")
+    if recordings:
+        return recordings
+    if task is None:
+        raise UsageError("give one or more recordings (wrc record -o FILE makes one), or --task NAME to learn from "
+                         "a task's shipped demonstration")
+    try:
+        demonstration = task_file(task, "demonstration.jsonl")
+    except TaskPolicyError as err:
+        raise UsageError(str(err)) from err
+    if demonstration is None:
+        raise UsageError(f"--task {task}: its policy folder ships no demonstration.jsonl; give recordings")
+    return [str(demonstration)]
+
+
 # ------------------------------------------------------------------------------------------------ inspect
 
 
 def add_inspect(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``inspect POLICY [--json]``."""
     p: argparse.ArgumentParser = subparsers.add_parser("inspect", help="summarise a policy")
-    p.add_argument("policy")
+    p.add_argument("policy", nargs="?", help="policy file (default: the shipped policy, or --task's)")
+    add_task_option(p)
+    p.add_argument("--agent", metavar="NAME", help="with --task of a team: the robot whose policy")
     p.add_argument("--json", action="store_true", help="machine-readable summary")
     p.set_defaults(func=inspect_main)
     return p
@@ -95,11 +121,12 @@ def inspect_main(args: argparse.Namespace) -> int:
     """Print the policy's models: states, transitions, the robot's transitions and what each changes."""
     from executive.policy import load_policy
 
-    summary = inspect_summary(args.policy)
+    path = policy_path(args.policy, args.task, args.agent)
+    summary = inspect_summary(path)
     if args.json:
         print(json.dumps(summary))
         return 0
-    policy = load_policy(args.policy)
+    policy = load_policy(path)
     for m in policy.models:
         sources = m.sources or (m.source,)
         learned = sources[0] if len(sources) == 1 else f"{len(sources)} recordings"
@@ -126,12 +153,14 @@ def add_decide(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``decide POLICY OBSERVATIONS [--perception YAML] [--model M] [--json] [--changes-only]``."""
     p: argparse.ArgumentParser = subparsers.add_parser(
         "decide", help="replay observations against a policy: what would the robot do, and why")
-    p.add_argument("policy")
+    p.add_argument("policy", nargs="?", help="policy file (default: the shipped policy, or --task's)")
     p.add_argument("observations", help="a recording-format file: header, then frame records (optional 'observed')")
     p.add_argument("--perception", help="YAML listing the perceptible relations (default: the shipped one)")
     p.add_argument("--model", help="which model of the policy (default: the first)")
     p.add_argument("--json", action="store_true", help="one JSON line per frame")
     p.add_argument("--changes-only", action="store_true", help="print only frames where the observation changed")
+    add_task_option(p)
+    p.add_argument("--agent", metavar="NAME", help="with --task of a team: the robot whose policy")
     p.set_defaults(func=decide_main)
     return p
 
@@ -156,12 +185,13 @@ def decide_main(args: argparse.Namespace) -> int:
     from executive.policy import load_policy
     from executive.recording import read_recording
 
-    policy = load_policy(args.policy)
+    path = policy_path(args.policy, args.task, args.agent)
+    policy = load_policy(path)
     model = policy.model(args.model)
     recording = read_recording(args.observations)
     for warning in recording.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    observability = load_observability(args.perception, args.policy, model.task,
+    observability = load_observability(args.perception, path, model.task,
                                        list(model.vocabulary.relation_kinds))
     maker = DecisionMaker(model, observability)
     vocab = recording.header.vocabulary

@@ -16,7 +16,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from executive.datafiles import policy_default, shipped_policy
+from executive.commands import add_task_option, policy_path
+from executive.datafiles import policy_default
 from executive.picture import FORMATS, RENDERERS, writable
 from executive.timeline import TIMELINE_FORMATS
 
@@ -27,11 +28,16 @@ def _existing(path: str, what: str) -> str:
     return path
 
 
-def _load_model(policy: str | None, model: str | None) -> Any:
+def _policy(args: argparse.Namespace) -> str:
+    """The policy file of ``args``: ``policy``, else ``--task``'s (``--agent``'s in a team), else the default."""
+    path = policy_path(args.policy, args.task, getattr(args, "agent", None))
+    return _existing(path, "policy file") if args.policy else path
+
+
+def _load_model(policy: str, model: str | None) -> Any:
     from executive.policy import load_policy
 
-    path = _existing(policy, "policy file") if policy else str(shipped_policy())
-    return load_policy(path).model(model)
+    return load_policy(policy).model(model)
 
 
 def _skills() -> Any:
@@ -40,7 +46,7 @@ def _skills() -> Any:
     return InstalledSkills()
 
 
-def _load_guards(path: str | None, model: Any, no_guards: bool, policy: str | None) -> Any:
+def _load_guards(path: str | None, model: Any, no_guards: bool, policy: str) -> Any:
     """The guard file given; else ``guards.yaml`` beside the policy, else the one shipped for the model's task
     (:func:`~executive.datafiles.policy_default`); checked against the model. ``None`` with ``--no-guards`` or when
     there is none (said on standard error)."""
@@ -78,12 +84,13 @@ def cmd_viz_tree(args: argparse.Namespace) -> int:
     from executive.display import render_tree
 
     target = _check_output(args.output)
-    model = _load_model(args.policy, args.model)
-    guards = _load_guards(args.guards, model, args.no_guards, args.policy)
+    policy = _policy(args)
+    model = _load_model(policy, args.model)
+    guards = _load_guards(args.guards, model, args.no_guards, policy)
     root = _compile(model, guards)
     statuses = None
     title = f"{model.name}: compiled behaviour tree"
-    if (args.at is not None or args.agent is not None) and args.runlog is None:
+    if (args.at is not None or (args.agent is not None and args.task is None)) and args.runlog is None:
         raise ValueError(f"{'--at' if args.at is not None else '--agent'} needs --runlog: the statuses come from a "
                          "run log")
     if args.runlog is not None:
@@ -118,8 +125,9 @@ def cmd_viz_esec(args: argparse.Namespace) -> int:
     from executive.esec_picture import render_esec
 
     target = _check_output(args.output)
-    model = _load_model(args.policy, args.model)
-    guards = _load_guards(args.guards, model, args.no_guards, args.policy)
+    policy = _policy(args)
+    model = _load_model(policy, args.model)
+    guards = _load_guards(args.guards, model, args.no_guards, policy)
     _report(render_esec(model, target, guards=guards, skills=_skills(), renderer=args.renderer))
     return 0
 
@@ -143,8 +151,9 @@ def cmd_export(args: argparse.Namespace) -> int:
         target = Path(args.output)
         if not target.parent.is_dir():
             raise FileNotFoundError(f"cannot write {target}: no directory {target.parent}")
-    model = _load_model(args.policy, args.model)
-    guards = _load_guards(args.guards, model, args.no_guards, args.policy)
+    policy = _policy(args)
+    model = _load_model(policy, args.model)
+    guards = _load_guards(args.guards, model, args.no_guards, policy)
     root = _compile(model, guards)
     xml = to_btcpp(root, tree_id=model.name, guards=guards, variables=model.variables)
     if args.output is None:
@@ -155,11 +164,11 @@ def cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
-def _policy_options(p: argparse.ArgumentParser, policy_optional: bool) -> None:
-    if policy_optional:
-        p.add_argument("policy", nargs="?", help="policy file (default: the shipped panel_installation policy)")
-    else:
-        p.add_argument("policy", help="policy file (YAML)")
+def _policy_options(p: argparse.ArgumentParser, agent: bool = True) -> None:
+    p.add_argument("policy", nargs="?", help="policy file (default: the shipped policy, or --task's)")
+    add_task_option(p)
+    if agent:
+        p.add_argument("--agent", metavar="NAME", help="with --task of a team: the robot whose policy")
     p.add_argument("--model", help="which model of the policy (default: the first)")
     p.add_argument("--guards", help="guard file (default: guards.yaml beside the policy, else the one shipped "
                                     "for the policy's task)")
@@ -181,18 +190,19 @@ def add_viz(subparsers: Any) -> argparse.ArgumentParser:
     formats = ", ".join(f".{f}" for f in FORMATS)
 
     p = pictures.add_parser("tree", help="the compiled behaviour tree, with guard expressions; statuses from a run")
-    _policy_options(p, policy_optional=True)
+    _policy_options(p, agent=False)
     p.add_argument("-o", "--output", required=True, help=f"picture to write ({formats}, by extension)")
     p.add_argument("--runlog", help="colour the nodes by their statuses in this run log (wrc-run/1)")
     p.add_argument("--at", type=float, metavar="T", help="the time in the run log, seconds (default: its last tick)")
-    p.add_argument("--agent", metavar="NAME", help="the robot whose statuses to show, in a run log several robots "
-                                                   "wrote (wrc run --task window_installation)")
+    p.add_argument("--agent", metavar="NAME", help="the robot: whose statuses to show, in a run log several robots "
+                                                   "wrote (wrc run --task window_installation), and whose policy "
+                                                   "with --task of a team")
     p.add_argument("--renderer", choices=RENDERERS, default="auto",
                    help="auto (Graphviz when installed, else matplotlib), graphviz or matplotlib")
     p.set_defaults(func=cmd_viz_tree)
 
     p = pictures.add_parser("esec", help="the learned state graph: states, relations, transitions")
-    _policy_options(p, policy_optional=False)
+    _policy_options(p)
     p.add_argument("-o", "--output", required=True, help=f"picture to write ({formats}, by extension)")
     p.add_argument("--renderer", choices=RENDERERS, default="auto",
                    help="auto (Graphviz when installed, else matplotlib), graphviz or matplotlib")
@@ -210,7 +220,7 @@ def add_export(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``export POLICY [--format btcpp] [-o FILE]``."""
     p: argparse.ArgumentParser = subparsers.add_parser(
         "export", help="the compiled tree as BehaviorTree.CPP v4 XML (opens in Groot2)")
-    _policy_options(p, policy_optional=False)
+    _policy_options(p)
     p.add_argument("--format", choices=("btcpp",), default="btcpp", help="btcpp: BehaviorTree.CPP v4 XML")
     p.add_argument("-o", "--output", help="file to write (default: standard output)")
     p.set_defaults(func=cmd_export)
