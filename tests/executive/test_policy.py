@@ -1,3 +1,4 @@
+import re
 from pathlib import Path
 
 import pytest
@@ -113,3 +114,32 @@ def test_saving_is_atomic(policy_file: Path) -> None:
         save_policy(policy, policy_file)
     assert policy_file.read_text() == before
     assert dump_policy(load_policy(policy_file)) == before
+
+
+ROOT = Path(__file__).resolve().parents[2]
+_DOC_PATH = re.compile(r"\bdocs/[\w./-]+\.md\b")
+
+
+def _shipped_policies() -> list[Path]:
+    """Every policy file in the repository: ``policies/`` and the examples' packages."""
+    found = [p for pattern in ("policies/**/*.yaml", "examples/**/*.yaml") for p in sorted(ROOT.glob(pattern))
+             if "format: wrc-policy/" in p.read_text(encoding="utf-8")]
+    assert found, f"no policy files under {ROOT}"
+    return found
+
+
+def _header(text: str) -> str:
+    return "".join(line + "\n" for line in text.splitlines() if line.startswith("#"))
+
+
+@pytest.mark.parametrize("policy", _shipped_policies(), ids=lambda p: str(p.relative_to(ROOT)))
+def test_a_shipped_policy_header_names_docs_that_exist(policy: Path) -> None:
+    named = _DOC_PATH.findall(_header(policy.read_text(encoding="utf-8")))
+    assert named, f"{policy}: its header names no docs/*.md"
+    assert [d for d in named if not (ROOT / d).is_file()] == []
+
+
+def test_the_written_header_names_docs_that_exist(policy_file: Path) -> None:
+    named = _DOC_PATH.findall(_header(policy_file.read_text(encoding="utf-8")))
+    assert named == ["docs/policy-format.md"]
+    assert [d for d in named if not (ROOT / d).is_file()] == []
