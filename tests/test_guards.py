@@ -9,6 +9,7 @@ import random
 import sys
 import textwrap
 import types
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -920,33 +921,27 @@ def test_deep_nesting_is_an_error_not_a_crash() -> None:
 
 def _random_condition(rng: random.Random, depth: int = 0) -> str:
     def number(d: int) -> str:
-        choice = rng.randrange(6 if d < 3 else 3)
-        if choice == 0:
-            return rng.choice(["worker_robot_distance", "panel_pose_error", "robot_speed * 1 s", "2 m", "150 mm"])
-        if choice == 1:
-            return f"{rng.choice(['1', '0', '0.5'])} m"
-        if choice == 2:
-            return f"count('fixed', nail, {rng.choice(['panel', 'any'])}) * 1 m"
-        if choice == 3:
-            return f"({number(d + 1)} {rng.choice('+-')} {number(d + 1)})"
-        if choice == 4:
-            return f"{number(d + 1)} {rng.choice('*/')} {rng.choice(['2', '0', 'slot'])}"
-        if rng.random() < 0.3:
-            return f"abs({number(d + 1)})"
-        return f"{rng.choice(['min', 'max'])}({number(d + 1)}, 1 m)"
+        numbers: tuple[Callable[[], str], ...] = (
+            lambda: rng.choice(["worker_robot_distance", "panel_pose_error", "robot_speed * 1 s", "2 m", "150 mm"]),
+            lambda: f"{rng.choice(['1', '0', '0.5'])} m",
+            lambda: f"count('fixed', nail, {rng.choice(['panel', 'any'])}) * 1 m",
+            lambda: f"({number(d + 1)} {rng.choice('+-')} {number(d + 1)})",
+            lambda: f"{number(d + 1)} {rng.choice('*/')} {rng.choice(['2', '0', 'slot'])}",
+            lambda: (f"abs({number(d + 1)})" if rng.random() < 0.3
+                     else f"{rng.choice(['min', 'max'])}({number(d + 1)}, 1 m)"),
+        )
+        return numbers[rng.randrange(6 if d < 3 else 3)]()
 
-    choice = rng.randrange(6 if depth < 3 else 2)
-    if choice == 0:
-        return f"{number(depth)} {rng.choice(['<', '<=', '>', '>=', '==', '!='])} {number(depth)}"
-    if choice == 1:
-        return rng.choice(["holds(worker, panel)", "contact(any, wall)", "true", "false", "fixed(nail, any)"])
-    if choice == 2:
-        return f"not {_random_condition(rng, depth + 1)}"
-    if choice == 3:
-        return f"({_random_condition(rng, depth + 1)} {rng.choice(['and', 'or'])} {_random_condition(rng, depth + 1)})"
-    if choice == 4:
-        return f"{number(depth)} < {number(depth)} <= {number(depth)}"
-    return f"({_random_condition(rng, depth + 1)})"
+    conditions: tuple[Callable[[], str], ...] = (
+        lambda: f"{number(depth)} {rng.choice(['<', '<=', '>', '>=', '==', '!='])} {number(depth)}",
+        lambda: rng.choice(["holds(worker, panel)", "contact(any, wall)", "true", "false", "fixed(nail, any)"]),
+        lambda: f"not {_random_condition(rng, depth + 1)}",
+        lambda: (f"({_random_condition(rng, depth + 1)} {rng.choice(['and', 'or'])} "
+                 f"{_random_condition(rng, depth + 1)})"),
+        lambda: f"{number(depth)} < {number(depth)} <= {number(depth)}",
+        lambda: f"({_random_condition(rng, depth + 1)})",
+    )
+    return conditions[rng.randrange(6 if depth < 3 else 2)]()
 
 
 def test_fuzz_valid_expressions_evaluate_and_explain_consistently() -> None:

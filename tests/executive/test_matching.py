@@ -11,42 +11,21 @@ from executive.observability import Observability, PerceptibleRule
 from executive.observation import Observation
 from executive.recording import read_recording
 from executive.world import Category, Entity, SemanticGraph, Vocabulary
-from tests.demo_builder import RELATIONS, entities, write_demo
+from tests.demo_builder import RELATIONS, write_demo
+from tests.figure4 import CONTACT_ONLY, VOCAB, figure4_model
 from tests.matching_reference import reference_match
 
 PANEL_PERCEPTION = Observability((PerceptibleRule("contact"), PerceptibleRule("attached", ("robot", "panel"))))
 
 # --------------------------------------------------------------------------- the paper's Figure 4 case
 
-FIG_VOCAB = Vocabulary.build(
-    [Entity("worker", Category.AGENT, "worker"), Entity("robot", Category.AGENT, "robot"),
-     Entity("box", Category.MOVABLE, "box"), Entity("shelf", Category.STATIC, "shelf")],
-    {"contact": "spatial", "holding": "kinematic"},
-)
-CONTACT_ONLY = Observability((PerceptibleRule("contact"),))
-
 
 def fig4_model() -> ESECModel:
-    g = {
-        "s1": [("contact", "box", "robot"), ("holding", "robot", "box")],
-        "s2": [("contact", "box", "shelf"), ("holding", "robot", "box")],
-        "s3": [("contact", "box", "worker"), ("holding", "worker", "box")],
-        "s4": [("contact", "box", "worker")],
-        "s5": [("contact", "box", "shelf")],
-    }
-    prov = Provenance("fig4", 0.0)
-    states = {k: State(k, SemanticGraph.of(v), None, prov) for k, v in g.items()}
-    transitions = [
-        Transition("t0", "s1", "s2", (SkillCall("place"),), None, prov),
-        Transition("t1", "s3", "s4", (), None, prov),
-        Transition("t2", "s4", "s5", (), None, prov),
-        Transition("t3", "s5", "s1", (SkillCall("pick"),), None, prov),
-    ]
-    return ESECModel("fig4", "t", "robot", FIG_VOCAB, {}, states, transitions, "s1", "s5", "fig4")
+    return figure4_model("fig4", "fig4")
 
 
 def fig_obs(t: float, relations: list[tuple[str, str, str]]) -> Observation:
-    return Observation.build(t, relations, FIG_VOCAB, CONTACT_ONLY, observed=["worker", "robot", "box", "shelf"])
+    return Observation.build(t, relations, VOCAB, CONTACT_ONLY, observed=["worker", "robot", "box", "shelf"])
 
 
 def test_figure_4_dynamic_matching_leaves_s5() -> None:
@@ -80,11 +59,11 @@ def test_a_perceptible_relation_expected_but_not_seen_refutes() -> None:
 
 def test_an_entity_out_of_view_is_unconstrained() -> None:
     matcher = StaticMatcher(fig4_model(), CONTACT_ONLY)
-    obs = Observation.build(0.0, [], FIG_VOCAB, CONTACT_ONLY, observed=["shelf"])
+    obs = Observation.build(0.0, [], VOCAB, CONTACT_ONLY, observed=["shelf"])
     matched = {r.state for r in matcher.match(obs) if r.matched}
     # The box is out of view: its relations with the shelf can neither confirm nor refute a state.
     assert matched == {"s1", "s2", "s3", "s4", "s5"}
-    in_view = Observation.build(0.0, [], FIG_VOCAB, CONTACT_ONLY, observed=["shelf", "box"])
+    in_view = Observation.build(0.0, [], VOCAB, CONTACT_ONLY, observed=["shelf", "box"])
     # With the box in view but touching nothing, states with the box on the shelf are refuted.
     assert {r.state for r in matcher.match(in_view) if r.matched} == {"s1", "s3", "s4"}
 
@@ -304,7 +283,7 @@ def who_acts_model() -> ESECModel:
         Transition("t1", "s1", "s0", (), None, prov, (prov,), (0.6,)),
         Transition("t2", "s0", "s2", (SkillCall("take"),), None, prov, (prov,), (0.4,)),
     ]
-    return ESECModel("who", "t", "robot", FIG_VOCAB, {}, states, transitions, "s0", "s2", "demo")
+    return ESECModel("who", "t", "robot", VOCAB, {}, states, transitions, "s0", "s2", "demo")
 
 
 def test_a_worker_only_candidate_goes_stale_after_the_time_the_worker_took() -> None:
@@ -390,7 +369,7 @@ def test_the_robots_own_last_behaviour_breaks_a_tie() -> None:
               "s3": State("s3", SemanticGraph.of(g["s3"]), None, prov, (prov,), frozenset({"lower"}))}
     transitions = [Transition("t0", "s1", "s3", (SkillCall("grip"),), None, prov, (prov,), (0.5,)),
                    Transition("t1", "s3", "s1", (SkillCall("open"),), None, prov, (prov,), (0.5,))]
-    model = ESECModel("tie", "t", "robot", FIG_VOCAB, {}, states, transitions, "s1", "s1", "demo")
+    model = ESECModel("tie", "t", "robot", VOCAB, {}, states, transitions, "s1", "s1", "demo")
     seen = fig_obs(0.0, [("contact", "box", "robot")])
     assert DecisionMaker(model, CONTACT_ONLY).decide(seen).behaviour == WAIT
     assert DecisionMaker(model, CONTACT_ONLY).decide(seen, "lift").behaviour == "grip"
@@ -412,8 +391,8 @@ def test_behaviours_with_the_same_visible_effect_are_alternatives_not_a_disagree
     transitions = [Transition("t0", "a", "c", (SkillCall("place"),), None, prov, (prov,), (0.5,)),
                    Transition("t1", "b", "d", (SkillCall("lower"), SkillCall("open")), None, prov, (prov, prov),
                               (0.5, 0.7))]
-    model = ESECModel("alt", "t", "robot", FIG_VOCAB, {}, states, transitions, "a", "c", "demo")
-    worker_out_of_view = Observation.build(0.0, [("contact", "box", "robot")], FIG_VOCAB, CONTACT_ONLY,
+    model = ESECModel("alt", "t", "robot", VOCAB, {}, states, transitions, "a", "c", "demo")
+    worker_out_of_view = Observation.build(0.0, [("contact", "box", "robot")], VOCAB, CONTACT_ONLY,
                                            observed=["robot", "box", "shelf"])
     decision = DecisionMaker(model, CONTACT_ONLY).decide(worker_out_of_view)
     assert set(decision.dynamic) == {"a", "b"}
@@ -442,7 +421,7 @@ def brush_model() -> ESECModel:
         Transition("t1", "s1", "s3", (), None, prov, (prov,), (0.5,)),
         Transition("t2", "s0", "s2", (SkillCall("take"),), None, prov, (prov,), (0.4,)),
     ]
-    return ESECModel("brush", "t", "robot", FIG_VOCAB, {}, states, transitions, "s0", "s2", "demo")
+    return ESECModel("brush", "t", "robot", VOCAB, {}, states, transitions, "s0", "s2", "demo")
 
 
 AT_ROBOT = [("contact", "box", "robot"), ("contact", "box", "worker")]
@@ -450,7 +429,7 @@ BRUSHING = AT_ROBOT + [("contact", "shelf", "worker")]
 
 
 def seen(t: float, relations: list[tuple[str, str, str]], *observed: str) -> Observation:
-    return Observation.build(t, relations, FIG_VOCAB, CONTACT_ONLY,
+    return Observation.build(t, relations, VOCAB, CONTACT_ONLY,
                              observed=list(observed or ("worker", "robot", "box", "shelf")))
 
 

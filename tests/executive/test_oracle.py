@@ -16,24 +16,19 @@ import pytest
 from executive.compiler import compile_tree, guard_schema
 from executive.context import ExecutiveContext
 from executive.decision import WAIT, DecisionMaker
-from executive.esec import ESECModel, Provenance, SkillCall, State, Transition
+from executive.esec import ESECModel, Provenance, SkillCall, Transition
 from executive.guards import load_guards
 from executive.learning import learn_model
-from executive.observability import Observability, PerceptibleRule
+from executive.observability import Observability
 from executive.observation import Observation
 from executive.oracle import BehaviourGuards, Oracle, merge_summaries, summary_line
 from executive.recording import read_recording
 from executive.runtime import Runtime, RunLogWriter
-from executive.world import Category, Entity, Relation, SemanticGraph, Vocabulary
+from executive.world import Relation, Vocabulary
 from tests.demo_builder import write_demo
 from tests.executive.test_compiler import GUARDS, PERCEPTION, SKILLS, FakeSkill, FakeWorld
+from tests.figure4 import CONTACT_ONLY, VOCAB, figure4_model
 
-VOCAB = Vocabulary.build(
-    [Entity("worker", Category.AGENT, "worker"), Entity("robot", Category.AGENT, "robot"),
-     Entity("box", Category.MOVABLE, "box"), Entity("shelf", Category.STATIC, "shelf")],
-    {"contact": "spatial", "holding": "kinematic"},
-)
-CONTACT_ONLY = Observability((PerceptibleRule("contact"),))
 EVERYTHING = Observability.everything(["contact", "holding"])
 ALL = ["worker", "robot", "box", "shelf"]
 PERIOD = 0.5
@@ -44,29 +39,16 @@ def model() -> ESECModel:
     """The paper's Figure 4 (place, pick; the worker hands the box over) and a hand-over where the robot takes
     the box while the worker holds it at the robot (s6 -> s8, take) or the worker, seen to act there within 0.6 s,
     adjusts their grip (s6 -> s7; to a contact-only camera s6 and s7 look the same)."""
-    g = {
-        "s1": [("contact", "box", "robot"), ("holding", "robot", "box")],
-        "s2": [("contact", "box", "shelf"), ("holding", "robot", "box")],
-        "s3": [("contact", "box", "worker"), ("holding", "worker", "box")],
-        "s4": [("contact", "box", "worker")],
-        "s5": [("contact", "box", "shelf")],
-        "s6": [("contact", "box", "robot"), ("contact", "box", "worker"), ("holding", "worker", "box")],
-        "s7": [("contact", "box", "robot"), ("contact", "box", "worker")],
-        "s8": [("contact", "box", "robot"), ("holding", "robot", "box"), ("contact", "robot", "shelf")],
-    }
     prov = Provenance("demo", 0.0)
-    states = {k: State(k, SemanticGraph.of(v), None, prov) for k, v in g.items()}
-    transitions = [
-        Transition("t0", "s1", "s2", (SkillCall("place"),), None, prov),
-        Transition("t1", "s3", "s4", (), None, prov),
-        Transition("t2", "s4", "s5", (), None, prov),
-        Transition("t3", "s5", "s1", (SkillCall("pick"),), None, prov),
-        Transition("t4", "s6", "s7", (), None, prov, (prov,), (1.0,)),
-        Transition("t5", "s7", "s6", (), None, prov, (prov,), (0.6,)),
-        Transition("t6", "s6", "s8", (SkillCall("take"),), None, prov, (prov,), (0.4,)),
-    ]
-    return ESECModel("oracle", "t", "robot", VOCAB, {"worker_robot_distance": "m"}, states, transitions, "s1", "s5",
-                     "demo")
+    return figure4_model(
+        "oracle", "demo",
+        {"s6": [("contact", "box", "robot"), ("contact", "box", "worker"), ("holding", "worker", "box")],
+         "s7": [("contact", "box", "robot"), ("contact", "box", "worker")],
+         "s8": [("contact", "box", "robot"), ("holding", "robot", "box"), ("contact", "robot", "shelf")]},
+        [Transition("t4", "s6", "s7", (), None, prov, (prov,), (1.0,)),
+         Transition("t5", "s7", "s6", (), None, prov, (prov,), (0.6,)),
+         Transition("t6", "s6", "s8", (SkillCall("take"),), None, prov, (prov,), (0.4,))],
+        {"worker_robot_distance": "m"})
 
 
 def seen(t: float, relations: Iterable[Relation], observed: Iterable[str] = ALL) -> Observation:
