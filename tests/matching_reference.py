@@ -34,6 +34,25 @@ def pair_labels(relations: object, kinds: Mapping[str, RelationKind]) -> Labels:
     return out
 
 
+def required_labels(labels: Labels, types: Mapping[str, str], observability: Observability) -> Labels:
+    """Of each learned pair's labels, those the robot can perceive: Algorithm 2 requires them to be seen."""
+    return {
+        pair: {(r, d) for r, d in labs
+               if observability.perceptible(r, *((types[pair[0]], types[pair[1]]) if d in (0, 2)
+                                                 else (types[pair[1]], types[pair[0]])))}
+        for pair, labs in labels.items()}
+
+
+def labels_agree(u: str, v: str, o: str, p: str, labels: Labels, required: Labels, seen_labels: Labels) -> bool:
+    """Algorithm 2 for learned u, v bound to observed o, p, both ways: what is seen between o and p was learned
+    between u and v, and what must be seen between u and v is."""
+    for a, b, x, y in ((u, v, o, p), (v, u, p, o)):
+        seen = seen_labels.get((x, y), set())
+        if not seen <= labels.get((a, b), set()) or not required.get((a, b), set()) <= seen:
+            return False
+    return True
+
+
 def reference_match(model: ESECModel, observability: Observability, obs: Observation) -> dict[str, dict[str, str] | None]:
     """State -> the first binding that satisfies the rule, or None."""
     vocab = model.vocabulary
@@ -64,11 +83,7 @@ def reference_match(model: ESECModel, observability: Observability, obs: Observa
     for sid, state in model.states.items():
         types = {e: vocab.type_of(e) for e in sorted(state.graph.entities | agents)}
         labels = pair_labels(state.graph.relations, kinds)
-        required = {
-            pair: {(r, d) for r, d in labs
-                   if observability.perceptible(r, *((types[pair[0]], types[pair[1]]) if d in (0, 2)
-                                                     else (types[pair[1]], types[pair[0]])))}
-            for pair, labs in labels.items()}
+        required = required_labels(labels, types, observability)
         order = search_order(types, labels, categories)
         slack = {t: max(0, n - seen_count[t]) for t, n in Counter(types.values()).items()}
         out[sid] = _first_binding(order, types, labels, required, slack, view, obs, seen_labels, neighbours)
@@ -82,12 +97,7 @@ def _first_binding(order: list[str], types: Mapping[str, str], labels: Labels, r
 
     def fits(u: str, o: str) -> bool:
         """Algorithm 2 between u -> o and every entity bound so far."""
-        for v, p in binding.items():
-            for a, b, x, y in ((u, v, o, p), (v, u, p, o)):
-                seen = seen_labels.get((x, y), set())
-                if not seen <= labels.get((a, b), set()) or not required.get((a, b), set()) <= seen:
-                    return False
-        return True
+        return all(labels_agree(u, v, o, p, labels, required, seen_labels) for v, p in binding.items())
 
     def nothing_unexplained(k: int) -> bool:
         """Rule 3 for what can no longer change: a bound non-static entity's neighbour that is unbound, and of a
@@ -177,11 +187,7 @@ class _PlainState:
         self.types = {e: vocab.type_of(e) for e in sorted(graph.entities | agents)}
         types = self.types
         self.labels = pair_labels(graph.relations, vocab.relation_kinds)
-        self.required = {
-            pair: {(r, d) for r, d in labs
-                   if observability.perceptible(r, *((types[pair[0]], types[pair[1]]) if d in (0, 2)
-                                                     else (types[pair[1]], types[pair[0]])))}
-            for pair, labs in self.labels.items()}
+        self.required = required_labels(self.labels, types, observability)
         n_of = Counter(types.values())
         # Rule 1 from the observation's side: of type T, at least min(n_T, seen_T) observed entities are bound.
         self.may_skip = {t: scene.in_view[t] - min(n_of[t], scene.seen_count[t]) for t in scene.in_view}
@@ -204,11 +210,8 @@ def _plain_binding(scene: _PlainScene, obs: Observation, state: _PlainState, cho
                 if o in neighbours[p] and obs.categories[o] is not Category.STATIC:
                     return False
                 continue
-            v = image[p]
-            for a, b, x, y in ((u, v, o, p), (v, u, p, o)):
-                seen = seen_labels.get((x, y), set())
-                if not seen <= labels.get((a, b), set()) or not required.get((a, b), set()) <= seen:
-                    return False
+            if not labels_agree(u, image[p], o, p, labels, required, seen_labels):
+                return False
         return True
 
     def may_leave(o: str) -> bool:
