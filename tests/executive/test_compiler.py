@@ -180,6 +180,10 @@ def test_decision_starts_the_skill_and_ambiguity_does_not_drop_it(demo: tuple[ES
     assert h.status("wait") == Status.RUNNING
 
 
+HALTED_AND_RESUMED = ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
+"""The events of a behaviour the separation guard halted once and that resumed."""
+
+
 def test_a_guard_turning_false_halts_the_skill_and_the_tree_waits_then_resumes(demo: tuple[ESECModel, Vocabulary]) -> None:
     h = Harness(*demo, position={"cycles": 200, "brake": 10})
     h.world.show(h.state("position"))
@@ -204,8 +208,7 @@ def test_a_guard_turning_false_halts_the_skill_and_the_tree_waits_then_resumes(d
     assert 15 <= waited <= 17  # 0.5 s at 30 Hz
     assert h.status("guard: separation (position)") == Status.RUNNING and h.status("position()") == Status.RUNNING
     assert len(h.skills["position"].starts) == 2
-    events = [e["event"] for e in h.compiled.context.events]
-    assert events == ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
+    assert [e["event"] for e in h.compiled.context.events] == HALTED_AND_RESUMED
 
 
 def halted_position(demo: tuple[ESECModel, Vocabulary]) -> Harness:
@@ -217,6 +220,14 @@ def halted_position(demo: tuple[ESECModel, Vocabulary]) -> Harness:
     h.tick()
     assert h.compiled.context.activity is Activity.HALTED
     return h
+
+
+def assert_position_resumes(h: Harness) -> None:
+    """Within 20 ticks position is started a second time and runs, after being halted once."""
+    for _ in range(20):
+        h.tick()
+    assert len(h.skills["position"].starts) == 2 and h.status("position()") == Status.RUNNING
+    assert [e["event"] for e in h.compiled.context.events] == HALTED_AND_RESUMED
 
 
 def test_a_halted_behaviour_the_decision_no_longer_selects_is_abandoned(demo: tuple[ESECModel, Vocabulary]) -> None:
@@ -243,11 +254,7 @@ def test_a_halted_behaviour_whose_own_progress_is_observed_resumes(demo: tuple[E
     decision = h.compiled.context.decision
     assert decision is not None and decision.behaviour != "position" and "position" in decision.reached
     assert h.compiled.context.active == "position"
-    for _ in range(20):
-        h.tick()
-    assert len(h.skills["position"].starts) == 2 and h.status("position()") == Status.RUNNING
-    events = [e["event"] for e in h.compiled.context.events]
-    assert events == ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
+    assert_position_resumes(h)
 
 
 def test_a_halted_behaviour_is_not_dropped_when_states_ruled_out_come_back_into_question(
@@ -270,11 +277,7 @@ def test_a_halted_behaviour_is_not_dropped_when_states_ruled_out_come_back_into_
     assert h.compiled.context.active == "position" and h.status("decided: position") == Status.SUCCESS
     # The worker is far again (the guard holds): position resumes.
     h.world.show(frozenset(r for r in at_cup if r[1] in view and r[2] in view), observed=view)
-    for _ in range(20):
-        h.tick()
-    assert len(h.skills["position"].starts) == 2 and h.status("position()") == Status.RUNNING
-    events = [e["event"] for e in h.compiled.context.events]
-    assert events == ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
+    assert_position_resumes(h)
 
 
 def test_a_lost_grip_is_a_fault_that_stops_the_behaviour(demo: tuple[ESECModel, Vocabulary]) -> None:

@@ -12,7 +12,7 @@ from executive.observation import Observation
 from executive.recording import read_recording
 from executive.world import Category, Entity, SemanticGraph, Vocabulary
 from tests.demo_builder import RELATIONS, write_demo
-from tests.figure4 import CONTACT_ONLY, VOCAB, figure4_model
+from tests.box_models import CONTACT_ONLY, VOCAB, box_model, figure4_model
 from tests.matching_reference import reference_match
 
 PANEL_PERCEPTION = Observability((PerceptibleRule("contact"), PerceptibleRule("attached", ("robot", "panel"))))
@@ -277,13 +277,12 @@ def who_acts_model() -> ESECModel:
         "s2": [("contact", "box", "robot"), ("holding", "robot", "box")],
     }
     prov = Provenance("demo", 0.0)
-    states = {k: State(k, SemanticGraph.of(v), None, prov) for k, v in g.items()}
     transitions = [
         Transition("t0", "s0", "s1", (), None, prov, (prov,), (1.0,)),
         Transition("t1", "s1", "s0", (), None, prov, (prov,), (0.6,)),
         Transition("t2", "s0", "s2", (SkillCall("take"),), None, prov, (prov,), (0.4,)),
     ]
-    return ESECModel("who", "t", "robot", VOCAB, {}, states, transitions, "s0", "s2", "demo")
+    return box_model("who", g, transitions, "s0", "s2")
 
 
 def test_a_worker_only_candidate_goes_stale_after_the_time_the_worker_took() -> None:
@@ -387,11 +386,10 @@ def test_behaviours_with_the_same_visible_effect_are_alternatives_not_a_disagree
          "c": [("contact", "box", "shelf")],
          "d": [("contact", "box", "shelf"), ("contact", "shelf", "worker")]}
     prov = Provenance("demo", 0.0)
-    states = {k: State(k, SemanticGraph.of(v), None, prov) for k, v in g.items()}
     transitions = [Transition("t0", "a", "c", (SkillCall("place"),), None, prov, (prov,), (0.5,)),
                    Transition("t1", "b", "d", (SkillCall("lower"), SkillCall("open")), None, prov, (prov, prov),
                               (0.5, 0.7))]
-    model = ESECModel("alt", "t", "robot", VOCAB, {}, states, transitions, "a", "c", "demo")
+    model = box_model("alt", g, transitions, "a", "c")
     worker_out_of_view = Observation.build(0.0, [("contact", "box", "robot")], VOCAB, CONTACT_ONLY,
                                            observed=["robot", "box", "shelf"])
     decision = DecisionMaker(model, CONTACT_ONLY).decide(worker_out_of_view)
@@ -415,13 +413,12 @@ def brush_model() -> ESECModel:
         "s3": [("contact", "box", "robot"), ("contact", "shelf", "worker")],
     }
     prov = Provenance("demo", 0.0)
-    states = {k: State(k, SemanticGraph.of(v), None, prov) for k, v in g.items()}
     transitions = [
         Transition("t0", "s0", "s1", (), None, prov, (prov,), (1.0,)),
         Transition("t1", "s1", "s3", (), None, prov, (prov,), (0.5,)),
         Transition("t2", "s0", "s2", (SkillCall("take"),), None, prov, (prov,), (0.4,)),
     ]
-    return ESECModel("brush", "t", "robot", VOCAB, {}, states, transitions, "s0", "s2", "demo")
+    return box_model("brush", g, transitions, "s0", "s2")
 
 
 AT_ROBOT = [("contact", "box", "robot"), ("contact", "box", "worker")]

@@ -27,7 +27,7 @@ from executive.runtime import Runtime, RunLogWriter
 from executive.world import Relation, Vocabulary
 from tests.demo_builder import write_demo
 from tests.executive.test_compiler import GUARDS, PERCEPTION, SKILLS, FakeSkill, FakeWorld
-from tests.figure4 import CONTACT_ONLY, VOCAB, figure4_model
+from tests.box_models import CONTACT_ONLY, VOCAB, figure4_model
 
 EVERYTHING = Observability.everything(["contact", "holding"])
 ALL = ["worker", "robot", "box", "shelf"]
