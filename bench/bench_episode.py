@@ -17,24 +17,11 @@ import statistics
 import tempfile
 import time
 
-from collections.abc import Callable
-from typing import Any
-
+from cputime import timed
 from sim.episode import Episode
 from sim.operator import ScriptedOperator
 from sim.recorder import open_writer, record_episode
 from sim.worker import Subject
-
-
-def timed(fn: Callable[..., Any], totals: dict[str, float], key: str) -> Callable[..., Any]:
-    """``fn`` adding the CPU seconds of its calls to ``totals[key]``."""
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
-        start = time.process_time()
-        try:
-            return fn(*args, **kwargs)
-        finally:
-            totals[key] += time.process_time() - start
-    return wrapper
 
 
 def run(panels: int) -> tuple[float, float, float]:

@@ -27,6 +27,7 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from cputime import timed  # noqa: E402
 from executive.runtime import Runtime, SkillDriver  # noqa: E402
 from sim.experiment.jobs import run_job  # noqa: E402
 from sim.physics import Physics  # noqa: E402
@@ -70,15 +71,8 @@ def split(seed: int) -> None:
 
     def count(cls: type, name: str, key: str) -> None:
         original = getattr(cls, name)
-
-        def wrapper(*args: Any, **kwargs: Any) -> Any:
-            t0 = time.process_time()
-            try:
-                return original(*args, **kwargs)
-            finally:
-                totals[key] += time.process_time() - t0
         patched.append((cls, name, original))
-        setattr(cls, name, wrapper)
+        setattr(cls, name, timed(original, totals, key))
 
     count(Physics, "step", "physics")
     count(WindowWorld, "_monitor", "monitor")
