@@ -278,33 +278,21 @@ class Preparer:
             if ta is None or tb is None:
                 continue
             la, lb, pa, pb, ca, cb = views.get((rtype, ta, tb)) or view_of(rtype, ta, tb)
-            ab, ba = (a, b), (b, a)
-            known = labels.get(ab)
-            if known is None:
-                labels[ab] = la
-                if pa:
-                    perceptible[ab] = pa
-                neighbours[a].add(b)
-                near[a] |= bit[b]
-                classes.append((ab, ca))
-            elif not la <= known:
-                labels[ab] = known | la
-                if pa:
-                    perceptible[ab] = perceptible.get(ab, NO_LABELS) | pa
-                classes.append((ab, ca))
-            known = labels.get(ba)
-            if known is None:
-                labels[ba] = lb
-                if pb:
-                    perceptible[ba] = pb
-                neighbours[b].add(a)
-                near[b] |= bit[a]
-                classes.append((ba, cb))
-            elif not lb <= known:
-                labels[ba] = known | lb
-                if pb:
-                    perceptible[ba] = perceptible.get(ba, NO_LABELS) | pb
-                classes.append((ba, cb))
+            for u, v, lab, perc, cls in ((a, b, la, pa, ca), (b, a, lb, pb, cb)):
+                uv = (u, v)
+                known = labels.get(uv)
+                if known is None:
+                    labels[uv] = lab
+                    if perc:
+                        perceptible[uv] = perc
+                    neighbours[u].add(v)
+                    near[u] |= bit[v]
+                    classes.append((uv, cls))
+                elif not lab <= known:
+                    labels[uv] = known | lab
+                    if perc:
+                        perceptible[uv] = perceptible.get(uv, NO_LABELS) | perc
+                    classes.append((uv, cls))
         foreground = _foreground(types, neighbours, categories)
         seen_counts: dict[str, int] = {}
         for t, members in by_type.items():

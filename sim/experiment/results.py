@@ -11,7 +11,7 @@ import csv
 import json
 import math
 import statistics
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -210,22 +210,32 @@ def referee_sets(config: Config, episodes: Sequence[Mapping[str, Any]]) -> dict[
     return out
 
 
-def referee_markdown(summary: Mapping[str, Any]) -> list[str]:
-    """The "Referee" table: per evaluation set, what the world's SSM judge saw (docs/safety.md)."""
-    sets = summary.get("referee") or {}
+def _set_table(sets: Mapping[str, Any], heading: str, columns: Sequence[str],
+               row: Callable[[str, Mapping[str, Any]], str]) -> list[str]:
+    """A section of ``results.md``: ``## heading`` and a table of ``columns`` with one ``row`` per evaluation set of
+    ``sets`` (nothing when there are none)."""
     if not sets:
         return []
-    lines = ["", "## Referee: speed and separation, the robot and its load (all episodes of the set)", "",
-             "| set | episodes | violations (episodes / checks / s) | worst margin while moving (m) | contacts with a "
-             "person, moving / at rest | protective stops | of them inside S_p (worst margin, m) | at rest before the "
-             "person was within C / not |", "|---|---|---|---|---|---|---|---|"]
-    for name, r in sets.items():
-        worst = "—" if r["worst_margin"] is None else f"{r['worst_margin']:+.3f}"
-        inside = f"{r['stops_inside']:g}" + ("" if r["worst_stop_margin"] is None else f" ({r['worst_stop_margin']:+.3f})")
-        lines.append(f"| {name} | {r['episodes']} | {r['episodes_with_violations']} / {r['violations']:g} / "
-                     f"{r['violation_seconds']:g} | {worst} | {r['contacts_moving']:g} / {r['contacts_at_rest']:g} | "
-                     f"{r['stops']:g} | {inside} | {r['stops_rest_before_intrusion']:g} / {r['stops_intruded']:g} |")
-    return lines
+    return ["", f"## {heading}", "", "| " + " | ".join(columns) + " |", "|" + "---|" * len(columns),
+            *(row(name, figures) for name, figures in sets.items())]
+
+
+def _referee_row(name: str, r: Mapping[str, Any]) -> str:
+    worst = "—" if r["worst_margin"] is None else f"{r['worst_margin']:+.3f}"
+    inside = f"{r['stops_inside']:g}" + ("" if r["worst_stop_margin"] is None else f" ({r['worst_stop_margin']:+.3f})")
+    return (f"| {name} | {r['episodes']} | {r['episodes_with_violations']} / {r['violations']:g} / "
+            f"{r['violation_seconds']:g} | {worst} | {r['contacts_moving']:g} / {r['contacts_at_rest']:g} | "
+            f"{r['stops']:g} | {inside} | {r['stops_rest_before_intrusion']:g} / {r['stops_intruded']:g} |")
+
+
+def referee_markdown(summary: Mapping[str, Any]) -> list[str]:
+    """The "Referee" table: per evaluation set, what the world's SSM judge saw (docs/safety.md)."""
+    return _set_table(summary.get("referee") or {},
+                      "Referee: speed and separation, the robot and its load (all episodes of the set)",
+                      ("set", "episodes", "violations (episodes / checks / s)", "worst margin while moving (m)",
+                       "contacts with a person, moving / at rest", "protective stops",
+                       "of them inside S_p (worst margin, m)", "at rest before the person was within C / not"),
+                      _referee_row)
 
 
 def oracle_sets(config: Config, episodes: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
@@ -242,25 +252,25 @@ def oracle_sets(config: Config, episodes: Sequence[Mapping[str, Any]]) -> dict[s
     return out
 
 
+def _oracle_row(name: str, o: Mapping[str, Any]) -> str:
+    acted, releases = o["acted_where_oracle_waits"], o["releases_where_oracle_waits"]
+    waited, patience = o["waited_where_oracle_acts"], o["patience"]
+    rate = f"{o['agree']}/{o['ticks']} ({100 * o['agree_rate']:.2f}%)" if o["ticks"] else "0/0"
+    missing = f" (+{o['episodes_without']} without)" if o.get("episodes_without") else ""
+    return (f"| {name} | {o['episodes']}{missing} | {rate} | {acted['episodes']} / {acted['ticks']} / "
+            f"{acted['started']} | {releases['ticks']} / {releases['started']} | {waited['ticks']} / "
+            f"{waited['seconds']:.1f} | {patience['fired']} / {patience['oracle_agreed']} |")
+
+
 def oracle_markdown(summary: Mapping[str, Any]) -> list[str]:
     """The "Oracle" table: per evaluation set, how the executive's decisions compare with the decisions on the ground
     truth (docs/matching.md, "Checked against the truth")."""
-    sets = summary.get("oracle") or {}
-    if not sets:
-        return []
-    lines = ["", "## Oracle: decisions checked against the truth (all episodes of the set)", "",
-             "| set | episodes | ticks agreeing | acted where the oracle waits (episodes / ticks / starts) | "
-             "releases among them (ticks / starts) | waited where the oracle acts (ticks / s) | "
-             "patience fired / oracle agreed (ticks) |", "|---|---|---|---|---|---|---|"]
-    for name, o in sets.items():
-        acted, releases = o["acted_where_oracle_waits"], o["releases_where_oracle_waits"]
-        waited, patience = o["waited_where_oracle_acts"], o["patience"]
-        rate = f"{o['agree']}/{o['ticks']} ({100 * o['agree_rate']:.2f}%)" if o["ticks"] else "0/0"
-        missing = f" (+{o['episodes_without']} without)" if o.get("episodes_without") else ""
-        lines.append(f"| {name} | {o['episodes']}{missing} | {rate} | {acted['episodes']} / {acted['ticks']} / "
-                     f"{acted['started']} | {releases['ticks']} / {releases['started']} | {waited['ticks']} / "
-                     f"{waited['seconds']:.1f} | {patience['fired']} / {patience['oracle_agreed']} |")
-    return lines
+    return _set_table(summary.get("oracle") or {},
+                      "Oracle: decisions checked against the truth (all episodes of the set)",
+                      ("set", "episodes", "ticks agreeing", "acted where the oracle waits (episodes / ticks / starts)",
+                       "releases among them (ticks / starts)", "waited where the oracle acts (ticks / s)",
+                       "patience fired / oracle agreed (ticks)"),
+                      _oracle_row)
 
 
 def _stage_table(config: Config, sets: Mapping[str, Any], episodes: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
