@@ -74,7 +74,7 @@ def expression_file(expr: str) -> bytes:
 
 
 def hostile(rng: random.Random) -> bytes:
-    """One of the shapes that crashed or hung loaders before: nesting, alias bombs, huge numbers, long sums."""
+    """One hostile shape: deep nesting, an alias bomb, a huge number or a long sum."""
     n = rng.choice([10, 100, 1000, 5000])
     shapes: list[Callable[[], str]] = [
         lambda: "[" * n + "]" * rng.choice([0, n]),

@@ -11,7 +11,7 @@ With ``--variables`` the monitored variables of frames and ticks must be equal t
 name the paths of the files they were made from).
 
 Prints ``identical: N records`` or the first difference (record number, time, key, both values), and exits 0 or 1.
-Made to check that a change to the simulation's speed did not change what is simulated (issue 12).
+For checking that a change to the simulation's speed does not change what is simulated.
 """
 
 from __future__ import annotations

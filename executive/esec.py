@@ -42,7 +42,7 @@ class State:
     provenance: Provenance
     """Where it was first seen."""
     seen: tuple[Provenance, ...] = ()
-    """Every time a demonstration entered it (empty in policies written before merging)."""
+    """Every time a demonstration entered it (empty: not known)."""
     after: frozenset[str] = frozenset()
     """The robot's last behaviour before each time it was entered (``""``: none yet); empty if unknown."""
 

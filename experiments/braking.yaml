@@ -1,4 +1,4 @@
-# Sensitivity to braking (issue 18, point 5): the merged policy of merged.yaml (all 20 demonstrations) on the same 40
+# Sensitivity to braking: the merged policy of merged.yaml (all 20 demonstrations) on the same 40
 # one-panel subjects at three levels of the protective stop, each level its own evaluation set (its own row): every
 # joint's stop_acceleration and stop_jerk at K times its motion limits (`robot: {stop_limits_scale: K}`,
 # docs/experiments.md).
@@ -6,9 +6,9 @@
 # Subjects 100..139 at seeds 3000..3039: the first 40 of merged.yaml's one_panel set, the same (subject, seed) pairs,
 # so the same people; 6 of them stand close to the slot while the robot places the panel (Subject.stand_close:
 # 101, 103, 107, 120, 130, 136).
-# The levels: the issue asked for 1x, 2x and 4x; the physics allows at most 1.25x for the mobile manipulator with the
+# The levels: the physics allows at most 1.25x for the mobile manipulator with the
 # panel held (`wrc robot check mobile_manipulator`: tipping, the arm in its worst reachable posture), so 2x and 4x
-# are refused at config check; the levels are 1x, 1.1x and 1.2x (the highest allowed, with a margin).
+# would be refused at config check; the levels are 1x, 1.1x and 1.2x (the highest allowed, with a margin).
 name: braking
 description: the merged policy on 40 one-panel subjects with the stop limits at 1x, 1.1x and 1.2x the motion limits
 limits:

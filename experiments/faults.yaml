@@ -1,7 +1,7 @@
 # A DEVELOPMENT SET: its episodes were used to find and fix failures (subjects 136, 142, 470, 471, ... were
 # re-run and debugged), so its figures are not those of unseen subjects. experiments/holdout.yaml is the set
 # that is not to be debugged on.
-# The fault suite (issue 11): the policy merged from the paper's 20 demonstrations, run against faults the world
+# The fault suite: the policy merged from the paper's 20 demonstrations, run against faults the world
 # injects. Target: 0 contacts with a moving robot and 0 SSM violations; every fault either survived (task done) or
 # ended in a safe, classified outcome.
 #   wrc experiment experiments/faults.yaml -o out/faults

@@ -1,8 +1,7 @@
-# THE HOLD-OUT of the panel task (issue 18, point 7); experiments/holdout_window.yaml is its window-task half.
-# Written once, before any of its episodes ran, and run ONCE, at the end of issue 18, after every other change: its
-# table goes into the note as printed; a failure found here is explained in the note and NOT fixed in issue 18 (a
-# fix tuned on these episodes would make them a development set like merged, unseen, fresh and faults). Do not
-# run, debug or re-run single episodes of it before then; do not reuse its subjects, seeds or strategies elsewhere
+# THE HOLD-OUT of the panel task; experiments/holdout_window.yaml is its window-task half.
+# It is run ONCE, after every other change: its table is reported as printed; a failure found here is explained and
+# NOT fixed (a fix tuned on these episodes would make them a development set like merged, unseen, fresh and faults).
+# Do not run, debug or re-run single episodes of it; do not reuse its subjects, seeds or strategies elsewhere
 # (tests/sim/test_experiment_config.py fails if another experiments/*.yaml config uses them).
 #
 # The policy: merged from the paper's 20 demonstrations exactly as experiments/merged.yaml builds it (the same
@@ -15,7 +14,7 @@
 #   - four panels: 6 subjects on the shipped strategies (980..985), 2 subjects x 2 hold-out strategies (986, 987).
 # 96 first-attempt episodes (140 panels) and the 20 demonstrations.
 #
-# Why they are untouched (grepped when this file was written, in experiments/*.yaml, tests/, bench/, examples/,
+# Why they are untouched (by a search of experiments/*.yaml, tests/, bench/, examples/,
 # docs/ and README.md, for `subjects:`, `Subject.draw(`, `Subject.intruder(`, `--subject`, `seed_start`,
 # `seed_offset`, `seeds:`, `--seed` and `seed=`):
 #   - subjects: the other configs use 0..629 (paper 0..33, merged 0..329, braking 100..139, unseen 400..471,
@@ -30,7 +29,7 @@
 #     demonstrated ones, with new people).
 # The demonstrations (subjects 0..9, seeds 100, 101) are merged.yaml's on purpose: the policy is the one reported.
 #   wrc experiment experiments/holdout.yaml --check       # what it would run (this is allowed at any time)
-#   wrc experiment experiments/holdout.yaml -o out/holdout  # once, at the end of issue 18
+#   wrc experiment experiments/holdout.yaml -o out/holdout  # once
 name: holdout
 description: THE HOLD-OUT (run once, end of issue 18) - merged policy, subjects 900..987, 8 new strategies, 1/2/4 panels
 limits:

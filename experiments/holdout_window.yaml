@@ -1,20 +1,19 @@
-# THE HOLD-OUT of the window task (issue 18, point 7); experiments/holdout.yaml is its panel-task half (one config
-# names one task). Written once, before any of its trials ran, and run ONCE, at the end of issue 18, after every
-# other change: its table goes into the note as printed; a failure found here is explained in the note and NOT fixed
-# in issue 18. Do not run or debug single trials of it before then; do not reuse its seeds elsewhere
+# THE HOLD-OUT of the window task; experiments/holdout.yaml is its panel-task half (one config names one task).
+# It is run ONCE, after every other change: its table is reported as printed; a failure found here is explained and
+# NOT fixed. Do not run or debug single trials of it; do not reuse its seeds elsewhere
 # (tests/sim/test_experiment_config.py fails if another experiments/*.yaml config uses them).
 #
 # Both robots on their shipped executives (policies/window_installation: ugv.yaml, arm.yaml) and the shipped guards,
 # as in experiments/drl_table1.yaml; 2 groups of 100 trials, each trial a new draw of the UGV's start and the
 # window's place on the deck from its seed (the window task has no worker: a trial is named by its seed alone).
 #
-# Why the seeds are untouched (grepped when this file was written, in experiments/*.yaml, tests/, bench/, examples/,
+# Why the seeds are untouched (by a search of experiments/*.yaml, tests/, bench/, examples/,
 # docs/ and README.md, for `trials`, `seed_start`, `seeds:`, `--seed`, `seed=`): the window task's other trials use
 # seeds 0..999 (drl_table1 and docs/experiments.md; the tests 0..11 and 100..101, e.g. tests/sim/drl_table1_small.yaml;
 # the README's seeds 0..49, --seed 1 and 3; bench_window 0..2; bench_oracle range(--window)); no config uses a seed
 # above 20999. This file uses 9_500_000..9_500_099 and 9_600_000..9_600_099.
 #   wrc experiment experiments/holdout_window.yaml --check          # what it would run (allowed at any time)
-#   wrc experiment experiments/holdout_window.yaml -o out/holdout_window   # once, at the end of issue 18
+#   wrc experiment experiments/holdout_window.yaml -o out/holdout_window   # once
 name: holdout_window
 description: THE HOLD-OUT of the window task (run once, end of issue 18) - shipped executives, 2 x 100 new seeds
 task: window_installation

@@ -1,7 +1,7 @@
 # A DEVELOPMENT SET: its episodes were used to find and fix failures (subjects 136, 142, 470, 471, ... were
 # re-run and debugged), so its figures are not those of unseen subjects. experiments/holdout.yaml is the set
 # that is not to be debugged on.
-# One policy merged from the paper's 20 demonstrations (issue 10's target), run with 200 subjects none of the
+# One policy merged from the paper's 20 demonstrations, run with 200 subjects none of the
 # demonstrations saw, on one to four panels, with their own strategies (all three shipped ones), and with 30 more
 # subjects using strategies written for the experiments and never demonstrated (experiments/strategies/).
 #   wrc experiment experiments/merged.yaml -o out/merged

@@ -1,8 +1,7 @@
 """The guard-file loader is total: any bytes in give a GuardSet or a GuardError naming FILE:LINE:COL, quickly.
 
 Property-based (hypothesis) over mutated copies of the shipped guard file, random bytes and random expressions,
-with a bounded number of examples so that the file runs in a few seconds; then the shapes that once crashed or
-blew up (deep nesting, alias bombs, long sums, huge units and numbers, undecodable bytes, nested abs/min/max in
+with a bounded number of examples so that the file runs in a few seconds; then hostile shapes (deep nesting, alias bombs, long sums, huge units and numbers, undecodable bytes, nested abs/min/max in
 the BT.CPP export), each with its message. ``bench/fuzz_guards.py`` is the longer run.
 """
 
@@ -120,7 +119,7 @@ def test_any_text_parses_or_raises_guard_error(text: str) -> None:
         assert all(str(p).startswith("t.yaml:") for p in err.problems)
 
 
-# ------------------------------------------------------------------------------- what crashed or blew up
+# ------------------------------------------------------------------------------------------ hostile shapes
 
 
 def problems_of(text: str | bytes, folder: Path) -> list[str]:

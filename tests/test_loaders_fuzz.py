@@ -1,7 +1,7 @@
 """Every loader is total: any bytes in give the loaded object or the loader's own error naming ``FILE:LINE``.
 
 Property-based (hypothesis): mutated copies of the shipped files (bytes, tokens, lines and the data tree changed),
-random bytes, and the inputs that used to crash or hang a loader (an alias bomb, deep nesting, huge numbers,
+random bytes, and hostile inputs that a careless loader would crash or hang on (an alias bomb, deep nesting, huge numbers,
 ``!!int x``, ...). ``bench/fuzz_loaders.py`` runs the same mutations for longer and counts the outcomes.
 """
 
@@ -96,7 +96,7 @@ NASTY_YAML = [
     '"\\x"', "yes", "=", "? [a]: b", "[a, b, c]", "{a: 1}", "[[a, b], c]", "a" * 10000, "- a\n- b", ": :", "&x",
     "[robot, robot]", "[attached, robot, robot]", "[contact, panel_0, panel_0]", "{category: agent, type: []}",
 ]
-"""Values that used to crash a loader, and their neighbours."""
+"""Values of the right syntax and the wrong type, size or shape for a loader, and their neighbours."""
 
 NASTY_DATA: list[Any] = [
     [], {}, None, "", -1, 0, 10**30, -(10**400), float("inf"), float("nan"), True, "x", [[]], {"a": []},

@@ -90,7 +90,7 @@ def test_another_strategy_is_served_safely(learned: Path, one_panel: Episode, tm
     assert "skill_failed" not in events(result)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 18: under the strict referee the robot does not finish all four panels "
+@pytest.mark.xfail(strict=True, reason="under the strict referee the robot does not finish all four panels "
                    "(held beside the worker on its way back between panels; docs/safety.md)")
 def test_four_panels_with_a_policy_learned_on_one(learned: Path) -> None:
     compiled = compile_for(learned, GUARDS, None)

@@ -57,7 +57,7 @@ def test_a_bad_policy_names_the_line_and_field(policy_file: Path, old: str, new:
 
 @pytest.mark.parametrize(
     ("old", "new", "expected"),
-    [  # each of these raised TypeError, ValueError, OverflowError or WorldModelError before
+    [  # well-formed YAML with values of the wrong type or range: problems, never a TypeError or OverflowError
         ("first_seen: 0.0", "first_seen: []", "states.s0.first_seen: expected a finite number of seconds, found []"),
         ("first_seen: 0.0", "first_seen: .inf", "first_seen: expected a finite number of seconds, found Infinity"),
         ("parent: null", "parent: []", "states.s0.parent: expected a state id or null, found []"),
@@ -70,7 +70,7 @@ def test_a_bad_policy_names_the_line_and_field(policy_file: Path, old: str, new:
         ("      category: agent", "      category: agent\n      3: x", ""),
     ],
 )
-def test_values_that_crashed_the_loader_are_problems_at_their_line(policy_file: Path, old: str, new: str,
+def test_values_of_a_wrong_type_or_range_are_problems_at_their_line(policy_file: Path, old: str, new: str,
                                                                    expected: str) -> None:
     text = policy_file.read_text()
     assert old in text

@@ -1,4 +1,4 @@
-"""The hardest protective stop with a held panel keeps the panel on the cup (issue 18, braking from physics): the
+"""The hardest protective stop with a held panel keeps the panel on the cup (braking bounded by physics): the
 chassis and the arm at their velocity limits, a skill's stop() within the stop limits, in PyBullet."""
 from __future__ import annotations
 

@@ -62,7 +62,7 @@ def test_learned_policy_has_the_four_behaviours(default_recording: Path) -> None
     assert 14 <= len(model.states) <= 40
 
 
-@pytest.mark.xfail(strict=True, reason="issue 18: under the strict referee the operator's robot, held beside the worker, "
+@pytest.mark.xfail(strict=True, reason="under the strict referee the operator's robot, held beside the worker, "
                    "does not get back to receive the second panel (docs/safety.md)")
 def test_four_panel_scripted_episode_installs_every_panel() -> None:
     """Four panels, one per slot in order (the operator positions at the next free slot, as `slot` says), with the

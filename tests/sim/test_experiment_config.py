@@ -210,7 +210,7 @@ def test_robot_override_problems_name_file_line_field_and_bound(tmp_path: Path, 
         load_config(write(tmp_path, ROBOT_GOOD.replace(old, new, 1)))
 
 
-# -- the hold-out (issue 18, point 7): its subjects, seeds and strategies are nobody else's ----------------------------
+# -- the hold-out: its subjects, seeds and strategies are nobody else's -------------------------------------------
 
 HOLDOUT = ("holdout.yaml", "holdout_window.yaml")
 HOLDOUT_STRATEGIES = ROOT / "experiments" / "holdout" / "strategies"

@@ -1,5 +1,5 @@
 """The simulated robot reports its stopping time and distance from its measured state, the world's SSM monitor
-uses them in S_p, and a worker who walks straight at the positioning robot no longer catches it moving inside the
+uses them in S_p, and a worker who walks straight at the positioning robot does not catch it moving inside the
 protective separation distance."""
 from __future__ import annotations
 
@@ -103,11 +103,10 @@ def test_a_task_file_with_the_old_safety_section_is_told_of_the_referee(tmp_path
 
 
 def test_the_worker_walking_at_the_positioning_robot_finds_it_stopped(tmp_path: Path) -> None:
-    """Before: the separation guard tripped at 1.015 m (S_p 1.108 m, T_s typed as 0.3 s) with the chassis at
-    0.6 m/s, which took a second to stop at its motion limits: 10 SSM violations, margin -0.30 m. Now S_p holds the
-    robot's own stop (up to ~0.9 s at its stop limits, 0.6 m/s^2 for the chassis) and the robot is at rest before the worker reaches it. (That
-    worker, gun_first subject 4 seed 11, no longer meets the moving robot since position moves the arm while the
-    chassis drives; a worker who walks into the positioning robot's path on purpose does.)"""
+    """S_p holds the robot's own stop (up to ~0.9 s at its stop limits, 0.6 m/s^2 for the chassis), so a worker who
+    walks into the positioning robot's path (subject 4, seed 11, intruding during position) finds the robot at rest
+    when they reach it. A fixed stopping time of 0.3 s would trip the guard at about 1 m with the chassis at 0.6 m/s,
+    which takes a second to stop at its motion limits."""
     subject = Subject.draw(4, 11, "panel_first").plain().with_overrides(intrude_during="position", intrude_delay=0.3,
                                                                         intrude_for=2.0)
     log = tmp_path / "intruder.jsonl"
