@@ -87,7 +87,6 @@ class _TreeNode:
     id: str
     graph: SemanticGraph
     parent: _TreeNode | None
-    first_t: float
     children: list[_TreeNode] = field(default_factory=list)
 
 
@@ -96,7 +95,7 @@ def serialise_key_graphs(key_graphs: Sequence[tuple[float, SemanticGraph]]) -> t
     if not key_graphs:
         raise ValueError("no key graphs to serialise: the recording has no frames")
     t0, g0 = key_graphs[0]
-    root = _TreeNode("s0", g0, None, t0)
+    root = _TreeNode("s0", g0, None)
     nodes = [root]
     path = [(t0, root)]
     current = root
@@ -108,7 +107,7 @@ def serialise_key_graphs(key_graphs: Sequence[tuple[float, SemanticGraph]]) -> t
         else:
             child = next((c for c in current.children if c.graph.key() == graph.key()), None)
             if child is None:
-                child = _TreeNode(f"s{len(nodes)}", graph, current, t)
+                child = _TreeNode(f"s{len(nodes)}", graph, current)
                 current.children.append(child)
                 nodes.append(child)
             current = child
@@ -220,11 +219,6 @@ def learn_model(
         finals=tuple(dict.fromkeys(finals)),
     )
     return model, report
-
-
-def agents_of(rec: Recording) -> list[str]:
-    """The robots that made calls in a recording, in order of their first call (the header's robot first)."""
-    return list(dict.fromkeys([rec.header.robot] + [c.agent or rec.header.robot for c in rec.behaviours]))
 
 
 def _of_agent(rec: Recording, agent: str) -> Recording:

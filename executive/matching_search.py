@@ -89,8 +89,7 @@ class StateProblem:
     entities: tuple[str, ...]
     """The positions: learned entities in the rule's search order."""
     types: tuple[int, ...]
-    """The type of each position, as an index into ``type_names``."""
-    type_names: tuple[str, ...]
+    """The type of each position, as an index into ``types_counted``."""
     kids: array
     """``kids[p * k + q]``: the :class:`PairKeys` id of the ordered pair (position p, position q)."""
     twins: tuple[int, ...]
@@ -118,7 +117,7 @@ class StateProblem:
         counts = [0] * len(names)
         for u in order:
             counts[index[types[u]]] += 1
-        return cls(tuple(order), tuple(index[types[u]] for u in order), names, kids, twins, tuple(counts),
+        return cls(tuple(order), tuple(index[types[u]] for u in order), kids, twins, tuple(counts),
                    tuple(zip(names, counts)), tuple(t for t, n in enumerate(counts) if n > 1))
 
 

@@ -11,7 +11,7 @@ import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
@@ -19,6 +19,9 @@ from executive.esec import ESECModel, Policy, Provenance, SkillCall, State, Tran
 from executive.problems import FileProblems, Problems, short
 from executive.world import Category, Entity, RelationKind, SemanticGraph, Vocabulary
 from executive.yamlfile import line_of, load_mapping
+
+if TYPE_CHECKING:
+    from executive.guards import GuardSchema
 
 FORMAT = "wrc-policy/1"
 

@@ -8,7 +8,6 @@ decisions are the same: candidates, bindings, behaviours, notes, and every rejec
 from __future__ import annotations
 
 import random
-from pathlib import Path
 
 import pytest
 

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from tests.skills.robot_yaml import write_robot_yaml as _write
 from robot_models.model import RobotModel, RobotModelError, load
