@@ -4,7 +4,7 @@
 
 Per seed, two figures over wall and process CPU time (the CPU figure is the one to compare on a shared, busy
 machine: it does not count time the process waited):
-* the episode: ``run_window`` on a built world with compiled policies (the issue's target: >= 30x on one core);
+* the episode: ``run_window`` on a built world with compiled policies (the target: >= 30x on one core);
 * the experiment job: ``sim.experiment.jobs.run_job`` of ``experiments/drl_table1.yaml``'s kind (a fresh world,
   the policies compiled from their text, a run log written and summarised), after one warm-up job as in a worker.
 Then the medians, what 1,000 such jobs (Table I) take on 2 cores at the median CPU time, and the CPU time of one
