@@ -1,13 +1,14 @@
 """What the nodes of one compiled tree share: the latest observation, the decision, who owns the robot, the events.
 
 One :class:`ExecutiveContext` per tree, passed to every leaf and guard decorator at construction (no global
-blackboard). The leaves (:mod:`executive.leaves`) and the guard decorator (:mod:`executive.guard_decorator`) read
-and write it; the runtime loop (:mod:`executive.runtime`) logs it after every tick.
+blackboard). Who owns the robot is its :class:`~executive.ownership.Ownership`, changed only by that state
+machine's transitions, which the acting nodes drive; the conditions only read it. The leaves
+(:mod:`executive.leaves`) and the guard decorator (:mod:`executive.guard_decorator`) read and write the context; the
+runtime loop (:mod:`executive.runtime`) logs it after every tick.
 """
 
 from __future__ import annotations
 
-import enum
 from collections.abc import Mapping
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any, Protocol, runtime_checkable
@@ -15,17 +16,10 @@ from typing import Any, Protocol, runtime_checkable
 from executive.decision import Decision
 from executive.guards import GuardContext
 from executive.observation import Observation
+from executive.ownership import Activity, Ownership
+from executive.runlog import EventName
 
-
-class Activity(str, enum.Enum):
-    """What the robot is doing, as the executive sees it."""
-
-    IDLE = "idle"
-    """No skill owns the robot."""
-    RUNNING = "running"
-    """A behaviour's skills are executing."""
-    HALTED = "halted"
-    """A behaviour was interrupted (guard false) and resumes when its guards hold again."""
+__all__ = ["Activity", "EpisodeNode", "ExecutiveContext"]  # Activity: re-exported from executive.ownership
 
 
 @runtime_checkable
@@ -46,31 +40,53 @@ class ExecutiveContext:
     decision: Decision | None = None
     keyframe: int = 0
     """Counts key observations (observations that changed)."""
-    active: str | None = None
-    """The behaviour that owns the robot: started, running or halted, until it ends."""
-    activity: Activity = Activity.IDLE
     blocked: dict[str, int] = field(default_factory=dict)
     """Behaviour -> key frame at which it ended; it may not start again before the observation changes."""
     guard_values: dict[str, bool] = field(default_factory=dict)
     wait_reason: str = ""
+    """Why nothing may run, as the nodes ticked this tick said (the decide node empties it every tick)."""
     events: list[dict[str, Any]] = field(default_factory=list)
     last_failure: str | None = None
-    last_behaviour: str = ""
-    """The behaviour the robot started last ("" before any): the robot knows what it did."""
     fault: str | None = None
     """A fault noticed in the observation (a lost grip) that the active behaviour must not run on with."""
 
+    ownership: Ownership = field(init=False)
+    """Who owns the robot and what it is doing (its transitions emit their events here)."""
+
+    def __post_init__(self) -> None:
+        self.ownership = Ownership(self.event)
+
+    @property
+    def active(self) -> str | None:
+        """The behaviour that owns the robot: started, running or halted, until it ends."""
+        return self.ownership.active
+
+    @property
+    def activity(self) -> Activity:
+        return self.ownership.activity
+
+    @property
+    def last_behaviour(self) -> str:
+        """The behaviour the robot started last ("" before any): the robot knows what it did."""
+        return self.ownership.last
+
     def reset(self) -> None:
-        """Forget the episode: every field back to its default (the context holds nothing else)."""
+        """Forget the episode: every field back to its default, the ownership idle (the context holds nothing
+        else)."""
         for f in fields(self):
+            if not f.init:
+                continue
             if f.default_factory is not MISSING:
                 setattr(self, f.name, f.default_factory())
             else:
                 setattr(self, f.name, f.default)
+        self.ownership = Ownership(self.event)
 
-    def event(self, kind: str, behaviour: str | None, detail: str = "") -> None:
+    def event(self, kind: EventName, behaviour: str | None, detail: str = "") -> None:
+        """Append an event record (``executive.runlog``) at the time of the latest observation."""
         t = self.observation.t if self.observation is not None else 0.0
-        self.events.append({"kind": "event", "t": round(t, 4), "event": kind, "behaviour": behaviour, "detail": detail})
+        self.events.append({"kind": "event", "t": round(t, 4), "event": kind.value, "behaviour": behaviour,
+                            "detail": detail})
 
     def guard_context(self) -> GuardContext:
         obs = self.observation

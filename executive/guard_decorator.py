@@ -5,8 +5,9 @@ before every tick of the child, and when it is false stops the child (its ``term
 returns FAILURE, so the tree falls through to ``wait``. This module supplies the condition, which adds what a
 robot sharing its workspace with a person needs:
 
-- **the** ``guard_false`` **event**: a running behaviour interrupted by a guard is marked HALTED and the event
-  explains which guard failed and why; it stays the active behaviour and resumes when its guards hold again;
+- **the halt**: a running behaviour interrupted by a guard is halted (:meth:`~executive.ownership.Ownership.halt`,
+  whose ``guard_false`` event explains which guard failed and why); it stays the active behaviour and resumes when
+  its guards hold again;
 - **the resume delay**: after a halt the guards must hold for ``resume_delay`` seconds before the behaviour resumes,
   so it does not chatter at the border of a guard;
 - **transition-only guards**: a guard attached to transitions (not to the whole behaviour) counts only when the
@@ -23,7 +24,7 @@ from collections.abc import Mapping, Sequence
 import py_trees
 from py_trees.common import Status
 
-from executive.context import Activity, ExecutiveContext
+from executive.context import ExecutiveContext
 from executive.guards import GuardSet
 
 
@@ -72,13 +73,12 @@ class GuardCondition(py_trees.decorators.EternalGuard):
         if failing:
             explanation = "; ".join(str(e) for e in self.guards.failing(failing, gctx))
             if running:
-                ctx.activity = Activity.HALTED
-                ctx.event("guard_false", self.behaviour, explanation)
+                ctx.ownership.halt(self.behaviour, explanation)
             ctx.wait_reason = f"guard false: {explanation}"
             self.feedback_message = explanation
             self._holding_since = None
             return False
-        if ctx.active == self.behaviour and ctx.activity is Activity.HALTED and not self._resume_now():
+        if ctx.ownership.halted(self.behaviour) and not self._resume_now():
             ctx.wait_reason = f"{' and '.join(self.names)} hold again; resuming {self.behaviour} shortly"
             return False
         self._holding_since = None

@@ -26,10 +26,12 @@ import py_trees
 from py_trees.common import Status
 
 from executive.catalogue import SkillCatalogue
-from executive.context import Activity, ExecutiveContext
+from executive.context import ExecutiveContext
 from executive.decision import WAIT, DecisionMaker
 from executive.esec import SkillCall
 from executive.observation import Observation
+from executive.ownership import Activity, abandon_reason
+from executive.runlog import EventName
 from executive.smoothing import RelationSmoother
 
 
@@ -67,7 +69,7 @@ class Perceive(py_trees.behaviour.Behaviour):
         for lost in sorted(self._held - held):
             if ctx.active not in self.releasing:
                 ctx.fault = f"lost grip: attached({self.robot}, {lost}) vanished without a release"
-                ctx.event("fault", ctx.active, ctx.fault)
+                ctx.event(EventName.FAULT, ctx.active, ctx.fault)
         self._held = held
         ctx.observation = self.smoother(raw) if self.smoother is not None else raw
         self.feedback_message = f"{len(ctx.observation.graph.entities)} entities in view"
@@ -75,7 +77,10 @@ class Perceive(py_trees.behaviour.Behaviour):
 
 
 class Decide(py_trees.behaviour.Behaviour):
-    """Static then dynamic matching of the observation; the decision goes into the context."""
+    """Static then dynamic matching of the observation; the decision goes into the context. Then the owner that
+    may not go on is abandoned (:func:`~executive.ownership.abandon_reason`: a fault stops it, a halted behaviour
+    the decision left ends; its skill is stopped safely by its leaf's ``terminate``), so every branch of the tick
+    reads the same owner. The reason to wait starts empty every tick."""
 
     def __init__(self, context: ExecutiveContext, maker: DecisionMaker, name: str = "decide") -> None:
         super().__init__(name)
@@ -83,21 +88,29 @@ class Decide(py_trees.behaviour.Behaviour):
         self.maker = maker
 
     def update(self) -> Status:
-        obs = self.context.observation
+        ctx = self.context
+        ctx.wait_reason = ""
+        obs = ctx.observation
         if obs is None:
             self.feedback_message = "nothing perceived yet"
             return Status.FAILURE
-        decision = self.maker.decide(obs, self.context.last_behaviour)
+        decision = self.maker.decide(obs, ctx.last_behaviour)
         if decision.keyframe:
-            self.context.keyframe += 1
-        self.context.decision = decision
+            ctx.keyframe += 1
+        ctx.decision = decision
+        owner = ctx.ownership
+        why = abandon_reason(owner, decision, ctx.fault)
+        if why and owner.active is not None:
+            owner.abandon(owner.active, why)
+        if owner.active is None:
+            ctx.fault = None
         self.feedback_message = f"{decision.behaviour} ({', '.join(decision.dynamic) or 'no candidate'})"
         return Status.SUCCESS
 
 
 class Decided(py_trees.behaviour.Behaviour):
     """SUCCESS when this branch may own the robot: it already does, or the decision is its behaviour, nothing
-    else owns the robot, and it did not just end at the current key observation."""
+    else owns the robot, and it did not just end at the current key observation. A condition: it only reads."""
 
     def __init__(self, context: ExecutiveContext, behaviour: str) -> None:
         super().__init__(f"decided: {behaviour}")
@@ -106,22 +119,10 @@ class Decided(py_trees.behaviour.Behaviour):
 
     def update(self) -> Status:
         ctx = self.context
-        if ctx.active == self.behaviour and (ctx.fault or (ctx.activity is Activity.HALTED and (
-                ctx.decision is None or (ctx.decision.behaviour != self.behaviour
-                                         and self.behaviour not in ctx.decision.reached)))):
-            # A halted behaviour resumes only if the decision still selects it, or the candidates are what it
-            # brings about (its own progress: reposition has left the panel); a fault stops it. Either way it ends
-            # here (its skill is stopped safely by the leaf's terminate) and the tree decides afresh.
-            why = ctx.fault or f"halted, and the decision is now {ctx.decision.behaviour if ctx.decision else 'none'}"
-            ctx.event("skill_abandoned", self.behaviour, why)
-            ctx.active, ctx.activity, ctx.fault = None, Activity.IDLE, None
-            self.feedback_message = f"abandoned: {why}"
-            return Status.FAILURE
         if ctx.active is not None:
             ok = ctx.active == self.behaviour
             self.feedback_message = f"{ctx.active} owns the robot"
             return Status.SUCCESS if ok else Status.FAILURE
-        ctx.fault = None
         decision = ctx.decision
         if decision is None or decision.behaviour != self.behaviour:
             self.feedback_message = f"decision is {decision.behaviour if decision else 'none'}"
@@ -206,12 +207,11 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
     def initialise(self) -> None:
         self._index = 0
         self._started = False
-        ctx = self.context
-        resumed = ctx.active == self.behaviour and ctx.activity is Activity.HALTED
-        ctx.active = self.behaviour
-        ctx.activity = Activity.RUNNING
-        ctx.last_behaviour = self.behaviour
-        ctx.event("skill_resumed" if resumed else "skill_started", self.behaviour)
+        owner = self.context.ownership
+        if owner.halted(self.behaviour):
+            owner.resume(self.behaviour)
+        else:
+            owner.start(self.behaviour)
 
     def _start_current(self) -> Status:
         """Start the current call once the robot is free (a halted skill may still be braking)."""
@@ -252,13 +252,13 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
 
     def _end(self, status: Status, detail: str) -> Status:
         ctx = self.context
-        ctx.active = None
-        ctx.activity = Activity.IDLE
         ctx.blocked[self.behaviour] = ctx.keyframe
         if status == Status.FAILURE:
             ctx.last_failure = f"{self.behaviour} failed: {detail}"
             ctx.wait_reason = ctx.last_failure
-        ctx.event("skill_succeeded" if status == Status.SUCCESS else "skill_failed", self.behaviour, detail)
+            ctx.ownership.fail(self.behaviour, detail)
+        else:
+            ctx.ownership.succeed(self.behaviour, detail)
         self.feedback_message = detail
         return status
 
@@ -267,7 +267,7 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
             skill = self._running
             if skill.status is not None and skill.status.value == "RUNNING":
                 skill.stop()  # the driver keeps stepping it until it is at rest
-                self.context.event("skill_halted", self.behaviour, skill.feedback_message)
+                self.context.event(EventName.SKILL_HALTED, self.behaviour, skill.feedback_message)
             self._started = False
 
 
@@ -290,7 +290,7 @@ class TaskDone(py_trees.behaviour.Behaviour):
 
 
 class Wait(py_trees.behaviour.Behaviour):
-    """Nothing may safely run: hold still (no set-points change) and say why."""
+    """Nothing may safely run: hold still (no set-points change) and say why (it only reads the context)."""
 
     def __init__(self, context: ExecutiveContext) -> None:
         super().__init__(WAIT)
@@ -311,5 +311,4 @@ class Wait(py_trees.behaviour.Behaviour):
         else:
             reason = ctx.wait_reason or f"{d.behaviour} may not run"
         self.feedback_message = reason
-        ctx.wait_reason = ""
         return Status.RUNNING

@@ -188,7 +188,7 @@ class Runtime:
                                  "truth() method")
             self.oracle = Oracle.beside(compiled, self.steps_per_tick * world.control_period)
         if compiled.guards is None:
-            compiled.context.event("unguarded", None, UNGUARDED + (
+            compiled.context.event(EventName.UNGUARDED, None, UNGUARDED + (
                 "; only the safety layer's motion guards hold it" if safety is not None else ""))
         compiled.root.setup_with_descendants()
         for node in compiled.root.iterate():

@@ -31,8 +31,10 @@ from typing import Any
 
 from executive.catalogue import MOVING_PARTS, SkillStatus
 from executive.guards import GuardContext, GuardSet
+from executive.runlog import EventName
 
-OnEvent = Callable[[str, str, str], None]
+OnEvent = Callable[[EventName, str, str], None]
+"""Told of a safety event: (event, skill, detail)."""
 
 
 @dataclass
@@ -116,7 +118,7 @@ class SafetyLayer:
         else:
             chosen = next((level for level in levels[current + 1:] if holds(level)), levels[-1])
         if chosen != self.speed:
-            self.event("safety_speed", skill, f"speed override {self.speed:g} -> {chosen:g}")
+            self.event(EventName.SAFETY_SPEED, skill, f"speed override {self.speed:g} -> {chosen:g}")
             self.speed = chosen
             self.set_speed(chosen)
         return chosen
@@ -136,8 +138,8 @@ class SafetyLayer:
         """``skill`` (already started towards ``goal``) under this layer."""
         return Safeguarded(skill, dict(goal or {}), self)
 
-    def event(self, kind: str, skill: str, detail: str) -> None:
-        if kind == "safety_hold":
+    def event(self, kind: EventName, skill: str, detail: str) -> None:
+        if kind is EventName.SAFETY_HOLD:
             self.holds += 1
         if self.on_event is not None:
             self.on_event(kind, skill, detail)
@@ -201,7 +203,7 @@ class Safeguarded:
                     self._held, self._why, self._latest, self._clear_since = True, why, why, None
                     self._sphere = self.layer.sphere()
                     skill.stop()
-                    self.layer.event("safety_hold", self.name, why)
+                    self.layer.event(EventName.SAFETY_HOLD, self.name, why)
             skill.step()
             return self.status
         if skill.status is not None and skill.status.value == "RUNNING":
@@ -225,10 +227,10 @@ class Safeguarded:
                 self._stopped = True
                 self._abandoned = "abandoned: changed while held: " + ", ".join(
                     _change(r, self._sphere) for r in changed)
-                self.layer.event("safety_abandon", self.name, self._abandoned)
+                self.layer.event(EventName.SAFETY_ABANDON, self.name, self._abandoned)
                 return self.status
             skill.start(self.goal)
-            self.layer.event("safety_resume", self.name, "motion guards hold again")
+            self.layer.event(EventName.SAFETY_RESUME, self.name, "motion guards hold again")
         return self.status
 
     def stop(self) -> None:

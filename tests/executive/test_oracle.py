@@ -99,7 +99,7 @@ def run_stream(oracle: Oracle, m: ESECModel, seen_rel: list[Relation], true_rel:
         ctx.observation = seen(t, seen_rel, observed)
         ctx.decision = executive.decide(ctx.observation, None)
         if start_at_first_action and ctx.decision.behaviour != WAIT and not ctx.events:
-            ctx.event("skill_started", ctx.decision.behaviour)
+            ctx.ownership.start(ctx.decision.behaviour)  # emits skill_started
         oracle.tick(ctx, truth(t, true_rel), None)
         ours.append(ctx.decision.behaviour)
         theirs.append(oracle.decision.behaviour if oracle.decision else "")
