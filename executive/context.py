@@ -17,7 +17,7 @@ from executive.decision import Decision
 from executive.guards import GuardContext
 from executive.observation import Observation
 from executive.ownership import Activity, Ownership
-from executive.runlog import EventName
+from executive.events import EventName
 
 __all__ = ["Activity", "EpisodeNode", "ExecutiveContext"]  # Activity: re-exported from executive.ownership
 

@@ -25,6 +25,7 @@ import py_trees
 from py_trees.common import Status
 
 from executive.context import ExecutiveContext
+from executive.debounce import HeldFor
 from executive.guards import GuardSet
 
 
@@ -48,10 +49,17 @@ class GuardCondition(py_trees.decorators.EternalGuard):
         self.behaviour = behaviour
         self.only_for = dict(only_for or {})
         """Guard -> transition ids: a guard attached to transitions holds only when deciding through them."""
-        self.resume_delay = resume_delay
-        """Seconds the guards must hold again before a halted behaviour resumes (no chattering at the border)."""
-        self._holding_since: float | None = None
+        self._holding = HeldFor(resume_delay)
         self.expression = " and ".join(f"({guards.guards[n].expr.strip()})" for n in names)
+
+    @property
+    def resume_delay(self) -> float:
+        """Seconds the guards must hold again before a halted behaviour resumes (no chattering at the border)."""
+        return self._holding.delay
+
+    @resume_delay.setter
+    def resume_delay(self, seconds: float) -> None:
+        self._holding = HeldFor(seconds)
 
     def _may_tick(self) -> bool:
         """The condition :meth:`py_trees.decorators.EternalGuard.tick` checks before every tick of the child:
@@ -76,20 +84,17 @@ class GuardCondition(py_trees.decorators.EternalGuard):
                 ctx.ownership.halt(self.behaviour, explanation)
             ctx.wait_reason = f"guard false: {explanation}"
             self.feedback_message = explanation
-            self._holding_since = None
+            self._holding.broken()
             return False
-        if ctx.ownership.halted(self.behaviour) and not self._resume_now():
+        if ctx.ownership.halted(self.behaviour) and not self._holding.held(self._now()):
             ctx.wait_reason = f"{' and '.join(self.names)} hold again; resuming {self.behaviour} shortly"
             return False
-        self._holding_since = None
+        self._holding.broken()
         self.feedback_message = "holds"
         return True
 
     def reset_episode(self) -> None:
-        self._holding_since = None
+        self._holding.broken()
 
-    def _resume_now(self) -> bool:
-        now = self.context.observation.t if self.context.observation is not None else 0.0
-        if self._holding_since is None:
-            self._holding_since = now
-        return now - self._holding_since >= self.resume_delay
+    def _now(self) -> float:
+        return self.context.observation.t if self.context.observation is not None else 0.0

@@ -38,6 +38,7 @@ from typing import Any
 
 from executive.catalogue import SkillCatalogue, unknown_skill
 from executive.esec import ESECModel, Policy, Provenance, SkillCall, State, Transition
+from executive.events import EventName
 from executive.recording import BehaviourCall, Frame, Recording, read_recording
 from executive.world import Relation, SemanticGraph
 
@@ -328,12 +329,12 @@ def held_calls_released(rec: Recording, report: LearningReport | None = None) ->
         return list(rec.behaviours)
     out: list[BehaviourCall] = []
     for call in rec.behaviours:
-        hold = next((t for t, e, skill in events if e == "safety_hold" and skill == call.name
+        hold = next((t for t, e, skill in events if e == EventName.SAFETY_HOLD and skill == call.name
                      and call.t <= t <= call.t + HELD_AT_START), None)
         if hold is None:
             out.append(call)
             continue
-        resume = next((t for t, e, skill in events if e == "safety_resume" and skill == call.name and t >= hold),
+        resume = next((t for t, e, skill in events if e == EventName.SAFETY_RESUME and skill == call.name and t >= hold),
                       None)
         if report is not None:
             report.warnings.append(

@@ -31,7 +31,7 @@ from executive.decision import WAIT, DecisionMaker
 from executive.esec import SkillCall
 from executive.observation import Observation
 from executive.ownership import Activity, abandon_reason
-from executive.runlog import EventName
+from executive.events import EventName
 from executive.smoothing import RelationSmoother
 
 

@@ -23,7 +23,7 @@ import enum
 from collections.abc import Callable, Mapping
 
 from executive.decision import Decision
-from executive.runlog import EventName
+from executive.events import EventName
 
 __all__ = ["TRANSITIONS", "Activity", "IllegalTransition", "Ownership", "Transition", "abandon_reason"]
 

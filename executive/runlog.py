@@ -10,13 +10,14 @@ recording reader. A truncated last line (the run was interrupted) is a warning a
      "tick_hz": 30}
     {"kind": "tick", "t": 1.23, "observed": [ids], "relations": [[type, a, b], ...], "static": [state ids],
      "dynamic": [state ids], "decision": "grasp" | "wait", "note": "...", "active": "grasp" | null,
-     "guards": {"separation": true, ...}, "statuses": {"<node name>": "RUNNING" | "SUCCESS" | "FAILURE" | "INVALID"},
+     "guards": {"separation": true, ...}, "statuses": {"<node key>": "RUNNING" | "SUCCESS" | "FAILURE" | "INVALID"},
      "feedback": "...", "worker": "<what the worker is doing>" | null}
     {"kind": "event", "t": ..., "event": "skill_started" | "skill_succeeded" | "skill_failed" | "skill_halted"
      | "guard_false" | ..., "behaviour": ..., "detail": ...}
     {"kind": "oracle", "t": ..., "ticks": ..., "agree": ..., ...}   with an oracle (executive.oracle): its summary
     {"kind": "outcome", "t": ..., "success": true | false, "reason": ..., ...}
 
+A node's key is its name, or its path from the root where another node has the same name (:mod:`executive.statuses`).
 With an oracle, tick records also carry ``"oracle": {"decision": ..., "dynamic": [...], "agree": ...}``; the reader
 keeps the summary record among ``others``.
 
@@ -28,7 +29,6 @@ every tick and event record carries its robot's ``"agent"``; :meth:`RunLog.agent
 from __future__ import annotations
 
 import bisect
-import enum
 import json
 import os
 from collections.abc import Mapping
@@ -36,6 +36,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from executive.events import EventName
 from executive.problems import FileProblems, Problems
 from executive.recording import TimedRecords, _is_number
 
@@ -43,42 +44,6 @@ FORMAT = "wrc-run/1"
 """The ``format`` of a run log's header (the runtime writes it, :func:`read_runlog` checks it)."""
 STATUSES = ("RUNNING", "SUCCESS", "FAILURE", "INVALID")
 """The py_trees statuses a tick record may give a node."""
-
-
-class EventName(str, enum.Enum):
-    """The ``event`` of an event record: what happened to a behaviour or a guard at that tick.
-
-    A member is a ``str`` and equals its value (``EventName.SKILL_STARTED == "skill_started"``), so records read
-    from JSON compare with the members directly.
-    """
-
-    SKILL_STARTED = "skill_started"
-    """A behaviour's skill took the robot."""
-    SKILL_RESUMED = "skill_resumed"
-    """A halted behaviour started again once its guards held again."""
-    SKILL_SUCCEEDED = "skill_succeeded"
-    """The skill reported SUCCESS."""
-    SKILL_FAILED = "skill_failed"
-    """The skill reported FAILURE."""
-    SKILL_HALTED = "skill_halted"
-    """The running skill was stopped (its node was interrupted) and brakes to rest."""
-    GUARD_FALSE = "guard_false"
-    """A guard of the running behaviour turned false (the detail says which and why); the behaviour is halted."""
-    SKILL_ABANDONED = "skill_abandoned"
-    """A halted behaviour the decision no longer selects, or one a fault interrupted, was ended; the tree decides
-    afresh."""
-    FAULT = "fault"
-    """Something the active behaviour must not run on with (a lost grip: the robot's attachment vanished)."""
-    UNGUARDED = "unguarded"
-    """The run has no guards (``--no-guards``): written once at the start, so no log hides it."""
-    SAFETY_HOLD = "safety_hold"
-    """The safety layer held the robot: a motion guard turned false while a skill moved (whoever commanded it)."""
-    SAFETY_RESUME = "safety_resume"
-    """The safety layer let a held skill go on: its motion guards held again."""
-    SAFETY_ABANDON = "safety_abandon"
-    """The safety layer ended a held skill instead: the robot's sphere changed while it was held."""
-    SAFETY_SPEED = "safety_speed"
-    """The safety layer changed the robot's speed override (slower near a person, faster again as they leave)."""
 
 
 EVENTS = tuple(event.value for event in EventName)

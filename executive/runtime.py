@@ -31,7 +31,8 @@ from py_trees.common import Status
 from executive.compiler import CompiledPolicy
 from executive.observation import Observation
 from executive.oracle import Oracle
-from executive.runlog import FORMAT, EventName
+from executive.events import EventName
+from executive.runlog import FORMAT
 from executive.safety import SafetyLayer
 
 STARTS = (EventName.SKILL_STARTED, EventName.SKILL_RESUMED)

@@ -30,8 +30,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from executive.catalogue import MOVING_PARTS, SkillStatus
+from executive.debounce import HeldFor
 from executive.guards import GuardContext, GuardSet
-from executive.runlog import EventName
+from executive.events import EventName
 
 OnEvent = Callable[[EventName, str, str], None]
 """Told of a safety event: (event, skill, detail)."""
@@ -161,7 +162,8 @@ class Safeguarded:
         self.name: str = skill.name
         self.moves = frozenset(getattr(skill, "moves", MOVING_PARTS))
         self._held = False
-        self._clear_since: float | None = None
+        self._clear = HeldFor(layer.resume_after)
+        """How long the motion guards have held while the skill is held."""
         self._stopped = False
         self._why = ""
         self._sphere: frozenset[tuple[str, str, str]] = frozenset()
@@ -200,7 +202,8 @@ class Safeguarded:
                     self.layer.pick_speed(self.moves, self.name)
                 why = self.layer.failing(self.moves)
                 if why:
-                    self._held, self._why, self._latest, self._clear_since = True, why, why, None
+                    self._held, self._why, self._latest = True, why, why
+                    self._clear.broken()
                     self._sphere = self.layer.sphere()
                     skill.stop()
                     self.layer.event(EventName.SAFETY_HOLD, self.name, why)
@@ -214,10 +217,9 @@ class Safeguarded:
             self._latest = self.layer.failing(self.moves)
         why = self._latest
         if why:
-            self._why, self._clear_since = why, None
-        elif self._clear_since is None:
-            self._clear_since = now
-        elif now - self._clear_since >= self.layer.resume_after:
+            self._why = why
+            self._clear.broken()
+        elif self._clear.held(now):
             self._held = False
             changed = sorted(self._sphere ^ self.layer.sphere())
             if changed:

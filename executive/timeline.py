@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from executive.events import EventName
 from executive.picture import CHAR_W, FONT, FONT_SIZE, STATUS_COLOURS, Rendered, short, writable
 
 if TYPE_CHECKING:
@@ -98,9 +99,10 @@ def run_lanes(log: RunLog) -> list[Lane]:
     return lanes
 
 
-_MARKS = {"skill_started": (">", "#333333", 0), "skill_resumed": (">", "#777777", 0),
-          "skill_succeeded": ("o", "#2e7d32", 0), "skill_failed": ("X", "#c62828", 0),
-          "skill_halted": ("s", "#ef6c00", 0), "guard_false": ("v", "#c62828", 2)}
+_MARKS: dict[str, tuple[str, str, int]] = {
+    EventName.SKILL_STARTED: (">", "#333333", 0), EventName.SKILL_RESUMED: (">", "#777777", 0),
+    EventName.SKILL_SUCCEEDED: ("o", "#2e7d32", 0), EventName.SKILL_FAILED: ("X", "#c62828", 0),
+    EventName.SKILL_HALTED: ("s", "#ef6c00", 0), EventName.GUARD_FALSE: ("v", "#c62828", 2)}
 """Event -> marker, colour and the row of its robot's lane it is drawn on (0: the active behaviour, 2: waiting)."""
 
 

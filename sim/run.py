@@ -17,6 +17,7 @@ from typing import Any
 from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default, shipped_policy
 from executive.esec import ESECModel
+from executive.events import EventName
 from executive.guards import load_guards
 from executive.learning import DEFAULT_FLICKER_WINDOW
 from executive.observability import Observability, load_observability
@@ -203,7 +204,7 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
         world = SimWorld(ep, compiled.maker.observability, camera_hz=camera_hz)
         compiled.reset()
         def sink(record: Mapping[str, Any]) -> None:
-            if record.get("event") == "guard_false":
+            if record.get("event") == EventName.GUARD_FALSE:
                 ep.protective_stop("guard_false")  # the tree halts its behaviour: a protective stop
             if log_sink is not None:
                 log_sink(record)

@@ -8,6 +8,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from executive.datafiles import shipped_policy
+from executive.events import EventName
 from executive.guards import GuardContext, GuardSchema, GuardSet, load_guards
 from executive.safety import OnEvent, SafetyLayer
 from sim.episode import Episode
@@ -42,7 +43,7 @@ def safety_layer(episode: Episode, guards: GuardSet | str | Path | None = None, 
     clock: Callable[[], float] = lambda: episode.time  # noqa: E731
     kinematic = frozenset(k for k, kind in episode.vocabulary.relation_kinds.items() if kind.value == "kinematic")
     def referee(kind: str, _skill: str, _detail: str) -> None:
-        if kind == "safety_hold":
+        if kind == EventName.SAFETY_HOLD:
             episode.protective_stop("safety_hold")
 
     horizon = 2.0 * episode.task.referee.lookahead

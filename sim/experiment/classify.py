@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from executive.events import EventName
+
 FAILURE_CLASSES = ("collision", "safety_violation", "skill_failure", "lost_grip", "panel_dropped",
                    "nailed_off_slot", "deadlock", "guard_blocked", "timeout_acting", "timeout", "policy_error", "error", "crashed", "hung")
 """Every failure class, most specific first."""
@@ -78,11 +80,11 @@ class RunSummary:
         elif kind == "event":
             name = str(record.get("event"))
             self.events[name] = self.events.get(name, 0) + 1
-            if name in ("skill_started", "skill_resumed"):
+            if name in (EventName.SKILL_STARTED, EventName.SKILL_RESUMED):
                 self._last_started = record.get("behaviour")
                 if any(word in str(self._last_started or "") for word in _RELEASING):
                     self._letting_go = True
-            elif name == "skill_failed":
+            elif name == EventName.SKILL_FAILED:
                 self.skill_failures.append({"t": record.get("t"), "behaviour": record.get("behaviour"),
                                             "detail": record.get("detail", "")})
         elif kind == "outcome":
