@@ -34,6 +34,7 @@ from executive.oracle import Oracle
 from executive.events import EventName
 from executive.runlog import FORMAT
 from executive.safety import SafetyLayer
+from executive.statuses import logged_statuses, node_keys
 
 STARTS = (EventName.SKILL_STARTED, EventName.SKILL_RESUMED)
 """The events after which the world is told a behaviour started (``World.behaviour_started``)."""
@@ -138,11 +139,6 @@ class RunLogWriter:
             self._file = None
 
 
-def statuses(root: py_trees.behaviour.Behaviour) -> dict[str, str]:
-    """Node name -> status, for every node of the tree."""
-    return {node.name: node.status.value for node in root.iterate()}
-
-
 @dataclass
 class RunResult:
     success: bool
@@ -191,6 +187,8 @@ class Runtime:
         if compiled.guards is None:
             compiled.context.event(EventName.UNGUARDED, None, UNGUARDED + (
                 "; only the safety layer's motion guards hold it" if safety is not None else ""))
+        self._keys = node_keys(compiled.root)
+        """Each node's key in the tick records' ``statuses`` (:mod:`executive.statuses`)."""
         compiled.root.setup_with_descendants()
         for node in compiled.root.iterate():
             node.setup(robot=world.robot, driver=self.driver, perceive=world.perceive, skill_factory=skill_factory)
@@ -234,7 +232,7 @@ class Runtime:
             "active": ctx.active,
             "guards": dict(ctx.guard_values),
             "variables": {k: v for k, v in ctx.variables.items() if isinstance(v, (int, float))},
-            "statuses": statuses(self.root),
+            "statuses": logged_statuses(self.root, self._keys),
             "feedback": self._feedback(),
             "worker": self.world.activity(),
         }
