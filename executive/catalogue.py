@@ -12,8 +12,9 @@ The executive's own commands (``wrc learn``, ``viz``, ``export``, ``guards``, ``
 of which ``skills.registry.SkillRegistry`` is the kind that also checks every entry point is a ``skills.skill.Skill``.
 :class:`StaticCatalogue` lists given skills (a test, a robot whose skills are not plugins).
 
-Here too, because the executive reads them while it runs: :class:`SkillStatus` (what a skill's ``step()`` returns)
-and the parts a skill may move (:data:`PARTS`, :data:`MOVING_PARTS`).
+Here too, because the executive reads them while it runs: :class:`SkillStatus` (what a skill's ``step()`` returns),
+what the executive needs of a skill (:class:`LeafSkill`: set up, started, then a :class:`SkillHandle` stepped,
+polled and stopped) and the parts a skill may move (:data:`PARTS`, :data:`MOVING_PARTS`).
 """
 
 from __future__ import annotations
@@ -24,8 +25,8 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol, TypeVar
 
-__all__ = ["GROUP", "MOVING_PARTS", "PARTS", "InstalledSkills", "SkillCatalogue", "SkillInfo", "SkillStatus",
-           "StaticCatalogue", "UnknownSkillError", "unknown_skill"]
+__all__ = ["GROUP", "MOVING_PARTS", "PARTS", "InstalledSkills", "LeafSkill", "SkillCatalogue", "SkillHandle",
+           "SkillInfo", "SkillStatus", "StaticCatalogue", "UnknownSkillError", "unknown_skill"]
 
 
 class SkillStatus(str, enum.Enum):
@@ -37,6 +38,44 @@ class SkillStatus(str, enum.Enum):
     """The goal is reached, verified on the measured state."""
     FAILURE = "FAILURE"
     """The goal cannot be or was not reached (or the skill was stopped); ``feedback_message`` says why."""
+
+
+class SkillHandle(Protocol):
+    """A started skill as its commander sees it: what the skill driver steps every control cycle and a skill leaf
+    polls and stops (a skill, or a skill under the safety layer, ``executive.safety.Safeguarded``)."""
+
+    @property
+    def name(self) -> str:
+        """The skill's registered name."""
+
+    @property
+    def status(self) -> SkillStatus | None:
+        """RUNNING until it ends (also while braking after :meth:`stop`); None before it is started."""
+
+    @property
+    def feedback_message(self) -> str:
+        """What it is doing or why it ended, for a person."""
+
+    @property
+    def at_rest(self) -> bool:
+        """The robot parts it moves are at rest (after it ended, or braking is over)."""
+
+    def step(self) -> SkillStatus | None:
+        """One control cycle; never blocks."""
+
+    def stop(self) -> None:
+        """Protective stop: brake within the stop limits and end in FAILURE (keep stepping until it ends)."""
+
+
+class LeafSkill(SkillHandle, Protocol):
+    """What a skill leaf needs of a skill it is handed (``SkillCatalogue.make``): connected to the robot once,
+    started towards a goal per call, then stepped, polled and stopped as a :class:`SkillHandle`."""
+
+    def setup(self, robot: Any) -> None:
+        """Connect to the robot (a ``skills.interface.RobotInterface``)."""
+
+    def start(self, goal: Mapping[str, Any]) -> None:
+        """Begin working towards ``goal``; raises (saying why) on a bad goal or an unreachable pose."""
 
 
 MOVING_PARTS = frozenset({"chassis", "arm"})
@@ -92,7 +131,7 @@ class SkillCatalogue(Protocol):
         """What the executive knows of the skill ``name``; :class:`UnknownSkillError` listing the known ones."""
         ...
 
-    def make(self, name: str, **config: Any) -> Any:
+    def make(self, name: str, **config: Any) -> LeafSkill:
         """A new skill ``name`` configured with ``config`` (``model=`` the robot model), ready for ``setup(robot)``;
         :class:`UnknownSkillError` listing the known ones."""
         ...

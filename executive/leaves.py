@@ -25,7 +25,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
-from executive.catalogue import SkillCatalogue
+from executive.catalogue import LeafSkill, SkillCatalogue, SkillHandle, SkillStatus
 from executive.context import ExecutiveContext
 from executive.decision import WAIT, DecisionMaker
 from executive.esec import SkillCall
@@ -163,11 +163,12 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
         self.goal = {k: v for c in calls for k, v in c.params.items()}
         self.robot_model = robot_model
         self.catalogue = skills
-        self._skills: list[Any] = []
+        self._skills: list[LeafSkill] = []
         self._driver: Any = None
         self._index = 0
         self._started = False
-        self._running: Any = None  # what the driver steps: the skill, or the skill under the safety layer
+        self._running: SkillHandle | None = None
+        """What the driver steps: the skill, or the skill under the safety layer."""
 
     def setup(self, **kwargs: Any) -> None:
         """Connect to the robot: ``robot``, ``driver`` (steps the skill every control cycle) and optionally
@@ -180,7 +181,7 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
         if factory is None:
             catalogue = self.catalogue
 
-            def factory(name: str, model: str) -> Any:
+            def factory(name: str, model: str) -> LeafSkill:
                 return catalogue.make(name, model=model)
 
         self._skills = []
@@ -238,11 +239,12 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
             if not self._started:
                 return status
         skill = self._running
+        assert skill is not None  # started
         self.feedback_message = f"{skill.name}: {skill.feedback_message}"
-        status = skill.status.value if skill.status is not None else "RUNNING"
-        if status == "RUNNING":
+        status = skill.status
+        if status is None or status is SkillStatus.RUNNING:
             return Status.RUNNING
-        if status == "SUCCESS":
+        if status is SkillStatus.SUCCESS:
             if self._index + 1 < len(self._skills):
                 self._index += 1
                 self._started = False
@@ -265,7 +267,7 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self._skills and self._started:
             skill = self._running
-            if skill.status is not None and skill.status.value == "RUNNING":
+            if skill is not None and skill.status is SkillStatus.RUNNING:
                 skill.stop()  # the driver keeps stepping it until it is at rest
                 self.context.event(EventName.SKILL_HALTED, self.behaviour, skill.feedback_message)
             self._started = False

@@ -28,6 +28,7 @@ from typing import IO, Any, Protocol
 import py_trees
 from py_trees.common import Status
 
+from executive.catalogue import LeafSkill, SkillHandle, SkillStatus
 from executive.compiler import CompiledPolicy
 from executive.observation import Observation
 from executive.oracle import Oracle
@@ -81,17 +82,17 @@ class SkillDriver:
     a :class:`~executive.safety.SafetyLayer` when one is given."""
 
     def __init__(self, safety: SafetyLayer | None = None) -> None:
-        self.current: Any = None
+        self.current: SkillHandle | None = None
         self.safety = safety
 
     @property
     def busy(self) -> bool:
         return self.current is not None
 
-    def run(self, skill: Any, goal: Mapping[str, Any] | None = None) -> Any:
+    def run(self, skill: LeafSkill, goal: Mapping[str, Any] | None = None) -> SkillHandle:
         """Take a started ``skill`` (towards ``goal``); returns what to poll and stop: the skill, or the skill under
         the safety layer."""
-        if self.busy:
+        if self.current is not None:
             raise RuntimeError(f"skill {self.current.name!r} still owns the robot; cannot start {skill.name!r}")
         self.current = skill if self.safety is None else self.safety.watch(skill, goal)
         return self.current
@@ -100,9 +101,9 @@ class SkillDriver:
         skill = self.current
         if skill is None:
             return
-        if skill.status is not None and skill.status.value == "RUNNING":
+        if skill.status is SkillStatus.RUNNING:
             skill.step()
-        if skill.status is None or (skill.status.value != "RUNNING" and skill.at_rest):
+        if skill.status is None or (skill.status is not SkillStatus.RUNNING and skill.at_rest):
             self.current = None
 
 
@@ -159,7 +160,7 @@ class Runtime:
 
     def __init__(self, compiled: CompiledPolicy, world: World, *, tick_hz: float = 30.0,
                  log: RunLogWriter | None = None, on_tick: Callable[[Runtime], None] | None = None,
-                 skill_factory: Callable[[str, str], Any] | None = None, safety: SafetyLayer | None = None,
+                 skill_factory: Callable[[str, str], LeafSkill] | None = None, safety: SafetyLayer | None = None,
                  oracle: bool = False) -> None:
         """``safety``: the layer under every skill this runtime runs (its holds and resumes become events).
         ``oracle``: also decide on the world's ground truth every tick (``World.truth()``) and compare

@@ -29,7 +29,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from executive.catalogue import MOVING_PARTS, SkillStatus
+from executive.catalogue import MOVING_PARTS, LeafSkill, SkillStatus
 from executive.debounce import HeldFor
 from executive.guards import GuardContext, GuardSet
 from executive.events import EventName
@@ -135,7 +135,7 @@ class SafetyLayer:
         inside = {self.robot} | {b for _r, a, b in relations if a == self.robot}
         return frozenset(r for r in relations if r[1] in inside or r[2] in inside)
 
-    def watch(self, skill: Any, goal: Mapping[str, Any] | None = None) -> Safeguarded:
+    def watch(self, skill: LeafSkill, goal: Mapping[str, Any] | None = None) -> Safeguarded:
         """``skill`` (already started towards ``goal``) under this layer."""
         return Safeguarded(skill, dict(goal or {}), self)
 
@@ -155,7 +155,7 @@ def _change(relation: tuple[str, str, str], before: frozenset[tuple[str, str, st
 class Safeguarded:
     """A started skill under a :class:`SafetyLayer`: the same ``step``/``stop``/``status`` contract."""
 
-    def __init__(self, skill: Any, goal: dict[str, Any], layer: SafetyLayer) -> None:
+    def __init__(self, skill: LeafSkill, goal: dict[str, Any], layer: SafetyLayer) -> None:
         self.skill = skill
         self.goal = goal
         self.layer = layer
@@ -178,7 +178,7 @@ class Safeguarded:
         return self._held
 
     @property
-    def status(self) -> Any:
+    def status(self) -> SkillStatus | None:
         return SkillStatus.RUNNING if self._held else self.skill.status
 
     @property
@@ -191,12 +191,12 @@ class Safeguarded:
             return f"held by the safety layer: {self._why}"
         return self._abandoned or str(self.skill.feedback_message)
 
-    def step(self) -> Any:
+    def step(self) -> SkillStatus | None:
         skill = self.skill
         if self._stopped or not self.moves & MOVING_PARTS:
             return skill.step()
         if not self._held:
-            if skill.status is not None and skill.status.value == "RUNNING" and (self._first or self.layer.due()):
+            if skill.status is SkillStatus.RUNNING and (self._first or self.layer.due()):
                 self._first = False
                 if self.layer.governs():
                     self.layer.pick_speed(self.moves, self.name)
@@ -209,7 +209,7 @@ class Safeguarded:
                     self.layer.event(EventName.SAFETY_HOLD, self.name, why)
             skill.step()
             return self.status
-        if skill.status is not None and skill.status.value == "RUNNING":
+        if skill.status is SkillStatus.RUNNING:
             skill.step()  # braking to rest
             return self.status
         now = self.layer.clock()

@@ -12,7 +12,7 @@ from typing import Any
 import pytest
 from py_trees.common import Status
 
-from executive.catalogue import SkillInfo, StaticCatalogue, UnknownSkillError
+from executive.catalogue import SkillInfo, SkillStatus, StaticCatalogue, UnknownSkillError
 from executive.compiler import Activity, ExecutiveContext, compile_tree, guard_schema
 from executive.esec import ESECModel
 from executive.guards import load_guards
@@ -34,18 +34,13 @@ SKILLS = SkillRegistry()
 """The installed skills: what the demonstration's skills move (the tests make fake ones with ``skill_factory``)."""
 
 
-class FakeStatus:
-    def __init__(self, value: str) -> None:
-        self.value = value
-
-
 class FakeSkill:
     """Takes ``cycles`` control cycles; ``stop()`` brakes for ``brake`` cycles; can be told to fail."""
 
     def __init__(self, name: str, cycles: int = 20, brake: int = 5, fail: bool = False) -> None:
         self.name = name
         self.cycles, self.brake, self.fail = cycles, brake, fail
-        self.status: FakeStatus | None = None
+        self.status: SkillStatus | None = None
         self.feedback_message = ""
         self.at_rest = True
         self.starts: list[Mapping[str, Any]] = []
@@ -56,19 +51,19 @@ class FakeSkill:
 
     def start(self, goal: Mapping[str, Any]) -> None:
         self.starts.append(dict(goal))
-        self.status, self.at_rest, self._left, self._braking = FakeStatus("RUNNING"), False, self.cycles, None
+        self.status, self.at_rest, self._left, self._braking = SkillStatus.RUNNING, False, self.cycles, None
 
-    def step(self) -> FakeStatus:
+    def step(self) -> SkillStatus:
         assert self.status is not None
         if self._braking is not None:
             self._braking -= 1
             if self._braking <= 0:
-                self.status, self.at_rest, self.feedback_message = FakeStatus("FAILURE"), True, "stopped"
+                self.status, self.at_rest, self.feedback_message = SkillStatus.FAILURE, True, "stopped"
             return self.status
         self._left -= 1
         if self._left <= 0:
             self.at_rest = True
-            self.status = FakeStatus("FAILURE" if self.fail else "SUCCESS")
+            self.status = SkillStatus.FAILURE if self.fail else SkillStatus.SUCCESS
             self.feedback_message = "no panel at the cup" if self.fail else "done"
         return self.status
 
