@@ -14,10 +14,10 @@ from dataclasses import MISSING, dataclass, field, fields
 from typing import Any, Protocol, runtime_checkable
 
 from executive.decision import Decision
+from executive.events import EventName
 from executive.guards import GuardContext
 from executive.observation import Observation
 from executive.ownership import Activity, Ownership
-from executive.events import EventName
 
 __all__ = ["Activity", "EpisodeNode", "ExecutiveContext"]  # Activity: re-exported from executive.ownership
 

@@ -29,9 +29,9 @@ from executive.catalogue import LeafSkill, SkillCatalogue, SkillHandle, SkillSta
 from executive.context import ExecutiveContext
 from executive.decision import WAIT, DecisionMaker
 from executive.esec import SkillCall
+from executive.events import EventName
 from executive.observation import Observation
 from executive.ownership import Activity, abandon_reason
-from executive.events import EventName
 from executive.smoothing import RelationSmoother
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import IO, Any, Protocol
 
@@ -30,9 +30,9 @@ from py_trees.common import Status
 
 from executive.catalogue import LeafSkill, SkillHandle, SkillStatus
 from executive.compiler import CompiledPolicy
+from executive.events import EventName
 from executive.observation import Observation
 from executive.oracle import Oracle
-from executive.events import EventName
 from executive.runlog import FORMAT
 from executive.safety import SafetyLayer
 from executive.statuses import logged_statuses, node_keys
@@ -246,15 +246,12 @@ class Runtime:
         return f"{tip.name}: {tip.feedback_message}" if tip is not None else ""
 
     def run(self, max_time: float | None = None) -> RunResult:
-        """Tick until the world's episode ends (or ``max_time`` simulated seconds)."""
+        """Tick until the world's episode ends (or ``max_time`` simulated seconds): :func:`run_lockstep` of this
+        runtime alone."""
+        world = self.world
         try:
-            while not self.world.finished and (max_time is None or self.world.time < max_time):
-                self.tick()
-                for _ in range(self.steps_per_tick):
-                    self.driver.step()
-                    self.world.step()
-                    if self.world.finished:
-                        break
+            run_lockstep([self], step=world.step, finished=lambda: world.finished, clock=lambda: world.time,
+                         max_time=max_time)
             return self.finish()
         finally:
             self.log.close()
@@ -271,3 +268,21 @@ class Runtime:
             self.log.write({"kind": "outcome", "t": round(self.world.time, 4), **outcome})
         return RunResult(bool(outcome.get("success")), outcome, self.ticks, self.world.time, self.root.status.value,
                          list(self.compiled.context.events), oracle)
+
+
+def run_lockstep(runtimes: Sequence[Runtime], *, step: Callable[[], None], finished: Callable[[], bool],
+                 clock: Callable[[], float], max_time: float | None = None) -> None:
+    """The run loop, for one robot's runtime or several in one world (:class:`executive.team.Team`): tick every
+    runtime's tree, then for each control cycle of a tick step every runtime's skill and the world once, until the
+    world's episode ends (``finished``) or its ``clock`` reaches ``max_time`` simulated seconds. The runtimes tick
+    at one rate (the first one's control cycles per tick)."""
+    steps_per_tick = runtimes[0].steps_per_tick
+    while not finished() and (max_time is None or clock() < max_time):
+        for rt in runtimes:
+            rt.tick()
+        for _ in range(steps_per_tick):
+            for rt in runtimes:
+                rt.driver.step()
+            step()
+            if finished():
+                break

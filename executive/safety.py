@@ -31,8 +31,8 @@ from typing import Any
 
 from executive.catalogue import MOVING_PARTS, LeafSkill, SkillStatus
 from executive.debounce import HeldFor
-from executive.guards import GuardContext, GuardSet
 from executive.events import EventName
+from executive.guards import GuardContext, GuardSet
 
 OnEvent = Callable[[EventName, str, str], None]
 """Told of a safety event: (event, skill, detail)."""

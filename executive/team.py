@@ -17,7 +17,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from executive.runtime import RunLogWriter, RunResult, Runtime
+from executive.runtime import RunLogWriter, RunResult, Runtime, run_lockstep
 
 
 class AgentLog(RunLogWriter):
@@ -65,17 +65,11 @@ class Team:
 
     def run(self, max_time: float | None = None) -> dict[str, RunResult]:
         """Tick every robot's tree, then step every robot's skill and the world, until the episode ends (or
-        ``max_time`` simulated seconds)."""
+        ``max_time`` simulated seconds): the one run loop, :func:`~executive.runtime.run_lockstep`, of every
+        robot's runtime; then one ``outcome`` record, the world's."""
         try:
-            while not self._finished() and (max_time is None or self._clock() < max_time):
-                for rt in self.runtimes.values():
-                    rt.tick()
-                for _ in range(self.steps_per_tick):
-                    for rt in self.runtimes.values():
-                        rt.driver.step()
-                    self._step()
-                    if self._finished():
-                        break
+            run_lockstep(list(self.runtimes.values()), step=self._step, finished=self._finished, clock=self._clock,
+                         max_time=max_time)
             results = {name: rt.finish(log_outcome=False) for name, rt in self.runtimes.items()}
             if self.log is not None:
                 outcome = next(iter(results.values())).outcome

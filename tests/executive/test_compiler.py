@@ -148,7 +148,7 @@ def test_the_tree_reads_like_the_policy(demo: tuple[ESECModel, Vocabulary]) -> N
     assert h.nodes["guard: nailed_before_release (release)"].parent.name == "release"
     assert [c.name for c in h.nodes["grasp"].children] == ["decided: grasp", "grasp()"]
     names = [n.name for n in h.compiled.root.iterate()]
-    assert len(names) == len(set(names))  # names key the run log's statuses
+    assert len(names) == len(set(names))  # unique: the run log keys each node's status by its name
 
 
 def test_decision_starts_the_skill_and_ambiguity_does_not_drop_it(demo: tuple[ESECModel, Vocabulary]) -> None:
