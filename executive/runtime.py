@@ -21,18 +21,21 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import IO, Any, Protocol
 
 import py_trees
 from py_trees.common import Status
 
+from executive.catalogue import LeafSkill, SkillHandle, SkillStatus
 from executive.compiler import CompiledPolicy
+from executive.events import EventName
 from executive.observation import Observation
 from executive.oracle import Oracle
-from executive.runlog import FORMAT, EventName
+from executive.runlog import FORMAT
 from executive.safety import SafetyLayer
+from executive.statuses import logged_statuses, node_keys
 
 STARTS = (EventName.SKILL_STARTED, EventName.SKILL_RESUMED)
 """The events after which the world is told a behaviour started (``World.behaviour_started``)."""
@@ -79,17 +82,17 @@ class SkillDriver:
     a :class:`~executive.safety.SafetyLayer` when one is given."""
 
     def __init__(self, safety: SafetyLayer | None = None) -> None:
-        self.current: Any = None
+        self.current: SkillHandle | None = None
         self.safety = safety
 
     @property
     def busy(self) -> bool:
         return self.current is not None
 
-    def run(self, skill: Any, goal: Mapping[str, Any] | None = None) -> Any:
+    def run(self, skill: LeafSkill, goal: Mapping[str, Any] | None = None) -> SkillHandle:
         """Take a started ``skill`` (towards ``goal``); returns what to poll and stop: the skill, or the skill under
         the safety layer."""
-        if self.busy:
+        if self.current is not None:
             raise RuntimeError(f"skill {self.current.name!r} still owns the robot; cannot start {skill.name!r}")
         self.current = skill if self.safety is None else self.safety.watch(skill, goal)
         return self.current
@@ -98,9 +101,9 @@ class SkillDriver:
         skill = self.current
         if skill is None:
             return
-        if skill.status is not None and skill.status.value == "RUNNING":
+        if skill.status is SkillStatus.RUNNING:
             skill.step()
-        if skill.status is None or (skill.status.value != "RUNNING" and skill.at_rest):
+        if skill.status is None or (skill.status is not SkillStatus.RUNNING and skill.at_rest):
             self.current = None
 
 
@@ -137,11 +140,6 @@ class RunLogWriter:
             self._file = None
 
 
-def statuses(root: py_trees.behaviour.Behaviour) -> dict[str, str]:
-    """Node name -> status, for every node of the tree."""
-    return {node.name: node.status.value for node in root.iterate()}
-
-
 @dataclass
 class RunResult:
     success: bool
@@ -162,7 +160,7 @@ class Runtime:
 
     def __init__(self, compiled: CompiledPolicy, world: World, *, tick_hz: float = 30.0,
                  log: RunLogWriter | None = None, on_tick: Callable[[Runtime], None] | None = None,
-                 skill_factory: Callable[[str, str], Any] | None = None, safety: SafetyLayer | None = None,
+                 skill_factory: Callable[[str, str], LeafSkill] | None = None, safety: SafetyLayer | None = None,
                  oracle: bool = False) -> None:
         """``safety``: the layer under every skill this runtime runs (its holds and resumes become events).
         ``oracle``: also decide on the world's ground truth every tick (``World.truth()``) and compare
@@ -188,8 +186,10 @@ class Runtime:
                                  "truth() method")
             self.oracle = Oracle.beside(compiled, self.steps_per_tick * world.control_period)
         if compiled.guards is None:
-            compiled.context.event("unguarded", None, UNGUARDED + (
+            compiled.context.event(EventName.UNGUARDED, None, UNGUARDED + (
                 "; only the safety layer's motion guards hold it" if safety is not None else ""))
+        self._keys = node_keys(compiled.root)
+        """Each node's key in the tick records' ``statuses`` (:mod:`executive.statuses`)."""
         compiled.root.setup_with_descendants()
         for node in compiled.root.iterate():
             node.setup(robot=world.robot, driver=self.driver, perceive=world.perceive, skill_factory=skill_factory)
@@ -233,7 +233,7 @@ class Runtime:
             "active": ctx.active,
             "guards": dict(ctx.guard_values),
             "variables": {k: v for k, v in ctx.variables.items() if isinstance(v, (int, float))},
-            "statuses": statuses(self.root),
+            "statuses": logged_statuses(self.root, self._keys),
             "feedback": self._feedback(),
             "worker": self.world.activity(),
         }
@@ -246,15 +246,12 @@ class Runtime:
         return f"{tip.name}: {tip.feedback_message}" if tip is not None else ""
 
     def run(self, max_time: float | None = None) -> RunResult:
-        """Tick until the world's episode ends (or ``max_time`` simulated seconds)."""
+        """Tick until the world's episode ends (or ``max_time`` simulated seconds): :func:`run_lockstep` of this
+        runtime alone."""
+        world = self.world
         try:
-            while not self.world.finished and (max_time is None or self.world.time < max_time):
-                self.tick()
-                for _ in range(self.steps_per_tick):
-                    self.driver.step()
-                    self.world.step()
-                    if self.world.finished:
-                        break
+            run_lockstep([self], step=world.step, finished=lambda: world.finished, clock=lambda: world.time,
+                         max_time=max_time)
             return self.finish()
         finally:
             self.log.close()
@@ -271,3 +268,21 @@ class Runtime:
             self.log.write({"kind": "outcome", "t": round(self.world.time, 4), **outcome})
         return RunResult(bool(outcome.get("success")), outcome, self.ticks, self.world.time, self.root.status.value,
                          list(self.compiled.context.events), oracle)
+
+
+def run_lockstep(runtimes: Sequence[Runtime], *, step: Callable[[], None], finished: Callable[[], bool],
+                 clock: Callable[[], float], max_time: float | None = None) -> None:
+    """The run loop, for one robot's runtime or several in one world (:class:`executive.team.Team`): tick every
+    runtime's tree, then for each control cycle of a tick step every runtime's skill and the world once, until the
+    world's episode ends (``finished``) or its ``clock`` reaches ``max_time`` simulated seconds. The runtimes tick
+    at one rate (the first one's control cycles per tick)."""
+    steps_per_tick = runtimes[0].steps_per_tick
+    while not finished() and (max_time is None or clock() < max_time):
+        for rt in runtimes:
+            rt.tick()
+        for _ in range(steps_per_tick):
+            for rt in runtimes:
+                rt.driver.step()
+            step()
+            if finished():
+                break
