@@ -24,7 +24,7 @@ import os
 from importlib.abc import Traversable
 from pathlib import Path
 
-from executive.problems import FileProblems, is_file, short
+from executive.problems import FileProblems, Problem, is_file, short
 
 SUFFIXES = (".yaml", ".yml")
 """Endings that make a name a path."""
@@ -70,13 +70,14 @@ def resolve(name_or_path: str | os.PathLike[str], *, package: str, folder: str =
     if is_path(name_or_path):
         path = Path(os.path.expanduser(name_or_path))
         if not is_file(path):
-            raise error(str(path), [f"{what} file {short(str(path), 200)} does not exist"])
+            raise error(str(path), [Problem("", None, None, "", f"{what} file {short(str(path), 200)} does not exist")])
         return path.resolve()
     name = os.fspath(name_or_path)
     candidate = _root(package, folder).joinpath(pattern.format(name=name))
     if not name or name.startswith(".") or not _exists(candidate):
         known = ", ".join(shipped_names(package, folder, pattern))
-        raise error(name, [f"unknown {what} {short(repr(name))}; known: {known} (or pass a path to a YAML)"])
+        raise error(name, [Problem("", None, None, "", f"unknown {what} {short(repr(name))}; known: {known} (or pass "
+                                   "a path to a YAML)")])
     return Path(str(candidate)).resolve()
 
 

@@ -58,7 +58,7 @@ def load_observability(path: str | os.PathLike[str]) -> Observability:
     try:
         raw = load_yaml(path)
     except YamlFileError as err:
-        raise ObservabilityError(path, [str(err)]) from err
+        raise ObservabilityError(path, err.problems) from err
     problems = Problems(path)
     if not isinstance(raw, dict) or not isinstance(raw.get("perceptible"), list):
         line = line_of(raw, "perceptible") if isinstance(raw, dict) else max(line_of(raw), 1)

@@ -1,16 +1,23 @@
-"""What is wrong with a file a person wrote, reported the one way the project knows: ``FILE:LINE: ...``.
+"""What is wrong with a file a person wrote, reported the one way the project knows: ``FILE:LINE:COL: FIELD: ...``.
 
-A loader reads its file with :func:`read_text` (bounded size, UTF-8 checked), checks the *whole* file, adds one line
-per problem to a :class:`Problems` collector, and at the end raises its error class — a :class:`FileProblems` —
-listing every problem::
+A :class:`Problem` is one thing wrong: the file, the line and column (from 1; left out when not known, or when the
+problem is the whole file's), the field and the message. Its text is ``FILE:LINE:COL: FIELD: MESSAGE``, the parts
+not known left out (``FILE:LINE: FIELD: MESSAGE`` for a loader that knows lines only, ``FILE: MESSAGE`` for a file
+that cannot be read).
+
+A loader reads its file (:func:`read_text` bounds its size and checks UTF-8; YAML goes through
+:mod:`executive.yamlfile`), checks the *whole* file, adds one :class:`Problem` per problem to a :class:`Problems`
+collector, and at the end raises its error class — a :class:`FileProblems` — listing every problem::
 
     problems = Problems(path)
     problems.add(line, "format", '"wrc-demo/1"', found)      # FILE:LINE: format: expected "wrc-demo/1", found ...
     problems.note(line, "steps[1]: unknown step 'dance'")   # FILE:LINE: steps[1]: unknown step 'dance'
     problems.raise_if_any(RecordingError)
 
-Values shown in a message go through :func:`brief`, which renders at most a few hundred characters however big
-(or deep) the value is: a message never embeds a huge value.
+Every loader's error is a :class:`FileProblems` (a subclass names the kind a caller catches: ``PolicyError``,
+``GuardError``, ``ConfigError``, ...). Values shown in a message go through :func:`brief`, which renders at most a
+few hundred characters however big (or deep) the value is, and text through :func:`shorten`: a message never embeds
+a huge value.
 """
 
 from __future__ import annotations
@@ -18,8 +25,7 @@ from __future__ import annotations
 import json
 import math
 import os
-import re
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -27,23 +33,64 @@ MAX_SHOWN = 50
 """Problems written into an error's message (all of them stay in ``problems``)."""
 SHOWN_CHARS = 200
 """About how many characters of a value a message shows."""
+ELLIPSIS = "..."
+"""What ends a text that :func:`shorten` cut."""
+
+
+class Problem(str):
+    """One thing wrong with a file, as the text a person reads (``FILE:LINE:COL: FIELD: MESSAGE``) that also keeps
+    its parts: ``path`` (``""`` for a name that is not a file, such as an unknown task's), ``line`` and ``col``
+    (from 1; ``None`` when not known), ``field`` (``""`` when none) and ``message``. It compares, sorts and prints
+    as its text."""
+
+    path: str
+    line: int | None
+    col: int | None
+    field: str
+    message: str
+
+    def __new__(cls, path: str | os.PathLike[str], line: int | None, col: int | None, field: str,
+                message: str) -> Problem:
+        path = str(path)
+        where = path + (f":{line}" if line is not None else "") + (f":{col}" if line is not None and
+                                                                    col is not None else "")
+        said = f"{field}: {message}" if field else message
+        self = super().__new__(cls, f"{where}: {said}" if where else said)
+        self.path, self.line, self.col, self.field, self.message = path, line, col, field, message
+        return self
+
+    def __getnewargs__(self) -> tuple[Any, ...]:  # type: ignore[override]
+        return (self.path, self.line, self.col, self.field, self.message)
+
+    @property
+    def text(self) -> str:
+        """What is wrong, without the place: ``FIELD: MESSAGE`` (or ``MESSAGE``)."""
+        return f"{self.field}: {self.message}" if self.field else self.message
+
+    def order(self) -> tuple[int, int]:
+        """Where the problem is in its file, to sort by (the whole file's problems first)."""
+        return (self.line or 0, self.col or 0)
+
+
+def in_file_order(problems: Iterable[Problem]) -> list[Problem]:
+    """``problems`` sorted by line and column (a stable sort: problems at one place keep their order)."""
+    return sorted(problems, key=Problem.order)
 
 
 class FileProblems(ValueError):
-    """A file that cannot be used; ``problems`` holds one ``FILE:LINE: ...`` line per problem.
+    """A file that cannot be used; ``problems`` holds one :class:`Problem` per problem.
 
     The message is ``FILE: N problem(s) in WHAT:`` and the problems, one a line. A subclass that sets
-    ``lead_with_first`` starts instead with the first problem, said without its line (``FILE: key 'x' must be a
-    number, got 'three'``), then lists every problem with its line: the form of the loaders that used to stop at
-    the first problem.
+    ``lead_with_first`` starts instead with the first problem, said without its place (``FILE: key 'x' must be a
+    number, got 'three'``), then lists every problem with its place.
     """
 
     what = "file"
     lead_with_first = False
 
-    def __init__(self, path: str | os.PathLike[str], problems: list[str]) -> None:
+    def __init__(self, path: str | os.PathLike[str], problems: Iterable[Problem]) -> None:
         self.path = str(path)
-        self.problems = list(problems)
+        self.problems: list[Problem] = list(problems)
         super().__init__(self._message())
 
     def _message(self) -> str:
@@ -52,17 +99,23 @@ class FileProblems(ValueError):
         more = [f"... and {n - MAX_SHOWN} more"] if n > MAX_SHOWN else []
         if not self.lead_with_first:
             return "\n".join([f"{self.path}: {n} problem(s) in {self.what}:", *listed, *more])
-        first = self.problems[0] if self.problems else f"{self.path}: unusable {self.what}"
-        located = re.match(re.escape(self.path) + r":\d+: ", first)
-        head = f"{self.path}: {first[located.end():]}" if located else first
+        if not self.problems:
+            return f"{self.path}: unusable {self.what}"
+        first = self.problems[0]
+        located = first.path == self.path and first.line is not None
+        head = f"{self.path}: {first.text}" if located else str(first)
         if n > 1:
             head += f" (and {n - 1} more problem(s) in the {self.what})"
         return "\n".join([head, *listed, *more]) if located or n > 1 else head
 
 
 class UnreadableFile(ValueError):
-    """A file that cannot be read as text: missing, too big, or not UTF-8. The message names the file (and, for
-    undecodable bytes, the line and the byte offset)."""
+    """A file that cannot be read as text: missing, too big, or not UTF-8. ``problem`` names the file (and, for
+    undecodable bytes, the line, the column and the byte offset)."""
+
+    def __init__(self, problem: Problem) -> None:
+        self.problem = problem
+        super().__init__(str(problem))
 
 
 def read_text(path: str | os.PathLike[str], *, max_bytes: int) -> str:
@@ -70,16 +123,19 @@ def read_text(path: str | os.PathLike[str], *, max_bytes: int) -> str:
     try:
         with open(path, "rb") as handle:
             data = handle.read(max_bytes + 1)
-    except OSError as err:
-        raise UnreadableFile(f"{path}: cannot read: {err.strerror or err}") from err
+    except (OSError, ValueError) as err:  # ValueError: a NUL in the path
+        reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
+        raise UnreadableFile(Problem(path, None, None, "", f"cannot read: {reason}")) from err
     if len(data) > max_bytes:
-        raise UnreadableFile(f"{path}: cannot read: larger than {max_bytes} bytes")
+        raise UnreadableFile(Problem(path, None, None, "", f"cannot read: larger than {max_bytes} bytes; "
+                                     "expected a file of at most that size"))
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as err:
         line = data.count(b"\n", 0, err.start) + 1
-        raise UnreadableFile(f"{path}:{line}: not UTF-8 text: byte 0x{data[err.start]:02x} at byte offset "
-                             f"{err.start} ({err.reason})") from err
+        col = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
+        raise UnreadableFile(Problem(path, line, col, "", f"not UTF-8 text: byte 0x{data[err.start]:02x} at byte "
+                                     f"offset {err.start} ({err.reason}); expected UTF-8 text")) from err
 
 
 def is_file(path: str | os.PathLike[str]) -> bool:
@@ -90,57 +146,74 @@ def is_file(path: str | os.PathLike[str]) -> bool:
         return False
 
 
+class TooManyProblems(Exception):
+    """Raised by a :class:`Problems` collector given a ``limit`` when it holds that many problems (the last one says
+    that the reader stopped); the reader catches it and raises its error with what it found."""
+
+
 class Problems:
-    """Collects the problems of one file, one ``FILE:LINE: ...`` string each, in ``items``.
+    """Collects the problems of one file, one :class:`Problem` each, in ``items``.
 
     Args:
         path: The file, as it is to be named in every message.
         quote_strings: Show string values as JSON (``found "ghost"``, the recordings' form) or as they are
             (``found ghost``, the policy's form).
+        limit: Stop at this many problems: the next one added raises :class:`TooManyProblems` after a last
+            problem ``stopped after N problems`` (no limit: ``None``).
     """
 
-    def __init__(self, path: str | os.PathLike[str], *, quote_strings: bool = True) -> None:
+    def __init__(self, path: str | os.PathLike[str], *, quote_strings: bool = True, limit: int | None = None) -> None:
         self.path = str(path)
-        self.items: list[str] = []
+        self.items: list[Problem] = []
         self._quote_strings = quote_strings
+        self._limit = limit
 
     def __len__(self) -> int:
         return len(self.items)
 
-    def add(self, line: int, fieldname: str, expected: str, found: Any) -> None:
+    def add(self, line: int | None, fieldname: str, expected: str, found: Any, *, col: int | None = None) -> None:
         """``FILE:LINE: field: expected ..., found ...``."""
-        self.note(line, f"{fieldname}: expected {expected}, found {self.show(found)}")
+        self.problem(line, col, fieldname, f"expected {expected}, found {self.show(found)}")
 
-    def note(self, line: int | None, text: str) -> None:
+    def note(self, line: int | None, text: str, *, col: int | None = None) -> None:
         """``FILE:LINE: text`` (``FILE: text`` without a line)."""
-        self.items.append(f"{self.path}:{line}: {text}" if line is not None else f"{self.path}: {text}")
+        self.problem(line, col, "", text)
+
+    def problem(self, line: int | None, col: int | None, fieldname: str, message: str) -> None:
+        """``FILE:LINE:COL: field: message`` (the parts that are ``None`` or empty left out)."""
+        self.items.append(Problem(self.path, line, col, fieldname, message))
+        if self._limit is not None and len(self.items) >= self._limit:
+            self.items.append(Problem(self.path, line, col, "", f"stopped after {self._limit} problems"))
+            raise TooManyProblems
 
     def show(self, value: Any) -> str:
         """A value as a message shows it (shortened)."""
         if isinstance(value, str):
             if not self._quote_strings:
-                return value if len(value) <= SHOWN_CHARS else value[:SHOWN_CHARS - 3] + "..."
-            return json.dumps(value) if len(value) < 80 else json.dumps(value[:77] + "...")
+                return shorten(value, SHOWN_CHARS)
+            return json.dumps(shorten(value, 80))
         return brief(value)
 
     def raise_if_any(self, error: type[FileProblems], *, in_line_order: bool = False) -> None:
         """Raise ``error`` listing every problem, if there are any: in the order found, or in the file's order."""
         if not self.items:
             return
-        raise error(self.path, sorted(self.items, key=self._line) if in_line_order else self.items)
-
-    def _line(self, item: str) -> int:
-        located = re.match(re.escape(self.path) + r":(\d+): ", item)
-        return int(located.group(1)) if located else 0
+        raise error(self.path, in_file_order(self.items) if in_line_order else self.items)
 
 
 # --------------------------------------------------------------------------------------------------- brief
 
 
+def shorten(text: str, limit: int) -> str:
+    """``text`` if it has at most ``limit`` characters, else its first ``limit - 3`` and :data:`ELLIPSIS`: at most
+    ``limit`` characters. The one way the project cuts a text for a message; :func:`short`, :func:`brief_repr`
+    and :func:`brief` show values through it."""
+    return text if len(text) <= limit else text[:max(limit - len(ELLIPSIS), 0)] + ELLIPSIS
+
+
 def short(text: Any, limit: int = 80) -> str:
     """``str(text)`` cut to ``limit`` characters with ``...`` (a key or name quoted in a field name)."""
-    shown = text if isinstance(text, str) else brief(text, limit)
-    return shown if len(shown) <= limit else shown[:limit - 3] + "..."
+    return shorten(text if isinstance(text, str) else brief(text, limit), limit)
 
 
 def brief_repr(value: Any, limit: int = SHOWN_CHARS) -> str:
@@ -153,7 +226,7 @@ def brief_repr(value: Any, limit: int = SHOWN_CHARS) -> str:
         shown = repr(value)
     else:
         return brief(value, limit)
-    return shown if len(shown) <= limit else shown[:limit - 3] + "..."
+    return shorten(shown, limit)
 
 
 class _Token(str):
@@ -233,5 +306,5 @@ def brief(value: Any, limit: int = SHOWN_CHARS) -> str:
         out.append(piece)
         size += len(piece)
         if size > limit:
-            return "".join(out)[:limit - 3] + "..."
+            return shorten("".join(out), limit)
     return "".join(out)

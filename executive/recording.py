@@ -278,7 +278,7 @@ class TimedRecords:
         try:
             self._text = read_text(path, max_bytes=MAX_BYTES)
         except UnreadableFile as err:
-            raise error(self.path, [str(err)]) from err
+            raise error(self.path, [err.problem]) from err
 
     def __iter__(self) -> Iterator[tuple[int, dict[str, Any], str, float]]:
         problems = self.problems

@@ -1,14 +1,18 @@
-"""The project's one YAML reader: safe, bounded, and remembering line numbers so every error can name its line.
+"""The project's one YAML reader: safe, bounded, and remembering positions so every error can name its place.
 
 :func:`load_yaml` reads any bytes into plain data (mappings, sequences, strings, numbers, booleans, null) or raises
-:class:`YamlFileError` naming ``FILE:LINE`` (``FILE:LINE`` and the byte offset for bytes that are not UTF-8).
-Nothing a file says can run code, hang the reader or blow up memory:
+:class:`YamlFileError` naming ``FILE:LINE:COL`` (and the byte offset for bytes that are not UTF-8).
+:func:`compose_yaml` gives the node graph of a text instead, for a reader that needs the exact place of every
+scalar (the guard files' expressions); it applies the same limits. Every YAML file of the project, whatever it
+holds, is read within the one set of limits :data:`LIMITS` (a :class:`YamlLimits`), so nothing a file says can run
+code, hang the reader or blow up memory:
 
-- the file is at most :data:`MAX_BYTES` long;
-- mappings and sequences nest at most :data:`MAX_DEPTH` deep (counting what aliases stand for);
-- aliases (``*name``) may stand for at most :data:`MAX_ALIAS_VALUES` values in all (a "billion laughs" file of
-  500 bytes fails at once, before anything is built) and may not refer to the node that contains them;
-- integers are below ``2**63`` in magnitude, numbers are at most :data:`MAX_NUMBER_CHARS` characters;
+- the file is at most ``LIMITS.max_bytes`` long (a text at most as many characters);
+- mappings and sequences nest at most ``LIMITS.max_depth`` deep (counting what aliases stand for);
+- aliases (``*name``) may stand for at most ``LIMITS.max_alias_expansion`` values and characters in all (a
+  "billion laughs" file of 500 bytes fails at once, before anything is built) and may not refer to the node that
+  contains them;
+- integers are below ``2**63`` in magnitude, numbers are at most ``LIMITS.max_number_chars`` characters;
 - only the plain tags (``!!str``, ``!!int``, ``!!float``, ``!!bool``, ``!!null``, ``!!seq``, ``!!map``) are read;
   a bad value for one of them (``!!int x``, ``!!bool maybe``) or any other tag is an error at its line. Dates are
   read as strings;
@@ -29,32 +33,57 @@ import copy
 import os
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import yaml
 from yaml.constructor import ConstructorError, SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from executive.problems import UnreadableFile, brief, read_text
+from executive.problems import FileProblems, Problem, UnreadableFile, brief, read_text, shorten
 
-MAX_BYTES = 4 * 1024 * 1024
-"""Largest YAML file read (4 MiB: some 250 learned models; the pure-Python reader takes ~10 s for that)."""
-MAX_DEPTH = 100
-"""Deepest nesting of mappings and sequences."""
-MAX_ALIAS_VALUES = 10_000
-"""How many values all the aliases of a file may stand for together."""
-MAX_NUMBER_CHARS = 1000
-"""Longest text of a number."""
-MAX_INT = 2**63
-"""Integers must be smaller than this in magnitude."""
+
+@dataclass(frozen=True)
+class YamlLimits:
+    """What the YAML reader accepts of a file: one set for every file of the project (policies, guards, task
+    files, strategies, robot models, experiment configs, perception settings)."""
+
+    max_bytes: int = 4 * 1024 * 1024
+    """Largest file read, in bytes (a text, in characters): 4 MiB, some 250 learned models in one policy (the
+    pure-Python reader takes ~10 s for that); a guard file has a few kilobytes."""
+    max_depth: int = 100
+    """Deepest nesting of mappings and sequences (aliases counted as what they stand for); a guard file needs 4, a
+    policy 6."""
+    max_alias_expansion: int = 100_000
+    """How much all the aliases (``*name``) of a file may stand for together: every value (mapping, sequence or
+    scalar) counts 1 and every character of a scalar 1 more, so neither a "billion laughs" file nor an alias to a
+    long text repeated many times gets far."""
+    max_number_chars: int = 1000
+    """Longest text of a number."""
+    max_int: int = 2**63
+    """Integers must be smaller than this in magnitude."""
+
+
+LIMITS = YamlLimits()
+"""The limits every YAML file is read within."""
 PARSED_TEXTS = 64
 """How many parsed texts are remembered (the least recently parsed is forgotten first)."""
 MAX_REMEMBERED_BYTES = 256 * 1024
 """Longer texts are parsed every time."""
 
 
-class YamlFileError(ValueError):
-    """A YAML file that cannot be read or is not well-formed; the message names the file and line."""
+class YamlFileError(FileProblems):
+    """A YAML file that cannot be read or is not well-formed: ``problem`` (``problems`` holds it alone) names the
+    file, line and column; the message is that problem."""
+
+    what = "YAML"
+
+    def __init__(self, problem: Problem) -> None:
+        self.problem = problem
+        super().__init__(problem.path, [problem])
+
+    def _message(self) -> str:
+        return str(self.problem)
 
 
 class LineDict(dict):  # type: ignore[type-arg]
@@ -126,8 +155,8 @@ def _scalar(construct: Callable[[SafeConstructor, Node], Any], expected: str, *,
         tag = _short_tag(node.tag)
         if not isinstance(node, ScalarNode):
             raise _error(node, f"{tag}: expected {expected}, found a {node.id}")
-        if number and len(node.value) > MAX_NUMBER_CHARS:
-            raise _error(node, f"{tag}: expected {expected} of at most {MAX_NUMBER_CHARS} characters, found "
+        if number and len(node.value) > LIMITS.max_number_chars:
+            raise _error(node, f"{tag}: expected {expected} of at most {LIMITS.max_number_chars} characters, found "
                                f"{len(node.value)} characters")
         try:
             value = construct(loader, node)
@@ -152,7 +181,7 @@ def _int(loader: SafeConstructor, node: Node) -> int:
     if len(digits) > 64:  # past 2**63 in any base: refused before converting (no 4300-digit ValueError)
         raise OverflowError(f"{len(digits)} digits")
     value = int(SafeConstructor.construct_yaml_int(loader, node))
-    if abs(value) >= MAX_INT:
+    if abs(value) >= LIMITS.max_int:
         raise OverflowError(f"{value.bit_length()} bits")
     return value
 
@@ -189,11 +218,12 @@ class _LineLoader(yaml.SafeLoader):
         self._depth = 0
 
     def compose_node(self, parent: Node | None, index: Any) -> Node:
-        """As PyYAML's, refusing to nest deeper than :data:`MAX_DEPTH` (PyYAML would recurse until it crashed)."""
+        """As PyYAML's, refusing to nest deeper than ``LIMITS.max_depth`` (PyYAML would recurse until it crashed)."""
         self._depth += 1
         try:
-            if self._depth > MAX_DEPTH:
-                raise yaml.composer.ComposerError(None, None, f"nested deeper than {MAX_DEPTH} levels",
+            if self._depth > LIMITS.max_depth:
+                raise yaml.composer.ComposerError(None, None, f"nested deeper than {LIMITS.max_depth} levels; expected "
+                                                  f"at most {LIMITS.max_depth}",
                                                   self.peek_event().start_mark)
             return super().compose_node(parent, index)  # type: ignore[no-any-return]
         finally:
@@ -202,7 +232,8 @@ class _LineLoader(yaml.SafeLoader):
 
 class _Measure:
     """Walks the composed node graph once (each node once) and refuses aliases that stand for too much: more than
-    :data:`MAX_ALIAS_VALUES` values in all, a nesting deeper than :data:`MAX_DEPTH`, or a node inside itself."""
+    ``LIMITS.max_alias_expansion`` values and characters in all, a nesting deeper than ``LIMITS.max_depth``, or a
+    node inside itself."""
 
     def __init__(self) -> None:
         self.memo: dict[int, tuple[int, int]] = {}
@@ -210,27 +241,31 @@ class _Measure:
         self.aliased = 0
 
     def __call__(self, node: Node, depth: int = 1) -> tuple[int, int]:
-        """(values the node stands for, its height)."""
+        """(values and characters the node stands for, its height)."""
+        limits = LIMITS
         key = id(node)
         if key in self.open:
             raise _error(node, "an alias refers to the node that contains it")
         if key in self.memo:
             size, height = self.memo[key]
             self.aliased += size
-            if self.aliased > MAX_ALIAS_VALUES:
-                raise _error(node, f"aliases stand for more than {MAX_ALIAS_VALUES} values")
-            if depth + height - 1 > MAX_DEPTH:
-                raise _error(node, f"nested deeper than {MAX_DEPTH} levels (through aliases)")
+            if self.aliased > limits.max_alias_expansion:
+                raise _error(node, f"aliases stand for more than {limits.max_alias_expansion} values and "
+                                   "characters; expected fewer or shorter aliases")
+            if depth + height - 1 > limits.max_depth:
+                raise _error(node, f"nested deeper than {limits.max_depth} levels (through aliases); expected at most "
+                                   f"{limits.max_depth}")
             return size, height
-        if depth > MAX_DEPTH:
-            raise _error(node, f"nested deeper than {MAX_DEPTH} levels (through aliases)")
+        if depth > limits.max_depth:
+            raise _error(node, f"nested deeper than {limits.max_depth} levels (through aliases); expected at most "
+                                   f"{limits.max_depth}")
         children: list[Node] = []
         if isinstance(node, SequenceNode):
             children = list(node.value)
         elif isinstance(node, MappingNode):
             children = [child for pair in node.value for child in pair]
         self.open.add(key)
-        size, height = 1, 1
+        size, height = 1 + (len(node.value) if isinstance(node, ScalarNode) else 0), 1
         for child in children:
             child_size, child_height = self(child, depth + 1)
             size += child_size
@@ -240,8 +275,10 @@ class _Measure:
         return size, height
 
 
-def _line_of_position(text: str, position: int) -> int:
-    return text.count("\n", 0, max(position, 0)) + 1
+def _position(text: str, index: int) -> tuple[int, int]:
+    """Line and column (from 1) of the character at ``index`` of ``text``."""
+    index = max(index, 0)
+    return text.count("\n", 0, index) + 1, index - (text.rfind("\n", 0, index) + 1) + 1
 
 
 _PARSED: OrderedDict[tuple[str, str], Any] = OrderedDict()
@@ -262,7 +299,23 @@ def parse_yaml(text: str, path: str | os.PathLike[str] = "<string>") -> Any:
     return data
 
 
+def compose_yaml(text: str, path: str | os.PathLike[str] = "<string>") -> Node | None:
+    """The node graph of YAML text (``None`` for an empty document), within :data:`LIMITS`, nothing constructed:
+    for a reader that needs the place of every scalar. Raises :class:`YamlFileError` naming ``path`` as
+    :func:`parse_yaml` does."""
+    result: Node | None = _read(text, path, construct=False)
+    return result
+
+
 def _parse(text: str, path: str | os.PathLike[str]) -> Any:
+    return _read(text, path, construct=True)
+
+
+def _read(text: str, path: str | os.PathLike[str], *, construct: bool) -> Any:
+    """The document of ``text``, constructed into plain data or (``construct=False``) its root node."""
+    if len(text) > LIMITS.max_bytes:
+        raise YamlFileError(Problem(path, None, None, "", f"cannot read: longer than {LIMITS.max_bytes} characters; "
+                                                        "expected a text of at most that size"))
     loader: _LineLoader | None = None
     try:
         loader = _LineLoader(text)
@@ -270,48 +323,53 @@ def _parse(text: str, path: str | os.PathLike[str]) -> Any:
         if node is None:
             return None
         _Measure()(node)
-        return loader.construct_document(node)
+        return loader.construct_document(node) if construct else node
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
-        line = f"{mark.line + 1}" if mark is not None else "?"
+        line, col = (mark.line + 1, mark.column + 1) if mark is not None else (None, None)
         kind = "YAML value" if isinstance(err, ConstructorError) else "YAML syntax"
-        raise YamlFileError(f"{path}:{line}: {kind}: {_cut(err.problem or err.context)}") from None
+        raise YamlFileError(Problem(path, line, col, kind, _said(err.problem or err.context))) from None
     except yaml.reader.ReaderError as err:
-        raise YamlFileError(f"{path}:{_line_of_position(text, err.position)}: YAML syntax: character "
-                            f"#x{err.character:04x} is not allowed ({err.reason})") from None
+        line, col = _position(text, err.position)
+        raise YamlFileError(Problem(path, line, col, "YAML syntax", f"character #x{err.character:04x} is not "
+                                    f"allowed ({err.reason}); expected printable text")) from None
     except yaml.YAMLError as err:
-        raise YamlFileError(f"{path}: YAML syntax: {_cut(str(err))}") from None
+        raise YamlFileError(Problem(path, None, None, "YAML syntax", _said(str(err)))) from None
     finally:
         if loader is not None:
             loader.dispose()
 
 
-def _cut(text: str | None, limit: int = 200) -> str:
-    text = text or "not well-formed"
-    return text if len(text) <= limit else text[:limit - 3] + "..."
+def _said(text: str | None) -> str:
+    """What PyYAML said, at most 200 characters."""
+    return shorten(text or "not well-formed", 200)
+
+
+def read_yaml_text(path: str | os.PathLike[str]) -> str:
+    """The text of a YAML file of at most ``LIMITS.max_bytes`` bytes of UTF-8; :class:`YamlFileError` otherwise."""
+    try:
+        return read_text(path, max_bytes=LIMITS.max_bytes)
+    except UnreadableFile as err:
+        raise YamlFileError(err.problem) from err
 
 
 def load_yaml(path: str | os.PathLike[str]) -> Any:
     """Load a YAML file with line numbers on every mapping and sequence (safe: no code runs, nothing unbounded)."""
-    try:
-        text = read_text(path, max_bytes=MAX_BYTES)
-    except UnreadableFile as err:
-        raise YamlFileError(str(err)) from err
-    return parse_yaml(text, path)
+    return parse_yaml(read_yaml_text(path), path)
 
 
-def load_mapping(path: str | os.PathLike[str], error: Callable[[str, list[str]], Exception],
+def load_mapping(path: str | os.PathLike[str], error: Callable[[str, list[Problem]], Exception],
                  not_a_mapping: str) -> Mapping[Any, Any]:
-    """The top-level mapping of a YAML file, for a loader whose ``error(path, problems)`` lists ``FILE:LINE: ...``
-    problems: a file that cannot be read raises it with :class:`YamlFileError`'s message, another top level with
+    """The top-level mapping of a YAML file, for a loader whose ``error(path, problems)`` lists its problems: a
+    file that cannot be read raises it with :class:`YamlFileError`'s problem, another top level with
     ``FILE:1: not_a_mapping`` (in which ``{found}`` is the type found)."""
     name = str(path)
     try:
         data = load_yaml(path)
     except YamlFileError as err:
-        raise error(name, [str(err)]) from err
+        raise error(name, err.problems) from err
     if not isinstance(data, Mapping):
-        raise error(name, [f"{name}:1: " + not_a_mapping.format(found=type(data).__name__)])
+        raise error(name, [Problem(name, 1, None, "", not_a_mapping.format(found=type(data).__name__))])
     return data
 
 

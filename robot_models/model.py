@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from executive import datafiles
-from executive.problems import FileProblems, Problems, brief_repr, is_file, short
+from executive.problems import FileProblems, Problem, Problems, brief_repr, is_file, short
 from executive.yamlfile import line_of, load_mapping
 from robot_models import braking
 from robot_models.braking import BrakingSpec
@@ -107,14 +107,14 @@ class RobotModel:
         acceleration and jerk (1: the motion limits themselves). Raises :class:`RobotModelError` for a scale below 1
         or one whose decelerations exceed a braking bound (naming the joint, its limit and the bound)."""
         if not (isinstance(scale, (int, float)) and math.isfinite(scale) and scale >= 1.0):
-            raise RobotModelError(self.yaml_path, [f"{self.yaml_path}: stop limits scale must be a number >= 1 (1: "
-                                                   f"the motion limits), got {scale!r}"])
+            raise RobotModelError(self.yaml_path, [Problem(self.yaml_path, None, None, "", "stop limits scale must be "
+                                                           f"a number >= 1 (1: the motion limits), got {scale!r}")])
         scaled = replace(self, stop_acceleration=self.acceleration * float(scale),
                          stop_jerk=self.jerk * float(scale), stop_scale=float(scale))
         problems = braking_problems(scaled)
         if problems:
-            raise RobotModelError(self.yaml_path, [f"{self.yaml_path}: stop limits at {scale:g}x the motion limits: "
-                                                   f"{p}" for p in problems])
+            raise RobotModelError(self.yaml_path, [Problem(self.yaml_path, None, None, "", f"stop limits at {scale:g}x "
+                                                           f"the motion limits: {p}") for p in problems])
         return scaled
 
     def configuration(self, name: str) -> np.ndarray:

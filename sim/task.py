@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from executive.datafiles import resolve
-from executive.problems import FileProblems, Problems, brief_repr, short
+from executive.problems import FileProblems, Problem, Problems, brief_repr, short
 from executive.yamlfile import line_of, load_mapping
 from sim.referee import RefereeTerms
 
@@ -82,8 +82,8 @@ class Task:
     def with_panels(self, panels: int) -> Task:
         """This task with another number of panels (1..number of slots)."""
         if not 1 <= panels <= len(self.slots):
-            problem = f"{self.path}: panels must be 1..{len(self.slots)} (one per slot), got {panels}"
-            raise TaskError(self.path, [problem])
+            raise TaskError(self.path, [Problem(self.path, None, None, "", f"panels must be 1..{len(self.slots)} (one "
+                                                f"per slot), got {panels}")])
         return replace(self, panels=panels)
 
 

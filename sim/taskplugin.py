@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from executive.datafiles import is_path, resolve, shipped_names
-from executive.problems import FileProblems, brief_repr
+from executive.problems import FileProblems, Problem, brief_repr
 from executive.yamlfile import line_of, load_mapping
 
 GROUP = "wrc.tasks"
@@ -157,8 +157,9 @@ def task_path(name_or_path: str | Path, installed: Mapping[str, TaskPlugin] | No
             return resolve(name_or_path, package=p.task_package, folder=p.task_folder, what="task",
                            error=TaskFileError)
         known += names
-    raise TaskFileError(str(name_or_path), [f"unknown task {brief_repr(str(name_or_path))}; known: "
-                                            f"{', '.join(sorted(set(known))) or 'none'} (or pass a path to a YAML)"])
+    raise TaskFileError(str(name_or_path), [Problem("", None, None, "", f"unknown task {brief_repr(str(name_or_path))}; "
+                                                    f"known: {', '.join(sorted(set(known))) or 'none'} (or pass a path "
+                                                    "to a YAML)")])
 
 
 def _scene(path: Path) -> Any:
@@ -175,8 +176,9 @@ def plugin_for(name_or_path: str | Path) -> TaskPlugin:
     scene = data.get("scene")
     if scene not in found:
         got = "is missing" if "scene" not in data else f"is {brief_repr(scene)}"
-        raise TaskFileError(str(path), [f"{path}:{line_of(data, 'scene')}: key 'scene' {got}; expected the task "
-                                        f"plugin that builds this world, one of: {', '.join(found) or 'none'}"])
+        known = ", ".join(found) or "none"
+        raise TaskFileError(path, [Problem(path, line_of(data, "scene"), None, "", f"key 'scene' {got}; expected "
+                                           f"the task plugin that builds this world, one of: {known}")])
     return found[scene]
 
 

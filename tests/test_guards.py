@@ -469,7 +469,7 @@ CASES = [
             expr: [true
           h: x
         """,
-        ["g.yaml:5:4: YAML syntax error"],
+        ["g.yaml:5:4: YAML syntax: "],
     ),
     (
         """\
@@ -478,7 +478,7 @@ CASES = [
           g:
             expr: slot > 1: 2
         """,
-        ["g.yaml:4:19: YAML syntax error: mapping values are not allowed here"],
+        ["g.yaml:4:19: YAML syntax: mapping values are not allowed here"],
     ),
     (  # not a mapping at all; empty
         "- a\n- b\n",
@@ -513,8 +513,8 @@ def test_every_error_names_what_was_expected() -> None:
         with pytest.raises(GuardError) as info:
             parse_guards(textwrap.dedent(text), "g.yaml", PANEL_SCHEMA)
         for problem in info.value.problems:
-            assert "expected" in problem.message or "YAML" in problem.message or "appears twice" in problem.message, \
-                problem
+            said = problem.text  # the field ("YAML syntax" for what the YAML reader refused) and the message
+            assert "expected" in said or "YAML" in said or "appears twice" in said, problem
 
 
 def test_all_errors_of_a_file_are_collected() -> None:

@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 
 from executive.export import MAX_SCRIPT_LENGTH, ExportError, guard_script
 from executive.guards import GuardContext, GuardError, GuardSet, load_guards, parse_guards, shipped_guards
+from executive.yamlfile import LIMITS
 from tests.test_guards import ENTITY_TYPES, GRAPH, PANEL_SCHEMA
 
 FUZZ = settings(max_examples=150, deadline=None, database=None, derandomize=True,
@@ -136,19 +137,21 @@ GUARD = "version: 1\nguards:\n  g:\n    expr: "
 
 def test_an_undecodable_byte_is_located(folder: Path) -> None:
     assert problems_of(b"version: 1\nguards:\n  g:\n    expr: slot > \xff1\n", folder) == [
-        "h.yaml:4:18: not UTF-8 text: byte 0xff at byte offset 41 (invalid start byte); expected UTF-8"]
+        "h.yaml:4:18: not UTF-8 text: byte 0xff at byte offset 41 (invalid start byte); expected UTF-8 text"]
 
 
 def test_a_control_character_is_located(folder: Path) -> None:
     assert problems_of(GUARD + "slot > 1\x00\n", folder) == [
-        "h.yaml:4:19: YAML error: unacceptable character #x0000 (special characters are not allowed); expected "
+        "h.yaml:4:19: YAML syntax: character #x0000 is not allowed (special characters are not allowed); expected "
         "printable text"]
 
 
 @pytest.mark.parametrize("text", ["[" * 1000, "a: " + "{b: " * 1000 + "1" + "}" * 1000, "- " * 1000 + "x"])
 def test_deep_yaml_nesting_is_refused_not_recursed_into(text: str, folder: Path) -> None:
     (problem,) = problems_of(text, folder)
-    assert re.fullmatch(r"h\.yaml:1:\d+: nested deeper than 32 levels; expected a guard file \(4 levels\)", problem)
+    # the one YAML reader's limit for every file (LIMITS.max_depth), not one of the guard files' own
+    assert re.fullmatch(rf"h\.yaml:1:\d+: YAML syntax: nested deeper than {LIMITS.max_depth} levels; expected at most "
+                        rf"{LIMITS.max_depth}", problem)
 
 
 def test_a_yaml_alias_bomb_is_refused(folder: Path) -> None:
@@ -156,8 +159,9 @@ def test_a_yaml_alias_bomb_is_refused(folder: Path) -> None:
     lines += [f"x{i}: &x{i} [" + ", ".join([f"*x{i - 1}"] * 9) + "]" for i in range(1, 9)]
     text = GUARD + "slot > 1\nattach:\n  behaviours:\n    " + "\n    ".join(lines) + "\n    position: *x8\n"
     start = time.perf_counter()
-    assert problems_of(text, folder) == [
-        "h.yaml:11:24: aliases expand the file by more than 100000 characters; expected a guard file"]
+    assert problems_of(text, folder) == [  # the one YAML reader's alias limit (LIMITS.max_alias_expansion)
+        f"h.yaml:10:9: YAML value: aliases stand for more than {LIMITS.max_alias_expansion} values and characters; "
+        "expected fewer or shorter aliases"]
     assert time.perf_counter() - start < 1.0
 
 
@@ -191,8 +195,9 @@ def test_huge_numbers_are_values(folder: Path) -> None:
 
 
 def test_an_oversized_file_is_refused_unread(folder: Path) -> None:
-    assert problems_of(GUARD + "true\n" + "#" * 300_000 + "\n", folder) == [
-        "h.yaml:1:1: file larger than 262144 bytes; expected a guard file"]
+    # the one YAML reader's size limit for every file (LIMITS.max_bytes); a whole-file problem has no line
+    assert problems_of(GUARD + "true\n" + "#" * LIMITS.max_bytes + "\n", folder) == [
+        f"h.yaml: cannot read: larger than {LIMITS.max_bytes} bytes; expected a file of at most that size"]
 
 
 def test_many_problems_stop_the_reader(folder: Path) -> None:

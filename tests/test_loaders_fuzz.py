@@ -7,6 +7,7 @@ random bytes, and the inputs that used to crash or hang a loader (an alias bomb,
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import random
 import re
@@ -27,7 +28,7 @@ from executive.observability import ObservabilityError, load_observability
 from executive.policy import PolicyError, load_policy
 from executive.problems import FileProblems, Problems, brief
 from executive.recording import RecordingError, read_recording
-from executive.yamlfile import MAX_ALIAS_VALUES, YamlFileError, load_yaml, parse_yaml
+from executive.yamlfile import LIMITS, YamlFileError, load_yaml, parse_yaml
 from robot_models.model import RobotModelError
 from robot_models.model import load as load_robot
 from sim.strategy import StrategyError, load_strategy
@@ -263,14 +264,14 @@ class Outcome:
 
 def run_loader(loader: Loader, path: Path, data: bytes) -> Outcome:
     """Write ``data`` to ``path`` and load it; the project's error must name the file and a line on every
-    problem."""
+    problem (and the column, where it is known)."""
     path.write_bytes(data)
     start = time.perf_counter()
     try:
         loader.load(path)
     except loader.error as err:
         seconds = time.perf_counter() - start
-        bad = [p for p in err.problems if not re.match(re.escape(str(path)) + r":[1-9]\d*: ", p)]
+        bad = [p for p in err.problems if not re.match(re.escape(str(path)) + r":[1-9]\d*(:[1-9]\d*)?: ", p)]
         if bad or not err.problems:
             return Outcome("other", seconds, f"a problem without FILE:LINE: {bad[:1] or 'none'}")
         return Outcome("error", seconds, err.problems[0])
@@ -318,7 +319,7 @@ def test_an_alias_bomb_fails_at_once(name: str, tmp_path: Path) -> None:
     path = loader.prepare(tmp_path)
     outcome = run_loader(loader, path, ALIAS_BOMB.encode())
     assert outcome.result == "error" and outcome.seconds < 1.0, outcome
-    assert f"aliases stand for more than {MAX_ALIAS_VALUES} values" in outcome.detail
+    assert f"aliases stand for more than {LIMITS.max_alias_expansion} values and characters" in outcome.detail
 
 
 @pytest.mark.parametrize("name", YAML_LOADERS)
@@ -326,22 +327,23 @@ def test_deep_nesting_and_bad_bytes_name_the_line(name: str, tmp_path: Path) -> 
     loader = LOADERS[name]
     path = loader.prepare(tmp_path)
     outcome = run_loader(loader, path, b"a: " + b"[" * 1000)
-    assert outcome.detail == f"{path}:1: YAML syntax: nested deeper than 100 levels"
+    assert outcome.detail == f"{path}:1:103: YAML syntax: nested deeper than 100 levels; expected at most 100"
     outcome = run_loader(loader, path, b"a: 1\nb: \xff\n")
-    assert outcome.detail == f"{path}:2: not UTF-8 text: byte 0xff at byte offset 8 (invalid start byte)"
+    assert outcome.detail == (f"{path}:2:4: not UTF-8 text: byte 0xff at byte offset 8 (invalid start byte); "
+                              "expected UTF-8 text")
 
 
 @pytest.mark.parametrize(("text", "expected"), [
-    ("a: !!int x", ':1: YAML value: !!int: expected an integer, found "x"'),
-    ("a: !!bool maybe", ':1: YAML value: !!bool: expected true or false, found "maybe"'),
-    ("a: !!float x", ':1: YAML value: !!float: expected a number, found "x"'),
-    ("a: 1\nb: !foo 1", ':2: YAML value: unsupported tag "!foo"'),
-    ("a: !!python/name:os.system", ':1: YAML value: unsupported tag "!!python/name:os.system"'),
-    ("a: " + "9" * 4301, ":1: YAML value: !!int: expected an integer of at most 1000 characters"),
-    ("a: 1" + "0" * 309, ":1: YAML value: !!int: expected an integer smaller than 2**63 in magnitude"),
-    ("a: &a [*a]", ":1: YAML value: an alias refers to the node that contains it"),
-    ("a: 1\na: 2", ':2: YAML value: duplicate key "a" (first on line 1)'),
-    ("a:\n  b: \x07", ":2: YAML syntax: character #x0007 is not allowed"),
+    ("a: !!int x", ':1:4: YAML value: !!int: expected an integer, found "x"'),
+    ("a: !!bool maybe", ':1:4: YAML value: !!bool: expected true or false, found "maybe"'),
+    ("a: !!float x", ':1:4: YAML value: !!float: expected a number, found "x"'),
+    ("a: 1\nb: !foo 1", ':2:4: YAML value: unsupported tag "!foo"'),
+    ("a: !!python/name:os.system", ':1:4: YAML value: unsupported tag "!!python/name:os.system"'),
+    ("a: " + "9" * 4301, ":1:4: YAML value: !!int: expected an integer of at most 1000 characters"),
+    ("a: 1" + "0" * 309, ":1:4: YAML value: !!int: expected an integer smaller than 2**63 in magnitude"),
+    ("a: &a [*a]", ":1:4: YAML value: an alias refers to the node that contains it"),
+    ("a: 1\na: 2", ':2:1: YAML value: duplicate key "a" (first on line 1)'),
+    ("a:\n  b: \x07", ":2:6: YAML syntax: character #x0007 is not allowed"),
 ])
 def test_the_yaml_reader_turns_bad_values_into_file_line_errors(text: str, expected: str) -> None:
     with pytest.raises(YamlFileError) as info:
@@ -367,16 +369,16 @@ def test_the_yaml_reader_hands_out_a_fresh_copy_of_a_text_read_before(tmp_path: 
     assert again.line_of("b") == 2 and again["a"].line_at(1) == 1
     path.write_text("a: [1, 2]\nb: {c: 5}\n", encoding="utf-8")
     assert load_yaml(path)["b"]["c"] == 5  # a changed file is read anew
-    with pytest.raises(YamlFileError, match=r"other\.yaml:2: YAML value: duplicate key"):
+    with pytest.raises(YamlFileError, match=r"other\.yaml:2:1: YAML value: duplicate key"):
         parse_yaml("a: 1\na: 2", tmp_path / "other.yaml")
-    with pytest.raises(YamlFileError, match=r"other\.yaml:2: YAML value: duplicate key"):
+    with pytest.raises(YamlFileError, match=r"other\.yaml:2:1: YAML value: duplicate key"):
         parse_yaml("a: 1\na: 2", tmp_path / "other.yaml")  # an error is raised every time
 
 
 def test_the_yaml_reader_bounds_the_file_size(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     path = tmp_path / "big.yaml"
     path.write_text("a: 1\n" * 10)
-    monkeypatch.setattr("executive.yamlfile.MAX_BYTES", 20)
+    monkeypatch.setattr("executive.yamlfile.LIMITS", dataclasses.replace(LIMITS, max_bytes=20))
     with pytest.raises(YamlFileError, match=r"big\.yaml: cannot read: larger than 20 bytes"):
         load_yaml(path)
 

@@ -5,10 +5,10 @@
     guards = load_guards("guards.yaml", schema)      # a GuardSet, or GuardError listing every problem at once
 
 The reader is total: whatever bytes it is given, it returns a :class:`GuardSet` or raises :class:`GuardError`.
-It reads at most :data:`MAX_FILE_SIZE` characters, refuses YAML nested deeper than :data:`MAX_YAML_DEPTH`
-levels and aliases that would expand the file by more than :data:`MAX_ALIAS_EXPANSION` characters, and stops
-after :data:`MAX_PROBLEMS` problems. The YAML is only composed into nodes (never constructed into Python
-objects), so tags run nothing, and positions come from the nodes.
+The file is read by the project's YAML reader (:func:`executive.yamlfile.compose_yaml`) within its limits
+(:data:`executive.yamlfile.LIMITS`: size, nesting, aliases), as every YAML file is, and the reader stops after
+:data:`MAX_PROBLEMS` problems. The YAML is only composed into nodes (never constructed into Python objects), so
+tags run nothing, and positions (line and column of every scalar) come from the nodes.
 """
 
 from __future__ import annotations
@@ -45,7 +45,9 @@ from executive.guards.evaluate import (
     explain_terms,
 )
 from executive.guards.syntax import BUILTINS, KEYWORDS, ExpressionError, Node, parse_expression
+from executive.problems import FileProblems, Problem, Problems, TooManyProblems, in_file_order
 from executive.units import UNITS, Dim, UnitError, parse_unit
+from executive.yamlfile import YamlFileError, compose_yaml, read_yaml_text
 
 FORMAT_VERSION = 1
 TOP_KEYS = ("version", "parameters", "predicates", "guards", "attach")
@@ -54,39 +56,20 @@ GUARD_CHECKS = ("always", "start")
 ATTACH_KEYS = ("behaviours", "transitions", "motion")
 MOTION_PARTS = ("chassis", "arm", "tool")
 """What a skill can move (``executive.catalogue.PARTS``); ``attach.motion`` as a plain list guards the chassis and the arm."""
-MAX_FILE_SIZE = 256 * 1024
-"""Characters (bytes, for a file) a guard file may have; the shipped one has under 3,000."""
-MAX_YAML_DEPTH = 32
-"""Nesting of YAML collections; a guard file needs 4."""
-MAX_ALIAS_EXPANSION = 100_000
-"""Characters (and nodes) that YAML aliases (``*name``) may add to a file when expanded: no alias bombs."""
 MAX_PROBLEMS = 100
 """Problems reported for one file; past that the reader stops."""
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _NULL = "tag:yaml.org,2002:null"
 
 
-@dataclass(frozen=True)
-class Problem:
-    """One thing wrong with a guard file. ``line`` and ``col`` count from 1."""
+class GuardError(FileProblems):
+    """A guard file that cannot be used; ``problems`` lists every problem found, one ``FILE:LINE:COL: ...`` each, in
+    the file's order."""
 
-    path: str
-    line: int
-    col: int
-    message: str
+    what = "guards"
 
-    def __str__(self) -> str:
-        return f"{self.path}:{self.line}:{self.col}: {self.message}"
-
-
-class GuardError(ValueError):
-    """A guard file that cannot be used; ``problems`` lists every problem found, one ``FILE:LINE:COL: ...`` each."""
-
-    def __init__(self, problems: Sequence[Problem]) -> None:
-        self.problems = sorted(problems, key=lambda p: (p.path, p.line, p.col))
-        shown = "\n".join(str(p) for p in self.problems[:50])
-        more = f"\n... and {len(self.problems) - 50} more" if len(self.problems) > 50 else ""
-        super().__init__(f"{len(self.problems)} problem(s) in guards:\n{shown}{more}")
+    def __init__(self, path: str | os.PathLike[str], problems: Iterable[Problem]) -> None:
+        super().__init__(path, in_file_order(problems))
 
 
 def one_of(names: Iterable[str], limit: int = 20) -> str:
@@ -100,23 +83,14 @@ def one_of(names: Iterable[str], limit: int = 20) -> str:
 # ------------------------------------------------------------------------------------------------ problems
 
 
-class _TooMany(Exception):
-    """Raised by :class:`_Problems` when it holds :data:`MAX_PROBLEMS`."""
+class _Problems(Problems):
+    """The problems of a guard file, placed by YAML node; stops (:class:`TooManyProblems`) at :data:`MAX_PROBLEMS`."""
 
-
-class _Problems:
     def __init__(self, path: str) -> None:
-        self.path = path
-        self.items: list[Problem] = []
+        super().__init__(path, limit=MAX_PROBLEMS)
 
     def at(self, node: yaml.Node, message: str) -> None:
-        self.add(node.start_mark.line + 1, node.start_mark.column + 1, message)
-
-    def add(self, line: int, col: int, message: str) -> None:
-        self.items.append(Problem(self.path, line, col, message))
-        if len(self.items) >= MAX_PROBLEMS:
-            self.items.append(Problem(self.path, line, col, f"stopped after {MAX_PROBLEMS} problems"))
-            raise _TooMany
+        self.problem(node.start_mark.line + 1, node.start_mark.column + 1, "", message)
 
 
 # ------------------------------------------------------------------------------------------------ the guards
@@ -200,7 +174,7 @@ class GuardSet:
         problems = _Problems(self.path)
         try:
             self._check(schema, problems)
-        except _TooMany:
+        except TooManyProblems:
             pass
         return problems.items
 
@@ -213,7 +187,7 @@ class GuardSet:
                 try:
                     variable_dims[name] = parse_unit(unit).dim
                 except UnitError as err:
-                    problems.add(1, 1, f"the policy's variable {name!r} has unit {unit!r}: {err}")
+                    problems.problem(1, 1, "", f"the policy's variable {name!r} has unit {unit!r}: {err}")
             for name, key in self._nodes.parameter_keys.items():
                 if name in schema.variables:
                     problems.at(key, f"parameter {name!r} has the name of a monitored variable; expected a new name")
@@ -235,7 +209,7 @@ class GuardSet:
 
             def report(col: int, message: str, expr: _Expr = expr) -> None:
                 line, column = expr.position(col)
-                problems.add(line, column, message)
+                problems.problem(line, column, "", message)
 
             found = Checker(schema, self.parameters, variable_dims, predicates, report, broken).check(expr.node)
             checked[guard.name] = found
@@ -267,10 +241,10 @@ class GuardSet:
         self.notes = []
         try:
             checked = self._check(schema, problems)
-        except _TooMany:
-            raise GuardError(problems.items) from None
+        except TooManyProblems:
+            raise GuardError(self.path, problems.items) from None
         if problems.items:
-            raise GuardError(problems.items)
+            raise GuardError(self.path, problems.items)
         scales = {name: parse_unit(unit).scale for name, unit in schema.variables.items()}
         compiled: dict[str, Compiled] = {}
         for name, guard in self.guards.items():
@@ -351,121 +325,42 @@ def load_guards(path: str | os.PathLike[str], schema: GuardSchema | None = None)
     also checked against it (:meth:`GuardSet.check`) and ready to evaluate."""
     path_str = str(path)
     try:
-        with open(path, "rb") as handle:
-            data = handle.read(MAX_FILE_SIZE + 1)
-    except (OSError, ValueError) as err:  # ValueError: a NUL in the path
-        message = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
-        raise GuardError([Problem(path_str, 1, 1, f"cannot read: {message}")]) from err
-    if len(data) > MAX_FILE_SIZE:
-        raise GuardError([Problem(path_str, 1, 1, f"file larger than {MAX_FILE_SIZE} bytes; expected a guard file")])
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as err:
-        line = data.count(b"\n", 0, err.start) + 1
-        col = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
-        raise GuardError([Problem(path_str, line, col, f"not UTF-8 text: byte 0x{data[err.start]:02x} at byte "
-                                  f"offset {err.start} ({err.reason}); expected UTF-8")]) from None
+        text = read_yaml_text(path)
+    except YamlFileError as err:
+        raise GuardError(path_str, err.problems) from None
     text = text.replace("\r\n", "\n").replace("\r", "\n")  # as a file opened in text mode reads it
     return parse_guards(text, path_str, schema)
 
 
 def parse_guards(text: str, path: str = "<string>", schema: GuardSchema | None = None) -> GuardSet:
     """:func:`load_guards` on text already read; ``path`` names it in messages."""
-    if len(text) > MAX_FILE_SIZE:
-        raise GuardError([Problem(path, 1, 1, f"text longer than {MAX_FILE_SIZE} characters; expected a guard file")])
     root = _compose(text, path)
     problems = _Problems(path)
     try:
         guard_set = _read(root, text.splitlines(), path, problems)
         guard_set._check(schema, problems)
-    except _TooMany:
-        raise GuardError(problems.items) from None
+    except TooManyProblems:
+        raise GuardError(path, problems.items) from None
     if problems.items:
-        raise GuardError(problems.items)
+        raise GuardError(path, problems.items)
     if schema is not None:
         guard_set.check(schema)
     return guard_set
 
 
-class _Refused(yaml.composer.ComposerError):  # type: ignore[misc]
-    """YAML that is well-formed but too deep or too large for a guard file."""
-
-
-class _Loader(yaml.SafeLoader):  # type: ignore[misc]
-    """PyYAML's safe loader, composing nodes only, with bounded nesting and alias expansion.
-
-    PyYAML composes nested collections recursively, so deep nesting is refused before Python's recursion limit;
-    an alias adds the size of what it names (its characters and nodes, aliases inside it included) to a total
-    that is bounded."""
-
-    def __init__(self, stream: str) -> None:
-        super().__init__(stream)
-        self.depth = 0
-        self.expanded = 0
-        self.sizes: dict[int, int] = {}
-        """id(node) → characters and nodes in it, aliases expanded."""
-
-    def compose_node(self, parent: Any, index: Any) -> Any:
-        mark = self.peek_event().start_mark
-        if self.check_event(yaml.AliasEvent):
-            node = super().compose_node(parent, index)
-            self.expanded += self.sizes.get(id(node), 1)
-            if self.expanded > MAX_ALIAS_EXPANSION:
-                raise _Refused(
-                    None, None, f"aliases expand the file by more than {MAX_ALIAS_EXPANSION} characters; "
-                    "expected a guard file", mark)
-            return node
-        if self.depth >= MAX_YAML_DEPTH:
-            raise _Refused(
-                None, None, f"nested deeper than {MAX_YAML_DEPTH} levels; expected a guard file (4 levels)", mark)
-        self.depth += 1
-        try:
-            node = super().compose_node(parent, index)
-        finally:
-            self.depth -= 1
-        if isinstance(node, yaml.ScalarNode):
-            size = 1 + len(node.value)
-        elif isinstance(node, yaml.SequenceNode):
-            size = 1 + sum(self.sizes.get(id(item), 1) for item in node.value)
-        else:
-            size = 1 + sum(self.sizes.get(id(k), 1) + self.sizes.get(id(v), 1) for k, v in node.value)
-        self.sizes[id(node)] = size
-        return node
-
-
-def _compose(text: str, path: str) -> yaml.Node:
+def _compose(text: str, path: str) -> yaml.MappingNode:
     """The YAML nodes of ``text``; :class:`GuardError` for YAML that cannot be read or is not a mapping."""
     try:
-        loader = _Loader(text)  # checks that every character is printable
-        try:
-            root = loader.get_single_node()
-        finally:
-            loader.dispose()
-    except yaml.reader.ReaderError as err:
-        line, col = _line_col(text, err.position)
-        raise GuardError([Problem(path, line, col, f"YAML error: unacceptable character #x{err.character:04x} "
-                                  f"({err.reason}); expected printable text")]) from None
-    except _Refused as err:
-        mark = err.problem_mark
-        raise GuardError([Problem(path, mark.line + 1, mark.column + 1, str(err.problem))]) from None
-    except yaml.MarkedYAMLError as err:
-        mark = err.problem_mark or err.context_mark
-        line, col = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
-        raise GuardError([Problem(path, line, col, f"YAML syntax error: {err.problem or err}")]) from None
-    except yaml.YAMLError as err:
-        raise GuardError([Problem(path, 1, 1, f"YAML error: {err}")]) from None
+        root = compose_yaml(text, path)
+    except YamlFileError as err:
+        raise GuardError(path, err.problems) from None
     if root is None:
-        raise GuardError([Problem(path, 1, 1, "empty file; expected 'version: 1' and a 'guards:' section")])
+        raise GuardError(path, [Problem(path, 1, 1, "", "empty file; expected 'version: 1' and a 'guards:' section")])
     if not isinstance(root, yaml.MappingNode):
         mark = root.start_mark
-        raise GuardError([Problem(path, mark.line + 1, mark.column + 1,
-                                  "the file is not a mapping; expected 'version: 1' and a 'guards:' section")])
+        raise GuardError(path, [Problem(path, mark.line + 1, mark.column + 1, "",
+                                        "the file is not a mapping; expected 'version: 1' and a 'guards:' section")])
     return root
-
-
-def _line_col(text: str, index: int) -> tuple[int, int]:
-    """Line and column (from 1) of the character at ``index`` of ``text``."""
-    return text.count("\n", 0, index) + 1, index - (text.rfind("\n", 0, index) + 1) + 1
 
 
 def _read(root: yaml.MappingNode, lines: Sequence[str], path: str, problems: _Problems) -> GuardSet:
@@ -478,7 +373,7 @@ def _read(root: yaml.MappingNode, lines: Sequence[str], path: str, problems: _Pr
             _unknown_key(key, TOP_KEYS, "the file", problems)
 
     if "version" not in sections:
-        problems.add(1, 1, f"missing 'version: {FORMAT_VERSION}'; expected it at the top of the file")
+        problems.problem(1, 1, "", f"missing 'version: {FORMAT_VERSION}'; expected it at the top of the file")
     else:
         version = sections["version"][1]
         if not isinstance(version, yaml.ScalarNode) or version.value != str(FORMAT_VERSION):
@@ -491,7 +386,7 @@ def _read(root: yaml.MappingNode, lines: Sequence[str], path: str, problems: _Pr
     predicates = _read_predicates(sections.get("predicates"), problems, nodes)
     guards: dict[str, Guard] = {}
     if "guards" not in sections:
-        problems.add(1, 1, "missing 'guards:' section; expected 'guards:' with 'name: {expr: ...}' entries")
+        problems.problem(1, 1, "", "missing 'guards:' section; expected 'guards:' with 'name: {expr: ...}' entries")
     else:
         guards = _read_guards(sections["guards"][1], lines, problems)
     behaviour_guards: dict[str, tuple[str, ...]] = {}
@@ -534,7 +429,7 @@ def _read_parameters(section: tuple[yaml.ScalarNode, yaml.Node] | None, lines: S
             parameters[name] = constant(expr.node)
         except ExpressionError as err:
             line, col = expr.position(err.col)
-            problems.add(line, col, f"parameter {name!r}: {err.message}")
+            problems.problem(line, col, "", f"parameter {name!r}: {err.message}")
             continue
         nodes.broken.discard(name)
         nodes.parameter_keys[name] = key
@@ -686,7 +581,7 @@ def _parse_expr(node: yaml.ScalarNode, lines: Sequence[str], problems: _Problems
         parsed: Node | None = parse_expression(text)
     except ExpressionError as err:
         line, col = position(err.col)
-        problems.add(line, col, err.message)
+        problems.problem(line, col, "", err.message)
         parsed = None
     return _Expr(text, parsed, position)
 

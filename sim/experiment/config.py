@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from executive.problems import FileProblems, Problems, short
 from executive.yamlfile import line_of, load_mapping
 from sim.taskplugin import TaskInfo, TaskPlugin, plugin_for
 
@@ -44,13 +45,10 @@ ATTEMPT_SEED_STEP = 1000
 MAX_PANELS = 4
 
 
-class ConfigError(ValueError):
-    """A config with problems; ``problems`` holds one ``FILE:LINE: field: ...`` line each."""
+class ConfigError(FileProblems):
+    """A config with problems; ``problems`` holds one ``FILE:LINE: field: ...`` problem each."""
 
-    def __init__(self, path: str, problems: list[str]) -> None:
-        self.path = path
-        self.problems = problems
-        super().__init__(f"{path}: {len(problems)} problem(s) in the experiment config:\n  " + "\n  ".join(problems))
+    what = "the experiment config"
 
 
 @dataclass(frozen=True)
@@ -144,15 +142,16 @@ def demo_id(subject: int, seed: int) -> str:
 
 
 class _Checker:
+    """Checks the values of a config, each found at ``container[key]``, adding what is wrong to ``problems``."""
+
     def __init__(self, path: str) -> None:
         self.path = path
-        self.problems: list[str] = []
+        self.problems = Problems(path)
 
-    def add(self, container: Any, key: Any, where: str, expected: str, found: Any) -> None:
-        text = repr(found)
-        if len(text) > 80:
-            text = text[:77] + "..."
-        self.problems.append(f"{self.path}:{line_of(container, key)}: {where}: expected {expected}, found {text}")
+    def add(self, container: Any, key: Any, where: str, expected: str, found: Any, why: str = "") -> None:
+        """``FILE:LINE: where: expected ..., found REPR`` (``: why`` after it, when given)."""
+        self.problems.problem(line_of(container, key), None, where,
+                              f"expected {expected}, found {short(repr(found))}" + (f": {why}" if why else ""))
 
     def keys(self, data: Mapping[str, Any], known: Sequence[str], where: str) -> None:
         for key in data:
@@ -363,8 +362,7 @@ def _robot(chk: _Checker, container: Any, key: str, where: str, value: Any, task
         first = str(err).splitlines()[0]
         chk.add(data, "stop_limits_scale", f"{where}.stop_limits_scale",
                 "a scale whose stop limits are within the robot's braking bounds (`wrc robot check`)",
-                scale)
-        chk.problems[-1] += f": {first}"
+                scale, first)
         return None
     return {"stop_limits_scale": scale}
 
@@ -594,8 +592,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
                 chk.add(data, "representative", "representative",
                         "an evaluation set with subjects: demonstrator (it decides which policy is feasible)",
                         representative)
-    if chk.problems:
-        raise ConfigError(path, chk.problems)
+    chk.problems.raise_if_any(ConfigError)
     config = Config(path, name, description, task, guards, perception, str(representative), wall, idle_stop, keep,
                     tuple(demos), each, merged, files, tuple(evals), scene=scene)
     return _with_hash(config, data)

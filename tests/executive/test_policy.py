@@ -88,10 +88,10 @@ def test_values_that_crashed_the_loader_are_problems_at_their_line(policy_file: 
 def test_undecodable_bytes_and_deep_nesting_name_the_line(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_bytes(b"format: wrc-policy/1\nmodels: \xff\n")
-    with pytest.raises(PolicyError, match=r"bad.yaml:2: not UTF-8 text: byte 0xff at byte offset 29"):
+    with pytest.raises(PolicyError, match=r"bad.yaml:2:9: not UTF-8 text: byte 0xff at byte offset 29"):
         load_policy(bad)
     bad.write_text("format: wrc-policy/1\nmodels: " + "[" * 1000)
-    with pytest.raises(PolicyError, match=r"bad.yaml:2: YAML syntax: nested deeper than 100 levels"):
+    with pytest.raises(PolicyError, match=r"bad.yaml:2:\d+: YAML syntax: nested deeper than 100 levels"):
         load_policy(bad)
     bad.write_text("format: wrc-policy/1\nmodels:\n  - 3\n")
     with pytest.raises(PolicyError, match=r"bad.yaml:3: models\[0\]\.: expected a model mapping, found 3"):
@@ -101,7 +101,7 @@ def test_undecodable_bytes_and_deep_nesting_name_the_line(tmp_path: Path) -> Non
 def test_yaml_syntax_errors_name_the_line(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("format: wrc-policy/1\nmodels: [\n")
-    with pytest.raises(PolicyError, match=r"bad.yaml:\d+: YAML syntax"):
+    with pytest.raises(PolicyError, match=r"bad.yaml:3:1: YAML syntax"):
         load_policy(bad)
 
 

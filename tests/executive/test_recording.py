@@ -142,7 +142,9 @@ def test_undecodable_bytes_name_the_line_and_byte_offset(tmp_path: Path) -> None
     offset = len(json.dumps(HEADER)) + 1 + len('{"kind": "frame", "t": 0.0, "note": "')
     with pytest.raises(RecordingError) as info:
         read_recording(path)
-    assert info.value.problems == [f"{path}:2: not UTF-8 text: byte 0xff at byte offset {offset} (invalid start byte)"]
+    col = offset - len(json.dumps(HEADER))  # the byte's column on line 2, from 1
+    assert info.value.problems == [f"{path}:2:{col}: not UTF-8 text: byte 0xff at byte offset {offset} (invalid start "
+                                   "byte); expected UTF-8 text"]
 
 
 def test_a_huge_value_is_shown_shortened(tmp_path: Path) -> None:
