@@ -204,11 +204,17 @@ class Problems:
 # --------------------------------------------------------------------------------------------------- brief
 
 
-def shorten(text: str, limit: int) -> str:
-    """``text`` if it has at most ``limit`` characters, else its first ``limit - 3`` and :data:`ELLIPSIS`: at most
-    ``limit`` characters. The one way the project cuts a text for a message; :func:`short`, :func:`brief_repr`
-    and :func:`brief` show values through it."""
-    return text if len(text) <= limit else text[:max(limit - len(ELLIPSIS), 0)] + ELLIPSIS
+def shorten(text: str, limit: int, ellipsis: str = ELLIPSIS) -> str:
+    """``text`` if it has at most ``limit`` characters, else its start and ``ellipsis``, ``limit`` characters in
+    all. The one way the project cuts a text to a length (a message, a label in a picture); :func:`short`,
+    :func:`quoted`, :func:`brief_repr` and :func:`brief` show values through it."""
+    return text if len(text) <= limit else text[:max(limit - len(ellipsis), 0)] + ellipsis
+
+
+def quoted(text: str, limit: int) -> str:
+    """``repr(text)``, of at most the first ``limit`` characters of ``text`` and :data:`ELLIPSIS` after the
+    closing quote when it had more (``'m^99999'...``): a name a person wrote, quoted in a message."""
+    return repr(text) if len(text) <= limit else repr(text[:limit]) + ELLIPSIS
 
 
 def short(text: Any, limit: int = 80) -> str:

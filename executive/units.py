@@ -13,6 +13,8 @@ import math
 import re
 from typing import NamedTuple
 
+from executive.problems import quoted
+
 
 class UnitError(ValueError):
     """A unit name or unit string that cannot be read."""
@@ -128,7 +130,7 @@ def parse_unit(text: str) -> Unit:
 
 def _shown(text: str) -> str:
     """``text`` quoted for a message, cut short when long."""
-    return repr(text) if len(text) <= 60 else repr(text[:60]) + "..."
+    return quoted(text, 60)
 
 
 def lookup_unit(name: str) -> Unit:

@@ -43,6 +43,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from executive.problems import shorten
+
 if TYPE_CHECKING:
     from robot_models.model import RobotModel
 
@@ -97,7 +99,7 @@ def _number(value: Any) -> bool:
 def _vector(section: Mapping[str, Any], key: str, n: int, where: str, problem: Problem) -> tuple[float, ...] | None:
     value = section[key]
     if not isinstance(value, list) or len(value) != n or not all(_number(v) for v in value):
-        problem(section, key, f"key '{where}{key}' must be {n} finite numbers, got {value!r}"[:300])
+        problem(section, key, shorten(f"key '{where}{key}' must be {n} finite numbers, got {value!r}", 300))
         return None
     return tuple(float(v) for v in value)
 
@@ -116,7 +118,7 @@ def read_spec(section: Any, problem: Problem, *, arm_joints: int, has_base: bool
               where: str = "braking.") -> BrakingSpec | None:
     """The ``braking:`` section checked key by key; each problem is noted (``problem``) and None returned."""
     if not isinstance(section, Mapping):
-        problem(section, None, f"key '{where[:-1]}' must be a mapping, got {section!r}"[:300])
+        problem(section, None, shorten(f"key '{where[:-1]}' must be a mapping, got {section!r}", 300))
         return None
     count = 0
 
@@ -144,8 +146,8 @@ def read_spec(section: Any, problem: Problem, *, arm_joints: int, has_base: bool
         if raw is not None:
             if (not isinstance(raw, list) or len(raw) < 3 or not all(
                     isinstance(p, list) and len(p) == 2 and all(_number(v) for v in p) for p in raw)):
-                bad(section, "support_polygon", f"key '{where}support_polygon' must be a list of at least 3 "
-                    f"points [x, y], got {raw!r}"[:300])
+                bad(section, "support_polygon", shorten(f"key '{where}support_polygon' must be a list of at least 3 "
+                                                        f"points [x, y], got {raw!r}", 300))
             else:
                 polygon = tuple((float(p[0]), float(p[1])) for p in raw)
                 if not _convex_ccw(polygon):
@@ -167,8 +169,8 @@ def read_spec(section: Any, problem: Problem, *, arm_joints: int, has_base: bool
     postures: list[tuple[str, tuple[float, ...]]] = []
     raw_postures = section.get("postures", {})
     if not isinstance(raw_postures, Mapping):
-        bad(section, "postures", f"key '{where}postures' must be a mapping of name to {arm_joints} arm joint "
-            f"positions, got {raw_postures!r}"[:300])
+        bad(section, "postures", shorten(f"key '{where}postures' must be a mapping of name to {arm_joints} arm "
+                                         f"joint positions, got {raw_postures!r}", 300))
     else:
         for name, q in raw_postures.items():
             value = _vector(raw_postures, name, arm_joints, f"{where}postures.", bad)
@@ -204,7 +206,8 @@ def _read_load(section: Mapping[str, Any], bad: Problem, where: str) -> Load | N
     data = section["load"]
     at = f"{where}load."
     if not isinstance(data, Mapping):
-        bad(section, "load", f"key '{where}load' must be a mapping ({', '.join(LOAD_KEYS)}), got {data!r}"[:300])
+        bad(section, "load", shorten(f"key '{where}load' must be a mapping ({', '.join(LOAD_KEYS)}), got {data!r}",
+                                     300))
         return None
     before = _Counter(bad)
     for key in data:

@@ -45,7 +45,7 @@ from executive.guards.evaluate import (
     explain_terms,
 )
 from executive.guards.syntax import BUILTINS, KEYWORDS, ExpressionError, Node, parse_expression
-from executive.problems import FileProblems, Problem, Problems, TooManyProblems, in_file_order
+from executive.problems import FileProblems, Problem, Problems, TooManyProblems, in_file_order, quoted
 from executive.units import UNITS, Dim, UnitError, parse_unit
 from executive.yamlfile import YamlFileError, compose_yaml, read_yaml_text
 
@@ -378,8 +378,7 @@ def _read(root: yaml.MappingNode, lines: Sequence[str], path: str, problems: _Pr
         version = sections["version"][1]
         if not isinstance(version, yaml.ScalarNode) or version.value != str(FORMAT_VERSION):
             found = version.value if isinstance(version, yaml.ScalarNode) else "a collection"
-            shown = repr(found) if len(found) <= 40 else repr(found[:40]) + "..."
-            problems.at(version, f"unsupported version {shown}; expected {FORMAT_VERSION}")
+            problems.at(version, f"unsupported version {quoted(found, 40)}; expected {FORMAT_VERSION}")
 
     nodes = _FileNodes()
     parameters = _read_parameters(sections.get("parameters"), lines, problems, nodes)
