@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from executive.catalogue import MOVING_PARTS, SkillStatus
+from executive.debounce import Debounce
 from executive.guards import GuardContext, GuardSet
 
 OnEvent = Callable[[str, str, str], None]
@@ -159,7 +160,8 @@ class Safeguarded:
         self.name: str = skill.name
         self.moves = frozenset(getattr(skill, "moves", MOVING_PARTS))
         self._held = False
-        self._clear_since: float | None = None
+        self._clear = Debounce(layer.resume_after, at_once=False)
+        """How long every motion guard has held while the skill is held (it starts again after ``resume_after``)."""
         self._stopped = False
         self._why = ""
         self._sphere: frozenset[tuple[str, str, str]] = frozenset()
@@ -198,7 +200,8 @@ class Safeguarded:
                     self.layer.pick_speed(self.moves, self.name)
                 why = self.layer.failing(self.moves)
                 if why:
-                    self._held, self._why, self._latest, self._clear_since = True, why, why, None
+                    self._held, self._why, self._latest = True, why, why
+                    self._clear.reset()
                     self._sphere = self.layer.sphere()
                     skill.stop()
                     self.layer.event("safety_hold", self.name, why)
@@ -212,10 +215,8 @@ class Safeguarded:
             self._latest = self.layer.failing(self.moves)
         why = self._latest
         if why:
-            self._why, self._clear_since = why, None
-        elif self._clear_since is None:
-            self._clear_since = now
-        elif now - self._clear_since >= self.layer.resume_after:
+            self._why = why
+        if self._clear.update(not why, now, seconds=self.layer.resume_after):
             self._held = False
             changed = sorted(self._sphere ^ self.layer.sphere())
             if changed:

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
+from executive.debounce import Debounce
 from executive.observability import Observability
 from executive.observation import Observation
 from executive.world import Entity, SemanticGraph, Vocabulary
@@ -133,7 +134,8 @@ class Episode:
         self._cache_graph = SemanticGraph.of(())
         self._variables: dict[str, Any] = {}
         self._variables_key: tuple[int, float] | None = None
-        self._complete_since: float | None = None
+        self._complete = Debounce(0.5)
+        """How long the task has been complete (it is finished after 0.5 s)."""
         self._separation: float | None = None
         self._approach = 0.0
         self.behaviour: tuple[float, str, dict[str, Any]] | None = None
@@ -217,11 +219,7 @@ class Episode:
             if z < 0.5 and self.scene.nails_in(i) == 0 and body not in self.worker.held() \
                     and body != self.robot.held_body:
                 self.fail(Reason.PANEL_DROPPED, panel=f"panel_{i}")
-        if self._task_complete():
-            if self._complete_since is None:
-                self._complete_since = t
-        else:
-            self._complete_since = None
+        self._complete.update(self._task_complete(), t)
 
     def _robot_contacts(self, relations: frozenset[tuple[str, str, str]]) -> list[tuple[str, str]]:
         """(robot or its load, entity) for every contact of the robot or its load with an entity of
@@ -372,7 +370,7 @@ class Episode:
     def finished(self) -> bool:
         """True once the task is complete (for 0.5 s), a failure happened or time ran out."""
         return (self._failure is not None or self.timed_out
-                or (self._complete_since is not None and self.time - self._complete_since >= 0.5))
+                or self._complete.held(self.time))
 
     def outcome(self) -> Outcome:
         """The outcome as of now (a failure so far, success, timeout, or ``incomplete``)."""

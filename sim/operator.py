@@ -20,6 +20,7 @@ from collections.abc import Callable, Mapping
 from typing import Any, TextIO
 
 from executive.catalogue import SkillStatus, UnknownSkillError
+from executive.debounce import Debounce
 from executive.safety import SafetyLayer
 from executive.world import SemanticGraph
 from sim.episode import Episode
@@ -113,7 +114,8 @@ class ScriptedOperator:
         self.runner = SkillRunner(episode, on_call)
         self.panel = 0
         self.phase = "grasp"
-        self._since: float | None = None
+        self._wanted = Debounce()
+        """How long the next call has been wanted (the subject's reaction delay)."""
 
     def _want(self, graph: SemanticGraph) -> bool:
         e, k = self.episode, self.panel
@@ -157,15 +159,13 @@ class ScriptedOperator:
             return
         t = self.episode.time
         if not self._want(graph):
-            self._since = None
+            self._wanted.reset()
             return
-        if self._since is None:
-            self._since = t
         delay = self.subject.reaction_delay if self.phase != "reposition" else self.subject.reaction_delay * 0.5
-        if t - self._since < delay:
+        if not self._wanted.update(True, t, seconds=delay):
             return
         self.runner.call(*self._calls())
-        self._since = None
+        self._wanted.reset()
         if self.phase == "reposition":
             self.panel += 1
         self.phase = self._NEXT[self.phase]

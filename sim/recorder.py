@@ -13,6 +13,7 @@ import time as wallclock
 from collections.abc import Callable
 from typing import Any, Protocol, TextIO
 
+from executive.debounce import Debounce
 from executive.recording import RecordingWriter
 from executive.world import SemanticGraph
 from sim.episode import Episode
@@ -38,19 +39,14 @@ def _interrupted(episode: Episode, by: str) -> Outcome:
     return Outcome(False, Reason.INTERRUPTED, round(episode.time, 6), {**episode.outcome().details, "by": by})
 
 
-def _idle(episode: Episode, graph: frozenset[Any], since: tuple[float, frozenset[Any]] | None,
-          seconds: float) -> tuple[float, frozenset[Any]] | None:
-    """(since when, graph) the world has been idle, or None; fails the episode as a deadlock after ``seconds``."""
+def _idle(episode: Episode, graph: frozenset[Any], idle: Debounce) -> None:
+    """Counts how long the world has been idle with ``graph`` unchanged; fails the episode as a deadlock once it has
+    been for ``idle.seconds``."""
     activity = str(episode.worker.activity)
     still = (not episode.robot.commanded_motion
              and episode.semantics.robot_speed() <= episode.task.referee.moving_speed)
-    if not (still and (activity.startswith("waiting") or activity == "done")):
-        return None
-    if since is None or since[1] != graph:
-        return (episode.time, graph)
-    if episode.time - since[0] >= seconds:
-        episode.fail(Reason.DEADLOCK, idle_for=round(episode.time - since[0], 3), worker=activity)
-    return since
+    if idle.update(still and (activity.startswith("waiting") or activity == "done"), episode.time, graph):
+        episode.fail(Reason.DEADLOCK, idle_for=round(idle.held_for(episode.time), 3), worker=activity)
 
 
 def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: Callable[..., Operator], *,
@@ -82,7 +78,7 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
     start = wallclock.monotonic()
     frame = 0
     outcome: Outcome | None = None
-    idle: tuple[float, frozenset[Any]] | None = None
+    idle = Debounce(idle_stop or 0.0, at_once=False)
     try:
         while not episode.finished and not getattr(operator, "quit", False):
             if max_time is not None and episode.time >= max_time:
@@ -97,7 +93,7 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
             writer.frame(episode.time, graph.relations, episode.variables(), observed=observed, **extra)
             operator.tick(graph)
             if idle_stop is not None:
-                idle = _idle(episode, graph.relations, idle, idle_stop)
+                _idle(episode, graph.relations, idle)
             if status is not None and frame % int(task.record_hz) == 0:
                 line = getattr(operator, "status", lambda: "")()
                 print(f"\r[{episode.time:7.2f} s] {episode.worker.activity:<28} {line:<50}", end="", file=status,

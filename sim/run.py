@@ -16,6 +16,7 @@ from typing import Any
 
 from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default, shipped_policy
+from executive.debounce import Debounce
 from executive.esec import ESECModel
 from executive.guards import load_guards
 from executive.learning import DEFAULT_FLICKER_WINDOW
@@ -153,8 +154,7 @@ class IdleStop:
         if seconds <= 0:
             raise ValueError(f"idle stop must be a positive number of seconds, got {seconds}")
         self.seconds = seconds
-        self._since: float | None = None
-        self._graph: frozenset[tuple[str, str, str]] | None = None
+        self._idle = Debounce(seconds, at_once=False)
 
     def __call__(self, rt: Runtime) -> None:
         world = rt.world
@@ -165,13 +165,9 @@ class IdleStop:
         at_rest = ctx.active is None or (not episode.robot.commanded_motion
                                          and episode.semantics.robot_speed() <= episode.task.referee.moving_speed)
         idle = at_rest and (activity.startswith("waiting") or activity == "done")
-        if not idle or graph != self._graph or self._since is None:
-            self._since = episode.time if idle else None
-            self._graph = graph
-            return
-        if episode.time - self._since >= self.seconds:
+        if self._idle.update(idle, episode.time, graph):
             d = ctx.decision
-            episode.fail(Reason.DEADLOCK, idle_for=round(episode.time - self._since, 3),
+            episode.fail(Reason.DEADLOCK, idle_for=round(self._idle.held_for(episode.time), 3),
                          candidates=list(d.dynamic) if d else [], decision=d.behaviour if d else None,
                          note=d.note if d else "", worker=activity)
 

@@ -6,6 +6,7 @@ from typing import Any
 import numpy as np
 
 from executive.catalogue import SkillStatus
+from executive.debounce import Debounce
 from skills.interface import RobotInterface
 from skills.primitives import ArmToConfiguration, Attach, ChassisToLocation, Detach, MotionSkill
 from skills.skill import Skill, SkillError
@@ -162,18 +163,14 @@ class Position(ParallelSkill):
     def _on_start(self, goal: dict[str, Any]) -> None:
         assert self.robot is not None
         self._carrying = self.robot.suction_holding()
-        self._lost_since: float | None = None
+        self._lost = Debounce()
         super()._on_start(goal)
 
     def _on_step(self) -> SkillStatus:
         assert self.robot is not None
-        if self._carrying and not self.robot.suction_holding():
-            now = self.robot.time()
-            self._lost_since = now if self._lost_since is None else self._lost_since
-            if now - self._lost_since >= self.params["grip_grace"]:
-                return self._abort(LOST_PANEL)
-        else:
-            self._lost_since = None
+        lost = self._carrying and not self.robot.suction_holding()
+        if self._lost.update(lost, self.robot.time() if lost else 0.0, seconds=self.params["grip_grace"]):
+            return self._abort(LOST_PANEL)
         status = super()._on_step()
         if status is SkillStatus.SUCCESS and self._carrying and not self.robot.suction_holding():
             return self._abort(LOST_PANEL)
