@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from executive.debounce import Debounce
 from executive.observation import Observation
 from executive.world import Category, Relation, SemanticGraph
 
@@ -29,8 +30,8 @@ class RelationSmoother:
 
     window: float
     _stable: set[Relation] = field(default_factory=set)
-    _since: dict[Relation, float] = field(default_factory=dict)
-    """Relation -> when its raw value first differed from its smoothed one (without interruption)."""
+    _since: dict[Relation, Debounce] = field(default_factory=dict)
+    """Relation -> how long its raw value has differed from its smoothed one (without interruption)."""
     _types: dict[str, str] = field(default_factory=dict)
     _categories: dict[str, Category] = field(default_factory=dict)
     _view: set[str] = field(default_factory=set)
@@ -53,8 +54,10 @@ class RelationSmoother:
                 self._stable.add(r)
                 self._since.pop(r, None)
         for r in raw ^ self._stable:
-            since = self._since.setdefault(r, t)
-            if t - since >= self.window - 1e-9:
+            differs = self._since.get(r)
+            if differs is None:
+                differs = self._since[r] = Debounce()
+            if differs.update(True, t, seconds=self.window - 1e-9):
                 if r in raw:
                     self._stable.add(r)
                 else:

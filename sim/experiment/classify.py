@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from executive.debounce import Debounce
+
 FAILURE_CLASSES = ("collision", "safety_violation", "skill_failure", "lost_grip", "panel_dropped",
                    "nailed_off_slot", "deadlock", "guard_blocked", "timeout_acting", "timeout", "policy_error", "error", "crashed", "hung")
 """Every failure class, most specific first."""
@@ -64,8 +66,8 @@ class RunSummary:
     _letting_go: bool = False
     """A release-like behaviour started since the robot last gained a grip."""
     _last: dict[str, Any] = field(default_factory=dict)
-    _stuck_since: float = 0.0
-    _stuck_key: tuple[Any, ...] = ()
+    _stuck: Debounce = field(default_factory=Debounce)
+    """How long the (decision, active, candidates, note, false guards) of the ticks has stayed the same."""
     _last_started: str | None = None
     skill_failures: list[dict[str, Any]] = field(default_factory=list)
     """The executive's ``skill_failed`` events: t, behaviour, detail."""
@@ -116,8 +118,7 @@ class RunSummary:
         self._attached = attached
         key = (rec.get("decision"), active, tuple(rec.get("dynamic", ())), rec.get("note", ""),
                tuple(sorted(k for k, v in dict(rec.get("guards", {})).items() if not v)))
-        if key != self._stuck_key:
-            self._stuck_key, self._stuck_since = key, t
+        self._stuck.update(True, t, key)
         self._last = dict(rec)
 
     @staticmethod
@@ -131,7 +132,7 @@ class RunSummary:
     @property
     def stuck_for(self) -> float:
         """Seconds the last (decision, active, candidates, note, false guards) had lasted at the end."""
-        return 0.0 if self._t is None else self._t - self._stuck_since
+        return 0.0 if self._t is None else self._stuck.held_for(self._t)
 
     def classify(self, outcome: Mapping[str, Any] | None = None) -> tuple[str, str]:
         """``(class, one-line reason)`` of the episode (``success`` when it succeeded)."""
