@@ -52,8 +52,7 @@ class YamlLimits:
     """Largest file read, in bytes (a text, in characters): 4 MiB, some 250 learned models in one policy (the
     pure-Python reader takes ~10 s for that); a guard file has a few kilobytes."""
     max_depth: int = 100
-    """Deepest nesting of mappings and sequences (aliases counted as what they stand for); a guard file needs 4, a
-    policy 6."""
+    """Deepest nesting of mappings and sequences (aliases counted as what they stand for); a guard file needs 4."""
     max_alias_expansion: int = 100_000
     """How much all the aliases (``*name``) of a file may stand for together: every value (mapping, sequence or
     scalar) counts 1 and every character of a scalar 1 more, so neither a "billion laughs" file nor an alias to a
