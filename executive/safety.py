@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from executive.catalogue import MOVING_PARTS, LeafSkill, SkillStatus
-from executive.debounce import HeldFor
+from executive.debounce import Debounce
 from executive.events import EventName
 from executive.guards import GuardContext, GuardSet
 
@@ -162,8 +162,8 @@ class Safeguarded:
         self.name: str = skill.name
         self.moves = frozenset(getattr(skill, "moves", MOVING_PARTS))
         self._held = False
-        self._clear = HeldFor(layer.resume_after)
-        """How long the motion guards have held while the skill is held."""
+        self._clear = Debounce(layer.resume_after, at_once=False)
+        """How long every motion guard has held while the skill is held (it starts again after ``resume_after``)."""
         self._stopped = False
         self._why = ""
         self._sphere: frozenset[tuple[str, str, str]] = frozenset()
@@ -203,7 +203,7 @@ class Safeguarded:
                 why = self.layer.failing(self.moves)
                 if why:
                     self._held, self._why, self._latest = True, why, why
-                    self._clear.broken()
+                    self._clear.reset()
                     self._sphere = self.layer.sphere()
                     skill.stop()
                     self.layer.event(EventName.SAFETY_HOLD, self.name, why)
@@ -218,8 +218,7 @@ class Safeguarded:
         why = self._latest
         if why:
             self._why = why
-            self._clear.broken()
-        elif self._clear.held(now):
+        if self._clear.update(not why, now, seconds=self.layer.resume_after):
             self._held = False
             changed = sorted(self._sphere ^ self.layer.sphere())
             if changed:
