@@ -1,7 +1,8 @@
 """What the executive knows of the robot's skills: a catalogue it is handed, never the ``skills`` package.
 
 The executive names no skill. Whoever builds a tree or learns a policy hands it a :class:`SkillCatalogue`: which
-skills there are, what each moves, the goal keys each takes, and how to make one for a skill leaf::
+skills there are, what each moves, the goal keys each takes (:class:`GoalKey`: its type, whether a call must give
+it), and how to make one for a skill leaf::
 
     from skills.registry import SkillRegistry    # the sim and the tests: the installed skills
     compile_tree(model, guards, observability, skills=SkillRegistry())
@@ -21,11 +22,11 @@ from __future__ import annotations
 import enum
 import importlib.metadata as metadata
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Protocol, TypeVar
 
-__all__ = ["GROUP", "MOVING_PARTS", "PARTS", "InstalledSkills", "SkillCatalogue", "SkillInfo", "SkillStatus",
-           "StaticCatalogue", "UnknownSkillError", "unknown_skill"]
+__all__ = ["GROUP", "MOVING_PARTS", "PARTS", "GoalKey", "InstalledSkills", "SkillCatalogue", "SkillInfo",
+           "SkillStatus", "StaticCatalogue", "UnknownSkillError", "unknown_skill"]
 
 
 class SkillStatus(str, enum.Enum):
@@ -63,6 +64,32 @@ def unknown_skill(name: str, known: Iterable[str], where: str = "") -> UnknownSk
 
 
 @dataclass(frozen=True)
+class GoalKey:
+    """One key a skill's goal takes (a skill declares them as ``goal = {"location": GoalKey((str,))}``)."""
+
+    types: tuple[type, ...]
+    """The types its value may have (a bool is not an int)."""
+    required: bool = True
+    """Whether every call must give it: the executive makes a skill with its robot model only, so a key the skill
+    has no value for comes from the call."""
+
+    def __post_init__(self) -> None:
+        if not self.types or not all(isinstance(t, type) for t in self.types):
+            raise ValueError(f"a goal key's types are one or more types, found {self.types!r}")
+
+    @property
+    def expected(self) -> str:
+        """The types, as a message says them: ``int``, ``list or tuple``."""
+        return " or ".join(t.__name__ for t in self.types)
+
+    def accepts(self, value: Any) -> bool:
+        """Whether ``value`` has one of :attr:`types`."""
+        if isinstance(value, bool) and bool not in self.types:
+            return False
+        return isinstance(value, self.types)
+
+
+@dataclass(frozen=True)
 class SkillInfo:
     """What the executive knows of one skill."""
 
@@ -70,15 +97,40 @@ class SkillInfo:
     moves: frozenset[str]
     """What it moves, among :data:`PARTS`: a skill that moves the chassis or the arm runs under the motion guards."""
     goal_keys: frozenset[str]
-    """The names it takes from its goal (or configuration): a monitored variable so named indexes places
-    (``executive.learning.place_variables``)."""
+    """The names it takes from its goal: a call's goal may name only these, and a monitored variable so named indexes
+    places (``executive.learning.place_variables``)."""
     description: str = ""
     """One line, for ``wrc skills``."""
+    goal: Mapping[str, GoalKey] = field(default_factory=dict, hash=False)
+    """What the catalogue knows of each goal key (its types, whether required); a goal key absent here takes any
+    value and may be left out."""
 
     def __post_init__(self) -> None:
         unknown = set(self.moves) - PARTS
         if unknown:
             raise ValueError(f"skill {self.name!r} moves {sorted(unknown)}; a skill moves some of {sorted(PARTS)}")
+        undeclared = set(self.goal) - self.goal_keys
+        if undeclared:
+            raise ValueError(f"skill {self.name!r}: goal {sorted(undeclared)} not among its goal keys "
+                             f"{sorted(self.goal_keys)}")
+
+    @property
+    def required_goal_keys(self) -> frozenset[str]:
+        """The goal keys every call must give."""
+        return frozenset(k for k, g in self.goal.items() if g.required)
+
+    def goal_problems(self, params: Mapping[str, Any]) -> list[str]:
+        """What is wrong with a call's goal ``params`` for this skill, one sentence each (none: it fits): a key it
+        does not take, a required key missing, a value of the wrong type."""
+        expected = f"expected keys: {', '.join(sorted(self.goal_keys)) or 'none'}"
+        problems = [f"goal key {k!r} is not one skill {self.name!r} takes; {expected}"
+                    for k in params if k not in self.goal_keys]
+        problems += [f"goal key {k!r} is missing; skill {self.name!r} needs it ({expected})"
+                     for k in sorted(self.required_goal_keys) if k not in params]
+        problems += [f"goal key {k!r} of skill {self.name!r}: expected {self.goal[k].expected}, found {v!r} "
+                     f"({type(v).__name__})"
+                     for k, v in params.items() if k in self.goal and not self.goal[k].accepts(v)]
+        return problems
 
 
 class SkillCatalogue(Protocol):
@@ -127,8 +179,9 @@ class InstalledSkills:
     """The skills installed through the ``wrc.skills`` entry points (:data:`GROUP`), read at construction; a skill
     class is loaded when it is first asked for.
 
-    A skill is a class with ``description`` (str), ``parameters`` (a mapping: its goal keys) and ``moves`` (some of
-    :data:`PARTS`) whose constructor takes ``model=`` and the parameters.
+    A skill is a class with ``description`` (str), ``parameters`` (a mapping) and ``moves`` (some of :data:`PARTS`)
+    whose constructor takes ``model=`` and the parameters, and ``goal`` (a mapping of :class:`GoalKey`: the keys its
+    goal takes); a class without ``goal`` takes its parameters' names as goal keys, of any type, none required.
 
     Args:
         entry_points: The entry points to use (e.g. from :meth:`from_distributions`); None reads the ``wrc.skills``
@@ -170,7 +223,14 @@ class InstalledSkills:
 
     def info(self, name: str) -> SkillInfo:
         cls = self.get(name)
-        return SkillInfo(name, frozenset(cls.moves), frozenset(cls.parameters), cls.description)
+        goal = getattr(cls, "goal", None)
+        if goal is None:
+            return SkillInfo(name, frozenset(cls.moves), frozenset(cls.parameters), cls.description)
+        if not (isinstance(goal, Mapping) and all(isinstance(k, str) and isinstance(g, GoalKey)
+                                                  for k, g in goal.items())):
+            raise TypeError(f"entry point {name!r} = {self._eps[name].value!r}: goal is not a mapping of goal key "
+                            f"names to executive.catalogue.GoalKey, found {goal!r}")
+        return SkillInfo(name, frozenset(cls.moves), frozenset(goal), cls.description, dict(goal))
 
     def make(self, name: str, **config: Any) -> Any:
         return self.get(name)(**config)

@@ -22,7 +22,8 @@ with no robot (to draw or export it); :meth:`py_trees.trees.BehaviourTree.setup`
 connects the skill leaves.
 
 The compiler knows the skills only from the :class:`~executive.catalogue.SkillCatalogue` it is handed (what each
-moves, how to make one for a leaf): every skill a behaviour calls must be in it.
+moves, the goal keys each takes, how to make one for a leaf): every skill a behaviour calls must be in it, and every
+call's goal must fit the skill's goal keys (:func:`check_calls`), before anything is built.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from dataclasses import dataclass
 import py_trees
 from py_trees.common import Status
 
-from executive.catalogue import MOVING_PARTS, SkillCatalogue, unknown_skill
+from executive.catalogue import MOVING_PARTS, SkillCatalogue
 from executive.context import Activity, EpisodeNode, ExecutiveContext
 from executive.decision import DecisionMaker
 from executive.esec import ESECModel, SkillCall, Transition
@@ -48,8 +49,9 @@ __all__ = [
     "Activity",  # re-exported from executive.context
     "CompiledPolicy",
     "ExecutiveContext",  # re-exported from executive.context
+    "SkillCallError",
     "behaviour_moves",
-    "check_skills",
+    "check_calls",
     "compile_tree",
     "guard_schema",  # re-exported from executive.policy
     "guarded_behaviour",
@@ -126,15 +128,33 @@ class UnguardedMotionError(ValueError):
     """A behaviour that moves the chassis or the arm would run with no guard checked while it runs."""
 
 
-def check_skills(model: ESECModel, skills: SkillCatalogue) -> None:
-    """Every skill the robot's behaviours call is in ``skills``; else :class:`~executive.catalogue.UnknownSkillError`
-    naming the behaviour and listing the known skills."""
+class SkillCallError(ValueError):
+    """A policy's skill calls do not fit the skill catalogue: an unknown skill, a goal key the skill does not take,
+    a required goal key missing, a goal value of the wrong type. ``problems`` holds one line per problem, each
+    ``FILE:LINE: behaviour B (transition T): ...`` (``policy model M: ...`` for a model made in memory)."""
+
+    def __init__(self, problems: Sequence[str]) -> None:
+        self.problems = list(problems)
+        super().__init__("\n".join(self.problems))
+
+
+def check_calls(model: ESECModel, skills: SkillCatalogue) -> None:
+    """Every skill the robot's behaviours call is in ``skills`` and every call's goal fits the skill's goal keys
+    (:meth:`~executive.catalogue.SkillInfo.goal_problems`); else :class:`SkillCallError` listing every problem,
+    each naming the call's place in the policy file, the behaviour, and what was expected (the known skills, the
+    skill's goal keys)."""
     known = skills.names()
+    problems: list[str] = []
     for t in model.robot_transitions:
         for call in t.calls:
+            where = f"{call.where or f'policy model {model.name!r}'}: behaviour {t.behaviour!r} (transition {t.id})"
             if call.name not in known:
-                raise unknown_skill(call.name, known, f"policy model {model.name!r}: behaviour {t.behaviour!r} "
-                                                      f"({t.id}) calls an ")
+                problems.append(f"{where} calls an unknown skill {call.name!r}; known skills: "
+                                f"{', '.join(known) or 'none'}")
+                continue
+            problems += [f"{where}: {p}" for p in skills.info(call.name).goal_problems(call.params)]
+    if problems:
+        raise SkillCallError(problems)
 
 
 def behaviour_moves(calls: Iterable[SkillCall], skills: SkillCatalogue) -> frozenset[str]:
@@ -148,8 +168,9 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
                  smoothing: float = 0.0) -> CompiledPolicy:
     """Policy + guards (+ which relations the robot perceives) -> a py_trees tree (see the module doc).
 
-    ``skills``: the skills the tree may call (what each moves, how to make one); a behaviour calling a skill it
-    lacks is an :class:`~executive.catalogue.UnknownSkillError` listing the known ones (:func:`check_skills`).
+    ``skills``: the skills the tree may call (what each moves, their goal keys, how to make one); a behaviour
+    calling a skill it lacks, or a call whose goal does not fit the skill's goal keys, is a :class:`SkillCallError`
+    listing the known skills or the expected keys (:func:`check_calls`).
     With a guard file, every behaviour whose skills move the chassis or the arm must have at least one guard checked
     while it runs (``check: always``), from ``attach.motion`` or by name; else :class:`UnguardedMotionError`; the
     guard file may name every skill of ``skills`` as a behaviour. ``guards=None`` compiles an unguarded tree
@@ -158,7 +179,7 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
     ``resume_delay``: seconds a halted behaviour's guards must hold again before it resumes. ``smoothing``: the
     flicker window of observations (:mod:`executive.smoothing`; use the one the policy was learned with)."""
     observability = observability or Observability.everything(model.vocabulary.relation_kinds)
-    check_skills(model, skills)
+    check_calls(model, skills)
     if guards is not None:
         guards.check(guard_schema(model, skills.names()))
     context = ExecutiveContext()

@@ -23,6 +23,8 @@ class SkillCall:
 
     name: str
     params: Mapping[str, Any] = field(default_factory=dict)
+    where: str = field(default="", compare=False)
+    """``FILE:LINE`` of the call in the policy file it was read from ("" for a call made in memory), for messages."""
 
 
 @dataclass(frozen=True)

@@ -287,7 +287,7 @@ def _load_transition(spec: Mapping[str, Any], w: str, source: str, states: Mappi
                 and isinstance(call.get("params", {}), Mapping)):
             chk.add(line_of(raw_calls, j), f"{w}.calls[{j}]", "{name: skill, params: {...}}", call)
             continue
-        calls.append(SkillCall(call["name"], dict(call.get("params", {}))))
+        calls.append(SkillCall(call["name"], dict(call.get("params", {})), f"{chk.path}:{line_of(raw_calls, j)}"))
     behaviour = spec.get("behaviour")
     expected_behaviour = "+".join(c.name for c in calls) if calls else None
     if behaviour != expected_behaviour:

@@ -5,7 +5,7 @@ from typing import Any, Callable, ClassVar, Mapping
 
 import numpy as np
 
-from executive.catalogue import SkillStatus
+from executive.catalogue import GoalKey, SkillStatus
 from skills.interface import SpeedOverride
 from skills.kinematics import Kinematics, UnreachablePoseError, quat_to_matrix
 from skills.skill import Skill, SkillError
@@ -136,6 +136,7 @@ class ArmToConfiguration(MotionSkill):
     description = "move the arm to a named configuration (goal: configuration)"
     group = "arm"
     parameters = {**MotionSkill.parameters, "configuration": None}
+    goal = {"configuration": GoalKey((str,))}
 
     def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
         return self._named(goal, "configuration", self.model.configurations, self.model.configuration,
@@ -148,6 +149,7 @@ class ArmToPose(MotionSkill):
     name = "arm_to_pose"
     description = "move the arm so the tool reaches a pose, via IK (goal: position, quaternion xyzw)"
     group = "arm"
+    goal = {"position": GoalKey((list, tuple)), "quaternion": GoalKey((list, tuple))}
 
     def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
         if "position" not in goal or "quaternion" not in goal:
@@ -171,6 +173,7 @@ class ChassisToLocation(MotionSkill):
     group = "base"
     moves = frozenset({"chassis"})
     parameters = {**MotionSkill.parameters, "location": None}
+    goal = {"location": GoalKey((str,))}
 
     def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
         return self._named(goal, "location", self.model.locations, self.model.location, "location")
@@ -183,6 +186,7 @@ class ChassisToPose(MotionSkill):
     description = "drive the chassis to a pose (goal: pose = x, y, yaw)"
     group = "base"
     moves = frozenset({"chassis"})
+    goal = {"pose": GoalKey((list, tuple))}
 
     def _target(self, goal: dict[str, Any]) -> tuple[np.ndarray, str]:
         pose = np.asarray(goal.get("pose", ()), float)

@@ -13,7 +13,7 @@ from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
-from executive.catalogue import SkillStatus
+from executive.catalogue import GoalKey, SkillStatus
 from robot_models.model import RobotModel, load
 from skills.interface import RobotInterface
 
@@ -33,6 +33,9 @@ class Skill(ABC):
     name: ClassVar[str] = "skill"
     description: ClassVar[str] = "a skill"
     parameters: ClassVar[Mapping[str, Any]] = {}
+    goal: ClassVar[Mapping[str, GoalKey]] = {}
+    """The keys `start(goal)` reads, each with its types and whether a call must give it: a compiled tree's calls
+    are checked against them (`executive.catalogue.SkillInfo.goal_problems`)."""
     moves: ClassVar[frozenset[str]] = frozenset()
     """What the skill moves, among `executive.catalogue.PARTS`: the guard file's ``attach.motion`` guards every skill
     that moves the chassis or the arm, whatever it is called."""

@@ -21,7 +21,7 @@ from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
-from executive.catalogue import SkillStatus
+from executive.catalogue import GoalKey, SkillStatus
 from skills.interface import Locator
 from skills.kinematics import Kinematics, UnreachablePoseError, quat_to_matrix
 from skills.skill import Skill, SkillError
@@ -338,6 +338,7 @@ class Pick(ArmPlanSkill):
     name = "pick"
     description = "pick a located object with the suction cup by its top face and lift it (goal: object)"
     parameters = {**ArmPlanSkill.parameters, "object": None, "approach": 0.12, "lift": 0.15, "timeout": 0.5}
+    goal = {"object": GoalKey((str,))}
     moves = frozenset({"arm", "tool"})
 
     def _plan(self, goal: dict[str, Any]) -> list[Step]:
@@ -389,6 +390,7 @@ class Install(ArmPlanSkill):
     description = "carry the held object to a located target and insert it along the target axis (goal: object, target)"
     parameters = {**ArmPlanSkill.parameters, "object": None, "target": None, "standoff": 0.25, "approach": 0.06,
                   "install_tolerance": 0.005, "install_angle": 0.035}
+    goal = {"object": GoalKey((str,)), "target": GoalKey((str,))}
     keep_holding = True
 
     def _plan(self, goal: dict[str, Any]) -> list[Step]:
@@ -480,6 +482,7 @@ class Retract(ArmPlanSkill):
     name = "retract"
     description = "back the cup off along its axis, then move the arm to a named configuration (default home)"
     parameters = {**ArmPlanSkill.parameters, "distance": 0.10, "configuration": "home"}
+    goal = {"distance": GoalKey((float, int), required=False), "configuration": GoalKey((str,), required=False)}
 
     def _plan(self, goal: dict[str, Any]) -> list[Step]:
         tool = self._tool()

@@ -5,7 +5,7 @@ from typing import Any
 
 import numpy as np
 
-from executive.catalogue import SkillStatus
+from executive.catalogue import GoalKey, SkillStatus
 from skills.interface import RobotInterface
 from skills.primitives import ArmToConfiguration, Attach, ChassisToLocation, Detach, MotionSkill
 from skills.skill import Skill, SkillError
@@ -157,6 +157,7 @@ class Position(ParallelSkill):
     description = ("carry the panel to a wall slot: arm to installation while the chassis drives to "
                    "installation_<slot> (goal: slot)")
     parameters = {"slot": None, "grip_grace": 0.1}
+    goal = {"slot": GoalKey((int,))}
     moves = frozenset({"arm", "chassis"})
 
     def _on_start(self, goal: dict[str, Any]) -> None:

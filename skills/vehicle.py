@@ -20,7 +20,7 @@ from typing import Any, Mapping
 import numpy as np
 from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig
 
-from executive.catalogue import SkillStatus
+from executive.catalogue import GoalKey, SkillStatus
 from skills.skill import Skill, SkillError
 
 VEHICLE_KEYS = ("wheelbase", "track", "reference", "max_steering", "max_speed", "max_acceleration", "max_jerk",
@@ -193,6 +193,7 @@ class DriveTo(Skill):
     description = "drive a steered vehicle to a named place along a path its steering can follow (goal: location)"
     parameters = {"location": None, "position_tolerance": 0.02, "angle_tolerance": 0.02, "tracking_tolerance": 0.05,
                   "settle_time": 2.0, "rest_speed": 0.005}
+    goal = {"location": GoalKey((str,))}
     moves = frozenset({"chassis"})
 
     def setup(self, robot: Any) -> None:

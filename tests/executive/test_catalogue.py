@@ -17,8 +17,8 @@ def test_the_executive_reads_the_installed_skills_as_the_registry_does() -> None
     assert installed.names() == registry.names() == registry.available()
     for name in registry.names():
         cls = registry.get(name)
-        assert installed.info(name) == registry.info(name) == SkillInfo(name, cls.moves, frozenset(cls.parameters),
-                                                                        cls.description)
+        assert installed.info(name) == registry.info(name) == SkillInfo(name, cls.moves, frozenset(cls.goal),
+                                                                        cls.description, cls.goal)
     assert installed.describe() == registry.describe()
     assert type(installed.make("position", model="mobile_manipulator")) is registry.get("position")
 

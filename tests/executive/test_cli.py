@@ -152,7 +152,9 @@ def test_a_skill_none_installs_is_an_error_to_learn_and_to_compile(tmp_path: Pat
     save_policy(learn([demo])[0], policy)  # learnt with no catalogue: any skill name is taken as it is
     assert main(["export", str(policy), "--no-guards"]) == 2
     err = capsys.readouterr().err
-    assert "policy model 'weld': behaviour 'weld_seam' (t0) calls an unknown skill 'weld_seam'; known skills: " in err
+    line = 1 + policy.read_text().split("- name: weld_seam")[0].count("\n")
+    assert f"{policy}:{line}: behaviour 'weld_seam' (transition t0) calls an unknown skill 'weld_seam'; known " \
+           "skills: arm_to_configuration, " in err
 
 
 # ------------------------------------------------------------------------------------------------ registration

@@ -12,7 +12,7 @@ from typing import Any
 import pytest
 from py_trees.common import Status
 
-from executive.catalogue import SkillInfo, StaticCatalogue, UnknownSkillError
+from executive.catalogue import SkillInfo, StaticCatalogue
 from executive.compiler import Activity, ExecutiveContext, compile_tree, guard_schema
 from executive.esec import ESECModel
 from executive.guards import load_guards
@@ -457,7 +457,8 @@ def test_a_moving_behaviour_gets_its_motion_guards(demo: tuple[ESECModel, Vocabu
                                                     attach: str, moves: dict[str, set[str]]) -> None:
     declared = {"grasp": {"tool"}, "release": {"tool"}, "position": {"arm", "chassis"},
                 "reposition": {"arm", "chassis"}, **moves}
-    skills = StaticCatalogue(SkillInfo(name, frozenset(parts), frozenset()) for name, parts in declared.items())
+    skills = StaticCatalogue(SkillInfo(name, frozenset(parts), SKILLS.info(name).goal_keys)
+                             for name, parts in declared.items())
     compiled = compile_tree(demo[0], _guards_with(tmp_path, attach, demo[0]), PERCEPTION, skills=skills)
     assert _guard_names(compiled, "position") == ["guard: far (position)"]
     assert _guard_names(compiled, "reposition") == ["guard: far (reposition)"]
@@ -488,11 +489,13 @@ def test_a_behaviour_moves_what_its_skills_move() -> None:
 @pytest.mark.parametrize("guarded", [True, False])
 def test_a_behaviour_calling_an_unknown_skill_does_not_compile(demo: tuple[ESECModel, Vocabulary],
                                                                guarded: bool) -> None:
+    from executive.compiler import SkillCallError
+
     skills = StaticCatalogue([SkillInfo("grasp", frozenset({"tool"}), frozenset()),
                               SkillInfo("release", frozenset({"tool"}), frozenset())])
     guards = load_guards(GUARDS, guard_schema(demo[0], SKILLS.names())) if guarded else None
-    with pytest.raises(UnknownSkillError, match=r"policy model 'demo': behaviour 'position' \(t\d+\) calls an "
-                                                r"unknown skill 'position'; known skills: grasp, release$"):
+    with pytest.raises(SkillCallError, match=r"^policy model 'demo': behaviour 'position' \(transition t\d+\) calls "
+                                             r"an unknown skill 'position'; known skills: grasp, release\n"):
         compile_tree(demo[0], guards, PERCEPTION, skills=skills)
 
 
