@@ -9,10 +9,10 @@ extension: ``.png``, ``.svg`` or ``.dot`` (DOT source, written without Graphviz)
 the other pictures (:mod:`executive.picture`); the ESEC state graph is :mod:`executive.esec_picture`, a run's
 timeline :mod:`executive.timeline`.
 
-The functions are generic over py_trees trees. They read a node's class (Sequence, Selector, Parallel,
-Decorator, leaf) and three optional attributes the compiler sets: ``expression`` (a guard's condition),
-``skill_name`` and ``goal`` (a skill leaf's skill and its parameters). A node whose ``expression`` is a string is
-drawn as a guard with its condition; a node with a ``skill_name`` as a skill.
+The functions are generic over py_trees trees: what they draw of a node is its
+:class:`~executive.node_description.NodeDescription` (:func:`~executive.node_description.describe`): its kind, a
+guard's condition, a skill leaf's skill and goal, as the executive's nodes describe themselves; any other node as
+its py_trees class says.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 
 import py_trees
 
+from executive.node_description import NodeKind, describe
 from executive.picture import (
     FONT,
     STATUS_COLOURS,
@@ -41,10 +42,9 @@ from executive.picture import (
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["KIND_COLOURS", "STATUS_COLOURS", "NodeView", "Rendered", "node_kind", "render_tree", "tree_dot",
-           "tree_view"]
+__all__ = ["KIND_COLOURS", "STATUS_COLOURS", "NodeView", "Rendered", "render_tree", "tree_dot", "tree_view"]
 
-KIND_COLOURS: Mapping[str, str] = {
+KIND_COLOURS: Mapping[str, str] = {  # one per NodeKind
     "sequence": "#fbd9b0",
     "selector": "#c7ecf2",
     "parallel": "#f7eeb0",
@@ -93,53 +93,28 @@ def _pretty_expression(text: str) -> str:
     return text
 
 
-def node_kind(node: py_trees.behaviour.Behaviour) -> str:
-    """sequence, selector, parallel, composite, guard, decorator, skill, condition or action."""
-    if isinstance(getattr(node, "expression", None), str):
-        return "guard"
-    if isinstance(node, py_trees.composites.Selector):
-        return "selector"
-    if isinstance(node, py_trees.composites.Sequence):
-        return "sequence"
-    if isinstance(node, py_trees.composites.Parallel):
-        return "parallel"
-    if isinstance(node, py_trees.composites.Composite):
-        return "composite"
-    if isinstance(node, py_trees.decorators.Decorator):
-        return "decorator"
-    if getattr(node, "skill_name", None) is not None:
-        return "skill"
-    name = node.name
-    if type(node).__name__.endswith("Condition") or name.endswith("?") or ": " in name:
-        return "condition"
-    return "action"
-
-
 def tree_view(root: py_trees.behaviour.Behaviour, statuses: Mapping[str, str] | None = None,
               wrap: int = 34) -> NodeView:
     """The drawable view of a py_trees tree. With ``statuses`` (node name → status) every node gets one; a node
     not named there is INVALID (not ticked)."""
 
     def view(node: py_trees.behaviour.Behaviour) -> NodeView:
-        kind = node_kind(node)
+        described = describe(node)
+        kind = described.kind
         detail: list[str] = []
-        if kind == "guard":
-            detail = textwrap.wrap(_pretty_expression(node.expression), wrap) or [""]  # type: ignore[attr-defined]
-        elif kind == "skill":
-            skill = str(getattr(node, "skill_name"))
-            if skill != node.name:
-                detail.append(f"skill: {skill}")
-            goal = getattr(node, "goal", None)
-            if isinstance(goal, Mapping):
-                detail += [f"{k} = {short(v)}" for k, v in list(goal.items())[:4]]
-            elif goal is not None:
-                detail.append(f"goal: {short(goal)}")
-        elif kind == "decorator":
+        if kind is NodeKind.GUARD:
+            detail = textwrap.wrap(_pretty_expression(described.expression or ""), wrap) or [""]
+        elif kind is NodeKind.SKILL:
+            if described.skill is not None and described.skill != node.name:
+                detail.append(f"skill: {described.skill}")
+            detail += [f"{k} = {short(v)}" for k, v in list(described.goal.items())[:4]]
+        elif kind is NodeKind.DECORATOR:
             detail.append(type(node).__name__)
-        elif kind in ("sequence", "selector") and getattr(node, "memory", False):
+        elif kind in (NodeKind.SEQUENCE, NodeKind.SELECTOR) and isinstance(
+                node, (py_trees.composites.Sequence, py_trees.composites.Selector)) and node.memory:
             detail.append("(with memory)")
         status = None if statuses is None else statuses.get(node.name, "INVALID")
-        return NodeView(node.name, kind, detail, status, [view(c) for c in node.children])
+        return NodeView(node.name, kind.value, detail, status, [view(c) for c in node.children])
 
     return view(root)
 

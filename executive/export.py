@@ -4,8 +4,8 @@
 
     xml = to_btcpp(compiled.root, tree_id="panel_demo", guards=guards, variables=model.variables)
 
-Mapping (generic over py_trees trees; the compiler's attributes ``expression``, ``skill_name`` and ``goal`` are
-read when present):
+Mapping (generic over py_trees trees; what is written of a node is its
+:class:`~executive.node_description.NodeDescription`, :func:`~executive.node_description.describe`):
 
 * ``Sequence``/``Selector`` with memory → ``Sequence``/``Fallback``; without memory (re-ticked from the first child
   every tick, as the executive's are) → ``ReactiveSequence``/``ReactiveFallback``; ``Parallel`` → ``Parallel``.
@@ -13,8 +13,8 @@ read when present):
   a goal parameter named like a monitored variable becomes a blackboard reference (``slot="{slot}"``). A leaf
   with several skill calls becomes a ``Sequence`` of one action per call.
 * other leaves → custom actions or conditions named after their class (``Perceive``, ``Decided``), with a
-  ``behaviour`` port when the leaf has one.
-* a guard decorator (a decorator with an ``expression``) → the BT.CPP v4 pre-condition ``_while`` with the guard
+  ``behaviour`` port when the leaf belongs to one.
+* a guard decorator (a decorator described as a guard) → the BT.CPP v4 pre-condition ``_while`` with the guard
   translated to BT.CPP script, on the node whose SKIPPED status means what the guard's FAILURE meant: on the
   guarded node itself under a fallback, or on the enclosing reactive sequence when that sits under a fallback
   (``_while`` is checked while RUNNING too, so a guard turning false halts the skill, and the fallback moves on
@@ -40,14 +40,12 @@ from typing import Any
 
 import py_trees
 
-from executive.display import node_kind
 from executive.guards import DEFAULT_PREDICATES, GuardSet
 from executive.guards import syntax
+from executive.node_description import NodeDescription, NodeKind, describe
 from executive.units import parse_unit
 
 BTCPP_FORMAT = "4"
-_LEAF_PORTS = ("behaviour", "final")
-"""Plain attributes of non-skill leaves exported as input ports."""
 
 
 MAX_SCRIPT_LENGTH = 10_000
@@ -272,16 +270,14 @@ class _Builder:
         known = self.models.setdefault(node_id, (kind, {}))
         known[1].update(ports)
 
-    def skill(self, node: py_trees.behaviour.Behaviour, parent: ET.Element) -> ET.Element:
-        calls = getattr(node, "calls", None)
-        goal = getattr(node, "goal", None)
-        if isinstance(calls, (list, tuple)) and len(calls) > 1:
+    def skill(self, node: py_trees.behaviour.Behaviour, described: NodeDescription, parent: ET.Element
+              ) -> ET.Element:
+        if len(described.calls) > 1:
             seq = ET.SubElement(parent, "Sequence", name=node.name)
-            for i, call in enumerate(calls):
-                self.action(str(call.name), f"{node.name}[{i}] {call.name}", dict(call.params), seq)
+            for i, (skill, params) in enumerate(described.calls):
+                self.action(skill, f"{node.name}[{i}] {skill}", dict(params), seq)
             return seq
-        return self.action(str(getattr(node, "skill_name")), node.name, goal if isinstance(goal, Mapping) else {},
-                           parent)
+        return self.action(str(described.skill), node.name, described.goal, parent)
 
     def action(self, skill: str, name: str, goal: Mapping[str, Any], parent: ET.Element) -> ET.Element:
         node_id = _camel(skill)
@@ -298,46 +294,46 @@ class _Builder:
         self.declare(node_id, "Action", ports)
         return ET.SubElement(parent, node_id, attrs)
 
-    def leaf(self, node: py_trees.behaviour.Behaviour, parent: ET.Element) -> ET.Element:
+    def leaf(self, node: py_trees.behaviour.Behaviour, described: NodeDescription, parent: ET.Element
+             ) -> ET.Element:
         cls = type(node)
         from_py_trees = cls.__module__.startswith("py_trees")
         node_id = _camel(node.name if from_py_trees else cls.__name__)
         attrs = {"name": node.name}
         ports: dict[str, str] = {}
-        for port in _LEAF_PORTS:
-            value = getattr(node, port, None)
-            if isinstance(value, str):
-                attrs[port] = value
-                ports[port] = f"{port} of this {node_id}"
-        kind = "Condition" if node_kind(node) == "condition" else "Action"
+        if described.behaviour is not None:
+            attrs["behaviour"] = described.behaviour
+            ports["behaviour"] = f"behaviour of this {node_id}"
+        kind = "Condition" if described.kind is NodeKind.CONDITION else "Action"
         self.declare(node_id, kind, ports)
         return ET.SubElement(parent, node_id, attrs)
 
-    def guard_text(self, node: py_trees.behaviour.Behaviour) -> tuple[str, str]:
-        expression = str(getattr(node, "expression"))
+    def guard_text(self, node: py_trees.behaviour.Behaviour, described: NodeDescription) -> tuple[str, str]:
+        expression = str(described.expression)
         return expression, self.translator.translate(expression, node.name)
 
     def element(self, node: py_trees.behaviour.Behaviour, parent: ET.Element,
                 parent_node: py_trees.behaviour.Behaviour | None, grandparent: py_trees.behaviour.Behaviour | None
                 ) -> ET.Element:
-        kind = node_kind(node)
-        if kind == "guard" and isinstance(node, py_trees.decorators.Decorator):
-            return self.guard(node, parent, parent_node, grandparent)
-        if kind == "guard":
-            expression, script = self.guard_text(node)
+        described = describe(node)
+        kind = described.kind
+        if kind is NodeKind.GUARD and isinstance(node, py_trees.decorators.Decorator):
+            return self.guard(node, described, parent, parent_node, grandparent)
+        if kind is NodeKind.GUARD:
+            expression, script = self.guard_text(node, described)
             parent.append(_comment(f"{node.name}: {expression}"))
             return ET.SubElement(parent, "ScriptCondition", name=node.name, code=script)
         if isinstance(node, py_trees.composites.Composite):
             return self.composite(node, parent, parent_node)
         if isinstance(node, py_trees.decorators.Decorator):
             return self.decorator(node, parent, parent_node)
-        if kind == "skill":
-            return self.skill(node, parent)
-        return self.leaf(node, parent)
+        if kind is NodeKind.SKILL:
+            return self.skill(node, described, parent)
+        return self.leaf(node, described, parent)
 
     def composite(self, node: py_trees.composites.Composite, parent: ET.Element,
                   parent_node: py_trees.behaviour.Behaviour | None) -> ET.Element:
-        memory = bool(getattr(node, "memory", False))
+        memory = isinstance(node, (py_trees.composites.Sequence, py_trees.composites.Selector)) and node.memory
         attrs = {"name": node.name}
         if isinstance(node, py_trees.composites.Selector):
             tag = "Fallback" if memory else "ReactiveFallback"
@@ -383,19 +379,19 @@ class _Builder:
         self.element(node.decorated, element, node, parent_node)
         return element
 
-    def guard(self, node: py_trees.decorators.Decorator, parent: ET.Element,
+    def guard(self, node: py_trees.decorators.Decorator, described: NodeDescription, parent: ET.Element,
               parent_node: py_trees.behaviour.Behaviour | None, grandparent: py_trees.behaviour.Behaviour | None
               ) -> ET.Element:
-        expression, script = self.guard_text(node)
+        expression, script = self.guard_text(node, described)
         note = _comment(f"{node.name}: {expression}")
         if isinstance(parent_node, py_trees.composites.Selector):
             parent.append(note)
             child = self.element(node.decorated, parent, node, parent_node)
             _add_while(child, script)
             return child
-        if (isinstance(parent_node, py_trees.composites.Sequence) and not getattr(parent_node, "memory", True)
+        if (isinstance(parent_node, py_trees.composites.Sequence) and not parent_node.memory
                 and isinstance(grandparent, py_trees.composites.Selector)
-                and all(not c.children and node_kind(c) != "skill"
+                and all(not c.children and describe(c).kind is not NodeKind.SKILL
                         for c in parent_node.children[: parent_node.children.index(node)])):
             parent.insert(0, note)
             _add_while(parent, script)

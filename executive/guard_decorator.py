@@ -25,6 +25,7 @@ from py_trees.common import Status
 
 from executive.context import Activity, ExecutiveContext
 from executive.guards import GuardSet
+from executive.node_description import NodeDescription, NodeKind
 
 
 class GuardCondition(py_trees.decorators.EternalGuard):
@@ -51,6 +52,9 @@ class GuardCondition(py_trees.decorators.EternalGuard):
         """Seconds the guards must hold again before a halted behaviour resumes (no chattering at the border)."""
         self._holding_since: float | None = None
         self.expression = " and ".join(f"({guards.guards[n].expr.strip()})" for n in names)
+
+    def describe(self) -> NodeDescription:
+        return NodeDescription(NodeKind.GUARD, expression=self.expression)
 
     def _may_tick(self) -> bool:
         """The condition :meth:`py_trees.decorators.EternalGuard.tick` checks before every tick of the child:

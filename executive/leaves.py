@@ -29,6 +29,7 @@ from executive.catalogue import SkillCatalogue
 from executive.context import Activity, ExecutiveContext
 from executive.decision import WAIT, DecisionMaker
 from executive.esec import SkillCall
+from executive.node_description import NodeDescription, NodeKind
 from executive.observation import Observation
 from executive.smoothing import RelationSmoother
 
@@ -104,6 +105,9 @@ class Decided(py_trees.behaviour.Behaviour):
         self.context = context
         self.behaviour = behaviour
 
+    def describe(self) -> NodeDescription:
+        return NodeDescription(NodeKind.CONDITION, behaviour=self.behaviour)
+
     def update(self) -> Status:
         ctx = self.context
         if ctx.active == self.behaviour and (ctx.fault or (ctx.activity is Activity.HALTED and (
@@ -167,6 +171,10 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
         self._index = 0
         self._started = False
         self._running: Any = None  # what the driver steps: the skill, or the skill under the safety layer
+
+    def describe(self) -> NodeDescription:
+        return NodeDescription(NodeKind.SKILL, skill=self.behaviour, goal=self.goal,
+                               calls=tuple((c.name, c.params) for c in self.calls))
 
     def setup(self, **kwargs: Any) -> None:
         """Connect to the robot: ``robot``, ``driver`` (steps the skill every control cycle) and optionally
@@ -279,6 +287,9 @@ class TaskDone(py_trees.behaviour.Behaviour):
         super().__init__("done?")
         self.context = context
         self.finals = frozenset(finals)
+
+    def describe(self) -> NodeDescription:
+        return NodeDescription(NodeKind.CONDITION)
 
     def update(self) -> Status:
         d = self.context.decision

@@ -18,6 +18,7 @@ from executive import display, esec_picture, timeline
 from executive.commands.viz import add_parsers
 from executive.esec import ESECModel
 from executive.learning import learn_model
+from executive.node_description import NodeDescription, NodeKind
 from executive.policy import Policy, save_policy
 from executive.recording import read_recording
 from executive.runlog import read_runlog
@@ -52,6 +53,9 @@ class GuardDecorator(py_trees.decorators.Decorator):
         super().__init__(name=name, child=child)
         self.expression = expression
 
+    def describe(self) -> NodeDescription:
+        return NodeDescription(NodeKind.GUARD, expression=self.expression)
+
     def update(self) -> Status:
         return self.decorated.status
 
@@ -59,8 +63,11 @@ class GuardDecorator(py_trees.decorators.Decorator):
 class SkillLeaf(py_trees.behaviour.Behaviour):
     def __init__(self, name: str, skill: str, goal: dict[str, Any]) -> None:
         super().__init__(name)
-        self.skill_name = skill
+        self.skill = skill
         self.goal = goal
+
+    def describe(self) -> NodeDescription:
+        return NodeDescription(NodeKind.SKILL, skill=self.skill, goal=self.goal, calls=((self.skill, self.goal),))
 
     def update(self) -> Status:
         return Status.RUNNING
@@ -70,6 +77,9 @@ class Decided(py_trees.behaviour.Behaviour):
     def __init__(self, behaviour: str) -> None:
         super().__init__(f"decided: {behaviour}")
         self.behaviour = behaviour
+
+    def describe(self) -> NodeDescription:
+        return NodeDescription(NodeKind.CONDITION, behaviour=self.behaviour)
 
     def update(self) -> Status:
         return Status.SUCCESS

@@ -209,7 +209,7 @@ def test_py_trees_reads_the_exported_xml_back(tmp_path: Path) -> None:
 
     def names(node: py_trees.behaviour.Behaviour) -> list[Any]:
         """Name, reactive or not, children; a guard decorator stands for its child."""
-        if isinstance(getattr(node, "expression", None), str):
+        if isinstance(node, GuardDecorator):
             return names(node.children[0])
         selector = isinstance(node, py_trees.composites.Selector)
         name = node.name.rsplit(".", 1)[-1]  # the parser prefixes its parents' names: "act.position"
