@@ -29,10 +29,13 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from executive.catalogue import MOVING_PARTS, SkillStatus
+from executive.catalogue import MOVING_PARTS, LeafSkill, SkillStatus
+from executive.debounce import HeldFor
+from executive.events import EventName
 from executive.guards import GuardContext, GuardSet
 
-OnEvent = Callable[[str, str, str], None]
+OnEvent = Callable[[EventName, str, str], None]
+"""Told of a safety event: (event, skill, detail)."""
 
 
 @dataclass
@@ -116,7 +119,7 @@ class SafetyLayer:
         else:
             chosen = next((level for level in levels[current + 1:] if holds(level)), levels[-1])
         if chosen != self.speed:
-            self.event("safety_speed", skill, f"speed override {self.speed:g} -> {chosen:g}")
+            self.event(EventName.SAFETY_SPEED, skill, f"speed override {self.speed:g} -> {chosen:g}")
             self.speed = chosen
             self.set_speed(chosen)
         return chosen
@@ -132,12 +135,12 @@ class SafetyLayer:
         inside = {self.robot} | {b for _r, a, b in relations if a == self.robot}
         return frozenset(r for r in relations if r[1] in inside or r[2] in inside)
 
-    def watch(self, skill: Any, goal: Mapping[str, Any] | None = None) -> Safeguarded:
+    def watch(self, skill: LeafSkill, goal: Mapping[str, Any] | None = None) -> Safeguarded:
         """``skill`` (already started towards ``goal``) under this layer."""
         return Safeguarded(skill, dict(goal or {}), self)
 
-    def event(self, kind: str, skill: str, detail: str) -> None:
-        if kind == "safety_hold":
+    def event(self, kind: EventName, skill: str, detail: str) -> None:
+        if kind is EventName.SAFETY_HOLD:
             self.holds += 1
         if self.on_event is not None:
             self.on_event(kind, skill, detail)
@@ -152,14 +155,15 @@ def _change(relation: tuple[str, str, str], before: frozenset[tuple[str, str, st
 class Safeguarded:
     """A started skill under a :class:`SafetyLayer`: the same ``step``/``stop``/``status`` contract."""
 
-    def __init__(self, skill: Any, goal: dict[str, Any], layer: SafetyLayer) -> None:
+    def __init__(self, skill: LeafSkill, goal: dict[str, Any], layer: SafetyLayer) -> None:
         self.skill = skill
         self.goal = goal
         self.layer = layer
         self.name: str = skill.name
         self.moves = frozenset(getattr(skill, "moves", MOVING_PARTS))
         self._held = False
-        self._clear_since: float | None = None
+        self._clear = HeldFor(layer.resume_after)
+        """How long the motion guards have held while the skill is held."""
         self._stopped = False
         self._why = ""
         self._sphere: frozenset[tuple[str, str, str]] = frozenset()
@@ -174,7 +178,7 @@ class Safeguarded:
         return self._held
 
     @property
-    def status(self) -> Any:
+    def status(self) -> SkillStatus | None:
         return SkillStatus.RUNNING if self._held else self.skill.status
 
     @property
@@ -187,24 +191,25 @@ class Safeguarded:
             return f"held by the safety layer: {self._why}"
         return self._abandoned or str(self.skill.feedback_message)
 
-    def step(self) -> Any:
+    def step(self) -> SkillStatus | None:
         skill = self.skill
         if self._stopped or not self.moves & MOVING_PARTS:
             return skill.step()
         if not self._held:
-            if skill.status is not None and skill.status.value == "RUNNING" and (self._first or self.layer.due()):
+            if skill.status is SkillStatus.RUNNING and (self._first or self.layer.due()):
                 self._first = False
                 if self.layer.governs():
                     self.layer.pick_speed(self.moves, self.name)
                 why = self.layer.failing(self.moves)
                 if why:
-                    self._held, self._why, self._latest, self._clear_since = True, why, why, None
+                    self._held, self._why, self._latest = True, why, why
+                    self._clear.broken()
                     self._sphere = self.layer.sphere()
                     skill.stop()
-                    self.layer.event("safety_hold", self.name, why)
+                    self.layer.event(EventName.SAFETY_HOLD, self.name, why)
             skill.step()
             return self.status
-        if skill.status is not None and skill.status.value == "RUNNING":
+        if skill.status is SkillStatus.RUNNING:
             skill.step()  # braking to rest
             return self.status
         now = self.layer.clock()
@@ -212,10 +217,9 @@ class Safeguarded:
             self._latest = self.layer.failing(self.moves)
         why = self._latest
         if why:
-            self._why, self._clear_since = why, None
-        elif self._clear_since is None:
-            self._clear_since = now
-        elif now - self._clear_since >= self.layer.resume_after:
+            self._why = why
+            self._clear.broken()
+        elif self._clear.held(now):
             self._held = False
             changed = sorted(self._sphere ^ self.layer.sphere())
             if changed:
@@ -225,10 +229,10 @@ class Safeguarded:
                 self._stopped = True
                 self._abandoned = "abandoned: changed while held: " + ", ".join(
                     _change(r, self._sphere) for r in changed)
-                self.layer.event("safety_abandon", self.name, self._abandoned)
+                self.layer.event(EventName.SAFETY_ABANDON, self.name, self._abandoned)
                 return self.status
             skill.start(self.goal)
-            self.layer.event("safety_resume", self.name, "motion guards hold again")
+            self.layer.event(EventName.SAFETY_RESUME, self.name, "motion guards hold again")
         return self.status
 
     def stop(self) -> None:

@@ -12,7 +12,7 @@ from typing import Any
 import pytest
 from py_trees.common import Status
 
-from executive.catalogue import SkillInfo, StaticCatalogue
+from executive.catalogue import SkillInfo, SkillStatus, StaticCatalogue
 from executive.compiler import Activity, ExecutiveContext, compile_tree, guard_schema
 from executive.esec import ESECModel
 from executive.guards import load_guards
@@ -34,18 +34,13 @@ SKILLS = SkillRegistry()
 """The installed skills: what the demonstration's skills move (the tests make fake ones with ``skill_factory``)."""
 
 
-class FakeStatus:
-    def __init__(self, value: str) -> None:
-        self.value = value
-
-
 class FakeSkill:
     """Takes ``cycles`` control cycles; ``stop()`` brakes for ``brake`` cycles; can be told to fail."""
 
     def __init__(self, name: str, cycles: int = 20, brake: int = 5, fail: bool = False) -> None:
         self.name = name
         self.cycles, self.brake, self.fail = cycles, brake, fail
-        self.status: FakeStatus | None = None
+        self.status: SkillStatus | None = None
         self.feedback_message = ""
         self.at_rest = True
         self.starts: list[Mapping[str, Any]] = []
@@ -56,19 +51,19 @@ class FakeSkill:
 
     def start(self, goal: Mapping[str, Any]) -> None:
         self.starts.append(dict(goal))
-        self.status, self.at_rest, self._left, self._braking = FakeStatus("RUNNING"), False, self.cycles, None
+        self.status, self.at_rest, self._left, self._braking = SkillStatus.RUNNING, False, self.cycles, None
 
-    def step(self) -> FakeStatus:
+    def step(self) -> SkillStatus:
         assert self.status is not None
         if self._braking is not None:
             self._braking -= 1
             if self._braking <= 0:
-                self.status, self.at_rest, self.feedback_message = FakeStatus("FAILURE"), True, "stopped"
+                self.status, self.at_rest, self.feedback_message = SkillStatus.FAILURE, True, "stopped"
             return self.status
         self._left -= 1
         if self._left <= 0:
             self.at_rest = True
-            self.status = FakeStatus("FAILURE" if self.fail else "SUCCESS")
+            self.status = SkillStatus.FAILURE if self.fail else SkillStatus.SUCCESS
             self.feedback_message = "no panel at the cup" if self.fail else "done"
         return self.status
 
@@ -153,7 +148,7 @@ def test_the_tree_reads_like_the_policy(demo: tuple[ESECModel, Vocabulary]) -> N
     assert h.nodes["guard: nailed_before_release (release)"].parent.name == "release"
     assert [c.name for c in h.nodes["grasp"].children] == ["decided: grasp", "grasp()"]
     names = [n.name for n in h.compiled.root.iterate()]
-    assert len(names) == len(set(names))  # names key the run log's statuses
+    assert len(names) == len(set(names))  # unique: the run log keys each node's status by its name
 
 
 def test_decision_starts_the_skill_and_ambiguity_does_not_drop_it(demo: tuple[ESECModel, Vocabulary]) -> None:
@@ -180,6 +175,10 @@ def test_decision_starts_the_skill_and_ambiguity_does_not_drop_it(demo: tuple[ES
     assert h.status("wait") == Status.RUNNING
 
 
+HALTED_AND_RESUMED = ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
+"""The events of a behaviour the separation guard halted once and that resumed."""
+
+
 def test_a_guard_turning_false_halts_the_skill_and_the_tree_waits_then_resumes(demo: tuple[ESECModel, Vocabulary]) -> None:
     h = Harness(*demo, position={"cycles": 200, "brake": 10})
     h.world.show(h.state("position"))
@@ -204,8 +203,7 @@ def test_a_guard_turning_false_halts_the_skill_and_the_tree_waits_then_resumes(d
     assert 15 <= waited <= 17  # 0.5 s at 30 Hz
     assert h.status("guard: separation (position)") == Status.RUNNING and h.status("position()") == Status.RUNNING
     assert len(h.skills["position"].starts) == 2
-    events = [e["event"] for e in h.compiled.context.events]
-    assert events == ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
+    assert [e["event"] for e in h.compiled.context.events] == HALTED_AND_RESUMED
 
 
 def halted_position(demo: tuple[ESECModel, Vocabulary]) -> Harness:
@@ -217,6 +215,14 @@ def halted_position(demo: tuple[ESECModel, Vocabulary]) -> Harness:
     h.tick()
     assert h.compiled.context.activity is Activity.HALTED
     return h
+
+
+def assert_position_resumes(h: Harness) -> None:
+    """Within 20 ticks position is started a second time and runs, after being halted once."""
+    for _ in range(20):
+        h.tick()
+    assert len(h.skills["position"].starts) == 2 and h.status("position()") == Status.RUNNING
+    assert [e["event"] for e in h.compiled.context.events] == HALTED_AND_RESUMED
 
 
 def test_a_halted_behaviour_the_decision_no_longer_selects_is_abandoned(demo: tuple[ESECModel, Vocabulary]) -> None:
@@ -243,11 +249,7 @@ def test_a_halted_behaviour_whose_own_progress_is_observed_resumes(demo: tuple[E
     decision = h.compiled.context.decision
     assert decision is not None and decision.behaviour != "position" and "position" in decision.reached
     assert h.compiled.context.active == "position"
-    for _ in range(20):
-        h.tick()
-    assert len(h.skills["position"].starts) == 2 and h.status("position()") == Status.RUNNING
-    events = [e["event"] for e in h.compiled.context.events]
-    assert events == ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
+    assert_position_resumes(h)
 
 
 def test_a_halted_behaviour_is_not_dropped_when_states_ruled_out_come_back_into_question(
@@ -270,11 +272,7 @@ def test_a_halted_behaviour_is_not_dropped_when_states_ruled_out_come_back_into_
     assert h.compiled.context.active == "position" and h.status("decided: position") == Status.SUCCESS
     # The worker is far again (the guard holds): position resumes.
     h.world.show(frozenset(r for r in at_cup if r[1] in view and r[2] in view), observed=view)
-    for _ in range(20):
-        h.tick()
-    assert len(h.skills["position"].starts) == 2 and h.status("position()") == Status.RUNNING
-    events = [e["event"] for e in h.compiled.context.events]
-    assert events == ["skill_started", "guard_false", "skill_halted", "skill_resumed"]
+    assert_position_resumes(h)
 
 
 def test_a_lost_grip_is_a_fault_that_stops_the_behaviour(demo: tuple[ESECModel, Vocabulary]) -> None:
