@@ -27,6 +27,7 @@ from py_trees.common import Status
 from executive.context import ExecutiveContext
 from executive.debounce import Debounce
 from executive.guards import GuardSet
+from executive.node_description import NodeDescription, NodeKind
 
 
 class GuardCondition(py_trees.decorators.EternalGuard):
@@ -60,6 +61,9 @@ class GuardCondition(py_trees.decorators.EternalGuard):
     @resume_delay.setter
     def resume_delay(self, seconds: float) -> None:
         self._holding = Debounce(seconds)
+
+    def describe(self) -> NodeDescription:
+        return NodeDescription(NodeKind.GUARD, expression=self.expression)
 
     def _may_tick(self) -> bool:
         """The condition :meth:`py_trees.decorators.EternalGuard.tick` checks before every tick of the child:

@@ -30,6 +30,7 @@ from executive.context import ExecutiveContext
 from executive.decision import WAIT, DecisionMaker
 from executive.esec import SkillCall
 from executive.events import EventName
+from executive.node_description import NodeDescription, NodeKind
 from executive.observation import Observation
 from executive.ownership import Activity, abandon_reason
 from executive.smoothing import RelationSmoother
@@ -117,6 +118,9 @@ class Decided(py_trees.behaviour.Behaviour):
         self.context = context
         self.behaviour = behaviour
 
+    def describe(self) -> NodeDescription:
+        return NodeDescription(NodeKind.CONDITION, behaviour=self.behaviour)
+
     def update(self) -> Status:
         ctx = self.context
         if ctx.active is not None:
@@ -169,6 +173,10 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
         self._started = False
         self._running: SkillHandle | None = None
         """What the driver steps: the skill, or the skill under the safety layer."""
+
+    def describe(self) -> NodeDescription:
+        return NodeDescription(NodeKind.SKILL, skill=self.behaviour, goal=self.goal,
+                               calls=tuple((c.name, c.params) for c in self.calls))
 
     def setup(self, **kwargs: Any) -> None:
         """Connect to the robot: ``robot``, ``driver`` (steps the skill every control cycle) and optionally
@@ -281,6 +289,9 @@ class TaskDone(py_trees.behaviour.Behaviour):
         super().__init__("done?")
         self.context = context
         self.finals = frozenset(finals)
+
+    def describe(self) -> NodeDescription:
+        return NodeDescription(NodeKind.CONDITION)
 
     def update(self) -> Status:
         d = self.context.decision
