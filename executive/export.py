@@ -43,6 +43,7 @@ import py_trees
 from executive.guards import DEFAULT_PREDICATES, GuardSet
 from executive.guards import syntax
 from executive.node_description import NodeDescription, NodeKind, describe
+from executive.problems import shorten
 from executive.units import parse_unit
 
 BTCPP_FORMAT = "4"
@@ -223,8 +224,7 @@ class _Translator:
 
 
 def _shorten(text: str, limit: int = 60) -> str:
-    text = " ".join(text.split())
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+    return shorten(" ".join(text.split()), limit)
 
 
 def guard_script(text: str, guards: GuardSet | None = None, variables: Mapping[str, str] | None = None,

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from executive.problems import shorten
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
@@ -71,8 +73,7 @@ class Rendered:
 
 def short(value: Any, width: int = 24) -> str:
     """``value`` as text (``repr`` unless a string), cut to ``width`` characters with an ellipsis."""
-    text = value if isinstance(value, str) else repr(value)
-    return text if len(text) <= width else text[: width - 1] + "…"
+    return shorten(value if isinstance(value, str) else repr(value), width, "…")
 
 
 def dot_quote(text: str) -> str:
