@@ -263,7 +263,7 @@ def json_records(text: str, problems: Problems, warnings: list[str],
 class TimedRecords:
     """The frame both JSON Lines formats share: read the file, check that a single header comes first (parsed by
     ``parse_header``), then yield ``(line, record, kind, t)`` for every later record whose time ``t`` is a number,
-    reporting time going backwards. :meth:`finish` raises ``error`` listing every problem."""
+    reporting time going backwards among the records of one kind (ticks, frames, events). :meth:`finish` raises ``error`` listing every problem."""
 
     def __init__(self, path: str | os.PathLike[str], error: type[FileProblems], *, header_kind: str,
                  header_name: str, parse_header: Callable[[dict[str, Any], int, Problems], Any],
@@ -283,7 +283,8 @@ class TimedRecords:
     def __iter__(self) -> Iterator[tuple[int, dict[str, Any], str, float]]:
         problems = self.problems
         header_seen = False
-        last_t = -math.inf
+        last_t: dict[str, float] = {}  # per record kind: an event carries its observation's time, which can be
+        # up to a camera period before the tick record written just before it
         for number, rec, kind in json_records(self._text, problems, self.warnings, self._interrupted):
             if not header_seen:
                 header_seen = True
@@ -301,9 +302,10 @@ class TimedRecords:
             if not _is_number(t):
                 problems.add(number, "t", "a finite number of seconds", t)
                 continue
-            if t < last_t:
-                problems.add(number, "t", f"time not going backwards (>= {last_t})", t)
-            last_t = max(last_t, float(t))
+            last = last_t.get(kind, -math.inf)
+            if t < last:
+                problems.add(number, "t", f"time not going backwards (>= {last})", t)
+            last_t[kind] = max(last, float(t))
             yield number, rec, kind, float(t)
         if not header_seen:
             expected = "a header record" if self._header_kind == "header" else f"a {self._header_name}"

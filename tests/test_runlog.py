@@ -127,6 +127,22 @@ def test_every_problem_is_reported_at_once(tmp_path: Path) -> None:
     assert f"{path}:7: guards: expected an object {{guard name: true | false}}" in text
 
 
+def test_an_event_may_carry_an_observation_time_before_the_tick_written_before_it(tmp_path: Path) -> None:
+    # The safety layer's events are stamped with the latest observation's time (the camera's 10 Hz), which is up to
+    # a camera period before the tick (30 Hz) written just before them; time goes forward within each kind.
+    lines = RUNLOG_TEXT.splitlines()
+    lines.insert(4, json.dumps({"kind": "event", "t": 0.9, "event": "safety_speed", "behaviour": "grasp",
+                                "detail": "speed override 1 -> 0.5"}))
+    lines[5] = json.dumps(dict(RECORDS[4], t=0.95))
+    log = read_runlog(write(tmp_path, "\n".join(lines) + "\n"))
+    assert [(e.t, e.event) for e in log.events][:2] == [(0.9, "safety_speed"), (0.95, "skill_started")]
+    lines[5] = json.dumps(dict(RECORDS[4], t=0.85))  # before the event before it: refused
+    path = write(tmp_path, "\n".join(lines) + "\n")
+    with pytest.raises(RunLogError) as err:
+        read_runlog(path)
+    assert err.value.problems == [f"{path}:6: t: expected time not going backwards (>= 0.9), found 0.85"]
+
+
 def test_the_header_comes_first(tmp_path: Path) -> None:
     path = write(tmp_path, "\n".join(RUNLOG_TEXT.splitlines()[1:]) + "\n")
     with pytest.raises(RunLogError, match=r"run.jsonl:1: kind: expected \"runlog\" on the first record"):
