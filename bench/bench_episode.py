@@ -39,7 +39,7 @@ def timed(fn: Callable[..., Any], totals: dict[str, float], key: str) -> Callabl
 
 def run(panels: int) -> tuple[float, float, float]:
     """One recorded scripted episode with camera perception; (simulated s, wall s, CPU s)."""
-    with Episode("panels", panels=panels) as episode:
+    with Episode("panel_installation", panels=panels) as episode:
         episode.reset(Subject.draw(0, 1, "panel_first").plain(), seed=1)
         totals = {"physics": 0.0, "camera": 0.0}
         episode.physics.step = timed(episode.physics.step, totals, "physics")  # type: ignore[method-assign]

@@ -56,7 +56,7 @@ def main() -> None:
     args = parser.parse_args()
     compiled = compile_for(shipped("policy.yaml"), shipped("guards.yaml"), None)
     skills = SkillRegistry()
-    episode = Episode("panels", panels=args.panels, perception=args.camera)
+    episode = Episode("panel_installation", panels=args.panels, perception=args.camera)
     timer = Timer()
     build = Observation.build.__func__  # type: ignore[attr-defined]
     Observation.build = classmethod(timer.wrap("observation graph", build))  # type: ignore[method-assign]

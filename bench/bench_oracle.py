@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from executive.oracle import Oracle  # noqa: E402
 from sim.run import SimWorld, compile_for, run_episode, shipped  # noqa: E402
-from sim.window.run import AgentWorld  # noqa: E402
+from sim.window_installation.run import AgentWorld  # noqa: E402
 from sim.worker import Subject  # noqa: E402
 
 
@@ -76,9 +76,9 @@ def main() -> None:
               f"{SPENT[0]:.2f} s in the oracle ({100 * SPENT[0] / on:.1f}%); same episode: {same}; "
               f"agree {b.oracle['agree']}/{b.oracle['ticks']}")
     if args.window:
-        from sim.window.run import load_agents, run_window
-        from sim.window.run import shipped as window_shipped
-        from sim.window.world import WindowWorld
+        from sim.window_installation.run import load_agents, run_window
+        from sim.window_installation.run import shipped as window_shipped
+        from sim.window_installation.world import WindowWorld
 
         with WindowWorld("window_installation") as world:
             agents = load_agents({"ugv": window_shipped("ugv.yaml"), "arm": window_shipped("arm.yaml")},

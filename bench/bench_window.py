@@ -30,8 +30,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from executive.runtime import Runtime, SkillDriver  # noqa: E402
 from sim.experiment.jobs import run_job  # noqa: E402
 from sim.physics import Physics  # noqa: E402
-from sim.window.run import load_agents, run_window, shipped  # noqa: E402
-from sim.window.world import WindowWorld  # noqa: E402
+from sim.window_installation.run import load_agents, run_window, shipped  # noqa: E402
+from sim.window_installation.world import WindowWorld  # noqa: E402
 
 TASK = "window_installation"
 AGENTS = ("ugv", "arm")
@@ -49,7 +49,7 @@ def episode(seed: int) -> tuple[float, float, float]:
 
 def job(seed: int, folder: Path) -> dict[str, Any]:
     """An experiment job of the window task, as ``wrc experiment experiments/drl_table1.yaml`` sends a worker."""
-    return {"kind": "episode", "id": f"bench/{seed}", "scene": "window", "task": TASK, "seed": seed,
+    return {"kind": "episode", "id": f"bench/{seed}", "scene": "window_installation", "task": TASK, "seed": seed,
             "policy": "executives", "subject": 0, "tick_hz": 10.0, "keep_runlogs": "none", "perception": None,
             "policy_text": json.dumps({a: shipped(f"{a}.yaml").read_text(encoding="utf-8") for a in AGENTS}),
             "guards": str(shipped("guards.yaml")), "runlog": str(folder / f"run_{seed}.jsonl")}

@@ -29,7 +29,7 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     counts: list[int] = []
     failures = 0
-    with Episode("panels", panels=1) as episode:
+    with Episode("panel_installation", panels=1) as episode:
         for index in range(args.subjects):
             for demo in range(2):
                 seed = args.seed + demo

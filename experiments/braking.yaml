@@ -11,6 +11,7 @@
 # are refused at config check; the levels are 1x, 1.1x and 1.2x (the highest allowed, with a margin).
 name: braking
 description: the merged policy on 40 one-panel subjects with the stop limits at 1x, 1.1x and 1.2x the motion limits
+task: panel_installation
 limits:
   wall_seconds: 600
   idle_stop: 20.0

@@ -9,6 +9,7 @@ name: faults
 description: >-
   noise; suction loss; camera blackouts of 1 s and 5 s during each behaviour; the worker intruding during each
   behaviour; one who crosses the robot's path, one who stands in it for good; skills whose goals are out of reach
+task: panel_installation
 limits:
   wall_seconds: 600
   idle_stop: 20.0

@@ -9,6 +9,7 @@
 #   wrc experiment experiments/fresh.yaml -o out/fresh
 name: fresh
 description: the merged policy with six strategies no test or tuning had seen, 1, 2 and 4 panels
+task: panel_installation
 limits:
   wall_seconds: 900
   idle_stop: 20.0

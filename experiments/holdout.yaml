@@ -33,6 +33,7 @@
 #   wrc experiment experiments/holdout.yaml -o out/holdout  # once, at the end of issue 18
 name: holdout
 description: THE HOLD-OUT (run once, end of issue 18) - merged policy, subjects 900..987, 8 new strategies, 1/2/4 panels
+task: panel_installation
 limits:
   wall_seconds: 600
   idle_stop: 20.0

@@ -7,6 +7,7 @@
 #   wrc experiment experiments/merged.yaml -o out/merged
 name: merged
 description: one policy from 20 demonstrations; 200 unseen subjects on 1-4 panels; 30 more with unseen strategies
+task: panel_installation
 limits:
   wall_seconds: 600
   idle_stop: 20.0

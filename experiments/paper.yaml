@@ -9,7 +9,7 @@
 #   wrc experiment experiments/paper.yaml -o out/paper
 name: paper
 description: the paper's protocol - 20 demonstrations by 10 subjects, own-demonstrator trials, 20 new subjects, four panels
-task: panels
+task: panel_installation
 guards: shipped
 perception: shipped
 representative: first_feasible      # the first policy, in demonstration order, that succeeded with its demonstrator

@@ -2,6 +2,7 @@
 #   wrc experiment experiments/scale.yaml -o out/scale
 name: scale
 description: 1,000 one-panel episodes of the shipped policy with new subjects
+task: panel_installation
 policies:
   files:
     shipped: shipped                # policies/panel_installation/policy.yaml

@@ -2,7 +2,7 @@
 #   wrc experiment experiments/smoke.yaml -o out/smoke
 name: smoke
 description: one clean demonstration, its demonstrator, and two new subjects who want the release at two nails
-task: panels
+task: panel_installation
 limits:
   wall_seconds: 300
   idle_stop: 10.0

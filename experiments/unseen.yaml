@@ -7,6 +7,7 @@
 #   wrc experiment experiments/unseen.yaml -o out/unseen
 name: unseen
 description: the merged policy with seven strategies written outside the demonstrations, 1 and 2 panels
+task: panel_installation
 limits:
   wall_seconds: 600
   idle_stop: 20.0

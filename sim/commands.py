@@ -20,6 +20,9 @@ from executive.commands import handler
 
 CAMERAS = ("segmentation", "frustum")
 """The camera models of ``sim.perception.Perception``."""
+DEFAULT_TASK = "panel_installation"
+"""The task of ``record``, ``snapshot`` and ``run`` without ``--task`` (``wrc tasks`` lists the installed ones)."""
+
 class _Deprecated(argparse.Action):
     """An old spelling of an option: stores into the new one's ``dest`` and says so on standard error."""
 
@@ -46,7 +49,7 @@ def add_record(subparsers: Any) -> argparse.ArgumentParser:
     rec.add_argument("--strategy", metavar="NAME|PATH", help=STRATEGY_HELP)
     rec.add_argument("--panels", type=int, help="number of panels (1..4; default: the task's)")
     rec.add_argument("--seed", type=int, default=0, help="seed of the episode's randomness")
-    rec.add_argument("--task", default="panels", help="task name or YAML path")
+    rec.add_argument("--task", default=DEFAULT_TASK, help="task name or YAML path")
     rec.add_argument("-o", "--output", required=True, help="recording to write (.jsonl)")
     rec.add_argument("--interactive", action="store_true",
                      help="you are the operator: type g (grasp), p (position), r (release), b (reposition), q + Enter")
@@ -68,7 +71,7 @@ def add_snapshot(subparsers: Any) -> argparse.ArgumentParser:
     snap.add_argument("-o", "--output", default="scene.png", help="scene picture (PNG)")
     snap.add_argument("--camera-view", help="also write the robot camera's view (PNG)")
     snap.add_argument("--panels", type=int, help="number of panels")
-    snap.add_argument("--task", default="panels", help="task name or YAML path")
+    snap.add_argument("--task", default=DEFAULT_TASK, help="task name or YAML path")
     snap.add_argument("--replay", help="re-run a recording (its subject and seed) and write PNG frames")
     snap.add_argument("--frames", default="frames", help="folder for --replay frames")
     snap.add_argument("--every", type=float, default=2.0, help="seconds of sim time between --replay frames")
@@ -80,7 +83,7 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``run``: the executive against the simulated world."""
     p: argparse.ArgumentParser = subparsers.add_parser(
         "run", help="run the executive against the simulated world (headless by default)")
-    p.add_argument("--task", default="panels", help="task name or YAML path (window_installation: two robots, each "
+    p.add_argument("--task", default=DEFAULT_TASK, help="task name or YAML path (window_installation: two robots, each "
                                                     "with its own policy)")
     p.add_argument("--agent-policy", action="append", metavar="AGENT=FILE",
                    help="with a task of several robots: the policy of one of them (default: the shipped ones)")

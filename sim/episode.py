@@ -8,7 +8,7 @@ dropped panels.
 
 The API the demonstration recorder and the executive use::
 
-    episode = Episode("panels", panels=1)
+    episode = Episode("panel_installation", panels=1)
     episode.reset(Subject.draw(0, seed=1), seed=1)
     episode.pre_step_hooks.append(my_controller)      # called before every physics step
     while not episode.finished:
@@ -73,7 +73,7 @@ class Episode:
         pre_step_hooks: callables ``fn(episode)`` run before every physics step.
     """
 
-    def __init__(self, task: Task | str = "panels", *, panels: int | None = None, gui: bool = False,
+    def __init__(self, task: Task | str = "panel_installation", *, panels: int | None = None, gui: bool = False,
                  perception: str | None = None, noise: Noise | None = None,
                  stop_on_violation: bool = False, stop_scale: float | None = None) -> None:
         base = task if isinstance(task, Task) else load_task(task)

@@ -1,5 +1,5 @@
 """The wall-panel installation task as a plugin (``sim.taskplugin``): a mobile manipulator with a suction cup holds
-panels at the wall while a simulated worker nails them (``sim/tasks/panels.yaml``; the world: ``sim.episode``; the
+panels at the wall while a simulated worker nails them (``sim/tasks/panel_installation.yaml``; the world: ``sim.episode``; the
 shipped policy: ``policies/panel_installation/``).
 
 Its experiment jobs: a demonstration by the scripted operator, learned at once (:func:`record_job`), and one episode
@@ -27,9 +27,10 @@ and the robot override."""
 class PanelInstallation(TaskPlugin):
     """The wall-panel installation task."""
 
-    name = "panels"
+    name = "panel_installation"
     description = "a mobile manipulator holds wall panels on a suction cup while a simulated worker nails them"
     task_package = "sim"
+    renamed_from = ("panels", "wall_panels")
 
     @property
     def policy_folder(self) -> Path:  # type: ignore[override]

@@ -176,7 +176,7 @@ class IdleStop:
                          note=d.note if d else "", worker=activity)
 
 
-def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels: int = 1, task: str = "panels",
+def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels: int = 1, task: str = "panel_installation",
                 tick_hz: float = 30.0, camera_hz: float = 10.0, log_path: str | Path | None = None,
                 gui: bool = False, perception: str | None = None, noise: Noise | None = None,
                 episode: Episode | None = None, max_time: float | None = None, idle_stop: float | None = None,
@@ -241,7 +241,7 @@ def _skill_factory(faults: FaultInjector, robot: Any = None) -> Any:
     return make
 
 
-def check_strategy(name_or_path: str | None, task: str = "panels") -> str | None:
+def check_strategy(name_or_path: str | None, task: str = "panel_installation") -> str | None:
     """A ``--strategy`` value checked up front: a shipped name or a strategy YAML path (its problems are reported
     before any episode starts). Returns it unchanged."""
     if name_or_path is not None:

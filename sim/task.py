@@ -1,6 +1,6 @@
 """The task configuration: scene geometry, rates, tolerances, the referee's terms and per-episode randomness.
 
-Tasks ship as YAML under ``sim/tasks/`` and are loaded by registered name (``"panels"``) or by path. Every key is
+Tasks ship as YAML under ``sim/tasks/`` and are loaded by registered name (``"panel_installation"``) or by path. Every key is
 checked before the task is used; an error lists every problem at its line (``panels.yaml:13: key 'wall.front_x'
 must be a number, got 'three'``).
 """
@@ -221,7 +221,7 @@ RANDOMNESS = ("stack_xy", "stack_yaw", "gun_xy", "gun_yaw")
 """The per-episode draws every task gives."""
 
 
-def load_task(name_or_path: str | Path = "panels") -> Task:
+def load_task(name_or_path: str | Path = "panel_installation") -> Task:
     """Load and check a task by registered name (``sim/tasks/<name>.yaml``) or path; raises :class:`TaskError`
     listing every problem of the file at its line."""
     path = resolve(name_or_path, package="sim", folder="tasks", what="task", error=TaskError)

@@ -15,9 +15,10 @@ skill registry does.
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib.metadata as metadata
 from abc import ABC, abstractmethod
-from collections.abc import Iterable, Mapping
+from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -76,6 +77,9 @@ class TaskPlugin(ABC):
     """The package whose ``task_folder`` holds the shipped task files (``NAME.yaml``)."""
     task_folder: str = "tasks"
     policy_folder: Path | None = None
+    renamed_from: tuple[str, ...] = ()
+    """Other names of this task that ``--task``, a config's ``task:`` or a task file's ``scene`` may still carry:
+    each is refused with an error naming :attr:`name`."""
     """The folder of the shipped demonstration, policies, guards and perception (``policies/NAME/``)."""
 
     def shipped_tasks(self) -> list[str]:
@@ -141,24 +145,48 @@ def plugin(name: str) -> TaskPlugin:
     """The installed plugin ``name``; raises ``ValueError`` naming the installed ones."""
     found = plugins()
     if name not in found:
-        raise ValueError(f"unknown task plugin {name!r}; installed: {', '.join(found) or 'none'}")
+        raise ValueError(unknown_name("task plugin", name, found, found))
     return found[name]
 
 
 def task_path(name_or_path: str | Path, installed: Mapping[str, TaskPlugin] | None = None) -> Path:
     """The task file of a shipped task name (looked up in the task folder of every plugin of ``installed``, default
-    :func:`plugins`) or a path."""
+    :func:`plugins`) or a path; an unknown name raises :class:`TaskFileError` naming the task it was renamed to, or
+    the close ones, and the known ones."""
     if is_path(name_or_path):
         return resolve(name_or_path, package="", what="task", error=TaskFileError)
+    found = plugins() if installed is None else installed
     known: list[str] = []
-    for p in (plugins() if installed is None else installed).values():
+    for p in found.values():
         names = shipped_names(p.task_package, p.task_folder, "{name}.yaml")
         if str(name_or_path) in names:
             return resolve(name_or_path, package=p.task_package, folder=p.task_folder, what="task",
                            error=TaskFileError)
         known += names
-    raise TaskFileError(str(name_or_path), [f"unknown task {brief_repr(str(name_or_path))}; known: "
-                                            f"{', '.join(sorted(set(known))) or 'none'} (or pass a path to a YAML)"])
+    raise TaskFileError(str(name_or_path), [unknown_name("task", str(name_or_path), sorted(set(known)), found)
+                                            + " (or pass a path to a YAML)"])
+
+
+def renamed_to(name: str, installed: Mapping[str, TaskPlugin]) -> str | None:
+    """The installed task that was renamed from ``name`` (:attr:`TaskPlugin.renamed_from`), or None."""
+    return next((p.name for p in installed.values() if name in p.renamed_from), None)
+
+
+def unknown_name(what: str, name: str, known: Collection[str], installed: Mapping[str, TaskPlugin]) -> str:
+    """The message for a ``what`` (task, task plugin) named ``name`` that is none of ``known``: the task's name when
+    ``name`` is one it was renamed from, else the close matches; then the known names."""
+    listed = ", ".join(known) or "none"
+    renamed = renamed_to(name, installed)
+    if renamed is not None:
+        return f"no {what} {brief_repr(name)}: it is named {renamed!r} (installed: {listed})"
+    return f"unknown {what} {brief_repr(name)}{did_you_mean(name, known)}; known: {listed}"
+
+
+def did_you_mean(name: str, known: Iterable[str]) -> str:
+    """`` (did you mean 'a' or 'b'?)`` for the names of ``known`` close to ``name`` (:mod:`difflib`); empty when
+    none is."""
+    close = difflib.get_close_matches(name, list(known), n=3, cutoff=0.8)
+    return f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
 
 
 def _scene(path: Path) -> Any:
@@ -173,10 +201,18 @@ def plugin_for(name_or_path: str | Path) -> TaskPlugin:
     path = task_path(name_or_path, found)
     data = load_mapping(path, TaskFileError, "the top level must be a mapping, got {found}")
     scene = data.get("scene")
-    if scene not in found:
-        got = "is missing" if "scene" not in data else f"is {brief_repr(scene)}"
-        raise TaskFileError(str(path), [f"{path}:{line_of(data, 'scene')}: key 'scene' {got}; expected the task "
-                                        f"plugin that builds this world, one of: {', '.join(found) or 'none'}"])
+    if not isinstance(scene, str) or scene not in found:
+        where = f"{path}:{line_of(data, 'scene')}: key 'scene'"
+        if not isinstance(scene, str):
+            got = "is missing" if "scene" not in data else f"is {brief_repr(scene)}"
+            raise TaskFileError(str(path), [f"{where} {got}; expected the task plugin that builds this world, one "
+                                            f"of: {', '.join(found) or 'none'}"])
+        renamed = renamed_to(scene, found)
+        if renamed is not None:
+            raise TaskFileError(str(path), [f"{where} is {brief_repr(scene)}: that task is named {renamed!r}; "
+                                            f"installed: {', '.join(found)}"])
+        raise TaskFileError(str(path), [f"{where} is {brief_repr(scene)}{did_you_mean(scene, found)}; expected the task plugin that "
+                                        f"builds this world, one of: {', '.join(found)}"])
     return found[scene]
 
 

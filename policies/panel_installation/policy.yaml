@@ -3,7 +3,7 @@
 format: wrc-policy/1
 models:
 - name: demonstration
-  task: wall_panels
+  task: panel_installation
   robot: robot
   source: policies/panel_installation/demonstration.jsonl
   entities:

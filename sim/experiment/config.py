@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from executive.yamlfile import line_of, load_mapping
-from sim.taskplugin import TaskInfo, TaskPlugin, plugin_for
+from sim.taskplugin import TaskInfo, TaskPlugin, plugin_for, plugins
 
 TOP_KEYS = ("name", "description", "task", "guards", "perception", "representative", "limits", "robot",
             "demonstrations", "policies", "evaluations")
@@ -125,7 +125,7 @@ class Config:
     evaluations: tuple[EvalSet, ...]
     hash: str = ""
     raw: Mapping[str, Any] = field(default_factory=dict)
-    scene: str = "panels"
+    scene: str = ""
     """The task plugin that builds the task's world (``sim.taskplugin``; the task file's ``scene``)."""
 
     def policy_ids(self) -> list[str]:
@@ -493,13 +493,16 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         chk.add(data, "name", "name", "a string", name)
         name = Path(path).stem
     description = str(data.get("description", ""))
-    task = data.get("task", "panels")
-    if not isinstance(task, str):
+    task = data.get("task", "")
+    if "task" not in data:
+        chk.add(data, None, "task", "this key (it is required): a task YAML path or a shipped task name, one of "
+                f"{', '.join(_shipped_tasks()) or 'none'}", None)
+    elif not isinstance(task, str) or not task:
         chk.add(data, "task", "task", "a task name or a task YAML path", task)
-        task = "panels"
-    given_path = isinstance(task, str) and task.endswith((".yaml", ".yml"))
+        task = ""
+    given_path = task.endswith((".yaml", ".yml"))
     if given_path:
-        task = chk.path_or(data, "task", "task", task, base, ()) or "panels"
+        task = chk.path_or(data, "task", "task", task, base, ()) or ""
     scene, info = "", ANY_TASK
     task_plugin_found: TaskPlugin | None = None
     if isinstance(task, str) and task:
@@ -627,6 +630,11 @@ def _team_files(chk: _Checker, container: Any, key: str, where: str, value: Any,
     return out
 
 
+def _shipped_tasks() -> list[str]:
+    """The shipped task names of every installed task plugin (what ``task:`` takes besides a path)."""
+    return sorted({name for p in plugins().values() for name in p.shipped_tasks()})
+
+
 def _file_digest(path: str | None) -> str | None:
     if path is None or not Path(path).is_file():
         return None
@@ -639,11 +647,6 @@ def _with_hash(config: Config, raw: Any) -> Config:
     from dataclasses import asdict, replace
 
     body = asdict(replace(config, path="", raw={}))
-    if body["scene"] == "panels":  # the field came later: panel configs keep the hashes they had
-        del body["scene"]
-    for ev in body["evaluations"]:  # so did the robot override
-        if ev.get("robot") is None:
-            del ev["robot"]
     files = {p: _file_digest(p) for p in _named_files(config)}
     text = json.dumps({"config": body, "files": files}, sort_keys=True, default=str)
     return replace(config, hash=hashlib.sha256(text.encode()).hexdigest()[:16], raw=dict(raw))

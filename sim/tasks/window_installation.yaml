@@ -1,9 +1,9 @@
 # The two-robot window installation of the DRL paper (Deep Reinforcement Learning-based Construction Robots
 # Collaboration for Sequential Tasks): a UGV carries a window panel from a random start to a goal beside a fixed
-# KUKA LBR iiwa, which picks it off the UGV and installs it in an opening. Loaded by sim.window.task (the key
+# KUKA LBR iiwa, which picks it off the UGV and installs it in an opening. Loaded by sim.window_installation.task (the key
 # `scene` says which world builds it). Lengths in m, angles in degrees, times in s.
 name: window_installation
-scene: window
+scene: window_installation  
 agents:                        # each robot runs its own policy; to each, the other is another agent
   ugv: {robot: ugv}
   arm: {robot: kuka_iiwa}

@@ -33,7 +33,7 @@ def learned(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(scope="module")
 def one_panel() -> Episode:
-    with Episode("panels", panels=1) as episode:
+    with Episode("panel_installation", panels=1) as episode:
         yield episode
 
 

@@ -254,20 +254,20 @@ def test_a_policy_s_defaults_beside_it_else_shipped_for_its_task(tmp_path: Path)
     assert shipped.parent.name == "panel_installation"
     policy = tmp_path / "policy.yaml"
     policy.write_bytes(shipped.read_bytes())
-    # the shipped folder of a task: by its policy's task (wall_panels) or by its own name
-    assert shipped_folder("wall_panels") == shipped_folder("panel_installation") == "panel_installation"
+    # the shipped folder of a task: by its own name, which its policy's task is
+    assert shipped_folder("panel_installation") == "panel_installation"
     assert shipped_folder("bricklaying") is None
     for name in ("guards.yaml", "perception.yaml"):
-        assert policy_default(policy, "wall_panels", name) == shipped.with_name(name)
+        assert policy_default(policy, "panel_installation", name) == shipped.with_name(name)
         assert policy_default(None, "anything", name) == shipped.with_name(name)  # beside the default policy
         assert policy_default(policy, "bricklaying", name) is None
         (tmp_path / name).write_text("x", encoding="utf-8")
-        assert policy_default(policy, "wall_panels", name) == tmp_path / name
+        assert policy_default(policy, "panel_installation", name) == tmp_path / name
 
 
 def test_export_of_a_learned_panel_policy_uses_the_shipped_guards(tmp_path: Path,
                                                                    capsys: pytest.CaptureFixture[str]) -> None:
-    policy = tmp_path / "policy.yaml"  # task wall_panels, no guards beside it
+    policy = tmp_path / "policy.yaml"  # task panel_installation, no guards beside it
     policy.write_bytes(shipped_policy().read_bytes())
     assert main(["export", str(policy)]) == 0
     captured = capsys.readouterr()

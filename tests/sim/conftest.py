@@ -16,13 +16,13 @@ from sim.subject import Subject
 
 @pytest.fixture(scope="module")
 def episode() -> Iterator[Episode]:
-    with Episode("panels", panels=1) as ep:
+    with Episode("panel_installation", panels=1) as ep:
         yield ep
 
 
 def record(path: Path, subject: Subject, seed: int, panels: int = 1) -> None:
     """Record one scripted demonstration in a fresh world."""
-    with Episode("panels", panels=panels) as ep:
+    with Episode("panel_installation", panels=panels) as ep:
         ep.reset(subject, seed=seed)
         record_episode(ep, open_writer(path, ep, seed=seed), ScriptedOperator)
 

@@ -28,7 +28,7 @@ class AllJoints(MotionSkill):
 
 @pytest.mark.parametrize("stop_scale", [None, 1.2])  # the shipped stop limits; the highest scale allowed
 def test_the_hardest_stop_keeps_the_panel_on_the_cup(stop_scale: float | None) -> None:
-    with Episode("panels", stop_scale=stop_scale) as ep:
+    with Episode("panel_installation", stop_scale=stop_scale) as ep:
         model, robot, physics = ep.model, ep.robot, ep.physics
         assert model.stop_scale == stop_scale and robot.model is model
         panel, hold = present_panel(physics, robot)
@@ -69,7 +69,7 @@ def test_the_skills_get_the_episode_s_robot_model(stop_scale: float | None) -> N
     from sim.faults import FaultInjector
     from sim.run import _skill_factory
 
-    with Episode("panels", stop_scale=stop_scale) as ep:
+    with Episode("panel_installation", stop_scale=stop_scale) as ep:
         skill = _skill_factory(FaultInjector(), ep.model)("position", "mobile_manipulator")
         assert skill.model is ep.model and skill.model.stop_scale == stop_scale
         if stop_scale is not None:

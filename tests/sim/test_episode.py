@@ -67,7 +67,7 @@ def test_learned_policy_has_the_four_behaviours(default_recording: Path) -> None
 def test_four_panel_scripted_episode_installs_every_panel() -> None:
     """Four panels, one per slot in order (the operator positions at the next free slot, as `slot` says), with the
     task's randomness drawn for the stack and the gun."""
-    with Episode("panels", panels=4, perception="frustum") as ep:
+    with Episode("panel_installation", panels=4, perception="frustum") as ep:
         ep.reset(Subject.draw(0, 3, "panel_first").plain(), seed=3)
         stack = ep.scene.pose(ep.scene.panel_ids[3])[0]
         assert stack[:2] != tuple(ep.task.stack_centre)  # jittered within the task's ranges

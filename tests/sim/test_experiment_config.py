@@ -26,6 +26,7 @@ evaluations:
     subjects: [5, 6, 7]
     seed_start: 100
     strategy: [panel_first, two_then_two]
+task: panel_installation
 """
 
 
@@ -145,6 +146,10 @@ def test_every_problem_is_reported_at_once(tmp_path: Path) -> None:
     ("", "the top level: expected a mapping"),
     ("name: [", "YAML syntax"),
     ("name: x\n", "demonstrations: expected this key"),
+    ("name: x\n", "c.yaml:1: task: expected this key (it is required): a task YAML path or a shipped task name, one "
+                  "of box_handover, panel_installation, window_installation"),
+    ("name: x\ntask: panels\n", "c.yaml:2: task: expected a shipped task name or a task YAML path, found "
+                                 "\"panels (no task 'panels': it is named 'panel_installation'"),
 ])
 def test_malformed_files(tmp_path: Path, text: str, expected: str) -> None:
     with pytest.raises(ConfigError) as info:
@@ -160,6 +165,7 @@ policies:
     mine: shipped
 evaluations:
   - {name: some, policies: [mine], subjects: 0..2, seed_start: 5}
+task: panel_installation
 """
     config = load_config(write(tmp_path, text))
     assert config.demonstrations == ()
@@ -248,7 +254,7 @@ def reused_by(holdout: Config, other: Config) -> list[str]:
     subjects, seeds, strategies = _episodes(holdout)
     o_subjects, o_seeds, o_strategies = _used(other)
     out = []
-    if holdout.scene == "panels" and other.scene == "panels" and subjects & o_subjects:
+    if holdout.scene == "panel_installation" and other.scene == "panel_installation" and subjects & o_subjects:
         out.append(f"subjects {sorted(subjects & o_subjects)[:5]}")
     if seeds & o_seeds:
         out.append(f"seeds {sorted(seeds & o_seeds)[:5]}")
@@ -262,7 +268,7 @@ def test_the_holdout_configs_load_with_the_merged_policy_and_their_own_strategie
     from sim.task import load_task
 
     panels, window = (load_config(ROOT / "experiments" / name) for name in HOLDOUT)
-    assert (panels.scene, window.scene) == ("panels", "window")
+    assert (panels.scene, window.scene) == ("panel_installation", "window_installation")
     merged = load_config(ROOT / "experiments" / "merged.yaml")
     assert panels.demonstrations == merged.demonstrations and dict(panels.merged) == dict(merged.merged)
     assert panels.policy_ids() == ["all20"] and panels.representative == merged.representative
@@ -270,7 +276,7 @@ def test_the_holdout_configs_load_with_the_merged_policy_and_their_own_strategie
     assert 80 <= sum(len(groups_of(e, ["?"], panels)) for e in panels.evaluations) <= 120
     files = sorted(HOLDOUT_STRATEGIES.glob("*.yaml"))
     assert len(files) >= 6
-    places = list(load_task("panels").places)  # the config's own check does not know the task's places
+    places = list(load_task("panel_installation").places)  # the config's own check does not know the task's places
     for path in files:
         load_strategy(path, places=places)
     used = _episodes(panels)[2]

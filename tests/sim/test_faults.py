@@ -41,7 +41,7 @@ def test_a_fault_is_on_from_its_behaviours_first_start() -> None:
 def test_an_unreachable_goal_fails_the_skill_at_its_start_saying_why() -> None:
     faults = FaultInjector.of([{"kind": "unreachable", "during": "position"}])
     assert faults.unreachable_for("position") and not faults.unreachable_for("grasp")
-    with Episode("panels") as ep:
+    with Episode("panel_installation") as ep:
         skill = registry.make("position", model=out_of_reach(load("mobile_manipulator")))
         skill.setup(ep.robot)
         with pytest.raises(SkillError, match="cannot plan to arm configuration 'installation': target .* outside"):
@@ -49,7 +49,7 @@ def test_an_unreachable_goal_fails_the_skill_at_its_start_saying_why() -> None:
 
 
 def test_a_blackout_leaves_the_robot_only_its_force_sensor() -> None:
-    with Episode("panels") as ep:
+    with Episode("panel_installation") as ep:
         ep.reset(Subject.draw(0, 1).plain(), seed=1)
         ep.faults = FaultInjector.of([{"kind": "blackout", "during": "grasp", "after": 0.0, "for": 0.5}])
         world = SimWorld(ep, Observability.everything(ep.relation_kinds))
@@ -67,7 +67,7 @@ def test_a_blackout_leaves_the_robot_only_its_force_sensor() -> None:
 
 
 def test_a_suction_loss_drops_what_the_cup_holds() -> None:
-    with Episode("panels") as ep:
+    with Episode("panel_installation") as ep:
         ep.reset(Subject.draw(0, 1).plain(), seed=1)
         ep.faults = FaultInjector.of([{"kind": "suction_loss", "during": "position", "after": 0.0, "for": 0.5}])
         ep.robot.vacuum_failed = False

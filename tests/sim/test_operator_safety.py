@@ -18,7 +18,7 @@ def _worker_close(ep: Episode, within: float = 0.35, limit: float = 40.0) -> Non
 
 @pytest.mark.parametrize("call", [("position", {"slot": 0}), ("arm_to_configuration", {"configuration": "home"})])
 def test_a_call_towards_a_close_worker_is_held(call: tuple[str, dict]) -> None:
-    with Episode("panels") as ep:
+    with Episode("panel_installation") as ep:
         ep.reset(Subject.draw(0, 1).plain(), seed=1)
         _worker_close(ep)
         runner = SkillRunner(ep)
@@ -43,7 +43,7 @@ def test_a_call_towards_a_close_worker_is_held(call: tuple[str, dict]) -> None:
 
 
 def test_without_the_layer_the_same_call_moves_at_once() -> None:
-    with Episode("panels") as ep:
+    with Episode("panel_installation") as ep:
         ep.reset(Subject.draw(0, 1).plain(), seed=1)
         _worker_close(ep)
         runner = SkillRunner(ep, safety=False)

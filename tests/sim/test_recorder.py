@@ -46,7 +46,7 @@ class _Interrupting:
 
 def test_an_interrupted_recording_is_readable(tmp_path: Path) -> None:
     path = tmp_path / "cut.jsonl"
-    with Episode("panels", panels=1) as ep:
+    with Episode("panel_installation", panels=1) as ep:
         ep.reset(Subject.draw(4, 0), seed=0)
         outcome = record_episode(ep, open_writer(path, ep), _Interrupting)
     assert outcome.reason.value == "interrupted"

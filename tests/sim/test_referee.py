@@ -100,7 +100,7 @@ def _robot_points(episode: Episode) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def episode():
-    with Episode("panels") as ep:
+    with Episode("panel_installation") as ep:
         yield ep
 
 

@@ -21,7 +21,7 @@ def test_built_scene_has_exactly_the_expected_relations(episode: Episode) -> Non
 
 
 def test_stacked_panels_touch_each_other() -> None:
-    with Episode("panels", panels=3) as ep:
+    with Episode("panel_installation", panels=3) as ep:
         ep.reset(Subject.draw(0, 0).plain(), seed=0)
         rels = ep.ground_truth().relations
         assert ("contact", "panel_0", "panel_1") in rels and ("contact", "panel_1", "panel_2") in rels
@@ -53,5 +53,5 @@ def test_a_bad_task_file_names_file_and_key(tmp_path: Path) -> None:
     bad.write_text(text)
     with pytest.raises(TaskError, match=r"bad\.yaml: key 'wall\.front_x' must be a number"):
         load_task(bad)
-    with pytest.raises(TaskError, match="unknown task 'nope'; known: panels"):
+    with pytest.raises(TaskError, match="unknown task 'nope'; known: panel_installation"):
         load_task("nope")

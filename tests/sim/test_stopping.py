@@ -21,7 +21,7 @@ from sim.task import TaskError, load_task
 from skills.primitives import ArmToConfiguration, ChassisToLocation
 from skills.skill import Skill
 
-PANELS_TASK = Path(__file__).resolve().parents[2] / "sim" / "tasks" / "panels.yaml"
+PANELS_TASK = Path(__file__).resolve().parents[2] / "sim" / "tasks" / "panel_installation.yaml"
 
 def _moving(physics: Physics, model: RobotModel, skill: Skill, goal: dict, steps: int) -> SimRobot:
     robot = SimRobot(physics, model, "receiving", "home" if isinstance(skill, ArmToConfiguration) else "receiving")

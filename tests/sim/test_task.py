@@ -26,8 +26,8 @@ def line_of(text: str, needle: str) -> int:
 
 
 def test_the_shipped_task_loads_by_name_and_by_path() -> None:
-    task = load_task("panels")
-    assert task.name == "wall_panels" and task.panels == 1 and len(task.slots) == 4
+    task = load_task("panel_installation")
+    assert task.name == "panel_installation" and task.panels == 1 and len(task.slots) == 4
     assert load_task(task.path) == task
 
 
@@ -68,7 +68,7 @@ def test_values_no_number_can_hold_are_problems(tmp_path: Path) -> None:
 def test_a_missing_file_or_name_says_so() -> None:
     with pytest.raises(TaskError, match=r"^task file /nowhere/task\.yaml does not exist$"):
         load_task("/nowhere/task.yaml")
-    with pytest.raises(TaskError, match=r"^unknown task 'nope'; known: panels, window_installation \(or pass a path to a YAML\)$"):
+    with pytest.raises(TaskError, match=r"^unknown task 'nope'; known: panel_installation, window_installation \(or pass a path to a YAML\)$"):
         load_task("nope")
 
 

@@ -64,35 +64,41 @@ def toy_task(tmp_path: Path) -> Path:
 
 def test_the_shipped_tasks_are_installed_plugins_named_as_their_scene() -> None:
     found = plugins()
-    assert {"panels", "window"} <= set(found)
-    assert found["panels"].shipped_tasks() == ["panels"]
-    assert found["window"].shipped_tasks() == ["window_installation"]
+    assert {"panel_installation", "window_installation"} <= set(found)
+    assert found["panel_installation"].shipped_tasks() == ["panel_installation"]
+    assert found["window_installation"].shipped_tasks() == ["window_installation"]
     for name, task in found.items():
         assert task.name == name and task.description
         assert task.shipped("guards.yaml").is_file()
 
 
 @pytest.mark.parametrize("task, name, tick_hz, agents", [
-    ("panels", "panels", 30.0, ()),
-    ("window_installation", "window", 10.0, ("ugv", "arm")),
+    ("panel_installation", "panel_installation", 30.0, ()),
+    ("window_installation", "window_installation", 10.0, ("ugv", "arm")),
 ])
 def test_a_task_file_names_its_plugin(task: str, name: str, tick_hz: float, agents: tuple[str, ...]) -> None:
     found = plugin_for(task)
     assert found.name == name
     info = found.info(task)
     assert (info.tick_hz, info.agents) == (tick_hz, agents)
-    assert info.demonstrations is (name == "panels") and info.subjects is (name == "panels")
+    assert info.demonstrations is (name == "panel_installation") and info.subjects is (name == "panel_installation")
 
 
 def test_wrc_tasks_lists_every_installed_plugin(capsys: pytest.CaptureFixture[str], with_toy: None) -> None:
     assert taskplugin.tasks_main(argparse.Namespace()) == 0
     out = capsys.readouterr().out
-    assert "panels: a mobile manipulator" in out and "task files: window_installation" in out
+    assert "panel_installation: a mobile manipulator" in out and "task files: window_installation" in out
     assert "toy: a toy task for the tests" in out and "task files: (none shipped)" in out
 
 
 @pytest.mark.parametrize("text, message", [
-    ("name: x\nscene: drywall\n", r"x.yaml:2: key 'scene' is 'drywall'; expected the task plugin .* panels"),
+    ("name: x\nscene: drywall\n", r"x.yaml:2: key 'scene' is 'drywall'; expected the task plugin .* panel_installation"),
+    ("name: x\nscene: panel_instalation\n",
+     r"x.yaml:2: key 'scene' is 'panel_instalation' \(did you mean 'panel_installation'\?\); expected the task plugin"),
+    ("name: x\nscene: panels\n", r"x.yaml:2: key 'scene' is 'panels': that task is named 'panel_installation'; "
+                                 r"installed: .*panel_installation, window_installation"),
+    ("name: x\nscene: window\n", r"x.yaml:2: key 'scene' is 'window': that task is named 'window_installation'"),
+    ("name: x\nscene: [window]\n", r'x.yaml:2: key .scene. is \["window"\]; expected the task plugin'),
     ("name: x\n", r"x.yaml:\d+: key 'scene' is missing; expected the task plugin that builds this world, one of: "),
     ("- a list\n", r"the top level must be a mapping"),
 ])
@@ -105,8 +111,27 @@ def test_a_task_file_no_plugin_takes_is_refused_naming_file_and_line(tmp_path: P
 
 def test_an_unknown_task_name_lists_the_shipped_ones() -> None:
     # (with the example task installed, as CI does, its box_handover comes first)
-    with pytest.raises(TaskFileError, match=r"unknown task 'drywall'; known: (box_handover, )?panels, window_installation"):
+    with pytest.raises(TaskFileError, match=r"unknown task 'drywall'; known: (box_handover, )?panel_installation, "
+                                            r"window_installation \(or pass a path to a YAML\)"):
         plugin_for("drywall")
+
+
+@pytest.mark.parametrize("name, message", [
+    ("panels", r"no task 'panels': it is named 'panel_installation' \(installed: (box_handover, )?panel_installation, "
+               r"window_installation\)"),
+    ("wall_panels", r"no task 'wall_panels': it is named 'panel_installation'"),
+    ("window", r"no task 'window': it is named 'window_installation'"),
+    ("window_instalation", r"unknown task 'window_instalation' \(did you mean 'window_installation'\?\); known: "),
+])
+def test_a_task_s_other_name_or_a_misspelt_one_names_the_task(name: str, message: str) -> None:
+    with pytest.raises(TaskFileError, match=message):
+        plugin_for(name)
+
+
+def test_an_unknown_plugin_name_says_which_is_close() -> None:
+    with pytest.raises(ValueError, match=r"unknown task plugin 'panel_instalation' \(did you mean "
+                                         r"'panel_installation'\?\); known: "):
+        taskplugin.plugin("panel_instalation")
 
 
 @pytest.mark.parametrize("value, message", [
@@ -165,8 +190,8 @@ def test_a_job_runs_by_its_tasks_plugin(with_toy: None, kind: str, seed: int, su
 
 
 @pytest.mark.parametrize("scene, task, text", [
-    ("panels", "panels", "format: wrc-policy/1\nmodels: 3\n"),
-    ("window", "window_installation",
+    ("panel_installation", "panel_installation", "format: wrc-policy/1\nmodels: 3\n"),
+    ("window_installation", "window_installation",
      '{"ugv": "format: wrc-policy/1\\nmodels: 3\\n", "arm": "format: wrc-policy/1\\nmodels: 3\\n"}'),
 ])
 def test_an_episode_job_whose_policy_does_not_compile_is_a_policy_error(tmp_path: Path, scene: str, task: str,

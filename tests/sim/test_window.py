@@ -12,9 +12,9 @@ from executive.learning import learn
 from executive.recording import read_recording
 from sim.task import TaskError
 from sim.taskplugin import plugin_for
-from sim.window.run import load_agents, record, run_window, shipped
-from sim.window.task import load_window_task
-from sim.window.world import STAGES, WindowWorld
+from sim.window_installation.run import load_agents, record, run_window, shipped
+from sim.window_installation.task import load_window_task
+from sim.window_installation.world import STAGES, WindowWorld
 from skills.registry import SkillRegistry
 
 
@@ -25,7 +25,8 @@ def world() -> WindowWorld:
     w.close()
 
 
-@pytest.mark.parametrize("task, scene", [("panels", "panels"), ("window_installation", "window")])
+@pytest.mark.parametrize("task, scene", [("panel_installation", "panel_installation"),
+                                         ("window_installation", "window_installation")])
 def test_a_task_file_says_which_world_it_builds(task: str, scene: str) -> None:
     assert plugin_for(task).name == scene
 

@@ -10,7 +10,7 @@ import pytest
 gymnasium = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
-from sim.window.gym_env import ArmEnv, UGVEnv  # noqa: E402
+from sim.window_installation.gym_env import ArmEnv, UGVEnv  # noqa: E402
 
 
 @pytest.fixture(params=[UGVEnv, ArmEnv], ids=["ugv", "arm"])

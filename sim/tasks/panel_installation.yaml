@@ -1,7 +1,7 @@
 # The wall-panel installation task (GitHub issue 4): scene geometry, rates, tolerances, safety and the ranges from
 # which each episode draws its randomness. Units: m, s, deg, kg, N, Hz. World z up, floor top at z = 0.
-name: wall_panels
-scene: panels                   # the task plugin that builds this world (`wrc tasks`; sim/panel_task.py)
+name: panel_installation
+scene: panel_installation       # the task plugin that builds this world (`wrc tasks`; sim/panel_task.py)
 robot: mobile_manipulator
 panels: 1                       # default number of panels to install (1..4); `wrc record --panels K` overrides
 rates:

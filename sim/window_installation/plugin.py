@@ -1,5 +1,5 @@
 """The window installation task as a plugin (``sim.taskplugin``): a UGV brings a window, a KUKA iiwa with a suction
-cup picks it from the deck and installs it (``sim/tasks/window_installation.yaml``; the world: ``sim.window.world``;
+cup picks it from the deck and installs it (``sim/tasks/window_installation.yaml``; the world: ``sim.window_installation.world``;
 the shipped policies: ``policies/window_installation/``). A team of two robots, no worker: experiments evaluate given
 policies over drawn trials. Heavy imports happen inside the functions: ``wrc tasks`` loads this module without
 PyBullet.
@@ -20,29 +20,30 @@ POLICIES = Path(__file__).resolve().parents[2] / "policies" / "window_installati
 class WindowInstallation(TaskPlugin):
     """The window installation task (the UGV and the iiwa)."""
 
-    name = "window"
+    name = "window_installation"
     description = "a UGV brings a window; a KUKA iiwa with a suction cup picks it from the deck and installs it"
     task_package = "sim"
+    renamed_from = ("window",)
     policy_folder = POLICIES
 
     def info(self, task: str | Path) -> TaskInfo:
-        from sim.window.task import load_window_task
+        from sim.window_installation.task import load_window_task
 
         loaded = load_window_task(task)
         return TaskInfo(tick_hz=loaded.tick_hz, agents=tuple(loaded.agents))
 
     def shipped_policies(self, task: str | Path) -> dict[str, str]:
-        from sim.window.task import load_window_task
+        from sim.window_installation.task import load_window_task
 
         return {agent: str(self.shipped(f"{agent}.yaml")) for agent in load_window_task(task).agents}
 
     def record_main(self, args: argparse.Namespace) -> int:
-        from sim.window.run import record_main
+        from sim.window_installation.run import record_main
 
         return record_main(args)
 
     def run_main(self, args: argparse.Namespace) -> int:
-        from sim.window.run import run_main
+        from sim.window_installation.run import run_main
 
         return run_main(args)
 
@@ -56,8 +57,8 @@ def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
 
     from sim.experiment.classify import RunSummary
     from sim.experiment.jobs import kept_runlog, policy_error, policy_file
-    from sim.window.run import load_agents, run_window
-    from sim.window.world import WindowWorld
+    from sim.window_installation.run import load_agents, run_window
+    from sim.window_installation.world import WindowWorld
 
     texts = json.loads(job["policy_text"])
     policies = {agent: policy_file(text) for agent, text in texts.items()}

@@ -25,7 +25,8 @@ from executive.recording import RecordingWriter
 from executive.runtime import RunLogWriter, Runtime, SkillDriver
 from executive.team import AgentLog, Team
 from sim.siteview import SiteView
-from sim.window.world import RELATION_KINDS, VARIABLES, Outcome, WindowWorld
+from sim.window_installation.task import SCENE
+from sim.window_installation.world import RELATION_KINDS, VARIABLES, Outcome, WindowWorld
 from skills import registry
 
 POLICIES = Path(__file__).resolve().parents[2] / "policies" / "window_installation"
@@ -56,7 +57,7 @@ def record(world: WindowWorld, path: str | Path, *, seed: int) -> Outcome:
     demonstration (``wrc-demo/1``: frames at the task's record rate, every call with its ``agent``)."""
     world.reset(seed)
     writer = RecordingWriter(path, task=TASK, robot="arm", entities=world.entities, relations=RELATION_KINDS,
-                             variables=VARIABLES, agents=list(world.robots), scene="window", seed=seed)
+                             variables=VARIABLES, agents=list(world.robots), scene=SCENE, seed=seed)
     drivers = {agent: SkillDriver() for agent in world.robots}
     world.pre_step_hooks.append(lambda w: [d.step() for d in drivers.values()])
     period = max(1, int(round(world.task.physics_hz / world.task.record_hz)))

@@ -29,8 +29,8 @@ import pybullet as p
 from executive.world import Category, Entity, SemanticGraph, Vocabulary
 from robot_models.model import load
 from sim.physics import Physics
-from sim.window.robots import SimArm, SimVehicle
-from sim.window.task import WindowTask, load_window_task
+from sim.window_installation.robots import SimArm, SimVehicle
+from sim.window_installation.task import WindowTask, load_window_task
 
 ENTITIES = (Entity("ugv", Category.AGENT, "ugv"), Entity("arm", Category.AGENT, "arm"),
             Entity("window", Category.MOVABLE, "window"), Entity("wall", Category.STATIC, "wall"),

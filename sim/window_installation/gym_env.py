@@ -17,7 +17,7 @@ An episode ends (``terminated``) at the stage the task is for, a collision or a 
 after ``max_steps`` steps or at the task's timeout. One step is one tick of the task's tick rate. Needs the ``rl``
 extra (``pip install -e '.[rl]'``: gymnasium)::
 
-    from sim.window.gym_env import UGVEnv
+    from sim.window_installation.gym_env import UGVEnv
     env = UGVEnv()
     obs, info = env.reset(seed=3)          # seed 3: the UGV start of `wrc run --task window_installation --seed 3`
 """
@@ -32,7 +32,7 @@ import numpy as np
 import pybullet as p
 from gymnasium import spaces
 
-from sim.window.world import DECK, WindowWorld
+from sim.window_installation.world import DECK, WindowWorld
 
 ARM_STEP_PENALTY = 1.0 / 3000.0
 """The arm's reward per step that reaches nothing (the paper: a trial is at most 3000 steps)."""

@@ -16,7 +16,7 @@ from executive.problems import Problems, brief_repr
 from executive.yamlfile import load_mapping
 from sim.task import TaskError, _Reader
 
-SCENE = "window"
+SCENE = "window_installation"
 """The ``scene`` of the task files this module loads."""
 
 
