@@ -20,10 +20,10 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from sim.episode import Episode
-from sim.operator import ScriptedOperator
-from sim.recorder import open_writer, record_episode
-from sim.worker import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.operator import ScriptedOperator
+from sim.panel_installation.recorder import open_writer, record_episode
+from sim.panel_installation.worker import Subject
 
 
 def timed(fn: Callable[..., Any], totals: dict[str, float], key: str) -> Callable[..., Any]:

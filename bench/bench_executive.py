@@ -27,10 +27,10 @@ from executive.compiler import behaviour_moves  # noqa: E402
 from executive.decision import DecisionMaker  # noqa: E402
 from executive.observation import Observation  # noqa: E402
 from executive.runtime import Runtime  # noqa: E402
-from sim.episode import Episode  # noqa: E402
-from sim.run import SimWorld, compile_for, shipped  # noqa: E402
-from sim.safety import safety_layer  # noqa: E402
-from sim.worker import Subject  # noqa: E402
+from sim.panel_installation.episode import Episode  # noqa: E402
+from sim.panel_installation.run import SimWorld, compile_for, shipped  # noqa: E402
+from sim.panel_installation.safety import safety_layer  # noqa: E402
+from sim.panel_installation.worker import Subject  # noqa: E402
 from skills.registry import SkillRegistry  # noqa: E402
 
 

@@ -13,7 +13,7 @@ from ruckig import InputParameter, Ruckig, Trajectory
 
 from robot_models.model import load
 from sim.physics import Physics
-from sim.robot import SimRobot
+from sim.panel_installation.robot import SimRobot
 from skills import registry
 from skills.kinematics import Kinematics
 

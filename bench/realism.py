@@ -13,10 +13,10 @@ from pathlib import Path
 
 from executive.learning import learn_model
 from executive.recording import read_recording
-from sim.episode import Episode
-from sim.operator import ScriptedOperator
-from sim.recorder import open_writer, record_episode
-from sim.worker import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.operator import ScriptedOperator
+from sim.panel_installation.recorder import open_writer, record_episode
+from sim.panel_installation.worker import Subject
 
 
 def main() -> None:

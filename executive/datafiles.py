@@ -1,11 +1,11 @@
 """Data that ships inside a package and may be named or given as a path: the one lookup all loaders use.
 
-A robot model, a task, a worker strategy ... is either a *shipped name* (``"panels"``, found as package data, e.g.
-``sim/tasks/panels.yaml``) or a *path* to a file of the user's. :func:`resolve` tells them apart by one rule and
-fails naming what was looked for and every shipped name::
+A robot model, a task, a worker strategy ... is either a *shipped name* (``"panel_installation"``, found as package
+data, e.g. ``sim/panel_installation/panel_installation.yaml``) or a *path* to a file of the user's. :func:`resolve`
+tells them apart by one rule and fails naming what was looked for and every shipped name::
 
-    resolve("panels", package="sim", folder="tasks", what="task", error=TaskError)
-    # -> .../sim/tasks/panels.yaml
+    resolve("panel_installation", package="sim.panel_installation", what="task", error=TaskError)
+    # -> .../sim/panel_installation/panel_installation.yaml
     resolve("r2d2", package="robot_models", pattern="{name}/robot.yaml", what="robot model", error=RobotModelError)
     # RobotModelError: unknown robot model 'r2d2'; known: mobile_manipulator (or pass a path to a YAML)
 
@@ -13,7 +13,7 @@ A policy's defaults are found by one rule too (:func:`policy_default`), used by 
 ``decide``: a policy's ``guards.yaml`` and ``perception.yaml`` are the ones beside the policy file, else those of
 the folder of the ``policies`` package shipped for the policy's task (:func:`shipped_folder`)::
 
-    policy_default("out/policy.yaml", "wall_panels", "guards.yaml")
+    policy_default("out/policy.yaml", "panel_installation", "guards.yaml")
     # -> out/guards.yaml if there is one, else .../policies/panel_installation/guards.yaml
 """
 

@@ -21,7 +21,7 @@
 #   - subjects: the other configs use 0..629 (paper 0..33, merged 0..329, braking 100..139, unseen 400..471,
 #     faults 400..629, fresh 500..580, smoke 0..5) and 1000..1999 (scale); tests and benchmarks draw subjects 0..9
 #     (bench: range(--subjects 10), range(--episodes)). 900..999 is nobody's: this file uses 900..987.
-#     (Subject.draw takes any index >= 0: sim/subject.py seeds its draw with [index, seed, 7].)
+#     (Subject.draw takes any index >= 0: sim/panel_installation/subject.py seeds its draw with [index, seed, 7].)
 #   - seeds: the other configs' episodes (attempt k at seed + 1000 k) use 1..20999 (largest: scale's 20000..20999,
 #     fresh's 9800.., faults' 8910..), tests and benchmarks small seeds (0..11, 100 + i, 8501) and drl_table1 0..999.
 #     This file's evaluation seeds are 9_000_000..9_210_001, each set in its own block of 10_000.

@@ -1,9 +1,8 @@
 """The simulator's ``wrc`` commands: ``record``, ``snapshot``, ``run``, ``experiment`` (``wrc.commands`` entry points).
 
 Registration only, and light: building the ``wrc`` parser imports this module and nothing of PyBullet. Each command's
-handler is imported when it runs (``sim.taskplugin`` for record and run, which hand over to the ``--task``'s plugin;
-``sim.cli_commands`` for snapshot,
-``sim.experiment.cli`` for experiment); without PyBullet they say so and exit 2.
+handler is imported when it runs (``sim.taskplugin`` for record, snapshot and run, which hand over to the ``--task``'s
+plugin; ``sim.experiment.cli`` for experiment); without PyBullet they say so and exit 2.
 
 ``--camera`` is the camera model (``segmentation`` or ``frustum``) in ``record`` and ``run``; ``--perception`` is
 the file of perceptible relations in ``run`` (and ``decide``). ``record --perception MODE`` is the old spelling of
@@ -19,7 +18,7 @@ from typing import Any
 from executive.commands import handler
 
 CAMERAS = ("segmentation", "frustum")
-"""The camera models of ``sim.perception.Perception``."""
+"""The camera models of ``sim.panel_installation.perception.Perception``."""
 DEFAULT_TASK = "panel_installation"
 """The task of ``record``, ``snapshot`` and ``run`` without ``--task`` (``wrc tasks`` lists the installed ones)."""
 
@@ -75,7 +74,7 @@ def add_snapshot(subparsers: Any) -> argparse.ArgumentParser:
     snap.add_argument("--replay", help="re-run a recording (its subject and seed) and write PNG frames")
     snap.add_argument("--frames", default="frames", help="folder for --replay frames")
     snap.add_argument("--every", type=float, default=2.0, help="seconds of sim time between --replay frames")
-    snap.set_defaults(func=handler("sim.cli_commands:snapshot_main"))
+    snap.set_defaults(func=handler("sim.taskplugin:snapshot_main"))
     return snap
 
 

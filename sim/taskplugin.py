@@ -18,7 +18,7 @@ import argparse
 import difflib
 import importlib.metadata as metadata
 from abc import ABC, abstractmethod
-from collections.abc import Collection, Iterable, Mapping
+from collections.abc import Callable, Collection, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -56,6 +56,15 @@ class TaskInfo:
     seeds, ``attempts``, ``tick_hz``)."""
     robot_override: bool = False
     """Whether an experiment may override the robot's description (``robot: {stop_limits_scale: K}``)."""
+    robot: str = ""
+    """The robot model (shipped name or path) that an experiment's robot override scales: the config checks that
+    the scaled stop limits hold (``robot_models.model.load``); empty: unchecked."""
+    check_strategy: Callable[[str], object] | None = None
+    """Loads a worker strategy (a shipped name or a path) of this task, raising ``ValueError`` naming its problems:
+    how an experiment config checks its ``strategy`` keys; None: unchecked."""
+    check_overrides: Callable[[Mapping[str, Any]], object] | None = None
+    """Raises ``TypeError`` or ``ValueError`` when a mapping is not parameters of this task's worker subject: how an
+    experiment config checks its ``overrides`` keys; None: unchecked."""
     reference: Mapping[str, Any] | None = None
     """Published figures the results table sets beside ours (keys of ``sim.experiment.results.PAPER``); None: the
     table has no paper column."""
@@ -74,7 +83,8 @@ class TaskPlugin(ABC):
     description: str = ""
     """One line for ``wrc tasks``."""
     task_package: str = ""
-    """The package whose ``task_folder`` holds the shipped task files (``NAME.yaml``)."""
+    """The package whose ``task_folder`` holds the shipped task files (``NAME.yaml``); empty: none shipped (task
+    files are given by path)."""
     task_folder: str = "tasks"
     policy_folder: Path | None = None
     renamed_from: tuple[str, ...] = ()
@@ -84,6 +94,8 @@ class TaskPlugin(ABC):
 
     def shipped_tasks(self) -> list[str]:
         """The names of this plugin's shipped task files that are of its scene."""
+        if not self.task_package:
+            return []
         names = shipped_names(self.task_package, self.task_folder, "{name}.yaml")
         return [n for n in names if _scene(resolve(n, package=self.task_package, folder=self.task_folder,
                                                    what="task", error=TaskFileError)) == self.name]
@@ -109,6 +121,10 @@ class TaskPlugin(ABC):
     @abstractmethod
     def run_main(self, args: argparse.Namespace) -> int:
         """``wrc run``: one episode under the executive; exit 0 when the task succeeded, 1 when not."""
+
+    def snapshot_main(self, args: argparse.Namespace) -> int:
+        """``wrc snapshot``: pictures of the task's scene (and of its robot camera's view)."""
+        raise ValueError(f"task {self.name!r} draws no snapshots")
 
     def record_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
         """An experiment's demonstration job: record, learn, return the result with ``policy_text``."""
@@ -158,6 +174,8 @@ def task_path(name_or_path: str | Path, installed: Mapping[str, TaskPlugin] | No
     found = plugins() if installed is None else installed
     known: list[str] = []
     for p in found.values():
+        if not p.task_package:
+            continue
         names = shipped_names(p.task_package, p.task_folder, "{name}.yaml")
         if str(name_or_path) in names:
             return resolve(name_or_path, package=p.task_package, folder=p.task_folder, what="task",
@@ -224,6 +242,11 @@ def record_main(args: argparse.Namespace) -> int:
 def run_main(args: argparse.Namespace) -> int:
     """``wrc run``: an episode of the ``--task``'s plugin."""
     return plugin_for(args.task).run_main(args)
+
+
+def snapshot_main(args: argparse.Namespace) -> int:
+    """``wrc snapshot``: the pictures of the ``--task``'s plugin."""
+    return plugin_for(args.task).snapshot_main(args)
 
 
 def tasks_main(args: argparse.Namespace) -> int:

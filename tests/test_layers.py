@@ -39,7 +39,7 @@ def lint_imports(cwd: Path) -> subprocess.CompletedProcess[str]:
 
 def test_every_contract_is_kept() -> None:
     names = contract_names()
-    assert len(names) == 5, names
+    assert len(names) == 6, names
     result = lint_imports(ROOT)
     assert result.returncode == 0, result.stdout + result.stderr
     for name in names:
@@ -67,6 +67,7 @@ def test_the_scratch_copy_keeps_every_contract(tmp_path: Path) -> None:
 
 
 PACKAGES_CONTRACT = "between packages, imports only point down: sim, skills, robot_models, executive"
+SIM_TASKS_CONTRACT = "sim: the core imports no task, and the tasks not each other"
 
 # (file, line added to it, the contract that must break, the import chain it must name)
 VIOLATIONS = [
@@ -74,7 +75,7 @@ VIOLATIONS = [
     ("executive/learning.py", "import robot_models.model", PACKAGES_CONTRACT,
      "executive.learning -> robot_models.model"),
     ("robot_models/model.py", "import skills.skill", PACKAGES_CONTRACT, "robot_models.model -> skills.skill"),
-    ("skills/registry.py", "import sim.run", PACKAGES_CONTRACT, "skills.registry -> sim.run"),
+    ("skills/registry.py", "import sim.panel_installation.run", PACKAGES_CONTRACT, "skills.registry -> sim.panel_installation.run"),
     ("executive/matching.py", "import sim", "executive and skills never import the simulator or PyBullet",
      "executive.matching -> sim"),
     ("skills/registry.py", "import pybullet", "executive and skills never import the simulator or PyBullet",
@@ -90,6 +91,15 @@ VIOLATIONS = [
     ("executive/matching.py", "import executive.decision", "executive: layers only point down",
      "executive.matching -> executive.decision"),
     ("executive/unplaced.py", "x = 1", "executive: layers only point down", "- executive.unplaced"),
+    ("sim/referee.py", "import sim.panel_installation.task", SIM_TASKS_CONTRACT,
+     "sim.referee -> sim.panel_installation.task"),
+    ("sim/experiment/config.py", "import sim.window_installation.task", SIM_TASKS_CONTRACT,
+     "sim.experiment.config -> sim.window_installation.task"),
+    ("sim/window_installation/world.py", "import sim.panel_installation.scene", SIM_TASKS_CONTRACT,
+     "sim.window_installation.world -> sim.panel_installation.scene"),
+    ("sim/panel_installation/episode.py", "import sim.window_installation.robots", SIM_TASKS_CONTRACT,
+     "sim.panel_installation.episode -> sim.window_installation.robots"),
+    ("sim/unplaced.py", "x = 1", SIM_TASKS_CONTRACT, "- sim.unplaced"),
 ]
 
 

@@ -30,8 +30,8 @@ from executive.recording import RecordingError, read_recording
 from executive.yamlfile import MAX_ALIAS_VALUES, YamlFileError, load_yaml, parse_yaml
 from robot_models.model import RobotModelError
 from robot_models.model import load as load_robot
-from sim.strategy import StrategyError, load_strategy
-from sim.task import TaskError, load_task
+from sim.panel_installation.strategy import StrategyError, load_strategy
+from sim.panel_installation.task import TaskError, load_task
 
 ROOT = Path(__file__).resolve().parents[1]
 PLACES = list(load_task().places)
@@ -71,10 +71,10 @@ LOADERS = {
                      "policy.yaml"),
     "perception": Loader("perception", ROOT / "policies/panel_installation/perception.yaml", load_observability,
                          ObservabilityError, "perception.yaml"),
-    **{f"strategy:{name}": Loader(f"strategy:{name}", ROOT / f"sim/strategies/{name}.yaml",
+    **{f"strategy:{name}": Loader(f"strategy:{name}", ROOT / f"sim/panel_installation/strategies/{name}.yaml",
                                   lambda path: load_strategy(path, places=PLACES), StrategyError, "strategy.yaml")
        for name in ("panel_first", "panel_and_gun", "two_then_two")},
-    "task": Loader("task", ROOT / "sim/tasks/panel_installation.yaml", load_task, TaskError, "task.yaml"),
+    "task": Loader("task", ROOT / "sim/panel_installation/panel_installation.yaml", load_task, TaskError, "task.yaml"),
     "robot": Loader("robot", ROOT / "robot_models/mobile_manipulator/robot.yaml", load_robot, RobotModelError,
                     "robot.yaml"),
     "recording": Loader("recording", ROOT / "policies/panel_installation/demonstration.jsonl", read_recording,
@@ -397,12 +397,12 @@ def test_brief_shows_json_and_cuts_huge_or_deep_values() -> None:
 
 
 def test_one_lookup_for_shipped_names_and_paths(tmp_path: Path) -> None:
-    assert shipped_names("sim", "strategies") == ["panel_and_gun", "panel_first", "two_then_two"]
+    assert shipped_names("sim.panel_installation", "strategies") == ["panel_and_gun", "panel_first", "two_then_two"]
     assert shipped_names("robot_models", pattern="{name}/robot.yaml") == ["kuka_iiwa", "mobile_manipulator", "ugv"]
-    assert resolve("panel_installation", package="sim", folder="tasks", what="task", error=TaskError) == \
-        (ROOT / "sim/tasks/panel_installation.yaml").resolve()
-    with pytest.raises(TaskError, match=r"^unknown task 'pannels'; known: panel_installation, window_installation \(or pass a path to a YAML\)$"):
-        resolve("pannels", package="sim", folder="tasks", what="task", error=TaskError)
+    assert resolve("panel_installation", package="sim.panel_installation", what="task", error=TaskError) == \
+        (ROOT / "sim/panel_installation/panel_installation.yaml").resolve()
+    with pytest.raises(TaskError, match=r"^unknown task 'pannels'; known: panel_installation \(or pass a path to a YAML\)$"):
+        resolve("pannels", package="sim.panel_installation", what="task", error=TaskError)
     with pytest.raises(RobotModelError, match=r"robot model file .*nothere\.yaml does not exist"):
         load_robot(tmp_path / "nothere.yaml")
     with pytest.raises(StrategyError, match="unknown strategy '..'"):

@@ -8,7 +8,7 @@ needs when it runs. :func:`handler` makes that explicit for a handler in another
     def add_run(subparsers):
         p = subparsers.add_parser("run", help="...")
         ...
-        p.set_defaults(func=handler("sim.run:run_main"))    # sim.run (PyBullet) is imported by `wrc run` only
+        p.set_defaults(func=handler("sim.taskplugin:run_main"))    # sim.taskplugin is imported by `wrc run` only
 
 A handler whose module cannot be imported (a dependency missing) raises :class:`MissingDependency` naming it, which
 ``wrc`` prints as an error with exit status 2.

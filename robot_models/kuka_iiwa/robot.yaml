@@ -30,7 +30,7 @@ configurations:
 # What a protective stop's physics needs (robot_models/braking.py; `wrc robot check kuka_iiwa`).
 braking:
   fixed_base: true              # bolted to the floor: it cannot tip or skid; only the cup bounds its braking
-  # The heaviest load of the task: the window on the cup (sim/tasks/window_installation.yaml `window`: size
+  # The heaviest load of the task: the window on the cup (sim/window_installation/window_installation.yaml `window`: size
   # [0.50, 0.40, 0.03], mass 2.0).
   load: {name: window, mass: 2.0, size: [0.5, 0.4, 0.03], held: cup}
   cup_safety_factor: 2.0        # suction.holding_force / 2 for inertia + gravity of the load

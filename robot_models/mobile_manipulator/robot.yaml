@@ -59,7 +59,7 @@ braking:
   # Wheel-floor friction: rubber or polyurethane wheels on a dusty construction floor (concrete with dust and
   # debris), mu ~0.5 (assumed: clean dry concrete gives 0.6-0.8, dust lowers it); the skidding bound is mu * g.
   friction: 0.5
-  # The heaviest load of the task: the wall panel on the cup (sim/tasks/panels.yaml `panel`: size [0.02, 0.9, 0.6],
+  # The heaviest load of the task: the wall panel on the cup (sim/panel_installation/panel_installation.yaml `panel`: size [0.02, 0.9, 0.6],
   # mass 8.0), its 0.9 m edge along the tool's x, 0.6 m along y, 0.02 m thick along z (the tool's z is out of the cup).
   load: {name: panel, mass: 8.0, size: [0.9, 0.6, 0.02], held: cup}
   cup_safety_factor: 2.0        # suction.holding_force / 2 for inertia + gravity of the load

@@ -39,7 +39,7 @@ braking:
   support_polygon: [[0.35, -0.34], [0.35, 0.34], [-0.35, 0.34], [-0.35, -0.34]]
   # Wheel-floor friction on a dusty construction floor, mu ~0.5 (assumed, as for the mobile manipulator).
   friction: 0.5
-  # What it carries: the window on its deck (sim/tasks/window_installation.yaml `window`: size [0.50, 0.40, 0.03],
+  # What it carries: the window on its deck (sim/window_installation/window_installation.yaml `window`: size [0.50, 0.40, 0.03],
   # mass 2.0), its centre on the deck top (z 0.30) plus half its thickness. It lies loose on the deck: how hard a stop
   # may be before it slides is not checked here.
   load: {name: window, mass: 2.0, size: [0.5, 0.4, 0.03], held: chassis, at: [0.0, 0.0, 0.315]}

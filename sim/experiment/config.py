@@ -147,6 +147,8 @@ class _Checker:
     def __init__(self, path: str) -> None:
         self.path = path
         self.problems: list[str] = []
+        self.info = ANY_TASK
+        """What the config's task checks of its keys (set once the task is known)."""
 
     def add(self, container: Any, key: Any, where: str, expected: str, found: Any) -> None:
         text = repr(found)
@@ -239,9 +241,8 @@ class _Checker:
         return Noise(miss or 0.0, false or 0.0)
 
     def strategy(self, container: Any, key: Any, where: str, value: Any, base: Path) -> str | None:
-        """A shipped strategy name or a path (relative to the config's folder); checked by loading it."""
-        from sim.worker import load_strategy  # the sim's loader: names every problem
-
+        """A shipped strategy name or a path (relative to the config's folder); checked by the task's loader
+        (``TaskInfo.check_strategy``), which names every problem."""
         if value is None:
             return None
         if not isinstance(value, str) or not value:
@@ -252,7 +253,8 @@ class _Checker:
             candidate = Path(value) if Path(value).is_absolute() else base / value
             resolved = str(candidate)
         try:
-            load_strategy(resolved)
+            if self.info.check_strategy is not None:
+                self.info.check_strategy(resolved)
         except ValueError as err:
             self.add(container, key, where, "a loadable strategy", f"{value} ({err})")
             return None
@@ -273,13 +275,12 @@ class _Checker:
 
 
 def _subject_overrides(chk: _Checker, container: Any, key: str, where: str, value: Any) -> Mapping[str, Any]:
-    from sim.worker import Subject
-
     data = chk.mapping(container, key, where, value)
     if not data:
         return {}
     try:
-        Subject.draw(0, 0).with_overrides(**dict(data))
+        if chk.info.check_overrides is not None:
+            chk.info.check_overrides(dict(data))
     except (TypeError, ValueError) as err:
         chk.add(container, key, where, "subject parameters", f"{dict(data)} ({err})")
         return {}
@@ -340,7 +341,7 @@ def _faults(chk: _Checker, container: Any, key: str, where: str, value: Any) -> 
     return tuple(out)
 
 
-def _robot(chk: _Checker, container: Any, key: str, where: str, value: Any, task: str) -> Mapping[str, Any] | None:
+def _robot(chk: _Checker, container: Any, key: str, where: str, value: Any) -> Mapping[str, Any] | None:
     """A robot override ``{stop_limits_scale: K}``: K >= 1, and the stop limits it makes within the robot's
     braking bounds (``robot_models.braking``; the problem names the joint, its limit and the bound)."""
     data = chk.mapping(container, key, where, value)
@@ -355,10 +356,10 @@ def _robot(chk: _Checker, container: Any, key: str, where: str, value: Any, task
     if scale is None:
         return None
     from robot_models.model import RobotModelError, load
-    from sim.task import load_task
 
     try:
-        load(load_task(task).robot, stop_scale=scale)
+        if chk.info.robot:
+            load(chk.info.robot, stop_scale=scale)
     except (RobotModelError, ValueError) as err:
         first = str(err).splitlines()[0]
         chk.add(data, "stop_limits_scale", f"{where}.stop_limits_scale",
@@ -401,7 +402,7 @@ def _demonstrations(chk: _Checker, data: Any, base: Path) -> list[DemoSpec]:
 
 
 def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequence[str], scene: str,
-                info: TaskInfo, task: str, robot: Mapping[str, Any] | None = None) -> EvalSet | None:
+                info: TaskInfo, robot: Mapping[str, Any] | None = None) -> EvalSet | None:
     where = f"evaluations[{i}]"
     if not isinstance(data, Mapping):
         chk.add(data, None, where, "a mapping", data)
@@ -472,7 +473,7 @@ def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequen
     tick_hz = chk.number(data, "tick_hz", f"{where}.tick_hz", data.get("tick_hz", info.tick_hz), 1.0,
                          1000.0) or info.tick_hz
     if "robot" in data and info.robot_override:
-        robot = _robot(chk, data, "robot", f"{where}.robot", data["robot"], task)
+        robot = _robot(chk, data, "robot", f"{where}.robot", data["robot"])
     return EvalSet(name, policies, subjects, seeds, seed_start, seed_offset, attempts, strategies, plain, panels,
                    camera, noise, intruder, overrides, tick_hz, line_of(data), faults, robot)
 
@@ -509,6 +510,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         try:
             task_plugin_found = plugin_for(task)
             scene, info = task_plugin_found.name, task_plugin_found.info(task)
+            chk.info = info
         except ValueError as err:
             chk.add(data, "task", "task", "a shipped task name or a task YAML path", f"{task} ({err})")
     guards = chk.path_or(data, "guards", "guards", data.get("guards", "shipped"), base, ("shipped", "none"))
@@ -526,7 +528,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         if not info.robot_override:
             chk.add(data, "robot", "robot", f"no robot override (task {scene!r} takes none)", data["robot"])
         else:
-            robot = _robot(chk, data, "robot", "robot", data["robot"], str(task))
+            robot = _robot(chk, data, "robot", "robot", data["robot"])
     if not info.demonstrations and "demonstrations" in data:
         chk.add(data, "demonstrations", "demonstrations", f"no demonstrations (task {scene!r} records none: it "
                 "evaluates given policies, policies.files)", "a list")
@@ -581,7 +583,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         chk.add(data, "evaluations", "evaluations", "a non-empty list of evaluation sets", raw_evals)
     else:
         for i, item in enumerate(raw_evals):
-            ev = _evaluation(chk, item, i, base, policy_ids, scene, info, str(task), robot)
+            ev = _evaluation(chk, item, i, base, policy_ids, scene, info, robot)
             if ev is not None:
                 if any(e.name == ev.name for e in evals):
                     chk.add(item, "name", f"evaluations[{i}].name", "a name not used by another set", ev.name)

@@ -1,5 +1,5 @@
 """The window installation task as a plugin (``sim.taskplugin``): a UGV brings a window, a KUKA iiwa with a suction
-cup picks it from the deck and installs it (``sim/tasks/window_installation.yaml``; the world: ``sim.window_installation.world``;
+cup picks it from the deck and installs it (``sim/window_installation/window_installation.yaml``; the world: ``sim.window_installation.world``;
 the shipped policies: ``policies/window_installation/``). A team of two robots, no worker: experiments evaluate given
 policies over drawn trials. Heavy imports happen inside the functions: ``wrc tasks`` loads this module without
 PyBullet.
@@ -22,7 +22,8 @@ class WindowInstallation(TaskPlugin):
 
     name = "window_installation"
     description = "a UGV brings a window; a KUKA iiwa with a suction cup picks it from the deck and installs it"
-    task_package = "sim"
+    task_package = "sim.window_installation"
+    task_folder = ""
     renamed_from = ("window",)
     policy_folder = POLICIES
 

@@ -2,7 +2,7 @@
 by two executives (the UGV's policy and the arm's), each robot its own runtime, one world (``executive.team``).
 
 ``wrc record --task window_installation -o demo.jsonl [--seed S]`` and ``wrc run --task window_installation
-[--seed S] [--log run.jsonl]`` land here (``sim.task.scene_of`` says which world a task file builds).
+[--seed S] [--log run.jsonl]`` land here (``sim.panel_installation.task.scene_of`` says which world a task file builds).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
-"""The window-installation task file (``sim/tasks/window_installation.yaml``): checked whole before use.
+"""The window-installation task file (``sim/window_installation/window_installation.yaml``): checked whole before use.
 
 Every problem is reported at its line (``window_installation.yaml:31: key 'window.mass' must be > 0, got 0``), with
-the task file reader of :mod:`sim.task`.
+the task file reader of :mod:`sim.taskfile`.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from pathlib import Path
 from executive.datafiles import resolve
 from executive.problems import Problems, brief_repr
 from executive.yamlfile import load_mapping
-from sim.task import TaskError, _Reader
+from sim.taskfile import Reader, TaskError
 
 SCENE = "window_installation"
 """The ``scene`` of the task files this module loads."""
@@ -67,7 +67,7 @@ class WindowTask:
                 self.opening_y, self.opening_z)
 
 
-def _range(r: _Reader, key: str, degrees: bool = False) -> tuple[float, float]:
+def _range(r: Reader, key: str, degrees: bool = False) -> tuple[float, float]:
     lo, hi = r.vector(key, 2)
     if lo > hi:
         r.problem(key, f"needs lo <= hi, got {[lo, hi]}")
@@ -75,12 +75,12 @@ def _range(r: _Reader, key: str, degrees: bool = False) -> tuple[float, float]:
 
 
 def load_window_task(name_or_path: str | Path = "window_installation") -> WindowTask:
-    """Load and check a window task by shipped name or path; raises :class:`sim.task.TaskError` listing every
+    """Load and check a window task by shipped name or path; raises :class:`sim.taskfile.TaskError` listing every
     problem at its line."""
-    path = resolve(name_or_path, package="sim", folder="tasks", what="task", error=TaskError)
+    path = resolve(name_or_path, package="sim.window_installation", what="task", error=TaskError)
     data = load_mapping(path, TaskError, "the top level must be a mapping, got {found}")
     problems = Problems(path)
-    r = _Reader(data, problems)
+    r = Reader(data, problems)
     if r.string("scene") not in ("", SCENE):
         r.problem("scene", f"must be {SCENE!r} for this loader, got {brief_repr(data.get('scene'))}")
     agents_raw = r.mapping("agents", "agent id to {robot: MODEL}")

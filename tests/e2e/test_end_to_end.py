@@ -10,9 +10,9 @@ import pytest
 from executive.cli import main as wrc
 from executive.learning import learn
 from executive.policy import save_policy
-from sim.episode import Episode
-from sim.run import compile_for, run_episode, shipped
-from sim.subject import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.run import compile_for, run_episode, shipped
+from sim.panel_installation.subject import Subject
 from skills.registry import SkillRegistry
 
 GUARDS = shipped("guards.yaml")

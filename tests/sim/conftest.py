@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from sim.episode import Episode
-from sim.operator import ScriptedOperator
-from sim.recorder import open_writer, record_episode
-from sim.subject import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.operator import ScriptedOperator
+from sim.panel_installation.recorder import open_writer, record_episode
+from sim.panel_installation.subject import Subject
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ import pybullet as p
 import pytest
 
 from executive.catalogue import SkillStatus
-from sim.episode import Episode
+from sim.panel_installation.episode import Episode
 from skills.primitives import MotionSkill
 from tests.skills.scene_helpers import present_panel
 
@@ -65,9 +65,9 @@ def test_the_hardest_stop_keeps_the_panel_on_the_cup(stop_scale: float | None) -
 
 @pytest.mark.parametrize("stop_scale", [None, 1.1])
 def test_the_skills_get_the_episode_s_robot_model(stop_scale: float | None) -> None:
-    # sim.run's skill factory: the skills of an episode brake within the limits the simulated robot has.
+    # sim.panel_installation.run's skill factory: the skills of an episode brake within the limits the simulated robot has.
     from sim.faults import FaultInjector
-    from sim.run import _skill_factory
+    from sim.panel_installation.run import _skill_factory
 
     with Episode("panel_installation", stop_scale=stop_scale) as ep:
         skill = _skill_factory(FaultInjector(), ep.model)("position", "mobile_manipulator")

@@ -7,10 +7,10 @@ from typing import Any
 
 import pytest
 
-from sim.episode import Episode
-from sim.operator import ScriptedOperator
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.operator import ScriptedOperator
 from sim.outcome import Reason
-from sim.subject import Subject
+from sim.panel_installation.subject import Subject
 from skills.registry import SkillRegistry
 
 

@@ -71,7 +71,7 @@ def test_expansion_and_hash(tmp_path: Path) -> None:
 
 
 def test_strategy_path_is_relative_to_the_config_and_part_of_the_hash(tmp_path: Path) -> None:
-    strategy = (ROOT / "sim" / "strategies" / "panel_first.yaml").read_text(encoding="utf-8")
+    strategy = (ROOT / "sim" / "panel_installation" / "strategies" / "panel_first.yaml").read_text(encoding="utf-8")
     (tmp_path / "mine.yaml").write_text(strategy.replace("name: panel_first", "name: mine"), encoding="utf-8")
     text = GOOD.replace("strategy: [panel_first, two_then_two]", "strategy: mine.yaml")
     config = load_config(write(tmp_path, text))
@@ -264,8 +264,8 @@ def reused_by(holdout: Config, other: Config) -> list[str]:
 
 
 def test_the_holdout_configs_load_with_the_merged_policy_and_their_own_strategies() -> None:
-    from sim.strategy import load_strategy
-    from sim.task import load_task
+    from sim.panel_installation.strategy import load_strategy
+    from sim.panel_installation.task import load_task
 
     panels, window = (load_config(ROOT / "experiments" / name) for name in HOLDOUT)
     assert (panels.scene, window.scene) == ("panel_installation", "window_installation")

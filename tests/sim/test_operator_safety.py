@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sim.episode import Episode
-from sim.operator import SkillRunner
-from sim.worker import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.operator import SkillRunner
+from sim.panel_installation.worker import Subject
 
 
 def _worker_close(ep: Episode, within: float = 0.35, limit: float = 40.0) -> None:

@@ -9,8 +9,8 @@ from typing import Any
 
 import pytest
 
-from sim.run import compile_for, run_episode, shipped
-from sim.worker import Subject
+from sim.panel_installation.run import compile_for, run_episode, shipped
+from sim.panel_installation.worker import Subject
 
 SIM_SECONDS = 20.0
 """Long enough for the grasp and the position of the shipped policy with subject 0, seed 3."""

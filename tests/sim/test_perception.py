@@ -8,8 +8,8 @@ import numpy as np
 import pybullet as p
 
 from executive.recording import read_recording
-from sim.episode import Episode
-from sim.subject import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.subject import Subject
 
 
 def _in_front(episode: Episode, distance: float) -> np.ndarray:

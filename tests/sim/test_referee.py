@@ -13,11 +13,11 @@ from hypothesis import strategies as st
 from executive.catalogue import SkillStatus
 from executive.guards import GuardContext, load_guards
 from executive.policy import schema_from_policy
-from sim.episode import Episode
+from sim.panel_installation.episode import Episode
 from sim.referee import Referee, RefereeTerms, StopBound, StopEstimate, laxity
-from sim.run import shipped
-from sim.subject import Subject
-from sim.task import load_task
+from sim.panel_installation.run import shipped
+from sim.panel_installation.subject import Subject
+from sim.panel_installation.task import load_task
 from skills import registry
 from skills.primitives import ArmToConfiguration, ChassisToLocation
 

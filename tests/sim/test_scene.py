@@ -7,9 +7,9 @@ from pathlib import Path
 import pybullet as p
 import pytest
 
-from sim.episode import Episode
-from sim.task import TaskError, load_task
-from sim.subject import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.task import TaskError, load_task
+from sim.panel_installation.subject import Subject
 
 
 def test_built_scene_has_exactly_the_expected_relations(episode: Episode) -> None:

@@ -35,7 +35,7 @@ def test_frames_carry_the_robot_s_stop_and_s_p_uses_it(default_recording: Path) 
     """``stopping_time`` (s) and ``stopping_distance`` (m) are monitored variables: 0 at rest, positive while the
     robot moves, and ``protective_distance`` is ISO/TS 15066's S_p with them and the referee's terms
     (``sim.referee.RefereeTerms``)."""
-    from sim.task import load_task
+    from sim.panel_installation.task import load_task
 
     recording = read_recording(default_recording)
     assert recording.header.variables["stopping_time"] == "s"

@@ -13,15 +13,15 @@ import pytest
 from executive.catalogue import SkillStatus
 from robot_models.model import RobotModel
 from sim.physics import Physics
-from sim.robot import SimRobot
-from sim.run import compile_for, run_episode, shipped
-from sim.subject import Subject
+from sim.panel_installation.robot import SimRobot
+from sim.panel_installation.run import compile_for, run_episode, shipped
+from sim.panel_installation.subject import Subject
 from sim.referee import RefereeTerms
-from sim.task import TaskError, load_task
+from sim.panel_installation.task import TaskError, load_task
 from skills.primitives import ArmToConfiguration, ChassisToLocation
 from skills.skill import Skill
 
-PANELS_TASK = Path(__file__).resolve().parents[2] / "sim" / "tasks" / "panel_installation.yaml"
+PANELS_TASK = Path(__file__).resolve().parents[2] / "sim" / "panel_installation" / "panel_installation.yaml"
 
 def _moving(physics: Physics, model: RobotModel, skill: Skill, goal: dict, steps: int) -> SimRobot:
     robot = SimRobot(physics, model, "receiving", "home" if isinstance(skill, ArmToConfiguration) else "receiving")

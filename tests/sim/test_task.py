@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from sim.task import TaskError, load_task
+from sim.panel_installation.task import TaskError, load_task
 
 SHIPPED = Path(load_task().path).read_text()
 
@@ -68,7 +68,7 @@ def test_values_no_number_can_hold_are_problems(tmp_path: Path) -> None:
 def test_a_missing_file_or_name_says_so() -> None:
     with pytest.raises(TaskError, match=r"^task file /nowhere/task\.yaml does not exist$"):
         load_task("/nowhere/task.yaml")
-    with pytest.raises(TaskError, match=r"^unknown task 'nope'; known: panel_installation, window_installation \(or pass a path to a YAML\)$"):
+    with pytest.raises(TaskError, match=r"^unknown task 'nope'; known: panel_installation \(or pass a path to a YAML\)$"):
         load_task("nope")
 
 

@@ -22,7 +22,7 @@ class ToyTask(TaskPlugin):
 
     name = "toy"
     description = "a toy task for the tests"
-    task_package = "sim"  # ships no file of its scene there: its task files are given by path
+    # no task_package: it ships no task file, its task files are given by path
 
     def info(self, task: str | Path) -> TaskInfo:
         return TaskInfo(tick_hz=5.0)

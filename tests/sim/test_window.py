@@ -10,7 +10,7 @@ import pytest
 
 from executive.learning import learn
 from executive.recording import read_recording
-from sim.task import TaskError
+from sim.panel_installation.task import TaskError
 from sim.taskplugin import plugin_for
 from sim.window_installation.run import load_agents, record, run_window, shipped
 from sim.window_installation.task import load_window_task
@@ -36,7 +36,7 @@ def test_a_task_file_says_which_world_it_builds(task: str, scene: str) -> None:
     ("rates: {physics_hz: 240, solver_iterations: 15, record_hz: 10, tick_hz: x}", "tick", "'rates.tick_hz'"),
 ])
 def test_a_bad_window_task_names_the_key(tmp_path: Path, key: str, bad: str, message: str) -> None:
-    text = shipped("guards.yaml").parents[2].joinpath("sim", "tasks", "window_installation.yaml").read_text()
+    text = shipped("guards.yaml").parents[2].joinpath("sim", "window_installation", "window_installation.yaml").read_text()
     head = key.split(":")[0] + ":"
     lines = text.splitlines()
     start = next(i for i, line in enumerate(lines) if line.startswith(head))

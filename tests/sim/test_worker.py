@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from sim.episode import Episode
-from sim.strategy import STRATEGIES, StrategyError, load_strategy
-from sim.subject import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.strategy import STRATEGIES, StrategyError, load_strategy
+from sim.panel_installation.subject import Subject
 
 
 def test_same_index_and_seed_give_the_same_subject() -> None:
@@ -75,12 +75,12 @@ def test_unknown_strategy_names_the_shipped_ones() -> None:
 
 
 def test_the_worker_module_still_exports_the_moved_names() -> None:
-    import sim.strategy
-    import sim.subject
-    import sim.worker
+    import sim.panel_installation.strategy
+    import sim.panel_installation.subject
+    import sim.panel_installation.worker
 
-    assert sim.worker.Subject is sim.subject.Subject and sim.worker.load_strategy is sim.strategy.load_strategy
-    assert sim.worker.STRATEGIES is sim.strategy.STRATEGIES and sim.worker.CORNER_ORDERS is sim.subject.CORNER_ORDERS
+    assert sim.panel_installation.worker.Subject is sim.panel_installation.subject.Subject and sim.panel_installation.worker.load_strategy is sim.panel_installation.strategy.load_strategy
+    assert sim.panel_installation.worker.STRATEGIES is sim.panel_installation.strategy.STRATEGIES and sim.panel_installation.worker.CORNER_ORDERS is sim.panel_installation.subject.CORNER_ORDERS
 
 
 def test_the_nail_gun_touches_the_panel_only_briefly(default_recording: Path) -> None:

@@ -24,7 +24,7 @@ import pybullet as p
 
 from executive.world import Relation
 from sim.referee import StopBound, StopEstimate
-from sim.scene import Scene
+from sim.panel_installation.scene import Scene
 from skills.kinematics import Load
 
 VARIABLES: dict[str, str] = {

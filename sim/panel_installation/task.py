@@ -1,31 +1,22 @@
 """The task configuration: scene geometry, rates, tolerances, the referee's terms and per-episode randomness.
 
-Tasks ship as YAML under ``sim/tasks/`` and are loaded by registered name (``"panel_installation"``) or by path. Every key is
-checked before the task is used; an error lists every problem at its line (``panels.yaml:13: key 'wall.front_x'
+Tasks ship as YAML in ``sim/panel_installation/`` and are loaded by registered name (``"panel_installation"``) or by path. Every key is
+checked before the task is used; an error lists every problem at its line (``panel_installation.yaml:13: key 'wall.front_x'
 must be a number, got 'three'``).
 """
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
-from typing import Any
 
 from executive.datafiles import resolve
-from executive.problems import FileProblems, Problems, brief_repr, short
-from executive.yamlfile import line_of, load_mapping
+from executive.problems import Problems, brief_repr, short
+from executive.yamlfile import load_mapping
 from sim.referee import RefereeTerms
-
-
-class TaskError(FileProblems):
-    """A task file that is missing, unreadable, or has missing or bad keys: the message says the first problem,
-    then lists every problem as ``FILE:LINE: key '...' ...``."""
-
-    what = "task"
-    lead_with_first = True
+from sim.taskfile import MISSING, Reader, TaskError, is_number
 
 
 @dataclass(frozen=True)
@@ -87,98 +78,12 @@ class Task:
         return replace(self, panels=panels)
 
 
-_MISSING = object()
 _REFEREE_KEYS = tuple(f.name for f in fields(RefereeTerms))
 
 
-class _Reader:
-    """Reads the dotted keys of one loaded YAML file; every bad or missing key is a problem at its line, and the
-    reading goes on (a placeholder stands in), so one pass reports every problem of the file."""
-
-    def __init__(self, data: Mapping[str, Any], problems: Problems) -> None:
-        self.data = data
-        self.problems = problems
-
-    def problem(self, key: str, text: str) -> None:
-        self.problems.note(self.line(key), f"key '{key}' {text}")
-
-    def line(self, key: str) -> int:
-        """The line of ``key`` (dotted; ``[i]`` indexes a list), or of the deepest part of it that exists."""
-        node: Any = self.data
-        line = line_of(node) or 1
-        for part in key.replace("[", ".[").split("."):
-            if re.fullmatch(r"\[\d+\]", part) and isinstance(node, list):
-                index = int(part[1:-1])
-                if index >= len(node):
-                    break
-                line, node = line_of(node, index), node[index]
-            elif isinstance(node, Mapping) and part in node:
-                line, node = line_of(node, part), node[part]
-            else:
-                break
-        return line
-
-    def get(self, key: str) -> Any:
-        """The value of a dotted key, or ``_MISSING`` (a problem) when a part of it is not there."""
-        node: Any = self.data
-        for part in key.split("."):
-            if not isinstance(node, Mapping) or part not in node:
-                self.problems.note(self.line(key), f"missing key '{key}'")
-                return _MISSING
-            node = node[part]
-        return node
-
-    def number(self, key: str, *, positive: bool = False, low: float | None = None) -> float:
-        value = self.get(key)
-        if value is _MISSING:
-            return 0.0
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            self.problem(key, f"must be a number, got {brief_repr(value)}")
-        elif positive and value <= 0:
-            self.problem(key, f"must be > 0, got {brief_repr(value)}")
-        elif low is not None and value < low:
-            self.problem(key, f"must be >= {low}, got {brief_repr(value)}")
-        else:
-            return float(value)
-        return 0.0
-
-    def vector(self, key: str, n: int, value: Any = _MISSING) -> tuple[float, ...]:
-        if value is _MISSING:
-            value = self.get(key)
-            if value is _MISSING:
-                return (0.0,) * n
-        if (not isinstance(value, list) or len(value) != n
-                or not all(_is_number(v) for v in value)):
-            self.problem(key, f"must be a list of {n} numbers, got {brief_repr(value)}")
-            return (0.0,) * n
-        return tuple(float(v) for v in value)
-
-    def string(self, key: str, choices: tuple[str, ...] | None = None) -> str:
-        value = self.get(key)
-        if value is _MISSING:
-            return ""
-        if not isinstance(value, str) or not value:
-            self.problem(key, f"must be a non-empty string, got {brief_repr(value)}")
-        elif choices is not None and value not in choices:
-            self.problem(key, f"must be one of {', '.join(choices)}, got {brief_repr(value)}")
-        else:
-            return value
-        return ""
-
-    def mapping(self, key: str, expected: str) -> Mapping[Any, Any]:
-        value = self.get(key)
-        if value is not _MISSING and not isinstance(value, Mapping):
-            self.problem(key, f"must be a mapping of {expected}")
-        return value if isinstance(value, Mapping) else {}
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
-def _slots(r: _Reader) -> tuple[tuple[float, ...], ...]:
+def _slots(r: Reader) -> tuple[tuple[float, ...], ...]:
     raw = r.get("slots")
-    if raw is _MISSING:
+    if raw is MISSING:
         return ()
     if not isinstance(raw, list) or not raw:
         r.problem("slots", f"must be a non-empty list of [x, y, z], got {brief_repr(raw)}")
@@ -186,7 +91,7 @@ def _slots(r: _Reader) -> tuple[tuple[float, ...], ...]:
     return tuple(r.vector(f"slots[{i}]", 3, s) for i, s in enumerate(raw))
 
 
-def _places(r: _Reader) -> dict[str, tuple[float, ...]]:
+def _places(r: Reader) -> dict[str, tuple[float, ...]]:
     raw = r.mapping("places", "name to [x, y, yaw]")
     places = {str(k): r.vector(f"places.{short(k)}", 3, v) for k, v in raw.items()}
     if isinstance(r.get("places"), Mapping):
@@ -196,12 +101,12 @@ def _places(r: _Reader) -> dict[str, tuple[float, ...]]:
     return places
 
 
-def _randomness(r: _Reader) -> dict[str, tuple[float, float]]:
+def _randomness(r: Reader) -> dict[str, tuple[float, float]]:
     raw = r.mapping("randomness", "name to r or [lo, hi]")
     randomness: dict[str, tuple[float, float]] = {}
     for k, v in raw.items():
         key = f"randomness.{short(k)}"
-        if _is_number(v):
+        if is_number(v):
             randomness[str(k)] = (-abs(float(v)), abs(float(v)))
             continue
         lo, hi = r.vector(key, 2, v)
@@ -222,12 +127,12 @@ RANDOMNESS = ("stack_xy", "stack_yaw", "gun_xy", "gun_yaw")
 
 
 def load_task(name_or_path: str | Path = "panel_installation") -> Task:
-    """Load and check a task by registered name (``sim/tasks/<name>.yaml``) or path; raises :class:`TaskError`
+    """Load and check a task by registered name (``sim/panel_installation/<name>.yaml``) or path; raises :class:`TaskError`
     listing every problem of the file at its line."""
-    path = resolve(name_or_path, package="sim", folder="tasks", what="task", error=TaskError)
+    path = resolve(name_or_path, package="sim.panel_installation", what="task", error=TaskError)
     data = load_mapping(path, TaskError, "the top level must be a mapping, got {found}")
     problems = Problems(path)
-    r = _Reader(data, problems)
+    r = Reader(data, problems)
     slots = _slots(r)
     places = _places(r)
     randomness = _randomness(r)

@@ -26,8 +26,8 @@ import numpy as np
 import pybullet as p
 
 from executive.world import Relation
-from sim.scene import Scene
-from sim.task import Camera
+from sim.panel_installation.scene import Scene
+from sim.panel_installation.task import Camera
 
 
 _HEAD_MARGIN = 0.015

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
-from sim.episode import Episode
+from sim.panel_installation.episode import Episode
 
 
 def write_png(path: str | os.PathLike[str], image: np.ndarray) -> Path:

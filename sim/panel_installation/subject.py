@@ -3,7 +3,7 @@
 Walking and reaching speeds, pauses, hesitations, where they stand, the corner order, a rollback (picks something
 up and puts it back), standing close to the robot while it moves, an occasional mistake (pulling the panel back
 from the cup once) and, on request, an intrusion into the robot's path. The same ``Subject.draw(index, seed)``
-always gives the same person; the worker engine (:mod:`sim.worker`) acts them out.
+always gives the same person; the worker engine (:mod:`sim.panel_installation.worker`) acts them out.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from sim.strategy import STRATEGIES
+from sim.panel_installation.strategy import STRATEGIES
 
 CORNER_ORDERS: tuple[tuple[str, ...], ...] = tuple(
     tuple(ring[(start + k * d) % 4] for k in range(4))

@@ -1,6 +1,6 @@
 """Run the executive against the simulated world: ``wrc run``.
 
-:class:`SimWorld` adapts an :class:`~sim.episode.Episode` to the runtime's :class:`executive.runtime.World`: the
+:class:`SimWorld` adapts an :class:`~sim.panel_installation.episode.Episode` to the runtime's :class:`executive.runtime.World`: the
 robot's observation (tool camera + force sensor, refreshed at the camera rate), the monitored variables, one
 physics step per control cycle, and the episode's outcome.
 """
@@ -25,13 +25,13 @@ from executive.oracle import summary_line
 from executive.policy import load_policy
 from executive.runtime import RunLogWriter, RunResult, Runtime
 from executive.world import Vocabulary
-from sim.episode import Episode
+from sim.panel_installation.episode import Episode
 from sim.faults import Fault, FaultInjector, out_of_reach
-from sim.safety import safety_layer
+from sim.panel_installation.safety import safety_layer
 from sim.outcome import Reason
-from sim.perception import Noise
-from sim.task import load_task
-from sim.worker import Subject, load_strategy
+from sim.panel_installation.perception import Noise
+from sim.panel_installation.task import load_task
+from sim.panel_installation.worker import Subject, load_strategy
 from skills.registry import SkillRegistry
 
 def shipped(name: str) -> Path:
@@ -253,7 +253,7 @@ def check_strategy(name_or_path: str | None, task: str = "panel_installation") -
 
 
 def run_main(args: argparse.Namespace) -> int:
-    """``wrc run`` for the panel task, reached through its plugin (``sim.panel_task``; options:
+    """``wrc run`` for the panel task, reached through its plugin (``sim.panel_installation.plugin``; options:
     ``sim.commands.add_run``). Exit 0 when the task succeeded, 1 when it did not, 2 on bad
     input."""
     import py_trees

@@ -1,7 +1,7 @@
 # The wall-panel installation task (GitHub issue 4): scene geometry, rates, tolerances, safety and the ranges from
 # which each episode draws its randomness. Units: m, s, deg, kg, N, Hz. World z up, floor top at z = 0.
 name: panel_installation
-scene: panel_installation       # the task plugin that builds this world (`wrc tasks`; sim/panel_task.py)
+scene: panel_installation       # the task plugin that builds this world (`wrc tasks`; sim/panel_installation/plugin.py)
 robot: mobile_manipulator
 panels: 1                       # default number of panels to install (1..4); `wrc record --panels K` overrides
 rates:
@@ -46,7 +46,7 @@ places:                         # where the worker stands: [x, y, yaw]; `nail` i
   nail: [2.5, -0.62, 0.0]       # + the current slot's y (the aisle side of the slot)
   idle: [0.0, -1.5, 0.0]
   intrude: [2.7, 0.0, 180.0]    # + the current slot's y: between the robot and the slot, in the held panel's way
-                                # (only subjects with `intrude_during` go there; see sim/worker.py)
+                                # (only subjects with `intrude_during` go there; see sim/panel_installation/worker.py)
 tolerance:
   position: 0.01                # an installed panel within 1 cm ...
   angle: 1.0                    # ... and 1 degree of its slot

@@ -1,5 +1,5 @@
 """The wall-panel installation task as a plugin (``sim.taskplugin``): a mobile manipulator with a suction cup holds
-panels at the wall while a simulated worker nails them (``sim/tasks/panel_installation.yaml``; the world: ``sim.episode``; the
+panels at the wall while a simulated worker nails them (``sim/panel_installation/panel_installation.yaml``; the world: ``sim.panel_installation.episode``; the
 shipped policy: ``policies/panel_installation/``).
 
 Its experiment jobs: a demonstration by the scripted operator, learned at once (:func:`record_job`), and one episode
@@ -29,7 +29,8 @@ class PanelInstallation(TaskPlugin):
 
     name = "panel_installation"
     description = "a mobile manipulator holds wall panels on a suction cup while a simulated worker nails them"
-    task_package = "sim"
+    task_package = "sim.panel_installation"
+    task_folder = ""
     renamed_from = ("panels", "wall_panels")
 
     @property
@@ -38,22 +39,28 @@ class PanelInstallation(TaskPlugin):
 
     def info(self, task: str | Path) -> TaskInfo:
         from sim.experiment.results import PAPER
-        from sim.task import load_task
+        from sim.panel_installation.task import load_task
 
-        load_task(task)
+        loaded = load_task(task)
         return TaskInfo(tick_hz=30.0, demonstrations=True, subjects=True, evaluation_keys=EVALUATION_KEYS,
-                        robot_override=True, reference=PAPER)
+                        robot_override=True, robot=loaded.robot, check_strategy=_check_strategy,
+                        check_overrides=_check_overrides, reference=PAPER)
 
     def shipped_policies(self, task: str | Path) -> str:
         return str(self.shipped("policy.yaml"))
 
     def record_main(self, args: argparse.Namespace) -> int:
-        from sim.cli_commands import record_main
+        from sim.panel_installation.cli_commands import record_main
 
         return record_main(args)
 
+    def snapshot_main(self, args: argparse.Namespace) -> int:
+        from sim.panel_installation.cli_commands import snapshot_main
+
+        return snapshot_main(args)
+
     def run_main(self, args: argparse.Namespace) -> int:
-        from sim.run import run_main
+        from sim.panel_installation.run import run_main
 
         return run_main(args)
 
@@ -64,8 +71,22 @@ class PanelInstallation(TaskPlugin):
         return episode_job(job)
 
 
+def _check_strategy(name_or_path: str) -> None:
+    """Load a worker strategy; raises ``ValueError`` naming every problem of it."""
+    from sim.panel_installation.worker import load_strategy
+
+    load_strategy(name_or_path)
+
+
+def _check_overrides(overrides: Mapping[str, Any]) -> None:
+    """Raises ``TypeError``/``ValueError`` when ``overrides`` are not parameters of a worker subject."""
+    from sim.panel_installation.worker import Subject
+
+    Subject.draw(0, 0).with_overrides(**dict(overrides))
+
+
 def _subject(job: Mapping[str, Any]) -> Any:
-    from sim.worker import Subject
+    from sim.panel_installation.worker import Subject
 
     subject = Subject.draw(int(job["subject"]), int(job["seed"]), job.get("strategy"))
     if job.get("plain"):
@@ -77,7 +98,7 @@ def _subject(job: Mapping[str, Any]) -> Any:
 
 
 def _noise(job: Mapping[str, Any]) -> Any:
-    from sim.perception import Noise
+    from sim.panel_installation.perception import Noise
 
     noise = job.get("noise") or {}
     return Noise(float(noise.get("miss", 0.0)), float(noise.get("false", 0.0))) if noise else None
@@ -86,9 +107,9 @@ def _noise(job: Mapping[str, Any]) -> Any:
 def record_job(job: Mapping[str, Any]) -> dict[str, Any]:
     from executive.learning import learn
     from executive.policy import dump_policy
-    from sim.episode import Episode
-    from sim.operator import ScriptedOperator
-    from sim.recorder import open_writer, record_episode
+    from sim.panel_installation.episode import Episode
+    from sim.panel_installation.operator import ScriptedOperator
+    from sim.panel_installation.recorder import open_writer, record_episode
     from skills.registry import SkillRegistry
 
     path = Path(job["recording"])
@@ -121,7 +142,7 @@ def _faults(job: Mapping[str, Any]) -> list[Any]:
 def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
     from sim.experiment.classify import RunSummary
     from sim.experiment.jobs import kept_runlog, policy_error, policy_file, stop_scale
-    from sim.run import compile_for, run_episode
+    from sim.panel_installation.run import compile_for, run_episode
 
     policy_path = policy_file(job["policy_text"])
     try:

@@ -2,7 +2,7 @@
 
 The scene is built once into a :class:`~sim.physics.Physics` world; episodes restore a saved state instead of
 rebuilding (docs/sim-stack-notes.md, pitfall 12). Every body is registered with the semantic entity it belongs to
-(:attr:`Scene.entity_of`) so that :mod:`sim.semantics` can turn geometry into relations. Nails are created up front
+(:attr:`Scene.entity_of`) so that :mod:`sim.panel_installation.semantics` can turn geometry into relations. Nails are created up front
 (four per panel), parked far below the floor without collisions; firing one moves it to a panel corner and, with the
 panel's first nail, welds the panel to the wall with a fixed constraint, so a nailed panel stays put when the robot
 releases it. Nail ids follow the firing order on each panel (``nail_{4 p + k}`` is the k-th nail fired into panel p),
@@ -19,7 +19,7 @@ import pybullet as p
 
 from executive.world import Category, Entity
 from sim.physics import Physics
-from sim.task import Task
+from sim.panel_installation.task import Task
 
 NAILS_PER_PANEL = 4
 RELATION_KINDS: dict[str, str] = {"contact": "spatial", "holding": "kinematic", "attached": "kinematic",

@@ -1,6 +1,6 @@
-"""The worker strategy file format: a YAML step list the worker engine (:mod:`sim.worker`) acts out.
+"""The worker strategy file format: a YAML step list the worker engine (:mod:`sim.panel_installation.worker`) acts out.
 
-Strategies ship under ``sim/strategies/`` (:data:`STRATEGIES`) and load by name or path with :func:`load_strategy`,
+Strategies ship under ``sim/panel_installation/strategies/`` (:data:`STRATEGIES`) and load by name or path with :func:`load_strategy`,
 which checks the whole file and raises :class:`StrategyError` listing every problem as ``FILE:LINE: ...``.
 The steps run once per panel, then the ``finally`` steps once:
 
@@ -26,7 +26,7 @@ from typing import Any
 from executive.datafiles import resolve
 from executive.problems import FileProblems, Problems, brief_repr, short
 from executive.yamlfile import line_of, load_mapping
-from sim.scene import NAILS_PER_PANEL
+from sim.panel_installation.scene import NAILS_PER_PANEL
 
 STRATEGIES = ("panel_first", "panel_and_gun", "two_then_two")
 """The shipped strategies; subject ``i`` uses ``STRATEGIES[i % 3]`` unless told otherwise."""
@@ -112,7 +112,7 @@ def _steps(data: Mapping[str, Any], key: str, places: Sequence[str] | None,
 def load_strategy(name_or_path: str | Path, places: Sequence[str] | None = None) -> Strategy:
     """Load a strategy by shipped name or path; checks every step (and the places, when given) and raises
     :class:`StrategyError` listing every problem at its line."""
-    path = resolve(name_or_path, package="sim", folder="strategies", what="strategy", error=StrategyError)
+    path = resolve(name_or_path, package="sim.panel_installation", folder="strategies", what="strategy", error=StrategyError)
     data = load_mapping(path, StrategyError, "the top level must be a mapping")
     problems = Problems(path)
     for key in ("name", "release_after_nails", "steps"):

@@ -1,4 +1,4 @@
-"""The panel task's ``wrc record`` (reached through its plugin, ``sim.panel_task``) and ``wrc snapshot`` (their
+"""The panel task's ``wrc record`` (reached through its plugin, ``sim.panel_installation.plugin``) and ``wrc snapshot`` (their
 options: ``sim.commands``, which registers them)."""
 
 from __future__ import annotations
@@ -7,16 +7,16 @@ import argparse
 import sys
 from pathlib import Path
 
-from sim.episode import Episode
-from sim.operator import InteractiveOperator, ScriptedOperator
-from sim.perception import Noise
-from sim.recorder import open_writer, record_episode
-from sim.run import check_strategy
-from sim.worker import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.operator import InteractiveOperator, ScriptedOperator
+from sim.panel_installation.perception import Noise
+from sim.panel_installation.recorder import open_writer, record_episode
+from sim.panel_installation.run import check_strategy
+from sim.panel_installation.worker import Subject
 
 
 def record_main(args: argparse.Namespace) -> int:
-    """``wrc record`` for the panel task (``sim.panel_task``): record one demonstration; prints the outcome. Exit code
+    """``wrc record`` for the panel task (``sim.panel_installation.plugin``): record one demonstration; prints the outcome. Exit code
     0 when recorded (whatever the outcome)."""
     noise = Noise(*args.noise) if args.noise else None
     with Episode(args.task, panels=args.panels, gui=args.gui, perception=args.camera, noise=noise) as episode:
@@ -40,7 +40,7 @@ def record_main(args: argparse.Namespace) -> int:
 def snapshot_main(args: argparse.Namespace) -> int:
     """Write the scene picture (and the camera view, or replay frames)."""
     from executive.recording import read_recording
-    from sim import snapshot
+    from sim.panel_installation import snapshot
 
     if args.replay:
         rec = read_recording(args.replay)

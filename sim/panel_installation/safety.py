@@ -10,7 +10,7 @@ from pathlib import Path
 from executive.datafiles import shipped_policy
 from executive.guards import GuardContext, GuardSchema, GuardSet, load_guards
 from executive.safety import OnEvent, SafetyLayer
-from sim.episode import Episode
+from sim.panel_installation.episode import Episode
 from skills import registry
 
 

@@ -1,1 +1,0 @@
-"""Task YAML files (package data)."""
