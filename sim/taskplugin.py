@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import difflib
+import importlib
 import importlib.metadata as metadata
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Collection, Iterable, Mapping
@@ -87,10 +88,14 @@ class TaskPlugin(ABC):
     files are given by path)."""
     task_folder: str = "tasks"
     policy_folder: Path | None = None
+    """The folder of the shipped demonstration, policies, guards and perception (``policies/NAME/``)."""
     renamed_from: tuple[str, ...] = ()
     """Other names of this task that ``--task``, a config's ``task:`` or a task file's ``scene`` may still carry:
     each is refused with an error naming :attr:`name`."""
-    """The folder of the shipped demonstration, policies, guards and perception (``policies/NAME/``)."""
+    handlers: Mapping[str, str] = {}
+    """The methods this task runs by a function of its own module, imported when first called (so ``wrc tasks``
+    loads no world): method name (one of :data:`HANDLED`) -> ``module:function``, called with the method's
+    argument. A method neither written nor named here says the task does not do it."""
 
     def shipped_tasks(self) -> list[str]:
         """The names of this plugin's shipped task files that are of its scene."""
@@ -114,25 +119,55 @@ class TaskPlugin(ABC):
     def shipped_policies(self, task: str | Path) -> str | dict[str, str]:
         """The shipped policy file (one robot) or the file of each robot of the team (``agent -> path``)."""
 
-    @abstractmethod
     def record_main(self, args: argparse.Namespace) -> int:
         """``wrc record``: one demonstration by the task's scripted (or interactive) operator."""
+        return int(self._handled("record_main", args, "records no demonstrations"))
 
-    @abstractmethod
     def run_main(self, args: argparse.Namespace) -> int:
         """``wrc run``: one episode under the executive; exit 0 when the task succeeded, 1 when not."""
+        return int(self._handled("run_main", args, "runs no episodes"))
 
     def snapshot_main(self, args: argparse.Namespace) -> int:
         """``wrc snapshot``: pictures of the task's scene (and of its robot camera's view)."""
-        raise ValueError(f"task {self.name!r} draws no snapshots")
+        return int(self._handled("snapshot_main", args, "draws no snapshots"))
 
     def record_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
         """An experiment's demonstration job: record, learn, return the result with ``policy_text``."""
-        raise ValueError(f"task {self.name!r} records no demonstrations in experiments")
+        return dict(self._handled("record_job", job, "records no demonstrations in experiments"))
 
-    @abstractmethod
     def episode_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
         """An experiment's episode job: run it, return its result (``success``, ``class``, ``why``, ...)."""
+        return dict(self._handled("episode_job", job, "runs no episode jobs"))
+
+    def _handled(self, method: str, arg: Any, refusal: str) -> Any:
+        """``method``'s handler (:attr:`handlers`) called with ``arg``; ``ValueError`` saying the task ``refusal``
+        when it has none."""
+        target = self.handlers.get(method)
+        if target is None:
+            raise ValueError(f"task {self.name!r} {refusal}")
+        module, _, function = target.partition(":")
+        handler: Callable[[Any], Any] = getattr(importlib.import_module(module), function)
+        return handler(arg)
+
+
+HANDLED = ("record_main", "run_main", "snapshot_main", "record_job", "episode_job")
+"""The methods a plugin may name a handler for (:attr:`TaskPlugin.handlers`)."""
+REQUIRED = ("record_main", "run_main", "episode_job")
+"""The methods every plugin writes or names a handler for: an installed plugin that does neither is an error."""
+
+
+def _check_methods(ep: metadata.EntryPoint, plugin: TaskPlugin) -> None:
+    """Raises ``TypeError`` naming the entry point when ``plugin`` names a handler for an unknown method, or
+    neither writes nor names one for a required method."""
+    unknown = sorted(set(plugin.handlers) - set(HANDLED))
+    if unknown:
+        raise TypeError(f"entry point {GROUP} {ep.name!r} = {ep.value!r}: handlers for unknown methods "
+                        f"{', '.join(unknown)}; known: {', '.join(HANDLED)}")
+    missing = [m for m in REQUIRED
+               if getattr(type(plugin), m) is getattr(TaskPlugin, m) and m not in plugin.handlers]
+    if missing:
+        raise TypeError(f"entry point {GROUP} {ep.name!r} = {ep.value!r}: the plugin neither writes nor names a "
+                        f"handler for {', '.join(missing)}")
 
 
 def _entry_points() -> list[metadata.EntryPoint]:
@@ -153,6 +188,7 @@ def plugins(entry_points: Iterable[metadata.EntryPoint] | None = None) -> dict[s
         if plugin.name != ep.name:
             raise TypeError(f"entry point {GROUP} {ep.name!r} = {ep.value!r}: the plugin calls itself "
                             f"{plugin.name!r}; the two names must be the same")
+        _check_methods(ep, plugin)
         found[ep.name] = plugin
     return dict(sorted(found.items()))
 

@@ -37,6 +37,7 @@ from sim.faults import FaultInjector
 from sim.outcome import Outcome, Reason
 from sim.panel_installation.perception import CameraView, Noise, Perception
 from sim.physics import Physics
+from sim.taskworld import TaskWorld
 from sim.referee import Referee, StopBound
 from sim.panel_installation.robot import SimRobot
 from sim.panel_installation.scene import NAILS_PER_PANEL, RELATION_KINDS, Scene, entities
@@ -54,8 +55,8 @@ of its own slot's centre and its orientation within this angle of the slot's (th
 ``position``); anywhere else a held panel touching the wall is a collision like any other."""
 
 
-class Episode:
-    """One world for repeated episodes.
+class Episode(TaskWorld):
+    """One world for repeated episodes (its relation kinds and variables: the scene's and the semantics').
 
     Args:
         task: A :class:`Task`, a task name or a YAML path.
@@ -72,6 +73,9 @@ class Episode:
         task, physics, scene, robot (SimRobot), worker, semantics, perception, model (RobotModel), strategy, subject.
         pre_step_hooks: callables ``fn(episode)`` run before every physics step.
     """
+
+    RELATION_KINDS = RELATION_KINDS
+    VARIABLES = VARIABLES
 
     def __init__(self, task: Task | str = "panel_installation", *, panels: int | None = None, gui: bool = False,
                  perception: str | None = None, noise: Noise | None = None,
@@ -110,16 +114,6 @@ class Episode:
         if self._vocabulary is None:
             self._vocabulary = Vocabulary.build(self.entities, self.relation_kinds)
         return self._vocabulary
-
-    @property
-    def relation_kinds(self) -> dict[str, str]:
-        """Relation type -> ``spatial`` | ``kinematic``."""
-        return dict(RELATION_KINDS)
-
-    @property
-    def variables_units(self) -> dict[str, str]:
-        """Monitored variable -> unit."""
-        return dict(VARIABLES)
 
     # -- life cycle -----------------------------------------------------------------------------------------------
     def _reset_bookkeeping(self) -> None:
@@ -395,12 +389,3 @@ class Episode:
             return Outcome(False, Reason.TIMEOUT, t, {**details, "worker": self.worker.activity})
         return Outcome(False, Reason.INCOMPLETE, t, {**details, "worker": self.worker.activity})
 
-    def close(self) -> None:
-        """Disconnect the physics client."""
-        self.physics.close()
-
-    def __enter__(self) -> Episode:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()

@@ -9,7 +9,6 @@ without PyBullet.
 
 from __future__ import annotations
 
-import argparse
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -32,6 +31,11 @@ class PanelInstallation(TaskPlugin):
     task_package = "sim.panel_installation"
     task_folder = ""
     renamed_from = ("panels", "wall_panels")
+    handlers = {"record_main": "sim.panel_installation.cli_commands:record_main",
+                "snapshot_main": "sim.panel_installation.cli_commands:snapshot_main",
+                "run_main": "sim.panel_installation.run:run_main",
+                "record_job": "sim.panel_installation.plugin:record_job",
+                "episode_job": "sim.panel_installation.plugin:episode_job"}
 
     @property
     def policy_folder(self) -> Path:  # type: ignore[override]
@@ -48,27 +52,6 @@ class PanelInstallation(TaskPlugin):
 
     def shipped_policies(self, task: str | Path) -> str:
         return str(self.shipped("policy.yaml"))
-
-    def record_main(self, args: argparse.Namespace) -> int:
-        from sim.panel_installation.cli_commands import record_main
-
-        return record_main(args)
-
-    def snapshot_main(self, args: argparse.Namespace) -> int:
-        from sim.panel_installation.cli_commands import snapshot_main
-
-        return snapshot_main(args)
-
-    def run_main(self, args: argparse.Namespace) -> int:
-        from sim.panel_installation.run import run_main
-
-        return run_main(args)
-
-    def record_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
-        return record_job(job)
-
-    def episode_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
-        return episode_job(job)
 
 
 def _check_strategy(name_or_path: str) -> None:

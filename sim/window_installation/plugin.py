@@ -7,7 +7,6 @@ PyBullet.
 
 from __future__ import annotations
 
-import argparse
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -25,6 +24,9 @@ class WindowInstallation(TaskPlugin):
     task_package = "sim.window_installation"
     task_folder = ""
     renamed_from = ("window",)
+    handlers = {"record_main": "sim.window_installation.run:record_main",
+                "run_main": "sim.window_installation.run:run_main",
+                "episode_job": "sim.window_installation.plugin:episode_job"}
     policy_folder = POLICIES
 
     def info(self, task: str | Path) -> TaskInfo:
@@ -37,19 +39,6 @@ class WindowInstallation(TaskPlugin):
         from sim.window_installation.task import load_window_task
 
         return {agent: str(self.shipped(f"{agent}.yaml")) for agent in load_window_task(task).agents}
-
-    def record_main(self, args: argparse.Namespace) -> int:
-        from sim.window_installation.run import record_main
-
-        return record_main(args)
-
-    def run_main(self, args: argparse.Namespace) -> int:
-        from sim.window_installation.run import run_main
-
-        return run_main(args)
-
-    def episode_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
-        return episode_job(job)
 
 
 def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:

@@ -29,6 +29,7 @@ import pybullet as p
 from executive.world import Category, Entity, SemanticGraph, Vocabulary
 from robot_models.model import load
 from sim.physics import Physics
+from sim.taskworld import TaskWorld
 from sim.window_installation.robots import SimArm, SimVehicle
 from sim.window_installation.task import WindowTask, load_window_task
 
@@ -73,12 +74,15 @@ def _quat(rotation: np.ndarray) -> list[float]:
     return [float(v) for v in matrix_to_quat(rotation)]
 
 
-class WindowWorld:
+class WindowWorld(TaskWorld):
     """The window-installation world (see the module doc).
 
     Attributes: task, physics, arm (SimArm), ugv (SimVehicle), robots (agent id -> robot), window_id, wall_id,
     pre_step_hooks (``fn(world)`` before every physics step), vocabulary.
     """
+
+    RELATION_KINDS = RELATION_KINDS
+    VARIABLES = VARIABLES
 
     def __init__(self, task: WindowTask | str = "window_installation", *, gui: bool = False) -> None:
         self.task = task if isinstance(task, WindowTask) else load_window_task(task)
@@ -192,15 +196,6 @@ class WindowWorld:
         self.pre_step_hooks.clear()
         self._bookkeeping()
 
-    def close(self) -> None:
-        self.physics.close()
-
-    def __enter__(self) -> WindowWorld:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
     @property
     def time(self) -> float:
         return self.physics.time - self._t0
@@ -208,14 +203,6 @@ class WindowWorld:
     @property
     def entities(self) -> list[Entity]:
         return list(ENTITIES)
-
-    @property
-    def relation_kinds(self) -> dict[str, str]:
-        return dict(RELATION_KINDS)
-
-    @property
-    def variables_units(self) -> dict[str, str]:
-        return dict(VARIABLES)
 
     @property
     def finished(self) -> bool:

@@ -134,14 +134,57 @@ def test_an_unknown_plugin_name_says_which_is_close() -> None:
         taskplugin.plugin("panel_instalation")
 
 
+class HandledTask(TaskPlugin):
+    """A task whose methods are functions of this module, named in ``handlers``."""
+
+    name = "handled"
+    handlers = {"run_main": f"{__name__}:_handled_run", "record_main": f"{__name__}:_handled_run",
+                "episode_job": f"{__name__}:_handled_job"}
+
+    def info(self, task: str | Path) -> TaskInfo:
+        return TaskInfo(tick_hz=5.0)
+
+    def shipped_policies(self, task: str | Path) -> str:
+        return ""
+
+
+class UnknownHandler(HandledTask):
+    handlers = {**HandledTask.handlers, "draw": f"{__name__}:_handled_run"}
+
+
+class MissingHandler(HandledTask):
+    handlers = {"record_main": f"{__name__}:_handled_run"}
+
+
+def _handled_run(args: argparse.Namespace) -> int:
+    return int(args.seed)
+
+
+def _handled_job(job: Mapping[str, Any]) -> dict[str, Any]:
+    return {"success": True, "class": "success", "why": "", "seed": job["seed"]}
+
+
 @pytest.mark.parametrize("value, message", [
     (f"{__name__}:NotAPlugin", "is not a TaskPlugin"),
     (f"{__name__}:ToyTask", "the plugin calls itself 'toy'"),
+    (f"{__name__}:UnknownHandler", r"'handled' = .*UnknownHandler': handlers for unknown methods draw; known: "
+                                   "record_main, run_main, snapshot_main, record_job, episode_job"),
+    (f"{__name__}:MissingHandler", "the plugin neither writes nor names a handler for run_main, episode_job"),
 ])
 def test_a_broken_registration_is_an_error_naming_the_entry_point(value: str, message: str) -> None:
-    name = "toy" if value.endswith("NotAPlugin") else "other"
+    name = {"NotAPlugin": "toy", "ToyTask": "other"}.get(value.rsplit(":", 1)[1], "handled")
     with pytest.raises(TypeError, match=message):
         plugins([_ep(name, value)])
+
+
+def test_a_plugin_s_handlers_run_its_methods_and_a_method_it_has_not_says_so() -> None:
+    task = plugins([_ep("handled", f"{__name__}:HandledTask")])["handled"]
+    assert task.run_main(argparse.Namespace(seed=3)) == 3
+    assert task.episode_job({"seed": 4}) == {"success": True, "class": "success", "why": "", "seed": 4}
+    with pytest.raises(ValueError, match="^task 'handled' draws no snapshots$"):
+        task.snapshot_main(argparse.Namespace())
+    with pytest.raises(ValueError, match="^task 'handled' records no demonstrations in experiments$"):
+        task.record_job({})
 
 
 def test_a_plugin_from_outside_is_found_by_its_task_files_scene(with_toy: None, toy_task: Path) -> None:
