@@ -17,6 +17,7 @@ import pybullet as p
 
 from robot_models.model import RobotModel
 from sim.physics import Physics, joint_states
+from sim.suction import SuctionCup, SuctionRobot
 from skills.kinematics import Kinematics
 from skills.trajectory import StopPlanner
 
@@ -80,7 +81,7 @@ class Joints:
         self.set_joint_targets(np.asarray(q, float))
 
 
-class SimArm(Joints):
+class SimArm(Joints, SuctionRobot):
     """A fixed-base arm with a suction cup (the model's ``tool_offset`` on its ``tool_frame``).
 
     Args:
@@ -101,15 +102,12 @@ class SimArm(Joints):
         self._locate = locate
         self._contact_distance = contact_distance
         self._tear_distance = tear_distance
-        self.holding_force = model.holding_force
-        self._suction = False
-        self.held_body: int | None = None
-        self._constraint: int | None = None
-        self._child: tuple[Sequence[float], Sequence[float]] | None = None
+        self.cup = SuctionCup(physics, body, self.tool_link, (self.tool_link, self.tool_link - 1),
+                              model.holding_force, seek=self._seek, torn=self._torn)
         self._kinematics = Kinematics(model.urdf_path, model.joint_names)
         self.integral_gain, self.integral_limit = integral_gain, 0.05
         self._integral = np.zeros(len(model.joint_names))
-        physics.add_post_step_hook(self._after_step)
+        physics.add_post_step_hook(self.cup.after_step)
 
     def set_joint_targets(self, positions: np.ndarray, velocities: np.ndarray | None = None) -> None:
         """Set-points, through the servo's integral term (``integral_gain`` per s on the measured error, bounded to
@@ -124,21 +122,7 @@ class SimArm(Joints):
                                  -self.integral_limit, self.integral_limit)
         super().set_joint_targets(q + self._integral, velocities)
 
-    # -- RobotInterface + Locator -------------------------------------------------------------------------------
-    @property
-    def suction_active(self) -> bool:
-        return self._suction
-
-    def suction_on(self) -> None:
-        self._suction = True
-
-    def suction_off(self) -> None:
-        self._suction = False
-        self._detach()
-
-    def suction_holding(self) -> bool:
-        return self.held_body is not None
-
+    # -- RobotInterface + Locator (the suction calls: SuctionRobot) ---------------------------------------------
     def flange_pose(self) -> tuple[np.ndarray, np.ndarray]:
         s = p.getLinkState(self.body_id, self.tool_link, computeForwardKinematics=True, physicsClientId=self._c)
         return np.asarray(s[4]), np.asarray(s[5])
@@ -183,17 +167,12 @@ class SimArm(Joints):
         """Whether the cup face is on ``body`` (within the contact distance): for the contact relation."""
         return body in self.graspable and self._on_face(body) is not None
 
-    def _after_step(self, physics: Physics) -> None:
-        if not self._suction:
-            return
-        if self.held_body is None:
-            for body in self.graspable:
-                gap = self._on_face(body)
-                if gap is not None:
-                    self._attach(body, gap)
-                    return
-        else:
-            self._check_tear()
+    def _seek(self) -> None:
+        for body in self.graspable:
+            gap = self._on_face(body)
+            if gap is not None:
+                self._attach(body, gap)
+                return
 
     def _attach(self, body: int, gap: float) -> None:
         """Weld ``body`` to the flange, drawn in by ``gap`` so it sits on the cup face."""
@@ -203,34 +182,20 @@ class SimArm(Joints):
         pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=self._c)
         axis = np.asarray(p.getMatrixFromQuaternion(flange_orn.tolist())).reshape(3, 3)[:, 2]
         seated = (np.asarray(pos) - axis * gap).tolist()
-        child = p.multiplyTransforms(inv_com[0], inv_com[1], seated, orn)
-        self._constraint = p.createConstraint(self.body_id, self.tool_link, body, -1, p.JOINT_FIXED, [0, 0, 0],
-                                              parentFramePosition=child[0], childFramePosition=[0, 0, 0],
-                                              parentFrameOrientation=child[1], physicsClientId=self._c)
-        p.changeConstraint(self._constraint, maxForce=self.holding_force, physicsClientId=self._c)
-        for link in (self.tool_link, self.tool_link - 1):
-            p.setCollisionFilterPair(self.body_id, body, link, -1, 0, physicsClientId=self._c)
-        self.held_body, self._child = body, child
+        weld = p.multiplyTransforms(inv_com[0], inv_com[1], seated, orn)
+        self.cup.weld(body, -1, weld, ([0, 0, 0], [0, 0, 0, 1]))
 
-    def _check_tear(self) -> None:
-        assert self.held_body is not None and self._child is not None
+    def _torn(self) -> bool:
+        """Whether the held box is more than the tear distance off its weld."""
+        assert self.cup.held_body is not None and self.cup.frames is not None
+        parent = self.cup.frames[0]
         com = p.getLinkState(self.body_id, self.tool_link, physicsClientId=self._c)
-        weld = p.multiplyTransforms(com[0], com[1], self._child[0], self._child[1])[0]
-        pos, _ = p.getBasePositionAndOrientation(self.held_body, physicsClientId=self._c)
-        if math.dist(weld, pos) > self._tear_distance:
-            self._detach()
-
-    def _detach(self) -> None:
-        if self._constraint is not None:
-            p.removeConstraint(self._constraint, physicsClientId=self._c)
-            self._constraint = None
-        if self.held_body is not None:
-            for link in (self.tool_link, self.tool_link - 1):
-                p.setCollisionFilterPair(self.body_id, self.held_body, link, -1, 1, physicsClientId=self._c)
-        self.held_body, self._child = None, None
+        weld = p.multiplyTransforms(com[0], com[1], parent[0], parent[1])[0]
+        pos, _ = p.getBasePositionAndOrientation(self.cup.held_body, physicsClientId=self._c)
+        return math.dist(weld, pos) > self._tear_distance
 
     def reset(self, q: Sequence[float]) -> None:
-        self._suction = False
-        self._detach()
+        self.cup.active = False
+        self.cup.release()
         self._integral = np.zeros(len(self.model.joint_names))
         super().reset(q)

@@ -1,6 +1,6 @@
 """`SimRobot`: the mobile manipulator in PyBullet, implementing `skills.interface.RobotInterface`.
 
-Joints are position-controlled (POSITION_CONTROL, motor force = the YAML `effort`). The suction cup is modelled
+Joints are position-controlled (POSITION_CONTROL, motor force = the YAML `effort`). The suction cup (`sim.suction`) is modelled
 as a fixed constraint welded at the tool frame: while the vacuum is on and a dynamic body touches the cup face
 (within `contact_distance`), it is welded seated flush on the cup face (the vacuum draws it in by the gap) with
 maxForce = holding force, and cup↔body collisions are filtered.
@@ -18,9 +18,10 @@ import numpy as np
 import pybullet as p
 
 from robot_models.model import RobotModel
-from sim.physics import Physics, joint_states
+from sim.arm import Joints
+from sim.physics import Physics
+from sim.suction import SuctionCup, SuctionRobot
 from skills.kinematics import Kinematics
-from skills.trajectory import StopPlanner
 
 
 COMMANDED_REST = 1e-4
@@ -31,7 +32,7 @@ ACCELERATION_WINDOW = 0.1
 """Seconds over which `SimRobot.stopping()` differentiates the measured velocities (longer: taken as unknown, 0)."""
 
 
-class SimRobot:
+class SimRobot(Joints, SuctionRobot):
     """The robot of `model` loaded into `physics`, its chassis at `base_location`, its arm at `arm_configuration`.
 
     Args:
@@ -50,47 +51,28 @@ class SimRobot:
                  arm_configuration: str | Sequence[float] = "home", *, holding_force: float | None = None,
                  control_period: float | None = None, position_gain: float = 0.3, velocity_gain: float = 1.0,
                  contact_distance: float = 0.005, tear_distance: float = 0.02) -> None:
-        self.physics = physics
-        self.model = model
-        self._c = physics.client
-        self.body_id: int = p.loadURDF(str(model.urdf_path), useFixedBase=True,
-                                       flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self._c)
-        by_name: dict[str, int] = {}
-        links: dict[str, int] = {}
-        for j in range(p.getNumJoints(self.body_id, physicsClientId=self._c)):
-            info = p.getJointInfo(self.body_id, j, physicsClientId=self._c)
-            by_name[info[1].decode()] = j
-            links[info[12].decode()] = j
-        missing = [n for n in model.joint_names if n not in by_name]
-        if missing:
-            raise ValueError(f"{model.urdf_path}: joints {missing} of {model.yaml_path} not found")
-        self._joints = [by_name[n] for n in model.joint_names]
+        body = p.loadURDF(str(model.urdf_path), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
+                          physicsClientId=physics.client)
+        super().__init__(physics, model, body, position_gain=position_gain, velocity_gain=velocity_gain)
+        links = self.links
         if model.tool_frame not in links or "suction_cup" not in links:
             raise ValueError(f"{model.urdf_path}: needs links {model.tool_frame!r} and 'suction_cup'")
         self.tool_link = links[model.tool_frame]
         self.cup_link = links["suction_cup"]
-        self.holding_force = float(model.holding_force if holding_force is None else holding_force)
         self._period = physics.timestep if control_period is None else float(control_period)
-        self._forces = model.effort.astype(float).copy()
-        self._kp, self._kd = position_gain, velocity_gain
         self._contact_distance = contact_distance
         self._tear_distance = tear_distance
-        self._suction = False
-        self.held_body: int | None = None
+        self.cup = SuctionCup(physics, self.body_id, self.tool_link, (self.cup_link, self.tool_link),
+                              float(model.holding_force if holding_force is None else holding_force),
+                              seek=self._seek, torn=self._torn)
         self._last_target: np.ndarray | None = None
         self.speed_override = 1.0
         """The safety-rated speed override (``skills.interface.SpeedOverride``): the fraction of the velocity limits
         every motion may use now; the safety layer's governor sets it (``executive.safety``)."""
-        self.vacuum_failed = False
-        """Simulation extra: a vacuum fault (the suction cup holds nothing while it is set; sim.faults)."""
         self.commanded_motion = False
         """The last set-points asked for motion (set-points or feed-forward velocities moving faster than
         :data:`COMMANDED_REST`): False while the robot holds still, even when something pushes it (the world scores a
         contact with a robot holding still apart from a collision)."""
-        self._held_link = -1
-        self._constraint: int | None = None
-        self._child_frame: tuple[Sequence[float], Sequence[float]] | None = None
-        self._stop_planner = StopPlanner(model.stop_acceleration, model.stop_jerk)
         self._kinematics = Kinematics(model.urdf_path, model.joint_names)
         self._last_velocity: tuple[float, np.ndarray] | None = None
         """(time, joint velocities) at the last `stopping()`, to estimate the joints' accelerations."""
@@ -102,63 +84,23 @@ class SimRobot:
         q[model.base_indices] = base
         q[model.arm_indices] = arm
         self.reset(q)
-        physics.add_post_step_hook(self._after_step)
+        physics.add_post_step_hook(self.cup.after_step)
 
-    # -- RobotInterface ---------------------------------------------------------------------------------------
-    @property
-    def joint_names(self) -> tuple[str, ...]:
-        """The model's joint names (joint vectors follow this order)."""
-        return self.model.joint_names
-
+    # -- RobotInterface (joint names, time, measured joints: Joints; the suction calls: SuctionRobot) -----------
     @property
     def control_period(self) -> float:
         """Seconds per set-point."""
         return self._period
 
-    @property
-    def suction_active(self) -> bool:
-        """True while the vacuum is on."""
-        return self._suction
-
-    def time(self) -> float:
-        """Simulated time (s)."""
-        return self.physics.time
-
-    def joint_positions(self) -> np.ndarray:
-        """Measured joint positions."""
-        return joint_states(self.body_id, self._joints, 0, self._c)
-
-    def joint_velocities(self) -> np.ndarray:
-        """Measured joint velocities."""
-        return joint_states(self.body_id, self._joints, 1, self._c)
-
     def set_joint_targets(self, positions: np.ndarray, velocities: np.ndarray | None = None) -> None:
-        """Position set-points (and optional feed-forward velocities) for all joints."""
+        """Position set-points (and optional feed-forward velocities) for all joints; notes whether they ask for
+        motion (:attr:`commanded_motion`)."""
+        super().set_joint_targets(positions, velocities)
         q = np.asarray(positions, float)
-        if q.shape != (len(self._joints),):
-            raise ValueError(f"positions must have shape ({len(self._joints)},), got {q.shape}")
         qd = np.zeros_like(q) if velocities is None else np.asarray(velocities, float)
         last, self._last_target = self._last_target, q.copy()
         self.commanded_motion = bool(np.any(np.abs(qd) > COMMANDED_REST)) or last is None or bool(
             np.any(np.abs(q - last) > COMMANDED_REST * self._period))
-        n = len(self._joints)
-        p.setJointMotorControlArray(self.body_id, self._joints, p.POSITION_CONTROL, targetPositions=q.tolist(),
-                                    targetVelocities=qd.tolist(), forces=self._forces.tolist(),
-                                    positionGains=[self._kp] * n, velocityGains=[self._kd] * n,
-                                    physicsClientId=self._c)
-
-    def suction_on(self) -> None:
-        """Vacuum on: the next step welds a body touching the cup face."""
-        self._suction = True
-
-    def suction_off(self) -> None:
-        """Vacuum off: releases the held body at once."""
-        self._suction = False
-        self._detach()
-
-    def suction_holding(self) -> bool:
-        """True while a body is held."""
-        return self.held_body is not None
 
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Tool frame (URDF link frame, not the COM) position and quaternion xyzw."""
@@ -188,10 +130,8 @@ class SimRobot:
     # -- simulation extras ------------------------------------------------------------------------------------
     def reset(self, q: np.ndarray) -> None:
         """Teleport the joints to `q` at rest and hold there (drops anything held)."""
-        self._detach()
-        for j, v in zip(self._joints, np.asarray(q, float)):
-            p.resetJointState(self.body_id, j, float(v), 0.0, physicsClientId=self._c)
-        self.set_joint_targets(np.asarray(q, float))
+        self.cup.release()
+        super().reset(q)
         self.speed_override = 1.0
         self._last_velocity = None
         self._stopping = None
@@ -207,17 +147,16 @@ class SimRobot:
         s = p.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=self._c)
         return s[0], s[1]
 
-    def _after_step(self, physics: Physics) -> None:
-        if self.vacuum_failed and self.held_body is not None:
-            self._detach()  # an injected fault: the vacuum is lost, the cup lets go
-        if not self._suction or self.vacuum_failed:
-            return
-        if self.held_body is None:
-            self._try_attach()
-        else:
-            self._check_tear()
+    @property
+    def vacuum_failed(self) -> bool:
+        """Simulation extra: a vacuum fault (the suction cup holds nothing while it is set; sim.faults)."""
+        return self.cup.failed
 
-    def _try_attach(self) -> None:
+    @vacuum_failed.setter
+    def vacuum_failed(self, failed: bool) -> None:
+        self.cup.failed = failed
+
+    def _seek(self) -> None:
         tool_pos, tool_orn = self.tool_pose()
         inv_pos, inv_orn = p.invertTransform(tool_pos.tolist(), tool_orn.tolist())
         for i in range(p.getNumBodies(physicsClientId=self._c)):
@@ -251,28 +190,12 @@ class SimRobot:
         gap = min(max(float(gap), -self._contact_distance), self._contact_distance)
         seat = p.multiplyTransforms(tool_pos, tool_orn, [0.0, 0.0, gap], [0, 0, 0, 1])[0]  # the body's face point
         child = p.multiplyTransforms(inv_c[0], inv_c[1], seat, tool_orn)
-        self._constraint = p.createConstraint(
-            self.body_id, self.tool_link, body, link, p.JOINT_FIXED, [0, 0, 0], parentFramePosition=parent[0],
-            childFramePosition=child[0], parentFrameOrientation=parent[1], childFrameOrientation=child[1],
-            physicsClientId=self._c)
-        p.changeConstraint(self._constraint, maxForce=self.holding_force, physicsClientId=self._c)
-        for cup_link in (self.cup_link, self.tool_link):
-            p.setCollisionFilterPair(self.body_id, body, cup_link, link, 0, physicsClientId=self._c)
-        self.held_body, self._held_link, self._child_frame = body, link, child
+        self.cup.weld(body, link, parent, child)
 
-    def _check_tear(self) -> None:
-        assert self.held_body is not None and self._child_frame is not None
-        c_pos, c_orn = self._frame_of(self.held_body, self._held_link)
-        weld = p.multiplyTransforms(c_pos, c_orn, self._child_frame[0], self._child_frame[1])[0]
-        if np.linalg.norm(np.asarray(weld) - self.tool_pose()[0]) > self._tear_distance:
-            self._detach()
-
-    def _detach(self) -> None:
-        if self._constraint is not None:
-            p.removeConstraint(self._constraint, physicsClientId=self._c)
-            self._constraint = None
-        if self.held_body is not None:
-            for cup_link in (self.cup_link, self.tool_link):
-                p.setCollisionFilterPair(self.body_id, self.held_body, cup_link, self._held_link, 1,
-                                         physicsClientId=self._c)
-        self.held_body, self._held_link, self._child_frame = None, -1, None
+    def _torn(self) -> bool:
+        """Whether the held body is more than the tear distance off its weld."""
+        assert self.cup.held_body is not None and self.cup.frames is not None
+        child = self.cup.frames[1]
+        c_pos, c_orn = self._frame_of(self.cup.held_body, self.cup.held_link)
+        weld = p.multiplyTransforms(c_pos, c_orn, child[0], child[1])[0]
+        return bool(np.linalg.norm(np.asarray(weld) - self.tool_pose()[0]) > self._tear_distance)
