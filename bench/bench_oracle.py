@@ -24,8 +24,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from executive.oracle import Oracle  # noqa: E402
 from sim.panel_installation.run import SimWorld, compile_for, run_episode, shipped  # noqa: E402
-from sim.window_installation.run import AgentWorld  # noqa: E402
 from sim.panel_installation.worker import Subject  # noqa: E402
+from sim.window_installation.run import AgentWorld  # noqa: E402
 
 
 SPENT = [0.0]

@@ -12,8 +12,8 @@ import numpy as np
 from ruckig import InputParameter, Ruckig, Trajectory
 
 from robot_models.model import load
-from sim.physics import Physics
 from sim.panel_installation.robot import SimRobot
+from sim.physics import Physics
 from skills import registry
 from skills.kinematics import Kinematics
 

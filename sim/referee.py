@@ -3,8 +3,8 @@
 It does not ask the robot. Its terms come from the task file's ``referee:`` section (:class:`RefereeTerms`), never
 smaller than the shipped guard's; its stopping time and distance come from its own worst-case bound of a stop within
 the robot's stop limits (:class:`StopBound`), from the measured joint state; the separation and the robot's speed are
-measured on the robot *and what it holds* (the load is the robot: ``sim.panel_installation.semantics``). At the monitor rate it records
-(:class:`Referee`):
+measured on the robot *and what it holds* (the load is the robot: ``sim.panel_installation.semantics``). At the monitor
+rate it records (:class:`Referee`):
 
 * **violations**: checks where the robot moved under its own command (faster than ``moving_speed``) while the
   measured separation was below the referee's protective separation distance S_p; how many, the seconds they cover,

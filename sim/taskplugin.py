@@ -265,8 +265,8 @@ def plugin_for(name_or_path: str | Path) -> TaskPlugin:
         if renamed is not None:
             raise TaskFileError(str(path), [f"{where} is {brief_repr(scene)}: that task is named {renamed!r}; "
                                             f"installed: {', '.join(found)}"])
-        raise TaskFileError(str(path), [f"{where} is {brief_repr(scene)}{did_you_mean(scene, found)}; expected the task plugin that "
-                                        f"builds this world, one of: {', '.join(found)}"])
+        raise TaskFileError(str(path), [f"{where} is {brief_repr(scene)}{did_you_mean(scene, found)}; expected the "
+                                        f"task plugin that builds this world, one of: {', '.join(found)}"])
     return found[scene]
 
 

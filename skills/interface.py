@@ -59,9 +59,9 @@ class RobotInterface(Protocol):
         T_s is the time until every joint is at rest, S_s how far the fastest point of the robot (tool, chassis, any
         link) can travel meanwhile, both from the MEASURED joint state and the robot's stop limits (what its drives
         do in a protective stop, not its motion limits); (0, 0) at rest. These are ISO/TS 15066's T_s and S_s for
-        speed and separation monitoring. A real driver reports its safety controller's figures; `sim.panel_installation.robot.SimRobot`
-        plans the time-optimal stop (`skills.trajectory.StopPlanner`) and bounds its Cartesian travel
-        (`skills.kinematics.Kinematics.stopping_distance`)."""
+        speed and separation monitoring. A real driver reports its safety controller's figures;
+        `sim.panel_installation.robot.SimRobot` plans the time-optimal stop (`skills.trajectory.StopPlanner`) and bounds
+        its Cartesian travel (`skills.kinematics.Kinematics.stopping_distance`)."""
         ...
 
     def time(self) -> float:

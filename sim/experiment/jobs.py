@@ -2,8 +2,8 @@
 job's task plugin (``job["scene"]``, ``sim.taskplugin``); the helpers every task's jobs share.
 
 A job is a JSON-ready dict and so is its result, so a job runs the same in a local worker process and on a Ray
-cluster node. Each job builds its own world (an :class:`~sim.panel_installation.episode.Episode` costs ~50 ms to build; reusing one
-across episodes is not bit-for-bit repeatable, and results must not depend on which worker ran what before).
+cluster node. Each job builds its own world (an :class:`~sim.panel_installation.episode.Episode` costs ~50 ms to build;
+reusing one across episodes is not bit-for-bit repeatable, and results must not depend on which worker ran what before).
 Policies travel as text (a cluster node need not see the experiment folder); recordings and run logs are written
 to the paths the job names.
 """

@@ -1,5 +1,5 @@
-"""The panel task's ``wrc record`` (reached through its plugin, ``sim.panel_installation.plugin``) and ``wrc snapshot`` (their
-options: ``sim.commands``, which registers them)."""
+"""The panel task's ``wrc record`` (reached through its plugin, ``sim.panel_installation.plugin``) and ``wrc snapshot``
+(their options: ``sim.commands``, which registers them)."""
 
 from __future__ import annotations
 
@@ -16,8 +16,8 @@ from sim.panel_installation.worker import Subject
 
 
 def record_main(args: argparse.Namespace) -> int:
-    """``wrc record`` for the panel task (``sim.panel_installation.plugin``): record one demonstration; prints the outcome. Exit code
-    0 when recorded (whatever the outcome)."""
+    """``wrc record`` for the panel task (``sim.panel_installation.plugin``): record one demonstration; prints the
+    outcome. Exit code 0 when recorded (whatever the outcome)."""
     noise = Noise(*args.noise) if args.noise else None
     with Episode(args.task, panels=args.panels, gui=args.gui, perception=args.camera, noise=noise) as episode:
         subject = Subject.draw(args.subject, args.seed, check_strategy(args.strategy, args.task))

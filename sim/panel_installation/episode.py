@@ -36,14 +36,14 @@ from robot_models.model import RobotModel, load
 from sim.faults import FaultInjector
 from sim.outcome import Outcome, Reason
 from sim.panel_installation.perception import CameraView, Noise, Perception
-from sim.physics import Physics
-from sim.taskworld import TaskWorld
-from sim.referee import Referee, StopBound
 from sim.panel_installation.robot import SimRobot
 from sim.panel_installation.scene import NAILS_PER_PANEL, RELATION_KINDS, Scene, entities
 from sim.panel_installation.semantics import VARIABLES, Semantics
 from sim.panel_installation.task import Task, load_task
 from sim.panel_installation.worker import Strategy, Subject, Worker, load_strategy
+from sim.physics import Physics
+from sim.referee import Referee, StopBound
+from sim.taskworld import TaskWorld
 
 _OBSERVABILITY: Observability | None = None
 _COLLIDERS = ("worker", "table", "wall", "floor")

@@ -22,8 +22,8 @@ from typing import Any, TextIO
 from executive.catalogue import SkillStatus, UnknownSkillError
 from executive.safety import SafetyLayer
 from executive.world import SemanticGraph
-from sim.panel_installation.episode import Episode
 from sim.outcome import Reason
+from sim.panel_installation.episode import Episode
 from sim.panel_installation.safety import safety_layer
 from skills import primitives, registry, tasks  # noqa: F401  (imported up front: not inside an episode's first call)
 from skills.skill import Skill
@@ -53,8 +53,8 @@ def make_skill(name: str, episode: Episode) -> Skill:
 
 class SkillRunner:
     """Runs a queue of skill calls one after another on an episode's robot (a pre-step hook), every one under the
-    safety layer (``sim.panel_installation.safety``): a motion that a motion guard forbids is held at rest and goes on once the guards
-    hold again, whoever asked for it."""
+    safety layer (``sim.panel_installation.safety``): a motion that a motion guard forbids is held at rest and goes on
+    once the guards hold again, whoever asked for it."""
 
     def __init__(self, episode: Episode, on_call: OnCall | None = None,
                  safety: SafetyLayer | None | bool = True) -> None:

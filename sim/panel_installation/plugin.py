@@ -1,6 +1,6 @@
 """The wall-panel installation task as a plugin (``sim.taskplugin``): a mobile manipulator with a suction cup holds
-panels at the wall while a simulated worker nails them (``sim/panel_installation/panel_installation.yaml``; the world: ``sim.panel_installation.episode``; the
-shipped policy: ``policies/panel_installation/``).
+panels at the wall while a simulated worker nails them (``sim/panel_installation/panel_installation.yaml``; the world:
+``sim.panel_installation.episode``; the shipped policy: ``policies/panel_installation/``).
 
 Its experiment jobs: a demonstration by the scripted operator, learned at once (:func:`record_job`), and one episode
 under the executive (:func:`episode_job`). Heavy imports happen inside the functions: ``wrc tasks`` loads this module

@@ -15,8 +15,8 @@ from typing import Any, Protocol, TextIO
 
 from executive.recording import RecordingWriter
 from executive.world import SemanticGraph
-from sim.panel_installation.episode import Episode
 from sim.outcome import Outcome, Reason
+from sim.panel_installation.episode import Episode
 
 
 class Operator(Protocol):
@@ -64,7 +64,8 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
         realtime: Pace the simulation to the wall clock (for interactive operators).
         status: Where to print a one-line status once a second of sim time (None: silent).
         idle_stop: End as a ``deadlock`` once the robot has been at rest (nothing commanded to move), the worker
-            waiting or done and the true semantic graph unchanged for this many seconds (as ``sim.panel_installation.run.IdleStop``).
+            waiting or done and the true semantic graph unchanged for this many seconds (as
+            ``sim.panel_installation.run.IdleStop``).
         max_time: Stop (as ``incomplete``) after this much sim time.
     """
     def on_call(t: float, name: str, params: dict[str, Any]) -> None:

@@ -1,7 +1,7 @@
 """`SimRobot`: the mobile manipulator in PyBullet, implementing `skills.interface.RobotInterface`.
 
-Joints are position-controlled (POSITION_CONTROL, motor force = the YAML `effort`). The suction cup (`sim.suction`) is modelled
-as a fixed constraint welded at the tool frame: while the vacuum is on and a dynamic body touches the cup face
+Joints are position-controlled (POSITION_CONTROL, motor force = the YAML `effort`). The suction cup (`sim.suction`) is
+modelled as a fixed constraint welded at the tool frame: while the vacuum is on and a dynamic body touches the cup face
 (within `contact_distance`), it is welded seated flush on the cup face (the vacuum draws it in by the gap) with
 maxForce = holding force, and cup↔body collisions are filtered.
 If the held body is pulled more than `tear_distance` off the weld (overload), it drops.

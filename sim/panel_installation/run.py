@@ -1,8 +1,8 @@
 """Run the executive against the simulated world: ``wrc run``.
 
-:class:`SimWorld` adapts an :class:`~sim.panel_installation.episode.Episode` to the runtime's :class:`executive.runtime.World`: the
-robot's observation (tool camera + force sensor, refreshed at the camera rate), the monitored variables, one
-physics step per control cycle, and the episode's outcome.
+:class:`SimWorld` adapts an :class:`~sim.panel_installation.episode.Episode` to the runtime's
+:class:`executive.runtime.World`: the robot's observation (tool camera + force sensor, refreshed at the camera rate),
+the monitored variables, one physics step per control cycle, and the episode's outcome.
 """
 
 from __future__ import annotations
@@ -25,11 +25,11 @@ from executive.oracle import summary_line
 from executive.policy import load_policy
 from executive.runtime import RunLogWriter, RunResult, Runtime
 from executive.world import Vocabulary
-from sim.panel_installation.episode import Episode
 from sim.faults import Fault, FaultInjector, out_of_reach
-from sim.panel_installation.safety import safety_layer
 from sim.outcome import Reason
+from sim.panel_installation.episode import Episode
 from sim.panel_installation.perception import Noise
+from sim.panel_installation.safety import safety_layer
 from sim.panel_installation.task import load_task
 from sim.panel_installation.worker import Subject, load_strategy
 from skills.registry import SkillRegistry
@@ -176,7 +176,8 @@ class IdleStop:
                          note=d.note if d else "", worker=activity)
 
 
-def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels: int = 1, task: str = "panel_installation",
+def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels: int = 1,
+                task: str = "panel_installation",
                 tick_hz: float = 30.0, camera_hz: float = 10.0, log_path: str | Path | None = None,
                 gui: bool = False, perception: str | None = None, noise: Noise | None = None,
                 episode: Episode | None = None, max_time: float | None = None, idle_stop: float | None = None,

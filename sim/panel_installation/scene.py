@@ -2,11 +2,11 @@
 
 The scene is built once into a :class:`~sim.physics.Physics` world; episodes restore a saved state instead of
 rebuilding (docs/sim-stack-notes.md, pitfall 12). Every body is registered with the semantic entity it belongs to
-(:attr:`Scene.entity_of`) so that :mod:`sim.panel_installation.semantics` can turn geometry into relations. Nails are created up front
-(four per panel), parked far below the floor without collisions; firing one moves it to a panel corner and, with the
-panel's first nail, welds the panel to the wall with a fixed constraint, so a nailed panel stays put when the robot
-releases it. Nail ids follow the firing order on each panel (``nail_{4 p + k}`` is the k-th nail fired into panel p),
-so the states of demonstrations with different corner orders compare equal.
+(:attr:`Scene.entity_of`) so that :mod:`sim.panel_installation.semantics` can turn geometry into relations. Nails are
+created up front (four per panel), parked far below the floor without collisions; firing one moves it to a panel corner
+and, with the panel's first nail, welds the panel to the wall with a fixed constraint, so a nailed panel stays put when
+the robot releases it. Nail ids follow the firing order on each panel (``nail_{4 p + k}`` is the k-th nail fired into
+panel p), so the states of demonstrations with different corner orders compare equal.
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ import numpy as np
 import pybullet as p
 
 from executive.world import Category, Entity
-from sim.physics import Physics
 from sim.panel_installation.task import Task
+from sim.physics import Physics
 
 NAILS_PER_PANEL = 4
 RELATION_KINDS: dict[str, str] = {"contact": "spatial", "holding": "kinematic", "attached": "kinematic",

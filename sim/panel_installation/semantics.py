@@ -23,8 +23,8 @@ import numpy as np
 import pybullet as p
 
 from executive.world import Relation
-from sim.referee import StopBound, StopEstimate
 from sim.panel_installation.scene import Scene
+from sim.referee import StopBound, StopEstimate
 from skills.kinematics import Load
 
 VARIABLES: dict[str, str] = {

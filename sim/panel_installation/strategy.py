@@ -1,8 +1,8 @@
 """The worker strategy file format: a YAML step list the worker engine (:mod:`sim.panel_installation.worker`) acts out.
 
-Strategies ship under ``sim/panel_installation/strategies/`` (:data:`STRATEGIES`) and load by name or path with :func:`load_strategy`,
-which checks the whole file and raises :class:`StrategyError` listing every problem as ``FILE:LINE: ...``.
-The steps run once per panel, then the ``finally`` steps once:
+Strategies ship under ``sim/panel_installation/strategies/`` (:data:`STRATEGIES`) and load by name or path with
+:func:`load_strategy`, which checks the whole file and raises :class:`StrategyError` listing every problem as
+``FILE:LINE: ...``. The steps run once per panel, then the ``finally`` steps once:
 
 ``walk: PLACE | [PLACE, ...]``   walk a route of task places (``nail`` is relative to the current slot)
 ``sidestep: PLACE | [PLACE, ...]``   the same without turning first (keeps facing the way it faces)
@@ -112,7 +112,8 @@ def _steps(data: Mapping[str, Any], key: str, places: Sequence[str] | None,
 def load_strategy(name_or_path: str | Path, places: Sequence[str] | None = None) -> Strategy:
     """Load a strategy by shipped name or path; checks every step (and the places, when given) and raises
     :class:`StrategyError` listing every problem at its line."""
-    path = resolve(name_or_path, package="sim.panel_installation", folder="strategies", what="strategy", error=StrategyError)
+    path = resolve(name_or_path, package="sim.panel_installation", folder="strategies", what="strategy",
+                   error=StrategyError)
     data = load_mapping(path, StrategyError, "the top level must be a mapping")
     problems = Problems(path)
     for key in ("name", "release_after_nails", "steps"):

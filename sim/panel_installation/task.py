@@ -1,8 +1,8 @@
 """The task configuration: scene geometry, rates, tolerances, the referee's terms and per-episode randomness.
 
-Tasks ship as YAML in ``sim/panel_installation/`` and are loaded by registered name (``"panel_installation"``) or by path. Every key is
-checked before the task is used; an error lists every problem at its line (``panel_installation.yaml:13: key 'wall.front_x'
-must be a number, got 'three'``).
+Tasks ship as YAML in ``sim/panel_installation/`` and are loaded by registered name (``"panel_installation"``) or by
+path. Every key is checked before the task is used; an error lists every problem at its line
+(``panel_installation.yaml:13: key 'wall.front_x' must be a number, got 'three'``).
 """
 
 from __future__ import annotations
@@ -127,8 +127,8 @@ RANDOMNESS = ("stack_xy", "stack_yaw", "gun_xy", "gun_yaw")
 
 
 def load_task(name_or_path: str | Path = "panel_installation") -> Task:
-    """Load and check a task by registered name (``sim/panel_installation/<name>.yaml``) or path; raises :class:`TaskError`
-    listing every problem of the file at its line."""
+    """Load and check a task by registered name (``sim/panel_installation/<name>.yaml``) or path; raises
+    :class:`TaskError` listing every problem of the file at its line."""
     path = resolve(name_or_path, package="sim.panel_installation", what="task", error=TaskError)
     data = load_mapping(path, TaskError, "the top level must be a mapping, got {found}")
     problems = Problems(path)

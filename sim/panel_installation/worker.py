@@ -1,15 +1,17 @@
 """The worker engine: a kinematic body with two hands acting out a strategy (data) with a subject's human variety.
 
-A *strategy* (:mod:`sim.panel_installation.strategy`, ``sim/panel_installation/strategies/*.yaml``) is a step list interpreted by one small engine,
-:class:`Worker`: its steps run once per panel, then its ``finally`` steps once. A *subject* (:mod:`sim.panel_installation.subject`) is
-who performs it: speeds, pauses, hesitations, mistakes, all drawn from ``(index, seed)``.
+A *strategy* (:mod:`sim.panel_installation.strategy`, ``sim/panel_installation/strategies/*.yaml``) is a step list
+interpreted by one small engine, :class:`Worker`: its steps run once per panel, then its ``finally`` steps once. A
+*subject* (:mod:`sim.panel_installation.subject`) is who performs it: speeds, pauses, hesitations, mistakes, all drawn
+from ``(index, seed)``.
 
 ``Strategy``, ``StrategyError``, ``load_strategy``, ``STRATEGIES``, ``CONDITIONS``, ``Subject`` and
-``CORNER_ORDERS`` are re-exported here for code that still imports them from ``sim.panel_installation.worker``; import them from
-:mod:`sim.panel_installation.strategy` and :mod:`sim.panel_installation.subject`.
+``CORNER_ORDERS`` are re-exported here for code that still imports them from ``sim.panel_installation.worker``; import
+them from :mod:`sim.panel_installation.strategy` and :mod:`sim.panel_installation.subject`.
 
-The worker is kinematic (docs/sim-stack-notes.md, pitfall 6): its bodies have no mass and collide with nothing; objects in a hand are made
-collision-free too while carried (semantics still sees their contacts, since closest points ignore filters).
+The worker is kinematic (docs/sim-stack-notes.md, pitfall 6): its bodies have no mass and collide with nothing; objects
+in a hand are made collision-free too while carried (semantics still sees their contacts, since closest points ignore
+filters).
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """The window installation task as a plugin (``sim.taskplugin``): a UGV brings a window, a KUKA iiwa with a suction
-cup picks it from the deck and installs it (``sim/window_installation/window_installation.yaml``; the world: ``sim.window_installation.world``;
-the shipped policies: ``policies/window_installation/``). A team of two robots, no worker: experiments evaluate given
-policies over drawn trials. Heavy imports happen inside the functions: ``wrc tasks`` loads this module without
-PyBullet.
+cup picks it from the deck and installs it (``sim/window_installation/window_installation.yaml``; the world:
+``sim.window_installation.world``; the shipped policies: ``policies/window_installation/``). A team of two robots, no
+worker: experiments evaluate given policies over drawn trials. Heavy imports happen inside the functions: ``wrc tasks``
+loads this module without PyBullet.
 """
 
 from __future__ import annotations
@@ -42,7 +42,8 @@ class WindowInstallation(TaskPlugin):
 
 
 def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
-    """One episode of the team, each robot run by its own executive; the result carries the world's stage flags (``stages``: stage -> reached) and times."""
+    """One episode of the team, each robot run by its own executive; the result carries the world's stage flags
+    (``stages``: stage -> reached) and times."""
     import json
 
     from sim.experiment.classify import RunSummary

@@ -65,7 +65,8 @@ def test_the_hardest_stop_keeps_the_panel_on_the_cup(stop_scale: float | None) -
 
 @pytest.mark.parametrize("stop_scale", [None, 1.1])
 def test_the_skills_get_the_episode_s_robot_model(stop_scale: float | None) -> None:
-    # sim.panel_installation.run's skill factory: the skills of an episode brake within the limits the simulated robot has.
+    # sim.panel_installation.run's skill factory: the skills of an episode brake within the limits the simulated
+    # robot has.
     from sim.faults import FaultInjector
     from sim.panel_installation.run import _skill_factory
 

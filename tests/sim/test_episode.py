@@ -7,9 +7,9 @@ from typing import Any
 
 import pytest
 
+from sim.outcome import Reason
 from sim.panel_installation.episode import Episode
 from sim.panel_installation.operator import ScriptedOperator
-from sim.outcome import Reason
 from sim.panel_installation.subject import Subject
 from skills.registry import SkillRegistry
 

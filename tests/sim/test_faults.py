@@ -5,8 +5,8 @@ import pytest
 
 from executive.observability import Observability
 from robot_models.model import load
-from sim.panel_installation.episode import Episode
 from sim.faults import Fault, FaultInjector, out_of_reach
+from sim.panel_installation.episode import Episode
 from sim.panel_installation.run import SimWorld
 from sim.panel_installation.worker import Subject
 from skills import registry

@@ -15,8 +15,8 @@ import pytest
 
 from executive.catalogue import SkillStatus
 from robot_models.model import RobotModel
-from sim.physics import Physics
 from sim.panel_installation.robot import SimRobot
+from sim.physics import Physics
 from skills import registry
 from skills.skill import Skill
 
@@ -46,7 +46,7 @@ def _grasp_presented(world: Physics, model: RobotModel, gap: float) -> tuple[Sim
     pos, _ = robot.tool_pose()
     centre = (np.asarray(pos) + [PANEL_HALF[0] + gap, 0, 0]).tolist()
     panel = _box(world, PANEL_HALF, centre, PANEL_MASS)
-    p.changeDynamics(panel, -1, lateralFriction=0.8, physicsClientId=world.client)  # as in sim/panel_installation/scene.py
+    p.changeDynamics(panel, -1, lateralFriction=0.8, physicsClientId=world.client)  # as in the scene
     hold = p.createConstraint(panel, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], centre,
                               physicsClientId=world.client)
     grasp = registry.make("grasp", model=model)

@@ -14,10 +14,10 @@ from executive.catalogue import SkillStatus
 from executive.guards import GuardContext, load_guards
 from executive.policy import schema_from_policy
 from sim.panel_installation.episode import Episode
-from sim.referee import Referee, RefereeTerms, StopBound, StopEstimate, laxity
 from sim.panel_installation.run import shipped
 from sim.panel_installation.subject import Subject
 from sim.panel_installation.task import load_task
+from sim.referee import Referee, RefereeTerms, StopBound, StopEstimate, laxity
 from skills import registry
 from skills.primitives import ArmToConfiguration, ChassisToLocation
 

@@ -8,8 +8,8 @@ import pytest
 
 from executive.catalogue import SkillStatus
 from robot_models.model import RobotModel
-from sim.physics import Physics
 from sim.panel_installation.robot import SimRobot
+from sim.physics import Physics
 from skills.interface import RobotInterface
 from skills.kinematics import Kinematics
 from skills.primitives import ArmToPose, Attach, ChassisToPose

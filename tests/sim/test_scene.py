@@ -8,8 +8,8 @@ import pybullet as p
 import pytest
 
 from sim.panel_installation.episode import Episode
-from sim.panel_installation.task import TaskError, load_task
 from sim.panel_installation.subject import Subject
+from sim.panel_installation.task import TaskError, load_task
 
 
 def test_built_scene_has_exactly_the_expected_relations(episode: Episode) -> None:

@@ -12,12 +12,12 @@ import pytest
 
 from executive.catalogue import SkillStatus
 from robot_models.model import RobotModel
-from sim.physics import Physics
 from sim.panel_installation.robot import SimRobot
 from sim.panel_installation.run import compile_for, run_episode, shipped
 from sim.panel_installation.subject import Subject
-from sim.referee import RefereeTerms
 from sim.panel_installation.task import TaskError, load_task
+from sim.physics import Physics
+from sim.referee import RefereeTerms
 from skills.primitives import ArmToConfiguration, ChassisToLocation
 from skills.skill import Skill
 

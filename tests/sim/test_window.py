@@ -36,7 +36,8 @@ def test_a_task_file_says_which_world_it_builds(task: str, scene: str) -> None:
     ("rates: {physics_hz: 240, solver_iterations: 15, record_hz: 10, tick_hz: x}", "tick", "'rates.tick_hz'"),
 ])
 def test_a_bad_window_task_names_the_key(tmp_path: Path, key: str, bad: str, message: str) -> None:
-    text = shipped("guards.yaml").parents[2].joinpath("sim", "window_installation", "window_installation.yaml").read_text()
+    text = shipped("guards.yaml").parents[2].joinpath("sim", "window_installation",
+                                                      "window_installation.yaml").read_text()
     head = key.split(":")[0] + ":"
     lines = text.splitlines()
     start = next(i for i, line in enumerate(lines) if line.startswith(head))

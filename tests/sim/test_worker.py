@@ -75,12 +75,10 @@ def test_unknown_strategy_names_the_shipped_ones() -> None:
 
 
 def test_the_worker_module_still_exports_the_moved_names() -> None:
-    import sim.panel_installation.strategy
-    import sim.panel_installation.subject
-    import sim.panel_installation.worker
+    from sim.panel_installation import strategy, subject, worker
 
-    assert sim.panel_installation.worker.Subject is sim.panel_installation.subject.Subject and sim.panel_installation.worker.load_strategy is sim.panel_installation.strategy.load_strategy
-    assert sim.panel_installation.worker.STRATEGIES is sim.panel_installation.strategy.STRATEGIES and sim.panel_installation.worker.CORNER_ORDERS is sim.panel_installation.subject.CORNER_ORDERS
+    assert worker.Subject is subject.Subject and worker.load_strategy is strategy.load_strategy
+    assert worker.STRATEGIES is strategy.STRATEGIES and worker.CORNER_ORDERS is subject.CORNER_ORDERS
 
 
 def test_the_nail_gun_touches_the_panel_only_briefly(default_recording: Path) -> None:

@@ -7,8 +7,8 @@ import numpy as np
 import pybullet as p
 
 from executive.catalogue import SkillStatus
-from sim.physics import Physics
 from sim.panel_installation.robot import SimRobot
+from sim.physics import Physics
 from skills.skill import Skill
 
 PANEL_HALF = (0.01, 0.45, 0.30)  # 0.02 thick (x), 0.9 wide (y), 0.6 tall (z) when standing against the wall

@@ -8,8 +8,8 @@ from scene_helpers import add_box, add_wall, panel_in_tool, present_panel, run
 
 from executive.catalogue import SkillStatus
 from robot_models.model import RobotModel
-from sim.physics import Physics
 from sim.panel_installation.robot import SimRobot
+from sim.physics import Physics
 from skills import registry
 from skills.kinematics import Kinematics, quat_to_matrix
 from skills.skill import Skill, SkillError
