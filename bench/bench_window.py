@@ -4,7 +4,7 @@
 
 Per seed, two figures over wall and process CPU time (the CPU figure is the one to compare on a shared, busy
 machine: it does not count time the process waited):
-* the episode: ``run_window`` on a built world with compiled policies (the issue's target: >= 30x on one core);
+* the episode: ``run_window`` on a built world with compiled policies (the target: >= 30x on one core);
 * the experiment job: ``sim.experiment.jobs.run_job`` of ``experiments/drl_table1.yaml``'s kind (a fresh world,
   the policies compiled from their text, a run log written and summarised), after one warm-up job as in a worker.
 Then the medians, what 1,000 such jobs (Table I) take on 2 cores at the median CPU time, and the CPU time of one
@@ -27,6 +27,7 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from cputime import timed  # noqa: E402
 from executive.runtime import Runtime, SkillDriver  # noqa: E402
 from sim.experiment.jobs import run_job  # noqa: E402
 from sim.physics import Physics  # noqa: E402
@@ -70,15 +71,8 @@ def split(seed: int) -> None:
 
     def count(cls: type, name: str, key: str) -> None:
         original = getattr(cls, name)
-
-        def wrapper(*args: Any, **kwargs: Any) -> Any:
-            t0 = time.process_time()
-            try:
-                return original(*args, **kwargs)
-            finally:
-                totals[key] += time.process_time() - t0
         patched.append((cls, name, original))
-        setattr(cls, name, wrapper)
+        setattr(cls, name, timed(original, totals, key))
 
     count(Physics, "step", "physics")
     count(WindowWorld, "_monitor", "monitor")

@@ -38,6 +38,7 @@ from typing import Any
 
 from executive.catalogue import SkillCatalogue, unknown_skill
 from executive.esec import ESECModel, Policy, Provenance, SkillCall, State, Transition
+from executive.events import EventName
 from executive.recording import BehaviourCall, Frame, Recording, read_recording
 from executive.world import Relation, SemanticGraph
 
@@ -87,7 +88,6 @@ class _TreeNode:
     id: str
     graph: SemanticGraph
     parent: _TreeNode | None
-    first_t: float
     children: list[_TreeNode] = field(default_factory=list)
 
 
@@ -96,7 +96,7 @@ def serialise_key_graphs(key_graphs: Sequence[tuple[float, SemanticGraph]]) -> t
     if not key_graphs:
         raise ValueError("no key graphs to serialise: the recording has no frames")
     t0, g0 = key_graphs[0]
-    root = _TreeNode("s0", g0, None, t0)
+    root = _TreeNode("s0", g0, None)
     nodes = [root]
     path = [(t0, root)]
     current = root
@@ -108,7 +108,7 @@ def serialise_key_graphs(key_graphs: Sequence[tuple[float, SemanticGraph]]) -> t
         else:
             child = next((c for c in current.children if c.graph.key() == graph.key()), None)
             if child is None:
-                child = _TreeNode(f"s{len(nodes)}", graph, current, t)
+                child = _TreeNode(f"s{len(nodes)}", graph, current)
                 current.children.append(child)
                 nodes.append(child)
             current = child
@@ -222,11 +222,6 @@ def learn_model(
     return model, report
 
 
-def agents_of(rec: Recording) -> list[str]:
-    """The robots that made calls in a recording, in order of their first call (the header's robot first)."""
-    return list(dict.fromkeys([rec.header.robot] + [c.agent or rec.header.robot for c in rec.behaviours]))
-
-
 def _of_agent(rec: Recording, agent: str) -> Recording:
     """The recording as ``agent``'s demonstration: its calls only, and it the robot (the others' calls and safety
     records are dropped: to it, the other robots are other agents)."""
@@ -328,12 +323,12 @@ def held_calls_released(rec: Recording, report: LearningReport | None = None) ->
         return list(rec.behaviours)
     out: list[BehaviourCall] = []
     for call in rec.behaviours:
-        hold = next((t for t, e, skill in events if e == "safety_hold" and skill == call.name
+        hold = next((t for t, e, skill in events if e == EventName.SAFETY_HOLD and skill == call.name
                      and call.t <= t <= call.t + HELD_AT_START), None)
         if hold is None:
             out.append(call)
             continue
-        resume = next((t for t, e, skill in events if e == "safety_resume" and skill == call.name and t >= hold),
+        resume = next((t for t, e, skill in events if e == EventName.SAFETY_RESUME and skill == call.name and t >= hold),
                       None)
         if report is not None:
             report.warnings.append(

@@ -1,3 +1,4 @@
+import re
 from pathlib import Path
 
 import pytest
@@ -56,7 +57,7 @@ def test_a_bad_policy_names_the_line_and_field(policy_file: Path, old: str, new:
 
 @pytest.mark.parametrize(
     ("old", "new", "expected"),
-    [  # each of these raised TypeError, ValueError, OverflowError or WorldModelError before
+    [  # well-formed YAML with values of the wrong type or range: problems, never a TypeError or OverflowError
         ("first_seen: 0.0", "first_seen: []", "states.s0.first_seen: expected a finite number of seconds, found []"),
         ("first_seen: 0.0", "first_seen: .inf", "first_seen: expected a finite number of seconds, found Infinity"),
         ("parent: null", "parent: []", "states.s0.parent: expected a state id or null, found []"),
@@ -69,7 +70,7 @@ def test_a_bad_policy_names_the_line_and_field(policy_file: Path, old: str, new:
         ("      category: agent", "      category: agent\n      3: x", ""),
     ],
 )
-def test_values_that_crashed_the_loader_are_problems_at_their_line(policy_file: Path, old: str, new: str,
+def test_values_of_a_wrong_type_or_range_are_problems_at_their_line(policy_file: Path, old: str, new: str,
                                                                    expected: str) -> None:
     text = policy_file.read_text()
     assert old in text
@@ -113,3 +114,32 @@ def test_saving_is_atomic(policy_file: Path) -> None:
         save_policy(policy, policy_file)
     assert policy_file.read_text() == before
     assert dump_policy(load_policy(policy_file)) == before
+
+
+ROOT = Path(__file__).resolve().parents[2]
+_DOC_PATH = re.compile(r"\bdocs/[\w./-]+\.md\b")
+
+
+def _shipped_policies() -> list[Path]:
+    """Every policy file in the repository: ``policies/`` and the examples' packages."""
+    found = [p for pattern in ("policies/**/*.yaml", "examples/**/*.yaml") for p in sorted(ROOT.glob(pattern))
+             if "format: wrc-policy/" in p.read_text(encoding="utf-8")]
+    assert found, f"no policy files under {ROOT}"
+    return found
+
+
+def _header(text: str) -> str:
+    return "".join(line + "\n" for line in text.splitlines() if line.startswith("#"))
+
+
+@pytest.mark.parametrize("policy", _shipped_policies(), ids=lambda p: str(p.relative_to(ROOT)))
+def test_a_shipped_policy_header_names_docs_that_exist(policy: Path) -> None:
+    named = _DOC_PATH.findall(_header(policy.read_text(encoding="utf-8")))
+    assert named, f"{policy}: its header names no docs/*.md"
+    assert [d for d in named if not (ROOT / d).is_file()] == []
+
+
+def test_the_written_header_names_docs_that_exist(policy_file: Path) -> None:
+    named = _DOC_PATH.findall(_header(policy_file.read_text(encoding="utf-8")))
+    assert named == ["docs/policy-format.md"]
+    assert [d for d in named if not (ROOT / d).is_file()] == []
