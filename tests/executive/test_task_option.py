@@ -77,7 +77,7 @@ def test_policy_path_errors(policy: str | None, task: str, message: str) -> None
 
 
 @pytest.mark.parametrize(("args", "task", "robot"), [
-    (["--task", "panel_installation"], "wall_panels", "robot"),
+    (["--task", "panel_installation"], "panel_installation", "robot"),
     (["--task", "window_installation", "--agent", "ugv"], "window_installation", "ugv"),
     (["--task", "box_handover"], "box_handover", "arm"),
 ])
