@@ -36,7 +36,7 @@ def write(tmp_path: Path, text: str) -> Path:
 
 def test_the_table_i_config_is_ten_groups_of_a_hundred_trials() -> None:
     config = load_config(ROOT / "experiments" / "drl_table1.yaml")
-    assert config.scene == "window" and len(config.evaluations) == 10
+    assert config.scene == "window_installation" and len(config.evaluations) == 10
     seeds = [g.seed for ev in config.evaluations for g in groups_of(ev, config.policy_ids(), config)]
     assert len(seeds) == 1000 and len(set(seeds)) == 1000
     assert set(config.files["executives"]) == {"ugv", "arm"}  # type: ignore[arg-type]
@@ -57,11 +57,12 @@ def test_trials_expand_to_seeds_from_seed_start_at_the_task_s_tick_rate(tmp_path
     ("trials: 3, seed_start: 0}", "trials: 0, seed_start: 0}", "evaluations.g1.trials: expected an integer in 1..100000"),
     ("trials: 3, seed_start: 0}", "seed_start: 0}", "evaluations.g1.trials: expected trials: N"),
     ("trials: 3, seed_start: 0}", "trials: 3, seed_start: 0, panels: 2}",
-     "evaluations.g1.panels: expected no panels (task 'window' takes none)"),
+     "evaluations.g1.panels: expected no panels (task 'window_installation' takes none)"),
     ("trials: 3, seed_start: 0}", "trials: 3, subjects: 0..2, seed_start: 0}",
      "evaluations.g1.trials: expected either trials or subjects"),
     ("policies:\n", "demonstrations: [{subjects: 0, seeds: [1]}]\npolicies:\n",
-     "c.yaml:3: demonstrations: expected no demonstrations (task 'window' records none: it evaluates given policies"),
+     "c.yaml:3: demonstrations: expected no demonstrations (task 'window_installation' records none: it evaluates "
+     "given policies"),
 ])
 def test_a_bad_window_config_names_file_line_and_field(tmp_path: Path, old: str, new: str, expected: str) -> None:
     assert old in GOOD
