@@ -25,7 +25,7 @@ import py_trees
 from py_trees.common import Status
 
 from executive.context import ExecutiveContext
-from executive.debounce import HeldFor
+from executive.debounce import Debounce
 from executive.guards import GuardSet
 
 
@@ -49,17 +49,17 @@ class GuardCondition(py_trees.decorators.EternalGuard):
         self.behaviour = behaviour
         self.only_for = dict(only_for or {})
         """Guard -> transition ids: a guard attached to transitions holds only when deciding through them."""
-        self._holding = HeldFor(resume_delay)
+        self._holding = Debounce(resume_delay)
         self.expression = " and ".join(f"({guards.guards[n].expr.strip()})" for n in names)
 
     @property
     def resume_delay(self) -> float:
         """Seconds the guards must hold again before a halted behaviour resumes (no chattering at the border)."""
-        return self._holding.delay
+        return self._holding.seconds
 
     @resume_delay.setter
     def resume_delay(self, seconds: float) -> None:
-        self._holding = HeldFor(seconds)
+        self._holding = Debounce(seconds)
 
     def _may_tick(self) -> bool:
         """The condition :meth:`py_trees.decorators.EternalGuard.tick` checks before every tick of the child:
@@ -84,17 +84,17 @@ class GuardCondition(py_trees.decorators.EternalGuard):
                 ctx.ownership.halt(self.behaviour, explanation)
             ctx.wait_reason = f"guard false: {explanation}"
             self.feedback_message = explanation
-            self._holding.broken()
+            self._holding.reset()
             return False
-        if ctx.ownership.halted(self.behaviour) and not self._holding.held(self._now()):
+        if ctx.ownership.halted(self.behaviour) and not self._holding.update(True, self._now()):
             ctx.wait_reason = f"{' and '.join(self.names)} hold again; resuming {self.behaviour} shortly"
             return False
-        self._holding.broken()
+        self._holding.reset()
         self.feedback_message = "holds"
         return True
 
     def reset_episode(self) -> None:
-        self._holding.broken()
+        self._holding.reset()
 
     def _now(self) -> float:
         return self.context.observation.t if self.context.observation is not None else 0.0

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from executive.datafiles import is_path, resolve, shipped_names
-from executive.problems import FileProblems, brief_repr
+from executive.problems import FileProblems, Problem, brief_repr
 from executive.yamlfile import line_of, load_mapping
 
 GROUP = "wrc.tasks"
@@ -217,8 +217,8 @@ def task_path(name_or_path: str | Path, installed: Mapping[str, TaskPlugin] | No
             return resolve(name_or_path, package=p.task_package, folder=p.task_folder, what="task",
                            error=TaskFileError)
         known += names
-    raise TaskFileError(str(name_or_path), [unknown_name("task", str(name_or_path), sorted(set(known)), found)
-                                            + " (or pass a path to a YAML)"])
+    raise TaskFileError(str(name_or_path), [Problem("", None, None, "", unknown_name(
+        "task", str(name_or_path), sorted(set(known)), found) + " (or pass a path to a YAML)")])
 
 
 def renamed_to(name: str, installed: Mapping[str, TaskPlugin]) -> str | None:
@@ -256,17 +256,18 @@ def plugin_for(name_or_path: str | Path) -> TaskPlugin:
     data = load_mapping(path, TaskFileError, "the top level must be a mapping, got {found}")
     scene = data.get("scene")
     if not isinstance(scene, str) or scene not in found:
-        where = f"{path}:{line_of(data, 'scene')}: key 'scene'"
+        line = line_of(data, "scene")
         if not isinstance(scene, str):
             got = "is missing" if "scene" not in data else f"is {brief_repr(scene)}"
-            raise TaskFileError(str(path), [f"{where} {got}; expected the task plugin that builds this world, one "
-                                            f"of: {', '.join(found) or 'none'}"])
-        renamed = renamed_to(scene, found)
-        if renamed is not None:
-            raise TaskFileError(str(path), [f"{where} is {brief_repr(scene)}: that task is named {renamed!r}; "
-                                            f"installed: {', '.join(found)}"])
-        raise TaskFileError(str(path), [f"{where} is {brief_repr(scene)}{did_you_mean(scene, found)}; expected the "
-                                        f"task plugin that builds this world, one of: {', '.join(found)}"])
+            text = (f"key 'scene' {got}; expected the task plugin that builds this world, one of: "
+                    f"{', '.join(found) or 'none'}")
+        elif renamed_to(scene, found) is not None:
+            text = (f"key 'scene' is {brief_repr(scene)}: that task is named {renamed_to(scene, found)!r}; installed: "
+                    f"{', '.join(found)}")
+        else:
+            text = (f"key 'scene' is {brief_repr(scene)}{did_you_mean(scene, found)}; expected the task plugin that "
+                    f"builds this world, one of: {', '.join(found)}")
+        raise TaskFileError(path, [Problem(path, line, None, "", text)])
     return found[scene]
 
 

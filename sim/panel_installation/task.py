@@ -13,7 +13,7 @@ from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 from executive.datafiles import resolve
-from executive.problems import Problems, brief_repr, short
+from executive.problems import Problem, Problems, brief_repr, short
 from executive.yamlfile import load_mapping
 from sim.referee import RefereeTerms
 from sim.taskfile import MISSING, Reader, TaskError, is_number
@@ -73,8 +73,8 @@ class Task:
     def with_panels(self, panels: int) -> Task:
         """This task with another number of panels (1..number of slots)."""
         if not 1 <= panels <= len(self.slots):
-            problem = f"{self.path}: panels must be 1..{len(self.slots)} (one per slot), got {panels}"
-            raise TaskError(self.path, [problem])
+            raise TaskError(self.path, [Problem(self.path, None, None, "", f"panels must be 1..{len(self.slots)} (one "
+                                                f"per slot), got {panels}")])
         return replace(self, panels=panels)
 
 
