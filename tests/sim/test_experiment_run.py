@@ -121,6 +121,7 @@ def test_kill_minus_nine_then_resume_gives_the_same_table(smoke: Path, tmp_path:
 
 TINY = """\
 name: tiny
+task: panel_installation
 limits: {idle_stop: 10.0, wall_seconds: 900}  # generous: a loaded machine starts Ray workers slowly
 demonstrations:
   - {subjects: 0, seeds: [1], plain: true}
@@ -153,6 +154,7 @@ steps:
 
 STUCK = """\
 name: stuck
+task: panel_installation
 limits: {idle_stop: 5.0, wall_seconds: 120}
 demonstrations:
   - {subjects: 0, seeds: [1], plain: true}
