@@ -18,15 +18,15 @@ import tempfile
 import time
 
 from cputime import timed
-from sim.episode import Episode
-from sim.operator import ScriptedOperator
-from sim.recorder import open_writer, record_episode
-from sim.worker import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.operator import ScriptedOperator
+from sim.panel_installation.recorder import open_writer, record_episode
+from sim.panel_installation.worker import Subject
 
 
 def run(panels: int) -> tuple[float, float, float]:
     """One recorded scripted episode with camera perception; (simulated s, wall s, CPU s)."""
-    with Episode("panels", panels=panels) as episode:
+    with Episode("panel_installation", panels=panels) as episode:
         episode.reset(Subject.draw(0, 1, "panel_first").plain(), seed=1)
         totals = {"physics": 0.0, "camera": 0.0}
         episode.physics.step = timed(episode.physics.step, totals, "physics")  # type: ignore[method-assign]

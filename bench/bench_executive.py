@@ -27,10 +27,10 @@ from executive.compiler import behaviour_moves  # noqa: E402
 from executive.decision import DecisionMaker  # noqa: E402
 from executive.observation import Observation  # noqa: E402
 from executive.runtime import Runtime  # noqa: E402
-from sim.episode import Episode  # noqa: E402
-from sim.run import SimWorld, compile_for, shipped  # noqa: E402
-from sim.safety import safety_layer  # noqa: E402
-from sim.worker import Subject  # noqa: E402
+from sim.panel_installation.episode import Episode  # noqa: E402
+from sim.panel_installation.run import SimWorld, compile_for, shipped  # noqa: E402
+from sim.panel_installation.safety import safety_layer  # noqa: E402
+from sim.panel_installation.worker import Subject  # noqa: E402
 from skills.registry import SkillRegistry  # noqa: E402
 
 
@@ -56,7 +56,7 @@ def main() -> None:
     args = parser.parse_args()
     compiled = compile_for(shipped("policy.yaml"), shipped("guards.yaml"), None)
     skills = SkillRegistry()
-    episode = Episode("panels", panels=args.panels, perception=args.camera)
+    episode = Episode("panel_installation", panels=args.panels, perception=args.camera)
     timer = Timer()
     build = Observation.build.__func__  # type: ignore[attr-defined]
     Observation.build = classmethod(timer.wrap("observation graph", build))  # type: ignore[method-assign]

@@ -13,10 +13,10 @@ from pathlib import Path
 
 from executive.learning import learn_model
 from executive.recording import read_recording
-from sim.episode import Episode
-from sim.operator import ScriptedOperator
-from sim.recorder import open_writer, record_episode
-from sim.worker import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.operator import ScriptedOperator
+from sim.panel_installation.recorder import open_writer, record_episode
+from sim.panel_installation.worker import Subject
 
 
 def main() -> None:
@@ -29,7 +29,7 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     counts: list[int] = []
     failures = 0
-    with Episode("panels", panels=1) as episode:
+    with Episode("panel_installation", panels=1) as episode:
         for index in range(args.subjects):
             for demo in range(2):
                 seed = args.seed + demo

@@ -15,9 +15,11 @@ skill registry does.
 from __future__ import annotations
 
 import argparse
+import difflib
+import importlib
 import importlib.metadata as metadata
 from abc import ABC, abstractmethod
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Collection, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -55,6 +57,15 @@ class TaskInfo:
     seeds, ``attempts``, ``tick_hz``)."""
     robot_override: bool = False
     """Whether an experiment may override the robot's description (``robot: {stop_limits_scale: K}``)."""
+    robot: str = ""
+    """The robot model (shipped name or path) that an experiment's robot override scales: the config checks that
+    the scaled stop limits hold (``robot_models.model.load``); empty: unchecked."""
+    check_strategy: Callable[[str], object] | None = None
+    """Loads a worker strategy (a shipped name or a path) of this task, raising ``ValueError`` naming its problems:
+    how an experiment config checks its ``strategy`` keys; None: unchecked."""
+    check_overrides: Callable[[Mapping[str, Any]], object] | None = None
+    """Raises ``TypeError`` or ``ValueError`` when a mapping is not parameters of this task's worker subject: how an
+    experiment config checks its ``overrides`` keys; None: unchecked."""
     reference: Mapping[str, Any] | None = None
     """Published figures the results table sets beside ours (keys of ``sim.experiment.results.PAPER``); None: the
     table has no paper column."""
@@ -73,13 +84,23 @@ class TaskPlugin(ABC):
     description: str = ""
     """One line for ``wrc tasks``."""
     task_package: str = ""
-    """The package whose ``task_folder`` holds the shipped task files (``NAME.yaml``)."""
+    """The package whose ``task_folder`` holds the shipped task files (``NAME.yaml``); empty: none shipped (task
+    files are given by path)."""
     task_folder: str = "tasks"
     policy_folder: Path | None = None
     """The folder of the shipped demonstration, policies, guards and perception (``policies/NAME/``)."""
+    renamed_from: tuple[str, ...] = ()
+    """Other names of this task that ``--task``, a config's ``task:`` or a task file's ``scene`` may still carry:
+    each is refused with an error naming :attr:`name`."""
+    handlers: Mapping[str, str] = {}
+    """The methods this task runs by a function of its own module, imported when first called (so ``wrc tasks``
+    loads no world): method name (one of :data:`HANDLED`) -> ``module:function``, called with the method's
+    argument. A method neither written nor named here says the task does not do it."""
 
     def shipped_tasks(self) -> list[str]:
         """The names of this plugin's shipped task files that are of its scene."""
+        if not self.task_package:
+            return []
         names = shipped_names(self.task_package, self.task_folder, "{name}.yaml")
         return [n for n in names if _scene(resolve(n, package=self.task_package, folder=self.task_folder,
                                                    what="task", error=TaskFileError)) == self.name]
@@ -98,21 +119,55 @@ class TaskPlugin(ABC):
     def shipped_policies(self, task: str | Path) -> str | dict[str, str]:
         """The shipped policy file (one robot) or the file of each robot of the team (``agent -> path``)."""
 
-    @abstractmethod
     def record_main(self, args: argparse.Namespace) -> int:
         """``wrc record``: one demonstration by the task's scripted (or interactive) operator."""
+        return int(self._handled("record_main", args, "records no demonstrations"))
 
-    @abstractmethod
     def run_main(self, args: argparse.Namespace) -> int:
         """``wrc run``: one episode under the executive; exit 0 when the task succeeded, 1 when not."""
+        return int(self._handled("run_main", args, "runs no episodes"))
+
+    def snapshot_main(self, args: argparse.Namespace) -> int:
+        """``wrc snapshot``: pictures of the task's scene (and of its robot camera's view)."""
+        return int(self._handled("snapshot_main", args, "draws no snapshots"))
 
     def record_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
         """An experiment's demonstration job: record, learn, return the result with ``policy_text``."""
-        raise ValueError(f"task {self.name!r} records no demonstrations in experiments")
+        return dict(self._handled("record_job", job, "records no demonstrations in experiments"))
 
-    @abstractmethod
     def episode_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
         """An experiment's episode job: run it, return its result (``success``, ``class``, ``why``, ...)."""
+        return dict(self._handled("episode_job", job, "runs no episode jobs"))
+
+    def _handled(self, method: str, arg: Any, refusal: str) -> Any:
+        """``method``'s handler (:attr:`handlers`) called with ``arg``; ``ValueError`` saying the task ``refusal``
+        when it has none."""
+        target = self.handlers.get(method)
+        if target is None:
+            raise ValueError(f"task {self.name!r} {refusal}")
+        module, _, function = target.partition(":")
+        handler: Callable[[Any], Any] = getattr(importlib.import_module(module), function)
+        return handler(arg)
+
+
+HANDLED = ("record_main", "run_main", "snapshot_main", "record_job", "episode_job")
+"""The methods a plugin may name a handler for (:attr:`TaskPlugin.handlers`)."""
+REQUIRED = ("record_main", "run_main", "episode_job")
+"""The methods every plugin writes or names a handler for: an installed plugin that does neither is an error."""
+
+
+def _check_methods(ep: metadata.EntryPoint, plugin: TaskPlugin) -> None:
+    """Raises ``TypeError`` naming the entry point when ``plugin`` names a handler for an unknown method, or
+    neither writes nor names one for a required method."""
+    unknown = sorted(set(plugin.handlers) - set(HANDLED))
+    if unknown:
+        raise TypeError(f"entry point {GROUP} {ep.name!r} = {ep.value!r}: handlers for unknown methods "
+                        f"{', '.join(unknown)}; known: {', '.join(HANDLED)}")
+    missing = [m for m in REQUIRED
+               if getattr(type(plugin), m) is getattr(TaskPlugin, m) and m not in plugin.handlers]
+    if missing:
+        raise TypeError(f"entry point {GROUP} {ep.name!r} = {ep.value!r}: the plugin neither writes nor names a "
+                        f"handler for {', '.join(missing)}")
 
 
 def _entry_points() -> list[metadata.EntryPoint]:
@@ -133,6 +188,7 @@ def plugins(entry_points: Iterable[metadata.EntryPoint] | None = None) -> dict[s
         if plugin.name != ep.name:
             raise TypeError(f"entry point {GROUP} {ep.name!r} = {ep.value!r}: the plugin calls itself "
                             f"{plugin.name!r}; the two names must be the same")
+        _check_methods(ep, plugin)
         found[ep.name] = plugin
     return dict(sorted(found.items()))
 
@@ -141,25 +197,50 @@ def plugin(name: str) -> TaskPlugin:
     """The installed plugin ``name``; raises ``ValueError`` naming the installed ones."""
     found = plugins()
     if name not in found:
-        raise ValueError(f"unknown task plugin {name!r}; installed: {', '.join(found) or 'none'}")
+        raise ValueError(unknown_name("task plugin", name, found, found))
     return found[name]
 
 
 def task_path(name_or_path: str | Path, installed: Mapping[str, TaskPlugin] | None = None) -> Path:
     """The task file of a shipped task name (looked up in the task folder of every plugin of ``installed``, default
-    :func:`plugins`) or a path."""
+    :func:`plugins`) or a path; an unknown name raises :class:`TaskFileError` naming the task it was renamed to, or
+    the close ones, and the known ones."""
     if is_path(name_or_path):
         return resolve(name_or_path, package="", what="task", error=TaskFileError)
+    found = plugins() if installed is None else installed
     known: list[str] = []
-    for p in (plugins() if installed is None else installed).values():
+    for p in found.values():
+        if not p.task_package:
+            continue
         names = shipped_names(p.task_package, p.task_folder, "{name}.yaml")
         if str(name_or_path) in names:
             return resolve(name_or_path, package=p.task_package, folder=p.task_folder, what="task",
                            error=TaskFileError)
         known += names
-    raise TaskFileError(str(name_or_path), [Problem("", None, None, "", f"unknown task {brief_repr(str(name_or_path))}; "
-                                                    f"known: {', '.join(sorted(set(known))) or 'none'} (or pass a path "
-                                                    "to a YAML)")])
+    raise TaskFileError(str(name_or_path), [Problem("", None, None, "", unknown_name(
+        "task", str(name_or_path), sorted(set(known)), found) + " (or pass a path to a YAML)")])
+
+
+def renamed_to(name: str, installed: Mapping[str, TaskPlugin]) -> str | None:
+    """The installed task that was renamed from ``name`` (:attr:`TaskPlugin.renamed_from`), or None."""
+    return next((p.name for p in installed.values() if name in p.renamed_from), None)
+
+
+def unknown_name(what: str, name: str, known: Collection[str], installed: Mapping[str, TaskPlugin]) -> str:
+    """The message for a ``what`` (task, task plugin) named ``name`` that is none of ``known``: the task's name when
+    ``name`` is one it was renamed from, else the close matches; then the known names."""
+    listed = ", ".join(known) or "none"
+    renamed = renamed_to(name, installed)
+    if renamed is not None:
+        return f"no {what} {brief_repr(name)}: it is named {renamed!r} (installed: {listed})"
+    return f"unknown {what} {brief_repr(name)}{did_you_mean(name, known)}; known: {listed}"
+
+
+def did_you_mean(name: str, known: Iterable[str]) -> str:
+    """`` (did you mean 'a' or 'b'?)`` for the names of ``known`` close to ``name`` (:mod:`difflib`); empty when
+    none is."""
+    close = difflib.get_close_matches(name, list(known), n=3, cutoff=0.8)
+    return f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
 
 
 def _scene(path: Path) -> Any:
@@ -174,11 +255,19 @@ def plugin_for(name_or_path: str | Path) -> TaskPlugin:
     path = task_path(name_or_path, found)
     data = load_mapping(path, TaskFileError, "the top level must be a mapping, got {found}")
     scene = data.get("scene")
-    if scene not in found:
-        got = "is missing" if "scene" not in data else f"is {brief_repr(scene)}"
-        known = ", ".join(found) or "none"
-        raise TaskFileError(path, [Problem(path, line_of(data, "scene"), None, "", f"key 'scene' {got}; expected "
-                                           f"the task plugin that builds this world, one of: {known}")])
+    if not isinstance(scene, str) or scene not in found:
+        line = line_of(data, "scene")
+        if not isinstance(scene, str):
+            got = "is missing" if "scene" not in data else f"is {brief_repr(scene)}"
+            text = (f"key 'scene' {got}; expected the task plugin that builds this world, one of: "
+                    f"{', '.join(found) or 'none'}")
+        elif renamed_to(scene, found) is not None:
+            text = (f"key 'scene' is {brief_repr(scene)}: that task is named {renamed_to(scene, found)!r}; installed: "
+                    f"{', '.join(found)}")
+        else:
+            text = (f"key 'scene' is {brief_repr(scene)}{did_you_mean(scene, found)}; expected the task plugin that "
+                    f"builds this world, one of: {', '.join(found)}")
+        raise TaskFileError(path, [Problem(path, line, None, "", text)])
     return found[scene]
 
 
@@ -190,6 +279,11 @@ def record_main(args: argparse.Namespace) -> int:
 def run_main(args: argparse.Namespace) -> int:
     """``wrc run``: an episode of the ``--task``'s plugin."""
     return plugin_for(args.task).run_main(args)
+
+
+def snapshot_main(args: argparse.Namespace) -> int:
+    """``wrc snapshot``: the pictures of the ``--task``'s plugin."""
+    return plugin_for(args.task).snapshot_main(args)
 
 
 def tasks_main(args: argparse.Namespace) -> int:

@@ -17,7 +17,7 @@ from typing import Any
 
 from executive.problems import FileProblems, Problems, short
 from executive.yamlfile import line_of, load_mapping
-from sim.taskplugin import TaskInfo, TaskPlugin, plugin_for
+from sim.taskplugin import TaskInfo, TaskPlugin, plugin_for, plugins
 
 TOP_KEYS = ("name", "description", "task", "guards", "perception", "representative", "limits", "robot",
             "demonstrations", "policies", "evaluations")
@@ -123,7 +123,7 @@ class Config:
     evaluations: tuple[EvalSet, ...]
     hash: str = ""
     raw: Mapping[str, Any] = field(default_factory=dict)
-    scene: str = "panels"
+    scene: str = ""
     """The task plugin that builds the task's world (``sim.taskplugin``; the task file's ``scene``)."""
 
     def policy_ids(self) -> list[str]:
@@ -147,6 +147,8 @@ class _Checker:
     def __init__(self, path: str) -> None:
         self.path = path
         self.problems = Problems(path)
+        self.info = ANY_TASK
+        """What the config's task checks of its keys (set once the task is known)."""
 
     def add(self, container: Any, key: Any, where: str, expected: str, found: Any, why: str = "") -> None:
         """``FILE:LINE: where: expected ..., found REPR`` (``: why`` after it, when given)."""
@@ -238,9 +240,8 @@ class _Checker:
         return Noise(miss or 0.0, false or 0.0)
 
     def strategy(self, container: Any, key: Any, where: str, value: Any, base: Path) -> str | None:
-        """A shipped strategy name or a path (relative to the config's folder); checked by loading it."""
-        from sim.worker import load_strategy  # the sim's loader: names every problem
-
+        """A shipped strategy name or a path (relative to the config's folder); checked by the task's loader
+        (``TaskInfo.check_strategy``), which names every problem."""
         if value is None:
             return None
         if not isinstance(value, str) or not value:
@@ -251,7 +252,8 @@ class _Checker:
             candidate = Path(value) if Path(value).is_absolute() else base / value
             resolved = str(candidate)
         try:
-            load_strategy(resolved)
+            if self.info.check_strategy is not None:
+                self.info.check_strategy(resolved)
         except ValueError as err:
             self.add(container, key, where, "a loadable strategy", f"{value} ({err})")
             return None
@@ -272,13 +274,12 @@ class _Checker:
 
 
 def _subject_overrides(chk: _Checker, container: Any, key: str, where: str, value: Any) -> Mapping[str, Any]:
-    from sim.worker import Subject
-
     data = chk.mapping(container, key, where, value)
     if not data:
         return {}
     try:
-        Subject.draw(0, 0).with_overrides(**dict(data))
+        if chk.info.check_overrides is not None:
+            chk.info.check_overrides(dict(data))
     except (TypeError, ValueError) as err:
         chk.add(container, key, where, "subject parameters", f"{dict(data)} ({err})")
         return {}
@@ -339,7 +340,7 @@ def _faults(chk: _Checker, container: Any, key: str, where: str, value: Any) -> 
     return tuple(out)
 
 
-def _robot(chk: _Checker, container: Any, key: str, where: str, value: Any, task: str) -> Mapping[str, Any] | None:
+def _robot(chk: _Checker, container: Any, key: str, where: str, value: Any) -> Mapping[str, Any] | None:
     """A robot override ``{stop_limits_scale: K}``: K >= 1, and the stop limits it makes within the robot's
     braking bounds (``robot_models.braking``; the problem names the joint, its limit and the bound)."""
     data = chk.mapping(container, key, where, value)
@@ -354,10 +355,10 @@ def _robot(chk: _Checker, container: Any, key: str, where: str, value: Any, task
     if scale is None:
         return None
     from robot_models.model import RobotModelError, load
-    from sim.task import load_task
 
     try:
-        load(load_task(task).robot, stop_scale=scale)
+        if chk.info.robot:
+            load(chk.info.robot, stop_scale=scale)
     except (RobotModelError, ValueError) as err:
         first = str(err).splitlines()[0]
         chk.add(data, "stop_limits_scale", f"{where}.stop_limits_scale",
@@ -399,7 +400,7 @@ def _demonstrations(chk: _Checker, data: Any, base: Path) -> list[DemoSpec]:
 
 
 def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequence[str], scene: str,
-                info: TaskInfo, task: str, robot: Mapping[str, Any] | None = None) -> EvalSet | None:
+                info: TaskInfo, robot: Mapping[str, Any] | None = None) -> EvalSet | None:
     where = f"evaluations[{i}]"
     if not isinstance(data, Mapping):
         chk.add(data, None, where, "a mapping", data)
@@ -470,7 +471,7 @@ def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequen
     tick_hz = chk.number(data, "tick_hz", f"{where}.tick_hz", data.get("tick_hz", info.tick_hz), 1.0,
                          1000.0) or info.tick_hz
     if "robot" in data and info.robot_override:
-        robot = _robot(chk, data, "robot", f"{where}.robot", data["robot"], task)
+        robot = _robot(chk, data, "robot", f"{where}.robot", data["robot"])
     return EvalSet(name, policies, subjects, seeds, seed_start, seed_offset, attempts, strategies, plain, panels,
                    camera, noise, intruder, overrides, tick_hz, line_of(data), faults, robot)
 
@@ -491,19 +492,23 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         chk.add(data, "name", "name", "a string", name)
         name = Path(path).stem
     description = str(data.get("description", ""))
-    task = data.get("task", "panels")
-    if not isinstance(task, str):
+    task = data.get("task", "")
+    if "task" not in data:
+        chk.add(data, None, "task", "this key (it is required): a task YAML path or a shipped task name, one of "
+                f"{', '.join(_shipped_tasks()) or 'none'}", None)
+    elif not isinstance(task, str) or not task:
         chk.add(data, "task", "task", "a task name or a task YAML path", task)
-        task = "panels"
-    given_path = isinstance(task, str) and task.endswith((".yaml", ".yml"))
+        task = ""
+    given_path = task.endswith((".yaml", ".yml"))
     if given_path:
-        task = chk.path_or(data, "task", "task", task, base, ()) or "panels"
+        task = chk.path_or(data, "task", "task", task, base, ()) or ""
     scene, info = "", ANY_TASK
     task_plugin_found: TaskPlugin | None = None
     if isinstance(task, str) and task:
         try:
             task_plugin_found = plugin_for(task)
             scene, info = task_plugin_found.name, task_plugin_found.info(task)
+            chk.info = info
         except ValueError as err:
             chk.add(data, "task", "task", "a shipped task name or a task YAML path", f"{task} ({err})")
     guards = chk.path_or(data, "guards", "guards", data.get("guards", "shipped"), base, ("shipped", "none"))
@@ -521,7 +526,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         if not info.robot_override:
             chk.add(data, "robot", "robot", f"no robot override (task {scene!r} takes none)", data["robot"])
         else:
-            robot = _robot(chk, data, "robot", "robot", data["robot"], str(task))
+            robot = _robot(chk, data, "robot", "robot", data["robot"])
     if not info.demonstrations and "demonstrations" in data:
         chk.add(data, "demonstrations", "demonstrations", f"no demonstrations (task {scene!r} records none: it "
                 "evaluates given policies, policies.files)", "a list")
@@ -576,7 +581,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         chk.add(data, "evaluations", "evaluations", "a non-empty list of evaluation sets", raw_evals)
     else:
         for i, item in enumerate(raw_evals):
-            ev = _evaluation(chk, item, i, base, policy_ids, scene, info, str(task), robot)
+            ev = _evaluation(chk, item, i, base, policy_ids, scene, info, robot)
             if ev is not None:
                 if any(e.name == ev.name for e in evals):
                     chk.add(item, "name", f"evaluations[{i}].name", "a name not used by another set", ev.name)
@@ -624,6 +629,11 @@ def _team_files(chk: _Checker, container: Any, key: str, where: str, value: Any,
     return out
 
 
+def _shipped_tasks() -> list[str]:
+    """The shipped task names of every installed task plugin (what ``task:`` takes besides a path)."""
+    return sorted({name for p in plugins().values() for name in p.shipped_tasks()})
+
+
 def _file_digest(path: str | None) -> str | None:
     if path is None or not Path(path).is_file():
         return None
@@ -636,11 +646,6 @@ def _with_hash(config: Config, raw: Any) -> Config:
     from dataclasses import asdict, replace
 
     body = asdict(replace(config, path="", raw={}))
-    if body["scene"] == "panels":  # the field came later: panel configs keep the hashes they had
-        del body["scene"]
-    for ev in body["evaluations"]:  # so did the robot override
-        if ev.get("robot") is None:
-            del ev["robot"]
     files = {p: _file_digest(p) for p in _named_files(config)}
     text = json.dumps({"config": body, "files": files}, sort_keys=True, default=str)
     return replace(config, hash=hashlib.sha256(text.encode()).hexdigest()[:16], raw=dict(raw))

@@ -10,9 +10,9 @@ import pytest
 from executive.cli import main as wrc
 from executive.learning import learn
 from executive.policy import save_policy
-from sim.episode import Episode
-from sim.run import compile_for, run_episode, shipped
-from sim.subject import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.run import compile_for, run_episode, shipped
+from sim.panel_installation.subject import Subject
 from skills.registry import SkillRegistry
 
 GUARDS = shipped("guards.yaml")
@@ -33,7 +33,7 @@ def learned(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(scope="module")
 def one_panel() -> Episode:
-    with Episode("panels", panels=1) as episode:
+    with Episode("panel_installation", panels=1) as episode:
         yield episode
 
 

@@ -8,21 +8,21 @@ from pathlib import Path
 
 import pytest
 
-from sim.episode import Episode
-from sim.operator import ScriptedOperator
-from sim.recorder import open_writer, record_episode
-from sim.subject import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.operator import ScriptedOperator
+from sim.panel_installation.recorder import open_writer, record_episode
+from sim.panel_installation.subject import Subject
 
 
 @pytest.fixture(scope="module")
 def episode() -> Iterator[Episode]:
-    with Episode("panels", panels=1) as ep:
+    with Episode("panel_installation", panels=1) as ep:
         yield ep
 
 
 def record(path: Path, subject: Subject, seed: int, panels: int = 1) -> None:
     """Record one scripted demonstration in a fresh world."""
-    with Episode("panels", panels=panels) as ep:
+    with Episode("panel_installation", panels=panels) as ep:
         ep.reset(subject, seed=seed)
         record_episode(ep, open_writer(path, ep, seed=seed), ScriptedOperator)
 

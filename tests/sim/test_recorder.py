@@ -6,10 +6,10 @@ from pathlib import Path
 from typing import Any
 
 from executive.recording import read_recording
-from sim.episode import Episode
-from sim.operator import ScriptedOperator
-from sim.recorder import open_writer, record_episode
-from sim.subject import Subject
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.operator import ScriptedOperator
+from sim.panel_installation.recorder import open_writer, record_episode
+from sim.panel_installation.subject import Subject
 
 from .conftest import record
 
@@ -46,7 +46,7 @@ class _Interrupting:
 
 def test_an_interrupted_recording_is_readable(tmp_path: Path) -> None:
     path = tmp_path / "cut.jsonl"
-    with Episode("panels", panels=1) as ep:
+    with Episode("panel_installation", panels=1) as ep:
         ep.reset(Subject.draw(4, 0), seed=0)
         outcome = record_episode(ep, open_writer(path, ep), _Interrupting)
     assert outcome.reason.value == "interrupted"

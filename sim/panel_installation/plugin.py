@@ -1,6 +1,6 @@
 """The wall-panel installation task as a plugin (``sim.taskplugin``): a mobile manipulator with a suction cup holds
-panels at the wall while a simulated worker nails them (``sim/tasks/panels.yaml``; the world: ``sim.episode``; the
-shipped policy: ``policies/panel_installation/``).
+panels at the wall while a simulated worker nails them (``sim/panel_installation/panel_installation.yaml``; the world:
+``sim.panel_installation.episode``; the shipped policy: ``policies/panel_installation/``).
 
 Its experiment jobs: a demonstration by the scripted operator, learned at once (:func:`record_job`), and one episode
 under the executive (:func:`episode_job`). Heavy imports happen inside the functions: ``wrc tasks`` loads this module
@@ -9,7 +9,6 @@ without PyBullet.
 
 from __future__ import annotations
 
-import argparse
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -27,9 +26,16 @@ and the robot override."""
 class PanelInstallation(TaskPlugin):
     """The wall-panel installation task."""
 
-    name = "panels"
+    name = "panel_installation"
     description = "a mobile manipulator holds wall panels on a suction cup while a simulated worker nails them"
-    task_package = "sim"
+    task_package = "sim.panel_installation"
+    task_folder = ""
+    renamed_from = ("panels", "wall_panels")
+    handlers = {"record_main": "sim.panel_installation.cli_commands:record_main",
+                "snapshot_main": "sim.panel_installation.cli_commands:snapshot_main",
+                "run_main": "sim.panel_installation.run:run_main",
+                "record_job": "sim.panel_installation.plugin:record_job",
+                "episode_job": "sim.panel_installation.plugin:episode_job"}
 
     @property
     def policy_folder(self) -> Path:  # type: ignore[override]
@@ -37,34 +43,33 @@ class PanelInstallation(TaskPlugin):
 
     def info(self, task: str | Path) -> TaskInfo:
         from sim.experiment.results import PAPER
-        from sim.task import load_task
+        from sim.panel_installation.task import load_task
 
-        load_task(task)
+        loaded = load_task(task)
         return TaskInfo(tick_hz=30.0, demonstrations=True, subjects=True, evaluation_keys=EVALUATION_KEYS,
-                        robot_override=True, reference=PAPER)
+                        robot_override=True, robot=loaded.robot, check_strategy=_check_strategy,
+                        check_overrides=_check_overrides, reference=PAPER)
 
     def shipped_policies(self, task: str | Path) -> str:
         return str(self.shipped("policy.yaml"))
 
-    def record_main(self, args: argparse.Namespace) -> int:
-        from sim.cli_commands import record_main
 
-        return record_main(args)
+def _check_strategy(name_or_path: str) -> None:
+    """Load a worker strategy; raises ``ValueError`` naming every problem of it."""
+    from sim.panel_installation.worker import load_strategy
 
-    def run_main(self, args: argparse.Namespace) -> int:
-        from sim.run import run_main
+    load_strategy(name_or_path)
 
-        return run_main(args)
 
-    def record_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
-        return record_job(job)
+def _check_overrides(overrides: Mapping[str, Any]) -> None:
+    """Raises ``TypeError``/``ValueError`` when ``overrides`` are not parameters of a worker subject."""
+    from sim.panel_installation.worker import Subject
 
-    def episode_job(self, job: Mapping[str, Any]) -> dict[str, Any]:
-        return episode_job(job)
+    Subject.draw(0, 0).with_overrides(**dict(overrides))
 
 
 def _subject(job: Mapping[str, Any]) -> Any:
-    from sim.worker import Subject
+    from sim.panel_installation.worker import Subject
 
     subject = Subject.draw(int(job["subject"]), int(job["seed"]), job.get("strategy"))
     if job.get("plain"):
@@ -76,7 +81,7 @@ def _subject(job: Mapping[str, Any]) -> Any:
 
 
 def _noise(job: Mapping[str, Any]) -> Any:
-    from sim.perception import Noise
+    from sim.panel_installation.perception import Noise
 
     noise = job.get("noise") or {}
     return Noise(float(noise.get("miss", 0.0)), float(noise.get("false", 0.0))) if noise else None
@@ -85,9 +90,9 @@ def _noise(job: Mapping[str, Any]) -> Any:
 def record_job(job: Mapping[str, Any]) -> dict[str, Any]:
     from executive.learning import learn
     from executive.policy import dump_policy
-    from sim.episode import Episode
-    from sim.operator import ScriptedOperator
-    from sim.recorder import open_writer, record_episode
+    from sim.panel_installation.episode import Episode
+    from sim.panel_installation.operator import ScriptedOperator
+    from sim.panel_installation.recorder import open_writer, record_episode
     from skills.registry import SkillRegistry
 
     path = Path(job["recording"])
@@ -120,7 +125,7 @@ def _faults(job: Mapping[str, Any]) -> list[Any]:
 def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
     from sim.experiment.classify import RunSummary
     from sim.experiment.jobs import kept_runlog, policy_error, policy_file, stop_scale
-    from sim.run import compile_for, run_episode
+    from sim.panel_installation.run import compile_for, run_episode
 
     policy_path = policy_file(job["policy_text"])
     try:

@@ -1,8 +1,8 @@
 """Run the executive against the simulated world: ``wrc run``.
 
-:class:`SimWorld` adapts an :class:`~sim.episode.Episode` to the runtime's :class:`executive.runtime.World`: the
-robot's observation (tool camera + force sensor, refreshed at the camera rate), the monitored variables, one
-physics step per control cycle, and the episode's outcome.
+:class:`SimWorld` adapts an :class:`~sim.panel_installation.episode.Episode` to the runtime's
+:class:`executive.runtime.World`: the robot's observation (tool camera + force sensor, refreshed at the camera rate),
+the monitored variables, one physics step per control cycle, and the episode's outcome.
 """
 
 from __future__ import annotations
@@ -27,13 +27,13 @@ from executive.oracle import summary_line
 from executive.policy import load_policy
 from executive.runtime import RunLogWriter, RunResult, Runtime
 from executive.world import Vocabulary
-from sim.episode import Episode
 from sim.faults import Fault, FaultInjector, out_of_reach
-from sim.safety import safety_layer
 from sim.outcome import Reason
-from sim.perception import Noise
-from sim.task import load_task
-from sim.worker import Subject, load_strategy
+from sim.panel_installation.episode import Episode
+from sim.panel_installation.perception import Noise
+from sim.panel_installation.safety import safety_layer
+from sim.panel_installation.task import load_task
+from sim.panel_installation.worker import Subject, load_strategy
 from skills.registry import SkillRegistry
 
 def shipped(name: str) -> Path:
@@ -173,7 +173,8 @@ class IdleStop:
                          note=d.note if d else "", worker=activity)
 
 
-def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels: int = 1, task: str = "panels",
+def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels: int = 1,
+                task: str = "panel_installation",
                 tick_hz: float = 30.0, camera_hz: float = 10.0, log_path: str | Path | None = None,
                 gui: bool = False, perception: str | None = None, noise: Noise | None = None,
                 episode: Episode | None = None, max_time: float | None = None, idle_stop: float | None = None,
@@ -238,7 +239,7 @@ def _skill_factory(faults: FaultInjector, robot: Any = None) -> Any:
     return make
 
 
-def check_strategy(name_or_path: str | None, task: str = "panels") -> str | None:
+def check_strategy(name_or_path: str | None, task: str = "panel_installation") -> str | None:
     """A ``--strategy`` value checked up front: a shipped name or a strategy YAML path (its problems are reported
     before any episode starts). Returns it unchanged."""
     if name_or_path is not None:
@@ -250,7 +251,7 @@ def check_strategy(name_or_path: str | None, task: str = "panels") -> str | None
 
 
 def run_main(args: argparse.Namespace) -> int:
-    """``wrc run`` for the panel task, reached through its plugin (``sim.panel_task``; options:
+    """``wrc run`` for the panel task, reached through its plugin (``sim.panel_installation.plugin``; options:
     ``sim.commands.add_run``). Exit 0 when the task succeeded, 1 when it did not, 2 on bad
     input."""
     import py_trees

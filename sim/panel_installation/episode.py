@@ -8,7 +8,7 @@ dropped panels.
 
 The API the demonstration recorder and the executive use::
 
-    episode = Episode("panels", panels=1)
+    episode = Episode("panel_installation", panels=1)
     episode.reset(Subject.draw(0, seed=1), seed=1)
     episode.pre_step_hooks.append(my_controller)      # called before every physics step
     while not episode.finished:
@@ -36,14 +36,15 @@ from executive.world import Entity, SemanticGraph, Vocabulary
 from robot_models.model import RobotModel, load
 from sim.faults import FaultInjector
 from sim.outcome import Outcome, Reason
-from sim.perception import CameraView, Noise, Perception
+from sim.panel_installation.perception import CameraView, Noise, Perception
+from sim.panel_installation.robot import SimRobot
+from sim.panel_installation.scene import NAILS_PER_PANEL, RELATION_KINDS, Scene, entities
+from sim.panel_installation.semantics import VARIABLES, Semantics
+from sim.panel_installation.task import Task, load_task
+from sim.panel_installation.worker import Strategy, Subject, Worker, load_strategy
 from sim.physics import Physics
 from sim.referee import Referee, StopBound
-from sim.robot import SimRobot
-from sim.scene import NAILS_PER_PANEL, RELATION_KINDS, Scene, entities
-from sim.semantics import VARIABLES, Semantics
-from sim.task import Task, load_task
-from sim.worker import Strategy, Subject, Worker, load_strategy
+from sim.taskworld import TaskWorld
 
 _OBSERVABILITY: Observability | None = None
 _COLLIDERS = ("worker", "table", "wall", "floor")
@@ -55,8 +56,8 @@ of its own slot's centre and its orientation within this angle of the slot's (th
 ``position``); anywhere else a held panel touching the wall is a collision like any other."""
 
 
-class Episode:
-    """One world for repeated episodes.
+class Episode(TaskWorld):
+    """One world for repeated episodes (its relation kinds and variables: the scene's and the semantics').
 
     Args:
         task: A :class:`Task`, a task name or a YAML path.
@@ -74,7 +75,10 @@ class Episode:
         pre_step_hooks: callables ``fn(episode)`` run before every physics step.
     """
 
-    def __init__(self, task: Task | str = "panels", *, panels: int | None = None, gui: bool = False,
+    RELATION_KINDS = RELATION_KINDS
+    VARIABLES = VARIABLES
+
+    def __init__(self, task: Task | str = "panel_installation", *, panels: int | None = None, gui: bool = False,
                  perception: str | None = None, noise: Noise | None = None,
                  stop_on_violation: bool = False, stop_scale: float | None = None) -> None:
         base = task if isinstance(task, Task) else load_task(task)
@@ -111,16 +115,6 @@ class Episode:
         if self._vocabulary is None:
             self._vocabulary = Vocabulary.build(self.entities, self.relation_kinds)
         return self._vocabulary
-
-    @property
-    def relation_kinds(self) -> dict[str, str]:
-        """Relation type -> ``spatial`` | ``kinematic``."""
-        return dict(RELATION_KINDS)
-
-    @property
-    def variables_units(self) -> dict[str, str]:
-        """Monitored variable -> unit."""
-        return dict(VARIABLES)
 
     # -- life cycle -----------------------------------------------------------------------------------------------
     def _reset_bookkeeping(self) -> None:
@@ -393,12 +387,3 @@ class Episode:
             return Outcome(False, Reason.TIMEOUT, t, {**details, "worker": self.worker.activity})
         return Outcome(False, Reason.INCOMPLETE, t, {**details, "worker": self.worker.activity})
 
-    def close(self) -> None:
-        """Disconnect the physics client."""
-        self.physics.close()
-
-    def __enter__(self) -> Episode:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
