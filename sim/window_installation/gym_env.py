@@ -38,6 +38,12 @@ ARM_STEP_PENALTY = 1.0 / 3000.0
 """The arm's reward per step that reaches nothing (the paper: a trial is at most 3000 steps)."""
 
 
+def _check_positive(name: str, value: float) -> None:
+    """Refuse an environment parameter that must be a positive number, naming it and the value."""
+    if not value > 0:
+        raise ValueError(f"{name} must be > 0, got {value}")
+
+
 class _WindowEnv(gym.Env[np.ndarray, np.ndarray]):
     """What both environments share: one world, stepped a tick at a time, episodes drawn from seeds."""
 
@@ -88,9 +94,8 @@ class UGVEnv(_WindowEnv):
 
     def __init__(self, task: str = "window_installation", *, max_steps: int = 600,
                  distance_scale: float = 2.0) -> None:
+        _check_positive("distance_scale", distance_scale)  # before the world is built
         super().__init__(task, max_steps=max_steps)
-        if distance_scale <= 0:
-            raise ValueError(f"distance_scale must be > 0, got {distance_scale}")
         vehicle = dict(self.world.models["ugv"].extra.get("vehicle") or {})
         self.wheelbase = float(vehicle["wheelbase"])
         self.reference = float(vehicle["reference"])
@@ -159,9 +164,8 @@ class ArmEnv(_WindowEnv):
 
     def __init__(self, task: str = "window_installation", *, max_steps: int = 3000,
                  max_increment: float = 0.05) -> None:
+        _check_positive("max_increment", max_increment)  # before the world is built
         super().__init__(task, max_steps=max_steps)
-        if max_increment <= 0:
-            raise ValueError(f"max_increment must be > 0, got {max_increment}")
         self.max_increment = max_increment
         model = self.world.models["arm"]
         self._arm = list(model.arm_indices)

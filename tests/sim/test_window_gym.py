@@ -60,3 +60,13 @@ def test_the_ugv_is_rewarded_for_closing_on_the_goal() -> None:
         assert reward >= 0.0
     finally:
         e.close()
+
+
+@pytest.mark.parametrize("kind, kwargs, message", [
+    (UGVEnv, {"distance_scale": 0.0}, "distance_scale must be > 0, got 0.0"),
+    (UGVEnv, {"max_steps": 0}, "max_steps must be >= 1, got 0"),
+    (ArmEnv, {"max_increment": -0.1}, "max_increment must be > 0, got -0.1"),
+])
+def test_a_bad_parameter_is_refused_naming_it(kind: type, kwargs: dict[str, float], message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        kind(**kwargs)
