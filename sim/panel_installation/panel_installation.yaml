@@ -1,4 +1,4 @@
-# The wall-panel installation task (GitHub issue 4): scene geometry, rates, tolerances, safety and the ranges from
+# The wall-panel installation task: scene geometry, rates, tolerances, safety and the ranges from
 # which each episode draws its randomness. Units: m, s, deg, kg, N, Hz. World z up, floor top at z = 0.
 name: panel_installation
 scene: panel_installation       # the task plugin that builds this world (`wrc tasks`; sim/panel_installation/plugin.py)
