@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING
 import py_trees
 
 from executive.node_description import NodeKind, describe
+from executive.statuses import node_keys
 from executive.picture import (
     FONT,
     STATUS_COLOURS,
@@ -95,8 +96,10 @@ def _pretty_expression(text: str) -> str:
 
 def tree_view(root: py_trees.behaviour.Behaviour, statuses: Mapping[str, str] | None = None,
               wrap: int = 34) -> NodeView:
-    """The drawable view of a py_trees tree. With ``statuses`` (node name → status) every node gets one; a node
-    not named there is INVALID (not ticked)."""
+    """The drawable view of a py_trees tree. With ``statuses`` (a run log's: node key → status, the key being the
+    node's name, or its path where names repeat: :func:`executive.statuses.node_keys`) every node gets one; a node
+    without one there is INVALID (not ticked)."""
+    keys = node_keys(root)
 
     def view(node: py_trees.behaviour.Behaviour) -> NodeView:
         described = describe(node)
@@ -113,7 +116,7 @@ def tree_view(root: py_trees.behaviour.Behaviour, statuses: Mapping[str, str] | 
         elif kind in (NodeKind.SEQUENCE, NodeKind.SELECTOR) and isinstance(
                 node, (py_trees.composites.Sequence, py_trees.composites.Selector)) and node.memory:
             detail.append("(with memory)")
-        status = None if statuses is None else statuses.get(node.name, "INVALID")
+        status = None if statuses is None else statuses.get(keys[node.id], "INVALID")
         return NodeView(node.name, kind.value, detail, status, [view(c) for c in node.children])
 
     return view(root)

@@ -192,6 +192,18 @@ def test_statuses_colour_the_nodes(tmp_path: Path) -> None:
     assert running in text and failure in text
 
 
+def test_nodes_of_one_name_take_their_statuses_by_path() -> None:
+    # A behaviour named like a fixed node ("decide") logs under its path, as the runtime keys it
+    # (executive.statuses.node_keys); each node gets its own status.
+    tree = py_trees.composites.Selector("root", memory=False, children=[
+        py_trees.composites.Sequence("decide", memory=False, children=[leaf("grasp")]), leaf("decide")])
+    view = display.tree_view(tree, {"root": "RUNNING", "root/decide[0]": "FAILURE", "root/decide[1]": "SUCCESS",
+                                    "grasp": "FAILURE"})
+    assert [(c.name, c.status) for c in view.children] == [("decide", "FAILURE"), ("decide", "SUCCESS")]
+    assert (view.status, view.children[0].children[0].status) == ("RUNNING", "FAILURE")
+    assert display.tree_view(tree, {"decide": "SUCCESS"}).children[1].status == "INVALID"  # a name is no key here
+
+
 def test_guard_expressions_are_wrapped_and_unparenthesised() -> None:
     tree = py_trees.composites.Selector("s", memory=False, children=[
         GuardDecorator(leaf("x"), "guard: a and b", "(a_long_variable_name >= 2 m) and (another_one < 3 s)")])
