@@ -36,7 +36,7 @@ from py_trees.common import Status
 
 from executive.catalogue import MOVING_PARTS, SkillCatalogue
 from executive.context import Activity, EpisodeNode, ExecutiveContext
-from executive.decision import DecisionMaker
+from executive.decision import WAIT, DecisionMaker
 from executive.esec import ESECModel, SkillCall, Transition
 from executive.guard_decorator import GuardCondition
 from executive.guards import GuardSet
@@ -146,6 +146,10 @@ def check_calls(model: ESECModel, skills: SkillCatalogue) -> None:
     known = skills.names()
     problems: list[str] = []
     for t in model.robot_transitions:
+        if t.behaviour == WAIT:
+            where = (t.calls[0].where if t.calls else None) or f"policy model {model.name!r}"
+            problems.append(f"{where}: behaviour {WAIT!r} (transition {t.id}): the name is the decision to wait; "
+                            "expected another name for a behaviour")
         for call in t.calls:
             where = f"{call.where or f'policy model {model.name!r}'}: behaviour {t.behaviour!r} (transition {t.id})"
             if call.name not in known:

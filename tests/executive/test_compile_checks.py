@@ -59,6 +59,8 @@ WAVE = SkillInfo("wave", frozenset({"arm"}), frozenset({"hand", "times"}), "wave
                  {"hand": GoalKey((str,)), "times": GoalKey((int,), required=False)})
 NOD = SkillInfo("nod", frozenset(), frozenset({"depth"}))
 """A skill whose catalogue knows its goal key but not its type, nor whether it is required."""
+WAIT = SkillInfo("wait", frozenset(), frozenset())
+"""A skill named as the decision to wait: a behaviour of that name could not be told from waiting."""
 
 
 def _model_calling(*calls: SkillCall) -> ESECModel:
@@ -80,13 +82,14 @@ def _model_calling(*calls: SkillCall) -> ESECModel:
     ((SkillCall("wave", {"hand": "left", "arm": 1}), SkillCall("nod", {"deep": 1})),
      ["goal key 'arm' is not one skill 'wave' takes; expected keys: hand, times",
       "goal key 'deep' is not one skill 'nod' takes; expected keys: depth"]),
+    ((SkillCall("wait", {}),), ["the name is the decision to wait; expected another name for a behaviour"]),
 ], ids=["required only", "with the optional key", "untyped and optional", "missing and wrong type",
-        "every unknown key of every call"])
+        "every unknown key of every call", "a behaviour named wait"])
 def test_every_problem_of_a_model_made_in_memory_is_listed(calls: tuple[SkillCall, ...],
                                                            problems: list[str]) -> None:
     model = _model_calling(*calls)
     behaviour = model.robot_transitions[0].behaviour
-    skills = StaticCatalogue([WAVE, NOD] + [SKILLS.info(n) for n in SKILLS.names()])
+    skills = StaticCatalogue([WAVE, NOD, WAIT] + [SKILLS.info(n) for n in SKILLS.names()])
     if not problems:
         compiled = compile_tree(model, None, skills=skills)
         assert f"{behaviour}()" in {n.name for n in compiled.root.iterate()}
