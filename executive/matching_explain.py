@@ -97,7 +97,7 @@ def first_binding(cs: CompiledState, scene: Scene,
             return False
         # Algorithm 2 against the bound entities. Only related pairs can disagree: the observed neighbours
         # of o must be related so in the state, and the state's perceptible relations of u must be observed.
-        for p in o_neighbours:
+        for p in sorted(o_neighbours):  # sorted: the reason found does not hang on set order
             v = inverse.get(p)
             if v is None:
                 continue
@@ -107,7 +107,7 @@ def first_binding(cs: CompiledState, scene: Scene,
                 fail(depth, lambda: f"observed {describe(seen - allowed, o, p)} is not in the state "
                             f"(binding {u}->{o}, {v}->{p})")
                 return False
-        for v in cs.required_neighbours.get(u, ()):
+        for v in sorted(cs.required_neighbours.get(u, ())):
             p = binding.get(v)
             if p is None:
                 continue
@@ -132,7 +132,7 @@ def first_binding(cs: CompiledState, scene: Scene,
 
     def loose_neighbour(o: str, k: int) -> bool:
         """Rule 3, early: o (just bound, not static) touches an unbound entity of a type already done."""
-        for x in neighbours.get(o, ()):
+        for x in sorted(neighbours.get(o, ())):
             if x not in used and cs.done_at.get(obs_types[x], -1) < k:
                 fail(k, lambda: f"observed relation between {o} and {x} is not explained by the state "
                                 f"(the state does not explain it)")
@@ -145,7 +145,7 @@ def first_binding(cs: CompiledState, scene: Scene,
         for x in by_type.get(t, ()):
             if x in used:
                 continue
-            for p in neighbours.get(x, ()):
+            for p in sorted(neighbours.get(x, ())):
                 if p in used and categories[p] is not Category.STATIC:
                     as_u = inverse[p]
                     fail(k, lambda: f"observed relation between {p} (as {as_u}) and {x} is not "

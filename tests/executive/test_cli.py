@@ -1,5 +1,6 @@
 import importlib.metadata as metadata
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -290,3 +291,21 @@ def test_run_without_guards_for_the_policy_s_task_says_so(demo: Path, tmp_path: 
     assert err == ("wrc run: error: no guards: none beside the policy, none shipped for task 'bricklaying'; give "
                    "--guards FILE (or --no-guards to run without: unsafe)\n")
     assert not (tmp_path / "run.jsonl").exists()
+
+
+def test_decide_s_reasons_do_not_hang_on_the_hash_seed(tmp_path: Path) -> None:
+    # The explanation of a rejected state is the deepest failure of a search over sets of neighbours: with the
+    # sets iterated in hash order it named another missing contact under another PYTHONHASHSEED.
+    shipped = shipped_policy().with_name("demonstration.jsonl")
+    observations = tmp_path / "obs.jsonl"
+    observations.write_text("".join(shipped.read_text(encoding="utf-8").splitlines(keepends=True)[:300]),
+                            encoding="utf-8")
+    outputs = []
+    for seed in ("1", "2", "3"):
+        done = subprocess.run([sys.executable, "-m", "executive.cli", "decide", "--task", "panel_installation",
+                               str(observations), "--json"], capture_output=True, text=True, timeout=300,
+                              env={**os.environ, "PYTHONHASHSEED": seed}, check=False)
+        assert done.returncode == 0, done.stderr
+        outputs.append(done.stdout)
+    assert outputs[0].count("\n") > 250 and '"rejected"' in outputs[0]
+    assert outputs[1] == outputs[0] and outputs[2] == outputs[0]
