@@ -36,13 +36,14 @@ class Reason(str, enum.Enum):
 
 @dataclass(frozen=True)
 class Outcome:
-    """The result of an episode; ``details`` is JSON-ready."""
+    """The result of an episode; ``reason`` is a :class:`Reason` or a task's own (``box_dropped``); ``details`` is
+    JSON-ready."""
 
     success: bool
-    reason: Reason
+    reason: Reason | str
     t: float
     details: dict[str, Any] = field(default_factory=dict)
 
     def record_fields(self) -> dict[str, Any]:
         """Fields of the recording's ``outcome`` record."""
-        return {"success": self.success, "reason": self.reason.value, **self.details}
+        return {"success": self.success, "reason": self.reason.value if isinstance(self.reason, Reason) else self.reason, **self.details}

@@ -81,6 +81,7 @@ class WindowWorld(TaskWorld):
     pre_step_hooks (``fn(world)`` before every physics step), vocabulary.
     """
 
+    ENTITIES = ENTITIES
     RELATION_KINDS = RELATION_KINDS
     VARIABLES = VARIABLES
 
@@ -196,29 +197,11 @@ class WindowWorld(TaskWorld):
         self.pre_step_hooks.clear()
         self._bookkeeping()
 
-    @property
-    def time(self) -> float:
-        return self.physics.time - self._t0
-
-    @property
-    def entities(self) -> list[Entity]:
-        return list(ENTITIES)
-
-    @property
-    def finished(self) -> bool:
-        if self._failure is not None:
-            return True
-        if self._done_at is not None and self.time >= self._done_at + 0.5:
-            return True
-        return self.time >= self.task.timeout
-
     def behaviour_started(self, agent: str, name: str) -> None:
         self.behaviours[agent] = name
 
-    def fail(self, reason: str, **details: Any) -> None:
-        """A controller reports a failure (the first one wins)."""
-        if self._failure is None:
-            self._failure = Outcome(False, reason, self.time, dict(self.stages), details)
+    def _failure_outcome(self, reason: str, details: dict[str, Any]) -> Outcome:
+        return Outcome(False, reason, self.time, dict(self.stages), details)
 
     # -- stepping --------------------------------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:

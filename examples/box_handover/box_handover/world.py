@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +30,9 @@ import pybullet as p
 from executive.world import Category, Entity, SemanticGraph, Vocabulary
 from robot_models.model import load
 from sim.arm import SimArm
+from sim.outcome import Outcome
 from sim.physics import Physics
+from sim.taskworld import TaskWorld
 
 from box_handover.task import HandoverTask, load_handover_task
 
@@ -154,12 +156,17 @@ class Worker:
         self.phase, self.since = phase, t
 
 
-class HandoverWorld:
+class HandoverWorld(TaskWorld):
     """The box hand-over world (see the module doc); built for one episode: ``HandoverWorld(task, subject, seed)``.
 
     Attributes: task, subject, physics, arm (SimArm), worker (Worker), box_id, shelf_id, worker_id, pre_step_hooks
-    (``fn(world)`` before every physics step), vocabulary.
+    (``fn(world)`` before every physics step), vocabulary. Its time, end and failures are those of
+    :class:`sim.taskworld.TaskWorld`.
     """
+
+    ENTITIES = ENTITIES
+    RELATION_KINDS = RELATION_KINDS
+    VARIABLES = VARIABLES
 
     def __init__(self, task: HandoverTask | str | Path = "box_handover", *, subject: int = 0, seed: int = 0,
                  gui: bool = False) -> None:
@@ -225,36 +232,6 @@ class HandoverWorld:
             orn = p.getQuaternionFromEuler([0, 0, self.subject.yaw])
             p.resetBasePositionAndOrientation(self.box_id, w.box_pose.tolist(), orn, physicsClientId=self._c)
             p.resetBaseVelocity(self.box_id, [0, 0, 0], [0, 0, 0], physicsClientId=self._c)
-
-    def close(self) -> None:
-        self.physics.close()
-
-    def __enter__(self) -> HandoverWorld:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-    @property
-    def time(self) -> float:
-        return self.physics.time
-
-    @property
-    def entities(self) -> list[Entity]:
-        return list(ENTITIES)
-
-    @property
-    def finished(self) -> bool:
-        if self._failure is not None:
-            return True
-        if self._done_at is not None and self.time >= self._done_at + 0.5:
-            return True
-        return self.time >= self.task.timeout
-
-    def fail(self, reason: str, **details: Any) -> None:
-        """A controller reports a failure (the first one wins)."""
-        if self._failure is None:
-            self._failure = Outcome(False, reason, self.time, details)
 
     # -- stepping --------------------------------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
@@ -393,16 +370,3 @@ class HandoverWorld:
         if self._done_at is not None:
             return Outcome(True, "success", self.time, details)
         return Outcome(False, "timeout" if self.time >= self.task.timeout else "incomplete", self.time, details)
-
-
-@dataclass(frozen=True)
-class Outcome:
-    """How an episode ended."""
-
-    success: bool
-    reason: str
-    t: float
-    details: dict[str, Any] = field(default_factory=dict)
-
-    def record_fields(self) -> dict[str, Any]:
-        return {"success": self.success, "reason": self.reason, **self.details}
