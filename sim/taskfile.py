@@ -1,6 +1,8 @@
-"""The reader of task files, for every task: :class:`TaskError` (every problem at its ``FILE:LINE``) and
+"""The reader of task files, for every task: :class:`TaskError` (every problem at its ``FILE:LINE``),
 :class:`Reader` (typed getters of dotted keys that note each bad or missing key and read on), so a task's loader
-reports every problem of its file in one pass.
+reports every problem of its file in one pass, :class:`TaskFile` (the keys every task file has: its name, rates,
+timeout and contact tolerance) and :func:`read_task` (a task file found, loaded, its ``scene`` checked and its
+:class:`TaskFile` keys read).
 """
 
 from __future__ import annotations
@@ -8,10 +10,13 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
+from executive.datafiles import resolve
 from executive.problems import FileProblems, Problems, brief_repr
-from executive.yamlfile import line_of
+from executive.yamlfile import line_of, load_mapping
 
 
 class TaskError(FileProblems):
@@ -88,6 +93,13 @@ class Reader:
             return (0.0,) * n
         return tuple(float(v) for v in value)
 
+    def range(self, key: str, *, degrees: bool = False) -> tuple[float, float]:
+        """A ``[lo, hi]`` pair with lo <= hi (converted from degrees to rad when ``degrees``)."""
+        lo, hi = self.vector(key, 2)
+        if lo > hi:
+            self.problem(key, f"needs lo <= hi, got {[lo, hi]}")
+        return (math.radians(lo), math.radians(hi)) if degrees else (lo, hi)
+
     def string(self, key: str, choices: tuple[str, ...] | None = None) -> str:
         value = self.get(key)
         if value is MISSING:
@@ -109,3 +121,37 @@ class Reader:
 
 def is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+@dataclass(frozen=True)
+class TaskFile:
+    """The keys every task file has; a task's loaded file is a subclass of it with the task's own keys. Rates in
+    Hz, times in s, lengths in m."""
+
+    path: Path
+    name: str
+    physics_hz: float
+    solver_iterations: int
+    record_hz: float
+    tick_hz: float
+    timeout: float
+    contact_tolerance: float
+
+
+def read_task(name_or_path: str | Path, scene: str, *, package: str, folder: str = "",
+              error: type[FileProblems] = TaskError) -> tuple[Reader, dict[str, Any]]:
+    """Find a task file by shipped name (in ``package``'s ``folder``) or path, load it, check that its ``scene`` is
+    ``scene`` and read the :class:`TaskFile` keys (``name``, ``rates.physics_hz``, ``rates.solver_iterations``,
+    ``rates.record_hz``, ``rates.tick_hz``, ``timeout``, ``contact_tolerance``). Returns the reader, to read the
+    task's own keys, and the :class:`TaskFile` fields as keyword arguments; the loader raises ``error`` with the
+    reader's problems once it has read every key (``reader.problems.raise_if_any(error, in_line_order=True)``)."""
+    path = resolve(name_or_path, package=package, folder=folder, what="task", error=error)
+    data = load_mapping(path, error, "the top level must be a mapping, got {found}")
+    r = Reader(data, Problems(path))
+    if r.string("scene") not in ("", scene):
+        r.problem("scene", f"must be {scene!r} for this loader, got {brief_repr(data.get('scene'))}")
+    return r, {"path": path, "name": r.string("name"), "physics_hz": r.number("rates.physics_hz", positive=True),
+               "solver_iterations": int(r.number("rates.solver_iterations", positive=True)),
+               "record_hz": r.number("rates.record_hz", positive=True),
+               "tick_hz": r.number("rates.tick_hz", positive=True), "timeout": r.number("timeout", positive=True),
+               "contact_tolerance": r.number("contact_tolerance", positive=True)}

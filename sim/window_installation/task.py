@@ -11,29 +11,20 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from executive.datafiles import resolve
-from executive.problems import Problems, brief_repr
-from executive.yamlfile import load_mapping
-from sim.taskfile import Reader, TaskError
+from executive.problems import brief_repr
+from sim.taskfile import TaskError, TaskFile, read_task
 
 SCENE = "window_installation"
 """The ``scene`` of the task files this module loads."""
 
 
 @dataclass(frozen=True)
-class WindowTask:
-    """A loaded window-installation task. Lengths in m, angles in rad (degrees in the file), times in s."""
+class WindowTask(TaskFile):
+    """A loaded window-installation task: the keys of every task file (:class:`sim.taskfile.TaskFile`) and its own.
+    Lengths in m, angles in rad (degrees in the file), times in s."""
 
-    path: Path
-    name: str
     agents: Mapping[str, str]
     """Agent entity id -> robot model name (``ugv``, ``arm``)."""
-    physics_hz: float
-    solver_iterations: int
-    record_hz: float
-    tick_hz: float
-    timeout: float
-    contact_tolerance: float
     arm_base: tuple[float, float, float]
     arm_configuration: str
     ugv_place: str
@@ -67,22 +58,11 @@ class WindowTask:
                 self.opening_y, self.opening_z)
 
 
-def _range(r: Reader, key: str, degrees: bool = False) -> tuple[float, float]:
-    lo, hi = r.vector(key, 2)
-    if lo > hi:
-        r.problem(key, f"needs lo <= hi, got {[lo, hi]}")
-    return (math.radians(lo), math.radians(hi)) if degrees else (lo, hi)
-
-
 def load_window_task(name_or_path: str | Path = "window_installation") -> WindowTask:
     """Load and check a window task by shipped name or path; raises :class:`sim.taskfile.TaskError` listing every
     problem at its line."""
-    path = resolve(name_or_path, package="sim.window_installation", what="task", error=TaskError)
-    data = load_mapping(path, TaskError, "the top level must be a mapping, got {found}")
-    problems = Problems(path)
-    r = Reader(data, problems)
-    if r.string("scene") not in ("", SCENE):
-        r.problem("scene", f"must be {SCENE!r} for this loader, got {brief_repr(data.get('scene'))}")
+    r, common = read_task(name_or_path, SCENE, package="sim.window_installation")
+    data = r.data
     agents_raw = r.mapping("agents", "agent id to {robot: MODEL}")
     agents: dict[str, str] = {}
     for agent, spec in agents_raw.items():
@@ -98,20 +78,16 @@ def load_window_task(name_or_path: str | Path = "window_installation") -> Window
     if min(size) <= 0 and any(size):
         r.problem("window.size", f"must be positive, got {list(size)}")
     task = WindowTask(
-        path=path, name=r.string("name"), agents=agents,
-        physics_hz=r.number("rates.physics_hz", positive=True),
-        solver_iterations=int(r.number("rates.solver_iterations", positive=True)), record_hz=r.number("rates.record_hz", positive=True),
-        tick_hz=r.number("rates.tick_hz", positive=True), timeout=r.number("timeout", positive=True),
-        contact_tolerance=r.number("contact_tolerance", positive=True),
+        **common, agents=agents,
         arm_base=r.vector("arm.base", 3), arm_configuration=r.string("arm.configuration"),  # type: ignore[arg-type]
-        ugv_place=r.string("ugv.place"), start_x=_range(r, "ugv.start_x"), start_y=_range(r, "ugv.start_y"),
-        start_yaw=_range(r, "ugv.start_yaw", degrees=True),
+        ugv_place=r.string("ugv.place"), start_x=r.range("ugv.start_x"), start_y=r.range("ugv.start_y"),
+        start_yaw=r.range("ugv.start_yaw", degrees=True),
         goal_centre=r.vector("goal.centre", 2), goal_radius=r.number("goal.radius", positive=True),  # type: ignore[arg-type]
         window_size=size, window_mass=r.number("window.mass", positive=True),  # type: ignore[arg-type]
-        offset_x=_range(r, "window.offset_x"), offset_y=_range(r, "window.offset_y"),
-        offset_yaw=_range(r, "window.yaw", degrees=True),
+        offset_x=r.range("window.offset_x"), offset_y=r.range("window.offset_y"),
+        offset_yaw=r.range("window.yaw", degrees=True),
         wall_front_x=r.number("wall.front_x"), wall_thickness=r.number("wall.thickness", positive=True),
-        wall_y=_range(r, "wall.y"), wall_height=r.number("wall.height", positive=True),
+        wall_y=r.range("wall.y"), wall_height=r.number("wall.height", positive=True),
         opening_y=r.number("opening.centre_y"), opening_z=r.number("opening.centre_z", positive=True),
         clearance=r.number("opening.clearance", positive=True), lip=r.number("opening.lip", positive=True),
         install_tolerance=r.number("tolerance.install", positive=True),
@@ -119,5 +95,5 @@ def load_window_task(name_or_path: str | Path = "window_installation") -> Window
         latch_tolerance=r.number("tolerance.latch", positive=True),
         arrive_speed=r.number("tolerance.arrive_speed", positive=True),
     )
-    problems.raise_if_any(TaskError, in_line_order=True)
+    r.problems.raise_if_any(TaskError, in_line_order=True)
     return task
