@@ -22,8 +22,9 @@ from executive.observability import Observability, load_observability
 from executive.oracle import summary_line
 from executive.policy import guard_schema, load_policy
 from executive.recording import RecordingWriter
-from executive.runtime import RunLogWriter, Runtime, SkillDriver
+from executive.runtime import RunLogWriter, Runtime
 from executive.team import AgentLog, Team
+from sim.demonstrator import demonstrate
 from sim.siteview import SiteView
 from sim.window_installation.task import SCENE
 from sim.window_installation.world import RELATION_KINDS, VARIABLES, Outcome, WindowWorld
@@ -58,38 +59,8 @@ def record(world: WindowWorld, path: str | Path, *, seed: int) -> Outcome:
     world.reset(seed)
     writer = RecordingWriter(path, task=TASK, robot="arm", entities=world.entities, relations=RELATION_KINDS,
                              variables=VARIABLES, agents=list(world.robots), scene=SCENE, seed=seed)
-    drivers = {agent: SkillDriver() for agent in world.robots}
-    world.pre_step_hooks.append(lambda w: [d.step() for d in drivers.values()])
-    period = max(1, int(round(world.task.physics_hz / world.task.record_hz)))
-    steps = 0
-    queue = list(SCRIPT)
-    current: tuple[str, Any] | None = None
-    try:
-        while not world.finished:
-            if current is not None and not drivers[current[0]].busy:
-                if current[1].status.value != "SUCCESS":
-                    world.fail("skill_failure", skill=current[1].name, message=current[1].feedback_message)
-                    break
-                current = None
-            if current is None and queue and world.variables()["ugv_speed"] <= world.task.arrive_speed:
-                agent, name, goal = queue.pop(0)
-                skill = registry.make(name, model=world.models[agent])
-                skill.setup(world.robots[agent])
-                skill.start(goal)
-                drivers[agent].run(skill, goal)
-                writer.behaviour(world.time, name, goal, agent=agent)
-                world.behaviour_started(agent, name)
-                current = (agent, skill)
-            if steps % period == 0:
-                writer.frame(world.time, world.ground_truth().relations, world.variables())
-            world.step()
-            steps += 1
-        writer.frame(world.time, world.ground_truth().relations, world.variables())
-        outcome = world.outcome()
-        writer.record("outcome", world.time, **outcome.record_fields())
-    finally:
-        writer.close()
-    return outcome
+    return demonstrate(world, writer, SCRIPT, robots=world.robots, models=world.models,
+                       cue=lambda behaviour: world.variables()["ugv_speed"] <= world.task.arrive_speed)
 
 
 # ------------------------------------------------------------------------------------------------ executives

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
-from executive.world import Category, Entity, SemanticGraph, Vocabulary
+from executive.world import Category, Entity, Vocabulary
 from robot_models.model import load
 from sim.physics import Physics
 from sim.taskworld import TaskWorld
@@ -161,8 +161,8 @@ class WindowWorld(TaskWorld):
         self._t0 = self.physics.time
         self._steps = 0
         self._latch: int | None = None
-        self._graph: tuple[int, SemanticGraph] | None = None
-        self._vars: tuple[int, dict[str, float]] | None = None
+        self._graph = None
+        self._vars = None
         self.stages: dict[str, float | None] = {s: None for s in STAGES}
         self._failure: Outcome | None = None
         self._done_at: float | None = None
@@ -321,10 +321,8 @@ class WindowWorld(TaskWorld):
             return bool(p.getClosestPoints(a, b, tol, physicsClientId=self._c))
         return bool(p.getClosestPoints(a, b, tol, linkIndexA=link_a, physicsClientId=self._c))
 
-    def ground_truth(self) -> SemanticGraph:
-        """The true relations now (cached per physics step)."""
-        if self._graph is not None and self._graph[0] == self._steps:
-            return self._graph[1]
+    def _relations(self) -> set[tuple[str, str, str]]:
+        """The true relations now (:meth:`sim.taskworld.TaskWorld.ground_truth` caches them per physics step)."""
         rel: set[tuple[str, str, str]] = set(_STATIC_CONTACTS)
         window, arm, ugv, wall = self.window_id, self.arm.body_id, self.ugv.body_id, self.wall_id
         held = self.arm.held_body == window
@@ -349,14 +347,10 @@ class WindowWorld(TaskWorld):
             rel.add(("attached", "arm", "window"))
         if self._latch is not None:
             rel.add(("fixed", "wall", "window"))
-        graph = SemanticGraph.of(rel, [e.id for e in ENTITIES])
-        self._graph = (self._steps, graph)
-        return graph
+        return rel
 
-    def variables(self) -> dict[str, float]:
-        """The monitored variables now (cached per physics step)."""
-        if self._vars is not None and self._vars[0] == self._steps:
-            return self._vars[1]
+    def _measure(self) -> dict[str, float]:
+        """The monitored variables now (:meth:`sim.taskworld.TaskWorld.variables` caches them per physics step)."""
         speeds = [float(np.linalg.norm(s[6])) for s in p.getLinkStates(
             self.arm.body_id, [3, self.arm.tool_link], computeLinkVelocity=1, physicsClientId=self._c)]
         if self.arm.held_body == self.window_id and self._latch is None:
@@ -368,7 +362,6 @@ class WindowWorld(TaskWorld):
         values = {"ugv_speed": round(self.ugv.speed(), 5), "arm_speed": round(max(speeds), 5),
                   "window_goal_distance": round(math.dist(pos[:2], self.task.goal_centre), 5),
                   "window_target_error": round(self.target_error()[0], 5)}
-        self._vars = (self._steps, values)
         return values
 
     # -- the end ---------------------------------------------------------------------------------------------------

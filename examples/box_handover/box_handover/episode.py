@@ -20,7 +20,8 @@ from executive.observability import Observability, load_observability
 from executive.oracle import summary_line
 from executive.policy import guard_schema, load_policy
 from executive.recording import RecordingWriter
-from executive.runtime import RunLogWriter, RunResult, Runtime, SkillDriver
+from executive.runtime import RunLogWriter, RunResult, Runtime
+from sim.demonstrator import Call, demonstrate
 from sim.siteview import SiteView
 from skills import registry
 
@@ -31,11 +32,11 @@ POLICY = Path(__file__).resolve().parent / "policy"
 TASK = "box_handover"
 ROBOT = "arm"
 
-SCRIPT: tuple[tuple[str, dict[str, Any]], ...] = (
-    ("pick", {"object": "box"}),
-    ("install", {"object": "box", "target": "shelf_place"}),
-    ("release", {}),
-    ("retract", {}),
+SCRIPT: tuple[Call, ...] = (
+    (ROBOT, "pick", {"object": "box"}),
+    (ROBOT, "install", {"object": "box", "target": "shelf_place"}),
+    (ROBOT, "release", {}),
+    (ROBOT, "retract", {}),
 )
 """The scripted operator's calls, in order: the first once the worker presents the box (in the arm's workspace, at rest), each
 other once the one before it has ended."""
@@ -51,34 +52,8 @@ def record(world: HandoverWorld, path: str | Path) -> Outcome:
     frames at the task's record rate, every call of the operator)."""
     writer = RecordingWriter(path, task=TASK, robot=ROBOT, entities=world.entities, relations=RELATION_KINDS,
                              variables=VARIABLES, scene=TASK, subject=world.subject.index, seed=world.seed)
-    driver = SkillDriver()
-    world.pre_step_hooks.append(lambda w: driver.step())
-    period = max(1, int(round(world.task.physics_hz / world.task.record_hz)))
-    steps, queue, current = 0, list(SCRIPT), None
-    try:
-        while not world.finished:
-            if current is not None and not driver.busy:
-                if current.status.value != "SUCCESS":
-                    world.fail("skill_failure", skill=current.name, message=current.feedback_message)
-                    break
-                current = None
-            if current is None and queue and _cue(world, queue[0][0]):
-                name, goal = queue.pop(0)
-                current = registry.make(name, model=world.model)
-                current.setup(world.robot)
-                current.start(goal)
-                driver.run(current, goal)
-                writer.behaviour(world.time, name, goal)
-            if steps % period == 0:
-                writer.frame(world.time, world.ground_truth().relations, world.variables())
-            world.step()
-            steps += 1
-        writer.frame(world.time, world.ground_truth().relations, world.variables())
-        outcome = world.outcome()
-        writer.record("outcome", world.time, **outcome.record_fields())
-    finally:
-        writer.close()
-    return outcome
+    return demonstrate(world, writer, SCRIPT, robots={ROBOT: world.robot}, models={ROBOT: world.model},
+                       cue=lambda behaviour: _cue(world, behaviour), name_agents=False)
 
 
 def _cue(world: HandoverWorld, behaviour: str) -> bool:

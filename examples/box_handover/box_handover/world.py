@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
-from executive.world import Category, Entity, SemanticGraph, Vocabulary
+from executive.world import Category, Entity, Vocabulary
 from robot_models.model import load
 from sim.arm import SimArm
 from sim.outcome import Outcome
@@ -195,8 +195,8 @@ class HandoverWorld(TaskWorld):
         self._check_every = max(1, int(round(t.physics_hz / MONITOR_HZ)))
         self._arm_links = frozenset(range(1, p.getNumJoints(self.arm.body_id, physicsClientId=self._c)))
         self._steps = 0
-        self._graph: tuple[int, SemanticGraph] | None = None
-        self._vars: tuple[int, dict[str, float]] | None = None
+        self._graph = None
+        self._vars = None
         self._failure: Outcome | None = None
         self._done_at: float | None = None
         self._taken_at: float | None = None
@@ -302,10 +302,8 @@ class HandoverWorld(TaskWorld):
     def _near(self, a: int, b: int) -> bool:
         return bool(p.getClosestPoints(a, b, self.task.contact_tolerance, physicsClientId=self._c))
 
-    def ground_truth(self) -> SemanticGraph:
-        """The true relations now (cached per physics step)."""
-        if self._graph is not None and self._graph[0] == self._steps:
-            return self._graph[1]
+    def _relations(self) -> set[tuple[str, str, str]]:
+        """The true relations now (:meth:`sim.taskworld.TaskWorld.ground_truth` caches them per physics step)."""
         rel: set[tuple[str, str, str]] = set(_STATIC)
         box, arm = self.box_id, self.arm.body_id
         held = self.arm.held_body == box
@@ -323,14 +321,10 @@ class HandoverWorld(TaskWorld):
         radius, (low, high) = self.task.workspace_radius, self.task.workspace_z
         if math.dist(pos[:2], self.task.arm_base[:2]) <= radius and low <= pos[2] <= high:
             rel.add(("within", "box", "workspace"))
-        graph = SemanticGraph.of(rel, [e.id for e in ENTITIES])
-        self._graph = (self._steps, graph)
-        return graph
+        return rel
 
-    def variables(self) -> dict[str, float]:
-        """The monitored variables now (cached per physics step)."""
-        if self._vars is not None and self._vars[0] == self._steps:
-            return self._vars[1]
+    def _measure(self) -> dict[str, float]:
+        """The monitored variables now (:meth:`sim.taskworld.TaskWorld.variables` caches them per physics step)."""
         c = self._c
         held = self.arm.held_body == self.box_id
         speeds = [float(np.linalg.norm(s[6])) for s in p.getLinkStates(
@@ -345,7 +339,6 @@ class HandoverWorld(TaskWorld):
         approach = max(0.0, float(self.worker.velocity @ towards))
         values = {"worker_distance": round(distance, 5), "approach_speed": round(approach, 5),
                   "arm_speed": round(max(speeds), 5), "box_speed": round(box_speed, 5)}
-        self._vars = (self._steps, values)
         return values
 
     def _worker_gap(self, held: bool) -> tuple[float, np.ndarray]:
