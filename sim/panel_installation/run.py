@@ -23,7 +23,6 @@ from executive.guards import load_guards
 from executive.learning import DEFAULT_FLICKER_WINDOW
 from executive.observability import Observability, load_observability
 from executive.observation import Observation
-from executive.oracle import summary_line
 from executive.policy import load_policy
 from executive.runtime import RunLogWriter, RunResult, Runtime
 from executive.world import Vocabulary
@@ -34,6 +33,7 @@ from sim.panel_installation.perception import Noise
 from sim.panel_installation.safety import safety_layer
 from sim.panel_installation.task import load_task
 from sim.panel_installation.worker import Subject, load_strategy
+from sim.runreport import report_run
 from skills.registry import SkillRegistry
 
 def shipped(name: str) -> Path:
@@ -301,15 +301,5 @@ def run_main(args: argparse.Namespace) -> int:
                          policy=str(policy), guards=str(guards) if guards else None)
     if not args.quiet and sys.stdout.isatty():
         sys.stdout.write("\n")
-    wall = time.perf_counter() - start
-    verdict = "success" if result.success else f"failure ({result.outcome.get('reason')})"
-    print(f"{verdict}: {args.panels} panel(s), subject {args.subject} ({subject.strategy}), seed {args.seed}, "
-          f"{result.sim_time:.1f} s simulated in {wall:.1f} s, {result.ticks} ticks; run log {args.log}")
-    if result.oracle is not None:
-        print(summary_line(result.oracle))
-    if args.picture:
-        from executive.display import render_tree
-
-        written = render_tree(compiled.root, args.picture)
-        print(f"tree picture {written}")
-    return 0 if result.success else 1
+    return report_run(result, f"{args.panels} panel(s), subject {args.subject} ({subject.strategy}), seed {args.seed}",
+                      started=start, log=args.log, root=compiled.root, picture=args.picture)

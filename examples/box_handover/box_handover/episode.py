@@ -17,11 +17,11 @@ from executive.datafiles import policy_default
 from executive.guards import load_guards
 from executive.learning import DEFAULT_FLICKER_WINDOW
 from executive.observability import Observability, load_observability
-from executive.oracle import summary_line
 from executive.policy import guard_schema, load_policy
 from executive.recording import RecordingWriter
 from executive.runtime import RunLogWriter, RunResult, Runtime
 from sim.demonstrator import Call, demonstrate
+from sim.runreport import report_run
 from sim.siteview import SiteView
 from skills import registry
 
@@ -129,15 +129,5 @@ def run_main(args: argparse.Namespace) -> int:
         compiled = compile_policy(policy, guards, args.perception, world.task.robot)
         result = run_episode(compiled, world, log_path=args.log, oracle=not getattr(args, "no_oracle", False),
                              policy=str(policy), guards=str(guards) if guards else None)
-    wall = time.perf_counter() - start
-    out = result.outcome
-    verdict = "success" if result.success else f"failure ({out.get('reason')})"
-    print(f"{verdict}: box hand-over, subject {args.subject}, seed {args.seed}, {result.sim_time:.1f} s simulated in "
-          f"{wall:.1f} s, {result.ticks} ticks; run log {args.log}")
-    if result.oracle is not None:
-        print(summary_line(result.oracle))
-    if args.picture:
-        from executive.display import render_tree
-
-        print(f"tree picture {render_tree(compiled.root, args.picture)}")
-    return 0 if result.success else 1
+    return report_run(result, f"box hand-over, subject {args.subject}, seed {args.seed}", started=start, log=args.log,
+                      root=compiled.root, picture=args.picture)
