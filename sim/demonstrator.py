@@ -21,12 +21,13 @@ Call = tuple[str, str, Mapping[str, Any]]
 
 
 def demonstrate(world: Any, writer: RecordingWriter, script: Iterable[Call], *, robots: Mapping[str, Any],
-                models: Mapping[str, Any], cue: Callable[[str], bool], name_agents: bool = True) -> Any:
+                models: Mapping[str, Any], cue: Callable[[str], bool], name_agents: bool = True,
+                started: Callable[[str, str], None] | None = None) -> Any:
     """Drive ``robots`` (agent id -> the world's robot; ``models``: agent id -> its robot model) through
     ``script`` until the world is finished, and write the demonstration with ``writer`` (closed at the end). A call
     starts once the one before it has ended with SUCCESS and ``cue(behaviour)`` holds; a call ending otherwise fails
     the episode (``skill_failure``). ``name_agents``: each behaviour record names its robot (a recording of several
-    robots). Returns the world's outcome."""
+    robots); ``started(agent, behaviour)`` is told when a call starts. Returns the world's outcome."""
     drivers = {agent: SkillDriver() for agent in robots}
     world.pre_step_hooks.append(lambda w: [d.step() for d in drivers.values()])
     period = max(1, int(round(world.task.physics_hz / world.task.record_hz)))
@@ -47,7 +48,8 @@ def demonstrate(world: Any, writer: RecordingWriter, script: Iterable[Call], *, 
                 skill.start(goal)
                 drivers[agent].run(skill, goal)
                 writer.behaviour(world.time, name, goal, agent=agent if name_agents else None)
-                world.behaviour_started(agent, name)
+                if started is not None:
+                    started(agent, name)
                 current = (agent, skill)
             if steps % period == 0:
                 writer.frame(world.time, world.ground_truth().relations, world.variables())

@@ -73,9 +73,6 @@ class TaskWorld:
             return True
         return self.time >= self.task.timeout
 
-    def behaviour_started(self, agent: str, name: str) -> None:
-        """Told when ``agent`` starts the behaviour ``name`` (nothing by default)."""
-
     def fail(self, reason: str, **details: Any) -> None:
         """A controller or the monitor reports a failure (the first one wins)."""
         if self._failure is None:

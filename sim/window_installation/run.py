@@ -60,7 +60,8 @@ def record(world: WindowWorld, path: str | Path, *, seed: int) -> Outcome:
     writer = RecordingWriter(path, task=TASK, robot="arm", entities=world.entities, relations=RELATION_KINDS,
                              variables=VARIABLES, agents=list(world.robots), scene=SCENE, seed=seed)
     return demonstrate(world, writer, SCRIPT, robots=world.robots, models=world.models,
-                       cue=lambda behaviour: world.variables()["ugv_speed"] <= world.task.arrive_speed)
+                       cue=lambda behaviour: world.variables()["ugv_speed"] <= world.task.arrive_speed,
+                       started=world.behaviour_started)
 
 
 # ------------------------------------------------------------------------------------------------ executives
