@@ -20,17 +20,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pybullet as p
 
-from executive.world import Category, Entity, SemanticGraph, Vocabulary
+from executive.world import Category, Entity, Vocabulary
 from robot_models.model import load
 from sim.arm import SimArm
+from sim.outcome import Outcome
 from sim.physics import Physics
+from sim.taskworld import TaskWorld
 
 from box_handover.task import HandoverTask, load_handover_task
 
@@ -154,12 +156,17 @@ class Worker:
         self.phase, self.since = phase, t
 
 
-class HandoverWorld:
+class HandoverWorld(TaskWorld):
     """The box hand-over world (see the module doc); built for one episode: ``HandoverWorld(task, subject, seed)``.
 
     Attributes: task, subject, physics, arm (SimArm), worker (Worker), box_id, shelf_id, worker_id, pre_step_hooks
-    (``fn(world)`` before every physics step), vocabulary.
+    (``fn(world)`` before every physics step), vocabulary. Its time, end and failures are those of
+    :class:`sim.taskworld.TaskWorld`.
     """
+
+    ENTITIES = ENTITIES
+    RELATION_KINDS = RELATION_KINDS
+    VARIABLES = VARIABLES
 
     def __init__(self, task: HandoverTask | str | Path = "box_handover", *, subject: int = 0, seed: int = 0,
                  gui: bool = False) -> None:
@@ -188,8 +195,8 @@ class HandoverWorld:
         self._check_every = max(1, int(round(t.physics_hz / MONITOR_HZ)))
         self._arm_links = frozenset(range(1, p.getNumJoints(self.arm.body_id, physicsClientId=self._c)))
         self._steps = 0
-        self._graph: tuple[int, SemanticGraph] | None = None
-        self._vars: tuple[int, dict[str, float]] | None = None
+        self._graph = None
+        self._vars = None
         self._failure: Outcome | None = None
         self._done_at: float | None = None
         self._taken_at: float | None = None
@@ -225,36 +232,6 @@ class HandoverWorld:
             orn = p.getQuaternionFromEuler([0, 0, self.subject.yaw])
             p.resetBasePositionAndOrientation(self.box_id, w.box_pose.tolist(), orn, physicsClientId=self._c)
             p.resetBaseVelocity(self.box_id, [0, 0, 0], [0, 0, 0], physicsClientId=self._c)
-
-    def close(self) -> None:
-        self.physics.close()
-
-    def __enter__(self) -> HandoverWorld:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-    @property
-    def time(self) -> float:
-        return self.physics.time
-
-    @property
-    def entities(self) -> list[Entity]:
-        return list(ENTITIES)
-
-    @property
-    def finished(self) -> bool:
-        if self._failure is not None:
-            return True
-        if self._done_at is not None and self.time >= self._done_at + 0.5:
-            return True
-        return self.time >= self.task.timeout
-
-    def fail(self, reason: str, **details: Any) -> None:
-        """A controller reports a failure (the first one wins)."""
-        if self._failure is None:
-            self._failure = Outcome(False, reason, self.time, details)
 
     # -- stepping --------------------------------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
@@ -325,10 +302,8 @@ class HandoverWorld:
     def _near(self, a: int, b: int) -> bool:
         return bool(p.getClosestPoints(a, b, self.task.contact_tolerance, physicsClientId=self._c))
 
-    def ground_truth(self) -> SemanticGraph:
-        """The true relations now (cached per physics step)."""
-        if self._graph is not None and self._graph[0] == self._steps:
-            return self._graph[1]
+    def _relations(self) -> set[tuple[str, str, str]]:
+        """The true relations now (:meth:`sim.taskworld.TaskWorld.ground_truth` caches them per physics step)."""
         rel: set[tuple[str, str, str]] = set(_STATIC)
         box, arm = self.box_id, self.arm.body_id
         held = self.arm.held_body == box
@@ -346,14 +321,10 @@ class HandoverWorld:
         radius, (low, high) = self.task.workspace_radius, self.task.workspace_z
         if math.dist(pos[:2], self.task.arm_base[:2]) <= radius and low <= pos[2] <= high:
             rel.add(("within", "box", "workspace"))
-        graph = SemanticGraph.of(rel, [e.id for e in ENTITIES])
-        self._graph = (self._steps, graph)
-        return graph
+        return rel
 
-    def variables(self) -> dict[str, float]:
-        """The monitored variables now (cached per physics step)."""
-        if self._vars is not None and self._vars[0] == self._steps:
-            return self._vars[1]
+    def _measure(self) -> dict[str, float]:
+        """The monitored variables now (:meth:`sim.taskworld.TaskWorld.variables` caches them per physics step)."""
         c = self._c
         held = self.arm.held_body == self.box_id
         speeds = [float(np.linalg.norm(s[6])) for s in p.getLinkStates(
@@ -368,7 +339,6 @@ class HandoverWorld:
         approach = max(0.0, float(self.worker.velocity @ towards))
         values = {"worker_distance": round(distance, 5), "approach_speed": round(approach, 5),
                   "arm_speed": round(max(speeds), 5), "box_speed": round(box_speed, 5)}
-        self._vars = (self._steps, values)
         return values
 
     def _worker_gap(self, held: bool) -> tuple[float, np.ndarray]:
@@ -393,16 +363,3 @@ class HandoverWorld:
         if self._done_at is not None:
             return Outcome(True, "success", self.time, details)
         return Outcome(False, "timeout" if self.time >= self.task.timeout else "incomplete", self.time, details)
-
-
-@dataclass(frozen=True)
-class Outcome:
-    """How an episode ended."""
-
-    success: bool
-    reason: str
-    t: float
-    details: dict[str, Any] = field(default_factory=dict)
-
-    def record_fields(self) -> dict[str, Any]:
-        return {"success": self.success, "reason": self.reason, **self.details}
