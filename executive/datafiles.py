@@ -11,7 +11,8 @@ tells them apart by one rule and fails naming what was looked for and every ship
 
 A policy's defaults are found by one rule too (:func:`policy_default`), used by ``wrc run``, ``viz``, ``export`` and
 ``decide``: a policy's ``guards.yaml`` and ``perception.yaml`` are the ones beside the policy file, else those of
-the folder of the ``policies`` package shipped for the policy's task (:func:`shipped_folder`)::
+the folder shipped for the policy's task (:func:`shipped_folder`: the ``policies`` package's, or one a task from
+outside registers, :func:`policy_folders`)::
 
     policy_default("out/policy.yaml", "panel_installation", "guards.yaml")
     # -> out/guards.yaml if there is one, else .../policies/panel_installation/guards.yaml
@@ -118,12 +119,12 @@ def _tasks_of(folder: str) -> frozenset[str]:
 
 
 def shipped_folder(task: str) -> str | None:
-    """The folder of the ``policies`` package shipped for ``task``: the one named ``task``, else the one whose
-    ``policy.yaml`` was learned for that task (its models' ``task``); None when no folder is."""
-    names = shipped_policies()
-    if task in names:
+    """The name of the folder shipped for ``task`` (:func:`policy_folders`): the one named ``task``, else the
+    ``policies`` package's folder whose ``policy.yaml`` was learned for that task (its models' ``task``); None when
+    no folder is."""
+    if task in policy_folders():
         return task
-    return next((name for name in names if task in _tasks_of(name)), None)
+    return next((name for name in shipped_policies() if task in _tasks_of(name)), None)
 
 
 def policy_default(policy: str | os.PathLike[str] | None, task: str, filename: str) -> Path | None:
@@ -137,7 +138,7 @@ def policy_default(policy: str | os.PathLike[str] | None, task: str, filename: s
     folder = shipped_folder(task)
     if folder is None:
         return None
-    candidate = _root(POLICIES, folder).joinpath(filename)
+    candidate = policy_folders()[folder].joinpath(filename)
     return Path(str(candidate)) if _exists(candidate) else None
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
+from executive.catalogue import SkillStatus
 from executive.recording import RecordingWriter
 from executive.runtime import SkillDriver
 from skills import registry
@@ -37,7 +38,7 @@ def demonstrate(world: Any, writer: RecordingWriter, script: Iterable[Call], *, 
     try:
         while not world.finished:
             if current is not None and not drivers[current[0]].busy:
-                if current[1].status.value != "SUCCESS":
+                if current[1].status is not SkillStatus.SUCCESS:
                     world.fail("skill_failure", skill=current[1].name, message=current[1].feedback_message)
                     break
                 current = None
