@@ -10,7 +10,14 @@ import pytest
 
 from executive.cli import main
 from executive.commands import UsageError, policy_path
-from executive.datafiles import TaskPolicyError, policy_folders, shipped_policy, task_file, task_policy
+from executive.datafiles import (
+    TaskPolicyError,
+    policy_default,
+    policy_folders,
+    shipped_policy,
+    task_file,
+    task_policy,
+)
 
 POLICIES = Path(__file__).resolve().parents[2] / "policies"
 
@@ -135,3 +142,15 @@ def test_viz_tree_of_a_team_s_robot(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert main(["viz", "tree", "--task", "window_installation", "--agent", "arm", "-o", str(target)]) == 0
     assert target.read_text(encoding="utf-8").startswith("digraph")
     assert capsys.readouterr().out.startswith(f"wrote {target}")
+
+
+@pytest.mark.parametrize(("shipped", "task"), [
+    (POLICIES / "window_installation" / "arm.yaml", "window_installation"),  # a team's folder: no policy.yaml
+    (None, "box_handover"),  # a folder registered through the wrc.policies entry point
+])
+def test_a_policy_s_defaults_come_from_any_task_s_folder(shipped: Path | None, task: str, tmp_path: Path) -> None:
+    source = shipped if shipped is not None else task_policy(task)
+    policy = tmp_path / "policy.yaml"
+    policy.write_bytes(source.read_bytes())  # nothing beside it
+    for name in ("guards.yaml", "perception.yaml"):
+        assert policy_default(policy, task, name) == task_file(task, name) == source.with_name(name)
