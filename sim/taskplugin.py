@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from executive.datafiles import is_path, resolve, shipped_names
+from executive.datafiles import is_path, policy_folders, resolve, shipped_names
 from executive.problems import FileProblems, Problem, brief_repr
 from executive.yamlfile import line_of, load_mapping
 
@@ -88,7 +88,9 @@ class TaskPlugin(ABC):
     files are given by path)."""
     task_folder: str = "tasks"
     policy_folder: Path | None = None
-    """The folder of the shipped demonstration, policies, guards and perception (``policies/NAME/``)."""
+    """The folder of the shipped demonstration, policies, guards and perception; None (the default): the one the
+    executive finds for the task's name (``executive.datafiles.policy_folders``: ``policies/NAME/``, or the folder
+    a ``wrc.policies`` entry point of the task's distribution names), so every command finds the same files."""
     renamed_from: tuple[str, ...] = ()
     """Other names of this task that ``--task``, a config's ``task:`` or a task file's ``scene`` may still carry:
     each is refused with an error naming :attr:`name`."""
@@ -107,9 +109,13 @@ class TaskPlugin(ABC):
 
     def shipped(self, name: str) -> Path:
         """A file of the task's shipped policy folder (``guards.yaml``, ``policy.yaml``, ...)."""
-        if self.policy_folder is None:
-            raise FileNotFoundError(f"task {self.name!r} ships no policy folder")
-        return self.policy_folder / name
+        folder = self.policy_folder
+        if folder is None:
+            found = policy_folders().get(self.name)
+            if found is None:
+                raise FileNotFoundError(f"task {self.name!r} ships no policy folder")
+            folder = Path(str(found))
+        return folder / name
 
     @abstractmethod
     def info(self, task: str | Path) -> TaskInfo:

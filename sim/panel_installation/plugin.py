@@ -14,7 +14,6 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from executive.datafiles import shipped_policy
 from sim.taskplugin import TaskInfo, TaskPlugin
 
 EVALUATION_KEYS = frozenset({"strategy", "plain", "panels", "camera", "noise", "intruder", "faults", "overrides",
@@ -36,10 +35,6 @@ class PanelInstallation(TaskPlugin):
                 "run_main": "sim.panel_installation.run:run_main",
                 "record_job": "sim.panel_installation.plugin:record_job",
                 "episode_job": "sim.panel_installation.plugin:episode_job"}
-
-    @property
-    def policy_folder(self) -> Path:  # type: ignore[override]
-        return shipped_policy().parent
 
     def info(self, task: str | Path) -> TaskInfo:
         from sim.experiment.results import PAPER

@@ -13,8 +13,6 @@ from typing import Any
 
 from sim.taskplugin import TaskInfo, TaskPlugin
 
-POLICIES = Path(__file__).resolve().parents[2] / "policies" / "window_installation"
-
 
 class WindowInstallation(TaskPlugin):
     """The window installation task (the UGV and the iiwa)."""
@@ -27,7 +25,6 @@ class WindowInstallation(TaskPlugin):
     handlers = {"record_main": "sim.window_installation.run:record_main",
                 "run_main": "sim.window_installation.run:run_main",
                 "episode_job": "sim.window_installation.plugin:episode_job"}
-    policy_folder = POLICIES
 
     def info(self, task: str | Path) -> TaskInfo:
         from sim.window_installation.task import load_window_task

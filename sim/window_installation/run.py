@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from executive.compiler import CompiledPolicy, compile_tree
-from executive.datafiles import policy_default
+from executive.datafiles import policy_default, policy_folders
 from executive.esec import ESECModel
 from executive.guards import GuardSet, load_guards
 from executive.learning import DEFAULT_FLICKER_WINDOW
@@ -30,9 +30,6 @@ from sim.window_installation.task import SCENE
 from sim.window_installation.world import RELATION_KINDS, VARIABLES, Outcome, WindowWorld
 from skills import registry
 
-POLICIES = Path(__file__).resolve().parents[2] / "policies" / "window_installation"
-"""The shipped policies of the task: ``ugv.yaml`` and ``arm.yaml`` (learned from ``demonstration.jsonl``), the
-``guards.yaml`` and ``perception.yaml`` both use."""
 TASK = "window_installation"
 
 SCRIPT: tuple[tuple[str, str, dict[str, Any]], ...] = (
@@ -46,8 +43,10 @@ SCRIPT: tuple[tuple[str, str, dict[str, Any]], ...] = (
 
 
 def shipped(name: str) -> Path:
-    """A file of the task's shipped policy folder."""
-    return POLICIES / name
+    """A file of the task's shipped policy folder, as every command finds it (``policies/window_installation/``:
+    ``ugv.yaml`` and ``arm.yaml``, learned from ``demonstration.jsonl``, and the ``guards.yaml`` and
+    ``perception.yaml`` both use)."""
+    return Path(str(policy_folders()[TASK])) / name
 
 
 # ------------------------------------------------------------------------------------------------ demonstration

@@ -13,8 +13,6 @@ from typing import Any
 
 from sim.taskplugin import TaskInfo, TaskPlugin
 
-POLICY = Path(__file__).resolve().parent / "policy"
-
 
 class BoxHandover(TaskPlugin):
     """A fixed KUKA iiwa takes a box from a simulated worker and sets it on a shelf."""
@@ -23,7 +21,6 @@ class BoxHandover(TaskPlugin):
     description = "a fixed KUKA iiwa takes a box from a simulated worker's hands and sets it on a shelf"
     task_package = "box_handover"
     task_folder = "tasks"
-    policy_folder = POLICY
 
     def info(self, task: str | Path) -> TaskInfo:
         from box_handover.task import load_handover_task
