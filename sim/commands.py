@@ -36,6 +36,16 @@ class _Deprecated(argparse.Action):
         setattr(namespace, self.dest, values)
 
 
+def _fault(text: str) -> Any:
+    """``--fault KIND:DURING[:AFTER[:SECONDS]]`` as a ``sim.faults.Fault`` (imported only when the option is given)."""
+    from sim.faults import Fault
+
+    try:
+        return Fault.parse(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
 STRATEGY_HELP = ("override the subject's strategy: a shipped name (panel_first, panel_and_gun, two_then_two) or a "
                  "strategy YAML")
 
@@ -59,6 +69,10 @@ def add_record(subparsers: Any) -> argparse.ArgumentParser:
                      help=argparse.SUPPRESS)
     rec.add_argument("--noise", type=float, nargs=2, metavar=("MISS", "FALSE"), help="perception error rates")
     rec.add_argument("--plain", action="store_true", help="a clean subject: no rollback, mistake or hesitation")
+    rec.add_argument("--fault", action="append", type=_fault, metavar="KIND:DURING[:AFTER[:SECONDS]]",
+                     help="inject a fault as in experiments (repeatable; kinds: suction_loss, blackout, unreachable), "
+                          "e.g. suction_loss:position:2.0: the cup lets go 2 s into position (a recovery "
+                          "demonstration: the worker brings the panel again, the operator receives it again)")
     rec.set_defaults(func=handler("sim.taskplugin:record_main"))
     return rec
 

@@ -45,6 +45,26 @@ class Fault:
         return self.during == behaviour or self.during in behaviour.split("+")
 
     @classmethod
+    def parse(cls, text: str) -> Fault:
+        """From the command line's ``KIND:DURING[:AFTER[:SECONDS]]`` (``suction_loss:position:2.0``); raises
+        ValueError naming the text and what was expected."""
+        parts = text.split(":")
+        if not 2 <= len(parts) <= 4 or not all(parts):
+            raise ValueError(f"fault {text!r}: expected KIND:DURING[:AFTER[:SECONDS]] (for example "
+                             f"suction_loss:position:2.0), kinds: {', '.join(KINDS)}")
+        numbers = []
+        for name, value in zip(("AFTER", "SECONDS"), parts[2:]):
+            try:
+                numbers.append(float(value))
+            except ValueError:
+                raise ValueError(f"fault {text!r}: {name} must be seconds (a number), got {value!r}") from None
+        return cls(parts[0], parts[1], *numbers)
+
+    def describe(self) -> dict[str, Any]:
+        """The fault as a job or header mapping (``from_mapping`` reads it back)."""
+        return {"kind": self.kind, "during": self.during, "after": self.after, "seconds": self.seconds}
+
+    @classmethod
     def from_mapping(cls, data: Mapping[str, Any]) -> Fault:
         """From a job or config mapping: kind, during, after, seconds (``for`` is accepted for ``seconds``)."""
         seconds = data.get("seconds", data.get("for", 1.0))

@@ -278,8 +278,12 @@ def plugin_for(name_or_path: str | Path) -> TaskPlugin:
 
 
 def record_main(args: argparse.Namespace) -> int:
-    """``wrc record``: the demonstration of the ``--task``'s plugin."""
-    return plugin_for(args.task).record_main(args)
+    """``wrc record``: the demonstration of the ``--task``'s plugin (``--fault`` only for a task whose experiments
+    take faults: its ``TaskInfo.evaluation_keys`` has ``faults``)."""
+    plugin = plugin_for(args.task)
+    if getattr(args, "fault", None) and "faults" not in plugin.info(args.task).evaluation_keys:
+        raise ValueError(f"--fault: task {plugin.name!r} injects no faults (its experiments take no 'faults' either)")
+    return plugin.record_main(args)
 
 
 def run_main(args: argparse.Namespace) -> int:

@@ -22,7 +22,7 @@ from sim.taskplugin import TaskInfo, TaskPlugin, plugin_for, plugins
 TOP_KEYS = ("name", "description", "task", "guards", "perception", "representative", "limits", "robot",
             "demonstrations", "policies", "evaluations")
 LIMIT_KEYS = ("wall_seconds", "idle_stop", "keep_runlogs")
-DEMO_KEYS = ("subjects", "seeds", "strategy", "plain", "panels", "camera", "noise", "overrides")
+DEMO_KEYS = ("subjects", "seeds", "strategy", "plain", "panels", "camera", "noise", "overrides", "faults")
 POLICY_KEYS = ("each", "merged", "files")
 EVAL_KEYS = ("name", "policies", "subjects", "trials", "seeds", "seed_start", "seed_offset", "attempts", "strategy",
              "plain", "panels", "camera", "noise", "intruder", "faults", "overrides", "tick_hz", "robot")
@@ -70,6 +70,8 @@ class DemoSpec:
     camera: str | None
     noise: Noise
     overrides: Mapping[str, Any]
+    faults: tuple[Mapping[str, Any], ...] = ()
+    """What the world injects while it is recorded (``sim.faults``): a recovery demonstration."""
 
 
 @dataclass(frozen=True)
@@ -388,6 +390,7 @@ def _demonstrations(chk: _Checker, data: Any, base: Path) -> list[DemoSpec]:
         camera = chk.choice(group, "camera", f"{where}.camera", group.get("camera", "segmentation"), CAMERAS)
         noise = chk.noise(group, "noise", f"{where}.noise", group.get("noise"))
         overrides = _subject_overrides(chk, group, "overrides", f"{where}.overrides", group.get("overrides"))
+        faults = _faults(chk, group, "faults", f"{where}.faults", group.get("faults"))
         for subject in subjects or ():
             for seed in seeds or ():
                 ident = demo_id(subject, seed)
@@ -395,7 +398,7 @@ def _demonstrations(chk: _Checker, data: Any, base: Path) -> list[DemoSpec]:
                     chk.add(group, "subjects", f"{where}", "each (subject, seed) demonstrated once", ident)
                     continue
                 seen.add(ident)
-                out.append(DemoSpec(ident, subject, seed, strategy, plain, panels, camera, noise, overrides))
+                out.append(DemoSpec(ident, subject, seed, strategy, plain, panels, camera, noise, overrides, faults))
     return out
 
 

@@ -244,7 +244,8 @@ class Runner:
                    "subject": demo.subject,
                    "seed": demo.seed, "strategy": demo.strategy, "plain": demo.plain, "panels": demo.panels,
                    "camera": demo.camera, "noise": vars(demo.noise), "overrides": dict(demo.overrides),
-                   "recording": str(recording), "idle_stop": self.config.idle_stop}
+                   "recording": str(recording), "idle_stop": self.config.idle_stop,
+                   **({"faults": [dict(f) for f in demo.faults]} if demo.faults else {})}
             self._enqueue(job, self._demo_done)
         self._drain()
 

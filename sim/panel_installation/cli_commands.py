@@ -7,6 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from sim.faults import FaultInjector
 from sim.panel_installation.episode import Episode
 from sim.panel_installation.operator import InteractiveOperator, ScriptedOperator
 from sim.panel_installation.perception import Noise
@@ -24,7 +25,10 @@ def record_main(args: argparse.Namespace) -> int:
         if args.plain:
             subject = subject.plain()
         episode.reset(subject, seed=args.seed)
-        writer = open_writer(args.output, episode, seed=args.seed)
+        faults = list(args.fault or ())
+        episode.faults = FaultInjector.of(faults)
+        writer = open_writer(args.output, episode, seed=args.seed,
+                             **({"faults": [f.describe() for f in faults]} if faults else {}))
         if args.interactive:
             print("operator keys: g grasp, p position, r release, b reposition, q quit (then Enter)")
             outcome = record_episode(episode, writer, InteractiveOperator, observe=not args.no_observation,

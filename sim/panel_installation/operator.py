@@ -9,6 +9,13 @@ primitives one by one (arm, then chassis). :class:`InteractiveOperator` takes th
 
 Both run one skill at a time, stepping it before every physics step (an ``Episode.pre_step_hooks`` entry), and
 report each call through ``on_call(t, name, params)`` at its start time (the recorder writes a behaviour record).
+
+**Recovery.** A skill that fails because the cup lost its load (the vacuum failed, the worker tore the panel off) ends
+the episode as ``skill_failure`` only when nobody will bring the panel again: when the worker's strategy has
+``on_drop`` steps (``sim.panel_installation.strategy``) the failure is noted (``SkillRunner.failures``) and the episode
+goes on. The scripted operator then backs off to where it receives (``reposition``, once the worker is clear) and
+grasps the same panel again when it is presented; a person at the keyboard does the same with ``b`` and ``g``.
+At most :data:`MAX_RECOVERIES` lost grips per panel are recovered; the next one ends the episode as today.
 """
 
 from __future__ import annotations
@@ -23,6 +30,7 @@ from executive.catalogue import SkillStatus, UnknownSkillError
 from executive.debounce import Debounce
 from executive.safety import SafetyLayer
 from executive.world import SemanticGraph
+from sim.faults import out_of_reach
 from sim.outcome import Reason
 from sim.panel_installation.episode import Episode
 from sim.panel_installation.safety import safety_layer
@@ -33,13 +41,27 @@ OnCall = Callable[[float, str, dict[str, Any]], None]
 
 _SAFE_START = 0.5
 """A competent operator starts the robot only when the worker is at least this far from it (m)."""
+MAX_RECOVERIES = 3
+"""Lost grips of one panel an operator recovers from; the next ends the episode (``skill_failure``)."""
+
+
+def can_recover(episode: Episode) -> bool:
+    """Whether the worker brings a lost panel again: their strategy has ``on_drop`` steps."""
+    return bool(getattr(episode.strategy, "on_drop", None))
+
+
+def lost_load(message: str) -> bool:
+    """Whether a skill's failure message says the cup lost what it held (``skills.tasks.LOST_PANEL``)."""
+    return tasks.LOST_PANEL in message
 
 
 def make_skill(name: str, episode: Episode) -> Skill:
     """A skill by registered name for this episode's robot (falls back to the shipped classes while the
-    ``wrc.skills`` entry points are not installed)."""
+    ``wrc.skills`` entry points are not installed); with every goal out of reach when an ``unreachable`` fault of
+    the episode names it (``sim.faults``)."""
+    model = out_of_reach(episode.model) if episode.faults.unreachable_for(name) else episode.model
     try:
-        return registry.make(name, model=episode.model)
+        return registry.make(name, model=model)
     except UnknownSkillError:
         shipped: dict[str, type[Skill]] = {
             "grasp": tasks.Grasp, "position": tasks.Position, "release": tasks.Release,
@@ -49,18 +71,25 @@ def make_skill(name: str, episode: Episode) -> Skill:
         }
         if name not in shipped:
             raise
-        return shipped[name](episode.model)
+        return shipped[name](model)
 
 
 class SkillRunner:
     """Runs a queue of skill calls one after another on an episode's robot (a pre-step hook), every one under the
     safety layer (``sim.panel_installation.safety``): a motion that a motion guard forbids is held at rest and goes on
-    once the guards hold again, whoever asked for it."""
+    once the guards hold again, whoever asked for it.
+
+    A failed skill ends the episode (``skill_failure``), but for a lost load that the worker will bring again
+    (:func:`can_recover`, at most :data:`MAX_RECOVERIES` times per episode panel): that failure is only noted in
+    ``failures`` (``(t, skill, message)``) and passed to ``on_failure``."""
 
     def __init__(self, episode: Episode, on_call: OnCall | None = None,
-                 safety: SafetyLayer | None | bool = True) -> None:
+                 safety: SafetyLayer | None | bool = True,
+                 on_failure: Callable[[float, str, str], None] | None = None) -> None:
         self.episode = episode
         self.on_call = on_call
+        self.on_failure = on_failure
+        self.failures: list[tuple[float, str, str]] = []
         self.safety: SafetyLayer | None = safety_layer(episode) if safety is True else (safety or None)
         self.queue: list[tuple[str, dict[str, Any]]] = []
         self.active: Any = None
@@ -94,7 +123,14 @@ class SkillRunner:
             return
         self.last = (self.active_name, status)
         if status is SkillStatus.FAILURE:
-            episode.fail(Reason.SKILL_FAILURE, skill=self.active_name, message=self.active.feedback_message)
+            message = self.active.feedback_message
+            recovered = sum(lost_load(m) for _, _, m in self.failures)
+            if lost_load(message) and can_recover(episode) and recovered < MAX_RECOVERIES * episode.task.panels:
+                self.failures.append((round(episode.time, 6), self.active_name, message))
+                if self.on_failure is not None:
+                    self.on_failure(episode.time, self.active_name, message)
+            else:
+                episode.fail(Reason.SKILL_FAILURE, skill=self.active_name, message=message)
             self.queue.clear()
         self.active = None
 
@@ -114,6 +150,10 @@ class ScriptedOperator:
         self.runner = SkillRunner(episode, on_call)
         self.panel = 0
         self.phase = "grasp"
+        self.recoveries = 0
+        """Lost grips of the current panel recovered from."""
+        self._recovering = False
+        """The next ``reposition`` backs off to grasp the same panel again (after a lost grip)."""
         self._wanted = Debounce()
         """How long the next call has been wanted (the subject's reaction delay)."""
 
@@ -151,12 +191,38 @@ class ScriptedOperator:
 
     _NEXT = {"grasp": "position", "position": "release", "release": "reposition", "reposition": "grasp"}
 
+    def _lost_grip(self) -> bool:
+        """The panel the robot was to carry is gone from its cup without a release, and the worker will bring it
+        again: the operator goes back to receive it (``reposition``, or ``grasp`` where it stands)."""
+        e = self.episode
+        if self.phase not in ("position", "release") or e.robot.held_body is not None:
+            return False
+        if not can_recover(e) or self.recoveries >= MAX_RECOVERIES:
+            return False
+        self._wanted.reset()
+        if e.scene.nails_in(self.panel):  # nailed: the wall holds it; as good as released
+            self.phase = "reposition"
+            return True
+        self.recoveries += 1
+        if self._at_receiving():
+            self.phase = "grasp"
+        else:
+            self.phase, self._recovering = "reposition", True
+        return True
+
+    def _at_receiving(self) -> bool:
+        e = self.episode
+        q = e.robot.joint_positions()
+        base, target = q[e.model.base_indices], e.model.full_configuration("receiving", "receiving")[e.model.base_indices]
+        return float(((base[0] - target[0]) ** 2 + (base[1] - target[1]) ** 2) ** 0.5) <= e.task.receiving_tolerance
+
     def tick(self, graph: SemanticGraph) -> None:
         """Decide (non-blocking) whether to call the next skill."""
         if self.runner.busy or self.panel >= self.episode.task.panels:
             return
-        if self.runner.last is not None and self.runner.last[1] is SkillStatus.FAILURE:
+        if self.runner.last is not None and self.runner.last[1] is SkillStatus.FAILURE and self.episode.finished:
             return
+        self._lost_grip()
         t = self.episode.time
         if not self._want(graph):
             self._wanted.reset()
@@ -166,8 +232,13 @@ class ScriptedOperator:
             return
         self.runner.call(*self._calls())
         self._wanted.reset()
+        if self.phase == "reposition" and self._recovering:
+            self._recovering = False
+            self.phase = "grasp"
+            return
         if self.phase == "reposition":
             self.panel += 1
+            self.recoveries = 0
         self.phase = self._NEXT[self.phase]
 
     def status(self) -> str:

@@ -85,6 +85,7 @@ def _noise(job: Mapping[str, Any]) -> Any:
 def record_job(job: Mapping[str, Any]) -> dict[str, Any]:
     from executive.learning import learn
     from executive.policy import dump_policy
+    from sim.faults import FaultInjector
     from sim.panel_installation.episode import Episode
     from sim.panel_installation.operator import ScriptedOperator
     from sim.panel_installation.recorder import open_writer, record_episode
@@ -97,7 +98,10 @@ def record_job(job: Mapping[str, Any]) -> dict[str, Any]:
     with Episode(job["task"], panels=int(job["panels"]), perception=job.get("camera"),
                  noise=_noise(job)) as episode:
         episode.reset(subject, seed=int(job["seed"]))
-        writer = open_writer(partial, episode, seed=int(job["seed"]))
+        faults = _faults(job)
+        episode.faults = FaultInjector.of(faults)
+        writer = open_writer(partial, episode, seed=int(job["seed"]),
+                             **({"faults": [f.describe() for f in faults]} if faults else {}))
         outcome = record_episode(episode, writer, ScriptedOperator, idle_stop=job.get("idle_stop"))
         sim_time = episode.time
     os.replace(partial, path)

@@ -73,6 +73,9 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
         # The safety layer's holds and resumes go into the recording (records of kind "safety").
         runner.safety.on_event = lambda kind, skill, detail: writer.record(
             "safety", episode.time, event=kind, skill=skill, detail=detail)
+    if runner is not None:
+        # A lost grip the operator recovers from does not end the episode: a record of kind "skill_failure" says it.
+        runner.on_failure = lambda t, skill, message: writer.record("skill_failure", t, skill=skill, message=message)
     task = episode.task
     steps_per_frame = max(1, int(round(task.physics_hz / task.record_hz)))
     frames_per_view = max(1, int(round(task.record_hz / task.perception_hz)))

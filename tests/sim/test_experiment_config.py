@@ -304,3 +304,22 @@ def test_a_config_reusing_a_holdout_subject_seed_or_strategy_is_caught(tmp_path:
                            ("seed_start: 100", "seed_start: 9000023", "seeds [9000023]"),
                            ("strategy: panel_first", f"strategy: {strategy}", "strategies ['reloads_midway.yaml']")]:
         assert reused_by(holdout, load_config(write(tmp_path, clean.replace(old, new), "r.yaml"))) == [what]
+
+
+@pytest.mark.parametrize("faults, expected", [
+    ("[{kind: suction_loss, during: position, after: 2.0, for: 0.5}]", None),
+    ("[{kind: quake, during: grasp}]", "c.yaml:7: demonstrations[1].faults[0].kind: expected one of suction_loss"),
+    ("suction_loss", "demonstrations[1].faults: expected a list of faults"),
+])
+def test_a_recovery_demonstration_names_its_faults(tmp_path: Path, faults: str, expected: str | None) -> None:
+    text = GOOD.replace("    seeds: [1, 2]\n", f"    seeds: [1, 2]\n  - subjects: [2]\n    seeds: [3]\n"
+                                               f"    faults: {faults}\n", 1)
+    path = write(tmp_path, text)
+    if expected is None:
+        demos = load_config(path).demonstrations
+        assert [d.faults for d in demos] == [()] * 4 + [({"kind": "suction_loss", "during": "position",
+                                                           "after": 2.0, "seconds": 0.5},)]
+        return
+    with pytest.raises(ConfigError) as info:
+        load_config(path)
+    assert any(expected in p for p in info.value.problems), info.value.problems

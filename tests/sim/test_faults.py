@@ -76,3 +76,25 @@ def test_a_suction_loss_drops_what_the_cup_holds() -> None:
         assert ep.robot.vacuum_failed and not ep.robot.suction_holding()
         ep.step_physics(240)
         assert not ep.robot.vacuum_failed
+
+
+@pytest.mark.parametrize("text, fault", [
+    ("suction_loss:position", Fault("suction_loss", "position")),
+    ("suction_loss:position:2.0", Fault("suction_loss", "position", 2.0)),
+    ("blackout:grasp:0:5", Fault("blackout", "grasp", 0.0, 5.0)),
+])
+def test_a_fault_from_the_command_line(text: str, fault: Fault) -> None:
+    assert Fault.parse(text) == fault
+    assert Fault.from_mapping(fault.describe()) == fault
+
+
+@pytest.mark.parametrize("text, message", [
+    ("suction_loss", r"fault 'suction_loss': expected KIND:DURING\[:AFTER\[:SECONDS\]\]"),
+    ("suction_loss:position:soon", "fault 'suction_loss:position:soon': AFTER must be seconds"),
+    ("suction_loss:position:1:long", "SECONDS must be seconds"),
+    ("quake:position", "unknown fault kind 'quake'"),
+    ("blackout::1", "expected KIND:DURING"),
+])
+def test_a_bad_fault_on_the_command_line_names_the_text(text: str, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        Fault.parse(text)
