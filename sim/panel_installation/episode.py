@@ -4,7 +4,9 @@ The world is built once per :class:`Episode` and saved; :meth:`Episode.reset` re
 pitfall 12) and starts a subject. The episode advances in fixed physics steps (:meth:`step_physics`); before each
 step it moves the worker and calls the ``pre_step_hooks`` (where a controller steps its running skill, one skill step
 per physics step). At the monitor rate (the task's ``record_hz``) it checks safety (ISO/TS 15066 SSM), collisions and
-dropped panels.
+dropped panels: the worker's current panel falling (no nail, held by nobody, below z 0.5) or torn from the robot's
+cup while the worker holds it is a *drop* (listed in the outcome's ``drops``, each once); the worker recovers it if
+its strategy has ``on_drop`` steps, and a fall ends the episode as ``panel_dropped`` if it has not.
 
 The API the demonstration recorder and the executive use::
 
@@ -133,6 +135,10 @@ class Episode(TaskWorld):
         self._separation: float | None = None
         self._approach = 0.0
         self.behaviour: tuple[float, str, dict[str, Any]] | None = None
+        self._drops: list[dict[str, Any]] = []
+        self._down: set[int] = set()
+        """Panels that fell and have not been picked up since (each fall is one drop)."""
+        self._robot_held = self.robot.held_body
         self.faults = FaultInjector()
         """The faults injected in this episode (set after ``reset``; ``sim.faults``)."""
 
@@ -208,12 +214,33 @@ class Episode(TaskWorld):
                     continue  # ISO/TS 15066 SSM: a person touching a robot at rest is no collision; counted apart
             self.fail(Reason.COLLISION, entity=other, part=part, robot_speed=round(robot_speed, 4))
         self.referee.contact(touching, moving, self._worker_contact_force() if touching else 0.0)
+        self._check_drops(t)
+        self._complete.update(self._task_complete(), t)
+
+    def _check_drops(self, t: float) -> None:
+        """Note each fall of a panel and each tear of the worker's current panel from the cup (once per event);
+        the worker recovers its current panel if its strategy says how, else a fall ends the episode."""
+        held = self.worker.held()
         for i, body in enumerate(self.scene.panel_ids):
             z = self.scene.pose(body)[0][2]
-            if z < 0.5 and self.scene.nails_in(i) == 0 and body not in self.worker.held() \
-                    and body != self.robot.held_body:
-                self.fail(Reason.PANEL_DROPPED, panel=f"panel_{i}")
-        self._complete.update(self._task_complete(), t)
+            if not (z < 0.5 and self.scene.nails_in(i) == 0 and body not in held and body != self.robot.held_body):
+                self._down.discard(i)
+            elif i not in self._down:
+                self._down.add(i)
+                self._drop(t, i, "fell")
+        was, self._robot_held = self._robot_held, self.robot.held_body
+        if was in self.scene.panel_ids and self.robot.held_body is None and was in held:
+            i = self.scene.panel_ids.index(was)
+            if self.scene.nails_in(i) == 0 and (self.behaviour is None or self.behaviour[1] != "release"):
+                self._drop(t, i, "torn")
+
+    def _drop(self, t: float, panel: int, how: str) -> None:
+        self._drops.append({"t": round(t, 3), "panel": f"panel_{panel}", "how": how})
+        recovers = bool(self.strategy is not None and self.strategy.on_drop)
+        if recovers and panel == self.worker.slot:
+            self.worker.panel_dropped(how)
+        elif how == "fell":
+            self.fail(Reason.PANEL_DROPPED, panel=f"panel_{panel}")
 
     def _robot_contacts(self, relations: frozenset[tuple[str, str, str]]) -> list[tuple[str, str]]:
         """(robot or its load, entity) for every contact of the robot or its load with an entity of
@@ -375,6 +402,8 @@ class Episode(TaskWorld):
                                    "worker_contacts_at_rest": referee["contacts_at_rest"], "referee": referee}
         if self.faults.log:
             details["faults"] = list(self.faults.log)
+        if self._drops:
+            details["drops"] = [dict(d) for d in self._drops]
         if referee["worst_margin"] is not None:
             details["min_safety_margin"] = referee["worst_margin"]
         if self._failure is not None:

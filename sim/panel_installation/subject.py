@@ -8,7 +8,7 @@ always gives the same person; the worker engine (:mod:`sim.panel_installation.wo
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
@@ -78,6 +78,13 @@ class Subject:
             stand_close=bool(rng.uniform() < 0.15), mistake=bool(rng.uniform() < 0.1),
             reaction_delay=float(rng.uniform(0.3, 1.0)), primitives=bool(rng.uniform() < 0.15),
         )
+
+    def on_drop_variant(self, variants: Sequence[str]) -> str:
+        """Which of a strategy's ``on_drop`` variants this person uses: drawn from ``(index, seed)`` by a stream of
+        its own (no other draw of the subject or of the worker changes)."""
+        if not variants:
+            raise ValueError("a strategy without on_drop variants has none to choose from")
+        return variants[int(np.random.default_rng([self.index, self.seed, 13]).integers(len(variants)))]
 
     def with_overrides(self, **changes: Any) -> Subject:
         """This subject with some parameters replaced (checked), e.g.

@@ -1,8 +1,9 @@
 """The worker engine: a kinematic body with two hands acting out a strategy (data) with a subject's human variety.
 
 A *strategy* (:mod:`sim.panel_installation.strategy`, ``sim/panel_installation/strategies/*.yaml``) is a step list
-interpreted by one small engine, :class:`Worker`: its steps run once per panel, then its ``finally`` steps once. A
-*subject* (:mod:`sim.panel_installation.subject`) is who performs it: speeds, pauses, hesitations, mistakes, all drawn
+interpreted by one small engine, :class:`Worker`: its steps run once per panel, then its ``finally`` steps once;
+when the episode reports the current panel dropped (:meth:`Worker.panel_dropped`), the subject's ``on_drop``
+variant runs and the program goes on after the handover. A *subject* (:mod:`sim.panel_installation.subject`) is who performs it: speeds, pauses, hesitations, mistakes, all drawn
 from ``(index, seed)``.
 
 ``Strategy``, ``StrategyError``, ``load_strategy``, ``STRATEGIES``, ``CONDITIONS``, ``Subject`` and
@@ -24,7 +25,8 @@ import numpy as np
 import pybullet as p
 
 from sim.panel_installation.scene import NAILS_PER_PANEL, Pose, Scene
-from sim.panel_installation.strategy import CONDITIONS, STRATEGIES, Strategy, StrategyError, load_strategy
+from sim.panel_installation.strategy import (CONDITIONS, DROPPED, STRATEGIES, Strategy, StrategyError, fetches,
+                                             load_strategy)
 from sim.panel_installation.subject import CORNER_ORDERS, Subject
 
 __all__ = ["CONDITIONS", "CORNER_ORDERS", "STRATEGIES", "RobotView", "Strategy", "StrategyError", "Subject",
@@ -44,6 +46,11 @@ _PRESS = 0.1
 """Seconds the nail gun's muzzle rests on the panel around a shot (contact trip: press, fire, lift)."""
 _LIFT_PANEL = 0.2
 """How high (m) a panel is lifted off the stack before it is swung upright (clears the table)."""
+_FLOOR_LIFT = 0.65
+"""Height (m) a panel picked from the floor is lifted to (its centre) before it is swung upright: more than its
+half diagonal, so no corner sweeps through the floor."""
+_BESIDE = 0.65
+"""How far (m) from a dropped panel's centre the worker stands to pick it up."""
 
 
 class RobotView(Protocol):
@@ -148,6 +155,11 @@ class Worker:
         self._intruded = False
         self._intrusion: Iterator[None] | None = None
         self._pick_pose: dict[str, Pose] = {}
+        self._stack_pose: dict[int, Pose] = {}
+        """Per panel, where it lay on the stack when first picked (``place: {on: table}``)."""
+        self.on_drop = subject.on_drop_variant(list(strategy.on_drop)) if strategy.on_drop else None
+        """The name of the ``on_drop`` variant this subject uses (None: the strategy has none)."""
+        self.drops = 0
         self._applied = None
         self._carried = []
         self._last_parts = self._apply()
@@ -159,6 +171,19 @@ class Worker:
         if s is not None and s.intrude_during == name and not self._intruded and self._intrusion is None:
             self._intruded = True
             self._intrusion = self._intrude()
+
+    def panel_dropped(self, how: str) -> None:
+        """The current panel fell (``how="fell"``) or was torn from the robot's cup while this worker holds it
+        (``"torn"``): the program stops at the next step and, after an intrusion in progress, runs the subject's
+        ``on_drop`` variant, then the panel's steps after the handover, the later panels and ``finally``. Nothing
+        changes for a strategy without ``on_drop``."""
+        if how not in ("fell", "torn"):
+            raise ValueError(f"how a panel dropped: 'fell' or 'torn', got {how!r}")
+        if self.on_drop is None:
+            return
+        self.drops += 1
+        self.finished = False
+        self._program = self._recover()
 
     def update(self) -> None:
         """Advance the worker by one physics step."""
@@ -228,14 +253,31 @@ class Worker:
         return x + dx, y + dy, math.radians(yaw)
 
     # -- program ------------------------------------------------------------------------------------------------
-    def _run(self) -> Iterator[None]:
+    def _run(self, first_slot: int = 0, first_step: int = 0) -> Iterator[None]:
+        """The program from step ``first_step`` of panel ``first_slot`` on."""
         assert self.subject is not None
-        for slot in range(self.scene.task.panels):
+        for slot in range(first_slot, self.scene.task.panels):
             self.slot = slot
-            for step in self.strategy.steps:
+            for step in self.strategy.steps[first_step if slot == first_slot else 0:]:
                 yield from self._step(step)
         for step in self.strategy.final:
             yield from self._step(step)
+
+    def _recover(self) -> Iterator[None]:
+        """The subject's ``on_drop`` variant for the current panel, then the program after the handover."""
+        assert self.on_drop is not None
+        variant = self.strategy.on_drop[self.on_drop]
+        panel = self.scene.panel_ids[self.slot]
+        hands = [step["pick"]["hand"] for step in variant if step.get("pick", {}).get("object") == "panel"]
+        for hand in dict.fromkeys(hands):
+            if hand in self._grips and self._grips[hand][0] == self.scene.gun_id:  # free the hand the panel needs
+                yield from self._walk("gun")
+                yield from self._put_back(hand)
+        for step in variant:
+            if fetches(step) and panel in self.held():
+                continue
+            yield from self._step(step)
+        yield from self._run(self.slot, self.strategy.resume_at)
 
     def _step(self, step: Mapping[str, Any]) -> Iterator[None]:
         assert self.subject is not None
@@ -246,6 +288,8 @@ class Worker:
         if name in ("walk", "sidestep"):
             for place in arg if isinstance(arg, list) else [arg]:
                 yield from self._walk(place, turn=name == "walk")
+        elif name == "pick" and arg["object"] == "panel" and self._off_stack():
+            yield from self._pick_dropped(arg["hand"])
         elif name == "pick":
             yield from self._pick(arg["object"], arg["hand"])
             if self.subject.rollback == arg["object"] and not self._rolled_back:
@@ -263,7 +307,7 @@ class Worker:
             yield from self._wait_for(0.2)
             yield from self._reach(arg["hand"], _REST[arg["hand"]])
         elif name == "place":
-            yield from self._put_back(arg["hand"])
+            yield from self._put_back(arg["hand"], self._stack_pose[self.slot] if "on" in arg else None)
         elif name == "wait":
             if arg == "panel_at_slot" and self.subject.stand_close:
                 return
@@ -336,8 +380,23 @@ class Worker:
     def _walk(self, place: str, turn: bool = True) -> Iterator[None]:
         """Turn towards the place (unless sidestepping), walk there (smooth start and stop), turn to the place's
         heading."""
+        if place == DROPPED:
+            self.activity = "walking to the dropped panel"
+            yield from self._walk_to(self._beside_dropped(), turn, snap=False)
+            return
         self.activity = f"walking to {place}"
         yield from self._walk_to(self._place(place), turn, snap=False)
+
+    def _beside_dropped(self) -> tuple[float, float, float]:
+        """Where to stand to pick up the current panel: ``_BESIDE`` from its centre, facing it, on the side away
+        from the robot's base (of eight directions, the farthest from the robot that is clear of the wall)."""
+        (x, y, _), _ = self.scene.pose(self.scene.panel_ids[self.slot])
+        rx, ry, _ = p.getBasePositionAndOrientation(self.robot.body_id, physicsClientId=self._c)[0]
+        wall = self.scene.task.wall_front_x - BODY_RADIUS - 0.05
+        spots = [(x + _BESIDE * math.cos(a), y + _BESIDE * math.sin(a), a + math.pi)
+                 for a in (k * math.pi / 4 for k in range(8))]
+        clear = [s for s in spots if s[0] <= wall] or spots
+        return max(clear, key=lambda s: math.hypot(s[0] - rx, s[1] - ry))
 
     def _turn(self, yaw: float) -> Iterator[None]:
         yaw0 = self._yaw
@@ -410,6 +469,8 @@ class Worker:
         self.activity = f"picking the {what}"
         body = self.scene.gun_id if what == "gun" else self.scene.panel_ids[self.slot]
         self._pick_pose[hand] = self.scene.pose(body)
+        if what == "panel":
+            self._stack_pose.setdefault(self.slot, self._pick_pose[hand])
         grip_pos, grip_orn = self._grip_point(body)
         above = (grip_pos[0], grip_pos[1], grip_pos[2] + 0.15)
         yield from self._reach_world(hand, (above, grip_orn))
@@ -425,13 +486,41 @@ class Worker:
             carry = (_CARRY_GUN[hand], (0.0, 0.0, 0.0, 1.0))
         yield from self._object_to(hand, _mul(self._body_pose(), carry))  # type: ignore[arg-type]
 
-    def _put_back(self, hand: str) -> Iterator[None]:
+    def _off_stack(self) -> bool:
+        """The current panel lies elsewhere than where it was first picked from (fell; not on the stack)."""
+        stack = self._stack_pose.get(self.slot)
+        pos = self.scene.pose(self.scene.panel_ids[self.slot])[0]
+        return stack is not None and math.dist(pos, stack[0]) > 0.02
+
+    def _pick_dropped(self, hand: str) -> Iterator[None]:
+        """Pick the current panel wherever it lies: grip the centre of the face looking up, lift it clear of the
+        floor, bring it upright to the carry pose."""
+        self.activity = "picking the panel from the floor"
+        body = self.scene.panel_ids[self.slot]
+        pose = self.scene.pose(body)
+        self._pick_pose[hand] = pose
+        normal = p.getMatrixFromQuaternion(pose[1])[6]  # world z of the panel's x axis (its thickness)
+        side = 1.0 if normal >= 0 else -1.0
+        grip_pos = _mul(pose, ((side * (self.scene.task.panel_size[0] / 2 + HAND_RADIUS + 0.001), 0.0, 0.0),
+                               (0.0, 0.0, 0.0, 1.0)))[0]
+        yield from self._reach_world(hand, ((grip_pos[0], grip_pos[1], grip_pos[2] + 0.15), pose[1]))
+        yield from self._reach_world(hand, (grip_pos, pose[1]))
+        self._grip(hand, body)
+        yield from self._wait_for(0.2)
+        pos, orn = self.scene.pose(body)
+        yield from self._object_to(hand, ((pos[0], pos[1], max(pos[2], _FLOOR_LIFT)), orn))
+        yield from self._object_to(hand, _mul(self._body_pose(), (_CARRY_PANEL, _yaw_q(math.pi))))
+
+    def _put_back(self, hand: str, at: Pose | None = None) -> Iterator[None]:
+        """Put what ``hand`` holds down where it was picked from (or at ``at``) and let go."""
         if hand not in self._grips:
             return
         body = self._grips[hand][0]
         what = "gun" if body == self.scene.gun_id else "panel"
+        if at is not None and what != "panel":
+            raise RuntimeError("'place: {on: table}' puts a panel on the stack; the hand holds the nail gun")
         self.activity = f"putting the {what} down"
-        pos, orn = self._pick_pose[hand]
+        pos, orn = self._pick_pose[hand] if at is None else at
         lift = _LIFT_PANEL if what == "panel" else 0.12
         yield from self._object_to(hand, ((pos[0], pos[1], pos[2] + lift), orn))
         yield from self._object_to(hand, ((pos[0], pos[1], pos[2] + 0.001), orn))

@@ -20,5 +20,29 @@ steps:
   - wait: robot_released
   - walk: gun
   - place: {hand: left}
+on_drop:                        # the current panel fell, or was torn from the robot's cup while the worker holds it
+  wait_then_fetch:              # step back, wait for the robot to back off, fetch the panel, present it again
+    - walk: watch               # out of the robot's way, so it can back off
+    - wait: robot_left
+    - walk: dropped
+    - pick: {object: panel, hand: right}
+    - walk: [aisle, turn]
+    - sidestep: [pre_present, present]
+    - present: {hand: right}
+    - wait: robot_attached
+    - let_go: {hand: right}
+  via_table:                    # fetch it, lay it on the stack first, then pick it up as at the start
+    - walk: watch               # out of the robot's way, so it can back off
+    - wait: robot_left
+    - walk: dropped
+    - pick: {object: panel, hand: right}
+    - walk: [aisle, table]
+    - place: {hand: right, on: table}
+    - pick: {object: panel, hand: right}
+    - walk: [aisle, turn]
+    - sidestep: [pre_present, present]
+    - present: {hand: right}
+    - wait: robot_attached
+    - let_go: {hand: right}
 finally:
   - walk: [aisle, idle]
