@@ -102,7 +102,8 @@ def _check_arg(name: str, arg: Any, places: Sequence[str] | None, on_drop: bool)
                                         else r == DROPPED and not on_drop)]
         if unknown:
             hint = "" if on_drop else f" ('{DROPPED}' only in on_drop steps)"
-            return f".{name}: unknown place {short(repr(unknown[0]))}; known: {', '.join([*(places or ()), *extra])}{hint}"
+            known = ", ".join([*(places or ()), *extra])
+            return f".{name}: unknown place {short(repr(unknown[0]))}; known: {known}{hint}"
     elif name in ("pick", "present", "let_go", "place"):
         if not isinstance(arg, Mapping) or arg.get("hand") not in ("right", "left"):
             return f".{name}.hand: 'right' or 'left', got {brief_repr(arg)}"
@@ -159,8 +160,8 @@ def _on_drop(data: Mapping[str, Any], steps: tuple[Mapping[str, Any], ...], plac
         return {}
     raw = data["on_drop"]
     if not isinstance(raw, Mapping) or not raw:
-        problems.note(line_of(data, "on_drop"),
-                      f"key 'on_drop' must be a non-empty mapping of variant names to step lists, got {brief_repr(raw)}")
+        problems.note(line_of(data, "on_drop"), "key 'on_drop' must be a non-empty mapping of variant names to step "
+                                                f"lists, got {brief_repr(raw)}")
         return {}
     if steps and not any("let_go" in step for step in steps):
         problems.note(line_of(data, "on_drop"), "key 'on_drop' needs a let_go step in 'steps' (the handover) to "

@@ -3,8 +3,8 @@
 A *strategy* (:mod:`sim.panel_installation.strategy`, ``sim/panel_installation/strategies/*.yaml``) is a step list
 interpreted by one small engine, :class:`Worker`: its steps run once per panel, then its ``finally`` steps once;
 when the episode reports the current panel dropped (:meth:`Worker.panel_dropped`), the subject's ``on_drop``
-variant runs and the program goes on after the handover. A *subject* (:mod:`sim.panel_installation.subject`) is who performs it: speeds, pauses, hesitations, mistakes, all drawn
-from ``(index, seed)``.
+variant runs and the program goes on after the handover. A *subject* (:mod:`sim.panel_installation.subject`) is who
+performs it: speeds, pauses, hesitations, mistakes, all drawn from ``(index, seed)``.
 
 ``Strategy``, ``StrategyError``, ``load_strategy``, ``STRATEGIES``, ``CONDITIONS``, ``Subject`` and
 ``CORNER_ORDERS`` are re-exported here for code that still imports them from ``sim.panel_installation.worker``; import
