@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import py_trees
 from py_trees.common import Status
 
+from executive.attempts import DEFAULT_MAX_ATTEMPTS, DEFAULT_RETRY_DELAY, Attempts
 from executive.catalogue import MOVING_PARTS, SkillCatalogue
 from executive.context import Activity, EpisodeNode, ExecutiveContext
 from executive.decision import WAIT, DecisionMaker
@@ -169,7 +170,8 @@ def behaviour_moves(calls: Iterable[SkillCall], skills: SkillCatalogue) -> froze
 
 def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Observability | None = None, *,
                  skills: SkillCatalogue, robot_model: str = "mobile_manipulator", resume_delay: float = 0.5,
-                 smoothing: float = 0.0) -> CompiledPolicy:
+                 smoothing: float = 0.0, max_attempts: int = DEFAULT_MAX_ATTEMPTS,
+                 retry_delay: float = DEFAULT_RETRY_DELAY) -> CompiledPolicy:
     """Policy + guards (+ which relations the robot perceives) -> a py_trees tree (see the module doc).
 
     ``skills``: the skills the tree may call (what each moves, their goal keys, how to make one); a behaviour
@@ -181,12 +183,15 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
     (``--no-guards``: the caller says so loudly).
 
     ``resume_delay``: seconds a halted behaviour's guards must hold again before it resumes. ``smoothing``: the
-    flicker window of observations (:mod:`executive.smoothing`; use the one the policy was learned with)."""
+    flicker window of observations (:mod:`executive.smoothing`; use the one the policy was learned with).
+    ``max_attempts``: failures in a row of a behaviour at one goal after which the executive gives up on it;
+    ``retry_delay``: seconds a failed behaviour waits before it tries again at an unchanged observation
+    (:mod:`executive.attempts`)."""
     observability = observability or Observability.everything(model.vocabulary.relation_kinds)
     check_calls(model, skills)
     if guards is not None:
         guards.check(guard_schema(model, skills.names()))
-    context = ExecutiveContext()
+    context = ExecutiveContext(attempts=Attempts(max_attempts, retry_delay))
     maker = DecisionMaker(model, observability)
     branches: dict[str, list[Transition]] = {}
     for t in model.robot_transitions:
@@ -219,6 +224,6 @@ def compile_tree(model: ESECModel, guards: GuardSet | None, observability: Obser
     root = py_trees.composites.Sequence(
         "wrc executive", memory=False,
         children=[Perceive(context, robot=model.robot, releasing=releasing_behaviours(model), smoother=smoother),
-                  Decide(context, maker), act],
+                  Decide(context, maker, calls={b: ts[0].calls for b, ts in branches.items()}), act],
     )
     return CompiledPolicy(root, context, maker, model, guards, branches, smoother)

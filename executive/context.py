@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any, Protocol, runtime_checkable
 
+from executive.attempts import Attempts
 from executive.decision import Decision
 from executive.events import EventName
 from executive.guards import GuardContext
@@ -49,6 +50,9 @@ class ExecutiveContext:
     last_failure: str | None = None
     fault: str | None = None
     """A fault noticed in the observation (a lost grip) that the active behaviour must not run on with."""
+    attempts: Attempts = field(default_factory=Attempts)
+    """The failures in a row of each behaviour at its goal, and those given up (:mod:`executive.attempts`); its
+    limit and retry delay are configuration and outlive :meth:`reset`."""
 
     ownership: Ownership = field(init=False)
     """Who owns the robot and what it is doing (its transitions emit their events here)."""
@@ -71,10 +75,13 @@ class ExecutiveContext:
         return self.ownership.last
 
     def reset(self) -> None:
-        """Forget the episode: every field back to its default, the ownership idle (the context holds nothing
-        else)."""
+        """Forget the episode: every field back to its default, the attempts cleared (their limit and retry delay
+        stay), the ownership idle (the context holds nothing else)."""
         for f in fields(self):
             if not f.init:
+                continue
+            if f.name == "attempts":
+                self.attempts.clear()
                 continue
             if f.default_factory is not MISSING:
                 setattr(self, f.name, f.default_factory())
@@ -82,11 +89,12 @@ class ExecutiveContext:
                 setattr(self, f.name, f.default)
         self.ownership = Ownership(self.event)
 
-    def event(self, kind: EventName, behaviour: str | None, detail: str = "") -> None:
-        """Append an event record (``executive.runlog``) at the time of the latest observation."""
+    def event(self, kind: EventName, behaviour: str | None, detail: str = "", **extra: Any) -> None:
+        """Append an event record (``executive.runlog``) at the time of the latest observation; ``extra`` are
+        further JSON-ready fields of the record (a ``gave_up`` event's goal, attempts and message)."""
         t = self.observation.t if self.observation is not None else 0.0
         self.events.append({"kind": "event", "t": round(t, 4), "event": kind.value, "behaviour": behaviour,
-                            "detail": detail})
+                            "detail": detail, **extra})
 
     def guard_context(self) -> GuardContext:
         obs = self.observation

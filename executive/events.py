@@ -44,3 +44,7 @@ class EventName(str, enum.Enum):
     """The safety layer ended a held skill instead: the robot's sphere changed while it was held."""
     SAFETY_SPEED = "safety_speed"
     """The safety layer changed the robot's speed override (slower near a person, faster again as they leave)."""
+    GAVE_UP = "gave_up"
+    """The behaviour failed at its goal as often as the executive tries (:mod:`executive.attempts`): the detail
+    names the behaviour, its goal and the last failure; the record's ``goal``, ``attempts`` and ``message`` say them
+    apart. Later decisions for that behaviour at that goal wait."""

@@ -18,13 +18,14 @@ put them together and the compile step are :mod:`executive.compiler`.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 from typing import Any
 
 import py_trees
 from py_trees.common import Status
 
+from executive.attempts import behaviour_goal, resolve_goal
 from executive.catalogue import LeafSkill, SkillCatalogue, SkillHandle, SkillStatus
 from executive.context import ExecutiveContext
 from executive.decision import WAIT, DecisionMaker
@@ -78,15 +79,19 @@ class Perceive(py_trees.behaviour.Behaviour):
 
 
 class Decide(py_trees.behaviour.Behaviour):
-    """Static then dynamic matching of the observation; the decision goes into the context. Then the owner that
-    may not go on is abandoned (:func:`~executive.ownership.abandon_reason`: a fault stops it, a halted behaviour
-    the decision left ends; its skill is stopped safely by its leaf's ``terminate``), so every branch of the tick
-    reads the same owner. The reason to wait starts empty every tick."""
+    """Static then dynamic matching of the observation; the decision goes into the context. A decision for a
+    behaviour the executive gave up on at its goal now (``calls``: each behaviour's skill calls, whose goal that is;
+    :mod:`executive.attempts`) becomes a wait whose note says so. Then the owner that may not go on is abandoned
+    (:func:`~executive.ownership.abandon_reason`: a fault stops it, a halted behaviour the decision left ends; its
+    skill is stopped safely by its leaf's ``terminate``), so every branch of the tick reads the same owner. The
+    reason to wait starts empty every tick."""
 
-    def __init__(self, context: ExecutiveContext, maker: DecisionMaker, name: str = "decide") -> None:
+    def __init__(self, context: ExecutiveContext, maker: DecisionMaker, name: str = "decide", *,
+                 calls: Mapping[str, Sequence[SkillCall]] | None = None) -> None:
         super().__init__(name)
         self.context = context
         self.maker = maker
+        self.calls = dict(calls or {})
 
     def update(self) -> Status:
         ctx = self.context
@@ -98,8 +103,13 @@ class Decide(py_trees.behaviour.Behaviour):
         decision = self.maker.decide(obs, ctx.last_behaviour)
         if decision.keyframe:
             ctx.keyframe += 1
-        ctx.decision = decision
         owner = ctx.ownership
+        if decision.behaviour in self.calls and owner.active != decision.behaviour:
+            gave_up = ctx.attempts.given_up(decision.behaviour,
+                                            behaviour_goal(self.calls[decision.behaviour], ctx.variables))
+            if gave_up is not None:
+                decision = replace(decision, behaviour=WAIT, transitions=(), note=gave_up.note)
+        ctx.decision = decision
         why = abandon_reason(owner, decision, ctx.fault)
         if why and owner.active is not None:
             owner.abandon(owner.active, why)
@@ -132,21 +142,19 @@ class Decided(py_trees.behaviour.Behaviour):
             self.feedback_message = f"decision is {decision.behaviour if decision else 'none'}"
             return Status.FAILURE
         if ctx.blocked.get(self.behaviour) == ctx.keyframe:
-            self.feedback_message = "ended at this observation; waiting for it to change"
-            return Status.FAILURE
+            t = ctx.observation.t if ctx.observation is not None else 0.0
+            retry = ctx.attempts.retry_at(self.behaviour)
+            if retry is None:
+                self.feedback_message = "ended at this observation; waiting for it to change"
+                return Status.FAILURE
+            if t < retry:
+                self.feedback_message = f"failed at this observation; trying again at t={retry:.2f} s"
+                return Status.FAILURE
+            self.feedback_message = "trying again"
+            return Status.SUCCESS
         self.feedback_message = "decided"
         return Status.SUCCESS
 
-
-
-_PLACE_INDEX = re.compile(r"\{(\w+)\}")
-
-
-def _index(variables: Mapping[str, Any], name: str, value: str) -> str:
-    if name not in variables:
-        raise ValueError(f"parameter {value!r} names monitored variable {name!r}, which is not monitored; "
-                         f"known: {', '.join(sorted(variables))}")
-    return str(int(variables[name]))
 
 
 class SkillLeaf(py_trees.behaviour.Behaviour):
@@ -173,6 +181,8 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
         self._started = False
         self._running: SkillHandle | None = None
         """What the driver steps: the skill, or the skill under the safety layer."""
+        self._attempt: dict[str, Any] = {}
+        """The goal of the attempt that started last (:func:`~executive.attempts.behaviour_goal`)."""
 
     def describe(self) -> NodeDescription:
         return NodeDescription(NodeKind.SKILL, skill=self.behaviour, goal=self.goal,
@@ -199,27 +209,23 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
             self._skills.append(skill)
 
     def reset_episode(self) -> None:
-        self._index, self._started, self._running = 0, False, None
+        self._index, self._started, self._running, self._attempt = 0, False, None, {}
 
     def _goal(self, call: SkillCall) -> dict[str, Any]:
         """The call's goal now: a parameter named like a monitored variable takes its value; a place learned as
         ``name_{variable}`` (``executive.learning.generalise_params``) is filled in with the variable's value."""
-        goal = dict(call.params)
-        variables = self.context.variables
-        for key, value in goal.items():
-            if key in variables:
-                goal[key] = variables[key]
-            elif isinstance(value, str) and "{" in value:
-                goal[key] = _PLACE_INDEX.sub(lambda m: _index(variables, m.group(1), value), value)
-        return goal
+        return resolve_goal(call, self.context.variables)
 
     def initialise(self) -> None:
         self._index = 0
         self._started = False
-        owner = self.context.ownership
+        ctx = self.context
+        owner = ctx.ownership
         if owner.halted(self.behaviour):
             owner.resume(self.behaviour)
         else:
+            self._attempt = behaviour_goal(self.calls, ctx.variables)
+            ctx.attempts.started(self.behaviour)
             owner.start(self.behaviour)
 
     def _start_current(self) -> Status:
@@ -261,13 +267,22 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
         return self._end(Status.FAILURE, f"{skill.name}: {skill.feedback_message}")
 
     def _end(self, status: Status, detail: str) -> Status:
+        """End the attempt: the robot is free; a failure counts towards giving up on its goal
+        (:mod:`executive.attempts`: event ``gave_up`` once it has failed as often as the executive tries)."""
         ctx = self.context
         ctx.blocked[self.behaviour] = ctx.keyframe
         if status == Status.FAILURE:
             ctx.last_failure = f"{self.behaviour} failed: {detail}"
             ctx.wait_reason = ctx.last_failure
             ctx.ownership.fail(self.behaviour, detail)
+            t = ctx.observation.t if ctx.observation is not None else 0.0
+            gave_up = ctx.attempts.failed(self.behaviour, self._attempt, detail, t)
+            if gave_up is not None:
+                ctx.wait_reason = gave_up.note
+                ctx.event(EventName.GAVE_UP, self.behaviour, gave_up.note, goal=dict(gave_up.goal),
+                          attempts=gave_up.attempts, message=gave_up.message)
         else:
+            ctx.attempts.succeeded(self.behaviour, self._attempt)
             ctx.ownership.succeed(self.behaviour, detail)
         self.feedback_message = detail
         return status

@@ -73,6 +73,9 @@ class World(Protocol):
         """What the other agents are doing, for the log (free text), or None."""
 
     # Optional: ``behaviour_started(name)`` is called when a behaviour starts or resumes (the world may react).
+    # Optional: ``give_up(behaviour, goal, attempts, message)`` is called when the executive gives up on a behaviour
+    # at its goal after ``attempts`` failures, the last saying ``message`` (event ``gave_up``, executive.attempts):
+    # the world may end the episode (a simulator ends it as a skill failure).
     # Optional: ``truth()`` -> Observation: the whole ground truth now (every entity in view, every relation, no
     # noise, no blackout), which an oracle (``Runtime(..., oracle=True)``) decides on; the robot never sees it.
 
@@ -209,10 +212,13 @@ class Runtime:
         if self.log.active:
             self._log_tick(ctx)
         notify = getattr(self.world, "behaviour_started", None)
+        give_up = getattr(self.world, "give_up", None)
         for event in ctx.events[self._logged_events:]:
             self.log.write(event)
             if notify is not None and event["event"] in STARTS:
                 notify(event["behaviour"])
+            if give_up is not None and event["event"] == EventName.GAVE_UP:
+                give_up(event["behaviour"], event["goal"], event["attempts"], event["message"])
         self._logged_events = len(ctx.events)
         if self.on_tick is not None:
             self.on_tick(self)

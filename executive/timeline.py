@@ -102,7 +102,8 @@ def run_lanes(log: RunLog) -> list[Lane]:
 _MARKS: dict[str, tuple[str, str, int]] = {
     EventName.SKILL_STARTED: (">", "#333333", 0), EventName.SKILL_RESUMED: (">", "#777777", 0),
     EventName.SKILL_SUCCEEDED: ("o", "#2e7d32", 0), EventName.SKILL_FAILED: ("X", "#c62828", 0),
-    EventName.SKILL_HALTED: ("s", "#ef6c00", 0), EventName.GUARD_FALSE: ("v", "#c62828", 2)}
+    EventName.SKILL_HALTED: ("s", "#ef6c00", 0), EventName.GUARD_FALSE: ("v", "#c62828", 2),
+    EventName.GAVE_UP: ("P", "#6a1b9a", 2)}
 """Event -> marker, colour and the row of its robot's lane it is drawn on (0: the active behaviour, 2: waiting)."""
 
 

@@ -15,6 +15,7 @@ import argparse
 import sys
 from typing import Any
 
+from executive.attempts import DEFAULT_MAX_ATTEMPTS
 from executive.commands import handler
 
 CAMERAS = ("segmentation", "frustum")
@@ -103,6 +104,9 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
                         "camera frame")
     p.add_argument("--idle-stop", type=float, metavar="SECONDS",
                    help="end the episode as a deadlock once robot and worker have both been idle this long")
+    p.add_argument("--max-attempts", type=int, default=DEFAULT_MAX_ATTEMPTS, metavar="N",
+                   help="give up on a behaviour after N failures in a row at one goal: the episode ends as a skill "
+                        f"failure (default {DEFAULT_MAX_ATTEMPTS}; panel task)")
     p.add_argument("--log", default="out/run.jsonl", help="run log to write (default out/run.jsonl)")
     p.add_argument("--no-oracle", action="store_true",
                    help="do not decide on the ground truth beside the executive (docs/matching.md: the oracle; on "

@@ -64,3 +64,23 @@ class SiteView:
 
     def behaviour_started(self, name: str) -> None:
         """Told when the runtime starts a behaviour (nothing by default)."""
+
+    def give_up(self, behaviour: str, goal: Mapping[str, Any], attempts: int, message: str) -> None:
+        """Told when the executive gives up on ``behaviour`` at ``goal`` (``executive.attempts``): the episode ends
+        at once as a ``skill_failure`` (the world's ``fail``) naming the skill, its goal, the attempts and the last
+        failure's message."""
+        self.world.fail("skill_failure", **skill_failure(behaviour, goal, attempts, message))
+
+
+def skill_failure(behaviour: str, goal: Mapping[str, Any], attempts: int, message: str) -> dict[str, Any]:
+    """The details of an episode that ends because the executive gave up on a behaviour: ``skill``, ``goal``,
+    ``attempts``, ``message`` (JSON-ready: a NumPy scalar becomes its number, other values that are not numbers
+    or text become text)."""
+    return {"skill": behaviour, "goal": {k: _plain(v) for k, v in goal.items()}, "attempts": int(attempts),
+            "message": message}
+
+
+def _plain(value: Any) -> Any:
+    if hasattr(value, "item") and callable(value.item):
+        value = value.item()
+    return value if value is None or isinstance(value, (bool, int, float, str)) else str(value)

@@ -149,6 +149,11 @@ class RunSummary:
             return "safety_violation", (f"{out.get('safety_violations', '?')} SSM violation(s), first at "
                                         f"t={_num(first)} s, margin {out.get('min_safety_margin', '?')} m")
         if reason == "skill_failure":
+            if out.get("attempts"):  # the executive gave up on it (executive.attempts)
+                goal = dict(out.get("goal") or {})
+                what = f"{out.get('skill', '?')}({', '.join(f'{k}={goal[k]}' for k in sorted(goal))})"
+                return "skill_failure", (f"gave up on {what} after {out['attempts']} failed attempt(s), at "
+                                         f"t={_num(t)} s: {out.get('message', '')}")
             return "skill_failure", f"{out.get('skill', '?')} failed at t={_num(t)} s: {out.get('message', '')}"
         if self.lost_grips:
             g = self.lost_grips[-1]

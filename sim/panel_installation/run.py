@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from executive.attempts import DEFAULT_MAX_ATTEMPTS
 from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default, shipped_policy
 from executive.debounce import Debounce
@@ -34,6 +35,7 @@ from sim.panel_installation.safety import safety_layer
 from sim.panel_installation.task import load_task
 from sim.panel_installation.worker import Subject, load_strategy
 from sim.runreport import report_run
+from sim.siteview import skill_failure
 from skills.registry import SkillRegistry
 
 def shipped(name: str) -> Path:
@@ -121,16 +123,23 @@ class SimWorld:
     def behaviour_started(self, name: str) -> None:
         self.episode.behaviour_started(name)
 
+    def give_up(self, behaviour: str, goal: Mapping[str, Any], attempts: int, message: str) -> None:
+        """The executive gave up on ``behaviour`` at ``goal`` (``executive.attempts``): the episode ends at once as
+        a ``skill_failure`` naming the skill, its goal, the attempts and the last failure's message."""
+        details = skill_failure(behaviour, goal, attempts, message)
+        self.episode.report_skill_failure(details.pop("skill"), details.pop("message"), **details)
+
 
 def compile_for(policy: str | Path, guards: str | Path | None, perception: str | Path | None,
-                model: str | None = None) -> CompiledPolicy:
+                model: str | None = None, *, max_attempts: int = DEFAULT_MAX_ATTEMPTS) -> CompiledPolicy:
     """Compile a model of a policy file with a guard file (None: no guards) and a perception file (None: the
-    policy's default, ``executive.datafiles.policy_default``)."""
-    return compile_model(load_policy(policy).model(model), policy, guards, perception)
+    policy's default, ``executive.datafiles.policy_default``); the executive gives up on a behaviour after
+    ``max_attempts`` failures in a row at one goal (``executive.attempts``)."""
+    return compile_model(load_policy(policy).model(model), policy, guards, perception, max_attempts=max_attempts)
 
 
 def compile_model(esec: ESECModel, policy: str | Path, guards: str | Path | None,
-                  perception: str | Path | None) -> CompiledPolicy:
+                  perception: str | Path | None, *, max_attempts: int = DEFAULT_MAX_ATTEMPTS) -> CompiledPolicy:
     """:func:`compile_for` with the model already read from ``policy``."""
     if perception is None:
         perception = policy_default(policy, esec.task, "perception.yaml")
@@ -138,7 +147,8 @@ def compile_model(esec: ESECModel, policy: str | Path, guards: str | Path | None
                      else Observability.everything(list(esec.vocabulary.relation_kinds)))
     guard_set = load_guards(guards) if guards else None
     # Observations are smoothed with the window the demonstrations were smoothed with when learning.
-    return compile_tree(esec, guard_set, observability, skills=SkillRegistry(), smoothing=DEFAULT_FLICKER_WINDOW)
+    return compile_tree(esec, guard_set, observability, skills=SkillRegistry(), smoothing=DEFAULT_FLICKER_WINDOW,
+                        max_attempts=max_attempts)
 
 
 class IdleStop:
@@ -262,7 +272,8 @@ def run_main(args: argparse.Namespace) -> int:
     if guards is None and not args.no_guards:
         raise ValueError(f"no guards: none beside the policy, none shipped for task {esec.task!r}; give --guards "
                          "FILE (or --no-guards to run without: unsafe)")
-    compiled = compile_model(esec, policy, guards, args.perception)
+    compiled = compile_model(esec, policy, guards, args.perception,
+                             max_attempts=getattr(args, "max_attempts", DEFAULT_MAX_ATTEMPTS))
     if compiled.guards is not None:
         from sim.referee import laxity
 

@@ -83,6 +83,11 @@ class FakeWorld:
         self.relations: frozenset = frozenset()
         self.observed: list[str] | None = None
         self.variables = dict(SAFE)
+        self.gave_up: list[tuple[str, dict[str, Any], int, str]] = []
+
+    def give_up(self, behaviour: str, goal: Mapping[str, Any], attempts: int, message: str) -> None:
+        """Told when the executive gives up on a behaviour (``World.give_up``): recorded, the episode goes on."""
+        self.gave_up.append((behaviour, dict(goal), attempts, message))
 
     def show(self, relations: frozenset, observed: Iterable[str] | None = None, **variables: float) -> None:
         """What the robot perceives next: ``relations`` among ``observed`` (default: every entity in view)."""
@@ -111,12 +116,13 @@ def demo(tmp_path_factory: pytest.TempPathFactory) -> tuple[ESECModel, Vocabular
 
 
 class Harness:
-    def __init__(self, model: ESECModel, vocab: Vocabulary, **skill_options: Any) -> None:
+    def __init__(self, model: ESECModel, vocab: Vocabulary, *, max_attempts: int = 3,
+                 **skill_options: Any) -> None:
         self.model = model
         self.world = FakeWorld(vocab)
         self.skills: dict[str, FakeSkill] = {}
         guards = load_guards(GUARDS, guard_schema(model, SKILLS.names()))
-        self.compiled = compile_tree(model, guards, PERCEPTION, skills=SKILLS)
+        self.compiled = compile_tree(model, guards, PERCEPTION, skills=SKILLS, max_attempts=max_attempts)
 
         def factory(name: str, robot_model: str) -> FakeSkill:
             self.skills[name] = FakeSkill(name, **skill_options.get(name, {}))
@@ -364,6 +370,118 @@ def test_a_skill_failure_is_reported_and_not_repeated_blindly(demo: tuple[ESECMo
     h.world.show(h.state("grasp"))
     h.tick()
     assert len(h.skills["grasp"].starts) == 2
+
+
+# -- a behaviour that keeps failing is given up ---------------------------------------------------------------------
+
+GRASP_FAILED = "grasp: no panel at the cup"
+"""The leaf's detail of the fake grasp's failure."""
+
+
+def _events(h: Harness) -> list[tuple[str, str | None]]:
+    return [(e["event"], e["behaviour"]) for e in h.compiled.context.events]
+
+
+def _attempted(behaviour: str, times: int) -> list[tuple[str, str | None]]:
+    return [("skill_started", behaviour), ("skill_failed", behaviour)] * times
+
+
+@pytest.mark.parametrize("max_attempts", [1, 2, 3, 5])
+def test_a_failing_behaviour_is_tried_max_attempts_times_then_given_up(demo: tuple[ESECModel, Vocabulary],
+                                                                       max_attempts: int) -> None:
+    h = Harness(*demo, max_attempts=max_attempts, grasp={"cycles": 3, "fail": True})
+    h.world.show(h.state("grasp"))
+    ctx = h.compiled.context
+    # Tick 1 starts attempt 1, tick 2 sees it fail; tick 3: the tree does not start it again before the retry delay
+    # (1 s = 30 ticks): the decision still grasp, decided: grasp FAILURE saying when it tries again, wait RUNNING.
+    for _ in range(3):
+        h.tick()
+    if max_attempts > 1:
+        assert ctx.decision.behaviour == "grasp"
+        assert h.status("decided: grasp") == Status.FAILURE
+        assert h.nodes["decided: grasp"].feedback_message.startswith("failed at this observation; trying again at t=")
+        assert h.status("wait") == Status.RUNNING and "grasp failed" in h.nodes["wait"].feedback_message
+    for _ in range(40 * max_attempts):
+        h.tick()
+    note = f"gave up on grasp() after {max_attempts} failed attempt{'s' if max_attempts > 1 else ''}: {GRASP_FAILED}"
+    assert len(h.skills["grasp"].starts) == max_attempts
+    assert _events(h) == _attempted("grasp", max_attempts) + [("gave_up", "grasp")]
+    started = [e["t"] for e in ctx.events if e["event"] == "skill_started"]
+    assert all(b - a >= 1.0 for a, b in zip(started, started[1:]))  # simulated seconds apart: the retry delay
+    gave_up = ctx.events[-1]
+    assert (gave_up["detail"], gave_up["goal"], gave_up["attempts"], gave_up["message"]) == (
+        note, {}, max_attempts, GRASP_FAILED)
+    assert h.world.gave_up == [("grasp", {}, max_attempts, GRASP_FAILED)]
+    # Every later decision for grasp waits, saying why; nothing owns the robot.
+    assert (ctx.decision.behaviour, ctx.decision.note) == ("wait", note)
+    assert h.status("decided: grasp") == Status.FAILURE and h.status("wait") == Status.RUNNING
+    assert h.nodes["wait"].feedback_message == note and ctx.active is None
+    # A new key observation of the same state does not bring it back either.
+    h.world.show(frozenset())
+    h.tick()
+    h.world.show(h.state("grasp"))
+    h.tick()
+    assert len(h.skills["grasp"].starts) == max_attempts and ctx.decision.note == note
+
+
+def _fail_times(h: Harness, behaviour: str, times: int) -> None:
+    """Tick until ``behaviour`` has failed ``times`` more times (each attempt a retry delay apart)."""
+    ctx = h.compiled.context
+    goal = len([e for e in ctx.events if e["event"] == "skill_failed"]) + times
+    for _ in range(40 * times):
+        if len([e for e in ctx.events if e["event"] == "skill_failed"]) == goal:
+            return
+        h.tick()
+    raise AssertionError(f"{behaviour} did not fail {times} more time(s): {_events(h)}")
+
+
+def test_a_success_resets_the_count(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo, max_attempts=3, grasp={"cycles": 3, "fail": True})
+    ctx = h.compiled.context
+    h.world.show(h.state("grasp"))
+    _fail_times(h, "grasp", 2)
+    assert ctx.attempts.failures("grasp", {}) == 2
+    # Attempt 3 succeeds: the count is forgotten.
+    h.skills["grasp"].fail = False
+    for _ in range(40):
+        h.tick()
+    assert _events(h) == _attempted("grasp", 2) + [("skill_started", "grasp"), ("skill_succeeded", "grasp")]
+    assert ctx.attempts.failures("grasp", {}) == 0
+    # Later it fails again: two failures do not give up (the third would).
+    h.skills["grasp"].fail = True
+    h.world.show(frozenset())
+    h.tick()
+    h.world.show(h.state("grasp"))
+    _fail_times(h, "grasp", 2)
+    assert "gave_up" not in [e for e, _ in _events(h)] and h.world.gave_up == []
+    _fail_times(h, "grasp", 1)
+    assert _events(h)[-1] == ("gave_up", "grasp")
+    assert h.world.gave_up == [("grasp", {}, 3, GRASP_FAILED)]
+
+
+def test_a_different_goal_counts_apart(demo: tuple[ESECModel, Vocabulary]) -> None:
+    h = Harness(*demo, max_attempts=3, position={"cycles": 3, "fail": True})
+    ctx = h.compiled.context
+    failed = "position: no panel at the cup"
+    h.world.show(h.state("position"), slot=0)
+    _fail_times(h, "position", 2)
+    h.world.show(h.state("position"), slot=1)
+    _fail_times(h, "position", 2)
+    assert h.skills["position"].starts == [{"slot": 0}] * 2 + [{"slot": 1}] * 2
+    assert (ctx.attempts.failures("position", {"slot": 0}), ctx.attempts.failures("position", {"slot": 1})) == (2, 2)
+    assert h.world.gave_up == []
+    # The third failure at slot 0 gives up on slot 0 only.
+    h.world.show(h.state("position"), slot=0)
+    _fail_times(h, "position", 1)
+    note = f"gave up on position(slot=0) after 3 failed attempts: {failed}"
+    assert ctx.events[-1]["detail"] == note and h.world.gave_up == [("position", {"slot": 0}, 3, failed)]
+    h.tick()
+    assert (ctx.decision.behaviour, ctx.decision.note) == ("wait", note)
+    # At slot 1 the executive still tries.
+    h.world.show(h.state("position"), slot=1)
+    for _ in range(40):
+        h.tick()
+    assert h.skills["position"].starts[-1] == {"slot": 1} and len(h.skills["position"].starts) == 6
 
 
 def _end_halted(h: Harness) -> None:

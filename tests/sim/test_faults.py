@@ -3,14 +3,19 @@ from __future__ import annotations
 
 import pytest
 
+from executive.attempts import DEFAULT_RETRY_DELAY
 from executive.observability import Observability
 from robot_models.model import load
 from sim.faults import Fault, FaultInjector, out_of_reach
 from sim.panel_installation.episode import Episode
-from sim.panel_installation.run import SimWorld
+from sim.experiment.classify import RunSummary
+from sim.panel_installation.run import SimWorld, compile_for, run_episode, shipped
 from sim.panel_installation.worker import Subject
 from skills import registry
 from skills.skill import SkillError
+
+IDLE_STOP = 20.0
+"""s: the fault suite's idle limit (``experiments/faults.yaml``)."""
 
 
 @pytest.mark.parametrize("data, message", [
@@ -76,3 +81,31 @@ def test_a_suction_loss_drops_what_the_cup_holds() -> None:
         assert ep.robot.vacuum_failed and not ep.robot.suction_holding()
         ep.step_physics(240)
         assert not ep.robot.vacuum_failed
+
+
+@pytest.mark.parametrize("max_attempts", [1, 3])
+def test_an_unreachable_position_is_given_up_and_ends_as_a_skill_failure_at_once(max_attempts: int) -> None:
+    policy = shipped("policy.yaml")
+    compiled = compile_for(policy, shipped("guards.yaml"), None, max_attempts=max_attempts)
+    summary = RunSummary()
+    result = run_episode(compiled, subject=Subject.draw(610, 8900), seed=8900, faults=[Fault("unreachable", "position")],
+                         idle_stop=IDLE_STOP, log_sink=summary)
+    events = [e for e in result.events if e["behaviour"] == "position"]
+    failed = [e for e in events if e["event"] == "skill_failed"]
+    assert [e["event"] for e in events] == ["skill_started", "skill_failed"] * max_attempts + ["gave_up"]
+    message = failed[-1]["detail"]
+    assert "cannot plan to arm configuration 'installation'" in message
+    gave_up = events[-1]
+    assert gave_up["detail"] == (f"gave up on position(slot=0) after {max_attempts} failed "
+                                 f"attempt{'s' if max_attempts > 1 else ''}: {message}")
+    assert (gave_up["goal"], gave_up["attempts"], gave_up["message"]) == ({"slot": 0}, max_attempts, message)
+    outcome = result.outcome
+    assert (outcome["success"], outcome["reason"]) == (False, "skill_failure")
+    assert (outcome["skill"], outcome["goal"], outcome["attempts"], outcome["message"]) == (
+        "position", {"slot": 0}, max_attempts, message)
+    # It ends when the executive gives up: one retry delay per further attempt after the first failure, well before
+    # the idle stop would have ended it as a deadlock.
+    assert result.sim_time - failed[0]["t"] <= (max_attempts - 1) * DEFAULT_RETRY_DELAY + 0.1 < IDLE_STOP
+    cls, why = summary.classify({**outcome, "t": result.sim_time})
+    assert cls == "skill_failure"
+    assert why.startswith(f"gave up on position(slot=0) after {max_attempts} failed attempt(s)")
