@@ -249,6 +249,13 @@ def test_record_takes_camera_and_the_old_perception_spelling(capsys: pytest.Capt
     assert parser.parse_args(["run", "--camera", "frustum", "--perception", "p.yaml"]).camera == "frustum"
 
 
+
+@pytest.mark.parametrize("argv, attempts", [(["run"], 3), (["run", "--max-attempts", "1"], 1),
+                                            (["run", "--max-attempts", "5"], 5)])
+def test_run_takes_how_often_a_behaviour_is_tried(argv: list[str], attempts: int) -> None:
+    assert build_parser().parse_args(argv).max_attempts == attempts
+
+
 # ------------------------------------------------------------------------------------------------ defaults
 
 

@@ -1,6 +1,9 @@
 """Injected faults: when each one is on, what the robot then perceives or holds, and how a config names them."""
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
 import pytest
 
 from executive.attempts import DEFAULT_RETRY_DELAY
@@ -11,6 +14,7 @@ from sim.panel_installation.episode import Episode
 from sim.experiment.classify import RunSummary
 from sim.panel_installation.run import SimWorld, compile_for, run_episode, shipped
 from sim.panel_installation.worker import Subject
+from sim.siteview import SiteView
 from skills import registry
 from skills.skill import SkillError
 
@@ -109,3 +113,25 @@ def test_an_unreachable_position_is_given_up_and_ends_as_a_skill_failure_at_once
     cls, why = summary.classify({**outcome, "t": result.sim_time})
     assert cls == "skill_failure"
     assert why.startswith(f"gave up on position(slot=0) after {max_attempts} failed attempt(s)")
+
+
+class _Failing:
+    """A world that only records how it was failed."""
+
+    entities: tuple = ()
+
+    def __init__(self) -> None:
+        self.failed: list[tuple[str, dict]] = []
+
+    def fail(self, reason: str, **details: object) -> None:
+        self.failed.append((reason, details))
+
+
+@pytest.mark.parametrize("goal, plain", [({}, {}), ({"slot": 1}, {"slot": 1}),
+                                         ({"slot": np.int64(2), "where": Path("wall")}, {"slot": 2, "where": "wall"})])
+def test_a_site_view_ends_the_episode_when_the_executive_gives_up(goal: dict, plain: dict) -> None:
+    world = _Failing()
+    SiteView(world, Observability(()), ()).give_up("pick", goal, 3, "pick: out of reach")
+    assert world.failed == [("skill_failure", {"skill": "pick", "goal": plain, "attempts": 3,
+                                               "message": "pick: out of reach"})]
+    assert all(type(v) is type(plain[k]) for k, v in world.failed[0][1]["goal"].items())
