@@ -1,16 +1,25 @@
 """Injected faults: when each one is on, what the robot then perceives or holds, and how a config names them."""
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
 import pytest
 
+from executive.attempts import DEFAULT_RETRY_DELAY
 from executive.observability import Observability
 from robot_models.model import load
 from sim.faults import Fault, FaultInjector, out_of_reach
 from sim.panel_installation.episode import Episode
-from sim.panel_installation.run import SimWorld
+from sim.experiment.classify import RunSummary
+from sim.panel_installation.run import SimWorld, compile_for, run_episode, shipped
 from sim.panel_installation.worker import Subject
+from sim.siteview import SiteView
 from skills import registry
 from skills.skill import SkillError
+
+IDLE_STOP = 20.0
+"""s: the fault suite's idle limit (``experiments/faults.yaml``)."""
 
 
 @pytest.mark.parametrize("data, message", [
@@ -98,3 +107,53 @@ def test_a_fault_from_the_command_line(text: str, fault: Fault) -> None:
 def test_a_bad_fault_on_the_command_line_names_the_text(text: str, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         Fault.parse(text)
+
+
+@pytest.mark.parametrize("max_attempts", [1, 3])
+def test_an_unreachable_position_is_given_up_and_ends_as_a_skill_failure_at_once(max_attempts: int) -> None:
+    policy = shipped("policy.yaml")
+    compiled = compile_for(policy, shipped("guards.yaml"), None, max_attempts=max_attempts)
+    summary = RunSummary()
+    result = run_episode(compiled, subject=Subject.draw(610, 8900), seed=8900, faults=[Fault("unreachable", "position")],
+                         idle_stop=IDLE_STOP, log_sink=summary)
+    events = [e for e in result.events if e["behaviour"] == "position"]
+    failed = [e for e in events if e["event"] == "skill_failed"]
+    assert [e["event"] for e in events] == ["skill_started", "skill_failed"] * max_attempts + ["gave_up"]
+    message = failed[-1]["detail"]
+    assert "cannot plan to arm configuration 'installation'" in message
+    gave_up = events[-1]
+    assert gave_up["detail"] == (f"gave up on position(slot=0) after {max_attempts} failed "
+                                 f"attempt{'s' if max_attempts > 1 else ''}: {message}")
+    assert (gave_up["goal"], gave_up["attempts"], gave_up["message"]) == ({"slot": 0}, max_attempts, message)
+    outcome = result.outcome
+    assert (outcome["success"], outcome["reason"]) == (False, "skill_failure")
+    assert (outcome["skill"], outcome["goal"], outcome["attempts"], outcome["message"]) == (
+        "position", {"slot": 0}, max_attempts, message)
+    # It ends when the executive gives up: one retry delay per further attempt after the first failure, well before
+    # the idle stop would have ended it as a deadlock.
+    assert result.sim_time - failed[0]["t"] <= (max_attempts - 1) * DEFAULT_RETRY_DELAY + 0.1 < IDLE_STOP
+    cls, why = summary.classify({**outcome, "t": result.sim_time})
+    assert cls == "skill_failure"
+    assert why.startswith(f"gave up on position(slot=0) after {max_attempts} failed attempt(s)")
+
+
+class _Failing:
+    """A world that only records how it was failed."""
+
+    entities: tuple = ()
+
+    def __init__(self) -> None:
+        self.failed: list[tuple[str, dict]] = []
+
+    def fail(self, reason: str, **details: object) -> None:
+        self.failed.append((reason, details))
+
+
+@pytest.mark.parametrize("goal, plain", [({}, {}), ({"slot": 1}, {"slot": 1}),
+                                         ({"slot": np.int64(2), "where": Path("wall")}, {"slot": 2, "where": "wall"})])
+def test_a_site_view_ends_the_episode_when_the_executive_gives_up(goal: dict, plain: dict) -> None:
+    world = _Failing()
+    SiteView(world, Observability(()), ()).give_up("pick", goal, 3, "pick: out of reach")
+    assert world.failed == [("skill_failure", {"skill": "pick", "goal": plain, "attempts": 3,
+                                               "message": "pick: out of reach"})]
+    assert all(type(v) is type(plain[k]) for k, v in world.failed[0][1]["goal"].items())
