@@ -49,6 +49,9 @@ class ExecutiveContext:
     last_failure: str | None = None
     fault: str | None = None
     """A fault noticed in the observation (a lost grip) that the active behaviour must not run on with."""
+    operator: str | None = None
+    """Who drives the robot instead of the executive during a takeover (None: the executive does). While set no
+    behaviour starts, and a grip the robot loses is the operator's doing, not a fault."""
 
     ownership: Ownership = field(init=False)
     """Who owns the robot and what it is doing (its transitions emit their events here)."""

@@ -44,3 +44,9 @@ class EventName(str, enum.Enum):
     """The safety layer ended a held skill instead: the robot's sphere changed while it was held."""
     SAFETY_SPEED = "safety_speed"
     """The safety layer changed the robot's speed override (slower near a person, faster again as they leave)."""
+    TAKEOVER = "takeover"
+    """An operator took the robot from the executive, which was stuck (the detail says why and which operator);
+    no behaviour starts until the hand-back."""
+    HANDBACK = "handback"
+    """The operator gave the robot back: it was idle and the executive's observation matched a learned state again
+    (the detail says which)."""

@@ -183,18 +183,20 @@ def learn_model(
     initial = final = ""
     finals: list[str] = []
     lasts: list[str] = []
-    for rec in recs:
+    for rec in sorted(recs, key=is_correction):  # demonstrations first: the initial state is the first one's
         path = _state_path(rec, flicker_window, nodes, report)
-        if not initial:
+        if not initial and not is_correction(rec):
             initial = path[0][1].id
         lasts.append(path[-1][1].id)
-        if completed(rec) is not False:
+        if completed(rec) is True or (completed(rec) is None and not is_correction(rec)):
             finals.append(path[-1][1].id)
         steps = _add_transitions(rec, path, transitions, index, report, skills)
         last = ""
         for (_, node), behaviour in zip(path, steps + [None]):
             node.after.add(last)
             last = behaviour or last
+    if not initial:  # corrections only: the first one's first state
+        initial = next(iter(nodes.values())).id
     if not finals:  # no recording says it completed the task: their last states are all there is
         report.warnings.append("no recording completed the task; the last state of each is taken as final")
         finals = lasts
@@ -255,6 +257,19 @@ def _state_path(rec: Recording, window: float, nodes: dict[object, _StateNode],
         node.seen.append(Provenance(rec.path, t))
         path.append((t, node))
     return path
+
+
+CORRECTION = "correction"
+"""The header ``purpose`` of a correction recording (``wrc run --takeover``)."""
+
+
+def is_correction(rec: Recording) -> bool:
+    """Whether the recording is a correction (its header's ``purpose`` is ``correction``): the part of an episode
+    around an operator's takeover. It starts wherever the executive got stuck, not at the task's initial state, and
+    may end at a hand-back: its states join the demonstrations' by graph equality like any other recording's (a key
+    graph equal to a known state's is that state); it gives the model no initial state while a demonstration does,
+    and its last state is final only when its outcome record says the task was completed."""
+    return rec.header.extra.get("purpose") == CORRECTION
 
 
 def completed(rec: Recording) -> bool | None:

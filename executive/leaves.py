@@ -68,7 +68,7 @@ class Perceive(py_trees.behaviour.Behaviour):
         raw, ctx.variables = self._source()
         held = frozenset(b for r, a, b in raw.graph.relations if a == self.robot and r == "attached")
         for lost in sorted(self._held - held):
-            if ctx.active not in self.releasing:
+            if ctx.active not in self.releasing and ctx.operator is None:
                 ctx.fault = f"lost grip: attached({self.robot}, {lost}) vanished without a release"
                 ctx.event(EventName.FAULT, ctx.active, ctx.fault)
         self._held = held
@@ -127,6 +127,9 @@ class Decided(py_trees.behaviour.Behaviour):
             ok = ctx.active == self.behaviour
             self.feedback_message = f"{ctx.active} owns the robot"
             return Status.SUCCESS if ok else Status.FAILURE
+        if ctx.operator is not None:
+            self.feedback_message = f"{ctx.operator} has the robot (takeover)"
+            return Status.FAILURE
         decision = ctx.decision
         if decision is None or decision.behaviour != self.behaviour:
             self.feedback_message = f"decision is {decision.behaviour if decision else 'none'}"
@@ -312,7 +315,9 @@ class Wait(py_trees.behaviour.Behaviour):
     def update(self) -> Status:
         ctx = self.context
         d = ctx.decision
-        if ctx.activity is Activity.HALTED and ctx.wait_reason:
+        if ctx.operator is not None:
+            reason = f"{ctx.operator} has the robot (takeover)"
+        elif ctx.activity is Activity.HALTED and ctx.wait_reason:
             reason = ctx.wait_reason
         elif d is None:
             reason = "no decision yet"

@@ -150,6 +150,10 @@ class RunResult:
     events: list[dict[str, Any]] = field(default_factory=list)
     oracle: dict[str, Any] | None = None
     """With an oracle: its summary of the episode (``executive.oracle.Oracle.summary``)."""
+    takeovers: list[dict[str, Any]] = field(default_factory=list)
+    """With a takeover hook (the sim's ``wrc run --takeover``): each takeover's start, reason, operator, end."""
+    correction: str | None = None
+    """The correction recording written after the run, if any."""
 
 
 UNGUARDED = "no guards (--no-guards): every motion of this run is unguarded; the robot may move near a person"
@@ -208,15 +212,20 @@ class Runtime:
             self.oracle.tick(ctx, self.world.truth(), last_behaviour)  # type: ignore[attr-defined]
         if self.log.active:
             self._log_tick(ctx)
+        self._write_events(ctx)
+        if self.on_tick is not None:
+            self.on_tick(self)
+            self._write_events(ctx)  # what the hook emitted (a takeover, a hand-back) goes out with its tick
+        return self.root.status
+
+    def _write_events(self, ctx: Any) -> None:
+        """Log the context's events not yet logged; tell the world of every start."""
         notify = getattr(self.world, "behaviour_started", None)
         for event in ctx.events[self._logged_events:]:
             self.log.write(event)
             if notify is not None and event["event"] in STARTS:
                 notify(event["behaviour"])
         self._logged_events = len(ctx.events)
-        if self.on_tick is not None:
-            self.on_tick(self)
-        return self.root.status
 
     def _log_tick(self, ctx: Any) -> None:
         d = ctx.decision
@@ -237,6 +246,8 @@ class Runtime:
             "feedback": self._feedback(),
             "worker": self.world.activity(),
         }
+        if ctx.operator is not None:
+            record["operator"] = ctx.operator  # a takeover: who drives the robot (absent while the executive does)
         if self.oracle is not None:
             record["oracle"] = self.oracle.record
         self.log.write(record)

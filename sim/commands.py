@@ -104,6 +104,16 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--idle-stop", type=float, metavar="SECONDS",
                    help="end the episode as a deadlock once robot and worker have both been idle this long")
     p.add_argument("--log", default="out/run.jsonl", help="run log to write (default out/run.jsonl)")
+    p.add_argument("--takeover", choices=("scripted", "interactive"),
+                   help="when the executive is stuck, an operator takes the robot and hands it back once a learned "
+                        "state matches again (panel task); the episode is saved as a correction recording")
+    p.add_argument("--takeover-after", type=float, default=10.0, metavar="SECONDS",
+                   help="simulated seconds the executive must be stuck before the takeover (default 10)")
+    p.add_argument("--correction", metavar="FILE.jsonl",
+                   help="correction recording to write when a takeover happened (default: beside the run log, "
+                        "<log stem>.correction.jsonl)")
+    p.add_argument("--context", type=float, default=5.0, metavar="SECONDS",
+                   help="seconds of frames before the first takeover in the correction recording (default 5)")
     p.add_argument("--no-oracle", action="store_true",
                    help="do not decide on the ground truth beside the executive (docs/matching.md: the oracle; on "
                         "by default, it only observes)")

@@ -283,8 +283,11 @@ def record_main(args: argparse.Namespace) -> int:
 
 
 def run_main(args: argparse.Namespace) -> int:
-    """``wrc run``: an episode of the ``--task``'s plugin."""
-    return plugin_for(args.task).run_main(args)
+    """``wrc run``: an episode of the ``--task``'s plugin (``--takeover``: the panel task only, so far)."""
+    plugin = plugin_for(args.task)
+    if getattr(args, "takeover", None) and plugin.name != "panel_installation":
+        raise ValueError(f"--takeover: task {plugin.name!r} has no takeover operator; only panel_installation does")
+    return plugin.run_main(args)
 
 
 def snapshot_main(args: argparse.Namespace) -> int:

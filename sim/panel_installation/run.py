@@ -11,8 +11,9 @@ import argparse
 import sys
 import time
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default, shipped_policy
@@ -31,6 +32,7 @@ from sim.outcome import Reason
 from sim.panel_installation.episode import Episode
 from sim.panel_installation.perception import Noise
 from sim.panel_installation.safety import safety_layer
+from sim.panel_installation.takeover import DEFAULT_AFTER, DEFAULT_CONTEXT, Span, Takeover, correction_path, summary
 from sim.panel_installation.task import load_task
 from sim.panel_installation.worker import Subject, load_strategy
 from sim.runreport import report_run
@@ -179,7 +181,8 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
                 gui: bool = False, perception: str | None = None, noise: Noise | None = None,
                 episode: Episode | None = None, max_time: float | None = None, idle_stop: float | None = None,
                 on_tick: Any = None, log_sink: Any = None, faults: Sequence[Fault] = (), oracle: bool = False,
-                stop_scale: float | None = None, **log_header: Any) -> RunResult:
+                stop_scale: float | None = None, takeover: TakeoverRun | None = None,
+                **log_header: Any) -> RunResult:
     """One episode of the executive in the sim (a given ``episode`` is reset and reused).
 
     ``idle_stop``: end the episode as a deadlock after this many seconds of both agents idle (:class:`IdleStop`).
@@ -189,6 +192,9 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
     the run log gains its fields, the result its summary).
     ``stop_scale``: the robot's stop limits at this multiple of its motion limits, for the simulated robot and the
     skills alike (``Episode(stop_scale=...)``; a given ``episode`` must have been built with it).
+    ``takeover``: an operator takes the robot when the executive is stuck and hands it back
+    (:mod:`sim.panel_installation.takeover`); the correction recording is written when a takeover happened (its
+    path is the result's ``correction``, its takeovers the result's ``takeovers``).
     """
     own = episode is None
     ep = episode or Episode(task, panels=panels, gui=gui, perception=perception, noise=noise, stop_scale=stop_scale)
@@ -210,7 +216,8 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
             log_header = {**log_header, "stop_limits_scale": stop_scale}
         log = RunLogWriter(log_path, sink=sink, task=task, panels=ep.task.panels, subject=subject.index,
                            seed=seed, strategy=subject.strategy, tick_hz=tick_hz, **log_header)
-        hooks = [h for h in (on_tick, IdleStop(idle_stop) if idle_stop else None) if h is not None]
+        controller = takeover.start(ep, compiled.model) if takeover is not None else None
+        hooks = [h for h in (on_tick, IdleStop(idle_stop) if idle_stop else None, controller) if h is not None]
 
         def tick_hooks(rt: Runtime) -> None:
             for hook in hooks:
@@ -220,10 +227,37 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
                           skill_factory=_skill_factory(ep.faults, ep.model) if stop_scale is not None or any(
                               f.kind == "unreachable" for f in ep.faults.faults) else None,
                           safety=safety_layer(ep, compiled.guards), oracle=oracle)
-        return runtime.run(max_time=max_time)
+        result = runtime.run(max_time=max_time)
+        if controller is not None and takeover is not None:
+            takeover.finish(controller, result, seed=seed)
+        return result
     finally:
         if own:
             ep.close()
+
+
+@dataclass(frozen=True)
+class TakeoverRun:
+    """``wrc run --takeover``: which operator, after how long stuck, how much context, and where the correction
+    recording goes (``correction`` None: nowhere)."""
+
+    kind: str
+    after: float = DEFAULT_AFTER
+    context: float = DEFAULT_CONTEXT
+    correction: Path | None = None
+    stream: TextIO | None = None
+    out: TextIO | None = None
+
+    def start(self, episode: Episode, model: ESECModel) -> Takeover:
+        return Takeover(self.kind, episode, model, after=self.after, context=self.context, stream=self.stream,
+                        out=self.out)
+
+    def finish(self, controller: Takeover, result: RunResult, **header: Any) -> None:
+        """Write the correction recording (when a takeover happened) and note it in the result."""
+        result.takeovers = [vars(span) for span in controller.spans]
+        if self.correction is not None and controller.spans:
+            controller.write_correction(self.correction, result.outcome, **header)
+            result.correction = str(self.correction)
 
 
 def _skill_factory(faults: FaultInjector, robot: Any = None) -> Any:
@@ -297,9 +331,22 @@ def run_main(args: argparse.Namespace) -> int:
     result = run_episode(compiled, subject=subject, seed=args.seed, panels=args.panels, tick_hz=args.tick_hz,
                          log_path=args.log, gui=args.gui, perception=args.camera, on_tick=on_tick,
                          noise=Noise(*args.noise) if args.noise else None, idle_stop=args.idle_stop,
-                         oracle=not getattr(args, "no_oracle", False),
+                         oracle=not getattr(args, "no_oracle", False), takeover=_takeover_of(args),
                          policy=str(policy), guards=str(guards) if guards else None)
     if not args.quiet and sys.stdout.isatty():
         sys.stdout.write("\n")
+    if getattr(args, "takeover", None):
+        spans = [Span(**s) for s in result.takeovers]
+        print(f"takeover: {summary(spans) or 'none (the executive was never stuck)'}"
+              + (f"; correction recording {result.correction}" if result.correction else ""))
     return report_run(result, f"{args.panels} panel(s), subject {args.subject} ({subject.strategy}), seed {args.seed}",
                       started=start, log=args.log, root=compiled.root, picture=args.picture)
+
+
+def _takeover_of(args: argparse.Namespace) -> TakeoverRun | None:
+    """The ``--takeover`` options of ``wrc run`` (None without ``--takeover``)."""
+    kind = getattr(args, "takeover", None)
+    if not kind:
+        return None
+    correction = Path(args.correction) if args.correction else correction_path(args.log)
+    return TakeoverRun(kind, after=args.takeover_after, context=args.context, correction=correction)
