@@ -102,7 +102,8 @@ def run_lanes(log: RunLog) -> list[Lane]:
 _MARKS: dict[str, tuple[str, str, int]] = {
     EventName.SKILL_STARTED: (">", "#333333", 0), EventName.SKILL_RESUMED: (">", "#777777", 0),
     EventName.SKILL_SUCCEEDED: ("o", "#2e7d32", 0), EventName.SKILL_FAILED: ("X", "#c62828", 0),
-    EventName.SKILL_HALTED: ("s", "#ef6c00", 0), EventName.GUARD_FALSE: ("v", "#c62828", 2)}
+    EventName.SKILL_HALTED: ("s", "#ef6c00", 0), EventName.GUARD_FALSE: ("v", "#c62828", 2),
+    EventName.TAKEOVER: ("D", "#6a1b9a", 0), EventName.HANDBACK: ("P", "#6a1b9a", 0)}
 """Event -> marker, colour and the row of its robot's lane it is drawn on (0: the active behaviour, 2: waiting)."""
 
 
@@ -199,10 +200,29 @@ def _run_figure(log: RunLog, title: str | None) -> Figure:
     return fig
 
 
+def takeover_spans(events: Sequence[Any], end: float) -> list[_Span]:
+    """The spans in which an operator had the robot: from each ``takeover`` event to the next ``handback`` (or
+    ``end``); the value is the takeover's detail."""
+    spans: list[_Span] = []
+    start: tuple[float, str] | None = None
+    for event in events:
+        if event.event == EventName.TAKEOVER and start is None:
+            start = (event.t, event.detail)
+        elif event.event == EventName.HANDBACK and start is not None:
+            spans.append(_Span(start[0], event.t, start[1]))
+            start = None
+    if start is not None:
+        spans.append(_Span(start[0], end, start[1]))
+    return spans
+
+
 def _draw_lane(robot: Lane, row: int, end: float, bar: Callable[..., None], colours: dict[str, str],
                cause_colours: dict[str, str], waits: list[_Span]) -> None:
-    """One robot's rows from ``row`` down: active behaviour (hatched while halted), decision, waits, guards."""
+    """One robot's rows from ``row`` down: active behaviour (hatched while halted; an operator's takeover
+    cross-hatched), decision, waits, guards."""
     ticks = robot.log.ticks
+    for span in takeover_spans(robot.log.events, end):
+        bar(row, span, "#ce93d8", "operator", hatch="xx", alpha=0.6)
     for span in _spans(ticks, end, lambda x: (x.active, _waiting(x)) if x.active else None):
         name, waiting = span.value
         bar(row, _Span(span.start, span.end, name), colours[name], name if not waiting else f"{name} (halted)",

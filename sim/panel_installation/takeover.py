@@ -231,6 +231,7 @@ class CorrectionRecorder:
     context: float
     record_hz: float
     frames: deque[_Frame] = field(init=False)
+    """Frames at least one record period apart (as near the record rate as the tree's ticks allow)."""
     calls: list[tuple[float, str, dict[str, Any]]] = field(default_factory=list)
     safety: list[tuple[float, str, str, str]] = field(default_factory=list)
     """(t, event, skill, detail) of the safety layer's holds and resumes."""
@@ -241,7 +242,7 @@ class CorrectionRecorder:
     def __post_init__(self) -> None:
         if self.context < 0:
             raise ValueError(f"--context: expected a number of seconds >= 0, found {self.context}")
-        self.frames = deque(maxlen=int(math.ceil(self.context * self.record_hz)) + 1)
+        self.frames = deque()
 
     def frame(self, t: float, relations: frozenset[Relation], variables: Mapping[str, Any]) -> None:
         """Keep a frame if one is due at the record rate."""
@@ -250,14 +251,14 @@ class CorrectionRecorder:
         self._next = t + 1.0 / self.record_hz
         self.frames.append(_Frame(t, relations, variables))
         if not self.recording:
+            while self.frames[0].t < t - self.context - 1e-9:  # the ring: the last ``context`` seconds only
+                self.frames.popleft()
             first = self.frames[0].t
             self.calls = [c for c in self.calls if c[0] >= first]
             self.safety = [s for s in self.safety if s[0] >= first]
 
     def start_recording(self) -> None:
-        if not self.recording:
-            self.recording = True
-            self.frames = deque(self.frames)  # unbounded from now on
+        self.recording = True
 
     def write(self, path: str | Path, episode: Episode, *, end: float | None, outcome: Mapping[str, Any] | None,
               **header: Any) -> int:
@@ -288,8 +289,9 @@ class CorrectionRecorder:
 
     @property
     def ring_frames(self) -> int:
-        """How many frames the ring holds at most before the first takeover."""
-        return int(math.ceil(self.context * self.record_hz)) + 1
+        """How many frames the ring holds at most before the first takeover (they are at least one record period
+        apart)."""
+        return int(math.floor(self.context * self.record_hz + 1e-9)) + 1
 
 
 # ------------------------------------------------------------------------------------------------ the hook
