@@ -53,6 +53,9 @@ class ExecutiveContext:
     attempts: Attempts = field(default_factory=Attempts)
     """The failures in a row of each behaviour at its goal, and those given up (:mod:`executive.attempts`); its
     limit and retry delay are configuration and outlive :meth:`reset`."""
+    operator: str | None = None
+    """Who drives the robot instead of the executive during a takeover (None: the executive does). While set no
+    behaviour starts, and a grip the robot loses is the operator's doing, not a fault."""
 
     ownership: Ownership = field(init=False)
     """Who owns the robot and what it is doing (its transitions emit their events here)."""

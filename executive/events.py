@@ -48,3 +48,9 @@ class EventName(str, enum.Enum):
     """The behaviour failed at its goal as often as the executive tries (:mod:`executive.attempts`): the detail
     names the behaviour, its goal and the last failure; the record's ``goal``, ``attempts`` and ``message`` say them
     apart. Later decisions for that behaviour at that goal wait."""
+    TAKEOVER = "takeover"
+    """An operator took the robot from the executive, which was stuck (the detail says why and which operator);
+    no behaviour starts until the hand-back."""
+    HANDBACK = "handback"
+    """The operator gave the robot back: it was idle and the executive's observation matched a learned state again
+    (the detail says which)."""
