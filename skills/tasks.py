@@ -150,7 +150,8 @@ class Position(ParallelSkill):
     """Arm to `installation` while the chassis drives to `installation_{slot}` (goal: slot).
 
     Post-condition: what the cup held at the start it still holds. A grip lost on the way (the vacuum fails, the
-    panel is torn off) for longer than ``grip_grace`` s brakes the robot and ends in FAILURE saying so (a cup that
+    panel is torn off) for longer than ``grip_grace`` s switches the cup off, brakes the robot and ends in FAILURE
+    saying so (a cup that
     lets go and grips again at once, as when the worker nails the panel while the robot settles, has not lost it);
     SUCCESS only with the panel at the cup."""
 
@@ -171,11 +172,18 @@ class Position(ParallelSkill):
         assert self.robot is not None
         lost = self._carrying and not self.robot.suction_holding()
         if self._lost.update(lost, self.robot.time() if lost else 0.0, seconds=self.params["grip_grace"]):
-            return self._abort(LOST_PANEL)
+            return self._lose()
         status = super()._on_step()
         if status is SkillStatus.SUCCESS and self._carrying and not self.robot.suction_holding():
-            return self._abort(LOST_PANEL)
+            return self._lose()
         return status
+
+    def _lose(self) -> SkillStatus:
+        """The load is gone: the cup is switched off (a cup left on grips whatever touches it next: a panel
+        presented again while the robot still drives, a hand), then the robot brakes and the skill fails."""
+        assert self.robot is not None
+        self.robot.suction_off()
+        return self._abort(LOST_PANEL)
 
     def _children(self, goal: dict[str, Any]) -> list[tuple[MotionSkill, dict[str, Any]]]:
         slot = goal.get("slot", self.params["slot"])

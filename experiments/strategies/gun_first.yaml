@@ -21,9 +21,9 @@ steps:
   - walk: gun
   - place: {hand: left}
 on_drop:                        # the current panel fell, or was torn from the robot's cup while the worker holds it
-  wait_then_fetch:              # step back, wait for the robot to back off, fetch the panel, present it again
+  wait_then_fetch:              # step back, wait until the robot is back, fetch the panel, present it again
     - walk: watch               # out of the robot's way, so it can back off
-    - wait: robot_left
+    - wait: robot_back            # until the robot is back where it receives, at rest
     - walk: dropped
     - pick: {object: panel, hand: right}
     - walk: [aisle, turn]
@@ -33,7 +33,7 @@ on_drop:                        # the current panel fell, or was torn from the r
     - let_go: {hand: right}
   via_table:                    # fetch it, lay it on the stack first, then pick it up as at the start
     - walk: watch               # out of the robot's way, so it can back off
-    - wait: robot_left
+    - wait: robot_back            # until the robot is back where it receives, at rest
     - walk: dropped
     - pick: {object: panel, hand: right}
     - walk: [aisle, table]

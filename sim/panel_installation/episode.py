@@ -91,6 +91,7 @@ class Episode(TaskWorld):
         self.robot = SimRobot(self.physics, self.model, "receiving", "receiving")
         self.scene.register(self.robot.body_id, "robot")
         self.worker = Worker(self.scene, self.robot)
+        self.worker.robot_home = self.robot_at_receiving
         self.semantics = Semantics(self.scene, self.robot, self.worker, StopBound(self.model))
         self.perception = Perception(self.scene, self.robot, self.task.camera, mode=perception, noise=noise)
         self.stop_on_violation = stop_on_violation
@@ -372,12 +373,15 @@ class Episode(TaskWorld):
                         and self.scene.nails_in(i) == NAILS_PER_PANEL})
         return out
 
-    def _robot_home(self) -> bool:
+    def robot_at_receiving(self) -> bool:
+        """The robot's base is within the task's receiving tolerance of its receiving location."""
         q = self.robot.joint_positions()
         base = q[self.model.base_indices]
         target = self._receiving_q[self.model.base_indices]
-        return (math.hypot(base[0] - target[0], base[1] - target[1]) <= self.task.receiving_tolerance
-                and self.semantics.robot_speed() <= self.task.referee.moving_speed
+        return math.hypot(base[0] - target[0], base[1] - target[1]) <= self.task.receiving_tolerance
+
+    def _robot_home(self) -> bool:
+        return (self.robot_at_receiving() and self.semantics.robot_speed() <= self.task.referee.moving_speed
                 and self.robot.held_body is None)
 
     def _task_complete(self) -> bool:

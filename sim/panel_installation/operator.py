@@ -204,17 +204,13 @@ class ScriptedOperator:
             self.phase = "reposition"
             return True
         self.recoveries += 1
-        if self._at_receiving():
+        if e.robot.suction_active:  # the primitives do not watch the load: switch the idle cup off first
+            self.runner.call(("detach", {}))
+        if e.robot_at_receiving():
             self.phase = "grasp"
         else:
             self.phase, self._recovering = "reposition", True
         return True
-
-    def _at_receiving(self) -> bool:
-        e = self.episode
-        q = e.robot.joint_positions()
-        base, target = q[e.model.base_indices], e.model.full_configuration("receiving", "receiving")[e.model.base_indices]
-        return float(((base[0] - target[0]) ** 2 + (base[1] - target[1]) ** 2) ** 0.5) <= e.task.receiving_tolerance
 
     def tick(self, graph: SemanticGraph) -> None:
         """Decide (non-blocking) whether to call the next skill."""

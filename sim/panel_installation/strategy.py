@@ -11,7 +11,8 @@ Strategies ship under ``sim/panel_installation/strategies/`` (:data:`STRATEGIES`
 ``let_go: {hand}``   open the hand (remove the constraint) and pull it back
 ``place: {hand}``   put the held object back where it was picked from, and let go
 ``place: {hand, on: table}``   put the held panel on the stack where it was first picked from, and let go
-``wait: robot_attached | panel_at_slot | robot_released | robot_left``   wait, reactively, on the robot
+``wait: robot_attached | panel_at_slot | robot_released | robot_left | robot_back``   wait, reactively, on the
+    robot (``robot_back``: at rest at its receiving location, done backing off)
 ``nail: N``   drive the next N nails into the current panel with the gun held in either hand
 ``pause: SECONDS``
 
@@ -22,8 +23,8 @@ drops, the worker stops its program (after an intrusion in progress), runs the v
 main steps from the step after the first ``let_go`` (the handover), then the later panels and ``finally``; a second
 drop runs the variant again. In ``on_drop`` steps (only there) ``walk``/``sidestep`` know the place ``dropped``
 (beside the dropped panel, on its side away from the robot, facing it), and ``pick: {object: panel}`` picks the
-current panel wherever it lies (floor, leaning, the stack). The steps that fetch the panel (``wait: robot_left``,
-``walk: dropped``, ``pick: {object: panel}``) are skipped while the worker already holds the current panel (it was
+current panel wherever it lies (floor, leaning, the stack). The steps that fetch the panel (``wait: robot_left``
+or ``robot_back``, ``walk: dropped``, ``pick: {object: panel}``) are skipped while the worker already holds the current panel (it was
 torn from the cup), so one variant serves both cases. A strategy without ``on_drop`` ends the episode as
 ``panel_dropped`` when its panel falls.
 """
@@ -43,7 +44,7 @@ from sim.panel_installation.scene import NAILS_PER_PANEL
 
 STRATEGIES = ("panel_first", "panel_and_gun", "two_then_two")
 """The shipped strategies; subject ``i`` uses ``STRATEGIES[i % 3]`` unless told otherwise."""
-CONDITIONS = ("robot_attached", "panel_at_slot", "robot_released", "robot_left")
+CONDITIONS = ("robot_attached", "panel_at_slot", "robot_released", "robot_left", "robot_back")
 """What a ``wait`` step can wait for."""
 DROPPED = "dropped"
 """The place beside the dropped panel (``on_drop`` steps only)."""
@@ -82,12 +83,12 @@ class Strategy:
 
 
 def fetches(step: Mapping[str, Any]) -> bool:
-    """Whether ``step`` fetches a dropped panel (``wait: robot_left``, a walk to ``dropped``, ``pick: {object:
-    panel}``): in an ``on_drop`` variant it is skipped while the worker holds the current panel."""
+    """Whether ``step`` fetches a dropped panel (``wait: robot_left`` or ``robot_back``, a walk to ``dropped``,
+    ``pick: {object: panel}``): in an ``on_drop`` variant it is skipped while the worker holds the current panel."""
     (name, arg), = step.items()
     if name in ("walk", "sidestep"):
         return DROPPED in (arg if isinstance(arg, list) else [arg])
-    return (name, arg) == ("wait", "robot_left") or (name == "pick" and arg.get("object") == "panel")
+    return (name == "wait" and arg in ("robot_left", "robot_back")) or (name == "pick" and arg.get("object") == "panel")
 
 
 def _check_arg(name: str, arg: Any, places: Sequence[str] | None, on_drop: bool) -> str | None:

@@ -18,7 +18,7 @@ filters).
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any, Protocol
 
 import numpy as np
@@ -118,6 +118,8 @@ class Worker:
         self.activity = "idle"
         self._program: Iterator[None] | None = None
         self._speed = 0.0
+        self.robot_home: Callable[[], bool] = lambda: True
+        """Whether the robot's base is at its receiving location (the episode sets it: ``wait: robot_back``)."""
 
     # -- state --------------------------------------------------------------------------------------------------
     def held(self) -> list[int]:
@@ -334,6 +336,9 @@ class Worker:
         if name == "robot_left":  # gone from the panel and at rest
             at_rest = float(np.max(np.abs(self.robot.joint_velocities()))) < 0.02
             return at_rest and not p.getClosestPoints(self.robot.body_id, panel, 0.6, physicsClientId=self._c)
+        if name == "robot_back":  # back where it receives and at rest: done backing off, not just held still
+            at_rest = float(np.max(np.abs(self.robot.joint_velocities()))) < 0.02
+            return at_rest and self.robot_home()
         raise ValueError(f"unknown condition {name!r}; known: {', '.join(CONDITIONS)}")
 
     def _intrude(self) -> Iterator[None]:
