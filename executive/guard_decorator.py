@@ -84,7 +84,7 @@ class GuardCondition(py_trees.decorators.EternalGuard):
                 failing.append(name)
         if failing:
             explanation = "; ".join(str(e) for e in self.guards.failing(failing, gctx))
-            if running:
+            if running and ctx.ownership.running(self.behaviour):  # not if the decision abandoned it this tick
                 ctx.ownership.halt(self.behaviour, explanation)
             ctx.wait_reason = f"guard false: {explanation}"
             self.feedback_message = explanation

@@ -257,6 +257,12 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
                 return status
         skill = self._running
         assert skill is not None  # started
+        if self.context.ownership.active != self.behaviour:
+            # The decision abandoned this attempt in this very tick (a fault: ``Decide``); the driver brings the
+            # skill to rest. Neither a success nor a failed attempt at its goal.
+            self._started = False
+            self.feedback_message = f"{skill.name}: abandoned"
+            return Status.FAILURE
         self.feedback_message = f"{skill.name}: {skill.feedback_message}"
         status = skill.status
         if status is None or status is SkillStatus.RUNNING:

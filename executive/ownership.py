@@ -109,6 +109,10 @@ class Ownership:
     def __repr__(self) -> str:
         return f"Ownership(active={self._active!r}, activity={self._activity.value}, last={self._last!r})"
 
+    def running(self, behaviour: str) -> bool:
+        """Whether ``behaviour`` owns the robot and runs."""
+        return self._active == behaviour and self._activity is Activity.RUNNING
+
     def halted(self, behaviour: str) -> bool:
         """Whether ``behaviour`` owns the robot and is halted."""
         return self._active == behaviour and self._activity is Activity.HALTED
