@@ -635,3 +635,34 @@ def test_an_unguarded_run_says_so_in_its_log(demo: tuple[ESECModel, Vocabulary])
     assert [(e["event"], e["detail"]) for e in compiled.context.events][:1] == [
         ("unguarded", "no guards (--no-guards): every motion of this run is unguarded; the robot may move near a "
                       "person")]
+
+
+@pytest.mark.parametrize("variables, options", [
+    ({"worker_robot_distance": 0.3}, {"cycles": 200, "brake": 10}),  # its guard turns false in the same tick
+    ({}, {"cycles": 2, "fail": True}),  # the skill has already failed when it is abandoned
+])
+def test_a_behaviour_abandoned_in_a_tick_is_neither_halted_nor_failed_in_it(
+        demo: tuple[ESECModel, Vocabulary], variables: dict[str, float], options: dict[str, Any]) -> None:
+    """A lost grip seen while the decision is still the same behaviour (the observation lags the cup): ``Decide``
+    abandons it, then its guard and its leaf are ticked in the same tick."""
+    h = Harness(*demo, position=options)
+    h.world.show(h.state("position"))
+    h.tick()
+    ctx = h.compiled.context
+    assert ctx.ownership.active == "position"
+    h.world.show(h.state("position"), **variables)
+    decide = h.nodes["decide"]
+    update = decide.update
+
+    def abandon_then_update() -> Status:
+        status = update()
+        if ctx.ownership.active == "position":
+            ctx.ownership.abandon("position", "lost grip")
+        return status
+
+    decide.update = abandon_then_update  # type: ignore[method-assign]
+    h.tick()  # no IllegalTransition: the guard does not halt it, the leaf does not fail it
+    events = [e["event"] for e in ctx.events if e["behaviour"] == "position"]
+    assert "skill_failed" not in events and "guard_false" not in events[1:]
+    assert h.status("position()") in (Status.FAILURE, Status.INVALID)
+    assert ctx.attempts.given_up("position", {"slot": 0}) is None
