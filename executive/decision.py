@@ -378,6 +378,21 @@ class DecisionMaker:
                 r for r in self.model.states[sid].graph.relations if perceptible(r[0], types[r[1]], types[r[2]]))
         return rels
 
+    def _main_effects(self, transitions: list[Transition]) -> set[frozenset[tuple[str, str, str, str]]]:
+        """The main effect of each (source, behaviour) among ``transitions``: the non-empty effect its transitions
+        were seen with most often (ties: every tied one)."""
+        seen: dict[tuple[str, str], dict[frozenset[tuple[str, str, str, str]], int]] = {}
+        for t in transitions:
+            effect = self._effect(t)
+            if effect:
+                counts = seen.setdefault((t.source, t.behaviour or WAIT), {})
+                counts[effect] = counts.get(effect, 0) + max(1, len(t.seen))
+        mains: set[frozenset[tuple[str, str, str, str]]] = set()
+        for counts in seen.values():
+            top = max(counts.values())
+            mains.update(e for e, n in counts.items() if n == top)
+        return mains
+
     def _effect(self, t: Transition) -> frozenset[tuple[str, str, str, str]]:
         """What a robot transition changes in the robot's sphere: (+/-, relation, type, type) of the learned
         difference's relations that involve the robot or what it holds or is attached to (before or after), so that
@@ -405,7 +420,9 @@ class DecisionMaker:
     def _behaviour_of(self, candidates: list[str]) -> tuple[str, list[str]]:
         """One behaviour for all candidates, or wait. Robot behaviours of different names with the same effect (the
         same learned change: ``position`` and ``arm_to_configuration+chassis_to_location`` both put the panel at the
-        wall) are alternatives, not a disagreement: the one the demonstrations used most often is chosen."""
+        wall) are alternatives, not a disagreement: the one the demonstrations used most often is chosen. A behaviour
+        learned with several outcomes from a state (``position`` put the panel at the wall, and once lost it on the
+        way: a recovery demonstration) is compared by its main outcome, the one seen most often."""
         behaviours: set[str] = set()
         transitions: list[Transition] = []
         for sid in candidates:
@@ -417,7 +434,7 @@ class DecisionMaker:
                 transitions.append(t)
         if len(behaviours) == 1 and WAIT not in behaviours:
             return behaviours.pop(), [t.id for t in transitions]
-        if transitions and WAIT not in behaviours and len({e for t in transitions if (e := self._effect(t))}) <= 1:
+        if transitions and WAIT not in behaviours and len(self._main_effects(transitions)) <= 1:
             count: dict[str, int] = {}
             for t in transitions:
                 count[t.behaviour or WAIT] = count.get(t.behaviour or WAIT, 0) + max(1, len(t.seen))
