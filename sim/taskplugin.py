@@ -66,6 +66,9 @@ class TaskInfo:
     check_overrides: Callable[[Mapping[str, Any]], object] | None = None
     """Raises ``TypeError`` or ``ValueError`` when a mapping is not parameters of this task's worker subject: how an
     experiment config checks its ``overrides`` keys; None: unchecked."""
+    takeover: bool = False
+    """Whether the task's episode jobs take an operator's takeover (a job's ``takeover``): what an experiment's
+    correction rounds (``corrections:``) need."""
     reference: Mapping[str, Any] | None = None
     """Published figures the results table sets beside ours (keys of ``sim.experiment.results.PAPER``); None: the
     table has no paper column."""

@@ -6,6 +6,10 @@ import argparse
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from sim.experiment.config import Config
 
 
 def experiment_main(args: argparse.Namespace) -> int:
@@ -23,7 +27,7 @@ def experiment_main(args: argparse.Namespace) -> int:
                                    config)) for e in config.evaluations)
         print(f"{config.path}: ok (hash {config.hash}): {len(config.demonstrations)} demonstrations, "
               f"{len(config.policy_ids())} policies, {len(config.evaluations)} evaluation sets, "
-              f"{n_eval} first-attempt episodes")
+              f"{n_eval} first-attempt episodes" + _rounds_line(config))
         return 0
     folder = Path(args.output)
     progress = Progress(None if args.quiet else sys.stderr)
@@ -53,3 +57,16 @@ def experiment_main(args: argparse.Namespace) -> int:
     print(f"{runner.jobs_run} job(s) in {elapsed:.0f} s ({timing['jobs_per_minute']:.1f}/min, {engine.capacity} "
           f"worker(s), {args.engine}); wrote {', '.join(str(p) for p in written[:3])} and {len(written) - 3} plots")
     return 0
+
+
+def _rounds_line(config: Config) -> str:
+    """What ``--check`` says of the correction rounds (nothing when the config has none)."""
+    from sim.experiment.runner import groups_of
+
+    loop = config.corrections
+    if loop is None:
+        return ""
+    sizes = [len(groups_of(ev, [loop.policy_of(r)], config)) for r, ev in enumerate(loop.rounds)]
+    return (f"; {len(sizes)} correction rounds from {loop.policy} ({' + '.join(map(str, sizes))} first-attempt "
+            f"episodes, the failures of all but the last run again under the {loop.operator} operator's takeover "
+            f"after {loop.takeover_after:g} s stuck)")

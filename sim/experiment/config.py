@@ -20,19 +20,30 @@ from executive.yamlfile import line_of, load_mapping
 from sim.taskplugin import TaskInfo, TaskPlugin, plugin_for, plugins
 
 TOP_KEYS = ("name", "description", "task", "guards", "perception", "representative", "limits", "robot",
-            "demonstrations", "policies", "evaluations")
+            "demonstrations", "policies", "evaluations", "corrections")
 LIMIT_KEYS = ("wall_seconds", "idle_stop", "keep_runlogs")
 DEMO_KEYS = ("subjects", "seeds", "strategy", "plain", "panels", "camera", "noise", "overrides", "faults")
 POLICY_KEYS = ("each", "merged", "files")
 EVAL_KEYS = ("name", "policies", "subjects", "trials", "seeds", "seed_start", "seed_offset", "attempts", "strategy",
              "plain", "panels", "camera", "noise", "intruder", "faults", "overrides", "tick_hz", "robot")
+CORRECTION_KEYS = ("policy", "operator", "takeover_after", "rounds")
+ROUND_KEYS = tuple(k for k in EVAL_KEYS if k not in ("name", "policies", "attempts"))
+"""The keys of a correction round: an evaluation set's, less its name (``correction_round_R``), its policies (the
+round's policy) and attempts (a round's episodes are first attempts; a failed one is run again under takeover)."""
+OPERATORS = ("scripted",)
+"""The operators an experiment's correction rounds take (an interactive one needs a person at every episode)."""
+TAKEOVER_AFTER = 10.0
+"""Seconds stuck before the operator takes over, when ``corrections.takeover_after`` is not given: the default of
+``wrc run --takeover`` (``sim.panel_installation.takeover.DEFAULT_AFTER``)."""
+ROUND_SET = "correction_round_{}"
+"""The set name of correction round R's episodes (their ``set`` in ``episodes.jsonl``)."""
 TASK_KEYS = ("strategy", "plain", "panels", "camera", "noise", "intruder", "faults", "overrides", "robot")
 """Evaluation keys a task takes only if its plugin says so (``TaskInfo.evaluation_keys``): a worker's strategy and
 variety, panels, cameras, faults, the robot override."""
 ROBOT_KEYS = ("stop_limits_scale",)
 """An experiment's robot override (``robot:`` at the top, or per evaluation set)."""
 ANY_TASK = TaskInfo(tick_hz=30.0, demonstrations=True, subjects=True, evaluation_keys=frozenset(TASK_KEYS),
-                    robot_override=True)
+                    robot_override=True, takeover=True)
 """What is assumed of a task that could not be loaded (its problem is reported): everything, so that one bad task
 name does not cascade into a problem for every key that depends on it."""
 INTRUDER_KEYS = ("during", "for", "delay", "route")
@@ -104,6 +115,26 @@ class EvalSet:
 
 
 @dataclass(frozen=True)
+class Corrections:
+    """The correction loop (``corrections:``): round R evaluates policy R on its own new subjects, the failures
+    are run again with the operator taking over when the executive is stuck, and policy R + 1 is learned from the
+    starting policy's demonstrations plus every correction so far. The last round is evaluated, not corrected."""
+
+    policy: str
+    """The merged policy (of ``policies.merged``) round 0 evaluates."""
+    operator: str
+    """Who takes over (``scripted``)."""
+    takeover_after: float
+    """Seconds stuck before the operator takes over."""
+    rounds: tuple[EvalSet, ...]
+    """The episodes of each round (set ``correction_round_R``, policy ``POLICY_rR``; first attempts only)."""
+
+    def policy_of(self, round_index: int) -> str:
+        """The name of round R's policy: ``POLICY_rR``."""
+        return f"{self.policy}_r{round_index}"
+
+
+@dataclass(frozen=True)
 class Config:
     path: str
     name: str
@@ -127,10 +158,16 @@ class Config:
     raw: Mapping[str, Any] = field(default_factory=dict)
     scene: str = ""
     """The task plugin that builds the task's world (``sim.taskplugin``; the task file's ``scene``)."""
+    corrections: Corrections | None = None
+    """The correction loop, run after the evaluations (None: the config has none)."""
 
     def policy_ids(self) -> list[str]:
         """Every policy the config makes, in order: one per demonstration (when ``each``), then the merged ones."""
         return ([d.id for d in self.demonstrations] if self.each else []) + list(self.merged) + list(self.files)
+
+    def episode_sets(self) -> tuple[EvalSet, ...]:
+        """Every set of evaluation episodes: the evaluations, then the correction rounds' (``correction_round_R``)."""
+        return self.evaluations + (self.corrections.rounds if self.corrections is not None else ())
 
     def demo(self, demo_id: str) -> DemoSpec:
         return next(d for d in self.demonstrations if d.id == demo_id)
@@ -413,7 +450,6 @@ def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequen
         chk.add(data, "name", f"{where}.name", "a name of letters, digits, '_' or '-'", name)
         name = f"set{i}"
     where = f"evaluations.{name}"
-    chk.keys(data, EVAL_KEYS, f"{where}.")
     raw_policies = data.get("policies", "each")
     policies: str | tuple[str, ...]
     if raw_policies in ("each", "representative", "all"):
@@ -428,6 +464,16 @@ def _evaluation(chk: _Checker, data: Any, i: int, base: Path, policy_ids: Sequen
         chk.add(data, "policies", f"{where}.policies", "each, representative, all or a list of policy ids",
                 raw_policies)
         policies = "each"
+    return _episode_set(chk, data, where, base, scene, info, robot, name=name, policies=policies, known=EVAL_KEYS)
+
+
+def _episode_set(chk: _Checker, data: Mapping[str, Any], where: str, base: Path, scene: str, info: TaskInfo,
+                 robot: Mapping[str, Any] | None, *, name: str, policies: str | tuple[str, ...],
+                 known: Sequence[str]) -> EvalSet:
+    """The episodes of an evaluation set or a correction round (``where`` names it in problems; ``known``: the
+    keys it takes): subjects and seeds, attempts, the worker, panels, camera, noise, intruder, faults, overrides,
+    tick rate and robot override."""
+    chk.keys(data, known, f"{where}.")
     for key in TASK_KEYS:
         if key in data and key not in info.evaluation_keys:
             chk.add(data, key, f"{where}.{key}", f"no {key} (task {scene!r} takes none)", data[key])
@@ -487,7 +533,8 @@ def load_config(path: str | os.PathLike[str]) -> Config:
     base = Path(path).resolve().parent
     chk.keys(data, TOP_KEYS, "")
     given_policies = data.get("policies") if isinstance(data.get("policies"), Mapping) else {}
-    for key in ("name", "evaluations") + (() if given_policies.get("files") else ("demonstrations",)):
+    required = ("name",) + (() if "corrections" in data else ("evaluations",))
+    for key in required + (() if given_policies.get("files") else ("demonstrations",)):
         if key not in data:
             chk.add(data, None, key, "this key (it is required)", None)
     name = data.get("name", Path(path).stem)
@@ -580,7 +627,9 @@ def load_config(path: str | os.PathLike[str]) -> Config:
                 f"{' or '.join(REPRESENTATIVE)} or a policy id of this config", representative)
     raw_evals = data.get("evaluations")
     evals: list[EvalSet] = []
-    if not isinstance(raw_evals, list) or not raw_evals:
+    if raw_evals is None and "corrections" in data:
+        pass  # the correction rounds are the config's episodes
+    elif not isinstance(raw_evals, list) or not raw_evals:
         chk.add(data, "evaluations", "evaluations", "a non-empty list of evaluation sets", raw_evals)
     else:
         for i, item in enumerate(raw_evals):
@@ -600,10 +649,65 @@ def load_config(path: str | os.PathLike[str]) -> Config:
                 chk.add(data, "representative", "representative",
                         "an evaluation set with subjects: demonstrator (it decides which policy is feasible)",
                         representative)
+    corrections = (_corrections(chk, data, base, merged, scene, info, robot, evals)
+                   if "corrections" in data else None)
     chk.problems.raise_if_any(ConfigError)
     config = Config(path, name, description, task, guards, perception, str(representative), wall, idle_stop, keep,
-                    tuple(demos), each, merged, files, tuple(evals), scene=scene)
+                    tuple(demos), each, merged, files, tuple(evals), scene=scene, corrections=corrections)
     return _with_hash(config, data)
+
+
+def _corrections(chk: _Checker, data: Mapping[str, Any], base: Path, merged: Mapping[str, tuple[str, ...]],
+                 scene: str, info: TaskInfo, robot: Mapping[str, Any] | None,
+                 evals: Sequence[EvalSet]) -> Corrections | None:
+    """The ``corrections:`` section: a merged policy to start from, the operator, how long stuck before it takes
+    over, and the rounds (each an evaluation set's keys, on subjects no earlier round had)."""
+    section = chk.mapping(data, "corrections", "corrections", data["corrections"])
+    if section is None:
+        return None
+    chk.keys(section, CORRECTION_KEYS, "corrections.")
+    if not info.takeover:
+        chk.add(data, "corrections", "corrections", f"no correction rounds (task {scene!r} has no takeover)",
+                "a mapping")
+        return None
+    policy = section.get("policy")
+    if not isinstance(policy, str) or policy not in merged:
+        chk.add(section, "policy" if "policy" in section else None, "corrections.policy",
+                f"a merged policy of this config ({', '.join(merged) or 'none: policies.merged is empty'})", policy)
+        policy = "?"
+    operator = chk.choice(section, "operator", "corrections.operator", section.get("operator", "scripted"),
+                          OPERATORS) or "scripted"
+    after = chk.number(section, "takeover_after", "corrections.takeover_after",
+                       section.get("takeover_after", TAKEOVER_AFTER), 0.1) or TAKEOVER_AFTER
+    raw_rounds = section.get("rounds")
+    if not isinstance(raw_rounds, list) or not raw_rounds:
+        chk.add(section, "rounds" if "rounds" in section else None, "corrections.rounds",
+                "a non-empty list of rounds (each an evaluation set's keys: subjects, seed_start, faults, ...)",
+                raw_rounds)
+        raw_rounds = []
+    rounds: list[EvalSet] = []
+    seen: dict[int, int] = {}
+    taken = {e.name for e in evals}
+    for r, item in enumerate(raw_rounds):
+        where = f"corrections.rounds[{r}]"
+        if not isinstance(item, Mapping):
+            chk.add(raw_rounds, r, where, "a mapping of an evaluation set's keys", item)
+            continue
+        name = ROUND_SET.format(r)
+        if name in taken:
+            chk.add(item, None, where, f"no evaluation set named {name} (the round's episodes are that set)", name)
+        ev = _episode_set(chk, item, where, base, scene, info, robot, name=name,
+                          policies=(Corrections(str(policy), operator, after, ()).policy_of(r),), known=ROUND_KEYS)
+        if ev.subjects is None:
+            chk.add(item, "subjects", f"{where}.subjects", "new subjects (a range, an index or a list)",
+                    item.get("subjects"))
+        again = sorted({s: seen[s] for s in ev.subjects or () if s in seen}.items())
+        if again:
+            chk.add(item, "subjects", f"{where}.subjects", "subjects no earlier round has",
+                    ", ".join(f"{s} (round {earlier})" for s, earlier in again[:5]))
+        seen.update({s: r for s in ev.subjects or () if s not in seen})
+        rounds.append(ev)
+    return Corrections(str(policy), operator, after, tuple(rounds))
 
 
 def _team_files(chk: _Checker, container: Any, key: str, where: str, value: Any, base: Path,
@@ -649,6 +753,8 @@ def _with_hash(config: Config, raw: Any) -> Config:
     from dataclasses import asdict, replace
 
     body = asdict(replace(config, path="", raw={}))
+    if body["corrections"] is None:
+        del body["corrections"]  # a config without correction rounds keeps the hash it had before they existed
     files = {p: _file_digest(p) for p in _named_files(config)}
     text = json.dumps({"config": body, "files": files}, sort_keys=True, default=str)
     return replace(config, hash=hashlib.sha256(text.encode()).hexdigest()[:16], raw=dict(raw))
@@ -658,5 +764,6 @@ def _named_files(config: Config) -> list[str]:
     names = [config.guards, config.perception, config.task]
     names += [p for f in config.files.values() for p in ([f] if isinstance(f, str) else f.values())]
     names += [d.strategy for d in config.demonstrations]
-    names += [s for e in config.evaluations for s in e.strategies]
+    rounds = config.corrections.rounds if config.corrections is not None else ()
+    names += [s for e in (*config.evaluations, *rounds) for s in e.strategies]
     return sorted({n for n in names if n and (n.endswith((".yaml", ".yml")))})

@@ -93,7 +93,7 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
     states = sorted(int(r["states"]) for r in demos if "states" in r)
     demo_sets = [e.name for e in config.evaluations if e.subjects is None]
     sets: dict[str, Any] = {}
-    for ev in config.evaluations:
+    for ev in config.episode_sets():
         eps = [r for r in episodes if r.get("set") == ev.name]
         groups = _groups(eps)
         first = [g[0] for g in groups.values()]
@@ -174,7 +174,45 @@ def summarise(config: Config, records: Iterable[Mapping[str, Any]], representati
         **({"stage_table": stage_table} if stage_table is not None else {}),
         "oracle": oracle_sets(config, episodes),
         "referee": referee_sets(config, episodes),
+        **({"corrections": correction_rounds(config, sets, records)} if config.corrections is not None else {}),
     }
+
+
+def correction_rounds(config: Config, sets: Mapping[str, Any], records: Sequence[Mapping[str, Any]]) -> list[Any]:
+    """Per correction round (``sim.experiment.corrections``): its policy, first-attempt success, the failures run
+    again under takeover and the correction recordings they gave, and the policy's states and transitions."""
+    loop = config.corrections
+    assert loop is not None
+    policies = {int(r["round"]): r for r in records if r.get("kind") == "correction_policy"}
+    out = []
+    for i, ev in enumerate(loop.rounds):
+        runs = [r for r in records if r.get("kind") == "correction" and r.get("set") == ev.name]
+        learned = policies.get(i, {})
+        out.append({"round": i, "set": ev.name, "policy": loop.policy_of(i),
+                    "first_attempt": sets[ev.name]["first_attempt"], "corrected": len(runs),
+                    "corrections": sum(1 for r in runs if r.get("correction")),
+                    "corrected_succeeded": sum(1 for r in runs if r.get("success")),
+                    "last": i == len(loop.rounds) - 1,
+                    "states": learned.get("states"), "transitions": learned.get("transitions")})
+    return out
+
+
+def corrections_markdown(summary: Mapping[str, Any]) -> list[str]:
+    """The "Correction rounds" table: success per round of the correction loop (docs/recovery.md)."""
+    rounds = summary.get("corrections")
+    if not rounds:
+        return []
+    lines = ["", "## Correction rounds (first attempts; the failures run again under the operator's takeover)", "",
+             "| round | policy | states / transitions | episodes | success | 95% CI | failures run again (task done) "
+             "| corrections collected |", "|---|---|---|---|---|---|---|---|"]
+    for r in rounds:
+        ours, ci = _fmt(r["first_attempt"])
+        shape = "—" if r["states"] is None else f"{r['states']} / {r['transitions']}"
+        again = "— (last round)" if r["last"] else f"{r['corrected']} ({r['corrected_succeeded']})"
+        collected = "—" if r["last"] else str(r["corrections"])
+        lines.append(f"| {r['round']} | {r['policy']} | {shape} | {r['first_attempt']['n']} | {ours} | {ci} | "
+                     f"{again} | {collected} |")
+    return lines
 
 
 def _task_info(config: Config) -> TaskInfo | None:
@@ -195,7 +233,7 @@ def referee_sets(config: Config, episodes: Sequence[Mapping[str, Any]]) -> dict[
     """Per evaluation set, the referee's figures of all its episodes (every attempt; ``sim.referee``): sums, the
     episodes with a violation, the worst margins; a set none of whose episodes has them is left out."""
     out: dict[str, Any] = {}
-    for ev in config.evaluations:
+    for ev in config.episode_sets():
         reports = [r["referee"] for r in episodes if r.get("set") == ev.name and r.get("referee")]
         if not reports:
             continue
@@ -244,7 +282,7 @@ def oracle_sets(config: Config, episodes: Sequence[Mapping[str, Any]]) -> dict[s
     from executive.oracle import merge_summaries
 
     out: dict[str, Any] = {}
-    for ev in config.evaluations:
+    for ev in config.episode_sets():
         eps = [r for r in episodes if r.get("set") == ev.name]
         with_oracle = [r["oracle"] for r in eps if r.get("oracle")]
         if with_oracle:
@@ -408,6 +446,7 @@ def _common_markdown(summary: Mapping[str, Any], panels: bool = True) -> list[st
     for name, s in summary["sets"].items():
         lines.append(f"| {name} | " + " | ".join(f"{s['waited_seconds'].get(r, 0.0):g}" for r in WAIT_REASONS)
                      + " |")
+    lines += corrections_markdown(summary)
     lines += referee_markdown(summary)
     lines += oracle_markdown(summary)
     if panels:
@@ -435,7 +474,9 @@ def table_text(summary: Mapping[str, Any]) -> str:
     head = text.split("\n## Evaluation sets")[0]
     classes = text.split("## Failure classes")[1].split("\n## ")[0]
     oracle = "\n".join(oracle_markdown(summary)).replace("## Oracle", "Oracle", 1)
-    return head.rstrip() + "\n\nFailure classes:" + classes.rstrip() + "\n" + (oracle + "\n" if oracle else "")
+    rounds = "\n".join(corrections_markdown(summary)).replace("## Correction rounds", "Correction rounds", 1)
+    return (head.rstrip() + "\n\nFailure classes:" + classes.rstrip() + "\n" + (rounds + "\n" if rounds else "")
+            + (oracle + "\n" if oracle else ""))
 
 
 def write_results(folder: Path, summary: Mapping[str, Any], records: Sequence[Mapping[str, Any]]) -> list[Path]:
@@ -462,5 +503,5 @@ def write_results(folder: Path, summary: Mapping[str, Any], records: Sequence[Ma
     return written
 
 
-__all__ = ["FAILURE_CLASSES", "PAPER", "markdown", "oracle_markdown", "oracle_sets", "referee_markdown", "referee_sets", "summarise", "table_text", "wilson",
+__all__ = ["FAILURE_CLASSES", "PAPER", "correction_rounds", "corrections_markdown", "markdown", "oracle_markdown", "oracle_sets", "referee_markdown", "referee_sets", "summarise", "table_text", "wilson",
            "write_results"]

@@ -11,7 +11,8 @@ same table as an uninterrupted one. The order of work:
 3. evaluation sets whose policies are known: one job per episode; an episode with ``attempts > 1`` is tried
    again (seed + 1000 k) until one attempt succeeds;
 4. once every demonstrator episode is in, choose the representative policy (``representative`` in the config)
-   and run the sets that use it.
+   and run the sets that use it;
+5. the correction rounds, one after the other (``corrections:`` in the config; ``sim.experiment.corrections``).
 """
 
 from __future__ import annotations
@@ -276,7 +277,7 @@ class Runner:
             if left_out:
                 self.progress.write(f"merged policy {name}: {len(done)} of {len(members)} demonstrations; left out "
                                     f"(task not completed): {', '.join(left_out)}")
-            paths = [self._paths(m)[0] for m in done if self._paths(m)[0].is_file()]
+            paths = self.merged_recordings(name)
             if not paths:
                 continue
             policy, _ = learn(paths, skills=SkillRegistry())
@@ -289,6 +290,11 @@ class Runner:
             else:  # one policy per robot: the texts travel together, as JSON
                 self.policy_text[name] = json.dumps({agent: Path(p).read_text(encoding="utf-8")
                                                      for agent, p in path.items()}, sort_keys=True)
+
+    def merged_recordings(self, name: str) -> list[Path]:
+        """The recordings merged policy ``name`` is learned from: its demonstrations that completed the task."""
+        return [self._paths(m)[0] for m in self.config.merged[name]
+                if self.results.records.get(f"demo/{m}", {}).get("demo_success") and self._paths(m)[0].is_file()]
 
     # -- stage 3/4: evaluations ------------------------------------------------------------------------------------
     def _policies_of(self, ev: EvalSet, representative: str | None) -> list[str]:
@@ -367,6 +373,10 @@ class Runner:
             for group in groups_of(ev, self._policies_of(ev, representative), self.config):
                 self._schedule(group)
         self._drain()
+        if self.config.corrections is not None:
+            from sim.experiment.corrections import CorrectionLoop
+
+            CorrectionLoop(self).run()
         return representative
 
     def close(self) -> None:

@@ -43,7 +43,7 @@ class PanelInstallation(TaskPlugin):
         loaded = load_task(task)
         return TaskInfo(tick_hz=30.0, demonstrations=True, subjects=True, evaluation_keys=EVALUATION_KEYS,
                         robot_override=True, robot=loaded.robot, check_strategy=_check_strategy,
-                        check_overrides=_check_overrides, reference=PAPER)
+                        check_overrides=_check_overrides, reference=PAPER, takeover=True)
 
     def shipped_policies(self, task: str | Path) -> str:
         return str(self.shipped("policy.yaml"))
@@ -132,6 +132,7 @@ def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
     except ValueError as err:
         return policy_error(err)
     subject = _subject(job)
+    takeover = _takeover(job)
     log_path = Path(job["runlog"])
     log_path.parent.mkdir(parents=True, exist_ok=True)
     summary = RunSummary()
@@ -140,7 +141,7 @@ def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
                          perception=job.get("camera"), noise=_noise(job), idle_stop=job.get("idle_stop"),
                          log_sink=summary, policy=job["policy"], guards=job.get("guards"),
                          experiment=job.get("id"), faults=_faults(job), oracle=bool(job.get("oracle", True)),
-                         stop_scale=stop_scale(job))
+                         stop_scale=stop_scale(job), takeover=takeover)
     outcome = dict(result.outcome)
     cls, why = summary.classify({**outcome, "t": round(result.sim_time, 3)})
     runlog = kept_runlog(job, log_path, bool(result.success))
@@ -151,4 +152,20 @@ def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
             "min_safety_margin": outcome.get("min_safety_margin"), "runlog": runlog, "summary": summary.to_json(),
             **({"faults": outcome["faults"]} if outcome.get("faults") else {}),
             **({"oracle": result.oracle} if result.oracle is not None else {}),
-            **({"referee": outcome["referee"]} if outcome.get("referee") else {})}
+            **({"referee": outcome["referee"]} if outcome.get("referee") else {}),
+            **({"correction": result.correction, "takeovers": result.takeovers} if takeover is not None else {})}
+
+
+def _takeover(job: Mapping[str, Any]) -> Any:
+    """The job's ``takeover`` (``{operator, after}``: the operator takes the robot when the executive is stuck for
+    ``after`` seconds, and the correction recording goes to the job's ``correction`` path) as ``run_episode`` takes
+    it; None when the job has none."""
+    spec = job.get("takeover")
+    if not spec:
+        return None
+    from sim.panel_installation.run import TakeoverRun
+
+    path = Path(job["correction"])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.unlink(missing_ok=True)  # a recording of an attempt that was killed before its record was written
+    return TakeoverRun(str(spec["operator"]), after=float(spec["after"]), correction=path)
