@@ -227,7 +227,7 @@ def _episodes(config: Config) -> tuple[set[int], set[int], set[str]]:
     subjects: set[int] = set()
     seeds: set[int] = set()
     strategies: set[str] = set()
-    for ev in config.evaluations:
+    for ev in config.episode_sets():
         policies = ["?"] if ev.subjects is not None else [d.id for d in config.demonstrations]
         for g in groups_of(ev, policies, config):
             subjects.add(g.subject)
@@ -323,3 +323,116 @@ def test_a_recovery_demonstration_names_its_faults(tmp_path: Path, faults: str, 
     with pytest.raises(ConfigError) as info:
         load_config(path)
     assert any(expected in p for p in info.value.problems), info.value.problems
+
+
+# -- correction rounds (corrections:) ------------------------------------------------------------------------------
+
+LOOP = """\
+name: t
+task: panel_installation
+demonstrations:
+  - subjects: 0..1
+    seeds: [1, 2]
+policies:
+  each: false
+  merged:
+    both: all
+corrections:
+  policy: both
+  takeover_after: 4.0
+  rounds:
+    - {subjects: 700..702, seed_start: 40000, faults: [{kind: suction_loss, during: position, after: 2.0, for: 0.5}]}
+    - {subjects: [703, 704], seed_start: 40010, strategy: two_then_two}
+"""
+
+
+def test_correction_rounds_are_evaluation_sets_of_the_round_s_policy(tmp_path: Path) -> None:
+    from sim.panel_installation.takeover import DEFAULT_AFTER
+    from sim.experiment.config import TAKEOVER_AFTER
+
+    config = load_config(write(tmp_path, LOOP))
+    loop = config.corrections
+    assert loop is not None and config.evaluations == ()
+    assert (loop.policy, loop.operator, loop.takeover_after) == ("both", "scripted", 4.0)
+    first, second = loop.rounds
+    assert (first.name, first.policies, first.subjects, first.attempts) == (
+        "correction_round_0", ("both_r0",), (700, 701, 702), 1)
+    assert first.faults == ({"kind": "suction_loss", "during": "position", "after": 2.0, "seconds": 0.5},)
+    assert second.policies == ("both_r1",) and Path(str(second.strategies[0])).stem == "two_then_two"
+    assert config.episode_sets() == (first, second)
+    groups = groups_of(second, [loop.policy_of(1)], config)
+    assert [g.key(0) for g in groups] == ["correction_round_1/both_r1/s703/seed40010/two_then_two/a0",
+                                          "correction_round_1/both_r1/s704/seed40011/two_then_two/a0"]
+    assert TAKEOVER_AFTER == DEFAULT_AFTER
+    default = load_config(write(tmp_path, LOOP.replace("  takeover_after: 4.0\n", ""), "d.yaml"))
+    assert default.corrections is not None and default.corrections.takeover_after == DEFAULT_AFTER
+
+
+def test_correction_rounds_are_part_of_the_hash_only_when_present(tmp_path: Path) -> None:
+    with_loop = load_config(write(tmp_path, LOOP))
+    other = load_config(write(tmp_path, LOOP.replace("seed_start: 40010", "seed_start: 40020"), "o.yaml"))
+    assert with_loop.hash != other.hash
+    plain = LOOP.split("corrections:")[0] + "evaluations:\n  - {name: e, policies: [both], subjects: [5], seed_start: 9}\n"
+    both = plain + LOOP[LOOP.index("corrections:"):]
+    a, b = load_config(write(tmp_path, plain, "a.yaml")), load_config(write(tmp_path, both, "b.yaml"))
+    assert a.corrections is None and b.corrections is not None and a.hash != b.hash
+
+
+@pytest.mark.parametrize("old, new, expected", [
+    ("  policy: both\n", "  policy: nope\n", "c.yaml:11: corrections.policy: expected a merged policy of this "
+                                              "config (both), found 'nope'"),
+    ("  policy: both\n", "", "c.yaml:11: corrections.policy: expected a merged policy of this config"),
+    ("  takeover_after: 4.0", "  operator: interactive", "c.yaml:12: corrections.operator: expected one of scripted"),
+    ("  takeover_after: 4.0", "  takeover_after: -1", "c.yaml:12: corrections.takeover_after: expected a number"),
+    ("  takeover_after: 4.0", "  take_over_after: 4.0", "c.yaml:12: corrections.take_over_after: expected one of "
+                                                       "the keys policy, operator, takeover_after, rounds"),
+    ("  rounds:\n", "  rounds: []\n  old_rounds:\n", "corrections.rounds: expected a non-empty list of rounds"),
+    ("{subjects: [703, 704]", "{subjects: [702, 704]",
+     "c.yaml:15: corrections.rounds[1].subjects: expected subjects no earlier round has, found '702 (round 0)'"),
+    ("{subjects: [703, 704]", "{subjects: demonstrator",
+     "corrections.rounds[1].subjects: expected new subjects (a range, an index or a list)"),
+    ("{subjects: [703, 704]", "{policies: [both], subjects: [703, 704]",
+     "c.yaml:15: corrections.rounds[1].policies: expected one of the keys subjects, trials, seeds"),
+    ("{subjects: [703, 704]", "{attempts: 2, subjects: [703, 704]", "corrections.rounds[1].attempts: expected one "
+                                                                   "of the keys"),
+    ("for: 0.5}", "for: -0.5}", "c.yaml:14: corrections.rounds[0].faults[0].for: expected a number"),
+    ("strategy: two_then_two", "strategy: two_then_tow", "c.yaml:15: corrections.rounds[1].strategy: expected a "
+                                                         "loadable strategy"),
+    ("seed_start: 40010", "seed_start: 40010, seeds: [3]", "corrections.rounds[1]: expected exactly one of seeds"),
+    ("  rounds:\n", "  rounds:\n    - 3\n", "c.yaml:14: corrections.rounds[0]: expected a mapping of an "
+                                             "evaluation set's keys, found 3"),
+    ("corrections:\n", "evaluations:\n  - {name: correction_round_1, policies: [both], subjects: [5], "
+                       "seed_start: 9}\ncorrections:\n",
+     "corrections.rounds[1]: expected no evaluation set named correction_round_1"),
+    ("policies:\n", "evaluations: []\npolicies:\n", "evaluations: expected a non-empty list of evaluation sets"),
+])
+def test_correction_problems_name_file_line_and_field(tmp_path: Path, old: str, new: str, expected: str) -> None:
+    assert old in LOOP
+    path = write(tmp_path, LOOP.replace(old, new, 1))
+    with pytest.raises(ConfigError) as info:
+        load_config(path)
+    assert any(expected in p for p in info.value.problems), info.value.problems
+    assert all(p.startswith(str(path)) for p in info.value.problems)
+
+
+def test_a_config_without_corrections_still_needs_evaluations(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError) as info:
+        load_config(write(tmp_path, LOOP.split("corrections:")[0]))
+    assert any("evaluations: expected this key" in p for p in info.value.problems), info.value.problems
+
+
+def test_the_shipped_correction_loop() -> None:
+    config = load_config(ROOT / "experiments" / "corrections.yaml")
+    loop = config.corrections
+    assert loop is not None and loop.policy == "all20" and len(loop.rounds) == 4
+    faults = load_config(ROOT / "experiments" / "faults.yaml")
+    assert config.demonstrations == faults.demonstrations and dict(config.merged) == dict(faults.merged)
+    subjects = [s for ev in loop.rounds for s in ev.subjects or ()]
+    assert len(subjects) == len(set(subjects)) == 40
+    suction = ({"kind": "suction_loss", "during": "position", "after": 2.0, "seconds": 0.5},)
+    assert all(ev.faults == suction for ev in loop.rounds)
+    others = [p for p in sorted((ROOT / "experiments").glob("*.yaml")) if p.name != "corrections.yaml"]
+    used = [_used(load_config(p)) for p in others]
+    mine = _episodes(config)
+    assert not mine[0] & set().union(*(u[0] for u in used)), "the rounds' subjects are nobody else's"
+    assert not mine[1] & set().union(*(u[1] for u in used)), "the rounds' seeds are nobody else's"
