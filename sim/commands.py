@@ -121,6 +121,10 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--max-attempts", type=int, default=DEFAULT_MAX_ATTEMPTS, metavar="N",
                    help="give up on a behaviour after N failures in a row at one goal: the episode ends as a skill "
                         f"failure (default {DEFAULT_MAX_ATTEMPTS}; panel task)")
+    p.add_argument("--fault", action="append", type=_fault, metavar="KIND:DURING[:AFTER[:SECONDS]]",
+                   help="inject a fault as in experiments (repeatable), e.g. suction_loss:install:1.0:0.5: the cup "
+                        "lets go 1 s into install, for 0.5 s (panel task: suction_loss, blackout, unreachable; "
+                        "window_installation: suction_loss)")
     p.add_argument("--log", default="out/run.jsonl", help="run log to write (default out/run.jsonl)")
     p.add_argument("--takeover", choices=("scripted", "interactive"),
                    help="when the executive is stuck, an operator takes the robot and hands it back once a learned "

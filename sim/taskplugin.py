@@ -55,6 +55,8 @@ class TaskInfo:
     evaluation_keys: frozenset[str] = field(default_factory=frozenset)
     """The evaluation-set keys this task takes beyond the common ones (``name``, ``policies``, ``subjects``/``trials``,
     seeds, ``attempts``, ``tick_hz``)."""
+    fault_kinds: frozenset[str] | None = None
+    """The fault kinds (``sim.faults.KINDS``) this task's world injects, when it takes ``faults``; None: every kind."""
     robot_override: bool = False
     """Whether an experiment may override the robot's description (``robot: {stop_limits_scale: K}``)."""
     robot: str = ""

@@ -330,7 +330,8 @@ def _faults(chk: _Checker, container: Any, key: str, where: str, value: Any) -> 
         if data is None:
             continue
         chk.keys(data, FAULT_KEYS, f"{at}.")
-        kind = chk.choice(data, "kind", f"{at}.kind", data.get("kind"), KINDS)
+        kinds = KINDS if chk.info.fault_kinds is None else tuple(k for k in KINDS if k in chk.info.fault_kinds)
+        kind = chk.choice(data, "kind", f"{at}.kind", data.get("kind"), kinds)
         during = data.get("during")
         if not isinstance(during, str) or not during:
             chk.add(data, "during", f"{at}.during", "a robot behaviour name (e.g. position)", during)

@@ -343,6 +343,7 @@ def run_main(args: argparse.Namespace) -> int:
                          log_path=args.log, gui=args.gui, perception=args.camera, on_tick=on_tick,
                          noise=Noise(*args.noise) if args.noise else None, idle_stop=args.idle_stop,
                          oracle=not getattr(args, "no_oracle", False), takeover=_takeover_of(args),
+                         faults=getattr(args, "fault", None) or (),
                          policy=str(policy), guards=str(guards) if guards else None)
     if not args.quiet and sys.stdout.isatty():
         sys.stdout.write("\n")

@@ -27,10 +27,11 @@ class WindowInstallation(TaskPlugin):
                 "episode_job": "sim.window_installation.plugin:episode_job"}
 
     def info(self, task: str | Path) -> TaskInfo:
-        from sim.window_installation.task import load_window_task
+        from sim.window_installation.task import FAULT_KINDS, load_window_task
 
         loaded = load_window_task(task)
-        return TaskInfo(tick_hz=loaded.tick_hz, agents=tuple(loaded.agents))
+        return TaskInfo(tick_hz=loaded.tick_hz, agents=tuple(loaded.agents), evaluation_keys=frozenset({"faults"}),
+                        fault_kinds=frozenset(FAULT_KINDS))
 
     def shipped_policies(self, task: str | Path) -> dict[str, str]:
         from sim.window_installation.task import load_window_task
@@ -45,6 +46,7 @@ def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
 
     from sim.experiment.classify import RunSummary
     from sim.experiment.jobs import kept_runlog, policy_error, policy_file
+    from sim.faults import Fault
     from sim.window_installation.run import load_agents, run_window
     from sim.window_installation.world import WindowWorld
 
@@ -61,7 +63,8 @@ def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
         outcome, results = run_window(compiled, seed=int(job["seed"]), world=world, log_path=log_path,
                                       tick_hz=float(job["tick_hz"]) if job.get("tick_hz") else None,
                                       log_sink=summary, policy=job["policy"], guards=job.get("guards"),
-                                      experiment=job.get("id"), oracle=bool(job.get("oracle", True)))
+                                      experiment=job.get("id"), oracle=bool(job.get("oracle", True)),
+                                      faults=[Fault.from_mapping(f) for f in job.get("faults") or ()])
     fields = outcome.record_fields()
     reason = "panel_dropped" if outcome.reason == "window_dropped" else outcome.reason  # the window is a panel
     cls, why = summary.classify({**fields, "reason": reason, "t": round(outcome.t, 3), "entity": fields.get("contact"),
@@ -70,7 +73,8 @@ def episode_job(job: Mapping[str, Any]) -> dict[str, Any]:
     return {"success": bool(outcome.success), "class": cls, "why": why, "reason": outcome.reason,
             "sim_time": round(outcome.t, 3), "ticks": sum(r.ticks for r in results.values()),
             "stages": fields["stages"], "stage_times": fields["stage_times"], "runlog": runlog,
-            "summary": summary.to_json(), **_team_oracle(results)}
+            "summary": summary.to_json(), **{k: fields[k] for k in ("faults", "drops") if k in fields},
+            **_team_oracle(results)}
 
 
 def _team_oracle(results: Mapping[str, Any]) -> dict[str, Any]:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import argparse
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -25,9 +25,10 @@ from executive.recording import RecordingWriter
 from executive.runtime import RunLogWriter, Runtime
 from executive.team import AgentLog, Team
 from sim.demonstrator import demonstrate
+from sim.faults import Fault, FaultInjector
 from sim.siteview import SiteView
 from sim.window_installation.task import SCENE
-from sim.window_installation.world import RELATION_KINDS, VARIABLES, Outcome, WindowWorld
+from sim.window_installation.world import RELATION_KINDS, VARIABLES, Outcome, WindowWorld, check_faults
 from skills import registry
 
 TASK = "window_installation"
@@ -40,6 +41,10 @@ SCRIPT: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("arm", "retract", {}),
 )
 """The scripted operator's calls, in order: each starts once the one before it has ended (and the UGV is at rest)."""
+MAX_RECOVERIES = 2
+"""Lost grips the scripted operator recovers from in one demonstration; the next ends it (``skill_failure``)."""
+LOST_LOAD = "lost the object"
+"""What the arm's skills say when the cup lost what it held (``skills.suction_arm``)."""
 
 
 def shipped(name: str) -> Path:
@@ -52,15 +57,28 @@ def shipped(name: str) -> Path:
 # ------------------------------------------------------------------------------------------------ demonstration
 
 
-def record(world: WindowWorld, path: str | Path, *, seed: int) -> Outcome:
+def record(world: WindowWorld, path: str | Path, *, seed: int, faults: Sequence[Fault] = ()) -> Outcome:
     """Reset ``world`` to ``seed``, let the scripted operator drive both robots through the task and write the
-    demonstration (``wrc-demo/1``: frames at the task's record rate, every call with its ``agent``)."""
+    demonstration (``wrc-demo/1``: frames at the task's record rate, every call with its ``agent``); ``faults``:
+    what the world injects (:mod:`sim.faults`)."""
     world.reset(seed)
+    world.faults = FaultInjector.of(check_faults(faults))
     writer = RecordingWriter(path, task=TASK, robot="arm", entities=world.entities, relations=RELATION_KINDS,
                              variables=VARIABLES, agents=list(world.robots), scene=SCENE, seed=seed)
+    recovered: list[str] = []
+
+    def recover(agent: str, skill: str, message: str) -> list[tuple[str, str, dict[str, Any]]]:
+        """After a lost grip (the window not on the floor: the episode goes on), pick it again from where it lies
+        and make the calls from the pick to the one that failed again (at most :data:`MAX_RECOVERIES` times)."""
+        if agent != "arm" or LOST_LOAD not in message or len(recovered) >= MAX_RECOVERIES:
+            return []
+        recovered.append(skill)
+        names = [name for _, name, _ in SCRIPT]
+        return [(a, n, dict(g)) for a, n, g in SCRIPT[names.index("pick"):names.index(skill) + 1]]
+
     return demonstrate(world, writer, SCRIPT, robots=world.robots, models=world.models,
-                       cue=lambda behaviour: world.variables()["ugv_speed"] <= world.task.arrive_speed,
-                       started=world.behaviour_started)
+                       cue=lambda behaviour: world.variables()["ugv_speed"] <= world.task.arrive_speed
+                       and not world.window_falling, started=world.behaviour_started, recover=recover)
 
 
 # ------------------------------------------------------------------------------------------------ executives
@@ -108,14 +126,17 @@ def load_agents(policies: Mapping[str, str | Path], guards: str | Path | None, p
 
 def run_window(compiled: Mapping[str, CompiledPolicy], *, seed: int, world: WindowWorld | None = None,
                log_path: str | Path | None = None, tick_hz: float | None = None,
-               log_sink: Any = None, oracle: bool = False, **log_header: Any) -> tuple[Outcome, dict[str, Any]]:
+               log_sink: Any = None, oracle: bool = False, faults: Sequence[Fault] = (),
+               **log_header: Any) -> tuple[Outcome, dict[str, Any]]:
     """One episode with every robot run by its own executive; returns the world's outcome and each runtime's
     result. ``oracle``: an oracle per robot decides on the ground truth beside its executive (``executive.oracle``;
-    each runtime's result carries its summary)."""
+    each runtime's result carries its summary). ``faults``: what the world injects (:mod:`sim.faults`; the
+    outcome lists them, and any drop)."""
     own = world is None
     w = world or WindowWorld(TASK)
     try:
         w.reset(seed)
+        w.faults = FaultInjector.of(check_faults(faults))
         hz = tick_hz or w.task.tick_hz
         log = RunLogWriter(log_path, sink=log_sink, task=TASK, agents=list(compiled), seed=seed, tick_hz=hz,
                            **log_header)
@@ -138,11 +159,23 @@ def run_window(compiled: Mapping[str, CompiledPolicy], *, seed: int, world: Wind
 def record_main(args: argparse.Namespace) -> int:
     """``wrc record --task window_installation``."""
     with WindowWorld(args.task, gui=getattr(args, "gui", False)) as world:
-        outcome = record(world, args.output, seed=args.seed)
+        outcome = record(world, args.output, seed=args.seed, faults=getattr(args, "fault", None) or ())
     verdict = "success" if outcome.success else f"failure ({outcome.reason})"
     stages = ", ".join(f"{k} {'yes' if v is not None else 'no'}" for k, v in outcome.stages.items())
     print(f"{args.output}: window installation, seed {args.seed}: {verdict} at t={outcome.t:.2f} s ({stages})")
+    _print_drops(outcome)
     return 0
+
+
+def _print_drops(outcome: Outcome) -> None:
+    """One line per injected fault and per drop of the window (nothing when there was none)."""
+    for fault in outcome.details.get("faults", ()):
+        print(f"fault: {fault['fault']} at t={fault['t']:.2f} s for {fault['seconds']:g} s (during {fault['during']})")
+    for drop in outcome.details.get("drops", ()):
+        x, y, z = drop["at"]
+        print(f"drop: the {drop['entity']} left the cup at t={drop['t']:.2f} s ({drop['how']}) and landed on the "
+              f"{drop['on']} at t={drop['landed']:.2f} s, centre ({x:.3f}, {y:.3f}, {z:.3f}) m, tilted "
+              f"{drop['tilt']:.1f} deg")
 
 
 def run_main(args: argparse.Namespace) -> int:
@@ -161,6 +194,7 @@ def run_main(args: argparse.Namespace) -> int:
         Path(args.log).parent.mkdir(parents=True, exist_ok=True)
         outcome, results = run_window(compiled, seed=args.seed, world=world, log_path=args.log,
                                       oracle=not getattr(args, "no_oracle", False),
+                                      faults=getattr(args, "fault", None) or (),
                                       policies={k: str(v) for k, v in policies.items()},
                                       guards=str(guards) if guards else None)
     wall = time.perf_counter() - start
@@ -169,6 +203,7 @@ def run_main(args: argparse.Namespace) -> int:
     ticks = sum(r.ticks for r in results.values())
     print(f"{verdict}: window installation, seed {args.seed} ({stages}), {outcome.t:.1f} s simulated in {wall:.1f} s "
           f"({outcome.t / wall:.0f}x real time), {ticks} ticks of {len(results)} executives; run log {args.log}")
+    _print_drops(outcome)
     for agent, result in results.items():
         if result.oracle is not None:
             print(f"{agent} {summary_line(result.oracle)}")

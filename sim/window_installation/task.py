@@ -16,6 +16,8 @@ from sim.taskfile import TaskError, TaskFile, read_task
 
 SCENE = "window_installation"
 """The ``scene`` of the task files this module loads."""
+FAULT_KINDS = ("suction_loss",)
+"""The faults the window world injects (:mod:`sim.faults`): the iiwa's cup lets go."""
 
 
 @dataclass(frozen=True)

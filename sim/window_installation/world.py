@@ -14,12 +14,19 @@ latches and the stages the paper counts: **arrive** (the UGV at rest with the wi
 **pick** (the arm holds the window off the UGV) and **install** (the window in the opening within the install
 tolerance, fixed by its latches). The episode succeeds once the window is installed, released, the cup clear of
 it and the arm back in its initial posture, with no collision; it ends 0.5 s later.
+
+Faults (:mod:`sim.faults`, set on :attr:`WindowWorld.faults` after :meth:`WindowWorld.reset`): a ``suction_loss``
+triggered by a behaviour of either robot makes the iiwa's cup let go, and grip nothing, for its seconds. A window
+that leaves the cup other than by ``release`` before it is fixed in the opening is a *drop*, listed in the
+outcome's ``drops`` once it has landed (``on``: ``floor``, ``deck`` (the UGV), ``wall``, ``arm`` or ``cup`` when
+the cup caught it again first). On the floor it ends the episode (``window_dropped``); anywhere else the episode
+goes on, and a window picked up again counts as picked off the UGV anew (it may touch the UGV until it is).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -28,10 +35,11 @@ import pybullet as p
 
 from executive.world import Category, Entity, Vocabulary
 from robot_models.model import load
+from sim.faults import Fault, FaultInjector
 from sim.physics import Physics
 from sim.taskworld import TaskWorld
 from sim.window_installation.robots import SimArm, SimVehicle
-from sim.window_installation.task import WindowTask, load_window_task
+from sim.window_installation.task import FAULT_KINDS, WindowTask, load_window_task
 
 ENTITIES = (Entity("ugv", Category.AGENT, "ugv"), Entity("arm", Category.AGENT, "arm"),
             Entity("window", Category.MOVABLE, "window"), Entity("wall", Category.STATIC, "wall"),
@@ -45,6 +53,8 @@ MONITOR_HZ = 30.0
 DECK = 0.30
 """Height of the UGV's deck (m): robot_models/ugv/ugv.urdf."""
 INSERTING = 0.05
+LANDED_SPEED = 0.01
+"""m/s: a dropped window moving slower than this (its centre) has landed."""
 """m: a held window touching the wall is installing, not colliding, while its centre is this close to the target."""
 _STATIC_CONTACTS = frozenset({("contact", "floor", "ugv"), ("contact", "arm", "floor"), ("contact", "floor", "wall")})
 _TARGET_ROTATION = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
@@ -66,6 +76,16 @@ class Outcome:
                 "stages": {k: v is not None for k, v in self.stages.items()},
                 "stage_times": {k: (round(v, 3) if v is not None else None) for k, v in self.stages.items()},
                 **self.details}
+
+
+def check_faults(faults: Iterable[Fault]) -> tuple[Fault, ...]:
+    """``faults`` as a tuple; ValueError naming a fault of a kind this world does not inject (:data:`FAULT_KINDS`)."""
+    out = tuple(faults)
+    for fault in out:
+        if fault.kind not in FAULT_KINDS:
+            raise ValueError(f"fault {fault.kind}:{fault.during}: the window task injects only "
+                             f"{', '.join(FAULT_KINDS)}")
+    return out
 
 
 def _quat(rotation: np.ndarray) -> list[float]:
@@ -168,6 +188,16 @@ class WindowWorld(TaskWorld):
         self._done_at: float | None = None
         self.behaviours: dict[str, str | None] = {agent: None for agent in self.robots}
         self.collisions: list[str] = []
+        self.faults = FaultInjector()
+        """The faults injected in this episode (set after :meth:`reset`)."""
+        self.drops: list[dict[str, Any]] = []
+        """Each drop of the window once it has landed: t (when it left the cup), entity, how (``suction_loss``,
+        ``torn``, ``fell``), on (where it landed), landed (when), at (its centre, m), tilt (deg of its face from
+        level)."""
+        self._falling: dict[str, Any] | None = None
+        self._was_held = False
+        self._lifted = False
+        """The held window has been off the UGV since it was last picked up (it may not touch the UGV again)."""
 
     def reset(self, seed: int) -> None:
         """Restore the built world and draw episode ``seed``'s randomness: the UGV's start and the window's place
@@ -197,11 +227,27 @@ class WindowWorld(TaskWorld):
         self.pre_step_hooks.clear()
         self._bookkeeping()
 
+    @property
+    def window_falling(self) -> bool:
+        """Whether the window was dropped and has not landed yet."""
+        return self._falling is not None
+
     def behaviour_started(self, agent: str, name: str) -> None:
+        """``agent`` starts behaviour ``name`` now: the faults it triggers start (:mod:`sim.faults`)."""
         self.behaviours[agent] = name
+        self.faults.behaviour_started(self.time, name)
 
     def _failure_outcome(self, reason: str, details: dict[str, Any]) -> Outcome:
-        return Outcome(False, reason, self.time, dict(self.stages), details)
+        return Outcome(False, reason, self.time, dict(self.stages), {**details, **self._injected()})
+
+    def _injected(self) -> dict[str, Any]:
+        """The outcome's ``faults`` (what was injected) and ``drops``, each only when there is one."""
+        out: dict[str, Any] = {}
+        if self.faults.log:
+            out["faults"] = [dict(f) for f in self.faults.log]
+        if self.drops:
+            out["drops"] = [dict(d) for d in self.drops]
+        return out
 
     # -- stepping --------------------------------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
@@ -212,6 +258,7 @@ class WindowWorld(TaskWorld):
                 return
             for hook in self.pre_step_hooks:
                 hook(self)
+            self.arm.cup.failed = self.faults.active("suction_loss", self.time)
             self.physics.step()
             self._steps += 1
             if self._steps % self._check_every == 0:
@@ -230,14 +277,15 @@ class WindowWorld(TaskWorld):
                                                                   physicsClientId=c)):
             self.fail("collision", contact="arm-floor")
             return
+        self._track_drop()
         if p.getContactPoints(self.window_id, self.physics.floor_id, physicsClientId=c):
-            self.fail("window_dropped")
+            self._landed("floor")
+            self.fail("window_dropped", entity="window", on="floor")
             return
         if self._latch is None and self.arm.held_body == self.window_id:
             # The window on the cup is part of the arm: against the UGV once it was picked off it, or against the
             # wall anywhere but in the last centimetres of its insertion (INSERTING), it is a collision.
-            if self.stages["pick"] is not None and p.getContactPoints(self.window_id, self.ugv.body_id,
-                                                                      physicsClientId=c):
+            if self._lifted and p.getContactPoints(self.window_id, self.ugv.body_id, physicsClientId=c):
                 self.collisions.append("window-ugv")
                 self.fail("collision", contact="window-ugv")
                 return
@@ -260,9 +308,10 @@ class WindowWorld(TaskWorld):
         if self.stages["arrive"] is None and ("within", "goal_area", "window") in rel \
                 and self.ugv.speed() <= self.task.arrive_speed:
             self.stages["arrive"] = now
-        if self.stages["pick"] is None and ("attached", "arm", "window") in rel \
-                and ("contact", "ugv", "window") not in rel:
-            self.stages["pick"] = now
+        if ("attached", "arm", "window") in rel and ("contact", "ugv", "window") not in rel:
+            self._lifted = True
+            if self.stages["pick"] is None:
+                self.stages["pick"] = now
         error, angle = self.target_error()
         installed = (self._latch is not None and error <= self.task.install_tolerance
                      and angle <= self.task.angle_tolerance)
@@ -271,6 +320,41 @@ class WindowWorld(TaskWorld):
         if self._done_at is None and installed and self.arm.held_body is None \
                 and ("contact", "arm", "window") not in rel and self._arm_home():
             self._done_at = now
+
+    def _track_drop(self) -> None:
+        """Note the window leaving the cup other than by ``release`` before it is fixed (a drop begins), and where
+        a dropped window comes to rest (it has landed: :meth:`_landed`)."""
+        held = self.arm.held_body == self.window_id
+        if self._was_held and not held and self._latch is None and self.behaviours["arm"] != "release":
+            how = "suction_loss" if self.faults.active("suction_loss", self.time) else "torn"
+            self._falling = {"t": round(self.time, 3), "entity": "window", "how": how}
+            self._lifted = False
+        self._was_held = held
+        if self._falling is None or p.getContactPoints(self.window_id, self.physics.floor_id, physicsClientId=self._c):
+            return  # nothing falling, or on the floor (the monitor ends the episode)
+        if held:
+            self._landed("cup")
+            return
+        linear, _ = p.getBaseVelocity(self.window_id, physicsClientId=self._c)
+        if float(np.linalg.norm(linear)) > LANDED_SPEED:
+            return
+        window = self.window_id
+        on = next((name for name, body in (("deck", self.ugv.body_id), ("wall", self.wall_id),
+                                           ("arm", self.arm.body_id))
+                   if p.getContactPoints(window, body, physicsClientId=self._c)), None)
+        if on is not None:
+            self._landed(on)
+
+    def _landed(self, on: str) -> None:
+        """The window has landed ``on`` something: the drop (begun at :meth:`_track_drop`, or now, when it fell
+        with no drop noted: ``how`` ``fell``) goes into :attr:`drops`."""
+        drop = self._falling or {"t": round(self.time, 3), "entity": "window", "how": "fell"}
+        self._falling = None
+        pos, orn = self.window_pose()
+        normal = np.asarray(p.getMatrixFromQuaternion(orn.tolist())).reshape(3, 3)[:, 2]
+        tilt = math.degrees(math.acos(min(1.0, abs(float(normal[2])))))
+        self.drops.append({**drop, "on": on, "landed": round(self.time, 3), "at": [round(float(v), 3) for v in pos],
+                           "tilt": round(tilt, 1)})
 
     def _inserting(self) -> bool:
         """The held window is in the last centimetres of its insertion: its centre within :data:`INSERTING` of the
@@ -368,7 +452,8 @@ class WindowWorld(TaskWorld):
     def outcome(self) -> Outcome:
         if self._failure is not None:
             return self._failure
-        details = {"start": [round(v, 4) for v in self.start], "offset": [round(v, 4) for v in self.offset]}
+        details = {"start": [round(v, 4) for v in self.start], "offset": [round(v, 4) for v in self.offset],
+                   **self._injected()}
         if self._done_at is not None:
             return Outcome(True, "success", self.time, dict(self.stages), details)
         reason = "timeout" if self.time >= self.task.timeout else "incomplete"
