@@ -16,6 +16,7 @@ from sim.faults import Fault
 from sim.window_installation.plugin import episode_job
 from sim.window_installation.run import record, shipped
 from sim.window_installation.world import WindowWorld
+from tests.sim.test_experiment_window import GOOD
 
 
 @pytest.fixture(scope="module")
@@ -81,26 +82,17 @@ def test_a_bad_fault_on_wrc_run_says_what_was_expected(capsys: pytest.CaptureFix
     assert "AFTER must be seconds (a number), got 'soon'" in capsys.readouterr().err
 
 
-CONFIG = """\
-name: w
-task: window_installation
-policies:
-  files:
-    both: shipped
-evaluations:
-  - {name: g1, policies: all, trials: 3, seed_start: 0, faults: FAULTS}
-"""
-
-
 @pytest.mark.parametrize("faults, expected", [
     ("[{kind: suction_loss, during: install, after: 1.0, for: 0.5}]", None),
     ("[{kind: blackout, during: install}]", "evaluations.g1.faults[0].kind: expected one of suction_loss, found"),
 ])
 def test_a_window_experiment_takes_suction_losses(tmp_path: Path, faults: str, expected: str | None) -> None:
     path = tmp_path / "c.yaml"
-    path.write_text(CONFIG.replace("FAULTS", faults), encoding="utf-8")
+    assert "trials: 3, seed_start: 0}" in GOOD
+    path.write_text(GOOD.replace("trials: 3, seed_start: 0}", f"trials: 3, seed_start: 0, faults: {faults}}}"),
+                    encoding="utf-8")
     if expected is None:
-        [ev] = load_config(path).evaluations
+        ev = load_config(path).evaluations[0]
         assert ev.faults == ({"kind": "suction_loss", "during": "install", "after": 1.0, "seconds": 0.5},)
         return
     with pytest.raises(ConfigError) as info:
