@@ -338,6 +338,11 @@ class Episode(TaskWorld):
             _OBSERVABILITY = load_observability(str(path))
         return _OBSERVABILITY
 
+    @property
+    def drops(self) -> list[dict[str, Any]]:
+        """The panels dropped so far (``{t, panel, how}``, as in the outcome's ``drops``)."""
+        return list(self._drops)
+
     def next_slot(self) -> int:
         """Index of the next free slot (the first panel without a nail)."""
         for i in range(self.task.panels):

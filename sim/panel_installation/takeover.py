@@ -155,22 +155,22 @@ def handback_state(decision: Decision | None, sources: frozenset[str],
 # ------------------------------------------------------------------------------------------------ operators
 
 
-def infer_phase(episode: Episode) -> tuple[str, int]:
-    """The scripted operator's phase and panel from the world: the robot holds panel k → ``release`` when k has
-    nails (it is at its slot), else ``position``; the robot is empty and away from receiving → ``reposition`` (after
-    the last panel that holds nails); empty at receiving → ``grasp`` of the next panel."""
+def infer_phase(episode: Episode) -> tuple[str, int, bool]:
+    """The scripted operator's phase and panel from the world, and whether it is recovering: the robot holds panel
+    k → ``release`` when k has nails (it is at its slot), else ``position``; empty at receiving → ``grasp`` of the
+    next panel; empty and away from receiving → ``reposition``: after the last panel that holds nails, or, when the
+    next panel was dropped (``Episode.drops``), to receive that panel again (recovering)."""
     scene, robot = episode.scene, episode.robot
     held = robot.held_body
     if held in scene.panel_ids:
         k = scene.panel_ids.index(held)
-        return ("release" if scene.nails_in(k) > 0 else "position"), k
+        return ("release" if scene.nails_in(k) > 0 else "position"), k, False
     nxt = episode.next_slot()
-    q = robot.joint_positions()
-    base = q[episode.model.base_indices]
-    target = episode.model.full_configuration("receiving", "receiving")[episode.model.base_indices]
-    if math.hypot(base[0] - target[0], base[1] - target[1]) <= episode.task.receiving_tolerance:
-        return "grasp", nxt
-    return "reposition", nxt - 1  # the operator counts the panel on once it has repositioned
+    if episode.robot_at_receiving():
+        return "grasp", nxt, False
+    if any(d["panel"] == f"panel_{nxt}" for d in episode.drops):
+        return "reposition", nxt, True
+    return "reposition", nxt - 1, False  # the operator counts the panel on once it has repositioned
 
 
 class TakeoverScriptedOperator(ScriptedOperator):
@@ -180,7 +180,7 @@ class TakeoverScriptedOperator(ScriptedOperator):
     name = "scripted"
 
     def take_over(self) -> None:
-        self.phase, self.panel = infer_phase(self.episode)
+        self.phase, self.panel, self._recovering = infer_phase(self.episode)
         self._wanted.reset()
 
     def describe(self) -> str:
