@@ -4,7 +4,10 @@ A behaviour's attempt is keyed by its goal: the behaviour and the goal its skill
 (:func:`resolve_goal`, ``position(slot=0)``: :func:`attempt_label`). A failure counts towards that key; a success of
 it sets the count back to nothing; another goal counts apart. A failed behaviour may try again at the same
 observation once ``retry_delay`` seconds have passed (a new key observation lets it try at once, as any behaviour
-that ended). After ``limit`` failures in a row at one goal the executive gives up on it: every later decision for
+that ended). Failures count in a row while the world stands still: a failure at another key observation than the
+last one at that goal starts the count again (the worker who walked off with the panel has come back: the grasp
+is a new attempt, not a third try at an unreachable goal). After ``limit`` failures in a row at one goal the
+executive gives up on it: every later decision for
 that behaviour at that goal waits, with a note that says so (:meth:`Attempts.given_up`), and the world is told
 (event ``gave_up``, ``World.give_up``: :mod:`executive.runtime`).
 """
@@ -99,6 +102,8 @@ class Attempts:
     """behaviour -> the time from which it may start again at the observation it failed at."""
     _given_up: dict[str, GaveUp] = field(default_factory=dict)
     """attempt label -> the give-up."""
+    _at: dict[str, int] = field(default_factory=dict)
+    """attempt label -> the key observation of its last failure."""
 
     def __post_init__(self) -> None:
         if isinstance(self.limit, bool) or not isinstance(self.limit, int) or self.limit < 1:
@@ -111,6 +116,7 @@ class Attempts:
         self._failures.clear()
         self._retry_at.clear()
         self._given_up.clear()
+        self._at.clear()
 
     def failures(self, behaviour: str, goal: Mapping[str, Any]) -> int:
         """Failures in a row of ``behaviour`` at ``goal``."""
@@ -120,11 +126,16 @@ class Attempts:
         """``behaviour`` started (again): its wait to retry is over."""
         self._retry_at.pop(behaviour, None)
 
-    def failed(self, behaviour: str, goal: Mapping[str, Any], message: str, t: float) -> GaveUp | None:
+    def failed(self, behaviour: str, goal: Mapping[str, Any], message: str, t: float,
+               keyframe: int | None = None) -> GaveUp | None:
         """``behaviour`` failed at ``goal`` at time ``t`` saying ``message``: one more failure in a row. Returns the
         give-up when this failure reaches the limit (None while it may try again). Either way the behaviour may
         start again at this observation from ``t + retry_delay`` (at a goal not given up)."""
         label = attempt_label(behaviour, goal)
+        if keyframe is not None:
+            if self._at.get(label, keyframe) != keyframe:
+                self._failures.pop(label, None)  # the world changed since the last failure: a new first attempt
+            self._at[label] = keyframe
         count = self._failures.get(label, 0) + 1
         self._failures[label] = count
         self._retry_at[behaviour] = t + self.retry_delay  # at another goal, given up at this one or not

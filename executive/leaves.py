@@ -285,7 +285,7 @@ class SkillLeaf(py_trees.behaviour.Behaviour):
             ctx.wait_reason = ctx.last_failure
             ctx.ownership.fail(self.behaviour, detail)
             t = ctx.observation.t if ctx.observation is not None else 0.0
-            gave_up = ctx.attempts.failed(self.behaviour, self._attempt, detail, t)
+            gave_up = ctx.attempts.failed(self.behaviour, self._attempt, detail, t, ctx.keyframe)
             if gave_up is not None:
                 ctx.wait_reason = gave_up.note
                 ctx.event(EventName.GAVE_UP, self.behaviour, gave_up.note, goal=dict(gave_up.goal),

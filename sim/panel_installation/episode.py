@@ -138,6 +138,8 @@ class Episode(TaskWorld):
         self.behaviour: tuple[float, str, dict[str, Any]] | None = None
         self._drops: list[dict[str, Any]] = []
         self._down: set[int] = set()
+        self._torn: set[int] = set()
+        """Panels torn from the cup that the worker still holds (one tear, however often the cup grips again)."""
         """Panels that fell and have not been picked up since (each fall is one drop)."""
         self._robot_held = self.robot.held_body
         self.faults = FaultInjector()
@@ -229,10 +231,13 @@ class Episode(TaskWorld):
             elif i not in self._down:
                 self._down.add(i)
                 self._drop(t, i, "fell")
+        self._torn = {i for i in self._torn if self.scene.panel_ids[i] in held}
         was, self._robot_held = self._robot_held, self.robot.held_body
         if was in self.scene.panel_ids and self.robot.held_body is None and was in held:
             i = self.scene.panel_ids.index(was)
-            if self.scene.nails_in(i) == 0 and (self.behaviour is None or self.behaviour[1] != "release"):
+            if self.scene.nails_in(i) == 0 and (self.behaviour is None or self.behaviour[1] != "release") \
+                    and i not in self._torn:
+                self._torn.add(i)
                 self._drop(t, i, "torn")
 
     def _drop(self, t: float, panel: int, how: str) -> None:

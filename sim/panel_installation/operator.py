@@ -163,7 +163,9 @@ class ScriptedOperator:
         rels = graph.relations
         worker_on = ("holding", "worker", panel) in rels or ("contact", *sorted(("worker", panel))) in rels
         if self.phase == "grasp":
-            return ("holding", "worker", panel) in rels and ("contact", *sorted(("robot", panel))) in rels
+            presented = ("holding", "worker", panel) in rels and ("contact", *sorted(("robot", panel))) in rels
+            # After a lost grip, only once the worker presents it again and waits (not while they pass the cup).
+            return presented and (not self.recoveries or e.worker.activity == "waiting: robot_attached")
         if self.phase == "position":
             return (("attached", "robot", panel) in rels and not worker_on
                     and e.semantics.worker_robot_distance() >= _SAFE_START)

@@ -426,9 +426,11 @@ def test_the_shipped_correction_loop() -> None:
     loop = config.corrections
     assert loop is not None and loop.policy == "all20" and len(loop.rounds) == 4
     faults = load_config(ROOT / "experiments" / "faults.yaml")
-    assert config.demonstrations == faults.demonstrations and dict(config.merged) == dict(faults.merged)
+    paper = tuple(d for d in faults.demonstrations if not d.faults)  # faults.yaml adds 4 recovery demonstrations
+    assert config.demonstrations == paper and len(paper) == 20
+    assert dict(config.merged) == {"all20": tuple(d.id for d in paper)} == {"all20": faults.merged["all20"]}
     subjects = [s for ev in loop.rounds for s in ev.subjects or ()]
-    assert len(subjects) == len(set(subjects)) == 40
+    assert len(subjects) == len(set(subjects)) == 20
     suction = ({"kind": "suction_loss", "during": "position", "after": 2.0, "seconds": 0.5},)
     assert all(ev.faults == suction for ev in loop.rounds)
     others = [p for p in sorted((ROOT / "experiments").glob("*.yaml")) if p.name != "corrections.yaml"]

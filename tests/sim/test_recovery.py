@@ -71,15 +71,11 @@ def test_without_on_drop_a_fallen_panel_ends_the_episode(episode: Episode, tmp_p
 
 
 def test_the_worker_fetches_a_fallen_panel_and_presents_it_again(episode: Episode) -> None:
-    runner = drop_after_handover(episode, "panel_first", until="waiting: robot_left")
+    runner = drop_after_handover(episode, "panel_first", until="waiting: robot_back")
     assert episode.worker.on_drop == "via_table" and not episode.finished
     episode.robot.suction_off()  # the cup grasps again only when told (here: never)
-    runner.call(("chassis_to_location", {"location": "installation_2"}))  # the robot backs off from the panel
-    seen: set[str] = set()
+    seen: set[str] = set()  # the robot stays where it receives: the worker fetches the panel beside it
     while not episode.finished and episode.time < 90:
-        if episode.scene.panel_ids[0] in episode.worker.held() and not runner.busy and "home" not in seen:
-            runner.call(("chassis_to_location", {"location": "receiving"}))
-            seen.add("home")
         seen.add(episode.worker.activity)
         if ("contact", "panel_0", "robot") in episode.ground_truth().relations and not runner.busy \
                 and episode.worker.activity == "waiting: robot_attached":
@@ -91,3 +87,24 @@ def test_the_worker_fetches_a_fallen_panel_and_presents_it_again(episode: Episod
     outcome = episode.outcome()
     assert [(d["panel"], d["how"]) for d in outcome.details["drops"]] == [("panel_0", "fell")], outcome
     assert outcome.details["safety_violations"] == 0
+
+
+def test_a_panel_torn_from_the_cup_is_presented_again_and_the_operator_grasps_it_again(episode: Episode) -> None:
+    """An intruder walks off with the panel while the robot grasps it: one tear (however often the cup grips
+    again), the worker presents it again without fetching it, the scripted operator grasps the same panel again."""
+    from sim.panel_installation.operator import ScriptedOperator
+
+    episode.reset(Subject.intruder(5, 104, during="grasp", seconds=3.0), seed=104)
+    operator = ScriptedOperator(episode)
+    seen: set[str] = set()
+    while not episode.finished and episode.time < 60:
+        operator.tick(episode.ground_truth())
+        episode.step_physics(12)
+        seen.add(episode.worker.activity)
+        if operator.recoveries and ("attached", "robot", "panel_0") in episode.ground_truth().relations:
+            break
+    outcome = episode.outcome()
+    assert [(d["panel"], d["how"]) for d in outcome.details["drops"]] == [("panel_0", "torn")], outcome
+    assert operator.recoveries == 1 and operator.panel == 0 and not episode.finished, outcome
+    assert ("attached", "robot", "panel_0") in episode.ground_truth().relations
+    assert "presenting the panel" in seen and "picking the panel from the floor" not in seen
