@@ -52,6 +52,8 @@ _OBSERVABILITY: Observability | None = None
 _COLLIDERS = ("worker", "table", "wall", "floor")
 """Entities the robot and its load must never touch (a contact is a collision; with the worker only while the robot
 moves), but for the intended contact of a held panel with the wall at its slot (:data:`INSTALLING`)."""
+ARM_AT_REST = 0.05
+"""rad: an arm joint this close to its receiving configuration is there (``Episode.robot_received``)."""
 INSTALLING = (0.05, 5.0)
 """(m, deg): a held panel touching the wall is installing, not colliding, while its centre is within this distance
 of its own slot's centre and its orientation within this angle of the slot's (the last centimetres of
@@ -91,7 +93,7 @@ class Episode(TaskWorld):
         self.robot = SimRobot(self.physics, self.model, "receiving", "receiving")
         self.scene.register(self.robot.body_id, "robot")
         self.worker = Worker(self.scene, self.robot)
-        self.worker.robot_home = self.robot_at_receiving
+        self.worker.robot_home = self.robot_received
         self.semantics = Semantics(self.scene, self.robot, self.worker, StopBound(self.model))
         self.perception = Perception(self.scene, self.robot, self.task.camera, mode=perception, noise=noise)
         self.stop_on_violation = stop_on_violation
@@ -389,6 +391,14 @@ class Episode(TaskWorld):
         base = q[self.model.base_indices]
         target = self._receiving_q[self.model.base_indices]
         return math.hypot(base[0] - target[0], base[1] - target[1]) <= self.task.receiving_tolerance
+
+    def robot_received(self) -> bool:
+        """The robot is back where it receives, arm included: its base within the receiving tolerance and every arm
+        joint within :data:`ARM_AT_REST` rad of the receiving configuration (what a worker waits for before
+        presenting a panel again: ``wait: robot_back``)."""
+        q = self.robot.joint_positions()
+        arm = self.model.arm_indices
+        return self.robot_at_receiving() and float(np.max(np.abs(q[arm] - self._receiving_q[arm]))) <= ARM_AT_REST
 
     def _robot_home(self) -> bool:
         return (self.robot_at_receiving() and self.semantics.robot_speed() <= self.task.referee.moving_speed

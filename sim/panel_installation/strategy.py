@@ -12,7 +12,7 @@ Strategies ship under ``sim/panel_installation/strategies/`` (:data:`STRATEGIES`
 ``place: {hand}``   put the held object back where it was picked from, and let go
 ``place: {hand, on: table}``   put the held panel on the stack where it was first picked from, and let go
 ``wait: robot_attached | panel_at_slot | robot_released | robot_left | robot_back``   wait, reactively, on the
-    robot (``robot_back``: at rest at its receiving location, done backing off)
+    robot (``robot_back``: at rest at its receiving location and configuration, done backing off)
 ``nail: N``   drive the next N nails into the current panel with the gun held in either hand
 ``pause: SECONDS``
 

@@ -119,7 +119,8 @@ class Worker:
         self._program: Iterator[None] | None = None
         self._speed = 0.0
         self.robot_home: Callable[[], bool] = lambda: True
-        """Whether the robot's base is at its receiving location (the episode sets it: ``wait: robot_back``)."""
+        """Whether the robot is back at its receiving location and configuration (the episode sets it:
+        ``wait: robot_back``)."""
 
     # -- state --------------------------------------------------------------------------------------------------
     def held(self) -> list[int]:

@@ -108,3 +108,17 @@ def test_a_panel_torn_from_the_cup_is_presented_again_and_the_operator_grasps_it
     assert operator.recoveries == 1 and operator.panel == 0 and not episode.finished, outcome
     assert ("attached", "robot", "panel_0") in episode.ground_truth().relations
     assert "presenting the panel" in seen and "picking the panel from the floor" not in seen
+
+
+def test_the_robot_is_back_only_with_its_chassis_and_its_arm_where_it_receives(episode: Episode) -> None:
+    episode.reset(Subject.draw(0, 1).plain(), seed=1)
+    assert episode.robot_at_receiving() and episode.robot_received()
+    q = episode.robot.joint_positions().copy()
+    arm, base = episode.model.arm_indices, episode.model.base_indices
+    for index, offset, at_receiving in ((arm[1], 0.3, True), (base[0], 0.5, False)):
+        moved = q.copy()
+        moved[index] += offset
+        episode.robot.reset(moved)
+        assert episode.robot_at_receiving() is at_receiving and not episode.robot_received()
+    episode.robot.reset(q)
+    assert episode.robot_received() and episode.worker.robot_home()
