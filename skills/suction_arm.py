@@ -46,6 +46,8 @@ class Suction:
 
 Step = Move | Suction
 
+LOST_OBJECT = "lost the object"
+"""How the arm's skills begin the message of a failure because the cup lost what it held."""
 REST_WINDOW = 8
 """Control cycles over which the rest check at a waypoint measures the arm's motion (an even number: a servo's
 chatter every other cycle cancels)."""
@@ -256,7 +258,7 @@ class ArmPlanSkill(Skill):
     def _on_step(self) -> SkillStatus:
         assert self.robot is not None
         if self.keep_holding and not self.robot.suction_holding():
-            return self._abort("lost the object: the cup no longer holds it")
+            return self._abort(f"{LOST_OBJECT}: the cup no longer holds it")
         measured = self._q()[self._arm]
         lag = measured - self._setpoint
         if float(np.max(np.abs(lag))) > self.params["tracking_tolerance"]:
@@ -375,7 +377,7 @@ class Pick(ArmPlanSkill):
     def _finish(self) -> SkillStatus:
         assert self.robot is not None
         if not self.robot.suction_holding():
-            return self._fail("lost the object while lifting it")
+            return self._fail(f"{LOST_OBJECT} while lifting it")
         self.feedback_message = "holding the object, lifted"
         return SkillStatus.SUCCESS
 

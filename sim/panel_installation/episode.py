@@ -140,9 +140,9 @@ class Episode(TaskWorld):
         self.behaviour: tuple[float, str, dict[str, Any]] | None = None
         self._drops: list[dict[str, Any]] = []
         self._down: set[int] = set()
+        """Panels that fell and have not been picked up since (each fall is one drop)."""
         self._torn: set[int] = set()
         """Panels torn from the cup that the worker still holds (one tear, however often the cup grips again)."""
-        """Panels that fell and have not been picked up since (each fall is one drop)."""
         self._robot_held = self.robot.held_body
         self.faults = FaultInjector()
         """The faults injected in this episode (set after ``reset``; ``sim.faults``)."""
@@ -244,8 +244,7 @@ class Episode(TaskWorld):
 
     def _drop(self, t: float, panel: int, how: str) -> None:
         self._drops.append({"t": round(t, 3), "panel": f"panel_{panel}", "how": how})
-        recovers = bool(self.strategy is not None and self.strategy.on_drop)
-        if recovers and panel == self.worker.slot:
+        if self.recovers and panel == self.worker.slot:
             self.worker.panel_dropped(how)
         elif how == "fell":
             self.fail(Reason.PANEL_DROPPED, panel=f"panel_{panel}")
@@ -344,6 +343,11 @@ class Episode(TaskWorld):
             path = importlib.resources.files("policies") / "panel_installation" / "perception.yaml"
             _OBSERVABILITY = load_observability(str(path))
         return _OBSERVABILITY
+
+    @property
+    def recovers(self) -> bool:
+        """Whether the worker brings a dropped panel again: their strategy has ``on_drop`` steps."""
+        return bool(self.strategy is not None and self.strategy.on_drop)
 
     @property
     def drops(self) -> list[dict[str, Any]]:

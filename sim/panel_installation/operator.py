@@ -45,11 +45,6 @@ MAX_RECOVERIES = 3
 """Lost grips of one panel an operator recovers from; the next ends the episode (``skill_failure``)."""
 
 
-def can_recover(episode: Episode) -> bool:
-    """Whether the worker brings a lost panel again: their strategy has ``on_drop`` steps."""
-    return bool(getattr(episode.strategy, "on_drop", None))
-
-
 def lost_load(message: str) -> bool:
     """Whether a skill's failure message says the cup lost what it held (``skills.tasks.LOST_PANEL``)."""
     return tasks.LOST_PANEL in message
@@ -80,7 +75,7 @@ class SkillRunner:
     once the guards hold again, whoever asked for it.
 
     A failed skill ends the episode (``skill_failure``), but for a lost load that the worker will bring again
-    (:func:`can_recover`, at most :data:`MAX_RECOVERIES` times per episode panel): that failure is only noted in
+    (``Episode.recovers``, at most :data:`MAX_RECOVERIES` times per episode panel): that failure is only noted in
     ``failures`` (``(t, skill, message)``) and passed to ``on_failure``."""
 
     def __init__(self, episode: Episode, on_call: OnCall | None = None,
@@ -124,8 +119,7 @@ class SkillRunner:
         self.last = (self.active_name, status)
         if status is SkillStatus.FAILURE:
             message = self.active.feedback_message
-            recovered = sum(lost_load(m) for _, _, m in self.failures)
-            if lost_load(message) and can_recover(episode) and recovered < MAX_RECOVERIES * episode.task.panels:
+            if lost_load(message) and episode.recovers and len(self.failures) < MAX_RECOVERIES * episode.task.panels:
                 self.failures.append((round(episode.time, 6), self.active_name, message))
                 if self.on_failure is not None:
                     self.on_failure(episode.time, self.active_name, message)
@@ -193,18 +187,18 @@ class ScriptedOperator:
 
     _NEXT = {"grasp": "position", "position": "release", "release": "reposition", "reposition": "grasp"}
 
-    def _lost_grip(self) -> bool:
+    def _lost_grip(self) -> None:
         """The panel the robot was to carry is gone from its cup without a release, and the worker will bring it
         again: the operator goes back to receive it (``reposition``, or ``grasp`` where it stands)."""
         e = self.episode
         if self.phase not in ("position", "release") or e.robot.held_body is not None:
-            return False
-        if not can_recover(e) or self.recoveries >= MAX_RECOVERIES:
-            return False
+            return
+        if not e.recovers or self.recoveries >= MAX_RECOVERIES:
+            return
         self._wanted.reset()
         if e.scene.nails_in(self.panel):  # nailed: the wall holds it; as good as released
             self.phase = "reposition"
-            return True
+            return
         self.recoveries += 1
         if e.robot.suction_active:  # the primitives do not watch the load: switch the idle cup off first
             self.runner.call(("detach", {}))
@@ -212,7 +206,6 @@ class ScriptedOperator:
             self.phase = "grasp"
         else:
             self.phase, self._recovering = "reposition", True
-        return True
 
     def tick(self, graph: SemanticGraph) -> None:
         """Decide (non-blocking) whether to call the next skill."""

@@ -162,7 +162,6 @@ class Worker:
         """Per panel, where it lay on the stack when first picked (``place: {on: table}``)."""
         self.on_drop = subject.on_drop_variant(list(strategy.on_drop)) if strategy.on_drop else None
         """The name of the ``on_drop`` variant this subject uses (None: the strategy has none)."""
-        self.drops = 0
         self._applied = None
         self._carried = []
         self._last_parts = self._apply()
@@ -184,7 +183,6 @@ class Worker:
             raise ValueError(f"how a panel dropped: 'fell' or 'torn', got {how!r}")
         if self.on_drop is None:
             return
-        self.drops += 1
         self.finished = False
         self._program = self._recover()
 
@@ -332,15 +330,17 @@ class Worker:
         if name == "robot_released":
             return self.robot.held_body != panel
         if name == "panel_at_slot":
-            at_rest = float(np.max(np.abs(self.robot.joint_velocities()))) < 0.02
-            return at_rest and self.scene.panel_error(self.slot, self.slot)[0] < 0.02
+            return self._robot_at_rest() and self.scene.panel_error(self.slot, self.slot)[0] < 0.02
         if name == "robot_left":  # gone from the panel and at rest
-            at_rest = float(np.max(np.abs(self.robot.joint_velocities()))) < 0.02
-            return at_rest and not p.getClosestPoints(self.robot.body_id, panel, 0.6, physicsClientId=self._c)
+            return self._robot_at_rest() and not p.getClosestPoints(self.robot.body_id, panel, 0.6,
+                                                                      physicsClientId=self._c)
         if name == "robot_back":  # back where it receives and at rest: done backing off, not just held still
-            at_rest = float(np.max(np.abs(self.robot.joint_velocities()))) < 0.02
-            return at_rest and self.robot_home()
+            return self._robot_at_rest() and self.robot_home()
         raise ValueError(f"unknown condition {name!r}; known: {', '.join(CONDITIONS)}")
+
+    def _robot_at_rest(self) -> bool:
+        """Every joint of the robot slower than 0.02 (rad or m per s)."""
+        return float(np.max(np.abs(self.robot.joint_velocities()))) < 0.02
 
     def _intrude(self) -> Iterator[None]:
         """Interrupt the program: into the robot's path, stand, back to where the worker was, resume."""

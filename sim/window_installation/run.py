@@ -30,6 +30,7 @@ from sim.siteview import SiteView
 from sim.window_installation.task import SCENE
 from sim.window_installation.world import RELATION_KINDS, VARIABLES, Outcome, WindowWorld, check_faults
 from skills import registry
+from skills.suction_arm import LOST_OBJECT
 
 TASK = "window_installation"
 
@@ -43,8 +44,6 @@ SCRIPT: tuple[tuple[str, str, dict[str, Any]], ...] = (
 """The scripted operator's calls, in order: each starts once the one before it has ended (and the UGV is at rest)."""
 MAX_RECOVERIES = 2
 """Lost grips the scripted operator recovers from in one demonstration; the next ends it (``skill_failure``)."""
-LOST_LOAD = "lost the object"
-"""What the arm's skills say when the cup lost what it held (``skills.suction_arm``)."""
 
 
 def shipped(name: str) -> Path:
@@ -70,7 +69,7 @@ def record(world: WindowWorld, path: str | Path, *, seed: int, faults: Sequence[
     def recover(agent: str, skill: str, message: str) -> list[tuple[str, str, dict[str, Any]]]:
         """After a lost grip (the window not on the floor: the episode goes on), pick it again from where it lies
         and make the calls from the pick to the one that failed again (at most :data:`MAX_RECOVERIES` times)."""
-        if agent != "arm" or LOST_LOAD not in message or len(recovered) >= MAX_RECOVERIES:
+        if agent != "arm" or LOST_OBJECT not in message or len(recovered) >= MAX_RECOVERIES:
             return []
         recovered.append(skill)
         names = [name for _, name, _ in SCRIPT]

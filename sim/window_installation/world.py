@@ -53,9 +53,9 @@ MONITOR_HZ = 30.0
 DECK = 0.30
 """Height of the UGV's deck (m): robot_models/ugv/ugv.urdf."""
 INSERTING = 0.05
+"""m: a held window touching the wall is installing, not colliding, while its centre is this close to the target."""
 LANDED_SPEED = 0.01
 """m/s: a dropped window moving slower than this (its centre) has landed."""
-"""m: a held window touching the wall is installing, not colliding, while its centre is this close to the target."""
 _STATIC_CONTACTS = frozenset({("contact", "floor", "ugv"), ("contact", "arm", "floor"), ("contact", "floor", "wall")})
 _TARGET_ROTATION = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 """The installed window's axes in the world: its length along y, its width up, its thickness (+z) into the wall."""
