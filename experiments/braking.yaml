@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../sim/experiment/experiment.schema.json
 # Sensitivity to braking: the merged policy of merged.yaml (all 20 demonstrations) on the same 40
 # one-panel subjects at three levels of the protective stop, each level its own evaluation set (its own row): every
 # joint's stop_acceleration and stop_jerk at K times its motion limits (`robot: {stop_limits_scale: K}`,

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../sim/experiment/experiment.schema.json
 # The correction loop (issue 20, "the loop in one command"): a learning curve from corrections on new subjects.
 # Round 0 runs the policy merged from the paper's 20 demonstrations (subjects 0..9, seeds 100, 101: faults.yaml's
 # policy) on 5 new subjects, each of whom loses the panel from the cup 2 s into the position (an injected suction

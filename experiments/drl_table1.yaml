@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../sim/experiment/experiment.schema.json
 # The DRL paper's Table I (Deep Reinforcement Learning-based Construction Robots Collaboration for Sequential Tasks,
 # section IV): the UGV carries the window from a random start in the start area to the goal, the KUKA iiwa picks it
 # off and installs it; 10 groups of 100 trials, each trial a new draw of the UGV's start and the window's place on

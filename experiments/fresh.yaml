@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../sim/experiment/experiment.schema.json
 # A DEVELOPMENT SET: its episodes were used to find and fix failures (subjects 136, 142, 470, 471, ... were
 # re-run and debugged), so its figures are not those of unseen subjects. experiments/holdout.yaml is the set
 # that is not to be debugged on.

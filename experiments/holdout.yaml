@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../sim/experiment/experiment.schema.json
 # THE HOLD-OUT of the panel task; experiments/holdout_window.yaml is its window-task half.
 # It is run ONCE, after every other change: its table is reported as printed; a failure found here is explained and
 # NOT fixed (a fix tuned on these episodes would make them a development set like merged, unseen, fresh and faults).

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../sim/experiment/experiment.schema.json
 # THE HOLD-OUT of the window task; experiments/holdout.yaml is its panel-task half (one config names one task).
 # It is run ONCE, after every other change: its table is reported as printed; a failure found here is explained and
 # NOT fixed. Do not run or debug single trials of it; do not reuse its seeds elsewhere

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../sim/experiment/experiment.schema.json
 # Throughput: the shipped policy with 1,000 subjects on one panel (each with their own strategy and variety).
 #   wrc experiment experiments/scale.yaml -o out/scale
 name: scale

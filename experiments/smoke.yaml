@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../sim/experiment/experiment.schema.json
 # A small experiment for tests and a first look (under a minute on two cores):
 #   wrc experiment experiments/smoke.yaml -o out/smoke
 name: smoke

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: panel and gun carried together (gun in the left hand), three nails,
 # the robot releases and leaves, the last nail.
 name: both_then_three

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: two nails, the gun put away, a look from the watching place, then the
 # release asked for with empty hands; the robot leaves and the worker fetches the gun again for the last two.
 name: gun_down_then_release

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: the worker fetches the nail gun first (left hand), then the panel.
 name: gun_first
 description: gun in the left hand first, then the panel to the cup, four nails, the robot releases

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: the gun first in the right hand, then the panel in the left, presented
 # with the left hand; the gun stays in hand through the hand-over; four nails, the robot releases.
 name: gun_right_panel_left

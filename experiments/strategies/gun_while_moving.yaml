@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: the worker fetches the gun while the robot positions the panel, then
 # waits at the watching place with the gun in hand; two nails, the release, then the last two.
 name: gun_while_moving

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: pauses before presenting and before letting go, nails one at a time
 # with pauses, puts the gun away before asking for the release.
 name: hesitant_handover

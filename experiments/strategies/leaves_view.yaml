@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: after the hand-over the worker walks off to the idle place (out of the
 # robot's camera), stays there, and comes back to watch only later; gun, four nails, release.
 name: leaves_view

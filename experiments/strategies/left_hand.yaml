@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: a left-handed worker: the panel in the left hand, the gun in the right,
 # nails in two pairs with a look at the panel between them.
 name: left_hand

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: two nails, a step back to the watching place to look at the panel, back
 # to the wall for the last two; the robot releases at four.
 name: nail_walk_nail

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: no pauses of its own, gun fetched while the robot moves (left hand),
 # three nails in a row, the release, the robot leaves, the last nail after a look from the watching place.
 name: quick_three_then_one

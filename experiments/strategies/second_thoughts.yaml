@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: picks the panel, walks towards the robot, turns back and puts it down,
 # fetches the gun, then picks the panel again (gun in the left hand); 1 + 1 nails, the release, the last two.
 name: second_thoughts

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: long pauses between steps (thinking, checking), panel first.
 name: slow_and_pausing
 description: panel first with long pauses after the hand-over and before and between the nails

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/panel_installation/strategy.schema.json
 # Written for the experiments, not shipped: three nails, the robot releases and leaves, then the last nail.
 name: three_then_one
 description: hand-over, gun, three nails, the robot releases and leaves, then the last nail

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../executive/guards/guards.schema.json
 # Default guards for the panel-installation policy (wrc-executive guard file, see docs/guards.md).
 # Numbers carry units and are converted to SI; every name below is checked against the policy before a run.
 version: 1

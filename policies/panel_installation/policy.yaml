@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../executive/policy.schema.json
 # wrc-executive policy: ESEC models learned from demonstrations (see docs/policy-format.md).
 # Guards are not learned: attach them in a guards file (wrc guards check).
 format: wrc-policy/1

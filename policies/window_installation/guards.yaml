@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../executive/guards/guards.schema.json
 # Guards of the window-installation policies (both robots; wrc-executive guard file, see docs/guards.md).
 # Two robots share the workspace: neither moves while the other does. The UGV drives only while the arm is still,
 # the arm moves only while the UGV is at rest (it does not reach for a window that is still rolling in).

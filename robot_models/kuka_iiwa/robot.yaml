@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../robot.schema.json
 # Operating description of the KUKA LBR iiwa of the window-installation task: the URDF shipped with pybullet_data
 # (kuka_iiwa/model.urdf), loaded as it is by PyBullet and by Pinocchio. Units: m, rad, s, N. A suction cup sits on
 # the flange (link 7); its face is `tool_offset` along the flange's z.

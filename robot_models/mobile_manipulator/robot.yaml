@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../robot.schema.json
 # Operating description of the mobile manipulator (the URDF beside it holds the geometry).
 # Units: m, rad, s, N. Joint order below is the robot's joint order.
 name: mobile_manipulator

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../robot.schema.json
 # Operating description of the simplified four-wheeled UGV of the window-installation task (the URDF beside it holds
 # the geometry). Units: m, rad, s, N. It carries the window panel on its deck (top 0.30 m above the floor).
 name: ugv

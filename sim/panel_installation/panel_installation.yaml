@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=task.schema.json
 # The wall-panel installation task: scene geometry, rates, tolerances, safety and the ranges from
 # which each episode draws its randomness. Units: m, s, deg, kg, N, Hz. World z up, floor top at z = 0.
 name: panel_installation

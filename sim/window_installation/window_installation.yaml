@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=task.schema.json
 # The two-robot window installation of the DRL paper (Deep Reinforcement Learning-based Construction Robots
 # Collaboration for Sequential Tasks): a UGV carries a window panel from a random start to a goal beside a fixed
 # KUKA LBR iiwa, which picks it off the UGV and installs it in an opening. Loaded by sim.window_installation.task (the key

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../sim/experiment/experiment.schema.json
 # A few trials of the window task's Table I for the tests (experiments/drl_table1.yaml is the real one).
 name: drl_table1_small
 description: two groups of two window-installation trials, both robots on their shipped executives

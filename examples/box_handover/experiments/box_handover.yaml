@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../sim/experiment/experiment.schema.json
 # The box hand-over's experiment: three demonstrations by three subjects, one policy merged from them, and an
 # evaluation set of 50 new subjects (none of them a demonstrator), one episode each:
 #   wrc experiment examples/box_handover/experiments/box_handover.yaml -o out/box_handover

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../sim/panel_installation/strategy.schema.json
 # Written for the hold-out (experiments/holdout.yaml) and used nowhere else: unsure whether the robot is ready, the
 # worker sidesteps towards the cup, stops, backs off to the turning place with the panel, waits, then comes in again
 # and presents it; they keep hold of it for a moment after the cup has it. Two nails, the robot releases and leaves,

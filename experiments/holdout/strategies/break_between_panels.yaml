@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../sim/panel_installation/strategy.schema.json
 # Written for the hold-out (experiments/holdout.yaml) and used nowhere else: four nails, the release; the worker
 # waits at the watching place until the robot has gone, puts the gun away and takes a break out of the robot's view
 # (4 s at the idle place) before every next panel.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../sim/panel_installation/strategy.schema.json
 # Written for the hold-out (experiments/holdout.yaml) and used nowhere else: the panel carried in the left hand and
 # presented with it, the gun in the right; four nails, the release; once the robot has gone the worker walks back to
 # the wall, gun still in hand, to check the installed panel (2.5 s), and only then puts the gun away.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../sim/panel_installation/strategy.schema.json
 # Written for the hold-out (experiments/holdout.yaml) and used nowhere else: once the panel is at its slot the worker
 # walks up to it empty-handed and looks along its edges (flush with the wall? level?) before fetching the gun, which
 # they hold in the left hand; four nails, the release.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../sim/panel_installation/strategy.schema.json
 # Written for the hold-out (experiments/holdout.yaml) and used nowhere else: two nails, then the gun's magazine is
 # empty: the worker walks back to the table with the gun, reloads it (3 s), comes back to the wall and drives the
 # last two; the robot releases at four.

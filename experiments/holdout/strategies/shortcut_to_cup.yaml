@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../sim/panel_installation/strategy.schema.json
 # Written for the hold-out (experiments/holdout.yaml) and used nowhere else: the worker takes the short way to the
 # robot. No detour to the turning place: straight from the aisle to beside the cup, turning round there with the
 # panel, and after the hand-over backs out the same way (a sidestep to pre_present) before walking to watch.

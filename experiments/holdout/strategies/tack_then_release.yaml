@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../sim/panel_installation/strategy.schema.json
 # Written for the hold-out (experiments/holdout.yaml) and used nowhere else: one tack nail to hold the panel, a long
 # look at the wall (3.5 s) to check it is level, two more nails; the robot releases at three and leaves, then the
 # last nail.

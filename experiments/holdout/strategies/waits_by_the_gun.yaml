@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../sim/panel_installation/strategy.schema.json
 # Written for the hold-out (experiments/holdout.yaml) and used nowhere else: after the hand-over the worker goes
 # round by the turning place to the table, picks the gun up and waits there, gun in hand, beside the table (not at
 # the watching place) while the robot positions the panel; then 2 + 2 nails with a short pause, the release.

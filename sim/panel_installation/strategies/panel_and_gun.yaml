@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../strategy.schema.json
 # Carry the panel and the nail gun together, so the gun need not be fetched again.
 name: panel_and_gun
 description: panel and gun carried together, hand-over, four nails, then the robot releases

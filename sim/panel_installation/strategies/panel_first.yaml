@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../strategy.schema.json
 # The paper's most common strategy: hand the panel over, fetch the gun, nail all four corners, the robot releases.
 # Steps run once per panel (panel p goes to slot p); `walk` takes a place or a list of places (a route).
 name: panel_first

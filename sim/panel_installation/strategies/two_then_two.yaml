@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../strategy.schema.json
 # Two nails hold the panel; the robot releases and leaves; the worker then drives the last two.
 name: two_then_two
 description: hand-over, gun, two nails, the robot releases and leaves, then the last two nails

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../executive/guards/guards.schema.json
 # Guards of the box hand-over policy (wrc-executive guard file, see docs/guards.md).
 # Speed and separation monitoring, after ISO/TS 15066 clause 5.5.4: the arm moves only while the worker is farther
 # from it (and from the box it holds) than S_p = v_h (T_r + T_s) + v_r (T_r + T_s) + C + Z. v_h is the speed at which

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../task.schema.json
 # A worker walks in with a box, presents it in the arm's workspace and waits; the fixed KUKA iiwa takes it on its
 # suction cup and sets it on the shelf; the worker leaves once the box is out of their hands. Loaded by
 # box_handover.task (`scene` names the plugin). Lengths in m, angles in degrees, times in s.
