@@ -54,10 +54,18 @@ class SchemaError(LookupError):
 def entry_points(eps: Iterable[metadata.EntryPoint] | None = None) -> dict[str, metadata.EntryPoint]:
     """The registered schemas by name (default: the ``wrc.schemas`` group installed), sorted, the first of each
     name kept."""
+    if eps is None:
+        if not _INSTALLED:
+            _INSTALLED.update(entry_points(metadata.entry_points(group=GROUP)))
+        return dict(_INSTALLED)
     found: dict[str, metadata.EntryPoint] = {}
-    for ep in metadata.entry_points(group=GROUP) if eps is None else eps:
+    for ep in eps:
         found.setdefault(ep.name, ep)
     return dict(sorted(found.items()))
+
+
+_INSTALLED: dict[str, metadata.EntryPoint] = {}
+"""The installed schemas, read once per process (reading the installed packages' metadata takes a while)."""
 
 
 def names() -> list[str]:
@@ -175,16 +183,10 @@ def _field(place: Iterable[Any]) -> str:
 def _expected(error: Any) -> str:
     """What a jsonschema error says was expected, in the words of the loaders' messages."""
     keyword, value = error.validator, error.validator_value
-    if keyword == "required":
-        missing = [k for k in value if isinstance(error.instance, Mapping) and k not in error.instance]
-        return f"the key {missing[0]!r} (it is required)" if missing else "its required keys"
     if keyword == "additionalProperties" and isinstance(error.schema.get("properties"), Mapping):
         return f"one of the keys {', '.join(error.schema['properties'])}"
-    if keyword == "propertyNames":
-        names = error.schema["propertyNames"]
-        if "enum" in names:
-            return f"one of the keys {', '.join(map(str, names['enum']))}"
-        return f"keys matching {names.get('pattern', names)}"
+    if keyword == "enum" and "propertyNames" in error.relative_schema_path:
+        return "one of the keys " + ", ".join(map(str, value))
     if keyword == "enum":
         return "one of " + ", ".join(map(str, value))
     if keyword == "const":
@@ -203,14 +205,14 @@ def _expected(error: Any) -> str:
         return f"{'at least' if keyword == 'minProperties' else 'at most'} {value} keys"
     if keyword == "minLength":
         return "a non-empty text"
+    if keyword == "pattern" and "propertyNames" in error.relative_schema_path:
+        return f"a name matching {value}"
     if keyword == "pattern":
         return f"text matching {value}"
     return str(error.message)
 
 
 def _found(error: Any) -> str:
-    if error.validator == "required":
-        return "nothing"
     if error.validator == "additionalProperties" and isinstance(error.instance, Mapping):
         known = error.schema.get("properties", {})
         extra = [k for k in error.instance if k not in known]
@@ -240,24 +242,47 @@ def check_data(schema: Mapping[str, Any], data: Any, path: str,
                lines: Mapping[tuple[Any, ...], int] | None = None) -> list[Problem]:
     """The problems of ``data`` (read from ``path``) against ``schema``: one per place, in the file's order, each
     ``FILE:LINE: FIELD: expected ..., found ...``. Needs ``jsonschema``."""
-    import jsonschema
-
-    validator = jsonschema.Draft202012Validator(schema)
     lines = lines or {}
     problems: dict[tuple[Any, ...], Problem] = {}
-    for error in sorted(validator.iter_errors(data), key=lambda e: [str(p) for p in e.absolute_path]):
+    for error in sorted(_validator(schema).iter_errors(data), key=lambda e: [str(p) for p in e.absolute_path]):
         error = _deepest(error) if error.validator in ("anyOf", "oneOf") else error
         place = tuple(error.absolute_path)
-        if error.validator == "additionalProperties" and isinstance(error.instance, Mapping):
+        if "propertyNames" in error.relative_schema_path:  # a key that may not be there: the place is the key
+            place = (*place, error.instance)
+        elif error.validator == "additionalProperties" and isinstance(error.instance, Mapping):
             known = error.schema.get("properties", {})
             extra = [k for k in error.instance if k not in known]
             place = (*place, extra[0]) if extra else place
-        line = next((lines[place[:n]] for n in range(len(place), -1, -1) if place[:n] in lines), None)
-        problems.setdefault(place, Problem(path, line, None, _field(place),
-                                           f"expected {_expected(error)}, found {_found(error)}"))
+        if error.validator == "required" and isinstance(error.instance, Mapping):  # each missing key, at its parent
+            for key in (k for k in error.validator_value if k not in error.instance):
+                line = _line(lines, place)
+                problems.setdefault((*place, key), Problem(path, line, None, _field((*place, key)),
+                                                           "expected this key (it is required), found nothing"))
+        else:
+            problems.setdefault(place, Problem(path, _line(lines, place), None, _field(place),
+                                               f"expected {_expected(error)}, found {_found(error)}"))
         if len(problems) >= MAX_PROBLEMS:
             break
     return sorted(problems.values(), key=lambda p: (p.line or 0, p.field))
+
+
+def _line(lines: Mapping[tuple[Any, ...], int], place: tuple[Any, ...]) -> int | None:
+    """The line of ``place``, or of the nearest enclosing place the file has."""
+    return next((lines[place[:n]] for n in range(len(place), -1, -1) if place[:n] in lines), None)
+
+
+_VALIDATORS: dict[str, Any] = {}
+
+
+def _validator(schema: Mapping[str, Any]) -> Any:
+    """A draft 2020-12 validator of ``schema`` (made once per schema text)."""
+    import jsonschema
+
+    key = json.dumps(schema, sort_keys=True)
+    if key not in _VALIDATORS:
+        jsonschema.Draft202012Validator.check_schema(schema)
+        _VALIDATORS[key] = jsonschema.Draft202012Validator(schema)
+    return _VALIDATORS[key]
 
 
 def check_file(schema: Mapping[str, Any], path: str | os.PathLike[str]) -> list[Problem]:

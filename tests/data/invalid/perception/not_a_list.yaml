@@ -1,0 +1,3 @@
+# invalid: perceptible given as one name
+# field: perceptible
+perceptible: contact
