@@ -115,12 +115,25 @@ def dump_policy(policy: Policy) -> str:
     return header + yaml.dump(doc, Dumper=_FlowListDumper, sort_keys=False, width=120, allow_unicode=True)
 
 
-def save_policy(policy: Policy, path: str | os.PathLike[str]) -> None:
-    """Write atomically: the old file stays whole until the new one is complete."""
+SCHEMA_FILE = "policy.schema.json"
+"""The JSON Schema of policy files, package data of ``executive`` (``wrc schema policy``)."""
+
+
+def save_policy(policy: Policy, path: str | os.PathLike[str], *, schema_line: bool = False) -> None:
+    """Write atomically: the old file stays whole until the new one is complete. With ``schema_line`` the file
+    starts with the line naming the policy schema for an editor (:func:`executive.schemas.modeline`: the schema's
+    path relative to the file, as ``wrc learn`` writes it); the rest is :func:`dump_policy`'s text."""
+    from importlib import resources
+
+    from executive.schemas import modeline
+
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_name(target.name + ".tmp")
-    tmp.write_text(dump_policy(policy), encoding="utf-8")
+    text = dump_policy(policy)
+    if schema_line:
+        text = modeline(str(resources.files("executive") / SCHEMA_FILE), target) + "\n" + text
+    tmp.write_text(text, encoding="utf-8")
     os.replace(tmp, target)
 
 

@@ -49,7 +49,7 @@ def learn_main(args: argparse.Namespace) -> int:
     for report in reports:
         for warning in report.warnings:
             print(f"warning: {warning}", file=sys.stderr)
-    save_policy(policy, args.output)
+    save_policy(policy, args.output, schema_line=True)  # its first line names the schema, for editors
     for model in policy.models:
         print(
             f"{model.name}: {len(model.states)} states, {len(model.transitions)} transitions, "
