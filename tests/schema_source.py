@@ -12,22 +12,25 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
-ROOT = Path(__file__).resolve().parents[1]
-OUT: dict[str, dict[str, Any]] = {}
-"""Path (from the checkout's root) -> the schema."""
-from executive.guards import file as gf
 from executive import policy as pol
+from executive.guards import file as gf
+from robot_models import braking as rb
+from robot_models import model as rm
 from sim.experiment import config as ec
-from sim.panel_installation import strategy as st
-from sim.panel_installation.scene import NAILS_PER_PANEL
-from sim.panel_installation import task as pt
 from sim.faults import KINDS
+from sim.panel_installation import strategy as st
+from sim.panel_installation import task as pt
+from sim.panel_installation.scene import NAILS_PER_PANEL
 from sim.referee import RefereeTerms
-from dataclasses import fields
-from robot_models import model as rm, braking as rb
+
+Schema = dict[str, Any]
+ROOT = Path(__file__).resolve().parents[1]
+OUT: dict[str, Schema] = {}
+"""Path (from the checkout's root) -> the schema."""
 
 S = "https://json-schema.org/draft/2020-12/schema"
 IDENT = "^[A-Za-z_][A-Za-z0-9_]*$"
@@ -35,20 +38,38 @@ num = {"type": "number"}
 pos = {"type": "number", "exclusiveMinimum": 0}
 nonneg = {"type": "number", "minimum": 0}
 text = {"type": "string", "minLength": 1}
-def vec(n, item=None): return {"type": "array", "items": item or num, "minItems": n, "maxItems": n}
-def obj(props, required=(), extra=False, **kw):
-    d = {"type": "object", "properties": props}
-    if required: d["required"] = list(required)
-    if extra is not True: d["additionalProperties"] = extra
-    d.update(kw); return d
-def strs(**kw): return {"type": "array", "items": {"type": "string"}, **kw}
-def write(path, title, desc, body):
+
+
+def vec(n: int, item: Schema | None = None) -> Schema:
+    """A list of ``n`` items (numbers unless told)."""
+    return {"type": "array", "items": item or num, "minItems": n, "maxItems": n}
+
+
+def obj(props: Schema, required: Any = (), extra: Any = False, **kw: Any) -> Schema:
+    """A mapping of ``props`` (no other keys unless ``extra``)."""
+    d: Schema = {"type": "object", "properties": props}
+    if required:
+        d["required"] = list(required)
+    if extra is not True:
+        d["additionalProperties"] = extra
+    d.update(kw)
+    return d
+
+
+def strs(**kw: Any) -> Schema:
+    """A list of texts."""
+    return {"type": "array", "items": {"type": "string"}, **kw}
+
+
+def write(path: str, title: str, desc: str, body: Schema) -> None:
+    """Add the schema of ``path`` (from the root) to :data:`OUT`."""
     OUT[path] = {"$schema": S, "title": title, "description": desc, **body}
 
 
 def text_of(schema: dict[str, Any]) -> str:
     """A schema as its file holds it."""
     return json.dumps(schema, indent=2) + "\n"
+
 
 # ----- guards
 names = {"type": "array", "items": {"type": "string", "pattern": IDENT}}
@@ -196,7 +217,9 @@ demo = obj({"subjects": subjects, "seeds": seeds, **{k: v for k, v in common.ite
            required=["subjects", "seeds"])
 demo["properties"]["strategy"] = strategy
 assert set(demo["properties"]) == set(ec.DEMO_KEYS)
-path_or = lambda words: {"anyOf": [{"enum": list(words)}, {"type": "string", "minLength": 1}],
+def path_or(words: tuple[str, ...]) -> Schema:
+    """One of ``words`` or a file path."""
+    return {"anyOf": [{"enum": list(words)}, {"type": "string", "minLength": 1}],
                          "description": " or ".join(words) + " or a file path (relative to the config's folder)"}
 top = obj({
     "name": {"type": "string"}, "description": {"type": ["string", "number", "boolean"]},
@@ -265,19 +288,26 @@ write("robot_models/robot.schema.json", "wrc robot model",
 
 # ----- tasks
 rng = {**vec(2), "description": "[lo, hi]"}
-def rates(extra=()):
+def rates(extra: tuple[str, ...] = ()) -> Schema:
+    """The ``rates`` of a task file read by sim.taskfile.read_task."""
     props = {"physics_hz": pos, "solver_iterations": {"type": "integer", "minimum": 1}, "record_hz": pos,
              "tick_hz": pos}
     for k in extra: props[k] = pos
     return props
-common_task = lambda scene, rate_props, rate_req: {
-    "name": text, "scene": {"const": scene, "description": "the task plugin that builds this world (wrc tasks)"},
-    "rates": obj(rate_props, required=rate_req), "timeout": pos, "contact_tolerance": pos}
-def section(props, required=None): return obj(props, required=list(props) if required is None else required)
+def common_task(scene: str, rate_props: Schema, rate_req: list[str]) -> Schema:
+    """The keys every task file has (sim.taskfile.TaskFile)."""
+    return {"name": text,
+            "scene": {"const": scene, "description": "the task plugin that builds this world (wrc tasks)"},
+            "rates": obj(rate_props, required=rate_req), "timeout": pos, "contact_tolerance": pos}
+
+
+def section(props: Schema, required: list[str] | None = None) -> Schema:
+    """A section of a task file: every key required unless told."""
+    return obj(props, required=list(props) if required is None else required)
 panel_props = {
     **common_task("panel_installation", {"physics_hz": pos, "record_hz": pos, "perception_hz": pos},
                   ["physics_hz", "record_hz", "perception_hz"]),
-    "robot": text, "panels": {"type": "integer", "minimum": 1, "maximum": 4},
+    "robot": text, "panels": {"type": "integer", "minimum": 1, "description": "1..the number of slots"},
     "wall": section({"front_x": num, "thickness": pos, "width": pos, "height": pos}),
     "panel": section({"size": vec(3, pos), "mass": pos, "nail_inset": pos}),
     "slots": {"type": "array", "items": vec(3), "minItems": 1},
