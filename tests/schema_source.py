@@ -325,7 +325,7 @@ panel_props = {
 }
 write("sim/panel_installation/task.schema.json", "panel installation task file",
       "The wall-panel installation task: scene, rates, tolerances, referee, camera, randomness (docs/tasks.md).",
-      obj(panel_props, required=[k for k in panel_props if k != "scene"]))
+      obj(panel_props, required=list(panel_props)))
 win_props = {
     **common_task("window_installation", rates(), ["physics_hz", "solver_iterations", "record_hz", "tick_hz"]),
     "agents": {"type": "object", "required": ["ugv", "arm"],
@@ -340,7 +340,7 @@ win_props = {
 }
 write("sim/window_installation/task.schema.json", "window installation task file",
       "The two-robot window installation: rates, agents, start area, goal, window, wall, opening (docs/tasks.md).",
-      obj(win_props, required=[k for k in win_props if k != "scene"]))
+      obj(win_props, required=list(win_props)))
 box_props = {
     **common_task("box_handover", rates(), ["physics_hz", "solver_iterations", "record_hz", "tick_hz"]),
     "robot": text,
@@ -354,7 +354,7 @@ box_props = {
 }
 write("examples/box_handover/box_handover/task.schema.json", "box hand-over task file",
       "The example task plugin's task file (examples/box_handover/box_handover/task.py).",
-      obj(box_props, required=[k for k in box_props if k != "scene"]))
+      obj(box_props, required=list(box_props)))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -27,6 +27,7 @@ from robot_models.model import load as load_robot
 from sim.experiment.config import load_config
 from sim.panel_installation.strategy import load_strategy
 from sim.panel_installation.task import load_task
+from sim.taskplugin import TaskFileError, plugin_for
 from sim.window_installation.task import load_window_task
 from tests import schema_source
 
@@ -34,6 +35,19 @@ pytest.importorskip("jsonschema")
 
 ROOT = Path(__file__).resolve().parents[2]
 INVALID = ROOT / "tests" / "data" / "invalid"
+
+
+def _panel_task(path: Path) -> Any:
+    """A panel task file as ``wrc run --task FILE`` reads it: its ``scene`` finds the plugin, the loader reads the
+    rest; the problems of both."""
+    problems = []
+    for read in (plugin_for, load_task):
+        try:
+            read(path)
+        except FileProblems as err:
+            problems += err.problems
+    if problems:
+        raise TaskFileError(str(path), problems)
 
 
 def _handover_task(path: Path) -> Any:
@@ -49,7 +63,7 @@ LOADERS: dict[str, Callable[[Path], Any]] = {
     "strategy": load_strategy,
     "experiment": load_config,
     "robot": lambda path: load_robot(path, check_braking=False),
-    "panel_installation.task": load_task,
+    "panel_installation.task": _panel_task,
     "window_installation.task": load_window_task,
     "box_handover.task": _handover_task,
 }
