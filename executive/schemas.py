@@ -183,6 +183,8 @@ def _field(place: Iterable[Any]) -> str:
 def _expected(error: Any) -> str:
     """What a jsonschema error says was expected, in the words of the loaders' messages."""
     keyword, value = error.validator, error.validator_value
+    if keyword in ("anyOf", "oneOf", "pattern") and error.schema.get("description"):
+        return str(error.schema["description"])
     if keyword == "additionalProperties" and isinstance(error.schema.get("properties"), Mapping):
         return f"one of the keys {', '.join(error.schema['properties'])}"
     if keyword == "enum" and "propertyNames" in error.relative_schema_path:
@@ -221,17 +223,20 @@ def _found(error: Any) -> str:
 
 
 def _deepest(error: Any) -> Any:
-    """The most telling of an ``anyOf``/``oneOf`` error's alternatives (jsonschema's best match), down the tree."""
+    """The most telling of an ``anyOf``/``oneOf`` error's alternatives, down the tree: the one alternative of the
+    instance's own type when there is one, else the error itself when its schema says what it wants (a
+    ``description``), else jsonschema's best match."""
     from jsonschema.exceptions import best_match
 
-    while error.context:
+    while error.validator in ("anyOf", "oneOf") and error.context:
         branches: dict[Any, list[Any]] = {}
         for sub in error.context:
             branches.setdefault(sub.relative_schema_path[0], []).append(sub)
-        fitting = [sub for subs in branches.values()
-                   if not any(list(e.relative_schema_path)[1:] == ["type"] and not e.relative_path for e in subs)
-                   for sub in subs]  # the alternatives of the instance's own type, when there are some
-        better = best_match(fitting or error.context)
+        fitting = [subs for subs in branches.values()
+                   if not any(list(e.relative_schema_path)[1:] == ["type"] and not e.relative_path for e in subs)]
+        if len(fitting) != 1 and error.schema.get("description"):
+            break
+        better = best_match(fitting[0] if len(fitting) == 1 else error.context)
         if better is None or better is error:
             break
         error = better

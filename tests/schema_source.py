@@ -171,8 +171,10 @@ write("sim/panel_installation/strategy.schema.json", "panel installation worker 
               required=["name", "release_after_nails", "steps"]), "$defs": {"step": step}})
 
 # ----- experiment
-seeds = {"oneOf": [{"type": "integer"}, {"type": "array", "items": {"type": "integer"}, "minItems": 1}]}
-subjects = {"oneOf": [{"type": "string", "pattern": r"^\s*[0-9]+\s*\.\.\s*[0-9]+\s*$"},
+seeds = {"oneOf": [{"type": "integer"}, {"type": "array", "items": {"type": "integer"}, "minItems": 1}],
+         "description": "a seed or a non-empty list of integer seeds"}
+subjects = {"oneOf": [{"type": "string", "pattern": r"^\s*[0-9]+\s*\.\.\s*[0-9]+\s*$",
+                       "description": "a range 'A..B' of subject indices"},
                       {"type": "integer", "minimum": 0},
                       {"type": "array", "items": {"type": "integer", "minimum": 0}, "minItems": 1}],
             "description": "a range 'A..B', a subject index or a list of indices"}
@@ -189,7 +191,8 @@ robot = obj({"stop_limits_scale": {"type": "number", "minimum": 1}}, required=["
 assert tuple(robot["properties"]) == ec.ROBOT_KEYS
 strategy = {"type": "string", "minLength": 1, "description": "a shipped strategy name or a strategy YAML path"}
 common = {
-    "strategy": {"oneOf": [strategy, {"type": "array", "items": strategy, "minItems": 1}]},
+    "strategy": {"oneOf": [strategy, {"type": "array", "items": strategy, "minItems": 1}],
+                 "description": "a shipped strategy name or a strategy YAML path, or a list of them"},
     "plain": {"type": "boolean"},
     "panels": {"type": "integer", "minimum": 1, "maximum": ec.MAX_PANELS},
     "camera": {"enum": list(ec.CAMERAS)},
@@ -198,7 +201,8 @@ common = {
     "overrides": {"type": ["object", "null"], "description": "subject parameters (the task plugin checks them)"},
 }
 episodes = {
-    "subjects": {"oneOf": [subjects, {"const": "demonstrator"}]},
+    "subjects": {"oneOf": [subjects, {"const": "demonstrator"}],
+                 "description": "a range 'A..B', a subject index, a list of indices, or demonstrator (each policy's own)"},
     "trials": {"type": "integer", "minimum": 1, "maximum": 100000},
     "seeds": seeds, "seed_start": {"type": "integer"}, "seed_offset": {"type": "integer"},
     "attempts": {"type": "integer", "minimum": 1, "maximum": 10},
@@ -273,7 +277,8 @@ robotdoc = obj({
     "tool_frame": text, "tool_offset": vec(3),
     "suction": obj({"holding_force": pos}, required=["holding_force"]),
     "joints": {"type": "object", "minProperties": 1, "additionalProperties": limit},
-    "base_joints": {"type": "array", "items": {"type": "string"}, "oneOf": [{"maxItems": 0}, {"minItems": 3, "maxItems": 3}]},
+    "base_joints": {"type": "array", "items": {"type": "string"}, "oneOf": [{"maxItems": 0}, {"minItems": 3, "maxItems": 3}],
+                    "description": "3 joints (x, y, yaw), or none for a fixed base"},
     "arm_joints": strs(),
     "configurations": {"type": "object", "additionalProperties": numbers,
                        "description": "name -> arm joint positions (rad)"},
