@@ -815,7 +815,7 @@ def test_cli_with_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str], mon
     assert guards_check([str(shipped_guards("panel_installation")), "--policy", "p"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[-1] == "ok: 2 guards" and len(out) == 2
-    assert out[0].endswith(":52:5: note: behaviour 'detach' is a known skill this policy does not use")
+    assert out[0].endswith(":53:5: note: behaviour 'detach' is a known skill this policy does not use")
 
 
 def test_cli_subcommand_wiring() -> None:
