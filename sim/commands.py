@@ -126,6 +126,8 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
                         "lets go 1 s into install, for 0.5 s (panel task: suction_loss, blackout, unreachable; "
                         "window_installation: suction_loss)")
     p.add_argument("--log", default="out/run.jsonl", help="run log to write (default out/run.jsonl)")
+    p.add_argument("--mcap", metavar="FILE.mcap", help="after the run, also write its run log as MCAP typed for ROS 2, "
+                                                  "for Foxglove (wrc export-run; needs the [viz] extra)")
     p.add_argument("--takeover", choices=("scripted", "interactive"),
                    help="when the executive is stuck, an operator takes the robot and hands it back once a learned "
                         "state matches again (panel task); the episode is saved as a correction recording")

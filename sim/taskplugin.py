@@ -296,7 +296,12 @@ def run_main(args: argparse.Namespace) -> int:
     plugin = plugin_for(args.task)
     if getattr(args, "takeover", None) and plugin.name != "panel_installation":
         raise ValueError(f"--takeover: task {plugin.name!r} has no takeover operator; only panel_installation does")
-    return plugin.run_main(args)
+    code = plugin.run_main(args)
+    if getattr(args, "mcap", None):  # --mcap FILE: the run log as MCAP typed for ROS 2 (wrc export-run)
+        from executive.mcap_export import export_mcap
+
+        print(f"wrote {export_mcap(args.log, args.mcap).path}")
+    return code
 
 
 def snapshot_main(args: argparse.Namespace) -> int:

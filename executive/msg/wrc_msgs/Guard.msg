@@ -1,0 +1,3 @@
+# One guard's value at a tick.
+string name
+bool value
