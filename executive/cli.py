@@ -23,7 +23,7 @@ __all__ = ["GROUP", "USER_ERRORS", "UsageError", "build_parser", "command_entry_
 GROUP = "wrc.commands"
 """The entry-point group of the commands: name = the command, value = ``module:add`` (``add(subparsers)``)."""
 HELP_ORDER = ("learn", "inspect", "decide", "skills", "guards", "robot", "tasks", "record", "snapshot", "run",
-              "experiment", "viz", "export")
+              "experiment", "viz", "export", "export-run")
 """The order of the help's command list, from learning to running to pictures; other commands follow by name."""
 USER_ERRORS: tuple[type[BaseException], ...] = (UsageError, ValueError, FileNotFoundError, KeyError, OSError)
 

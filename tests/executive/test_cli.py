@@ -200,7 +200,8 @@ def _listed(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
 
 def test_help_lists_the_commands_in_order(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     assert list(_listed(capsys, monkeypatch)) == ["learn", "inspect", "decide", "skills", "guards", "robot", "tasks",
-                                                  "record", "snapshot", "run", "experiment", "viz", "export"]
+                                                  "record", "snapshot", "run", "experiment", "viz", "export",
+                                                  "export-run"]
 
 
 def add_needy(subparsers: Any) -> None:
@@ -217,7 +218,8 @@ def test_a_command_that_cannot_load_is_listed_and_says_what_is_missing(capsys: p
     listed = _listed(capsys, monkeypatch, eps)
     assert listed["broken"] == "(unavailable: needs the module 'wrc_test_not_installed', which is not installed)"
     assert listed["needy"] == "needs a module that is not there"
-    assert list(listed)[:13] == list(_listed(capsys, monkeypatch))  # the others are all still there, in order
+    installed = list(_listed(capsys, monkeypatch))
+    assert list(listed)[:len(installed)] == installed  # the others are all still there, in order
     # Running it, with any arguments, says what is missing: exit 2, no traceback.
     assert main(["broken", "-o", "x", "--flag"], entry_points=eps) == 2
     err = capsys.readouterr().err
