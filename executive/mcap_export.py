@@ -12,15 +12,22 @@ definitions are shipped beside this module (``executive/msg/PACKAGE/NAME.msg``):
 Channels (``docs/ros2.md`` has the table; ``ROBOT``/``AGENT`` prefixes only in a log of several robots):
 
 * ``/tf`` (``tf2_msgs/msg/TFMessage``), one message per ``poses`` record: ``world`` -> each body, ``world`` ->
-  ``ROBOT/LINK`` for each link, ``world`` -> ``ROBOT/camera``. A frame whose transform is the same in every
-  ``poses`` record goes once on ``/tf_static`` instead. A log without ``poses`` records has neither.
-* ``[/ROBOT]/joint_states`` (``sensor_msgs/msg/JointState``) from the ``poses`` records' ``joints``.
+  ``ROBOT/LINK`` for each link, ``world`` -> ``ROBOT/camera`` (the camera's optical frame: x right, y down, z along
+  the view). A frame that never moves (given on the first ``poses`` record and never changed) goes once on
+  ``/tf_static`` instead. A ``poses`` record may hold only what changed; every ``/tf`` message holds every moving
+  frame. A log without ``poses`` records has neither.
+* ``[/ROBOT]/joint_states`` (``sensor_msgs/msg/JointState``) from the ``poses`` records' ``joints``: every joint of
+  the robot in each message.
 * ``[/ROBOT]/camera/image`` (``sensor_msgs/msg/Image``, the ``mono8`` label image, frame ``ROBOT/camera``) and
-  ``[/ROBOT]/camera/labels`` (``wrc_msgs/msg/ImageLabels``: what each pixel value means) from ``image`` records.
+  ``[/ROBOT]/camera/labels`` (``wrc_msgs/msg/ImageLabels``: what each pixel value means) from ``image`` records,
+  with ``[/ROBOT]/camera/camera_info`` (``sensor_msgs/msg/CameraInfo``, from the ``scene`` record's camera model)
+  when the log has one.
 * per tick: ``[/AGENT]/tree`` (``wrc_msgs/msg/BehaviourTree``), ``[/AGENT]/decision`` (``wrc_msgs/msg/Decision``),
   ``[/AGENT]/observation`` (``wrc_msgs/msg/Observation``), ``[/AGENT]/variables``
   (``wrc_msgs/msg/MonitoredVariables``: the monitored variables and the guards).
-* ``[/AGENT]/events`` (``wrc_msgs/msg/Event``) and ``/outcome`` (``wrc_msgs/msg/Outcome``).
+* ``[/AGENT]/events`` (``wrc_msgs/msg/Event``) and ``/outcome`` (``wrc_msgs/msg/Outcome``); the events and the
+  outcome also as text on ``/rosout`` (``rcl_interfaces/msg/Log``, the logger named after the robot), which
+  Foxglove's Log panel lists.
 
 The header record is the file's metadata ``runlog`` and the ``scene`` record its metadata ``scene`` (each field's
 value as JSON text). Other records (the oracle's summary) are left out.
@@ -63,6 +70,7 @@ POSE = "[x, y, z, qx, qy, qz, qw] (7 finite numbers, a non-zero quaternion)"
 TF = "tf2_msgs/msg/TFMessage"
 JOINT_STATE = "sensor_msgs/msg/JointState"
 IMAGE = "sensor_msgs/msg/Image"
+CAMERA_INFO = "sensor_msgs/msg/CameraInfo"
 LABELS = "wrc_msgs/msg/ImageLabels"
 TREE = "wrc_msgs/msg/BehaviourTree"
 DECISION = "wrc_msgs/msg/Decision"
@@ -70,6 +78,12 @@ OBSERVATION = "wrc_msgs/msg/Observation"
 VARIABLES = "wrc_msgs/msg/MonitoredVariables"
 EVENT = "wrc_msgs/msg/Event"
 OUTCOME = "wrc_msgs/msg/Outcome"
+LOG = "rcl_interfaces/msg/Log"
+WARNINGS = frozenset({"skill_failed", "skill_halted", "guard_false", "skill_abandoned", "unguarded", "safety_hold",
+                      "safety_abandon", "takeover"})
+"""Events written on ``/rosout`` at level WARN; ``fault`` and ``gave_up`` are ERROR, the others INFO."""
+LEVELS = {"info": 20, "warn": 30, "error": 40}
+"""``rcl_interfaces/Log`` levels."""
 
 
 class McapExportError(ValueError):
@@ -242,11 +256,24 @@ def _read_records(path: str, problems: Problems) -> _Records:
                 records.images.append((line, float(t), {**rec, "data": data}))
         elif records.scene is not None:
             problems.note(line, "kind: a second scene record; expected one")
-        elif not isinstance(rec.get("bodies", {}), dict):
-            problems.add(line, "bodies", "an object {ENTITY: description}", rec.get("bodies"))
-        else:
+        elif _check_scene(rec, line, problems):
             records.scene = rec
     return records
+
+
+def _check_scene(rec: Mapping[str, Any], line: int, problems: Problems) -> bool:
+    n = len(problems)
+    if not isinstance(rec.get("bodies", {}), dict):
+        problems.add(line, "bodies", "an object {ENTITY: description}", rec.get("bodies"))
+    cameras = rec.get("camera", {})
+    if not isinstance(cameras, dict):
+        problems.add(line, "camera", "an object {ROBOT: {fov, width, height, near, far}}", cameras)
+        return False
+    for robot, model in cameras.items():
+        fov = model.get("fov") if isinstance(model, dict) else None
+        if not (_finite(fov) and 0 < fov < 180):
+            problems.add(line, f"camera.{robot}.fov", "the vertical field of view in degrees (0 < fov < 180)", fov)
+    return len(problems) == n
 
 
 def _first_problem(problems: Sequence[str]) -> McapExportError:
@@ -326,24 +353,43 @@ def _prefix(name: str | None, several: bool) -> str:
 
 
 def _add_poses(out: _Out, poses: list[tuple[int, float, dict[str, Any]]], several: bool) -> None:
-    frames = [(t, _frames(rec)) for _, t, rec in poses]
-    static = ({name for name, pose in frames[0][1].items() if all(f.get(name) == pose for _, f in frames)}
-              if len(frames) > 1 else set())
+    """``/tf_static``, ``/tf`` and the joint states of the ``poses`` records, which may hold only what changed since
+    the record before (a frame or joint absent is as it was): each message holds the whole state then."""
+    frames = [_frames(rec) for _, _, rec in poses]
+    first = frames[0] if frames else {}
+    static = {name for name, pose in first.items() if all(f.get(name, pose) == pose for f in frames)}
     if static:
-        t0, first = frames[0]
+        t0 = poses[0][1]
         out.add(t0, "/tf_static", TF, {"transforms": [_transform(t0, n, first[n]) for n in sorted(static)]})
-    for t, by_frame in frames:
-        moving = [_transform(t, n, p) for n, p in by_frame.items() if n not in static]
-        if moving:
-            out.add(t, "/tf", TF, {"transforms": moving})
-    for _, t, rec in poses:
-        for robot, joints in rec.get("joints", {}).items():
+    state: dict[str, list[float]] = {}
+    joints: dict[str, dict[str, float]] = {}
+    for (_, t, rec), by_frame in zip(poses, frames):
+        state.update((name, pose) for name, pose in by_frame.items() if name not in static)
+        if state:
+            out.add(t, "/tf", TF, {"transforms": [_transform(t, n, p) for n, p in state.items()]})
+        for robot, changed in rec.get("joints", {}).items():
+            joints.setdefault(robot, {}).update(changed)
+        for robot, positions in joints.items():
             out.add(t, f"{_prefix(robot, several)}/joint_states", JOINT_STATE,
-                    {"header": _header(t), "name": list(joints), "position": [float(q) for q in joints.values()],
-                     "velocity": [], "effort": []})
+                    {"header": _header(t), "name": list(positions),
+                     "position": [float(q) for q in positions.values()], "velocity": [], "effort": []})
 
 
-def _add_images(out: _Out, images: list[tuple[int, float, dict[str, Any]]], several: bool) -> None:
+def _camera_info(t: float, frame: str, width: int, height: int, fov: float) -> dict[str, Any]:
+    """The pinhole model of a camera of vertical field of view ``fov`` (degrees) and square pixels, as PyBullet
+    renders (``computeProjectionMatrixFOV``), centred, without distortion."""
+    f = (height / 2) / math.tan(math.radians(fov) / 2)
+    cx, cy = width / 2, height / 2
+    return {"header": _header(t, frame), "height": height, "width": width, "distortion_model": "plumb_bob",
+            "d": [0.0] * 5, "k": [f, 0.0, cx, 0.0, f, cy, 0.0, 0.0, 1.0],
+            "r": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+            "p": [f, 0.0, cx, 0.0, 0.0, f, cy, 0.0, 0.0, 0.0, 1.0, 0.0], "binning_x": 0, "binning_y": 0,
+            "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False}}
+
+
+def _add_images(out: _Out, images: list[tuple[int, float, dict[str, Any]]], scene: Mapping[str, Any] | None,
+                several: bool) -> None:
+    models = (scene or {}).get("camera", {})
     for _, t, rec in images:
         robot = rec["camera"]
         frame = f"{robot}/camera"
@@ -353,6 +399,9 @@ def _add_images(out: _Out, images: list[tuple[int, float, dict[str, Any]]], seve
                  "encoding": rec["encoding"], "is_bigendian": 0, "step": rec["width"] * ENCODINGS[rec["encoding"]],
                  "data": rec["data"]})
         out.add(t, f"{base}/labels", LABELS, {"header": _header(t, frame), "labels": list(rec["labels"])})
+        if robot in models:
+            out.add(t, f"{base}/camera_info", CAMERA_INFO,
+                    _camera_info(t, frame, rec["width"], rec["height"], float(models[robot]["fov"])))
 
 
 def _add_ticks(out: _Out, log: RunLog, raw: Mapping[int, dict[str, Any]], several: bool) -> None:
@@ -389,10 +438,22 @@ def _add_events(out: _Out, log: RunLog, raw: Mapping[int, dict[str, Any]], sever
             "header": _header(event.t), "event": event.event, "behaviour": event.behaviour or "",
             "detail": event.detail,
             "fields": _fields(raw.get(event.line, {}), ("kind", "t", "event", "behaviour", "detail", "agent"))})
+        level = ("error" if event.event in ("fault", "gave_up") else "warn" if event.event in WARNINGS
+                 else "info")
+        text = " ".join(x for x in (event.event, event.behaviour) if x) + (f": {event.detail}" if event.detail
+                                                                            else "")
+        out.add(event.t, "/rosout", LOG, _log(event.t, level, event.agent or "executive", text))
     if log.outcome is not None:
         o = log.outcome
         out.add(o.t, "/outcome", OUTCOME, {"header": _header(o.t), "success": o.success, "reason": o.reason,
                                            "fields": _fields(o.extra, ())})
+        out.add(o.t, "/rosout", LOG, _log(o.t, "info" if o.success else "error", "outcome",
+                                          f"{'success' if o.success else 'failure'}: {o.reason}"))
+
+
+def _log(t: float, level: str, name: str, text: str) -> dict[str, Any]:
+    return {"stamp": _header(t)["stamp"], "level": LEVELS[level], "name": name, "msg": text, "file": "",
+            "function": "", "line": 0}
 
 
 def _metadata(rec: Mapping[str, Any], known: Sequence[str]) -> dict[str, str]:
@@ -435,7 +496,7 @@ def export_mcap(runlog: str | os.PathLike[str], output: str | os.PathLike[str]) 
     several = bool(log.agents())
     out = _Out()
     _add_poses(out, records.poses, several)
-    _add_images(out, records.images, several)
+    _add_images(out, records.images, records.scene, several)
     _add_ticks(out, log, records.raw, several)
     _add_events(out, log, records.raw, several)
     out.items.sort(key=lambda item: (item[0], item[1]))

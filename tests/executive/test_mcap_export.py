@@ -75,8 +75,16 @@ def _write(path: Path, records: Sequence[dict[str, Any]]) -> Path:
     return path
 
 
+def _changes(t: float) -> dict[str, Any]:
+    """A poses record of what changed since 0.1 s: the panel and the shoulder only (the rest is as it was)."""
+    whole = _poses(t, ["robot"])
+    return {"kind": "poses", "t": t, "bodies": {"panel_0": whole["bodies"]["panel_0"]},
+            "links": {"robot": {}}, "joints": {"robot": {"shoulder": 0.5 + t}}, "cameras": {}}
+
+
 def one_robot_records(poses: bool = True) -> list[dict[str, Any]]:
-    scene = [SCENE, *(_poses(t, ["robot"]) for t in (0.0, 0.1, 0.2)), _image(0.1, "robot")] if poses else []
+    scene = [SCENE, _poses(0.0, ["robot"]), _poses(0.1, ["robot"]), _changes(0.2), _image(0.1, "robot")] \
+        if poses else []
     return [HEADER, *scene, *_ticks(None), *_events(None), OUTCOME]  # times go back only from one kind to another
 
 
@@ -120,9 +128,11 @@ def test_one_robot_channels(one: tuple[Path, dict[str, list[tuple[str, int, Any]
         "/tf_static": ("tf2_msgs/msg/TFMessage", 1), "/tf": ("tf2_msgs/msg/TFMessage", 3),
         "/joint_states": ("sensor_msgs/msg/JointState", 3),
         "/camera/image": ("sensor_msgs/msg/Image", 1), "/camera/labels": ("wrc_msgs/msg/ImageLabels", 1),
+        "/camera/camera_info": ("sensor_msgs/msg/CameraInfo", 1),
         "/tree": ("wrc_msgs/msg/BehaviourTree", 3), "/decision": ("wrc_msgs/msg/Decision", 3),
         "/observation": ("wrc_msgs/msg/Observation", 3), "/variables": ("wrc_msgs/msg/MonitoredVariables", 3),
-        "/events": ("wrc_msgs/msg/Event", 2), "/outcome": ("wrc_msgs/msg/Outcome", 1)}
+        "/events": ("wrc_msgs/msg/Event", 2), "/outcome": ("wrc_msgs/msg/Outcome", 1),
+        "/rosout": ("rcl_interfaces/msg/Log", 3)}
 
 
 def test_one_robot_poses(one: tuple[Path, dict[str, list[tuple[str, int, Any]]]]) -> None:
@@ -138,8 +148,11 @@ def test_one_robot_poses(one: tuple[Path, dict[str, list[tuple[str, int, Any]]]]
     assert (panel.header.stamp.sec, panel.header.stamp.nanosec) == (0, 100_000_000)
     assert (panel.transform.translation.x, panel.transform.translation.z) == (0.5, 0.1)
     assert panel.transform.rotation.w == 1.0  # normalised from 2.0
+    # at 0.2 s only the panel and the shoulder changed: the tool and the elbow are as at 0.1 s
+    last = {t.child_frame_id: t.transform.translation.z for t in found["/tf"][2][2].transforms}
+    assert last == {"panel_0": 0.2, "robot/tool0": 1.1}
     joints = found["/joint_states"][2][2]
-    assert list(joints.name) == ["shoulder", "elbow"] and list(joints.position) == [0.7, -0.2]
+    assert list(joints.name) == ["shoulder", "elbow"] and list(joints.position) == [0.7, -0.1]
 
 
 def test_one_robot_camera(one: tuple[Path, dict[str, list[tuple[str, int, Any]]]]) -> None:
@@ -149,6 +162,9 @@ def test_one_robot_camera(one: tuple[Path, dict[str, list[tuple[str, int, Any]]]
     assert bytes(image.data) == PIXELS
     assert image.header.frame_id == labels.header.frame_id == "robot/camera"
     assert list(labels.labels) == ["", "panel_0"]
+    info = one[1]["/camera/camera_info"][0][2]  # fov 60 degrees over 2 pixels: f = 1 / tan(30 degrees)
+    assert (info.width, info.height, info.header.frame_id) == (3, 2, "robot/camera")
+    assert list(info.k) == pytest.approx([3 ** 0.5, 0, 1.5, 0, 3 ** 0.5, 1.0, 0, 0, 1])
 
 
 def test_one_robot_tree_decision_variables(one: tuple[Path, dict[str, list[tuple[str, int, Any]]]]) -> None:
@@ -175,6 +191,9 @@ def test_one_robot_events_outcome_metadata(one: tuple[Path, dict[str, list[tuple
     gave_up = one[1]["/events"][1][2]
     assert (gave_up.event, gave_up.behaviour, gave_up.detail) == ("gave_up", "grasp", "three failures")
     assert {f.key: f.value for f in gave_up.fields} == {"attempts": "3"}
+    logged = [(m.level, m.name, m.msg) for _, _, m in one[1]["/rosout"]]
+    assert logged == [(20, "executive", "skill_started grasp"), (40, "executive", "gave_up grasp: three failures"),
+                      (20, "outcome", "success: success")]
     outcome = one[1]["/outcome"][0][2]
     assert (outcome.success, outcome.reason) == (True, "success")
     assert {f.key: json.loads(f.value) for f in outcome.fields} == {"panels": [{"panel": "panel_0"}]}
@@ -194,9 +213,11 @@ def test_two_robots_per_agent_topics(tmp_path: Path) -> None:
         "/tf_static": ("tf2_msgs/msg/TFMessage", 1), "/tf": ("tf2_msgs/msg/TFMessage", 2),
         "/ugv/joint_states": ("sensor_msgs/msg/JointState", 2), "/arm/joint_states": ("sensor_msgs/msg/JointState", 2),
         "/arm/camera/image": ("sensor_msgs/msg/Image", 1), "/arm/camera/labels": ("wrc_msgs/msg/ImageLabels", 1),
-        **per_agent, "/arm/events": ("wrc_msgs/msg/Event", 2), "/outcome": ("wrc_msgs/msg/Outcome", 1)}
+        **per_agent, "/arm/events": ("wrc_msgs/msg/Event", 2), "/outcome": ("wrc_msgs/msg/Outcome", 1),
+        "/rosout": ("rcl_interfaces/msg/Log", 3)}
     assert {(c.topic, c.schema, c.messages) for c in exported.channels} == {
         (topic, schema, n) for topic, (schema, n) in channels(found).items()}
+    assert [m.name for _, _, m in found["/rosout"]] == ["arm", "arm", "outcome"]
     frames = {t.child_frame_id for t in found["/tf"][0][2].transforms}
     assert frames == {"panel_0", "ugv/tool0", "arm/tool0"}
     assert found["/arm/camera/image"][0][2].header.frame_id == "arm/camera"
@@ -207,8 +228,8 @@ def test_without_poses(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     out = tmp_path / "plain.mcap"
     assert main(["export-run", str(_write(tmp_path / "plain.jsonl", one_robot_records(poses=False))),
                  "--format", "mcap", "-o", str(out)]) == 0
-    assert capsys.readouterr().out.startswith(f"wrote {out}: 6 channels, 15 messages")
-    assert sorted(channels(decode(out))) == ["/decision", "/events", "/observation", "/outcome", "/tree",
+    assert capsys.readouterr().out.startswith(f"wrote {out}: 7 channels, 18 messages")
+    assert sorted(channels(decode(out))) == ["/decision", "/events", "/observation", "/outcome", "/rosout", "/tree",
                                              "/variables"]
     assert "scene" not in metadata(out)
 
