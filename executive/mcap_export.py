@@ -476,6 +476,16 @@ def _target(output: str | os.PathLike[str], runlog: str) -> Path:
     return target
 
 
+def _mode(target: Path) -> int:
+    """The permissions the output gets: an existing output's, else a new file's (``0o666`` less the umask; the
+    temporary file it is written to has ``0o600``)."""
+    if target.exists():
+        return target.stat().st_mode & 0o777
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
 def export_mcap(runlog: str | os.PathLike[str], output: str | os.PathLike[str]) -> Exported:
     """Write the run log ``runlog`` as the MCAP file ``output`` (ROS 2 profile); see the module's docstring.
 
@@ -518,6 +528,7 @@ def export_mcap(runlog: str | os.PathLike[str], output: str | os.PathLike[str]) 
                                      sequence=counts.get((topic, schema), 0))
                 counts[(topic, schema)] = counts.get((topic, schema), 0) + 1
             writer.finish()
+        os.chmod(handle.name, _mode(target))
         os.replace(handle.name, target)
     except BaseException:
         Path(handle.name).unlink(missing_ok=True)

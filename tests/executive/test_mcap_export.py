@@ -122,6 +122,12 @@ def one(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, list[
     return out, decode(out)
 
 
+def test_the_output_has_a_new_file_s_permissions(one: tuple[Path, dict[str, list[tuple[str, int, Any]]]]) -> None:
+    plain = one[0].with_name("plain.txt")
+    plain.write_text("")
+    assert one[0].stat().st_mode & 0o777 == plain.stat().st_mode & 0o777
+
+
 def test_one_robot_channels(one: tuple[Path, dict[str, list[tuple[str, int, Any]]]]) -> None:
     # the wall, the base link and the camera never move: /tf_static once; the panel and the tool on /tf
     assert channels(one[1]) == {
