@@ -332,6 +332,8 @@ class Exported:
 
     path: Path
     channels: tuple[Channel, ...]
+    warnings: tuple[str, ...] = ()
+    """What the run log reader warned of (a truncated last line: an interrupted run)."""
 
     @property
     def messages(self) -> int:
@@ -533,4 +535,5 @@ def export_mcap(runlog: str | os.PathLike[str], output: str | os.PathLike[str]) 
     except BaseException:
         Path(handle.name).unlink(missing_ok=True)
         raise
-    return Exported(target, tuple(Channel(topic, schema, n) for (topic, schema), n in counts.items()))
+    return Exported(target, tuple(Channel(topic, schema, n) for (topic, schema), n in counts.items()),
+                    tuple(log.warnings))

@@ -8,6 +8,7 @@ extra (``mcap``, ``mcap-ros2-support``).
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 from executive.commands import missing
@@ -24,6 +25,8 @@ def run(args: argparse.Namespace) -> int:
     except ImportError as err:
         raise missing("executive.mcap_export", err) from err
     exported = export_mcap(args.runlog, args.output)
+    for warning in exported.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     print(f"wrote {exported.path}: {len(exported.channels)} channels, {exported.messages} messages")
     for channel in sorted(exported.channels, key=lambda c: c.topic):
         print(f"  {channel.topic}  {channel.schema}  {channel.messages}")

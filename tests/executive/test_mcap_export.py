@@ -277,6 +277,17 @@ def test_bad_run_log_leaves_the_output(tmp_path: Path, spoil: Any, message: str)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.jsonl", "run.mcap"]
 
 
+def test_an_interrupted_run_log_is_exported_with_a_warning(tmp_path: Path,
+                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    runlog = _write(tmp_path / "cut.jsonl", one_robot_records(poses=False))
+    with open(runlog, "a", encoding="utf-8") as handle:
+        handle.write('{"kind": "tick", "t": 0.1, "deci')
+    assert main(["export-run", str(runlog), "-o", str(tmp_path / "cut.mcap")]) == 0
+    captured = capsys.readouterr()
+    assert "warning: " in captured.err and "interrupted" in captured.err
+    assert len(decode(tmp_path / "cut.mcap")["/tree"]) == 3
+
+
 def test_malformed_line_through_the_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     runlog = tmp_path / "run.jsonl"
     runlog.write_text(json.dumps(HEADER) + "\n{not json\n" + json.dumps(_ticks(None)[0]) + "\n", encoding="utf-8")
