@@ -29,8 +29,10 @@ Channels (``docs/ros2.md`` has the table; ``ROBOT``/``AGENT`` prefixes only in a
   outcome also as text on ``/rosout`` (``rcl_interfaces/msg/Log``, the logger named after the robot), which
   Foxglove's Log panel lists.
 
-The header record is the file's metadata ``runlog`` and the ``scene`` record its metadata ``scene`` (each field's
-value as JSON text). Other records (the oracle's summary) are left out.
+``/scene`` (``visualization_msgs/msg/MarkerArray``) draws the ``scene`` record's boxes, cylinders and capsules in
+their bodies' frames, once (a URDF robot is its links' frames). The header record is the file's metadata ``runlog``
+and the ``scene`` record its metadata ``scene`` (each field's value as JSON text). Other records (the oracle's
+summary) are left out.
 
 The whole run log is read and checked before anything is written; a problem raises :class:`McapExportError`, one
 line naming the file, the line and the field. The MCAP is written to a temporary file beside the output and moved
@@ -66,6 +68,9 @@ STATUS_CODES = {"INVALID": 1, "RUNNING": 2, "SUCCESS": 3, "FAILURE": 4}
 ENCODINGS = {"mono8": 1}
 """Image encodings the export takes -> bytes per pixel."""
 POSE = "[x, y, z, qx, qy, qz, qw] (7 finite numbers, a non-zero quaternion)"
+SHAPES = {"box": ("hx", "hy", "hz"), "cylinder": ("r", "h"), "capsule": ("r", "h")}
+"""The scene record's shapes drawn as markers, and their dimensions: half extents; radius and length (a capsule's
+length between its end spheres' centres)."""
 
 TF = "tf2_msgs/msg/TFMessage"
 JOINT_STATE = "sensor_msgs/msg/JointState"
@@ -79,6 +84,9 @@ VARIABLES = "wrc_msgs/msg/MonitoredVariables"
 EVENT = "wrc_msgs/msg/Event"
 OUTCOME = "wrc_msgs/msg/Outcome"
 LOG = "rcl_interfaces/msg/Log"
+MARKERS = "visualization_msgs/msg/MarkerArray"
+CUBE, SPHERE, CYLINDER = 1, 2, 3
+"""``visualization_msgs/Marker`` types."""
 WARNINGS = frozenset({"skill_failed", "skill_halted", "guard_false", "skill_abandoned", "unguarded", "safety_hold",
                       "safety_abandon", "takeover"})
 """Events written on ``/rosout`` at level WARN; ``fault`` and ``gave_up`` are ERROR, the others INFO."""
@@ -261,6 +269,23 @@ def _read_records(path: str, problems: Problems) -> _Records:
     return records
 
 
+def _check_shape(description: Any, line: int, where: str, problems: Problems) -> None:
+    """A body's description in the scene record: the shapes :data:`SHAPES` names are checked (the others, a URDF
+    among them, are drawn by no marker)."""
+    if not isinstance(description, dict):
+        problems.add(line, where, 'an object {"box": [hx, hy, hz]} | {"cylinder": [r, h]} | ..., "rgba"', description)
+        return
+    for shape, expected in SHAPES.items():
+        dims = description.get(shape)
+        if dims is None:
+            continue
+        if not (isinstance(dims, list) and len(dims) == len(expected) and all(_finite(d) and d >= 0 for d in dims)):
+            problems.add(line, f"{where}.{shape}", f"[{', '.join(expected)}] (numbers >= 0, metres)", dims)
+    rgba = description.get("rgba", [1, 1, 1, 1])
+    if not (isinstance(rgba, list) and len(rgba) == 4 and all(_finite(c) and 0 <= c <= 1 for c in rgba)):
+        problems.add(line, f"{where}.rgba", "[r, g, b, a] (numbers from 0 to 1)", rgba)
+
+
 def _check_scene(rec: Mapping[str, Any], line: int, problems: Problems) -> bool:
     n = len(problems)
     if not isinstance(rec.get("bodies", {}), dict):
@@ -269,6 +294,9 @@ def _check_scene(rec: Mapping[str, Any], line: int, problems: Problems) -> bool:
     if not isinstance(cameras, dict):
         problems.add(line, "camera", "an object {ROBOT: {fov, width, height, near, far}}", cameras)
         return False
+    bodies = rec.get("bodies", {})
+    for entity, description in (bodies.items() if isinstance(bodies, dict) else ()):
+        _check_shape(description, line, f"bodies.{entity}", problems)
     for robot, model in cameras.items():
         fov = model.get("fov") if isinstance(model, dict) else None
         if not (_finite(fov) and 0 < fov < 180):
@@ -387,6 +415,40 @@ def _camera_info(t: float, frame: str, width: int, height: int, fov: float) -> d
             "r": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
             "p": [f, 0.0, cx, 0.0, 0.0, f, cy, 0.0, 0.0, 0.0, 1.0, 0.0], "binning_x": 0, "binning_y": 0,
             "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False}}
+
+
+def _marker(t: float, entity: str, index: int, kind: int, scale: Sequence[float], z: float,
+            rgba: Sequence[float]) -> dict[str, Any]:
+    r, g, b, a = (float(c) for c in rgba)
+    return {"header": _header(t, entity), "ns": entity, "id": index, "type": kind, "action": 0,
+            "pose": {"position": {"x": 0.0, "y": 0.0, "z": z},
+                     "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+            "scale": dict(zip("xyz", (float(v) for v in scale))), "color": {"r": r, "g": g, "b": b, "a": a},
+            "lifetime": {"sec": 0, "nanosec": 0}, "frame_locked": True, "points": [], "colors": [], "text": "",
+            "mesh_resource": "", "mesh_use_embedded_materials": False}
+
+
+def _add_scene(out: _Out, scene: Mapping[str, Any] | None) -> None:
+    """``/scene``: each body's box, cylinder or capsule (a cylinder and two spheres) as markers in its frame."""
+    if scene is None:
+        return
+    t = float(scene.get("t", 0.0))
+    markers: list[dict[str, Any]] = []
+    for entity, description in scene.get("bodies", {}).items():
+        rgba = description.get("rgba", [1, 1, 1, 1])
+        if "box" in description:
+            markers.append(_marker(t, entity, 0, CUBE, [2 * h for h in description["box"]], 0.0, rgba))
+        for shape in ("cylinder", "capsule"):
+            if shape not in description:
+                continue
+            r, h = description[shape]
+            if h > 0:
+                markers.append(_marker(t, entity, 0, CYLINDER, [2 * r, 2 * r, h], 0.0, rgba))
+            if shape == "capsule":
+                ends = (h / 2, -h / 2) if h > 0 else (0.0,)
+                markers.extend(_marker(t, entity, i + 1, SPHERE, [2 * r] * 3, z, rgba) for i, z in enumerate(ends))
+    if markers:
+        out.add(t, "/scene", MARKERS, {"markers": markers})
 
 
 def _add_images(out: _Out, images: list[tuple[int, float, dict[str, Any]]], scene: Mapping[str, Any] | None,
@@ -508,6 +570,7 @@ def export_mcap(runlog: str | os.PathLike[str], output: str | os.PathLike[str]) 
     several = bool(log.agents())
     out = _Out()
     _add_poses(out, records.poses, several)
+    _add_scene(out, records.scene)
     _add_images(out, records.images, records.scene, several)
     _add_ticks(out, log, records.raw, several)
     _add_events(out, log, records.raw, several)

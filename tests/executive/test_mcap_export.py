@@ -23,7 +23,11 @@ from executive.mcap_export import McapExportError, export_mcap, message_definiti
 HEADER = {"kind": "runlog", "format": "wrc-run/1", "task": "panel_installation", "subject": 4, "seed": 21,
           "tick_hz": 30.0}
 SCENE = {"kind": "scene", "t": 0.0, "bodies": {"wall": {"box": [0.05, 2.0, 1.5], "rgba": [0.8, 0.8, 0.8, 1]},
-                                               "panel_0": {"box": [0.6, 0.3, 0.01], "rgba": [0.2, 0.4, 0.9, 1]}},
+                                               "panel_0": {"box": [0.6, 0.3, 0.01], "rgba": [0.2, 0.4, 0.9, 1]},
+                                               "worker/0": {"capsule": [0.2, 1.0], "rgba": [1, 0.5, 0, 1]},
+                                               "worker/1": {"capsule": [0.1, 0.0]},
+                                               "nail_0": {"cylinder": [0.002, 0.05]},
+                                               "robot": {"urdf": "robot_models/mobile_manipulator/robot.urdf"}},
          "camera": {"robot": {"fov": 60, "width": 3, "height": 2, "near": 0.1, "far": 5.0}}}
 STILL = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
 # 2 x 3 label image: value 1 is the panel, 0 nothing
@@ -134,7 +138,7 @@ def test_one_robot_channels(one: tuple[Path, dict[str, list[tuple[str, int, Any]
         "/tf_static": ("tf2_msgs/msg/TFMessage", 1), "/tf": ("tf2_msgs/msg/TFMessage", 3),
         "/joint_states": ("sensor_msgs/msg/JointState", 3),
         "/camera/image": ("sensor_msgs/msg/Image", 1), "/camera/labels": ("wrc_msgs/msg/ImageLabels", 1),
-        "/camera/camera_info": ("sensor_msgs/msg/CameraInfo", 1),
+        "/camera/camera_info": ("sensor_msgs/msg/CameraInfo", 1), "/scene": ("visualization_msgs/msg/MarkerArray", 1),
         "/tree": ("wrc_msgs/msg/BehaviourTree", 3), "/decision": ("wrc_msgs/msg/Decision", 3),
         "/observation": ("wrc_msgs/msg/Observation", 3), "/variables": ("wrc_msgs/msg/MonitoredVariables", 3),
         "/events": ("wrc_msgs/msg/Event", 2), "/outcome": ("wrc_msgs/msg/Outcome", 1),
@@ -171,6 +175,21 @@ def test_one_robot_camera(one: tuple[Path, dict[str, list[tuple[str, int, Any]]]
     info = one[1]["/camera/camera_info"][0][2]  # fov 60 degrees over 2 pixels: f = 1 / tan(30 degrees)
     assert (info.width, info.height, info.header.frame_id) == (3, 2, "robot/camera")
     assert list(info.k) == pytest.approx([3 ** 0.5, 0, 1.5, 0, 3 ** 0.5, 1.0, 0, 0, 1])
+
+
+def test_one_robot_scene_markers(one: tuple[Path, dict[str, list[tuple[str, int, Any]]]]) -> None:
+    # in each body's frame: a box twice its half extents, a capsule as a cylinder and its end spheres (a sphere when
+    # its length is 0), a cylinder; the robot (a URDF) has none
+    markers = one[1]["/scene"][0][2].markers
+    drawn = [(m.header.frame_id, m.type, (m.scale.x, m.scale.y, m.scale.z), m.pose.position.z, m.frame_locked)
+             for m in markers]
+    assert drawn == [  # doubling is exact in floating point
+        ("wall", 1, (0.1, 4.0, 3.0), 0.0, True), ("panel_0", 1, (1.2, 0.6, 0.02), 0.0, True),
+        ("worker/0", 3, (0.4, 0.4, 1.0), 0.0, True), ("worker/0", 2, (0.4, 0.4, 0.4), 0.5, True),
+        ("worker/0", 2, (0.4, 0.4, 0.4), -0.5, True), ("worker/1", 2, (0.2, 0.2, 0.2), 0.0, True),
+        ("nail_0", 3, (0.004, 0.004, 0.05), 0.0, True)]
+    assert (markers[0].color.r, markers[0].color.a) == pytest.approx((0.8, 1.0))
+    assert [m.id for m in markers if m.header.frame_id == "worker/0"] == [0, 1, 2]
 
 
 def test_one_robot_tree_decision_variables(one: tuple[Path, dict[str, list[tuple[str, int, Any]]]]) -> None:
@@ -255,6 +274,11 @@ def _bad_label(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return records
 
 
+def _bad_shape(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    records[1]["bodies"] = {**records[1]["bodies"], "wall": {"box": [0.05, 2.0]}}
+    return records
+
+
 def _bad_tick(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     records[7]["statuses"]["act"] = "BUSY"
     return records
@@ -264,6 +288,8 @@ def _bad_tick(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     (_bad_pose, r"run\.jsonl:3: bodies\.panel_0: expected \[x, y, z, qx, qy, qz, qw\] .*, found \[0\.5, 0\.0\]$"),
     (_bad_image, r"run\.jsonl:6: data: expected 6 bytes \(3 x 2 mono8\), found 2$"),
     (_bad_label, r"run\.jsonl:6: data: a pixel value 2 has no label; expected values below 2 .*$"),
+    (_bad_shape, r"run\.jsonl:2: bodies\.wall\.box: expected \[hx, hy, hz\] \(numbers >= 0, metres\), "
+                 r"found \[0\.05, 2\.0\]$"),
     (_bad_tick, r"run\.jsonl:8: statuses\.act: expected one of RUNNING, SUCCESS, FAILURE, INVALID, found \"BUSY\"$"),
 ])
 def test_bad_run_log_leaves_the_output(tmp_path: Path, spoil: Any, message: str) -> None:
