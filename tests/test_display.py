@@ -289,7 +289,7 @@ def test_the_run_timeline(tmp_path: Path, files: dict[str, Path]) -> None:
     png = timeline.render_run(log, tmp_path / "run.png")
     assert png.path.read_bytes().startswith(PNG) and png.path.stat().st_size > 10000
     image = pixels(png.path)
-    assert image.shape == (635, 1430, 3)  # 13 in wide; 5 lanes and the legends high, at 110 dpi
+    assert image.shape == (640, 1430, 3)  # 13 in wide; 5 lanes and the three legends high, at 110 dpi
     assert area(image, display.STATUS_COLOURS["SUCCESS"]) > 10000  # the guard's lane: true ...
     assert area(image, display.STATUS_COLOURS["FAILURE"]) > 2000  # ... and false from t = 2 to 2.5 s
     safe = tmp_path / "safe.jsonl"
@@ -299,8 +299,8 @@ def test_the_run_timeline(tmp_path: Path, files: dict[str, Path]) -> None:
     assert never_false.shape == image.shape and (never_false != image).any(axis=-1).sum() > 1000
     assert area(never_false, display.STATUS_COLOURS["FAILURE"]) == 0
     svg = timeline.render_run(log, tmp_path / "run.svg").path.read_text(encoding="utf-8")
-    assert "position halted: guard separation false" in svg  # the cause of the wait, in the legend
-    assert "the worker acts here" in svg and "success: panel installed" in svg
+    assert "guard separation false (halted)" in svg  # the cause of the wait, in the legend
+    assert "the worker acts here" in svg and "success in 3.5 s: panel installed" in svg
 
 
 @pytest.mark.parametrize("team, lanes", [
@@ -320,10 +320,10 @@ def test_the_timeline_has_a_lane_per_robot(tmp_path: Path, files: dict[str, Path
             assert row in svg, row
     assert ("carrying the panel" in svg) != team  # the worker's lane; a team log without a worker has none
     if team:
-        assert "ugv: position halted: guard separation false" in svg and "arm: position halted: guard gap false" in svg
+        assert "guard separation false (halted)" in svg and "guard gap false (halted)" in svg
         assert "why the robots waited" in svg and "robots ugv, arm" in svg
         height = pixels(timeline.render_run(log, tmp_path / "run.png").path).shape[0]
-        assert height > 635  # eight rows against the single robot's five
+        assert height > 640  # eight rows against the single robot's five
 
 
 def test_a_timeline_is_not_dot(tmp_path: Path, files: dict[str, Path]) -> None:
