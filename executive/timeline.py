@@ -279,7 +279,7 @@ def run_figure(log: RunLog, title: str | None = None) -> Figure:
     ax.set_axisbelow(True)
     for side in ("top", "right"):
         ax.spines[side].set_visible(False)
-    seconds_per_inch = (end - start) / (fig_w * (right - left))
+    seconds_per_inch = (end - start) * 1.01 / (fig_w * (right - left))  # the x limits, as set above
     min_width = MIN_WIDTH_IN * seconds_per_inch
 
     def bar(lane: int, span: _Span, colour: str, label: str | None = None, hatch: str | None = None,
