@@ -33,6 +33,12 @@ way of its own; any other failure reason a task's world gives is a class of its 
 WAIT_REASONS = ("ambiguous", "no robot behaviour", "no match", "dynamic filter", "guard", "other")
 """Why the robot waited, as the results count it (seconds of waiting per reason)."""
 
+OTHER_WAITS = (("another agent's state, none acting", "every candidate is a state where another agent acts"),
+               ("candidates set aside as stale", "set aside as stale"),
+               ("gave up on a behaviour", "gave up on"),
+               ("a behaviour just ended", "just ended; waiting for the observation to change"))
+"""The waits counted as ``other``, told apart: (label, the text of the decision note it is named by)."""
+
 _RELEASING = ("release", "detach")
 
 
@@ -49,12 +55,25 @@ def wait_reason(note: str) -> str:
     return "other"
 
 
+def other_wait(note: str) -> str:
+    """What an ``other`` wait was (:data:`OTHER_WAITS`): its label, ``no note`` for an empty note, else the note as
+    written, cut to 60 characters."""
+    for label, text in OTHER_WAITS:
+        if text in note:
+            return label
+    if not note.strip():
+        return "no note"
+    return note if len(note) <= 60 else note[:59] + "…"
+
+
 @dataclass
 class RunSummary:
     """What a run log says, reduced to what classification and the results need."""
 
     waited: dict[str, float] = field(default_factory=dict)
     """Seconds the robot spent waiting, per :data:`WAIT_REASONS` entry."""
+    waited_other: dict[str, float] = field(default_factory=dict)
+    """The ``other`` seconds of :attr:`waited`, per :func:`other_wait` label."""
     acting: float = 0.0
     """Seconds a behaviour owned the robot."""
     lost_grips: list[dict[str, Any]] = field(default_factory=list)
@@ -102,6 +121,9 @@ class RunSummary:
                 reason = self._wait_reason(last)
                 if reason is not None:
                     self.waited[reason] = self.waited.get(reason, 0.0) + dt
+                if reason == "other":
+                    label = other_wait(str(last.get("note") or ""))
+                    self.waited_other[label] = self.waited_other.get(label, 0.0) + dt
         self._t = t
         self.ticks += 1
         attached = frozenset(b for r, a, b in (tuple(x) for x in rec.get("relations", [])) if r == "attached"
@@ -196,8 +218,11 @@ class RunSummary:
         return "timeout", f"{reason} at t={_num(t)} s; last decision {decision}; worker: {worker}"
 
     def to_json(self) -> dict[str, Any]:
-        return {"waited": {k: round(v, 2) for k, v in sorted(self.waited.items())}, "acting": round(self.acting, 2),
-                "lost_grips": self.lost_grips, "events": dict(sorted(self.events.items())), "ticks": self.ticks}
+        out = {"waited": {k: round(v, 2) for k, v in sorted(self.waited.items())}, "acting": round(self.acting, 2),
+               "lost_grips": self.lost_grips, "events": dict(sorted(self.events.items())), "ticks": self.ticks}
+        if self.waited_other:
+            out["waited_other"] = {k: round(v, 2) for k, v in sorted(self.waited_other.items())}
+        return out
 
 
 def _num(value: Any, digits: int = 1) -> str:

@@ -6,7 +6,7 @@ from typing import Any
 
 import pytest
 
-from sim.experiment.classify import RunSummary, summarise_records, summarise_runlog, wait_reason
+from sim.experiment.classify import RunSummary, other_wait, summarise_records, summarise_runlog, wait_reason
 from sim.experiment.results import wilson
 
 
@@ -118,6 +118,31 @@ def test_waiting_is_counted_by_reason() -> None:
 ])
 def test_wait_reasons(note: str, reason: str) -> None:
     assert wait_reason(note) == reason
+
+
+@pytest.mark.parametrize("note, kind", [
+    ("every candidate is a state where another agent acts, and none has acted for longer than the demonstrations "
+     "took (s16 stale)", "another agent's state, none acting"),
+    ("set aside as stale (no other agent acted as there): s12, s13", "candidates set aside as stale"),
+    ("gave up on position(slot=0) after 3 failed attempts: unreachable", "gave up on a behaviour"),
+    ("release just ended; waiting for the observation to change", "a behaviour just ended"),
+    ("", "no note"),
+    ("the worker acts here", "the worker acts here"),
+    ("x" * 80, "x" * 59 + "…"),
+])
+def test_other_waits_are_told_apart(note: str, kind: str) -> None:
+    assert wait_reason(note) == "other" and other_wait(note) == kind
+
+
+def test_other_waiting_is_counted_by_kind() -> None:
+    stale = "every candidate is a state where another agent acts, and none has acted for longer than the demos"
+    ticks = [tick(0.0, note=stale), tick(2.0, note=""), tick(2.5, note="candidates map to different behaviours"),
+             tick(3.0, note=stale), tick(4.0)]
+    summary = run(ticks, {"success": False, "reason": "timeout"})
+    assert summary.waited == {"other": 3.5, "ambiguous": 0.5}
+    assert summary.waited_other == {"another agent's state, none acting": 3.0, "no note": 0.5}
+    assert summary.to_json()["waited_other"] == summary.waited_other
+    assert "waited_other" not in run(ticks[2:3] + [tick(5.0)], {"success": False, "reason": "timeout"}).to_json()
 
 
 @pytest.mark.parametrize("k, n, lo, hi", [(16, 18, 0.672, 0.969), (14, 20, 0.481, 0.855), (0, 4, 0.0, 0.490),
