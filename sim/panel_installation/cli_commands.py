@@ -60,7 +60,8 @@ def snapshot_main(args: argparse.Namespace) -> int:
             n, next_t = 0, 0.0
             while not episode.finished:
                 if episode.time >= next_t:
-                    snapshot.write_png(folder / f"frame_{n:04d}.png", snapshot.scene_image(episode, 320, 240))
+                    snapshot.write_png(folder / f"frame_{n:04d}.png", snapshot.scene_image(episode, 320, 240),
+                                       caption=snapshot.time_caption(episode.time))
                     n, next_t = n + 1, next_t + args.every
                 operator.tick(episode.ground_truth())
                 episode.step_physics(12)

@@ -1,6 +1,8 @@
-"""Pictures of the world: PNG files of the scene and of the robot camera's view, and a recording replayed.
+"""Pictures of the world: PNG files of the scene and of the robot camera's view, and the frames of a recording
+replayed, each with its simulated time.
 
-PNGs are written by matplotlib (a dependency), through :func:`matplotlib.image.imsave`.
+PNGs are written by matplotlib (a dependency): :func:`matplotlib.image.imsave`, or a figure of the same size when
+captioned.
 """
 
 from __future__ import annotations
@@ -14,13 +16,32 @@ import pybullet as p
 from sim.panel_installation.episode import Episode
 
 
-def write_png(path: str | os.PathLike[str], image: np.ndarray) -> Path:
-    """Write an (h, w, 3) uint8 RGB image (a fourth channel is dropped) as PNG; returns the path."""
+def write_png(path: str | os.PathLike[str], image: np.ndarray, caption: str | None = None) -> Path:
+    """Write an (h, w, 3) uint8 RGB image (a fourth channel is dropped) as PNG, of the same size; ``caption`` (a
+    replay frame's simulated time, :func:`time_caption`) is written into its top left corner on a light box."""
     from matplotlib.image import imsave
 
     out = Path(path)
-    imsave(out, np.ascontiguousarray(image[:, :, :3], dtype=np.uint8), format="png")
+    rgb = np.ascontiguousarray(image[:, :, :3], dtype=np.uint8)
+    if caption is None:
+        imsave(out, rgb, format="png")
+        return out
+    from matplotlib.figure import Figure
+
+    height, width = rgb.shape[:2]
+    dpi = 100
+    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+    fig.figimage(rgb, 0, 0, origin="upper")
+    fig.text(6 / width, 1 - 6 / height, caption, ha="left", va="top", fontsize=max(7.0, height / 26),
+             family="DejaVu Sans", fontweight="bold", color="#111111",
+             bbox={"boxstyle": "round,pad=0.25", "facecolor": "white", "edgecolor": "#666666", "alpha": 0.85})
+    fig.savefig(out, format="png", dpi=dpi)
     return out
+
+
+def time_caption(seconds: float) -> str:
+    """The simulated time as a replay frame shows it: ``t = 12.0 s``."""
+    return f"t = {seconds:.1f} s"
 
 
 def scene_image(episode: Episode, width: int = 640, height: int = 480,
