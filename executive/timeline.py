@@ -87,8 +87,8 @@ KNOWN_WAITS = ("candidates map to different behaviours", "no robot behaviour fro
                "no learned state matches the observation", "dynamic matching filtered out every static match",
                "dynamic matching skipped", "every candidate is a state where another agent acts",
                "set aside as stale", "a behaviour just ended", "decision: wait", "gave up on")
-"""The beginnings of the decision's wait notes (``executive.decision``, ``executive.attempts``, ``executive.leaves``), in the order their
-colours are taken from :data:`WAIT_PALETTE`: a known cause has the same colour in every picture."""
+"""The beginnings of the wait notes (``executive.decision``, ``executive.attempts``, ``executive.leaves``), in the
+order their colours are taken from :data:`WAIT_PALETTE`: a known cause has the same colour in every picture."""
 
 WAIT_PALETTE = ("#f3c300", "#e68fac", "#00a6a6", "#a1caf1", "#c2b280", "#8db600", "#882d17", "#604e97", "#f99379",
                 "#be0032", "#0067a5", "#f38400", "#875692", "#008856", "#b3446c", "#654522", "#2b3d26", "#e25822",

@@ -160,3 +160,13 @@ def test_the_stages_reached_are_marked(tmp_path: Path, stage_times: dict[str, An
     log = read_runlog(write_log(tmp_path / "run.jsonl", duration=20.0, outcome=outcome))
     ax = timeline.run_figure(log).axes[0]
     assert [t.get_text() for t in ax.texts if t.get_color() == timeline.STAGE_COLOUR] == labels
+
+
+@pytest.mark.parametrize("known", timeline.KNOWN_WAITS)
+def test_each_known_wait_is_a_note_the_executive_writes(known: str) -> None:
+    import executive
+
+    written = "".join((Path(executive.__file__).parent / name).read_text(encoding="utf-8")
+                      for name in ("decision.py", "attempts.py", "leaves.py"))
+    text = "just ended; waiting for the observation to change" if known == "a behaviour just ended" else known
+    assert text in written, f"{known!r}: no such note in executive.decision, .attempts or .leaves"
