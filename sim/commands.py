@@ -17,6 +17,7 @@ from typing import Any
 
 from executive.attempts import DEFAULT_MAX_ATTEMPTS
 from executive.commands import handler
+from executive.commands.viewer_options import add_viewer_options
 
 CAMERAS = ("segmentation", "frustum")
 """The camera models of ``sim.panel_installation.perception.Perception``."""
@@ -74,6 +75,7 @@ def add_record(subparsers: Any) -> argparse.ArgumentParser:
                      help="inject a fault as in experiments (repeatable; kinds: suction_loss, blackout, unreachable), "
                           "e.g. suction_loss:position:2.0: the cup lets go 2 s into position (a recovery "
                           "demonstration: the worker brings the panel again, the operator receives it again)")
+    add_viewer_options(rec)
     rec.set_defaults(func=handler("sim.taskplugin:record_main"))
     return rec
 
@@ -143,6 +145,7 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--tree", action="store_true", help="print the tree with statuses at every decision change")
     p.add_argument("--gui", action="store_true", help="open the PyBullet GUI")
     p.add_argument("--quiet", action="store_true", help="no live progress line")
+    add_viewer_options(p)
     p.set_defaults(func=handler("sim.taskplugin:run_main"))
     return p
 

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from executive.attempts import DEFAULT_MAX_ATTEMPTS
+from executive.commands.viewer_options import close_viewer, log_poses, viewer_of
 from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default, shipped_policy
 from executive.debounce import Debounce
@@ -191,7 +192,7 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
                 gui: bool = False, perception: str | None = None, noise: Noise | None = None,
                 episode: Episode | None = None, max_time: float | None = None, idle_stop: float | None = None,
                 on_tick: Any = None, log_sink: Any = None, faults: Sequence[Fault] = (), oracle: bool = False,
-                stop_scale: float | None = None, takeover: TakeoverRun | None = None,
+                stop_scale: float | None = None, takeover: TakeoverRun | None = None, log_poses: bool = False,
                 **log_header: Any) -> RunResult:
     """One episode of the executive in the sim (a given ``episode`` is reset and reused).
 
@@ -205,6 +206,8 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
     ``takeover``: an operator takes the robot when the executive is stuck and hands it back
     (:mod:`sim.panel_installation.takeover`); the correction recording is written when a takeover happened (its
     path is the result's ``correction``, its takeovers the result's ``takeovers``).
+    ``log_poses``: the run log also holds the scene, the poses at the tick rate and the camera's segmentation image
+    at the camera rate (:mod:`sim.bodylog`).
     """
     own = episode is None
     ep = episode or Episode(task, panels=panels, gui=gui, perception=perception, noise=noise, stop_scale=stop_scale)
@@ -228,6 +231,8 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
                            seed=seed, strategy=subject.strategy, tick_hz=tick_hz, **log_header)
         controller = takeover.start(ep, compiled.model) if takeover is not None else None
         hooks = [h for h in (on_tick, IdleStop(idle_stop) if idle_stop else None, controller) if h is not None]
+        if log_poses:
+            hooks.append(_pose_logger(ep, log, camera_hz))
 
         def tick_hooks(rt: Runtime) -> None:
             for hook in hooks:
@@ -244,6 +249,17 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
     finally:
         if own:
             ep.close()
+
+
+def _pose_logger(ep: Episode, log: RunLogWriter, camera_hz: float) -> Any:
+    """The episode's scene now, then its poses every tick and the tool camera's image at ``camera_hz`` (none in a
+    blackout), into ``log`` (:mod:`sim.bodylog`)."""
+    from sim.bodylog import BodyLog, PoseLogger
+
+    bodies = BodyLog(ep.physics.client, ep.scene.entity_of, {"robot": (ep.robot.body_id, ep.model.urdf_path)},
+                     {"robot": ep.perception})
+    return PoseLogger(bodies, log.write, lambda: ep.time, camera_hz=camera_hz,
+                      blind=lambda t: ep.faults.active("blackout", t))
 
 
 @dataclass(frozen=True)
@@ -339,12 +355,17 @@ def run_main(args: argparse.Namespace) -> int:
                 sys.stdout.flush()
                 last_line[0] = line
 
-    result = run_episode(compiled, subject=subject, seed=args.seed, panels=args.panels, tick_hz=args.tick_hz,
-                         log_path=args.log, gui=args.gui, perception=args.camera, on_tick=on_tick,
-                         noise=Noise(*args.noise) if args.noise else None, idle_stop=args.idle_stop,
-                         oracle=not getattr(args, "no_oracle", False), takeover=_takeover_of(args),
-                         faults=getattr(args, "fault", None) or (),
-                         policy=str(policy), guards=str(guards) if guards else None)
+    viewer = viewer_of(args, name=f"wrc run: subject {args.subject}, seed {args.seed}")
+    try:
+        result = run_episode(compiled, subject=subject, seed=args.seed, panels=args.panels, tick_hz=args.tick_hz,
+                             log_path=args.log, gui=args.gui, perception=args.camera, on_tick=on_tick,
+                             noise=Noise(*args.noise) if args.noise else None, idle_stop=args.idle_stop,
+                             oracle=not getattr(args, "no_oracle", False), takeover=_takeover_of(args),
+                             faults=getattr(args, "fault", None) or (), log_poses=log_poses(args),
+                             log_sink=viewer.add if viewer is not None else None,
+                             policy=str(policy), guards=str(guards) if guards else None)
+    finally:
+        close_viewer(viewer, args)
     if not args.quiet and sys.stdout.isatty():
         sys.stdout.write("\n")
     if getattr(args, "takeover", None):

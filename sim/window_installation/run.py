@@ -13,6 +13,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from executive.commands.viewer_options import close_viewer, log_poses, viewer_of
 from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default, policy_folders
 from executive.esec import ESECModel
@@ -125,12 +126,13 @@ def load_agents(policies: Mapping[str, str | Path], guards: str | Path | None, p
 
 def run_window(compiled: Mapping[str, CompiledPolicy], *, seed: int, world: WindowWorld | None = None,
                log_path: str | Path | None = None, tick_hz: float | None = None,
-               log_sink: Any = None, oracle: bool = False, faults: Sequence[Fault] = (),
+               log_sink: Any = None, oracle: bool = False, faults: Sequence[Fault] = (), log_poses: bool = False,
                **log_header: Any) -> tuple[Outcome, dict[str, Any]]:
     """One episode with every robot run by its own executive; returns the world's outcome and each runtime's
     result. ``oracle``: an oracle per robot decides on the ground truth beside its executive (``executive.oracle``;
     each runtime's result carries its summary). ``faults``: what the world injects (:mod:`sim.faults`; the
-    outcome lists them, and any drop)."""
+    outcome lists them, and any drop). ``log_poses``: the run log also holds the scene and, every tick, the poses
+    (:mod:`sim.bodylog`; the site has no camera image)."""
     own = world is None
     w = world or WindowWorld(TASK)
     try:
@@ -140,16 +142,28 @@ def run_window(compiled: Mapping[str, CompiledPolicy], *, seed: int, world: Wind
         log = RunLogWriter(log_path, sink=log_sink, task=TASK, agents=list(compiled), seed=seed, tick_hz=hz,
                            **log_header)
         runtimes = {}
+        poses = _pose_logger(w, log) if log_poses else None
         for agent, policy in compiled.items():
             policy.reset()
             view = AgentWorld(w, agent, policy.maker.observability)
-            runtimes[agent] = Runtime(policy, view, tick_hz=hz, log=AgentLog(log, agent), oracle=oracle)
+            runtimes[agent] = Runtime(policy, view, tick_hz=hz, log=AgentLog(log, agent), oracle=oracle,
+                                      on_tick=poses if not runtimes else None)
         team = Team(runtimes, step=w.step, finished=lambda: w.finished, clock=lambda: w.time, log=log)
         results = team.run()
         return w.outcome(), results
     finally:
         if own:
             w.close()
+
+
+def _pose_logger(w: WindowWorld, log: RunLogWriter) -> Any:
+    """The site's scene now, then its poses every time it is called (the first robot's ticks), into ``log``."""
+    from sim.bodylog import BodyLog, PoseLogger
+
+    named = ((w.physics.floor_id, "floor"), (w.wall_id, "wall"), (w.window_id, "window"))
+    names = {body: name for body, name in named if body is not None}
+    robots = {agent: (robot.body_id, w.models[agent].urdf_path) for agent, robot in w.robots.items()}
+    return PoseLogger(BodyLog(w.physics.client, names, robots), log.write, lambda: w.time)
 
 
 # ------------------------------------------------------------------------------------------------ CLI
@@ -191,11 +205,17 @@ def run_main(args: argparse.Namespace) -> int:
     with WindowWorld(args.task, gui=args.gui) as world:
         compiled = load_agents(policies, guards, args.perception, world.task.agents)
         Path(args.log).parent.mkdir(parents=True, exist_ok=True)
-        outcome, results = run_window(compiled, seed=args.seed, world=world, log_path=args.log,
-                                      oracle=not getattr(args, "no_oracle", False),
-                                      faults=getattr(args, "fault", None) or (),
-                                      policies={k: str(v) for k, v in policies.items()},
-                                      guards=str(guards) if guards else None)
+        viewer = viewer_of(args, name=f"wrc run --task {TASK}: seed {args.seed}", agents=list(policies),
+                           camera=False)
+        try:
+            outcome, results = run_window(compiled, seed=args.seed, world=world, log_path=args.log,
+                                          oracle=not getattr(args, "no_oracle", False),
+                                          faults=getattr(args, "fault", None) or (), log_poses=log_poses(args),
+                                          log_sink=viewer.add if viewer is not None else None,
+                                          policies={k: str(v) for k, v in policies.items()},
+                                          guards=str(guards) if guards else None)
+        finally:
+            close_viewer(viewer, args)
     wall = time.perf_counter() - start
     verdict = "success" if outcome.success else f"failure ({outcome.reason})"
     stages = ", ".join(f"{k} {'yes' if v is not None else 'no'}" for k, v in outcome.stages.items())

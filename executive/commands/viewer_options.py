@@ -1,0 +1,68 @@
+"""The Rerun viewer's options, one set for every command that runs or replays an episode (``wrc run``, ``wrc record``,
+``wrc viz run``): :func:`add_viewer_options` adds them, :func:`viewer_of` opens the viewer they ask for (or none).
+Light: the viewer (``executive.rerun_view``, the ``[viz]`` extra) is imported only when one is asked for.
+
+    --rerun [FILE.rrd]     no file: spawn a viewer; a file: save the recording there
+    --rerun-connect ADDR   send the recording to a running viewer (e.g. rerun+http://127.0.0.1:9876/proxy)
+    --log-poses            the run log also holds the scene, the poses and the camera image (implied by --rerun)
+    --rerun-summary        (``viz run``) print each entity path of the saved recording and its rows
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from typing import Any
+
+SPAWN = "spawn"
+"""``--rerun`` without a file: spawn a viewer."""
+
+
+def add_viewer_options(parser: argparse.ArgumentParser, *, replay: bool = False) -> None:
+    """Add the viewer's options to ``parser`` (``replay``: a command reading a finished run, which has no
+    ``--log-poses`` and can print what it saved)."""
+    parser.add_argument("--rerun", nargs="?", const=SPAWN, metavar="FILE.rrd",
+                        help="show the run in Rerun: spawn a viewer, or save its recording to FILE.rrd (needs the "
+                             "[viz] extra)")
+    parser.add_argument("--rerun-connect", metavar="ADDR",
+                        help="send the run to a running Rerun viewer at ADDR (rerun+http://HOST:PORT/proxy)")
+    if replay:
+        parser.add_argument("--rerun-summary", action="store_true",
+                            help="after saving, print each entity path of the recording with its rows")
+    else:
+        parser.add_argument("--log-poses", action="store_true",
+                            help="also log the scene, the bodies' poses at the tick rate and the camera image at "
+                                 "its rate to the run log (what a replay needs; implied by --rerun)")
+
+
+def wants_viewer(args: argparse.Namespace) -> bool:
+    return bool(getattr(args, "rerun", None) or getattr(args, "rerun_connect", None))
+
+
+def log_poses(args: argparse.Namespace) -> bool:
+    """Whether the run log gets the scene, poses and images (``--log-poses``, or a viewer)."""
+    return bool(getattr(args, "log_poses", False)) or wants_viewer(args)
+
+
+def viewer_of(args: argparse.Namespace, *, name: str, agents: Sequence[str] = ("robot",), camera: bool = True) -> Any:
+    """The viewer (``executive.rerun_view.RerunView``) the options ask for, or None."""
+    if not wants_viewer(args):
+        return None
+    from executive.rerun_view import ViewerTarget, open_view
+
+    rerun = getattr(args, "rerun", None)
+    target = ViewerTarget(spawn=rerun == SPAWN, save=rerun if rerun not in (None, SPAWN) else None,
+                          connect=getattr(args, "rerun_connect", None))
+    return open_view(target, name=name, agents=agents, camera=camera)
+
+
+def close_viewer(viewer: Any, args: argparse.Namespace) -> None:
+    """Flush and close ``viewer`` (None: nothing); say where its recording went."""
+    if viewer is None:
+        return
+    from executive.rerun_view import close_view
+
+    close_view(viewer)
+    rerun = getattr(args, "rerun", None)
+    if rerun not in (None, SPAWN):
+        print(f"rerun recording {rerun}")
