@@ -315,8 +315,7 @@ class RerunView:
         graph = tree_graph(root)
         self.robots[agent].tree = graph
         path = f"tree/{agent}"
-        self.stream.log(path, rr.GraphNodes(graph.keys, labels=graph.labels, positions=graph.positions,
-                                            colors=[_rgb(STATUS_COLOURS["INVALID"])] * len(graph.keys)), static=True)
+        self.stream.log(path, rr.GraphNodes(graph.keys, labels=graph.labels, positions=graph.positions), static=True)
         self.stream.log(path, rr.GraphEdges(graph.edges, graph_type="directed"), static=True)
 
     def _scene(self, record: Mapping[str, Any]) -> None:
@@ -481,9 +480,8 @@ class RerunView:
         state.statuses = dict(statuses)
         keys = state.tree.keys if state.tree is not None else list(statuses)
         colours = [_rgb(STATUS_COLOURS.get(statuses.get(k, "INVALID"), STATUS_COLOURS["INVALID"])) for k in keys]
-        if state.tree is not None:
-            self.stream.log(f"tree/{name}", rr.GraphNodes(keys, colors=colours, labels=state.tree.labels,
-                                                          positions=state.tree.positions))
+        if state.tree is not None:  # ids, labels and layout are static (static data wins over temporal)
+            self.stream.log(f"tree/{name}", rr.GraphNodes.from_fields(colors=colours))
         else:
             self.stream.log(f"tree/{name}", rr.GraphNodes(keys, colors=colours, labels=keys))
 

@@ -66,3 +66,32 @@ def close_viewer(viewer: Any, args: argparse.Namespace) -> None:
     rerun = getattr(args, "rerun", None)
     if rerun not in (None, SPAWN):
         print(f"rerun recording {rerun}")
+
+
+def replay_viewer(args: argparse.Namespace) -> None:
+    """``wrc viz run RUN.jsonl --rerun ...``: every record of the run log ``args.runlog``, in order, through the
+    viewer (its robots and camera from the log); with ``--rerun-summary`` print what the saved recording holds."""
+    import json
+
+    from executive.runlog import read_runlog
+
+    log = read_runlog(args.runlog)  # checked whole before anything is logged
+    agents = log.agents() or ["robot"]
+    camera = any(r.get("kind") == "image" for r in log.others)
+    viewer = viewer_of(args, name=f"wrc viz run {args.runlog}", agents=agents, camera=camera)
+    try:
+        with open(args.runlog, encoding="utf-8") as lines:
+            for line in lines:
+                if line.strip():
+                    try:
+                        viewer.add(json.loads(line))
+                    except json.JSONDecodeError:
+                        break  # a truncated last line (read_runlog has warned)
+    finally:
+        close_viewer(viewer, args)
+    rerun = getattr(args, "rerun", None)
+    if getattr(args, "rerun_summary", False) and rerun not in (None, SPAWN):
+        from executive.rerun_view import rrd_summary
+
+        for entity, components in sorted(rrd_summary(rerun).items()):
+            print(f"{entity}: " + ", ".join(f"{name} {rows}" for name, rows in sorted(components.items())))

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from executive.commands import add_task_option, policy_path
+from executive.commands.viewer_options import add_viewer_options, replay_viewer, wants_viewer
 from executive.datafiles import policy_default
 from executive.picture import FORMATS, RENDERERS, writable
 from executive.timeline import TIMELINE_FORMATS
@@ -136,11 +137,16 @@ def cmd_viz_run(args: argparse.Namespace) -> int:
     from executive.runlog import read_runlog
     from executive.timeline import render_run
 
-    target = _check_output(args.output, TIMELINE_FORMATS)
+    if args.output is None and not wants_viewer(args):
+        raise ValueError("wrc viz run: give -o PICTURE, --rerun [FILE.rrd] or --rerun-connect ADDR")
+    target = _check_output(args.output, TIMELINE_FORMATS) if args.output is not None else None
     log = read_runlog(args.runlog)
     for warning in log.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    _report(render_run(log, target))
+    if target is not None:
+        _report(render_run(log, target))
+    if wants_viewer(args):
+        replay_viewer(args)
     return 0
 
 
@@ -211,7 +217,8 @@ def add_viz(subparsers: Any) -> argparse.ArgumentParser:
     p = pictures.add_parser("run", help="a run's timeline: worker, robot (one lane per robot), waits and why, "
                                         "guards, outcome")
     p.add_argument("runlog", help="run log (wrc-run/1 JSON Lines)")
-    p.add_argument("-o", "--output", required=True, help="picture to write (.png or .svg)")
+    p.add_argument("-o", "--output", help="picture to write (.png or .svg)")
+    add_viewer_options(p, replay=True)
     p.set_defaults(func=cmd_viz_run)
     return viz
 
