@@ -57,6 +57,8 @@ PROTECTIVE_DISTANCE = "protective_distance"
 EVENT_LEVELS = {"skill_failed": "WARN", "guard_false": "WARN", "fault": "ERROR", "gave_up": "ERROR",
                 "abandoned": "WARN", "takeover": "WARN"}
 """Text-log level of an event (others are INFO)."""
+GROUND = 10.0
+"""m: a box with a half extent beyond this is the ground, not drawn (it would frame the 3D view's first look)."""
 BATCH_SECONDS = 0.5
 """Wall-clock seconds the recording gathers what is logged before sending it on (one chunk per entity per batch:
 a live run's recording stays small)."""
@@ -326,6 +328,8 @@ class RerunView:
             colour = _rgba(body.get("rgba"))
             if "urdf" in body:
                 self._urdf(entity, body["urdf"])
+            elif "box" in body and max(float(h) for h in body["box"]) > GROUND:
+                continue  # the ground: the 3D view draws its own grid
             elif "box" in body:
                 self.stream.log(path, rr.Boxes3D(half_sizes=[body["box"]], colors=[colour],
                                                  fill_mode="solid"), static=True)
@@ -525,7 +529,8 @@ def blueprint(agents: Sequence[str] = (SINGLE,), camera: bool = True) -> rrb.Blu
                            column_shares=[3, 2]),
             rrb.Horizontal(rrb.Tabs(*plots, name="plots"), *texts),
             row_shares=[3, 2]),
-        rrb.TimePanel(timeline="sim_time"), collapse_panels=False)
+        rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(timeline="sim_time", state="collapsed"))
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,10 @@ keeps the summary record among ``others``.
 Several robots in one episode (``executive.team``) write one log: the header lists them (``"agents": [...]``) and
 every tick and event record carries its robot's ``"agent"``; :meth:`RunLog.agents` names them and
 :meth:`RunLog.of` is one robot's part. A record without ``agent`` is the one robot's of a single-robot log.
+
+With ``wrc run --log-poses`` the log also holds a ``scene`` record, ``poses`` records and ``image`` records (their
+fields: docs/visualisation.md, "The run log"; written by ``sim.bodylog``), kept among ``others`` and read by
+:attr:`RunLog.scene`, :attr:`RunLog.poses` and :attr:`RunLog.images`.
 """
 
 from __future__ import annotations
@@ -160,6 +164,21 @@ class RunLog:
         """One robot's part of the log: its ticks and events (the header, outcome and other records are shared)."""
         return replace(self, ticks=[x for x in self.ticks if x.agent == agent],
                        events=[e for e in self.events if e.agent == agent])
+
+    @property
+    def scene(self) -> dict[str, Any] | None:
+        """The ``scene`` record (``wrc run --log-poses``: every body's shape, every camera's model), or None."""
+        return next((r for r in self.others if r.get("kind") == "scene"), None)
+
+    @property
+    def poses(self) -> list[dict[str, Any]]:
+        """The ``poses`` records (``wrc run --log-poses``: the poses that changed, after every tick), in order."""
+        return [r for r in self.others if r.get("kind") == "poses"]
+
+    @property
+    def images(self) -> list[dict[str, Any]]:
+        """The ``image`` records (``wrc run --log-poses``: the camera's segmentation image at its rate), in order."""
+        return [r for r in self.others if r.get("kind") == "image"]
 
     def guard_names(self) -> list[str]:
         """Every guard named in any tick, in order of first appearance."""

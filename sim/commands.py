@@ -75,7 +75,6 @@ def add_record(subparsers: Any) -> argparse.ArgumentParser:
                      help="inject a fault as in experiments (repeatable; kinds: suction_loss, blackout, unreachable), "
                           "e.g. suction_loss:position:2.0: the cup lets go 2 s into position (a recovery "
                           "demonstration: the worker brings the panel again, the operator receives it again)")
-    add_viewer_options(rec)
     rec.set_defaults(func=handler("sim.taskplugin:record_main"))
     return rec
 

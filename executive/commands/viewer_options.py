@@ -77,7 +77,7 @@ def replay_viewer(args: argparse.Namespace) -> None:
 
     log = read_runlog(args.runlog)  # checked whole before anything is logged
     agents = log.agents() or ["robot"]
-    camera = any(r.get("kind") == "image" for r in log.others)
+    camera = bool(log.images)
     viewer = viewer_of(args, name=f"wrc viz run {args.runlog}", agents=agents, camera=camera)
     try:
         with open(args.runlog, encoding="utf-8") as lines:
