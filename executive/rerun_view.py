@@ -553,12 +553,15 @@ def open_view(target: ViewerTarget, *, name: str = "wrc run", agents: Sequence[s
     stream = rr.RecordingStream("wrc-executive", batcher_config=rr.ChunkBatcherConfig(
         flush_tick=timedelta(seconds=BATCH_SECONDS)))
     layout = blueprint(agents, camera)
-    if target.save is not None:
-        stream.save(target.save, default_blueprint=layout)
+    sinks: list[Any] = []
     if target.spawn:
-        stream.spawn(default_blueprint=layout)
+        stream.spawn(connect=False)
+        sinks.append(rr.GrpcSink())  # the spawned viewer's default address
     if target.connect is not None:
-        stream.connect_grpc(target.connect, default_blueprint=layout)
+        sinks.append(rr.GrpcSink(target.connect))
+    if target.save is not None:
+        sinks.append(rr.FileSink(target.save))
+    stream.set_sinks(*sinks, default_blueprint=layout)
     stream.send_recording_name(name)
     return RerunView(stream, trees=trees)
 

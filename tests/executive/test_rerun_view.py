@@ -169,3 +169,26 @@ def test_urdf_visuals_of_the_mobile_manipulator() -> None:
     visuals = urdf_visuals(URDF)
     assert [v.kind for v in visuals["chassis"]] == ["box", "box"]
     assert all(v.kind == "cylinder" for v in visuals["forearm_link"])
+
+
+def test_wrc_viz_run_replays_a_run_log_into_an_rrd(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import json
+
+    from executive.cli import main
+
+    log, rrd = tmp_path / "run.jsonl", tmp_path / "run.rrd"
+    log.write_text("".join(json.dumps(r) + "\n" for r in synthetic_log(with_policy=False)))
+    assert main(["viz", "run", str(log), "--rerun", str(rrd), "--rerun-summary"]) == 0
+    out = capsys.readouterr().out
+    assert f"rerun recording {rrd}" in out
+    assert "/world/cameras/robot/image: SegmentationImage:buffer 2, SegmentationImage:format 2" in out
+    assert rrd_summary(rrd)["/plots/guards/robot/separation"]["Scalars:scalars"] == 3
+
+
+def test_wrc_viz_run_needs_a_picture_or_a_viewer(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from executive.cli import main
+
+    log = tmp_path / "run.jsonl"
+    log.write_text('{"kind": "runlog", "format": "wrc-run/1"}\n')
+    assert main(["viz", "run", str(log)]) == 2
+    assert "give -o PICTURE, --rerun [FILE.rrd] or --rerun-connect ADDR" in capsys.readouterr().err
