@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from executive.commands.viewer_options import log_poses
 from executive.datafiles import is_path, policy_folders, resolve, shipped_names
 from executive.problems import FileProblems, Problem, brief_repr
 from executive.yamlfile import line_of, load_mapping
@@ -291,11 +292,18 @@ def record_main(args: argparse.Namespace) -> int:
     return plugin.record_main(args)
 
 
+VIEWED = ("panel_installation", "window_installation")
+"""The tasks whose ``wrc run`` logs its scene and poses and feeds the Rerun viewer (``--rerun``, ``--log-poses``)."""
+
+
 def run_main(args: argparse.Namespace) -> int:
     """``wrc run``: an episode of the ``--task``'s plugin (``--takeover``: the panel task only, so far)."""
     plugin = plugin_for(args.task)
     if getattr(args, "takeover", None) and plugin.name != "panel_installation":
         raise ValueError(f"--takeover: task {plugin.name!r} has no takeover operator; only panel_installation does")
+    if log_poses(args) and plugin.name not in VIEWED:
+        raise ValueError(f"--rerun, --rerun-connect, --log-poses: task {plugin.name!r} logs no poses; only "
+                         f"{' and '.join(VIEWED)} do")
     return plugin.run_main(args)
 
 
