@@ -17,6 +17,7 @@ from typing import Any
 
 from executive.attempts import DEFAULT_MAX_ATTEMPTS
 from executive.commands import handler
+from executive.commands.viewer_options import add_viewer_options
 
 CAMERAS = ("segmentation", "frustum")
 """The camera models of ``sim.panel_installation.perception.Perception``."""
@@ -145,6 +146,7 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--tree", action="store_true", help="print the tree with statuses at every decision change")
     p.add_argument("--gui", action="store_true", help="open the PyBullet GUI")
     p.add_argument("--quiet", action="store_true", help="no live progress line")
+    add_viewer_options(p)
     p.set_defaults(func=handler("sim.taskplugin:run_main"))
     return p
 
