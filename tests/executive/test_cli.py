@@ -201,7 +201,7 @@ def _listed(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
 def test_help_lists_the_commands_in_order(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     assert list(_listed(capsys, monkeypatch)) == ["learn", "inspect", "decide", "skills", "guards", "robot", "tasks",
                                                   "record", "snapshot", "run", "experiment", "viz", "export",
-                                                  "schema"]
+                                                  "export-run", "schema"]
 
 
 def add_needy(subparsers: Any) -> None:
