@@ -5,7 +5,8 @@ see :mod:`executive.commands`), the way skills do through ``wrc.skills``. Buildi
 registration functions; a command's handler imports what it needs when it runs. An entry point that cannot be
 loaded (a missing dependency) still appears in the help, marked unavailable, and running it says what is missing.
 
-Errors in what a user gave (files, names, options) exit with status 2 and a message, never a traceback.
+Errors in what a user gave (files, names, options) exit with status 2 and a message, never a traceback; the exit
+statuses of every command are those of docs/cli.md (0 done, 1 the task failed, 2 bad input, 130 interrupted).
 """
 
 from __future__ import annotations
@@ -18,13 +19,17 @@ from collections.abc import Iterable, Sequence
 from executive import __version__
 from executive.commands import Handler, UsageError, missing
 
-__all__ = ["GROUP", "USER_ERRORS", "UsageError", "build_parser", "command_entry_points", "main"]
+__all__ = ["BAD_INPUT", "GROUP", "INTERRUPTED", "USER_ERRORS", "UsageError", "build_parser", "command_entry_points", "main"]
 
 GROUP = "wrc.commands"
 """The entry-point group of the commands: name = the command, value = ``module:add`` (``add(subparsers)``)."""
 HELP_ORDER = ("learn", "inspect", "decide", "skills", "guards", "robot", "tasks", "record", "snapshot", "run",
               "experiment", "viz", "export")
 """The order of the help's command list, from learning to running to pictures; other commands follow by name."""
+BAD_INPUT = 2
+"""The exit status of a command refused for what it was given (an option, a file, a name)."""
+INTERRUPTED = 130
+"""The exit status of a command interrupted by Ctrl-C (128 + SIGINT, as the shells report it)."""
 USER_ERRORS: tuple[type[BaseException], ...] = (UsageError, ValueError, FileNotFoundError, KeyError, OSError)
 
 
@@ -81,25 +86,51 @@ def build_parser(entry_points: Iterable[metadata.EntryPoint] | None = None) -> a
 
 
 def main(argv: Sequence[str] | None = None, *, entry_points: Iterable[metadata.EntryPoint] | None = None) -> int:
-    """Run ``wrc`` with ``argv`` (default: the process's arguments); returns the exit status."""
+    """Run ``wrc`` with ``argv`` (default: the process's arguments); returns the exit status (docs/cli.md): 0 done,
+    1 the task failed, 2 bad input, 130 interrupted. A reader that stops reading (``wrc decide --json | head``) ends
+    the command quietly with 0."""
+    try:
+        return _main(argv, entry_points)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return INTERRUPTED
+    except BrokenPipeError:
+        _quiet_stdout()
+        return 0
+
+
+def _main(argv: Sequence[str] | None, entry_points: Iterable[metadata.EntryPoint] | None) -> int:
     eps = command_entry_points(entry_points)
     if not eps:
         print(f"wrc: error: no commands are registered (entry-point group {GROUP}); is wrc-executive installed? "
               "(pip install -e .)", file=sys.stderr)
-        return 2
+        return BAD_INPUT
     parser = build_parser(eps)
-    args, extra = parser.parse_known_args(argv)
-    if extra and not getattr(args, "unavailable_command", False):
-        parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    try:
+        args, extra = parser.parse_known_args(argv)
+        if extra and not getattr(args, "unavailable_command", False):
+            parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    except SystemExit as done:  # argparse: --help, --version (0) or a bad option (2, its message printed)
+        return done.code if isinstance(done.code, int) else BAD_INPUT
     try:
         return int(args.func(args) or 0)
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    except BrokenPipeError:
+        raise
     except USER_ERRORS as err:
         message = err.args[0] if isinstance(err, KeyError) and err.args else str(err)
         print(f"wrc {args.command}: error: {message}", file=sys.stderr)
-        return 2
+        return BAD_INPUT
+
+
+def _quiet_stdout() -> None:
+    """Point standard output at the null device, so that flushing it at exit raises nothing more."""
+    import os  # noqa: PLC0415 - only after a broken pipe
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 if __name__ == "__main__":

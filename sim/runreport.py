@@ -25,5 +25,9 @@ def report_run(result: RunResult, what: str, *, started: float, log: str | Path,
     if picture:
         from executive.display import render_tree  # noqa: PLC0415 - drawing only when a picture is asked for
 
-        print(f"tree picture {render_tree(root, picture)}")
+        from executive.commands.output import writing  # noqa: PLC0415
+
+        with writing(picture) as temporary:
+            rendered = render_tree(root, temporary)
+        print(f"tree picture {picture} (drawn with {rendered.renderer})")
     return 0 if result.success else 1

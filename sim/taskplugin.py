@@ -74,6 +74,10 @@ class TaskInfo:
     reference: Mapping[str, Any] | None = None
     """Published figures the results table sets beside ours (keys of ``sim.experiment.results.PAPER``); None: the
     table has no paper column."""
+    run_options: frozenset[str] = frozenset()
+    """The options of ``wrc record`` and ``wrc run`` that only some tasks take (``sim.commands.TASK_OPTIONS``:
+    ``panels``, ``subject``, ``policy``, ...) that this task takes; any other given is refused before the command
+    starts."""
 
 
 class TaskPlugin(ABC):

@@ -55,13 +55,9 @@ def handler(target: str) -> Handler:
     return run
 
 
-TASK_HELP = "a task's shipped policy, guards and perception instead of a policy file (wrc tasks lists the tasks)"
-"""The help of every command's ``--task``."""
-
-
-def add_task_option(parser: argparse.ArgumentParser, helptext: str = TASK_HELP) -> None:
-    """Add ``--task NAME``: the task whose shipped files the command uses."""
-    parser.add_argument("--task", metavar="NAME", help=helptext)
+def plural(n: int, singular: str, many: str | None = None) -> str:
+    """``1 guard``, ``2 guards``, ``1 policy``, ``3 policies``: ``n`` and the noun that agrees with it."""
+    return f"{n} {singular if n == 1 else many or singular + 's'}"
 
 
 def policy_path(policy: str | None, task: str | None, agent: str | None = None) -> str:

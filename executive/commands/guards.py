@@ -15,7 +15,8 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from executive.commands import UsageError, add_task_option, policy_path
+from executive.commands import UsageError, plural, policy_path
+from executive.commands.options import add_agent, add_task, command
 
 if TYPE_CHECKING:
     from executive.guards import GuardSchema
@@ -26,14 +27,19 @@ BAD_INPUT = 2
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``guards check [GUARDS.yaml] [--policy P | --task NAME]`` to an argparse sub-parser collection."""
-    parser = subparsers.add_parser("guards", help="work with guard files")
-    commands = parser.add_subparsers(dest="guards_command", required=True)
-    check = commands.add_parser("check", help="check a guard file before anything runs")
-    check.add_argument("guards", nargs="?", help="the guard file (YAML; default with --task: the task's shipped one)")
-    check.add_argument("--policy", help="a policy to check names against; without it, syntax and units only")
-    add_task_option(check, "check against the policy shipped for this task (and, with no file given, check the "
-                           "task's shipped guards)")
-    check.add_argument("--agent", metavar="NAME", help="with --task of a team: the robot whose policy")
+    parser = command(subparsers, "guards", help="work with guard files (wrc guards check FILE)",
+                     example="wrc guards check policies/panel_installation/guards.yaml --policy out/policy.yaml")
+    commands = parser.add_subparsers(dest="guards_command", metavar="{check}", required=True)
+    check = command(commands, "check", help="check a guard file before anything runs: syntax and units, and with a "
+                                            "policy the names",
+                    example="wrc guards check --task panel_installation")
+    check.add_argument("guards", nargs="?", metavar="GUARDS",
+                       help="the guard file (YAML; default with --task: the task's shipped one)")
+    check.add_argument("--policy", metavar="FILE",
+                       help="a policy to check the names against (default: the --task's shipped policy; without "
+                            "either, syntax and units only)")
+    add_task(check)
+    add_agent(check)
     check.set_defaults(func=check_main)
     return parser
 
@@ -69,5 +75,5 @@ def check_main(args: argparse.Namespace) -> int:
         return BAD_INPUT
     for line in guards.notes:
         print(line)
-    print(f"ok: {len(guards)} guards{note}")
+    print(f"ok: {plural(len(guards), 'guard')}{note}")
     return 0

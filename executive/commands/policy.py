@@ -14,20 +14,23 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from executive.commands import UsageError, add_task_option, policy_path
+from executive.commands import UsageError, policy_path
+from executive.commands.options import (add_agent, add_model, add_output, add_perception, add_policy, add_task,
+                                        command)
 
 # ------------------------------------------------------------------------------------------------ learn
 
 
 def add_learn(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``learn RECORDING... -o POLICY [--separate] [--flicker S]``."""
-    p: argparse.ArgumentParser = subparsers.add_parser(
-        "learn", help="learn an ESEC policy from one or more recordings (merged into one model)")
-    p.add_argument("recordings", nargs="*", help="recordings (wrc-demo/1 JSON Lines) of the same task")
-    add_task_option(p, "learn from the demonstration shipped for this task instead of recordings")
+    p = command(subparsers, "learn", help="learn an ESEC policy from one or more recordings (merged into one model)",
+                example="wrc learn out/demo.jsonl -o out/policy.yaml")
+    p.add_argument("recordings", nargs="*", metavar="RECORDING",
+                   help="recordings (wrc-demo/1 JSON Lines, from wrc record) of the same task")
+    add_task(p)
     p.add_argument("--separate", action="store_true",
                    help="one model per recording, side by side, instead of one model merged from all")
-    p.add_argument("-o", "--output", required=True, help="policy file to write (YAML)")
+    add_output(p, "policy file", (".yaml", ".yml"))
     p.add_argument("--flicker", type=float, default=0.25, metavar="SECONDS",
                    help="relation changes reverting within this time are flicker (default 0.25)")
     p.add_argument("--agent", metavar="NAME",
@@ -38,10 +41,12 @@ def add_learn(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def learn_main(args: argparse.Namespace) -> int:
-    """Learn and write the policy; prints one line per model and the file written."""
+    """Learn and write the policy; prints one line per model (standard output) and the file written (standard
+    error)."""
     from executive.catalogue import InstalledSkills
     from executive.learning import learn
-    from executive.policy import save_policy
+    from executive.commands.output import write_text
+    from executive.policy import dump_policy
 
     recordings = _recordings(args.recordings, args.task)
     policy, reports = learn(recordings, flicker_window=args.flicker, separate=args.separate,
@@ -49,13 +54,13 @@ def learn_main(args: argparse.Namespace) -> int:
     for report in reports:
         for warning in report.warnings:
             print(f"warning: {warning}", file=sys.stderr)
-    save_policy(policy, args.output)
+    write_text(args.output, dump_policy(policy))
     for model in policy.models:
         print(
             f"{model.name}: {len(model.states)} states, {len(model.transitions)} transitions, "
             f"robot behaviours: {', '.join(model.behaviours) or 'none'}"
         )
-    print(f"wrote {args.output}")
+    print(f"wrote {args.output}", file=sys.stderr)
     return 0
 
 
@@ -84,11 +89,12 @@ def _recordings(recordings: list[str], task: str | None) -> list[str]:
 
 def add_inspect(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``inspect POLICY [--json]``."""
-    p: argparse.ArgumentParser = subparsers.add_parser("inspect", help="summarise a policy")
-    p.add_argument("policy", nargs="?", help="policy file (default: the shipped policy, or --task's)")
-    add_task_option(p)
-    p.add_argument("--agent", metavar="NAME", help="with --task of a team: the robot whose policy")
-    p.add_argument("--json", action="store_true", help="machine-readable summary")
+    p = command(subparsers, "inspect", help="summarise a policy: its states, transitions and behaviours",
+                example="wrc inspect out/policy.yaml --json")
+    add_policy(p, positional=True)
+    add_task(p)
+    add_agent(p)
+    p.add_argument("--json", action="store_true", help="one JSON object on standard output (machine-readable)")
     p.set_defaults(func=inspect_main)
     return p
 
@@ -151,16 +157,17 @@ def inspect_main(args: argparse.Namespace) -> int:
 
 def add_decide(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``decide POLICY OBSERVATIONS [--perception YAML] [--model M] [--json] [--changes-only]``."""
-    p: argparse.ArgumentParser = subparsers.add_parser(
-        "decide", help="replay observations against a policy: what would the robot do, and why")
-    p.add_argument("policy", nargs="?", help="policy file (default: the shipped policy, or --task's)")
-    p.add_argument("observations", help="a recording-format file: header, then frame records (optional 'observed')")
-    p.add_argument("--perception", help="YAML listing the perceptible relations (default: the shipped one)")
-    p.add_argument("--model", help="which model of the policy (default: the first)")
-    p.add_argument("--json", action="store_true", help="one JSON line per frame")
+    p = command(subparsers, "decide", help="replay observations against a policy: what would the robot do, and why",
+                example="wrc decide out/policy.yaml examples/panel_demo.jsonl --changes-only")
+    add_policy(p, positional=True)
+    p.add_argument("observations", metavar="OBSERVATIONS",
+                   help="a recording-format file: header, then frame records (optional 'observed')")
+    add_perception(p)
+    add_model(p)
+    p.add_argument("--json", action="store_true", help="one JSON line per frame on standard output")
     p.add_argument("--changes-only", action="store_true", help="print only frames where the observation changed")
-    add_task_option(p)
-    p.add_argument("--agent", metavar="NAME", help="with --task of a team: the robot whose policy")
+    add_task(p)
+    add_agent(p)
     p.set_defaults(func=decide_main)
     return p
 

@@ -6,10 +6,13 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from executive.commands.options import command
+
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``skills``."""
-    p: argparse.ArgumentParser = subparsers.add_parser("skills", help="list the registered robot skills")
+    p = command(subparsers, "skills", help="list the robot skills installed (the wrc.skills entry points), one line "
+                                          "each: name and what it does", example="wrc skills")
     p.set_defaults(func=skills_main)
     return p
 

@@ -16,9 +16,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from executive.commands import add_task_option, policy_path
+from executive.commands import policy_path
+from executive.commands.options import (Deprecated, add_agent, add_guards, add_log, add_model, add_output,
+                                        add_policy, add_task, command)
+from executive.commands.output import check_output, write_text, writing
 from executive.datafiles import policy_default
-from executive.picture import FORMATS, RENDERERS, writable
+from executive.picture import FORMATS, RENDERERS
 from executive.timeline import TIMELINE_FORMATS
 
 
@@ -73,11 +76,15 @@ def _compile(model: Any, guards: Any) -> Any:
 
 
 def _check_output(path: str, allowed: tuple[str, ...] = FORMATS) -> Path:
-    return writable(path, allowed)[0]
+    return check_output(path, "-o", tuple(f".{f}" for f in allowed))
 
 
-def _report(rendered: Any) -> None:
-    print(f"wrote {rendered.path} ({rendered.renderer})")
+def _draw(target: Path, render: Any) -> None:
+    """Draw with ``render(path)`` into a file beside ``target``, moved into place once drawn
+    (:func:`executive.commands.output.writing`); says on standard error what was written."""
+    with writing(target) as temporary:
+        rendered = render(temporary)
+    print(f"wrote {target} ({rendered.renderer})", file=sys.stderr)
 
 
 def cmd_viz_tree(args: argparse.Namespace) -> int:
@@ -90,13 +97,13 @@ def cmd_viz_tree(args: argparse.Namespace) -> int:
     root = _compile(model, guards)
     statuses = None
     title = f"{model.name}: compiled behaviour tree"
-    if (args.at is not None or (args.agent is not None and args.task is None)) and args.runlog is None:
-        raise ValueError(f"{'--at' if args.at is not None else '--agent'} needs --runlog: the statuses come from a "
+    if (args.at is not None or (args.agent is not None and args.task is None)) and args.log is None:
+        raise ValueError(f"{'--at' if args.at is not None else '--agent'} needs --log: the statuses come from a "
                          "run log")
-    if args.runlog is not None:
+    if args.log is not None:
         from executive.runlog import read_runlog
 
-        log = read_runlog(args.runlog)
+        log = read_runlog(args.log)
         for warning in log.warnings:
             print(f"warning: {warning}", file=sys.stderr)
         log = _one_robot(log, args.agent)
@@ -105,7 +112,7 @@ def cmd_viz_tree(args: argparse.Namespace) -> int:
         statuses = dict(tick.statuses)
         title += f" at t = {tick.t:g} s (decision {tick.decision}" + (f", active {tick.active})" if tick.active
                                                                           else ")")
-    _report(render_tree(root, target, statuses=statuses, title=title, renderer=args.renderer))
+    _draw(target, lambda path: render_tree(root, path, statuses=statuses, title=title, renderer=args.renderer))
     return 0
 
 
@@ -128,7 +135,7 @@ def cmd_viz_esec(args: argparse.Namespace) -> int:
     policy = _policy(args)
     model = _load_model(policy, args.model)
     guards = _load_guards(args.guards, model, args.no_guards, policy)
-    _report(render_esec(model, target, guards=guards, skills=_skills(), renderer=args.renderer))
+    _draw(target, lambda path: render_esec(model, path, guards=guards, skills=_skills(), renderer=args.renderer))
     return 0
 
 
@@ -140,17 +147,13 @@ def cmd_viz_run(args: argparse.Namespace) -> int:
     log = read_runlog(args.runlog)
     for warning in log.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    _report(render_run(log, target))
+    _draw(target, lambda path: render_run(log, path))
     return 0
 
 
 def cmd_export(args: argparse.Namespace) -> int:
     from executive.export import to_btcpp
 
-    if args.output is not None:
-        target = Path(args.output)
-        if not target.parent.is_dir():
-            raise FileNotFoundError(f"cannot write {target}: no directory {target.parent}")
     policy = _policy(args)
     model = _load_model(policy, args.model)
     guards = _load_guards(args.guards, model, args.no_guards, policy)
@@ -159,20 +162,23 @@ def cmd_export(args: argparse.Namespace) -> int:
     if args.output is None:
         sys.stdout.write(xml)
     else:
-        Path(args.output).write_text(xml, encoding="utf-8")
+        write_text(args.output, xml)
         print(f"wrote {args.output}", file=sys.stderr)
     return 0
 
 
 def _policy_options(p: argparse.ArgumentParser, agent: bool = True) -> None:
-    p.add_argument("policy", nargs="?", help="policy file (default: the shipped policy, or --task's)")
-    add_task_option(p)
+    add_policy(p, positional=True)
+    add_task(p)
     if agent:
-        p.add_argument("--agent", metavar="NAME", help="with --task of a team: the robot whose policy")
-    p.add_argument("--model", help="which model of the policy (default: the first)")
-    p.add_argument("--guards", help="guard file (default: guards.yaml beside the policy, else the one shipped "
-                                    "for the policy's task)")
-    p.add_argument("--no-guards", action="store_true", help="compile without guards")
+        add_agent(p)
+    add_model(p)
+    add_guards(p)
+
+
+def _renderer(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--renderer", choices=RENDERERS, default="auto",
+                   help="auto (Graphviz when installed, else matplotlib), graphviz or matplotlib (default auto)")
 
 
 def add_parsers(subparsers: Any) -> None:
@@ -183,45 +189,46 @@ def add_parsers(subparsers: Any) -> None:
 
 def add_viz(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``viz tree|esec|run``."""
-    viz: argparse.ArgumentParser = subparsers.add_parser(
-        "viz", help="draw the compiled tree, the ESEC graph or a run (PNG, SVG, DOT)")
-    pictures = viz.add_subparsers(dest="viz_command", metavar="PICTURE")
+    viz = command(subparsers, "viz", help="draw the compiled tree, the ESEC graph or a run (PNG, SVG, DOT)",
+                  example="wrc viz tree out/policy.yaml -o out/tree.svg --log out/run-panel_installation.jsonl")
+    pictures = viz.add_subparsers(dest="viz_command", metavar="{tree,esec,run}")
     pictures.required = True
-    formats = ", ".join(f".{f}" for f in FORMATS)
+    suffixes = tuple(f".{f}" for f in FORMATS)
 
-    p = pictures.add_parser("tree", help="the compiled behaviour tree, with guard expressions; statuses from a run")
+    p = command(pictures, "tree", help="the compiled behaviour tree, with guard expressions; statuses from a run",
+                example="wrc viz tree out/policy.yaml -o out/tree.svg --log out/run-panel_installation.jsonl --at 20")
     _policy_options(p, agent=False)
-    p.add_argument("-o", "--output", required=True, help=f"picture to write ({formats}, by extension)")
-    p.add_argument("--runlog", help="colour the nodes by their statuses in this run log (wrc-run/1)")
+    add_output(p, "picture (its format by extension)", suffixes)
+    add_log(p, write=False)
+    p.add_argument("--runlog", dest="log", action=Deprecated, instead="--log", help=argparse.SUPPRESS)
     p.add_argument("--at", type=float, metavar="T", help="the time in the run log, seconds (default: its last tick)")
-    p.add_argument("--agent", metavar="NAME", help="the robot: whose statuses to show, in a run log several robots "
-                                                   "wrote (wrc run --task window_installation), and whose policy "
-                                                   "with --task of a team")
-    p.add_argument("--renderer", choices=RENDERERS, default="auto",
-                   help="auto (Graphviz when installed, else matplotlib), graphviz or matplotlib")
+    add_agent(p)
+    _renderer(p)
     p.set_defaults(func=cmd_viz_tree)
 
-    p = pictures.add_parser("esec", help="the learned state graph: states, relations, transitions")
+    p = command(pictures, "esec", help="the learned state graph: states, relations, transitions",
+                example="wrc viz esec out/policy.yaml -o out/esec.png")
     _policy_options(p)
-    p.add_argument("-o", "--output", required=True, help=f"picture to write ({formats}, by extension)")
-    p.add_argument("--renderer", choices=RENDERERS, default="auto",
-                   help="auto (Graphviz when installed, else matplotlib), graphviz or matplotlib")
+    add_output(p, "picture (its format by extension)", suffixes)
+    _renderer(p)
     p.set_defaults(func=cmd_viz_esec)
 
-    p = pictures.add_parser("run", help="a run's timeline: worker, robot (one lane per robot), waits and why, "
-                                        "guards, outcome")
-    p.add_argument("runlog", help="run log (wrc-run/1 JSON Lines)")
-    p.add_argument("-o", "--output", required=True, help="picture to write (.png or .svg)")
+    p = command(pictures, "run", help="a run's timeline: worker, robot (one lane per robot), waits and why, "
+                                      "guards, outcome",
+                example="wrc viz run out/run-panel_installation.jsonl -o out/run.png")
+    p.add_argument("runlog", metavar="LOG", help="run log to read (wrc-run/1 JSON Lines, from wrc run --log)")
+    add_output(p, "picture", tuple(f".{f}" for f in TIMELINE_FORMATS))
     p.set_defaults(func=cmd_viz_run)
     return viz
 
 
 def add_export(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``export POLICY [--format btcpp] [-o FILE]``."""
-    p: argparse.ArgumentParser = subparsers.add_parser(
-        "export", help="the compiled tree as BehaviorTree.CPP v4 XML (opens in Groot2)")
+    p = command(subparsers, "export", help="the compiled tree as BehaviorTree.CPP v4 XML (opens in Groot2)",
+                example="wrc export out/policy.yaml --format btcpp -o out/tree.xml")
     _policy_options(p)
-    p.add_argument("--format", choices=("btcpp",), default="btcpp", help="btcpp: BehaviorTree.CPP v4 XML")
-    p.add_argument("-o", "--output", help="file to write (default: standard output)")
+    p.add_argument("--format", choices=("btcpp",), default="btcpp",
+                   help="btcpp: BehaviorTree.CPP v4 XML (default btcpp)")
+    add_output(p, "XML file", (".xml",), required=False)
     p.set_defaults(func=cmd_export)
     return p

@@ -14,6 +14,7 @@ if TYPE_CHECKING:
 
 def experiment_main(args: argparse.Namespace) -> int:
     """Exit 0 when the experiment ran to its end (whatever the success rates), 2 on bad input, 130 on Ctrl-C."""
+    from executive.commands import plural
     from sim.experiment.config import load_config
     from sim.experiment.engine import make_engine
     from sim.experiment.results import summarise, table_text, write_results
@@ -25,9 +26,10 @@ def experiment_main(args: argparse.Namespace) -> int:
     if args.check:
         n_eval = sum(len(groups_of(e, ["?"] if e.subjects is not None else [d.id for d in config.demonstrations],
                                    config)) for e in config.evaluations)
-        print(f"{config.path}: ok (hash {config.hash}): {len(config.demonstrations)} demonstrations, "
-              f"{len(config.policy_ids())} policies, {len(config.evaluations)} evaluation sets, "
-              f"{n_eval} first-attempt episodes" + _rounds_line(config))
+        print(f"{config.path}: ok (hash {config.hash}): {plural(len(config.demonstrations), 'demonstration')}, "
+              f"{plural(len(config.policy_ids()), 'policy', 'policies')}, "
+              f"{plural(len(config.evaluations), 'evaluation set')}, "
+              f"{plural(n_eval, 'first-attempt episode')}" + _rounds_line(config))
         return 0
     folder = Path(args.output)
     progress = Progress(None if args.quiet else sys.stderr)

@@ -75,13 +75,15 @@ class SkillRunner:
     once the guards hold again, whoever asked for it.
 
     A failed skill ends the episode (``skill_failure``), but for a lost load that the worker will bring again
-    (``Episode.recovers``, at most :data:`MAX_RECOVERIES` times per episode panel): that failure is only noted in
-    ``failures`` (``(t, skill, message)``) and passed to ``on_failure``."""
+    (``Episode.recovers``, at most :data:`MAX_RECOVERIES` times per episode panel), and for any failure when
+    ``retry`` (a person at the keyboard, who may call the skill again): that failure is only noted in ``failures``
+    (``(t, skill, message)``) and passed to ``on_failure``."""
 
     def __init__(self, episode: Episode, on_call: OnCall | None = None,
                  safety: SafetyLayer | None | bool = True,
-                 on_failure: Callable[[float, str, str], None] | None = None) -> None:
+                 on_failure: Callable[[float, str, str], None] | None = None, *, retry: bool = False) -> None:
         self.episode = episode
+        self.retry = retry
         self.on_call = on_call
         self.on_failure = on_failure
         self.failures: list[tuple[float, str, str]] = []
@@ -119,7 +121,8 @@ class SkillRunner:
         self.last = (self.active_name, status)
         if status is SkillStatus.FAILURE:
             message = self.active.feedback_message
-            if lost_load(message) and episode.recovers and len(self.failures) < MAX_RECOVERIES * episode.task.panels:
+            if self.retry or (lost_load(message) and episode.recovers
+                              and len(self.failures) < MAX_RECOVERIES * episode.task.panels):
                 self.failures.append((round(episode.time, 6), self.active_name, message))
                 if self.on_failure is not None:
                     self.on_failure(episode.time, self.active_name, message)
@@ -242,22 +245,71 @@ def _read_lines(stream: TextIO, lines: queue.Queue[str | None]) -> None:
     lines.put(None)
 
 
+class StatusLine:
+    """The operator's status and the messages above it, on one stream. On a terminal the status is one line redrawn
+    in place and a message first clears it, then the status is drawn again below; elsewhere (a pipe, a file) each
+    new status is a line of its own, written only when it changes."""
+
+    def __init__(self, stream: TextIO, live: bool | None = None) -> None:
+        self.stream = stream
+        self.live = stream.isatty() if live is None else live
+        self._shown = ""
+        self._last = ""
+
+    def show(self, clock: str, text: str) -> None:
+        """The status ``text`` at ``clock`` (``[  12.00 s]``)."""
+        if self.live:
+            self._shown = f"{clock} {text}"
+            self.stream.write(f"\r{self._shown}\x1b[K")
+        elif text != self._last:
+            self.stream.write(f"{clock} {text}\n")
+        self._last = text
+        self.stream.flush()
+
+    def say(self, message: str) -> None:
+        """A message on a line of its own (the status line is cleared first and drawn again after it)."""
+        if self.live and self._shown:
+            self.stream.write("\r\x1b[K")
+        self.stream.write(message + "\n")
+        if self.live and self._shown:
+            self.stream.write(self._shown)
+        self.stream.flush()
+
+    def close(self) -> None:
+        """End the status line (on a terminal: the cursor to the next line)."""
+        if self.live and self._shown:
+            self.stream.write("\n")
+            self.stream.flush()
+        self._shown = ""
+
+
 class InteractiveOperator:
-    """Skill calls typed on stdin, one per line: g, p, r, b; q quits. Works with piped input and over ssh."""
+    """Skill calls typed on stdin, one per line: g, p, r, b; q quits. Works with piped input and over ssh.
+
+    A call that fails (a grasp before the panel is presented) is said and noted; the session goes on and the
+    operator may call it again. :meth:`keys` says which keys make sense now. The end of the input (a pipe that
+    closes, Ctrl-D) is the operator's last word: :attr:`input_ended`; the recorder then lets the queued calls finish
+    and ends the session once nothing more happens."""
 
     KEYS = {"g": "grasp", "p": "position", "r": "release", "b": "reposition"}
+    HELP = "keys: g grasp, p position, r release, b reposition (back to receiving), q quit; each then Enter"
 
     def __init__(self, episode: Episode, on_call: OnCall | None = None, stream: TextIO | None = None,
-                 out: TextIO | None = None) -> None:
+                 out: StatusLine | TextIO | None = None) -> None:
         self.episode = episode
-        self.runner = SkillRunner(episode, on_call)
+        self.runner = SkillRunner(episode, on_call, retry=True)
+        self.runner.on_failure = self._failed
         self.quit = False
-        self.out = out or sys.stdout
+        self.input_ended = False
+        self.out = out if isinstance(out, StatusLine) else StatusLine(out or sys.stderr)
         self._lines: queue.Queue[str | None] = queue.Queue()
         source = stream or sys.stdin
         # The reader thread holds only the stream and the queue, never the operator: a thread still blocked on a
         # terminal at exit then keeps no skill (and no Ruckig instance of the bindings) alive past the session.
         threading.Thread(target=_read_lines, args=(source, self._lines), daemon=True).start()
+
+    def _failed(self, t: float, skill: str, message: str) -> None:
+        self.out.say(f"[{t:7.2f}] {skill} failed: {message}; {self.keys()}")
 
     def tick(self, graph: SemanticGraph) -> None:
         """Take the keys typed since the last tick."""
@@ -267,6 +319,7 @@ class InteractiveOperator:
             except queue.Empty:
                 return
             if line is None:
+                self.input_ended = True
                 return
             for key in line:
                 if key == "q":
@@ -276,11 +329,32 @@ class InteractiveOperator:
                     name = self.KEYS[key]
                     params = {"slot": self.episode.next_slot()} if name == "position" else {}
                     self.runner.call((name, params))
-                    print(f"[{self.episode.time:7.2f}] -> {name} {params or ''}", file=self.out, flush=True)
+                    self.out.say(f"[{self.episode.time:7.2f}] -> {name} {params or ''}".rstrip())
                 elif key.strip():
-                    print(f"unknown key {key!r}: g grasp, p position, r release, b reposition, q quit",
-                          file=self.out, flush=True)
+                    self.out.say(f"unknown key {key!r}: {self.HELP}")
+
+    def keys(self) -> str:
+        """Which keys make sense now, from what the robot holds and where it is, and what the worker does."""
+        e = self.episode
+        if self.runner.busy:
+            return f"wait: the robot runs {self.runner.active_name or 'the next call'} (q quits)"
+        k = e.next_slot()
+        if k >= e.task.panels:
+            return "every panel is up (q quits)"
+        panel = f"panel_{k}"
+        rels = e.ground_truth().relations
+        if e.robot.held_body is None:
+            if not e.robot_at_receiving():
+                return "b: back to receiving"
+            if ("holding", "worker", panel) in rels and ("contact", *sorted(("robot", panel))) in rels:
+                return f"g: grasp {panel}"
+            return f"wait for the worker to present {panel} (then g)"
+        nails = e.scene.nails_in(k)
+        needed = e.strategy.release_after_nails if e.strategy is not None else 1
+        if nails >= needed:
+            return "r: release"
+        return f"p: position {panel} at slot {k}" + (f" ({nails}/{needed} nails; r once {needed})" if nails else "")
 
     def status(self) -> str:
         running = self.runner.active_name if self.runner.active is not None else "idle"
-        return f"robot: {running}; worker: {self.episode.worker.activity}"
+        return f"robot: {running}; worker: {self.episode.worker.activity}; {self.keys()}"

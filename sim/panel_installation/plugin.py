@@ -20,6 +20,10 @@ EVALUATION_KEYS = frozenset({"strategy", "plain", "panels", "camera", "noise", "
                              "robot"})
 """The evaluation-set keys of this task: its worker (strategy, plain, overrides, intruder), panels, camera, faults
 and the robot override."""
+RUN_OPTIONS = frozenset({"policy", "model", "panels", "subject", "strategy", "plain", "camera", "noise", "fault",
+                         "idle_stop", "max_attempts", "takeover", "tick_hz", "tree", "interactive",
+                         "no_observation"})
+"""The task-specific options of ``wrc record`` and ``wrc run`` this task takes (``sim.commands.TASK_OPTIONS``)."""
 
 
 class PanelInstallation(TaskPlugin):
@@ -43,7 +47,8 @@ class PanelInstallation(TaskPlugin):
         loaded = load_task(task)
         return TaskInfo(tick_hz=30.0, demonstrations=True, subjects=True, evaluation_keys=EVALUATION_KEYS,
                         robot_override=True, robot=loaded.robot, check_strategy=_check_strategy,
-                        check_overrides=_check_overrides, reference=PAPER, takeover=True)
+                        check_overrides=_check_overrides, reference=PAPER, takeover=True,
+                        run_options=RUN_OPTIONS)
 
     def shipped_policies(self, task: str | Path) -> str:
         return str(self.shipped("policy.yaml"))

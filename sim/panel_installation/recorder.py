@@ -1,7 +1,8 @@
 """Recording demonstrations: runs an episode with an operator and writes a ``wrc-demo/1`` recording as it goes.
 
 Every record is flushed when written (:class:`executive.recording.RecordingWriter`), so a crash leaves a valid
-recording of everything before it; Ctrl-C (KeyboardInterrupt) writes an ``interrupted`` outcome and closes.
+recording of everything before it; Ctrl-C (KeyboardInterrupt) writes an ``interrupted`` outcome and closes, and so
+do an interactive operator's ``q`` and the end of their input once nothing more happens (:data:`END_OF_INPUT_IDLE`).
 Frames carry the ground-truth relations and the monitored variables; with ``observe`` every perception instant also
 carries the robot's view: ``observed`` (entity ids) and ``observed_relations``.
 """
@@ -18,6 +19,11 @@ from executive.recording import RecordingWriter
 from executive.world import SemanticGraph
 from sim.outcome import Outcome, Reason
 from sim.panel_installation.episode import Episode
+from sim.panel_installation.operator import StatusLine
+
+END_OF_INPUT_IDLE = 2.0
+"""Seconds of simulated time with nothing moving after an interactive operator's input ended (and the calls typed
+were done) that end the session: the outcome ``interrupted`` ``by`` ``end of input``."""
 
 
 class Operator(Protocol):
@@ -39,18 +45,24 @@ def _interrupted(episode: Episode, by: str) -> Outcome:
     return Outcome(False, Reason.INTERRUPTED, round(episode.time, 6), {**episode.outcome().details, "by": by})
 
 
-def _idle(episode: Episode, graph: frozenset[Any], idle: Debounce) -> None:
-    """Counts how long the world has been idle with ``graph`` unchanged; fails the episode as a deadlock once it has
-    been for ``idle.seconds``."""
+def _still(episode: Episode) -> bool:
+    """Nothing moves: the robot at rest with nothing commanded, the worker waiting or done."""
     activity = str(episode.worker.activity)
     still = (not episode.robot.commanded_motion
              and episode.semantics.robot_speed() <= episode.task.referee.moving_speed)
-    if idle.update(still and (activity.startswith("waiting") or activity == "done"), episode.time, graph):
-        episode.fail(Reason.DEADLOCK, idle_for=round(idle.held_for(episode.time), 3), worker=activity)
+    return still and (activity.startswith("waiting") or activity == "done")
+
+
+def _idle(episode: Episode, graph: frozenset[Any], idle: Debounce) -> None:
+    """Counts how long the world has been idle with ``graph`` unchanged; fails the episode as a deadlock once it has
+    been for ``idle.seconds``."""
+    if idle.update(_still(episode), episode.time, graph):
+        episode.fail(Reason.DEADLOCK, idle_for=round(idle.held_for(episode.time), 3),
+                     worker=str(episode.worker.activity))
 
 
 def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: Callable[..., Operator], *,
-                   observe: bool = True, realtime: bool = False, status: TextIO | None = None,
+                   observe: bool = True, realtime: bool = False, status: TextIO | StatusLine | None = None,
                    max_time: float | None = None, idle_stop: float | None = None) -> Outcome:
     """Run the (already reset) episode to its end, writing frames, behaviour calls and the outcome.
 
@@ -58,7 +70,8 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
         operator_factory: ``f(episode, on_call)`` returning an operator (scripted or interactive).
         observe: Also record the robot's observation at the perception rate.
         realtime: Pace the simulation to the wall clock (for interactive operators).
-        status: Where to print a one-line status once a second of sim time (None: silent).
+        status: Where to show the operator's status once a second of sim time (a stream or a
+            :class:`~sim.panel_installation.operator.StatusLine`; None: silent).
         idle_stop: End as a ``deadlock`` once the robot has been at rest (nothing commanded to move), the worker
             waiting or done and the true semantic graph unchanged for this many seconds (as
             ``sim.panel_installation.run.IdleStop``).
@@ -75,7 +88,15 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
             "safety", episode.time, event=kind, skill=skill, detail=detail)
     if runner is not None:
         # A lost grip the operator recovers from does not end the episode: a record of kind "skill_failure" says it.
-        runner.on_failure = lambda t, skill, message: writer.record("skill_failure", t, skill=skill, message=message)
+        told = runner.on_failure
+
+        def failed(t: float, skill: str, message: str) -> None:
+            writer.record("skill_failure", t, skill=skill, message=message)
+            if told is not None:
+                told(t, skill, message)
+
+        runner.on_failure = failed
+    line = status if isinstance(status, StatusLine) or status is None else StatusLine(status)
     task = episode.task
     steps_per_frame = max(1, int(round(task.physics_hz / task.record_hz)))
     frames_per_view = max(1, int(round(task.record_hz / task.perception_hz)))
@@ -83,10 +104,13 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
     frame = 0
     outcome: Outcome | None = None
     idle = Debounce(idle_stop or 0.0, at_once=False)
+    after_input = Debounce(END_OF_INPUT_IDLE, at_once=False)
+    ended_by = ""
     try:
         while not episode.finished and not getattr(operator, "quit", False):
             if max_time is not None and episode.time >= max_time:
                 break
+            input_over = getattr(operator, "input_ended", False) and not (runner is not None and runner.busy)
             graph = episode.ground_truth()
             extra: dict[str, Any] = {}
             observed = None
@@ -98,17 +122,20 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
             operator.tick(graph)
             if idle_stop is not None:
                 _idle(episode, graph.relations, idle)
-            if status is not None and frame % int(task.record_hz) == 0:
-                line = getattr(operator, "status", lambda: "")()
-                print(f"\r[{episode.time:7.2f} s] {episode.worker.activity:<28} {line:<50}", end="", file=status,
-                      flush=True)
+            if input_over and after_input.update(_still(episode), episode.time, graph.relations):
+                ended_by = "end of input"
+                break
+            if line is not None and frame % int(task.record_hz) == 0:
+                line.show(f"[{episode.time:7.2f} s]", getattr(operator, "status", lambda: "")())
             episode.step_physics(steps_per_frame)
             frame += 1
-            if realtime:
+            if realtime and not input_over:
                 ahead = episode.time - (wallclock.monotonic() - start)
                 if ahead > 0:
                     wallclock.sleep(ahead)
-        if getattr(operator, "quit", False):
+        if ended_by:
+            outcome = _interrupted(episode, ended_by)
+        elif getattr(operator, "quit", False):
             outcome = _interrupted(episode, "operator")
         else:
             outcome = episode.outcome()
@@ -119,6 +146,6 @@ def record_episode(episode: Episode, writer: RecordingWriter, operator_factory: 
             writer.frame(episode.time, episode.ground_truth().relations, episode.variables())
             writer.record("outcome", episode.time, **outcome.record_fields())
         writer.close()
-        if status is not None:
-            print(file=status)
+        if line is not None:
+            line.close()
     return outcome

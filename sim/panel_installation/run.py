@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from executive.attempts import DEFAULT_MAX_ATTEMPTS
+from executive.commands.output import writing
 from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default, shipped_policy
 from executive.debounce import Debounce
@@ -39,6 +40,10 @@ from sim.panel_installation.worker import Subject, load_strategy
 from sim.runreport import report_run
 from sim.siteview import skill_failure
 from skills.registry import SkillRegistry
+
+DEFAULT_TICK_HZ = 30.0
+"""The executive's tick rate in this task without ``--tick-hz`` (the plugin's ``TaskInfo.tick_hz``)."""
+
 
 def shipped(name: str) -> Path:
     """A file of the shipped policy's folder (policy.yaml, guards.yaml, perception.yaml): the default policy of every
@@ -317,10 +322,10 @@ def run_main(args: argparse.Namespace) -> int:
         from executive.runtime import UNGUARDED
 
         print(f"warning: {UNGUARDED} (event 'unguarded' in {args.log})", file=sys.stderr)
-    subject = Subject.draw(args.subject, args.seed, check_strategy(args.strategy))
+    subject = Subject.draw(args.subject, args.seed, check_strategy(args.strategy, args.task))
     if args.plain:
         subject = subject.plain()
-    Path(args.log).parent.mkdir(parents=True, exist_ok=True)
+    panels = args.panels if args.panels is not None else load_task(args.task).panels
     last_line = [""]
     last_decision: list[Any] = [None]
     start = time.perf_counter()
@@ -339,19 +344,21 @@ def run_main(args: argparse.Namespace) -> int:
                 sys.stdout.flush()
                 last_line[0] = line
 
-    result = run_episode(compiled, subject=subject, seed=args.seed, panels=args.panels, tick_hz=args.tick_hz,
-                         log_path=args.log, gui=args.gui, perception=args.camera, on_tick=on_tick,
-                         noise=Noise(*args.noise) if args.noise else None, idle_stop=args.idle_stop,
-                         oracle=not getattr(args, "no_oracle", False), takeover=_takeover_of(args),
-                         faults=getattr(args, "fault", None) or (),
-                         policy=str(policy), guards=str(guards) if guards else None)
+    with writing(args.log, streamed=True) as log_path:
+        result = run_episode(compiled, subject=subject, seed=args.seed, panels=panels, task=args.task,
+                             tick_hz=args.tick_hz or DEFAULT_TICK_HZ, log_path=log_path, gui=args.gui,
+                             perception=args.camera, on_tick=on_tick,
+                             noise=Noise(*args.noise) if args.noise else None, idle_stop=args.idle_stop,
+                             oracle=not getattr(args, "no_oracle", False), takeover=_takeover_of(args),
+                             faults=getattr(args, "fault", None) or (),
+                             policy=str(policy), guards=str(guards) if guards else None)
     if not args.quiet and sys.stdout.isatty():
         sys.stdout.write("\n")
     if getattr(args, "takeover", None):
         spans = [Span(**s) for s in result.takeovers]
         print(f"takeover: {summary(spans) or 'none (the executive was never stuck)'}"
               + (f"; correction recording {result.correction}" if result.correction else ""))
-    return report_run(result, f"{args.panels} panel(s), subject {args.subject} ({subject.strategy}), seed {args.seed}",
+    return report_run(result, f"{panels} panel(s), subject {args.subject} ({subject.strategy}), seed {args.seed}",
                       started=start, log=args.log, root=compiled.root, picture=args.picture)
 
 

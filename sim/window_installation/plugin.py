@@ -31,7 +31,8 @@ class WindowInstallation(TaskPlugin):
 
         loaded = load_window_task(task)
         return TaskInfo(tick_hz=loaded.tick_hz, agents=tuple(loaded.agents), evaluation_keys=frozenset({"faults"}),
-                        fault_kinds=frozenset(FAULT_KINDS))
+                        fault_kinds=frozenset(FAULT_KINDS),
+                        run_options=frozenset({"agent_policy", "fault", "tick_hz"}))
 
     def shipped_policies(self, task: str | Path) -> dict[str, str]:
         from sim.window_installation.task import load_window_task

@@ -13,6 +13,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from executive.commands.output import writing
 from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default, policy_folders
 from executive.esec import ESECModel
@@ -157,13 +158,14 @@ def run_window(compiled: Mapping[str, CompiledPolicy], *, seed: int, world: Wind
 
 def record_main(args: argparse.Namespace) -> int:
     """``wrc record --task window_installation``."""
-    with WindowWorld(args.task, gui=getattr(args, "gui", False)) as world:
-        outcome = record(world, args.output, seed=args.seed, faults=getattr(args, "fault", None) or ())
+    with WindowWorld(args.task, gui=getattr(args, "gui", False)) as world, \
+            writing(args.output, streamed=True) as path:
+        outcome = record(world, path, seed=args.seed, faults=getattr(args, "fault", None) or ())
     verdict = "success" if outcome.success else f"failure ({outcome.reason})"
     stages = ", ".join(f"{k} {'yes' if v is not None else 'no'}" for k, v in outcome.stages.items())
     print(f"{args.output}: window installation, seed {args.seed}: {verdict} at t={outcome.t:.2f} s ({stages})")
     _print_drops(outcome)
-    return 0
+    return 0 if outcome.success else 1
 
 
 def _print_drops(outcome: Outcome) -> None:
@@ -190,12 +192,13 @@ def run_main(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     with WindowWorld(args.task, gui=args.gui) as world:
         compiled = load_agents(policies, guards, args.perception, world.task.agents)
-        Path(args.log).parent.mkdir(parents=True, exist_ok=True)
-        outcome, results = run_window(compiled, seed=args.seed, world=world, log_path=args.log,
-                                      oracle=not getattr(args, "no_oracle", False),
-                                      faults=getattr(args, "fault", None) or (),
-                                      policies={k: str(v) for k, v in policies.items()},
-                                      guards=str(guards) if guards else None)
+        with writing(args.log, streamed=True) as log_path:
+            outcome, results = run_window(compiled, seed=args.seed, world=world, log_path=log_path,
+                                          tick_hz=getattr(args, "tick_hz", None),
+                                          oracle=not getattr(args, "no_oracle", False),
+                                          faults=getattr(args, "fault", None) or (),
+                                          policies={k: str(v) for k, v in policies.items()},
+                                          guards=str(guards) if guards else None)
     wall = time.perf_counter() - start
     verdict = "success" if outcome.success else f"failure ({outcome.reason})"
     stages = ", ".join(f"{k} {'yes' if v is not None else 'no'}" for k, v in outcome.stages.items())

@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from executive.commands.output import writing
 from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default
 from executive.guards import load_guards
@@ -111,11 +112,12 @@ def run_episode(compiled: CompiledPolicy, world: HandoverWorld, *, log_path: str
 
 def record_main(args: argparse.Namespace) -> int:
     """``wrc record --task box_handover``."""
-    with HandoverWorld(args.task, subject=args.subject, seed=args.seed, gui=getattr(args, "gui", False)) as world:
-        outcome = record(world, args.output)
+    with HandoverWorld(args.task, subject=args.subject, seed=args.seed, gui=getattr(args, "gui", False)) as world, \
+            writing(args.output, streamed=True) as path:
+        outcome = record(world, path)
     verdict = "success" if outcome.success else f"failure ({outcome.reason})"
     print(f"{args.output}: box hand-over, subject {args.subject}, seed {args.seed}: {verdict} at t={outcome.t:.2f} s")
-    return 0
+    return 0 if outcome.success else 1
 
 
 def run_main(args: argparse.Namespace) -> int:
@@ -124,10 +126,10 @@ def run_main(args: argparse.Namespace) -> int:
     guards = None if args.no_guards else (args.guards or policy_default(policy, TASK, "guards.yaml")
                                           or POLICY / "guards.yaml")
     start = time.perf_counter()
-    Path(args.log).parent.mkdir(parents=True, exist_ok=True)
-    with HandoverWorld(args.task, subject=args.subject, seed=args.seed, gui=args.gui) as world:
+    with HandoverWorld(args.task, subject=args.subject, seed=args.seed, gui=args.gui) as world, \
+            writing(args.log, streamed=True) as log_path:
         compiled = compile_policy(policy, guards, args.perception, world.task.robot)
-        result = run_episode(compiled, world, log_path=args.log, oracle=not getattr(args, "no_oracle", False),
+        result = run_episode(compiled, world, log_path=log_path, oracle=not getattr(args, "no_oracle", False),
                              policy=str(policy), guards=str(guards) if guards else None)
     return report_run(result, f"box hand-over, subject {args.subject}, seed {args.seed}", started=start, log=args.log,
                       root=compiled.root, picture=args.picture)

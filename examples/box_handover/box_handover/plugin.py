@@ -26,7 +26,8 @@ class BoxHandover(TaskPlugin):
         from box_handover.task import load_handover_task
 
         loaded = load_handover_task(task)
-        return TaskInfo(tick_hz=loaded.tick_hz, demonstrations=True, subjects=True)
+        return TaskInfo(tick_hz=loaded.tick_hz, demonstrations=True, subjects=True,
+                        run_options=frozenset({"policy", "subject"}))
 
     def shipped_policies(self, task: str | Path) -> str:
         return str(self.shipped("policy.yaml"))
