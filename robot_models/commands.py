@@ -13,10 +13,13 @@ SHIPPED: tuple[str, ...] = ("mobile_manipulator", "ugv", "kuka_iiwa")
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``robot`` (sub-command ``check``)."""
-    p: argparse.ArgumentParser = subparsers.add_parser("robot", help="robot descriptions: check the braking physics")
-    sub = p.add_subparsers(dest="robot_command", required=True)
-    check = sub.add_parser("check", help="print the braking bounds (tipping, skidding, cup) beside the stop limits; "
-                                         "exit 1 if a stop limit exceeds one")
+    from executive.commands.options import command  # noqa: PLC0415 - the parser's shared pieces
+
+    p = command(subparsers, "robot", help="robot descriptions: check the braking physics",
+                example="wrc robot check mobile_manipulator")
+    sub = p.add_subparsers(dest="robot_command", metavar="{check}", required=True)
+    check = command(sub, "check", help="print the braking bounds (tipping, skidding, cup) beside the stop limits; "
+                                       "exit 1 if a stop limit exceeds one", example="wrc robot check")
     check.add_argument("robots", nargs="*", metavar="ROBOT",
                        help=f"registered robot names or robot.yaml paths (default: {', '.join(SHIPPED)})")
     check.set_defaults(func=check_main)

@@ -368,7 +368,7 @@ def test_wrc_viz_tree_with_statuses_from_a_run_log(tmp_path: Path, files: dict[s
     assert "at t = 2 s (decision position, active position)" in text
     assert "worker_robot_distance >= robot_speed * reaction_time + margin" in text.replace("\\n", " ")
     assert display.STATUS_COLOURS["FAILURE"] in text  # guard: separation was FAILURE at t = 2
-    assert f"wrote {out} (dot-source)" in capsys.readouterr().out
+    assert f"wrote {out} (dot-source)" in capsys.readouterr().err
     png = tmp_path / "tree.png"
     assert run(["viz", "tree", str(files["policy"]), "--guards", str(files["guards"]), "-o", str(png),
                 "--renderer", "matplotlib"]) == 0

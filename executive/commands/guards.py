@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from executive.commands import UsageError, plural, policy_path
-from executive.commands.options import add_agent, add_task, command
+from executive.commands.options import add_agent, add_policy, add_task, command
 
 if TYPE_CHECKING:
     from executive.guards import GuardSchema
@@ -35,9 +35,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                     example="wrc guards check --task panel_installation")
     check.add_argument("guards", nargs="?", metavar="GUARDS",
                        help="the guard file (YAML; default with --task: the task's shipped one)")
-    check.add_argument("--policy", metavar="FILE",
-                       help="a policy to check the names against (default: the --task's shipped policy; without "
-                            "either, syntax and units only)")
+    add_policy(check)
     add_task(check)
     add_agent(check)
     check.set_defaults(func=check_main)

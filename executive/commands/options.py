@@ -19,7 +19,7 @@ __all__ = ["DEFAULT_TASK_NOTE", "Deprecated", "add_agent", "add_guards", "add_lo
            "add_perception", "add_policy", "add_quiet", "add_seed", "add_subject", "add_task", "command",
            "non_negative_int", "positive_float", "positive_int"]
 
-DEFAULT_TASK_NOTE = "default: the task of the policy"
+DEFAULT_TASK_NOTE = "default: the policy's task; without a policy, panel_installation"
 """The default of ``--task`` in a command that reads a policy."""
 
 
@@ -89,20 +89,24 @@ def add_task(parser: argparse.ArgumentParser, default: str | None = None) -> Non
                              f"policy, guards and perception are the defaults ({stated})")
 
 
+POLICY_HELP = ("policy file (YAML, from wrc learn; default: the --task's shipped policy, else panel_installation's; "
+               "wrc guards check without either checks syntax and units only)")
+
+
 def add_policy(parser: argparse.ArgumentParser, *, positional: bool = False) -> None:
     """The policy file: ``POLICY`` (positional, in the commands about a policy) or ``--policy FILE``."""
-    text = "policy file (YAML, from wrc learn; default: the --task's shipped policy, else panel_installation's)"
     if positional:
-        parser.add_argument("policy", nargs="?", metavar="POLICY", help=text)
+        parser.add_argument("policy", nargs="?", metavar="POLICY", help=POLICY_HELP)
     else:
-        parser.add_argument("--policy", metavar="FILE", help=text)
+        parser.add_argument("--policy", metavar="FILE", help=POLICY_HELP)
 
 
 def add_agent(parser: argparse.ArgumentParser) -> None:
     """``--agent NAME``: one robot of a team."""
     parser.add_argument("--agent", metavar="NAME",
-                        help="one robot of a team (e.g. window_installation's ugv or arm): whose policy with --task, "
-                             "whose part of a run log several robots wrote")
+                        help="one robot of a team (e.g. window_installation's ugv or arm): whose policy to learn from "
+                             "a recording of several, whose shipped policy with --task, whose part of a run log "
+                             "several robots wrote (default: the recording's robot; a team's run log needs one)")
 
 
 def add_model(parser: argparse.ArgumentParser) -> None:

@@ -33,9 +33,7 @@ def add_learn(subparsers: Any) -> argparse.ArgumentParser:
     add_output(p, "policy file", (".yaml", ".yml"))
     p.add_argument("--flicker", type=float, default=0.25, metavar="SECONDS",
                    help="relation changes reverting within this time are flicker (default 0.25)")
-    p.add_argument("--agent", metavar="NAME",
-                   help="in a recording of several robots, the robot whose policy to learn (default: the header's "
-                        "robot); the others' calls are other agents' changes")
+    add_agent(p)
     p.set_defaults(func=learn_main)
     return p
 

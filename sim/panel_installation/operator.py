@@ -309,7 +309,8 @@ class InteractiveOperator:
         threading.Thread(target=_read_lines, args=(source, self._lines), daemon=True).start()
 
     def _failed(self, t: float, skill: str, message: str) -> None:
-        self.out.say(f"[{t:7.2f}] {skill} failed: {message}; {self.keys()}")
+        self.out.say(f"[{t:7.2f} s] {skill} failed: {message} (the recording goes on: call it again when it can "
+                     "work)")
 
     def tick(self, graph: SemanticGraph) -> None:
         """Take the keys typed since the last tick."""
@@ -329,7 +330,7 @@ class InteractiveOperator:
                     name = self.KEYS[key]
                     params = {"slot": self.episode.next_slot()} if name == "position" else {}
                     self.runner.call((name, params))
-                    self.out.say(f"[{self.episode.time:7.2f}] -> {name} {params or ''}".rstrip())
+                    self.out.say(f"[{self.episode.time:7.2f} s] -> {name} {params or ''}".rstrip())
                 elif key.strip():
                     self.out.say(f"unknown key {key!r}: {self.HELP}")
 
@@ -337,7 +338,8 @@ class InteractiveOperator:
         """Which keys make sense now, from what the robot holds and where it is, and what the worker does."""
         e = self.episode
         if self.runner.busy:
-            return f"wait: the robot runs {self.runner.active_name or 'the next call'} (q quits)"
+            name = self.runner.active_name if self.runner.active is not None else self.runner.queue[0][0]
+            return f"wait: the robot runs {name} (q quits)"
         k = e.next_slot()
         if k >= e.task.panels:
             return "every panel is up (q quits)"
@@ -356,5 +358,6 @@ class InteractiveOperator:
         return f"p: position {panel} at slot {k}" + (f" ({nails}/{needed} nails; r once {needed})" if nails else "")
 
     def status(self) -> str:
+        """The robot's call, the worker's activity and the keys that make sense now."""
         running = self.runner.active_name if self.runner.active is not None else "idle"
         return f"robot: {running}; worker: {self.episode.worker.activity}; {self.keys()}"

@@ -30,10 +30,10 @@ DECISIONS = (["wait"] * 40 + ["grasp"] * 10 + ["wait"] * 10 + ["position"] * 10 
 def test_learn_inspect_decide(demo: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     policy = tmp_path / "out" / "policy.yaml"
     assert main(["learn", str(demo), "-o", str(policy)]) == 0
-    out = capsys.readouterr().out
-    assert "robot behaviours: grasp, position, release, reposition" in out
-    assert out.splitlines() == ["demo: 17 states, 16 transitions, robot behaviours: grasp, position, release, "
-                                "reposition", f"wrote {policy}"]
+    captured = capsys.readouterr()
+    assert captured.out.splitlines() == ["demo: 17 states, 16 transitions, robot behaviours: grasp, position, "
+                                         "release, reposition"]
+    assert captured.err == f"wrote {policy}\n"  # a confirmation: standard error; the result: standard output
     assert main(["inspect", str(policy), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["states"] == 17 and summary["robot_transitions"] == 4
@@ -229,9 +229,8 @@ def test_a_command_that_cannot_load_is_listed_and_says_what_is_missing(capsys: p
                           "installed (importing wrc_test_not_installed.handlers)")
     assert "Traceback" not in err
     # An available command still refuses arguments it does not know.
-    with pytest.raises(SystemExit) as done:
-        main(["skills", "--bogus"], entry_points=eps)
-    assert done.value.code == 2 and "unrecognized arguments: --bogus" in capsys.readouterr().err
+    assert main(["skills", "--bogus"], entry_points=eps) == 2
+    assert "unrecognized arguments: --bogus" in capsys.readouterr().err
 
 
 def test_no_registered_commands_is_an_error(capsys: pytest.CaptureFixture[str]) -> None:
@@ -253,7 +252,11 @@ def test_record_takes_camera_and_the_old_perception_spelling(capsys: pytest.Capt
 @pytest.mark.parametrize("argv, attempts", [(["run"], 3), (["run", "--max-attempts", "1"], 1),
                                             (["run", "--max-attempts", "5"], 5)])
 def test_run_takes_how_often_a_behaviour_is_tried(argv: list[str], attempts: int) -> None:
-    assert build_parser().parse_args(argv).max_attempts == attempts
+    from sim.commands import check_task_options
+
+    args = build_parser().parse_args(argv)
+    check_task_options(args, "run")  # fills the task's defaults of the options left unset
+    assert args.max_attempts == attempts
 
 
 # ------------------------------------------------------------------------------------------------ defaults

@@ -113,7 +113,7 @@ def test_a_wrong_task_is_a_usage_error(argv: list[str], message: str, tmp_path: 
 def test_learn_from_a_task_s_demonstration(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "arm.yaml"
     assert main(["learn", "--task", "window_installation", "--agent", "arm", "-o", str(out)]) == 0
-    assert capsys.readouterr().out.endswith(f"wrote {out}\n")
+    assert capsys.readouterr().err.endswith(f"wrote {out}\n")
     assert main(["inspect", str(out), "--json"]) == 0
     learned = json.loads(capsys.readouterr().out)
     assert main(["inspect", "--task", "window_installation", "--agent", "arm", "--json"]) == 0
@@ -141,7 +141,7 @@ def test_viz_tree_of_a_team_s_robot(tmp_path: Path, capsys: pytest.CaptureFixtur
     target = tmp_path / "arm.dot"
     assert main(["viz", "tree", "--task", "window_installation", "--agent", "arm", "-o", str(target)]) == 0
     assert target.read_text(encoding="utf-8").startswith("digraph")
-    assert capsys.readouterr().out.startswith(f"wrote {target}")
+    assert capsys.readouterr().err.startswith(f"wrote {target}")
 
 
 @pytest.mark.parametrize(("shipped", "task"), [

@@ -32,9 +32,10 @@ def test_an_interactive_session_is_guarded_and_ends_cleanly(tmp_path: Path) -> N
         # Type once the session runs (its first status line is out): starting it (imports, the world) takes a few
         # seconds, longer on a busy machine, and keys typed before would all be taken at its first tick.
         deadline = time.monotonic() + 120
-        while b"robot: " not in b"".join(stdout) and proc.poll() is None and time.monotonic() < deadline:
+        while b"robot: " not in b"".join(stderr) and proc.poll() is None and time.monotonic() < deadline:
             time.sleep(0.05)
-        assert b"robot: " in b"".join(stdout), (b"".join(stdout) + b"".join(stderr)).decode(errors="replace")
+        # The operator's status (progress) is on standard error, the verdict (the result) on standard output.
+        assert b"robot: " in b"".join(stderr), (b"".join(stdout) + b"".join(stderr)).decode(errors="replace")
         proc.stdin.write(b"p\n")  # position at once, while the worker walks past the robot
         proc.stdin.flush()
         time.sleep(4.0)
@@ -46,7 +47,7 @@ def test_an_interactive_session_is_guarded_and_ends_cleanly(tmp_path: Path) -> N
     finally:
         proc.kill()
     errors = b"".join(stderr).decode(errors="replace")
-    assert proc.returncode in (0, 1), errors
+    assert proc.returncode == 1, errors  # q before the task was done: the recording is kept, the task failed
     assert "leaked" not in errors and "nanobind" not in errors
     records = [json.loads(line) for line in out.read_text().splitlines()]
     outcome = records[-1]
