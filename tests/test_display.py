@@ -405,9 +405,9 @@ def test_wrc_viz_esec_and_run(tmp_path: Path, files: dict[str, Path]) -> None:
 def test_wrc_viz_bad_inputs(tmp_path: Path, files: dict[str, Path]) -> None:
     with pytest.raises(FileNotFoundError, match="nope.yaml: no such policy file"):
         run(["viz", "esec", str(tmp_path / "nope.yaml"), "-o", str(tmp_path / "x.png")])
-    with pytest.raises(ValueError, match="expected a file name ending in .png, .svg, .dot, found '.gif'"):
+    with pytest.raises(SystemExit):  # refused while the options are read (docs/cli.md, "Writing outputs")
         run(["viz", "esec", str(files["policy"]), "-o", str(tmp_path / "x.gif")])
-    with pytest.raises(ValueError, match="--at needs --runlog"):
+    with pytest.raises(ValueError, match="--at needs --log"):
         run(["viz", "tree", str(files["policy"]), "--no-guards", "-o", str(tmp_path / "x.png"), "--at", "1"])
     team = str(write_team_log(tmp_path / "team.jsonl"))
     tree = ["viz", "tree", str(files["policy"]), "--no-guards", "-o", str(tmp_path / "x.png"), "--runlog"]

@@ -264,5 +264,5 @@ def test_wrc_export_to_a_file_and_bad_inputs(policy_file: Path, tmp_path: Path) 
         run(["export", str(tmp_path / "missing.yaml")])
     with pytest.raises(FileNotFoundError, match="no-guards.yaml: no such guard file"):
         run(["export", str(policy_file), "--guards", str(tmp_path / "no-guards.yaml")])
-    with pytest.raises(FileNotFoundError, match="no directory"):
+    with pytest.raises(SystemExit):  # refused while the options are read (docs/cli.md, "Writing outputs")
         run(["export", str(policy_file), "--no-guards", "-o", str(tmp_path / "nowhere" / "tree.xml")])

@@ -301,7 +301,9 @@ class InteractiveOperator:
         self.runner.on_failure = self._failed
         self.quit = False
         self.input_ended = False
-        self.out = out if isinstance(out, StatusLine) else StatusLine(out or sys.stderr)
+        self.line = out if isinstance(out, StatusLine) else StatusLine(out or sys.stderr)
+        """Where the operator is told what happens (its stream, ``out``, is :attr:`out`)."""
+        self.out: TextIO = self.line.stream
         self._lines: queue.Queue[str | None] = queue.Queue()
         source = stream or sys.stdin
         # The reader thread holds only the stream and the queue, never the operator: a thread still blocked on a
@@ -309,7 +311,7 @@ class InteractiveOperator:
         threading.Thread(target=_read_lines, args=(source, self._lines), daemon=True).start()
 
     def _failed(self, t: float, skill: str, message: str) -> None:
-        self.out.say(f"[{t:7.2f} s] {skill} failed: {message} (the recording goes on: call it again when it can "
+        self.line.say(f"[{t:7.2f} s] {skill} failed: {message} (the recording goes on: call it again when it can "
                      "work)")
 
     def tick(self, graph: SemanticGraph) -> None:
@@ -330,9 +332,9 @@ class InteractiveOperator:
                     name = self.KEYS[key]
                     params = {"slot": self.episode.next_slot()} if name == "position" else {}
                     self.runner.call((name, params))
-                    self.out.say(f"[{self.episode.time:7.2f} s] -> {name} {params or ''}".rstrip())
+                    self.line.say(f"[{self.episode.time:7.2f} s] -> {name} {params or ''}".rstrip())
                 elif key.strip():
-                    self.out.say(f"unknown key {key!r}: {self.HELP}")
+                    self.line.say(f"unknown key {key!r}: {self.HELP}")
 
     def keys(self) -> str:
         """Which keys make sense now, from what the robot holds and where it is, and what the worker does."""

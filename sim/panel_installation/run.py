@@ -271,7 +271,8 @@ class TakeoverRun:
         """Write the correction recording (when a takeover happened) and note it in the result."""
         result.takeovers = [vars(span) for span in controller.spans]
         if self.correction is not None and controller.spans:
-            controller.write_correction(self.correction, result.outcome, **header)
+            with writing(self.correction, streamed=True) as path:
+                controller.write_correction(path, result.outcome, **header)
             result.correction = str(self.correction)
 
 

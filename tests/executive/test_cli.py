@@ -28,7 +28,7 @@ DECISIONS = (["wait"] * 40 + ["grasp"] * 10 + ["wait"] * 10 + ["position"] * 10 
 
 
 def test_learn_inspect_decide(demo: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    policy = tmp_path / "out" / "policy.yaml"
+    policy = tmp_path / "policy.yaml"
     assert main(["learn", str(demo), "-o", str(policy)]) == 0
     captured = capsys.readouterr()
     assert captured.out.splitlines() == ["demo: 17 states, 16 transitions, robot behaviours: grasp, position, "
@@ -184,9 +184,7 @@ def _listed(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
             entry_points: list[metadata.EntryPoint] | None = None) -> dict[str, str]:
     """The commands ``wrc --help`` lists, with their help, in order."""
     monkeypatch.setenv("COLUMNS", "200")  # one line per command
-    with pytest.raises(SystemExit) as done:
-        main(["--help"], entry_points=entry_points)
-    assert done.value.code == 0
+    assert main(["--help"], entry_points=entry_points) == 0
     listing = capsys.readouterr().out.split("\n  COMMAND\n", 1)[1].split("\n\n", 1)[0]
     listed: dict[str, str] = {}
     for line in listing.splitlines():
