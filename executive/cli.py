@@ -12,12 +12,15 @@ statuses of every command are those of docs/cli.md (0 done, 1 the task failed, 2
 from __future__ import annotations
 
 import argparse
-import importlib.metadata as metadata
 import sys
 from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING
 
 from executive import __version__
 from executive.commands import Handler, UsageError, missing
+
+if TYPE_CHECKING:
+    import importlib.metadata as metadata  # imported when the commands are looked up: inside main's Ctrl-C guard
 
 __all__ = ["BAD_INPUT", "GROUP", "INTERRUPTED", "USER_ERRORS", "UsageError", "build_parser", "command_entry_points", "main"]
 
@@ -35,6 +38,8 @@ USER_ERRORS: tuple[type[BaseException], ...] = (UsageError, ValueError, FileNotF
 
 def command_entry_points(entry_points: Iterable[metadata.EntryPoint] | None = None) -> list[metadata.EntryPoint]:
     """The command entry points (default: the ``wrc.commands`` group installed), one per name, in help order."""
+    import importlib.metadata as metadata  # noqa: PLC0415 - the slow import, inside main's Ctrl-C guard
+
     eps: dict[str, metadata.EntryPoint] = {}
     for ep in metadata.entry_points(group=GROUP) if entry_points is None else entry_points:
         eps.setdefault(ep.name, ep)

@@ -337,12 +337,12 @@ def run_main(args: argparse.Namespace) -> int:
         if args.tree and d is not None and (d.behaviour, ctx.active) != last_decision[0]:
             last_decision[0] = (d.behaviour, ctx.active)
             print(py_trees.display.unicode_tree(rt.root, show_status=True))
-        if not args.quiet and sys.stdout.isatty() and rt.ticks % 5 == 0:
+        if not args.quiet and sys.stderr.isatty() and rt.ticks % 5 == 0:  # progress: standard error
             line = (f"\rt={rt.world.time:6.1f}s  decision={d.behaviour if d else '-':<11} "
                     f"active={ctx.active or '-':<11} {rt._feedback()[:60]:<60}")
             if line != last_line[0]:
-                sys.stdout.write(line)
-                sys.stdout.flush()
+                sys.stderr.write(line)
+                sys.stderr.flush()
                 last_line[0] = line
 
     with writing(args.log, streamed=True) as log_path:
@@ -353,8 +353,8 @@ def run_main(args: argparse.Namespace) -> int:
                              oracle=not getattr(args, "no_oracle", False), takeover=_takeover_of(args),
                              faults=getattr(args, "fault", None) or (),
                              policy=str(policy), guards=str(guards) if guards else None)
-    if not args.quiet and sys.stdout.isatty():
-        sys.stdout.write("\n")
+    if not args.quiet and sys.stderr.isatty():
+        sys.stderr.write("\n")
     if getattr(args, "takeover", None):
         spans = [Span(**s) for s in result.takeovers]
         print(f"takeover: {summary(spans) or 'none (the executive was never stuck)'}"

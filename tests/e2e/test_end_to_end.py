@@ -23,7 +23,9 @@ def learned(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A demonstration by scripted subject 0 (panel first), learned into a policy."""
     folder = tmp_path_factory.mktemp("e2e")
     rec = folder / "demo.jsonl"
-    assert wrc(["record", "--subject", "0", "--seed", "1", "--plain", "-o", str(rec)]) == 0
+    # 0 when the demonstrated task was done, 1 when not (docs/cli.md); the recording is written either way.
+    assert wrc(["record", "--subject", "0", "--seed", "1", "--plain", "-o", str(rec)]) in (0, 1)
+    assert rec.read_text(encoding="utf-8").splitlines()[-1].startswith('{"kind":"outcome"')
     policy, _ = learn([rec], skills=SkillRegistry())
     assert policy.models[0].behaviours == ["grasp", "position", "release", "reposition"]
     path = folder / "policy.yaml"
