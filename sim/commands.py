@@ -22,7 +22,7 @@ from collections.abc import Callable
 from typing import Any
 
 from executive.attempts import DEFAULT_MAX_ATTEMPTS
-from executive.commands import Handler, UsageError, handler
+from executive.commands import Handler, UsageError, handler, missing
 from executive.commands.options import (Deprecated, add_guards, add_log, add_model, add_output, add_perception,
                                         add_policy, add_quiet, add_seed, add_subject, add_task, command,
                                         positive_float, positive_int)
@@ -138,7 +138,10 @@ def validated(check: Callable[[argparse.Namespace], None], run: Handler) -> Hand
     checked before anything is opened or written."""
 
     def checked(args: argparse.Namespace) -> int:
-        check(args)
+        try:
+            check(args)
+        except ImportError as err:
+            raise missing(getattr(check, "__module__", __name__), err) from err
         return run(args)
 
     checked.__qualname__ = checked.__name__ = f"validated[{getattr(run, '__name__', 'handler')}]"

@@ -43,9 +43,12 @@ def command(subparsers: Any, name: str, *, help: str, example: str,  # noqa: A00
             description: str | None = None) -> argparse.ArgumentParser:
     """Add the command ``name``: its one-line ``help`` (also the description unless one is given) and one
     ``example`` (a whole command line) shown at the end of its ``--help``."""
+    import textwrap  # noqa: PLC0415
+
+    text = description or help[:1].upper() + help[1:] + "."
     parser: argparse.ArgumentParser = subparsers.add_parser(
-        name, help=help, description=description or help[:1].upper() + help[1:] + ".",
-        epilog=f"example:\n  {example}", formatter_class=argparse.RawDescriptionHelpFormatter)
+        name, help=help, description=textwrap.fill(text, 100), epilog=f"example:\n  {example}",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     return parser
 
 
