@@ -27,7 +27,7 @@ __all__ = ["BAD_INPUT", "GROUP", "INTERRUPTED", "USER_ERRORS", "UsageError", "bu
 GROUP = "wrc.commands"
 """The entry-point group of the commands: name = the command, value = ``module:add`` (``add(subparsers)``)."""
 HELP_ORDER = ("learn", "inspect", "decide", "skills", "guards", "robot", "tasks", "record", "snapshot", "run",
-              "experiment", "viz", "export")
+              "experiment", "viz", "export", "export-run")
 """The order of the help's command list, from learning to running to pictures; other commands follow by name."""
 BAD_INPUT = 2
 """The exit status of a command refused for what it was given (an option, a file, a name)."""

@@ -261,6 +261,9 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
     add_fault(p)
     add_log(p, write=True, default=DEFAULT_LOG.format(task="TASK"))
     p.set_defaults(log=None)
+    p.add_argument("--mcap", metavar="FILE.mcap", type=output_type("--mcap", (".mcap",)),
+                   help="after the run, also write its run log as MCAP typed for ROS 2, for Foxglove (wrc "
+                        "export-run; needs the [viz] extra)")
     p.add_argument("--takeover", choices=("scripted", "interactive"),
                    help="when the executive is stuck, an operator takes the robot and hands it back once a learned "
                         "state matches again (panel task); the episode is saved as a correction recording")

@@ -82,7 +82,8 @@ def snapshot_main(args: argparse.Namespace) -> int:
             while not episode.finished:
                 if episode.time >= next_t:
                     with writing(folder / f"frame_{n:04d}.png") as path:
-                        snapshot.write_png(path, snapshot.scene_image(episode, 320, 240))
+                        snapshot.write_png(path, snapshot.scene_image(episode, 320, 240),
+                                           caption=snapshot.time_caption(episode.time))
                     n, next_t = n + 1, next_t + args.every
                 operator.tick(episode.ground_truth())
                 episode.step_physics(12)
