@@ -119,21 +119,24 @@ SCHEMA_FILE = "policy.schema.json"
 """The JSON Schema of policy files, package data of ``executive`` (``wrc schema policy``)."""
 
 
-def save_policy(policy: Policy, path: str | os.PathLike[str], *, schema_line: bool = False) -> None:
-    """Write atomically: the old file stays whole until the new one is complete. With ``schema_line`` the file
-    starts with the line naming the policy schema for an editor (:func:`executive.schemas.modeline`: the schema's
-    path relative to the file, as ``wrc learn`` writes it); the rest is :func:`dump_policy`'s text."""
+def policy_file_text(policy: Policy, path: str | os.PathLike[str]) -> str:
+    """The text of a policy file at ``path``: its first line names the policy schema for an editor
+    (:func:`executive.schemas.modeline`: the schema's path relative to the file, as ``wrc learn`` writes it); the rest
+    is :func:`dump_policy`'s text."""
     from importlib import resources
 
     from executive.schemas import modeline
 
+    return modeline(str(resources.files("executive") / SCHEMA_FILE), Path(path)) + "\n" + dump_policy(policy)
+
+
+def save_policy(policy: Policy, path: str | os.PathLike[str], *, schema_line: bool = False) -> None:
+    """Write atomically: the old file stays whole until the new one is complete. With ``schema_line`` the file
+    starts with the line naming the policy schema (:func:`policy_file_text`); else it is :func:`dump_policy`'s text."""
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_name(target.name + ".tmp")
-    text = dump_policy(policy)
-    if schema_line:
-        text = modeline(str(resources.files("executive") / SCHEMA_FILE), target) + "\n" + text
-    tmp.write_text(text, encoding="utf-8")
+    tmp.write_text(policy_file_text(policy, target) if schema_line else dump_policy(policy), encoding="utf-8")
     os.replace(tmp, target)
 
 

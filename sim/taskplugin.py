@@ -18,13 +18,13 @@ import argparse
 import difflib
 import importlib
 import importlib.metadata as metadata
+import sys
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Collection, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from executive.commands.viewer_options import wants_viewer
 from executive.datafiles import is_path, policy_folders, resolve, shipped_names
 from executive.problems import FileProblems, Problem, brief_repr
 from executive.yamlfile import line_of, load_mapping
@@ -75,6 +75,10 @@ class TaskInfo:
     reference: Mapping[str, Any] | None = None
     """Published figures the results table sets beside ours (keys of ``sim.experiment.results.PAPER``); None: the
     table has no paper column."""
+    run_options: frozenset[str] = frozenset()
+    """The options of ``wrc record`` and ``wrc run`` that only some tasks take (``sim.commands.TASK_OPTIONS``:
+    ``panels``, ``subject``, ``policy``, ...) that this task takes; any other given is refused before the command
+    starts."""
 
 
 class TaskPlugin(ABC):
@@ -292,23 +296,15 @@ def record_main(args: argparse.Namespace) -> int:
     return plugin.record_main(args)
 
 
-VIEWED = ("panel_installation", "window_installation")
-"""The tasks whose ``wrc run`` logs its scene and poses and feeds the Rerun viewer (``--rerun``, ``--log-poses``)."""
-
-
 def run_main(args: argparse.Namespace) -> int:
-    """``wrc run``: an episode of the ``--task``'s plugin (``--takeover``: the panel task only, so far)."""
+    """``wrc run``: an episode of the ``--task``'s plugin (its options checked by ``sim.commands``); ``--mcap``:
+    the run log then converted to MCAP."""
     plugin = plugin_for(args.task)
-    if getattr(args, "takeover", None) and plugin.name != "panel_installation":
-        raise ValueError(f"--takeover: task {plugin.name!r} has no takeover operator; only panel_installation does")
-    if (getattr(args, "log_poses", False) or wants_viewer(args)) and plugin.name not in VIEWED:
-        raise ValueError(f"--rerun, --rerun-connect, --log-poses: task {plugin.name!r} logs no poses; only "
-                         f"{' and '.join(VIEWED)} do")
     code = plugin.run_main(args)
     if getattr(args, "mcap", None):  # --mcap FILE: the run log as MCAP typed for ROS 2 (wrc export-run)
         from executive.mcap_export import export_mcap
 
-        print(f"wrote {export_mcap(args.log, args.mcap).path}")
+        print(f"wrote {export_mcap(args.log, args.mcap).path}", file=sys.stderr)
     return code
 
 

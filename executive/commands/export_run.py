@@ -12,6 +12,7 @@ import sys
 from typing import Any
 
 from executive.commands import missing
+from executive.commands.options import add_output, command
 
 FORMATS = ("mcap",)
 """The formats ``export-run`` writes."""
@@ -35,14 +36,13 @@ def run(args: argparse.Namespace) -> int:
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``export-run``."""
-    p: argparse.ArgumentParser = subparsers.add_parser(
-        "export-run", help="convert a run log to MCAP typed for ROS 2 (opens in Foxglove)",
-        description="Write a run log (wrc run --log) as an MCAP file of ROS 2 messages on simulated time: tf from "
-                    "the pose records, joint states, the camera's label image, the tree, decisions, monitored "
-                    "variables and guards, events and the outcome. See docs/ros2.md. Example: "
-                    "wrc export-run out/run.jsonl --format mcap -o out/run.mcap")
-    p.add_argument("runlog", metavar="RUN.jsonl", help="the run log")
+    p = command(subparsers, "export-run", help="convert a run log to MCAP typed for ROS 2 (opens in Foxglove)",
+                example="wrc export-run out/run-panel_installation.jsonl --format mcap -o out/run.mcap",
+                description="Write a run log (wrc run --log) as an MCAP file of ROS 2 messages on simulated time: "
+                            "tf from the pose records, joint states, the camera's label image, the tree, decisions, "
+                            "monitored variables and guards, events and the outcome. See docs/ros2.md.")
+    p.add_argument("runlog", metavar="RUN.jsonl", help="run log to read (wrc-run/1 JSON Lines, from wrc run --log)")
     p.add_argument("--format", choices=FORMATS, default="mcap", help="output format (default mcap)")
-    p.add_argument("-o", "--output", required=True, metavar="FILE.mcap", help="the file to write")
+    add_output(p, "MCAP file", (".mcap",))
     p.set_defaults(func=run)
     return p
