@@ -10,12 +10,15 @@ import sys
 from typing import Any
 
 from executive.commands import UsageError
+from executive.commands.options import command
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``schema``."""
-    p: argparse.ArgumentParser = subparsers.add_parser(
-        "schema", help="list, print or check against the JSON Schemas of the YAML files (guards, policy, ...)",
+    p = command(
+        subparsers, "schema",
+        help="list, print or check against the JSON Schemas of the YAML files (guards, policy, ...)",
+        example="wrc schema guards --check policies/panel_installation/guards.yaml",
         description="Without NAME: list the registered schemas. With NAME: print it as JSON. With --check: "
                     "validate YAML files against it (exit 0 when all conform, 2 otherwise). docs/schemas.md says "
                     "how to point an editor at them.")
