@@ -80,13 +80,11 @@ def in_file_order(problems: Iterable[Problem]) -> list[Problem]:
 class FileProblems(ValueError):
     """A file that cannot be used; ``problems`` holds one :class:`Problem` per problem.
 
-    The message is ``FILE: N problem(s) in WHAT:`` and the problems, one a line. A subclass that sets
-    ``lead_with_first`` starts instead with the first problem, said without its place (``FILE: key 'x' must be a
-    number, got 'three'``), then lists every problem with its place.
+    The message says each problem once, with its place: a single problem is the message (``FILE:LINE: key 'x' must
+    be a number, got 'three'``); several are ``FILE: N problem(s) in WHAT:`` and the problems, one a line.
     """
 
     what = "file"
-    lead_with_first = False
 
     def __init__(self, path: str | os.PathLike[str], problems: Iterable[Problem]) -> None:
         self.path = str(path)
@@ -95,18 +93,13 @@ class FileProblems(ValueError):
 
     def _message(self) -> str:
         n = len(self.problems)
+        if n == 0:
+            return f"{self.path}: unusable {self.what}"
+        if n == 1:
+            return str(self.problems[0])
         listed = self.problems[:MAX_SHOWN]
         more = [f"... and {n - MAX_SHOWN} more"] if n > MAX_SHOWN else []
-        if not self.lead_with_first:
-            return "\n".join([f"{self.path}: {n} problem(s) in {self.what}:", *listed, *more])
-        if not self.problems:
-            return f"{self.path}: unusable {self.what}"
-        first = self.problems[0]
-        located = first.path == self.path and first.line is not None
-        head = f"{self.path}: {first.text}" if located else str(first)
-        if n > 1:
-            head += f" (and {n - 1} more problem(s) in the {self.what})"
-        return "\n".join([head, *listed, *more]) if located or n > 1 else head
+        return "\n".join([f"{self.path}: {n} problem(s) in {self.what}:", *listed, *more])
 
 
 class UnreadableFile(ValueError):

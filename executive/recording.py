@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any, TypeGuard
 
-from executive.problems import FileProblems, Problems, UnreadableFile, read_text
+from executive.problems import FileProblems, Problems, UnreadableFile, quoted, read_text
 from executive.world import Category, Entity, Relation, RelationKind, Vocabulary, WorldModelError
 
 FORMAT = "wrc-demo/1"
@@ -231,20 +231,28 @@ def _is_number(value: Any) -> TypeGuard[int | float]:
 
 
 def json_records(text: str, problems: Problems, warnings: list[str],
-                 interrupted: str = "the recording was interrupted") -> Iterator[tuple[int, dict[str, Any], str]]:
+                 interrupted: str = "the recording was interrupted",
+                 what: str = "file") -> Iterator[tuple[int, dict[str, Any], str]]:
     """The JSON Lines records of ``text`` as (line number, record, kind). Bad lines are reported to ``problems``
-    and skipped; a truncated last line (an interrupted writer) is a warning."""
+    and skipped; a truncated last line (an interrupted writer) is a warning. A text whose first line is not JSON
+    at all (a YAML file given for a recording: it does not start with ``{``) is one problem, ``not a JSON Lines WHAT``, and no records."""
     lines = text.split("\n")
     truncated_last = not text.endswith("\n")
+    first = True
     for number, raw_line in enumerate(lines, start=1):
         if not raw_line.strip():
             continue
+        first, was_first = False, first
         try:
             rec = _parse_line(raw_line)
         except json.JSONDecodeError as err:
             if number == len(lines) and truncated_last:
                 warnings.append(f"{problems.path}:{number}: truncated last line ignored ({interrupted})")
                 continue
+            if was_first and not raw_line.lstrip().startswith("{"):
+                problems.note(number, f"not a JSON Lines {what}: its first line is {quoted(raw_line.strip(), 60)}; "
+                                      "expected one JSON object a line, the first its header")
+                return
             problems.add(number, "line", "one JSON object", f"invalid JSON ({err.msg} at column {err.colno})")
             continue
         except ValueError as err:
@@ -285,7 +293,8 @@ class TimedRecords:
         header_seen = False
         last_t: dict[str, float] = {}  # per record kind: an event carries its observation's time, which can be
         # up to a camera period before the tick record written just before it
-        for number, rec, kind in json_records(self._text, problems, self.warnings, self._interrupted):
+        for number, rec, kind in json_records(self._text, problems, self.warnings, self._interrupted,
+                                              self.error.what):
             if not header_seen:
                 header_seen = True
                 if kind != self._header_kind:
@@ -307,7 +316,7 @@ class TimedRecords:
                 problems.add(number, "t", f"time not going backwards (>= {last})", t)
             last_t[kind] = max(last, float(t))
             yield number, rec, kind, float(t)
-        if not header_seen:
+        if not header_seen and not problems.items:
             expected = "a header record" if self._header_kind == "header" else f"a {self._header_name}"
             problems.note(1, f"kind: expected {expected} first, found an empty file")
 

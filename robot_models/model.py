@@ -22,11 +22,10 @@ STOP_KEYS: dict[str, str] = {"stop_acceleration": "acceleration", "stop_jerk": "
 
 
 class RobotModelError(FileProblems):
-    """A robot description file that is missing, unreadable or has missing or bad keys: the message says the first
-    problem, then lists every problem as ``FILE:LINE: key '...' ...``."""
+    """A robot description file that is missing, unreadable or has missing, unknown or bad keys: every problem
+    once, as ``FILE:LINE: key '...' ...``."""
 
     what = "robot description"
-    lead_with_first = True
 
 
 def _read_only(array: np.ndarray) -> np.ndarray:

@@ -20,11 +20,10 @@ from executive.yamlfile import line_of, load_mapping
 
 
 class TaskError(FileProblems):
-    """A task file that is missing, unreadable, or has missing or bad keys: the message says the first problem,
-    then lists every problem as ``FILE:LINE: key '...' ...``."""
+    """A task file that is missing, unreadable, or has missing, unknown or bad keys: every problem once, as
+    ``FILE:LINE: key '...' ...``."""
 
     what = "task"
-    lead_with_first = True
 
 
 MISSING = object()

@@ -36,7 +36,6 @@ class TaskFileError(FileProblems):
     installed tasks."""
 
     what = "task"
-    lead_with_first = True
 
 
 @dataclass(frozen=True)

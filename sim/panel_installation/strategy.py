@@ -53,11 +53,10 @@ STEP_KEYS = ("walk", "sidestep", "pick", "present", "let_go", "place", "wait", "
 
 
 class StrategyError(FileProblems):
-    """A strategy file that cannot be used: the message says the first problem (``FILE: steps[1]: unknown step
-    'dance'; ...``), then lists every problem as ``FILE:LINE: ...``."""
+    """A strategy file that cannot be used: every problem once, as ``FILE:LINE: ...`` (``FILE:7: steps[1]: unknown
+    step 'dance'; ...``)."""
 
     what = "strategy"
-    lead_with_first = True
 
 
 @dataclass(frozen=True)

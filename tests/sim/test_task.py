@@ -43,8 +43,7 @@ def test_every_problem_is_reported_at_its_line(tmp_path: Path) -> None:
         f"{path}:{line_of(text, 'places:')}: missing key 'places.table'",
         f"{path}:{line_of(text, 'mode: lidar')}: key 'camera.mode' must be one of segmentation, frustum, got 'lidar'",
     ]
-    assert str(info.value).startswith(f"{path}: key 'wall.front_x' must be a number, got 'three' (and 3 more "
-                                      "problem(s) in the task)\n")
+    assert str(info.value) == "\n".join([f"{path}: 4 problem(s) in task:", *info.value.problems])
 
 
 def test_values_no_number_can_hold_are_problems(tmp_path: Path) -> None:

@@ -45,7 +45,7 @@ def test_there_are_strategies_beyond_the_shipped_ones() -> None:
 def test_a_bad_step_names_file_and_step(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: bad\nrelease_after_nails: 4\nsteps:\n  - walk: table\n  - dance: 3\n")
-    with pytest.raises(StrategyError, match=r"bad\.yaml: steps\[1\]: unknown step 'dance'") as info:
+    with pytest.raises(StrategyError, match=r"bad\.yaml:5: steps\[1\]: unknown step 'dance'") as info:
         load_strategy(bad)
     assert info.value.problems == [f"{bad}:5: steps[1]: unknown step 'dance'; known: walk, sidestep, pick, present, "
                                    "let_go, place, wait, nail, pause"]
@@ -66,7 +66,7 @@ def test_every_bad_step_is_reported_at_its_line(tmp_path: Path) -> None:
         f"{bad}:6: steps[2].pick.object: 'panel' or 'gun', got 'hammer'",
         f"{bad}:8: finally[0].pause: seconds >= 0, got -1",
     ]
-    assert str(info.value).startswith(f"{bad}: key 'release_after_nails' must be 1..4, got 9 (and 3 more")
+    assert str(info.value) == "\n".join([f"{bad}: 4 problem(s) in strategy:", *info.value.problems])
 
 
 def test_unknown_strategy_names_the_shipped_ones() -> None:
