@@ -20,7 +20,8 @@ code, hang the reader or blow up memory:
 
 Mappings load as :class:`LineDict` and sequences as :class:`LineList` (``dict`` and ``list`` that know their
 lines); :func:`line_of` finds the line of a key or an item; :func:`load_mapping` reads a file whose top level must be a
-mapping, raising the loader's own error.
+mapping, raising the loader's own error; :func:`unknown_keys` notes the keys of a mapping a loader does not take, each
+at its line with the close known names.
 
 A text parsed once is remembered (:data:`PARSED_TEXTS` of them, each at most :data:`MAX_REMEMBERED_BYTES`): parsing
 it again hands out a fresh copy of what was read, so an experiment's worker that loads the same robot models,
@@ -32,7 +33,7 @@ from __future__ import annotations
 import copy
 import os
 from collections import OrderedDict
-from collections.abc import Callable, Hashable, Mapping
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -40,7 +41,7 @@ import yaml
 from yaml.constructor import ConstructorError, SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from executive.problems import FileProblems, Problem, UnreadableFile, brief, read_text, shorten
+from executive.problems import FileProblems, Problem, Problems, UnreadableFile, brief, read_text, shorten, unknown_key
 
 
 @dataclass(frozen=True)
@@ -370,6 +371,15 @@ def load_mapping(path: str | os.PathLike[str], error: Callable[[str, list[Proble
     if not isinstance(data, Mapping):
         raise error(name, [Problem(name, 1, None, "", not_a_mapping.format(found=type(data).__name__))])
     return data
+
+
+def unknown_keys(data: Mapping[Any, Any], known: Sequence[str], problems: Problems, where: str = "") -> list[Any]:
+    """Note each key of ``data`` that is not one of ``known`` as ``FILE:LINE: [WHERE: ]unknown key 'x' (did you
+    mean 'y'?); expected one of ...`` (:func:`executive.problems.unknown_key`) at its line; returns those keys."""
+    unknown = [key for key in data if key not in known]
+    for key in unknown:
+        problems.problem(line_of(data, key) or None, None, where, unknown_key(key, known))
+    return unknown
 
 
 def line_of(container: Any, key: Any = None) -> int:

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from executive.datafiles import resolve
-from executive.problems import FileProblems, Problems, brief_repr
+from executive.problems import FileProblems, Problems, brief_repr, unknown_key
 from executive.yamlfile import line_of, load_mapping
 
 
@@ -32,13 +32,49 @@ MISSING = object()
 
 class Reader:
     """Reads the dotted keys of one loaded YAML file; every bad or missing key is a problem at its line, and the
-    reading goes on (a placeholder stands in), so one pass reports every problem of the file."""
+    reading goes on (a placeholder stands in), so one pass reports every problem of the file. It remembers every
+    key asked for: :meth:`raise_if_any` reports each key of the file that no getter read (and :meth:`taken` did
+    not name) as unknown, with the close known names, before it raises."""
 
     def __init__(self, data: Mapping[str, Any], problems: Problems) -> None:
         self.data = data
         self.problems = problems
+        self._read: set[tuple[str, ...]] = set()
+        self._said: set[tuple[str, ...]] = set()
+
+    def taken(self, *keys: str) -> None:
+        """Mark dotted keys the loader reads without a getter (their values whole) as known."""
+        self._read.update(tuple(key.split(".")) for key in keys)
+
+    def unknown(self) -> None:
+        """Note every key of the file that was not read: in a mapping the loader read key by key, a key that is
+        not one of the keys it asked for there (a value read whole is not looked into)."""
+        prefixes = {path[:n] for path in self._read for n in range(len(path) + 1)}
+        stack: list[tuple[Any, tuple[str, ...]]] = [(self.data, ())]
+        while stack:
+            node, path = stack.pop()
+            if not isinstance(node, Mapping):
+                continue
+            known = sorted({p[len(path)] for p in prefixes if len(p) > len(path) and p[:len(path)] == path})
+            for key, value in node.items():
+                inner = (*path, str(key))
+                if inner in self._read or inner in self._said:
+                    continue
+                if inner in prefixes:
+                    stack.append((value, inner))
+                    continue
+                where = ".".join(path)
+                self.problems.note(line_of(node, key), unknown_key(key, known, f"in '{where}'" if where else ""))
+
+    def raise_if_any(self, error: type[FileProblems]) -> None:
+        """Note the unknown keys (:meth:`unknown`), then raise ``error`` listing every problem in the file's order,
+        if there are any."""
+        self.unknown()
+        self.problems.raise_if_any(error, in_line_order=True)
 
     def problem(self, key: str, text: str) -> None:
+        """``FILE:LINE: key 'KEY' TEXT``; a key said wrong so is not said unknown too."""
+        self._said.add(tuple(key.split(".")))
         self.problems.note(self.line(key), f"key '{key}' {text}")
 
     def line(self, key: str) -> int:
@@ -59,6 +95,7 @@ class Reader:
 
     def get(self, key: str) -> Any:
         """The value of a dotted key, or ``MISSING`` (a problem) when a part of it is not there."""
+        self.taken(key)
         node: Any = self.data
         for part in key.split("."):
             if not isinstance(node, Mapping) or part not in node:
@@ -143,7 +180,7 @@ def read_task(name_or_path: str | Path, scene: str, *, package: str, folder: str
     ``scene`` and read the :class:`TaskFile` keys (``name``, ``rates.physics_hz``, ``rates.solver_iterations``,
     ``rates.record_hz``, ``rates.tick_hz``, ``timeout``, ``contact_tolerance``). Returns the reader, to read the
     task's own keys, and the :class:`TaskFile` fields as keyword arguments; the loader raises ``error`` with the
-    reader's problems once it has read every key (``reader.problems.raise_if_any(error, in_line_order=True)``)."""
+    reader's problems, its unknown keys among them, once it has read every key (``reader.raise_if_any(error)``)."""
     path = resolve(name_or_path, package=package, folder=folder, what="task", error=error)
     data = load_mapping(path, error, "the top level must be a mapping, got {found}")
     r = Reader(data, Problems(path))

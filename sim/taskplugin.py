@@ -15,7 +15,6 @@ skill registry does.
 from __future__ import annotations
 
 import argparse
-import difflib
 import importlib
 import importlib.metadata as metadata
 from abc import ABC, abstractmethod
@@ -25,10 +24,12 @@ from pathlib import Path
 from typing import Any
 
 from executive.datafiles import is_path, policy_folders, resolve, shipped_names
-from executive.problems import FileProblems, Problem, brief_repr
+from executive.problems import FileProblems, Problem, brief_repr, did_you_mean
 from executive.yamlfile import line_of, load_mapping
 
 GROUP = "wrc.tasks"
+NAME_CUTOFF = 0.8
+"""How close (difflib's ratio) a task or plugin name must be to one installed to be suggested."""
 
 
 class TaskFileError(FileProblems):
@@ -243,14 +244,7 @@ def unknown_name(what: str, name: str, known: Collection[str], installed: Mappin
     renamed = renamed_to(name, installed)
     if renamed is not None:
         return f"no {what} {brief_repr(name)}: it is named {renamed!r} (installed: {listed})"
-    return f"unknown {what} {brief_repr(name)}{did_you_mean(name, known)}; known: {listed}"
-
-
-def did_you_mean(name: str, known: Iterable[str]) -> str:
-    """`` (did you mean 'a' or 'b'?)`` for the names of ``known`` close to ``name`` (:mod:`difflib`); empty when
-    none is."""
-    close = difflib.get_close_matches(name, list(known), n=3, cutoff=0.8)
-    return f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
+    return f"unknown {what} {brief_repr(name)}{did_you_mean(name, known, cutoff=NAME_CUTOFF)}; known: {listed}"
 
 
 def _scene(path: Path) -> Any:
@@ -275,8 +269,9 @@ def plugin_for(name_or_path: str | Path) -> TaskPlugin:
             text = (f"key 'scene' is {brief_repr(scene)}: that task is named {renamed_to(scene, found)!r}; installed: "
                     f"{', '.join(found)}")
         else:
-            text = (f"key 'scene' is {brief_repr(scene)}{did_you_mean(scene, found)}; expected the task plugin that "
-                    f"builds this world, one of: {', '.join(found)}")
+            hint = did_you_mean(scene, found, cutoff=NAME_CUTOFF)
+            text = (f"key 'scene' is {brief_repr(scene)}{hint}; expected the task plugin that builds this world, "
+                    f"one of: {', '.join(found)}")
         raise TaskFileError(path, [Problem(path, line, None, "", text)])
     return found[scene]
 

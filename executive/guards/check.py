@@ -13,7 +13,6 @@ compiles.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Callable, Collection, Iterable, Mapping
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
@@ -34,6 +33,7 @@ from executive.guards.syntax import (
     Num,
     Str,
 )
+from executive.problems import did_you_mean
 from executive.units import DIMENSIONLESS, Dim, describe_dim, format_quantity
 from executive.world import RelationKind
 
@@ -79,18 +79,10 @@ class Checked:
     preds: dict[Call, Pred] = field(default_factory=dict)
 
 
-SUGGEST_AMONG = 1000
-"""Close names are looked for among at most this many known names (difflib is slow on more)."""
-
-
 def suggest(name: str, known: Iterable[str]) -> str:
     """`` (did you mean 'x'?)`` for the names of ``known`` close to ``name``; empty when there are none (or more
-    than :data:`SUGGEST_AMONG` names to look through)."""
-    names = set(known)
-    if len(names) > SUGGEST_AMONG:
-        return ""
-    close = difflib.get_close_matches(name, sorted(names), n=3, cutoff=0.6)
-    return f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
+    than :data:`executive.problems.SUGGEST_AMONG` names to look through)."""
+    return did_you_mean(name, known)
 
 
 def type_name(ty: Type) -> str:

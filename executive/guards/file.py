@@ -44,7 +44,8 @@ from executive.guards.evaluate import (
     explain_terms,
 )
 from executive.guards.syntax import BUILTINS, KEYWORDS, ExpressionError, Node, parse_expression
-from executive.problems import FileProblems, Problem, Problems, TooManyProblems, in_file_order, quoted
+from executive.problems import (FileProblems, Problem, Problems, TooManyProblems, in_file_order, quoted,
+                                unknown_key)
 from executive.units import UNITS, Dim, UnitError, parse_unit
 from executive.yamlfile import YamlFileError, compose_yaml, read_yaml_text
 
@@ -560,9 +561,7 @@ def _mapping(node: yaml.Node, what: str, problems: _Problems) -> list[tuple[yaml
 
 
 def _unknown_key(key: yaml.ScalarNode, known: Sequence[str], where: str, problems: _Problems) -> None:
-    problems.at(
-        key, f"unknown key {key.value!r} in {where}{suggest(key.value, known)}; expected one of {', '.join(known)}"
-    )
+    problems.at(key, unknown_key(key.value, known, f"in {where}"))
 
 
 def _text(node: yaml.Node, what: str, problems: _Problems) -> str | None:

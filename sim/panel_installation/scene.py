@@ -18,10 +18,10 @@ import numpy as np
 import pybullet as p
 
 from executive.world import Category, Entity
+from sim.panel_installation.strategy import NAILS_PER_PANEL
 from sim.panel_installation.task import Task
 from sim.physics import Physics
 
-NAILS_PER_PANEL = 4
 RELATION_KINDS: dict[str, str] = {"contact": "spatial", "holding": "kinematic", "attached": "kinematic",
                                   "fixed": "kinematic"}
 """The relation types every recording of this world declares."""

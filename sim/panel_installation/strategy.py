@@ -38,9 +38,11 @@ from pathlib import Path
 from typing import Any
 
 from executive.datafiles import resolve
-from executive.problems import FileProblems, Problems, brief_repr, short
-from executive.yamlfile import line_of, load_mapping
-from sim.panel_installation.scene import NAILS_PER_PANEL
+from executive.problems import FileProblems, Problems, brief_repr, did_you_mean, short, unknown_key
+from executive.yamlfile import line_of, load_mapping, unknown_keys
+
+NAILS_PER_PANEL = 4
+"""Nails that fix one panel (one per corner)."""
 
 STRATEGIES = ("panel_first", "panel_and_gun", "two_then_two")
 """The shipped strategies; subject ``i`` uses ``STRATEGIES[i % 3]`` unless told otherwise."""
@@ -50,6 +52,10 @@ DROPPED = "dropped"
 """The place beside the dropped panel (``on_drop`` steps only)."""
 STEP_KEYS = ("walk", "sidestep", "pick", "present", "let_go", "place", "wait", "nail", "pause")
 """The steps a strategy is made of."""
+TOP_KEYS = ("name", "description", "release_after_nails", "steps", "finally", "on_drop")
+"""The keys of a strategy file."""
+ARG_KEYS = {"pick": ("object", "hand"), "present": ("hand",), "let_go": ("hand",), "place": ("hand", "on")}
+"""The keys of the mapping argument of each step that takes one."""
 
 
 class StrategyError(FileProblems):
@@ -107,6 +113,9 @@ def _check_arg(name: str, arg: Any, places: Sequence[str] | None, on_drop: bool)
     elif name in ("pick", "present", "let_go", "place"):
         if not isinstance(arg, Mapping) or arg.get("hand") not in ("right", "left"):
             return f".{name}.hand: 'right' or 'left', got {brief_repr(arg)}"
+        extra = [key for key in arg if key not in ARG_KEYS[name]]
+        if extra:
+            return f".{name}: {unknown_key(extra[0], ARG_KEYS[name])}"
         if name == "pick" and arg.get("object") not in ("panel", "gun"):
             return f".pick.object: 'panel' or 'gun', got {brief_repr(arg.get('object'))}"
         if name == "place" and arg.get("on", "table") != "table":
@@ -132,7 +141,8 @@ def check_step(step: Any, where: str, line: int, places: Sequence[str] | None,
         return None
     (name, arg), = step.items()
     if name not in STEP_KEYS:
-        problems.note(line, f"{where}: unknown step {short(repr(name))}; known: {', '.join(STEP_KEYS)}")
+        problems.note(line, f"{where}: unknown step {short(repr(name))}{did_you_mean(name, STEP_KEYS)}; known: "
+                            f"{', '.join(STEP_KEYS)}")
         return None
     if name == "place" and isinstance(arg, Mapping) and True in arg:  # YAML 1.1 reads the key `on` as true
         arg = {("on" if key is True else key): value for key, value in arg.items()}
@@ -185,6 +195,7 @@ def load_strategy(name_or_path: str | Path, places: Sequence[str] | None = None)
                    error=StrategyError)
     data = load_mapping(path, StrategyError, "the top level must be a mapping")
     problems = Problems(path)
+    unknown_keys(data, TOP_KEYS, problems)
     for key in ("name", "release_after_nails", "steps"):
         if key not in data:
             problems.note(line_of(data), f"missing key '{key}'")

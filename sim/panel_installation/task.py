@@ -152,9 +152,7 @@ def load_task(name_or_path: str | Path = "panel_installation") -> Task:
         pitch=r.number("camera.pitch"), mode=r.string("camera.mode", ("segmentation", "frustum")),
     )
     referee = RefereeTerms(**{k: r.number(f"referee.{k}", low=0.0) for k in _REFEREE_KEYS})
-    if isinstance(data.get("referee"), Mapping):
-        for key in sorted(set(data["referee"]) - set(_REFEREE_KEYS)):
-            r.problem(f"referee.{key}", f"is not a referee term; expected one of {', '.join(_REFEREE_KEYS)}")
+    r.taken("scene", "panels")  # the plugin reads the scene; panels is checked above
     if "safety" in data:
         r.problem("safety", "is no longer read: the world's judge of speed and separation monitoring is the "
                             "'referee:' section (sim/referee.py)")
@@ -177,5 +175,5 @@ def load_task(name_or_path: str | Path = "panel_installation") -> Task:
         receiving_tolerance=r.number("tolerance.receiving", positive=True),
         referee=referee, camera=camera, randomness=randomness,
     )
-    problems.raise_if_any(TaskError, in_line_order=True)
+    r.raise_if_any(TaskError)
     return task

@@ -97,5 +97,5 @@ def load_window_task(name_or_path: str | Path = "window_installation") -> Window
         latch_tolerance=r.number("tolerance.latch", positive=True),
         arrive_speed=r.number("tolerance.arrive_speed", positive=True),
     )
-    r.problems.raise_if_any(TaskError, in_line_order=True)
+    r.raise_if_any(TaskError)
     return task

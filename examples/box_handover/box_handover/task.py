@@ -60,5 +60,5 @@ def load_handover_task(name_or_path: str | Path = "box_handover") -> HandoverTas
         pause_after=r.range("worker.pause_after"), jitter=r.vector("worker.jitter", 3),
         yaw_jitter=r.number("worker.yaw_jitter"),
     )
-    r.problems.raise_if_any(TaskFileError, in_line_order=True)
+    r.raise_if_any(TaskFileError)
     return task
