@@ -25,7 +25,7 @@ import os
 from importlib.abc import Traversable
 from pathlib import Path
 
-from executive.problems import FileProblems, Problem, is_file, short
+from executive.problems import FileProblems, Problem, did_you_mean, is_file, short
 
 SUFFIXES = (".yaml", ".yml")
 """Endings that make a name a path."""
@@ -76,9 +76,9 @@ def resolve(name_or_path: str | os.PathLike[str], *, package: str, folder: str =
     name = os.fspath(name_or_path)
     candidate = _root(package, folder).joinpath(pattern.format(name=name))
     if not name or name.startswith(".") or not _exists(candidate):
-        known = ", ".join(shipped_names(package, folder, pattern))
-        raise error(name, [Problem("", None, None, "", f"unknown {what} {short(repr(name))}; known: {known} (or pass "
-                                   "a path to a YAML)")])
+        names = shipped_names(package, folder, pattern)
+        raise error(name, [Problem("", None, None, "", f"unknown {what} {short(repr(name))}{did_you_mean(name, names)}; "
+                                   f"known: {', '.join(names)} (or pass a path to a YAML)")])
     return Path(str(candidate)).resolve()
 
 

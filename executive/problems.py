@@ -107,24 +107,32 @@ SUGGEST_AMONG = 1000
 """Close names are looked for among at most this many known names (difflib is slow on more)."""
 
 
-def did_you_mean(name: Any, known: Iterable[Any], *, cutoff: float = 0.6) -> str:
-    """`` (did you mean 'a' or 'b'?)`` for the names of ``known`` close to ``name`` (:mod:`difflib`, at most three);
-    empty when none is, when ``name`` is not a string, or when there are more than :data:`SUGGEST_AMONG` names."""
+def close_names(name: Any, known: Iterable[Any], *, cutoff: float = 0.6) -> list[str]:
+    """The names of ``known`` close to ``name`` (:mod:`difflib`, at most three, the closest first); none when
+    ``name`` is not a string or there are more than :data:`SUGGEST_AMONG` names."""
     names = sorted({str(k) for k in known})
     if not isinstance(name, str) or len(names) > SUGGEST_AMONG:
-        return ""
-    close = difflib.get_close_matches(name, names, n=3, cutoff=cutoff)
+        return []
+    return difflib.get_close_matches(name, names, n=3, cutoff=cutoff)
+
+
+def did_you_mean(name: Any, known: Iterable[Any], *, cutoff: float = 0.6) -> str:
+    """`` (did you mean 'a' or 'b'?)`` for the :func:`close_names` of ``name``; empty when there are none."""
+    close = close_names(name, known, cutoff=cutoff)
     return f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
 
 
-def unknown_key(key: Any, known: Iterable[Any], where: str = "") -> str:
+def unknown_key(key: Any, known: Iterable[Any], where: str = "", *, given: Iterable[Any] = ()) -> str:
     """The one message of a key a file of a person's may not have: ``unknown key 'timout' (did you mean
     'timeout'?); expected one of name, timeout, ...`` (the close names, when there are any); ``where`` (``in guard
     'g'``) follows the key. Every loader of a file people write says it so (task files, strategies, experiment
-    configs, guards, policies, robot descriptions, perception settings)."""
+    configs, guards, policies, robot descriptions, perception settings). The keys ``given`` beside it are not
+    suggested (the mapping has them already)."""
     known = list(known)
+    taken = set(given)
     shown = quoted(key, 80) if isinstance(key, str) else brief(key, 80)
-    return (f"unknown key {shown}" + (f" {where}" if where else "") + did_you_mean(key, known)
+    return (f"unknown key {shown}" + (f" {where}" if where else "")
+            + did_you_mean(key, [k for k in known if k not in taken])
             + f"; expected one of {', '.join(str(k) for k in known) or 'none'}")
 
 

@@ -378,7 +378,7 @@ def unknown_keys(data: Mapping[Any, Any], known: Sequence[str], problems: Proble
     mean 'y'?); expected one of ...`` (:func:`executive.problems.unknown_key`) at its line; returns those keys."""
     unknown = [key for key in data if key not in known]
     for key in unknown:
-        problems.problem(line_of(data, key) or None, None, where, unknown_key(key, known))
+        problems.problem(line_of(data, key) or None, None, where, unknown_key(key, known, given=data))
     return unknown
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from executive.problems import FileProblems, Problems, short
+from executive.problems import FileProblems, Problems, brief_repr, close_names, unknown_key
 from executive.yamlfile import line_of, load_mapping
 from sim.taskplugin import TaskInfo, TaskPlugin, plugin_for, plugins
 
@@ -183,22 +183,53 @@ def demo_id(subject: int, seed: int) -> str:
 class _Checker:
     """Checks the values of a config, each found at ``container[key]``, adding what is wrong to ``problems``."""
 
-    def __init__(self, path: str) -> None:
+    def __init__(self, path: str, top: Any = None) -> None:
         self.path = path
         self.problems = Problems(path)
         self.info = ANY_TASK
         """What the config's task checks of its keys (set once the task is known)."""
+        self.top_line = line_of(top) or 1
+        """The line a problem of a value that has no line of its own is reported at (the top mapping's)."""
+        self._misspelt: dict[tuple[int, str], Any] = {}
+        """(id of a mapping, a key it takes) -> the unknown key of that mapping close to it (reported once, as
+        unknown: the key it stands for is not reported missing too)."""
+
+    def line(self, container: Any, key: Any) -> int:
+        """The line of ``container[key]`` (or of the container), else the top mapping's: never 0."""
+        return line_of(container, key) or line_of(container) or self.top_line
 
     def add(self, container: Any, key: Any, where: str, expected: str, found: Any, why: str = "") -> None:
         """``FILE:LINE: where: expected ..., found REPR`` (``: why`` after it, when given)."""
-        self.problems.problem(line_of(container, key), None, where,
-                              f"expected {expected}, found {short(repr(found))}" + (f": {why}" if why else ""))
+        self.say(container, key, where, f"expected {expected}, found {brief_repr(found)}" + (f": {why}" if why else ""))
+
+    def say(self, container: Any, key: Any, where: str, message: str) -> None:
+        """``FILE:LINE: where: message``."""
+        self.problems.problem(self.line(container, key), None, where, message)
+
+    def failed(self, container: Any, key: Any, where: str, err: Exception) -> None:
+        """The problems of a file or name the config names (a task, a strategy), each said whole: a problem of that
+        file as ``FILE:LINE: where: OTHER:L: ...``, any other error as its message."""
+        problems = err.problems if isinstance(err, FileProblems) else []
+        if not problems:
+            for text in str(err).splitlines() or [type(err).__name__]:
+                self.say(container, key, where, text)
+            return
+        for problem in problems:
+            elsewhere = problem.path and os.path.abspath(problem.path) != os.path.abspath(self.path)
+            self.say(container, key, where, str(problem) if elsewhere else problem.text)
 
     def keys(self, data: Mapping[str, Any], known: Sequence[str], where: str) -> None:
+        """Each key of ``data`` not one of ``known``: unknown, with the close known names; a key it is close to is
+        then not said to be missing (:meth:`misspelt`)."""
         for key in data:
             if key not in known:
-                self.add(data, key, f"{where}{key}" if where else str(key), f"one of the keys {', '.join(known)}",
-                         key)
+                self.say(data, key, where.rstrip("."), unknown_key(key, known, given=data))
+                for close in close_names(key, [k for k in known if k not in data]):
+                    self._misspelt.setdefault((id(data), close), key)
+
+    def misspelt(self, data: Any, key: str) -> bool:
+        """Whether ``data`` has an unknown key close to ``key`` (already reported: ``key`` is not said missing)."""
+        return (id(data), key) in self._misspelt
 
     def mapping(self, container: Any, key: Any, where: str, value: Any) -> Mapping[str, Any] | None:
         if value is None:
@@ -294,7 +325,7 @@ class _Checker:
             if self.info.check_strategy is not None:
                 self.info.check_strategy(resolved)
         except ValueError as err:
-            self.add(container, key, where, "a loadable strategy", f"{value} ({err})")
+            self.failed(container, key, where, err)
             return None
         return resolved
 
@@ -320,7 +351,7 @@ def _subject_overrides(chk: _Checker, container: Any, key: str, where: str, valu
         if chk.info.check_overrides is not None:
             chk.info.check_overrides(dict(data))
     except (TypeError, ValueError) as err:
-        chk.add(container, key, where, "subject parameters", f"{dict(data)} ({err})")
+        chk.say(container, key, where, f"expected parameters of a worker subject: {err}")
         return {}
     return dict(data)
 
@@ -387,6 +418,8 @@ def _robot(chk: _Checker, container: Any, key: str, where: str, value: Any) -> M
     if not data:
         return None
     chk.keys(data, ROBOT_KEYS, f"{where}.")
+    if "stop_limits_scale" not in data and chk.misspelt(data, "stop_limits_scale"):
+        return None
     if "stop_limits_scale" not in data:
         chk.add(data, None, f"{where}.stop_limits_scale", "this key (the stop limits as a multiple of the motion "
                 "limits)", None)
@@ -400,7 +433,10 @@ def _robot(chk: _Checker, container: Any, key: str, where: str, value: Any) -> M
         if chk.info.robot:
             load(chk.info.robot, stop_scale=scale)
     except (RobotModelError, ValueError) as err:
-        first = str(err).splitlines()[0]
+        found = err.problems if isinstance(err, FileProblems) else []
+        first = str(found[0]) if found else str(err).splitlines()[0]
+        if len(found) > 1:
+            first += f" (and {len(found) - 1} more of the robot's limits)"
         chk.add(data, "stop_limits_scale", f"{where}.stop_limits_scale",
                 "a scale whose stop limits are within the robot's braking bounds (`wrc robot check`)",
                 scale, first)
@@ -491,7 +527,9 @@ def _episode_set(chk: _Checker, data: Mapping[str, Any], where: str, base: Path,
                                                                        raw_subjects)
     seed_keys = [k for k in ("seeds", "seed_start", "seed_offset") if k in data]
     seeds = seed_start = seed_offset = None
-    if len(seed_keys) != 1:
+    if not seed_keys and any(chk.misspelt(data, k) for k in ("seeds", "seed_start", "seed_offset")):
+        pass
+    elif len(seed_keys) != 1:
         chk.add(data, seed_keys[1] if len(seed_keys) > 1 else None, where,
                 "exactly one of seeds, seed_start, seed_offset", seed_keys)
     elif "seeds" in data:
@@ -530,13 +568,13 @@ def load_config(path: str | os.PathLike[str]) -> Config:
     """Read and check a whole experiment config; raises :class:`ConfigError` listing every problem."""
     path = str(path)
     data = load_mapping(path, ConfigError, "the top level: expected a mapping, found {found}")
-    chk = _Checker(path)
+    chk = _Checker(path, data)
     base = Path(path).resolve().parent
     chk.keys(data, TOP_KEYS, "")
     given_policies = data.get("policies") if isinstance(data.get("policies"), Mapping) else {}
     required = ("name",) + (() if "corrections" in data else ("evaluations",))
     for key in required + (() if given_policies.get("files") else ("demonstrations",)):
-        if key not in data:
+        if key not in data and not chk.misspelt(data, key):
             chk.add(data, None, key, "this key (it is required)", None)
     name = data.get("name", Path(path).stem)
     if not isinstance(name, str):
@@ -544,7 +582,9 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         name = Path(path).stem
     description = str(data.get("description", ""))
     task = data.get("task", "")
-    if "task" not in data:
+    if "task" not in data and chk.misspelt(data, "task"):
+        pass
+    elif "task" not in data:
         chk.add(data, None, "task", "this key (it is required): a task YAML path or a shipped task name, one of "
                 f"{', '.join(_shipped_tasks()) or 'none'}", None)
     elif not isinstance(task, str) or not task:
@@ -561,7 +601,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
             scene, info = task_plugin_found.name, task_plugin_found.info(task)
             chk.info = info
         except ValueError as err:
-            chk.add(data, "task", "task", "a shipped task name or a task YAML path", f"{task} ({err})")
+            chk.failed(data, "task", "task", err)
     guards = chk.path_or(data, "guards", "guards", data.get("guards", "shipped"), base, ("shipped", "none"))
     perception = chk.path_or(data, "perception", "perception", data.get("perception", "shipped"), base,
                              ("shipped",))
@@ -619,7 +659,7 @@ def load_config(path: str | os.PathLike[str]) -> Config:
         if resolved is not None:
             files[fname] = resolved
     policy_ids = (demo_ids if each else []) + list(merged) + list(files)
-    if not policy_ids:
+    if not policy_ids and ("demonstrations" in data or raw_files):
         chk.add(policies, None, "policies", "at least one policy (each: true with demonstrations, merged or files)",
                 dict(policies))
     representative = data.get("representative", "first_feasible")
@@ -628,8 +668,8 @@ def load_config(path: str | os.PathLike[str]) -> Config:
                 f"{' or '.join(REPRESENTATIVE)} or a policy id of this config", representative)
     raw_evals = data.get("evaluations")
     evals: list[EvalSet] = []
-    if raw_evals is None and "corrections" in data:
-        pass  # the correction rounds are the config's episodes
+    if "evaluations" not in data:
+        pass  # the correction rounds are the config's episodes, or the missing key is reported
     elif not isinstance(raw_evals, list) or not raw_evals:
         chk.add(data, "evaluations", "evaluations", "a non-empty list of evaluation sets", raw_evals)
     else:

@@ -88,17 +88,17 @@ def test_strategy_path_is_relative_to_the_config_and_part_of_the_hash(tmp_path: 
     ("attempts: 2", "attempts: 0", "c.yaml:9: evaluations.own.attempts: expected an integer in 1..10, found 0"),
     ("seed_start: 100", "seed_start: 100\n    seeds: [3]", "evaluations.new: expected exactly one of seeds"),
     ("strategy: [panel_first, two_then_two]", "strategy: [panel_frist]",
-     "c.yaml:14: evaluations.new.strategy: expected a loadable strategy, found \"panel_frist (unknown strategy"),
+     "c.yaml:14: evaluations.new.strategy: unknown strategy 'panel_frist' (did you mean 'panel_first'?); known: "),
     ("strategy: [panel_first, two_then_two]", "strategy: missing.yaml",
-     "c.yaml:14: evaluations.new.strategy: expected a loadable strategy"),
+     "c.yaml:14: evaluations.new.strategy: strategy file "),
     ("    seed_start: 100", "    seed_start: 100\n    panels: 5", "c.yaml:14: evaluations.new.panels: expected an integer in 1..4"),
     ("    seed_start: 100", "    seed_start: 100\n    camera: fisheye", "evaluations.new.camera: expected one of segmentation, frustum"),
     ("    seed_start: 100", "    seed_start: 100\n    noise: {miss: 2}", "evaluations.new.noise.miss: expected a number in [0.0, 1.0]"),
-    ("    seed_start: 100", "    seed_start: 100\n    noise: {false: 0.1}", "evaluations.new.noise.False: expected one of the keys miss, false_contact"),
+    ("    seed_start: 100", "    seed_start: 100\n    noise: {false: 0.1}", "evaluations.new.noise: unknown key false; expected one of miss, false_contact"),
     ("    seed_start: 100", "    seed_start: 100\n    noise: {miss: 0.05, false_contact: 0.02}", None),
     ("    seed_start: 100", "    seed_start: 100\n    intruder: {for: 3}", "evaluations.new.intruder.during: expected a robot behaviour"),
-    ("    seed_start: 100", "    seed_start: 100\n    overrides: {walk_sped: 1.0}", "evaluations.new.overrides: expected subject parameters"),
-    ("    seed_start: 100", "    seed_start: 100\n    colour: red", "c.yaml:14: evaluations.new.colour: expected one of the keys"),
+    ("    seed_start: 100", "    seed_start: 100\n    overrides: {walk_sped: 1.0}", "evaluations.new.overrides: expected parameters of a worker subject: "),
+    ("    seed_start: 100", "    seed_start: 100\n    colour: red", "c.yaml:14: evaluations.new: unknown key 'colour'; expected one of name, "),
     ("name: t", "name: t\nguards: nowhere.yaml", "c.yaml:2: guards: expected shipped or none or an existing file"),
     ("name: t", "name: t\nrepresentative: best", "representative: expected first_feasible or most_successful or a policy id"),
     ("policies: representative", "policies: [nope]", "evaluations.new.policies: expected policy ids of this config"),
@@ -148,8 +148,7 @@ def test_every_problem_is_reported_at_once(tmp_path: Path) -> None:
     ("name: x\n", "demonstrations: expected this key"),
     ("name: x\n", "c.yaml:1: task: expected this key (it is required): a task YAML path or a shipped task name, one "
                   "of box_handover, panel_installation, window_installation"),
-    ("name: x\ntask: panels\n", "c.yaml:2: task: expected a shipped task name or a task YAML path, found "
-                                 "\"panels (no task 'panels': it is named 'panel_installation'"),
+    ("name: x\ntask: panels\n", "c.yaml:2: task: no task 'panels': it is named 'panel_installation'"),
 ])
 def test_malformed_files(tmp_path: Path, text: str, expected: str) -> None:
     with pytest.raises(ConfigError) as info:
@@ -206,7 +205,7 @@ def test_a_set_s_robot_override_wins_over_the_config_s(tmp_path: Path) -> None:
      r".*base_x stop_acceleration 0.65 m/s\^2 exceeds the tipping bound 0.\d+ m/s\^2 \(ZMP outside the support"),
     ("stop_limits_scale: 1.1", "stop_limits_scale: 0.5", r"c.yaml:5: robot.stop_limits_scale: expected a number >= 1.0"),
     ("robot: {stop_limits_scale: 1.1}", "robot: {stop_scale: 2}",
-     r"c.yaml:5: robot.stop_scale: expected one of the keys stop_limits_scale, found 'stop_scale'"),
+     r"c.yaml:5: robot: unknown key 'stop_scale' \(did you mean 'stop_limits_scale'\?\)"),
     ("robot: {stop_limits_scale: 1.1}", "robot: 2", r"c.yaml:5: robot: expected a mapping, found 2"),
 ])
 def test_robot_override_problems_name_file_line_field_and_bound(tmp_path: Path, old: str, new: str,
@@ -384,20 +383,21 @@ def test_correction_rounds_are_part_of_the_hash_only_when_present(tmp_path: Path
     ("  policy: both\n", "", "c.yaml:11: corrections.policy: expected a merged policy of this config"),
     ("  takeover_after: 4.0", "  operator: interactive", "c.yaml:12: corrections.operator: expected one of scripted"),
     ("  takeover_after: 4.0", "  takeover_after: -1", "c.yaml:12: corrections.takeover_after: expected a number"),
-    ("  takeover_after: 4.0", "  take_over_after: 4.0", "c.yaml:12: corrections.take_over_after: expected one of "
-                                                       "the keys policy, operator, takeover_after, rounds"),
+    ("  takeover_after: 4.0", "  take_over_after: 4.0", "c.yaml:12: corrections: unknown key 'take_over_after' (did "
+                                                       "you mean 'takeover_after'?); expected one of policy, operator, "
+                                                       "takeover_after, rounds"),
     ("  rounds:\n", "  rounds: []\n  old_rounds:\n", "corrections.rounds: expected a non-empty list of rounds"),
     ("{subjects: [703, 704]", "{subjects: [702, 704]",
      "c.yaml:15: corrections.rounds[1].subjects: expected subjects no earlier round has, found '702 (round 0)'"),
     ("{subjects: [703, 704]", "{subjects: demonstrator",
      "corrections.rounds[1].subjects: expected new subjects (a range, an index or a list)"),
     ("{subjects: [703, 704]", "{policies: [both], subjects: [703, 704]",
-     "c.yaml:15: corrections.rounds[1].policies: expected one of the keys subjects, trials, seeds"),
-    ("{subjects: [703, 704]", "{attempts: 2, subjects: [703, 704]", "corrections.rounds[1].attempts: expected one "
-                                                                   "of the keys"),
+     "c.yaml:15: corrections.rounds[1]: unknown key 'policies'; expected one of subjects, trials, seeds"),
+    ("{subjects: [703, 704]", "{attempts: 2, subjects: [703, 704]", "corrections.rounds[1]: unknown key 'attempts'; "
+                                                                   "expected one of "),
     ("for: 0.5}", "for: -0.5}", "c.yaml:14: corrections.rounds[0].faults[0].for: expected a number"),
-    ("strategy: two_then_two", "strategy: two_then_tow", "c.yaml:15: corrections.rounds[1].strategy: expected a "
-                                                         "loadable strategy"),
+    ("strategy: two_then_two", "strategy: two_then_tow", "c.yaml:15: corrections.rounds[1].strategy: unknown "
+                                                         "strategy 'two_then_tow' (did you mean 'two_then_two'?)"),
     ("seed_start: 40010", "seed_start: 40010, seeds: [3]", "corrections.rounds[1]: expected exactly one of seeds"),
     ("  rounds:\n", "  rounds:\n    - 3\n", "c.yaml:14: corrections.rounds[0]: expected a mapping of an "
                                              "evaluation set's keys, found 3"),
