@@ -17,8 +17,8 @@ import os
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from executive.problems import FileProblems, Problems, brief, short
-from executive.yamlfile import YamlFileError, line_of, load_yaml
+from executive.problems import FileProblems, Problems, brief
+from executive.yamlfile import YamlFileError, line_of, load_yaml, unknown_keys
 
 
 class ObservabilityError(FileProblems):
@@ -64,9 +64,7 @@ def load_observability(path: str | os.PathLike[str]) -> Observability:
         line = line_of(raw, "perceptible") if isinstance(raw, dict) else max(line_of(raw), 1)
         problems.note(line, "perceptible: expected a list of {relation, between}")
         problems.raise_if_any(ObservabilityError, in_line_order=True)
-    for key in raw:
-        if key != "perceptible":
-            problems.note(line_of(raw, key), f"{short(key)}: expected only the key 'perceptible'")
+    unknown_keys(raw, ("perceptible",), problems)
     rules: list[PerceptibleRule] = []
     items = raw["perceptible"]
     for i, item in enumerate(items):
@@ -74,10 +72,7 @@ def load_observability(path: str | os.PathLike[str]) -> Observability:
         if not isinstance(item, dict) or not isinstance(item.get("relation"), str):
             problems.note(line, f"perceptible[{i}]: expected {{relation: NAME, between: [type, type]}}")
             continue
-        unknown = {short(key) for key in item} - {"relation", "between"}
-        if unknown:
-            problems.note(line, f"perceptible[{i}]: unknown key(s) {', '.join(sorted(unknown))}; "
-                                "expected relation, between")
+        unknown_keys(item, ("relation", "between"), problems, f"perceptible[{i}]")
         between = item.get("between")
         if between is not None and not (
             isinstance(between, list) and len(between) == 2 and all(isinstance(x, str) for x in between)

@@ -18,7 +18,7 @@ import yaml
 from executive.esec import ESECModel, Policy, Provenance, SkillCall, State, Transition
 from executive.problems import FileProblems, Problems, short
 from executive.world import Category, Entity, RelationKind, SemanticGraph, Vocabulary
-from executive.yamlfile import line_of, load_mapping
+from executive.yamlfile import line_of, load_mapping, unknown_keys
 
 if TYPE_CHECKING:
     from executive.guards import GuardSchema
@@ -268,9 +268,7 @@ def _load_states(raw: Mapping[str, Any], where: str, source: str, vocab: Vocabul
 
 def _load_transition(spec: Mapping[str, Any], w: str, source: str, states: Mapping[str, State],
                      seen_ids: set[str | None], chk: Problems, sources: Sequence[str] = ()) -> Transition | None:
-    for key in spec:
-        if key not in _TRANSITION_KEYS:
-            chk.add(line_of(spec, key), f"{w}.{short(key)}", f"one of {', '.join(sorted(_TRANSITION_KEYS))}", key)
+    unknown_keys(spec, sorted(_TRANSITION_KEYS), chk, w)
     tid = _get(chk, spec, "id", w + ".", "a transition id", str)
     src = _get(chk, spec, "from", w + ".", "a state id", str)
     dst = _get(chk, spec, "to", w + ".", "a state id", str)
@@ -322,9 +320,7 @@ def _load_model(raw: Any, where: str, line: int, chk: Problems) -> ESECModel | N
         chk.add(line, where, "a model mapping", raw)
         return None
     n_before = len(chk)
-    for key in raw:
-        if key not in _MODEL_KEYS:
-            chk.add(line_of(raw, key), f"{where}{short(key)}", f"one of {', '.join(sorted(_MODEL_KEYS))}", key)
+    unknown_keys(raw, sorted(_MODEL_KEYS), chk, where.rstrip("."))
     name = _get(chk, raw, "name", where, "a model name", str)
     task = _get(chk, raw, "task", where, "the task name", str)
     robot = _get(chk, raw, "robot", where, "the robot's entity id", str)

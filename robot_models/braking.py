@@ -43,7 +43,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from executive.problems import shorten
+from executive.problems import shorten, unknown_key
 
 if TYPE_CHECKING:
     from robot_models.model import RobotModel
@@ -129,7 +129,7 @@ def read_spec(section: Any, problem: Problem, *, arm_joints: int, has_base: bool
 
     for key in section:
         if key not in SECTION_KEYS:
-            bad(section, key, f"unknown key '{where}{key}'; known: {', '.join(SECTION_KEYS)}")
+            bad(section, key, unknown_key(key, SECTION_KEYS, f"in '{where.rstrip('.')}'", given=section))
     fixed = section.get("fixed_base", False)
     if not isinstance(fixed, bool):
         bad(section, "fixed_base", f"key '{where}fixed_base' must be true or false, got {fixed!r}")
@@ -183,7 +183,7 @@ def read_spec(section: Any, problem: Problem, *, arm_joints: int, has_base: bool
     else:
         for key in sample:
             if key not in SAMPLE_KEYS:
-                bad(sample, key, f"unknown key '{where}sample.{key}'; known: {', '.join(SAMPLE_KEYS)}")
+                bad(sample, key, unknown_key(key, SAMPLE_KEYS, f"in '{where}sample'", given=sample))
         n = sample.get("random", 0)
         if not isinstance(n, int) or isinstance(n, bool) or not 0 <= n <= MAX_RANDOM:
             bad(sample, "random", f"key '{where}sample.random' must be an integer in 0..{MAX_RANDOM}, got {n!r}")
@@ -212,7 +212,7 @@ def _read_load(section: Mapping[str, Any], bad: Problem, where: str) -> Load | N
     before = _Counter(bad)
     for key in data:
         if key not in LOAD_KEYS:
-            before(data, key, f"unknown key '{at}{key}'; known: {', '.join(LOAD_KEYS)}")
+            before(data, key, unknown_key(key, LOAD_KEYS, f"in '{at.rstrip('.')}'", given=data))
     for key in ("name", "mass", "size", "held"):
         if key not in data:
             before(data, None, f"missing key '{at}{key}'")

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from executive import datafiles
-from executive.problems import FileProblems, Problem, Problems, brief_repr, is_file, short
+from executive.problems import FileProblems, Problem, Problems, brief_repr, is_file, short, unknown_key
 from executive.yamlfile import line_of, load_mapping
 from robot_models import braking
 from robot_models.braking import BrakingSpec
@@ -19,6 +19,8 @@ from robot_models.braking import BrakingSpec
 LIMIT_KEYS: tuple[str, ...] = ("position", "velocity", "acceleration", "jerk", "effort")
 STOP_KEYS: dict[str, str] = {"stop_acceleration": "acceleration", "stop_jerk": "jerk"}
 """Optional per-joint limits of a protective stop, and the motion limit each defaults to (and may not be below)."""
+JOINT_KEYS: tuple[str, ...] = (*LIMIT_KEYS, *STOP_KEYS)
+"""The keys of a joint's limits."""
 
 
 class RobotModelError(FileProblems):
@@ -185,6 +187,10 @@ def _joint_limits(keys: _Keys, joints: Mapping[Any, Any]) -> dict[str, list[floa
     limits: dict[str, list[float]] = {k: [] for k in ("lower", "upper", *LIMIT_KEYS[1:], *STOP_KEYS)}
     for j, spec in joints.items():
         where = f"joints.{short(j)}."
+        if isinstance(spec, Mapping):
+            for key in spec:
+                if key not in JOINT_KEYS:
+                    keys.problem(spec, key, unknown_key(key, JOINT_KEYS, f"in '{where.rstrip('.')}'", given=spec))
         if keys.require(spec, "position", where) is not _MISSING:
             pos = keys.floats(spec, "position", 2, f"{where}position")
             if pos is not None and pos[0] >= pos[1]:
@@ -316,6 +322,10 @@ def load(name_or_path: str | Path, *, stop_scale: float | None = None, check_bra
                                           f"base, got {brief_repr(base)}")
     suction = data.get("suction", _MISSING) if not arm else keys.require(data, "suction")
     force = 0.0
+    if isinstance(suction, Mapping):
+        for key in suction:
+            if key != "holding_force":
+                keys.problem(suction, key, unknown_key(key, ("holding_force",), "in 'suction'", given=suction))
     if suction is not _MISSING and keys.require(suction, "holding_force", "suction.") is not _MISSING:
         value = keys.floats(suction, "holding_force", 1, "suction.holding_force")
         if value is not None and value[0] <= 0:

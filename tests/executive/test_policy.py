@@ -41,7 +41,7 @@ def test_the_file_reads_like_the_policy(policy_file: Path) -> None:
         ("behaviour: grasp", "behaviour: grab", "expected 'grasp' (the calls joined by '+'), found grab"),
         ("  initial: s0", "  initial: s99", "initial: expected a declared state, found s99"),
         ("      category: agent", "      category: robotic", "expected one of agent, movable, static"),
-        ("  - id: t0", "  - id: t0\n    colour: red", "transitions[0].colour: expected one of"),
+        ("  - id: t0", "  - id: t0\n    colour: red", "transitions[0]: unknown key 'colour'; expected one of added, "),
     ],
 )
 def test_a_bad_policy_names_the_line_and_field(policy_file: Path, old: str, new: str, expected: str) -> None:

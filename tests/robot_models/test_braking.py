@@ -131,7 +131,7 @@ def test_the_loader_rejects_a_stop_limit_above_a_bound_naming_joint_limit_and_bo
     ({"braking.sample.random": 1000}, r"key 'braking.sample.random' must be an integer in 0..200, got 1000"),
     ({"braking.postures.reach_left": [1.0, 2.0]}, r"key 'braking.postures.reach_left' must be 6 finite numbers"),
     ({"braking.support_polygon": None}, r"missing key 'braking.support_polygon' \(a robot with a moving base\)"),
-    ({"braking.wheels": 4}, r"unknown key 'braking.wheels'"),
+    ({"braking.wheels": 4}, r"unknown key 'wheels' in 'braking'; expected one of "),
 ])
 def test_a_bad_braking_section_is_a_problem_at_its_line(tmp_path: Path, model: RobotModel, edit: dict,
                                                         message: str) -> None:
