@@ -13,9 +13,9 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
-import pybullet as p
 
 from robot_models.model import RobotModel
+from sim.physics import pybullet as p
 from sim.physics import Physics, joint_states
 from sim.suction import SuctionCup, SuctionRobot
 from skills.kinematics import Kinematics

@@ -1,17 +1,85 @@
-"""`Physics`: one PyBullet client (no module globals): fixed 240 Hz step, gravity, floor, post-step hooks, save/restore."""
+"""`Physics`: one PyBullet client (no module globals): fixed 240 Hz step, gravity, floor, post-step hooks, save/restore.
+
+PyBullet is imported here, once, by :func:`quiet_import` (without the build banner it prints); every module of the simulator
+takes it from here (``from sim.physics import pybullet as p``).
+"""
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
+import os
+import sys
 from collections.abc import Sequence
+from types import ModuleType
 from typing import Callable
 
 import numpy as np
-import pybullet as p
 
 PostStepHook = Callable[["Physics"], None]
 
 
+def quiet_import() -> ModuleType:
+    """``import pybullet``, with what its C code prints on import (``pybullet build time: ...``, to standard error
+    in the wheels of PyPI, to standard output in some builds) sent to the null device: file descriptors 1 and 2 are
+    redirected around the import only (an import error is still raised as usual)."""
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    sys.stdout.flush()
+    sys.stderr.flush()
+    try:
+        saved = [os.dup(1), os.dup(2)]
+    except OSError:  # no standard output or error at all: nothing to hide the banner from
+        import pybullet
+
+        return pybullet
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        os.dup2(null, 2)
+        import pybullet
+
+        ctypes.CDLL(None).fflush(None)  # what C stdio buffered (stdout, when it is not a terminal)
+    finally:
+        for fd, copy in enumerate(saved, start=1):
+            os.dup2(copy, fd)
+            os.close(copy)
+        os.close(null)
+    return pybullet
+
+
+pybullet = quiet_import()
+p = pybullet
+
+
+class NoDisplay(ValueError):
+    """``--gui`` asked for where no display can be opened."""
+
+
+def check_display() -> None:
+    """Raise :class:`NoDisplay` unless an X display can be opened (``DISPLAY`` set and ``XOpenDisplay`` taking
+    it, when libX11 is there to ask): PyBullet's GUI would otherwise print only its X error."""
+    display = os.environ.get("DISPLAY", "")
+    hint = "run without --gui or under xvfb-run"
+    if not display:
+        raise NoDisplay(f"--gui needs a display (DISPLAY is not set); {hint}")
+    name = ctypes.util.find_library("X11")
+    if name is None:
+        return
+    x11 = ctypes.CDLL(name)
+    x11.XOpenDisplay.restype = ctypes.c_void_p
+    x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    handle = x11.XOpenDisplay(display.encode())
+    if not handle:
+        raise NoDisplay(f"--gui needs a display (cannot open DISPLAY {display!r}); {hint}")
+    x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    x11.XCloseDisplay(handle)
+
+
 def connect(gui: bool = False) -> int:
-    """Open a PyBullet client: DIRECT (headless) by default, GUI on request; returns the client id."""
+    """Open a PyBullet client: DIRECT (headless) by default, GUI on request (:func:`check_display` first); returns
+    the client id."""
+    if gui:
+        check_display()
     client = p.connect(p.GUI if gui else p.DIRECT)
     if client < 0:
         raise RuntimeError(f"could not connect to PyBullet ({'GUI' if gui else 'DIRECT'})")

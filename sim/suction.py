@@ -11,8 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-import pybullet as p
-
+from sim.physics import pybullet as p
 from sim.physics import Physics
 
 Frame = tuple[Sequence[float], Sequence[float]]

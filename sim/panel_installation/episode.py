@@ -29,7 +29,6 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
-import pybullet as p
 
 from executive.debounce import Debounce
 from executive.observability import Observability
@@ -44,6 +43,7 @@ from sim.panel_installation.scene import NAILS_PER_PANEL, RELATION_KINDS, Scene,
 from sim.panel_installation.semantics import VARIABLES, Semantics
 from sim.panel_installation.task import Task, load_task
 from sim.panel_installation.worker import Strategy, Subject, Worker, load_strategy
+from sim.physics import pybullet as p
 from sim.physics import Physics
 from sim.referee import Referee, StopBound
 from sim.taskworld import TaskWorld

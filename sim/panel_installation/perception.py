@@ -23,11 +23,11 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 
 from executive.world import Relation
 from sim.panel_installation.scene import Scene
 from sim.panel_installation.task import Camera
+from sim.physics import pybullet as p
 
 
 _HEAD_MARGIN = 0.015

@@ -51,14 +51,14 @@ class PanelInstallation(TaskPlugin):
 
 def _check_strategy(name_or_path: str) -> None:
     """Load a worker strategy; raises ``ValueError`` naming every problem of it."""
-    from sim.panel_installation.worker import load_strategy
+    from sim.panel_installation.strategy import load_strategy
 
     load_strategy(name_or_path)
 
 
 def _check_overrides(overrides: Mapping[str, Any]) -> None:
     """Raises ``TypeError``/``ValueError`` when ``overrides`` are not parameters of a worker subject."""
-    from sim.panel_installation.worker import Subject
+    from sim.panel_installation.subject import Subject
 
     Subject.draw(0, 0).with_overrides(**dict(overrides))
 

@@ -15,10 +15,10 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
-import pybullet as p
 
 from robot_models.model import RobotModel
 from sim.arm import Joints
+from sim.physics import pybullet as p
 from sim.physics import Physics
 from sim.suction import SuctionCup, SuctionRobot
 from skills.kinematics import Kinematics

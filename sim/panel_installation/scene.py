@@ -15,11 +15,11 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import pybullet as p
 
 from executive.world import Category, Entity
 from sim.panel_installation.strategy import NAILS_PER_PANEL
 from sim.panel_installation.task import Task
+from sim.physics import pybullet as p
 from sim.physics import Physics
 
 RELATION_KINDS: dict[str, str] = {"contact": "spatial", "holding": "kinematic", "attached": "kinematic",

@@ -20,10 +20,10 @@ from collections.abc import Iterable
 from typing import Protocol
 
 import numpy as np
-import pybullet as p
 
 from executive.world import Relation
 from sim.panel_installation.scene import Scene
+from sim.physics import pybullet as p
 from sim.referee import StopBound, StopEstimate
 from skills.kinematics import Load
 

@@ -9,9 +9,9 @@ import os
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 
 from sim.panel_installation.episode import Episode
+from sim.physics import pybullet as p
 
 
 def write_png(path: str | os.PathLike[str], image: np.ndarray) -> Path:

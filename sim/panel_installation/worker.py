@@ -22,12 +22,12 @@ from collections.abc import Callable, Iterator, Mapping
 from typing import Any, Protocol
 
 import numpy as np
-import pybullet as p
 
 from sim.panel_installation.scene import NAILS_PER_PANEL, Pose, Scene
 from sim.panel_installation.strategy import (CONDITIONS, DROPPED, STRATEGIES, Strategy, StrategyError, fetches,
                                              load_strategy)
 from sim.panel_installation.subject import CORNER_ORDERS, Subject
+from sim.physics import pybullet as p
 
 __all__ = ["CONDITIONS", "CORNER_ORDERS", "STRATEGIES", "RobotView", "Strategy", "StrategyError", "Subject",
            "Worker", "load_strategy"]

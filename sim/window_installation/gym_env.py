@@ -29,9 +29,9 @@ from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
-import pybullet as p
 from gymnasium import spaces
 
+from sim.physics import pybullet as p
 from sim.window_installation.world import DECK, WindowWorld
 
 ARM_STEP_PENALTY = 1.0 / 3000.0

@@ -7,10 +7,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pybullet as p
 
 from robot_models.model import RobotModel
 from sim.arm import Joints, SimArm
+from sim.physics import pybullet as p
 from sim.physics import Physics
 
 __all__ = ["SimArm", "SimVehicle"]

@@ -31,11 +31,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import pybullet as p
 
 from executive.world import Category, Entity, Vocabulary
 from robot_models.model import load
 from sim.faults import Fault, FaultInjector
+from sim.physics import pybullet as p
 from sim.physics import Physics
 from sim.taskworld import TaskWorld
 from sim.window_installation.robots import SimArm, SimVehicle

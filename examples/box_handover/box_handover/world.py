@@ -25,12 +25,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pybullet as p
 
 from executive.world import Category, Entity, Vocabulary
 from robot_models.model import load
 from sim.arm import SimArm
 from sim.outcome import Outcome
+from sim.physics import pybullet as p
 from sim.physics import Physics
 from sim.taskworld import TaskWorld
 
