@@ -15,35 +15,19 @@ from typing import Callable
 
 import numpy as np
 
+from sim.silence import silenced
+
 PostStepHook = Callable[["Physics"], None]
 
 
 def quiet_import() -> ModuleType:
     """``import pybullet``, with what its C code prints on import (``pybullet build time: ...``, to standard error
-    in the wheels of PyPI, to standard output in some builds) sent to the null device: file descriptors 1 and 2 are
-    redirected around the import only (an import error is still raised as usual)."""
+    in the wheels of PyPI, to standard output in some builds) :func:`sim.silence.silenced` (an import error is still
+    raised as usual)."""
     if "pybullet" in sys.modules:
         return sys.modules["pybullet"]
-    sys.stdout.flush()
-    sys.stderr.flush()
-    try:
-        saved = [os.dup(1), os.dup(2)]
-    except OSError:  # no standard output or error at all: nothing to hide the banner from
+    with silenced():
         import pybullet
-
-        return pybullet
-    null = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(null, 1)
-        os.dup2(null, 2)
-        import pybullet
-
-        ctypes.CDLL(None).fflush(None)  # what C stdio buffered (stdout, when it is not a terminal)
-    finally:
-        for fd, copy in enumerate(saved, start=1):
-            os.dup2(copy, fd)
-            os.close(copy)
-        os.close(null)
     return pybullet
 
 

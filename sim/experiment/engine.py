@@ -7,6 +7,7 @@ that dies under a job comes back as ``crashed``; either way the engine replaces 
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import multiprocessing
 import multiprocessing.connection
@@ -16,6 +17,8 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
+
+from sim.silence import silenced
 
 Job = Mapping[str, Any]
 Result = dict[str, Any]
@@ -174,6 +177,29 @@ class LocalEngine:
 # ------------------------------------------------------------------------------------------------ Ray
 
 
+ADDRESS_SECONDS = 5.0
+"""How long ``--address HOST:PORT`` may take to accept a connection before it is refused (Ray itself retries for
+minutes, printing a warning every few seconds)."""
+
+
+def check_address(address: str) -> None:
+    """Raise ``ValueError`` (one line, naming the address) unless ``address`` is ``auto`` or a ``HOST:PORT`` or
+    ``ray://HOST:PORT`` that accepts a connection within :data:`ADDRESS_SECONDS`."""
+    import socket
+
+    if address == "auto":
+        return
+    hint = "start one with `ray start --head`, or give the address it printed (HOST:PORT, ray://HOST:PORT or auto)"
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise ValueError(f"--address {address!r}: expected HOST:PORT, ray://HOST:PORT or auto")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=ADDRESS_SECONDS).close()
+    except OSError as err:
+        reason = err.strerror or str(err) or type(err).__name__
+        raise ValueError(f"--address {address}: no Ray cluster answers there ({reason}); {hint}") from err
+
+
 class RayEngine:
     """One Ray task per job, on the cluster at ``address`` (None: start a local Ray instance for this run).
 
@@ -190,11 +216,20 @@ class RayEngine:
         self._ray = ray
         self._started = not ray.is_initialized()
         if self._started:
+            if address is not None:
+                check_address(address)
             kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
                                       "configure_logging": False}
             if address is None and jobs:
                 kwargs["num_cpus"] = jobs
-            ray.init(address=address, **kwargs)
+            try:
+                # Ray's core warns on every failed attempt to reach a cluster; a local instance is started as is
+                with silenced() if address is not None else contextlib.nullcontext():
+                    ray.init(address=address, **kwargs)
+            except (ConnectionError, RuntimeError, TimeoutError) as err:
+                where = f"--address {address}" if address is not None else "a local Ray instance"
+                first = (str(err).strip().splitlines() or [type(err).__name__])[0]
+                raise ValueError(f"{where}: cannot connect to Ray: {first}") from err
         self._remote = ray.remote(num_cpus=1, max_retries=0)(_load(target))
         cpus = int(ray.cluster_resources().get("CPU", 1))
         self.capacity = max(1, jobs or cpus)
