@@ -111,11 +111,11 @@ def _check_arg(name: str, arg: Any, places: Sequence[str] | None, on_drop: bool)
             known = ", ".join([*(places or ()), *extra])
             return f".{name}: unknown place {short(repr(unknown[0]))}; known: {known}{hint}"
     elif name in ("pick", "present", "let_go", "place"):
+        extra = [key for key in arg if key not in ARG_KEYS[name]] if isinstance(arg, Mapping) else []
+        if extra:
+            return f".{name}: {unknown_key(extra[0], ARG_KEYS[name], given=arg)}"
         if not isinstance(arg, Mapping) or arg.get("hand") not in ("right", "left"):
             return f".{name}.hand: 'right' or 'left', got {brief_repr(arg)}"
-        extra = [key for key in arg if key not in ARG_KEYS[name]]
-        if extra:
-            return f".{name}: {unknown_key(extra[0], ARG_KEYS[name])}"
         if name == "pick" and arg.get("object") not in ("panel", "gun"):
             return f".pick.object: 'panel' or 'gun', got {brief_repr(arg.get('object'))}"
         if name == "place" and arg.get("on", "table") != "table":
