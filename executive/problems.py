@@ -107,7 +107,12 @@ SUGGEST_AMONG = 1000
 """Close names are looked for among at most this many known names (difflib is slow on more)."""
 
 
-def close_names(name: Any, known: Iterable[Any], *, cutoff: float = 0.6) -> list[str]:
+CLOSE = 0.7
+"""How alike (difflib's ratio) a name must be to a known one to be suggested: ``timout`` -> ``timeout`` (0.92),
+``tsk`` -> ``task`` (0.86), not ``dance`` -> ``place`` (0.6)."""
+
+
+def close_names(name: Any, known: Iterable[Any], *, cutoff: float = CLOSE) -> list[str]:
     """The names of ``known`` close to ``name`` (:mod:`difflib`, at most three, the closest first); none when
     ``name`` is not a string or there are more than :data:`SUGGEST_AMONG` names."""
     names = sorted({str(k) for k in known})
@@ -116,7 +121,7 @@ def close_names(name: Any, known: Iterable[Any], *, cutoff: float = 0.6) -> list
     return difflib.get_close_matches(name, names, n=3, cutoff=cutoff)
 
 
-def did_you_mean(name: Any, known: Iterable[Any], *, cutoff: float = 0.6) -> str:
+def did_you_mean(name: Any, known: Iterable[Any], *, cutoff: float = CLOSE) -> str:
     """`` (did you mean 'a' or 'b'?)`` for the :func:`close_names` of ``name``; empty when there are none."""
     close = close_names(name, known, cutoff=cutoff)
     return f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""

@@ -81,8 +81,9 @@ class Checked:
 
 def suggest(name: str, known: Iterable[str]) -> str:
     """`` (did you mean 'x'?)`` for the names of ``known`` close to ``name``; empty when there are none (or more
-    than :data:`executive.problems.SUGGEST_AMONG` names to look through)."""
-    return did_you_mean(name, known)
+    than :data:`executive.problems.SUGGEST_AMONG` names to look through). A guard file's names are short (``slot``,
+    ``expr``): a ratio of 0.6 suffices."""
+    return did_you_mean(name, known, cutoff=0.6)
 
 
 def type_name(ty: Type) -> str:

@@ -242,5 +242,6 @@ def test_an_episode_job_whose_policy_does_not_compile_is_a_policy_error(tmp_path
     result = run_job({"kind": "episode", "scene": scene, "task": task, "policy_text": text, "seed": 1, "subject": 0,
                       "runlog": str(tmp_path / "run.jsonl"), "policy": "p"})
     assert (result["success"], result["class"]) == (False, "policy_error")
-    assert result["why"].startswith("the policy does not compile: ") and "problem(s) in policy" in result["why"]
+    assert result["why"].startswith("the policy does not compile: ") and result["why"].endswith(
+        ".yaml:2: models: expected a list of models, found 3")
     assert len(result["why"]) <= 600
