@@ -51,7 +51,7 @@ def test_a_bad_task_file_names_file_and_key(tmp_path: Path) -> None:
     text = Path(load_task().path).read_text().replace("front_x: 3.0", "front_x: three")
     bad = tmp_path / "bad.yaml"
     bad.write_text(text)
-    with pytest.raises(TaskError, match=r"bad\.yaml: key 'wall\.front_x' must be a number"):
+    with pytest.raises(TaskError, match=r"bad\.yaml:\d+: key 'wall\.front_x' must be a number"):
         load_task(bad)
     with pytest.raises(TaskError, match="unknown task 'nope'; known: panel_installation"):
         load_task("nope")

@@ -83,15 +83,16 @@ def test_protective_distance_is_iso_ts_15066_with_the_referee_s_terms() -> None:
     assert slow.protective_distance(0.2, 0.1, 0.0, 0.0, 0.0) == pytest.approx(1.0 * 0.1 + 0.05)  # v_h's floor
 
 
-@pytest.mark.parametrize(("insert", "key"), [("  stopping_time: 0.3\n", "referee.stopping_time"),
-                                             ("  reaction_tme: 0.3\n", "referee.reaction_tme")])
-def test_a_task_file_may_not_type_what_the_referee_does_not_read(tmp_path: Path, insert: str, key: str) -> None:
+@pytest.mark.parametrize(("insert", "said"), [
+    ("  stopping_time: 0.3\n", r"unknown key 'stopping_time' in 'referee'; expected one of human_speed, intrusion, "),
+    ("  reaction_tme: 0.3\n", r"unknown key 'reaction_tme' in 'referee' \(did you mean 'reaction_time'\?\); "
+                              r"expected one of human_speed, intrusion, ")])
+def test_a_task_file_may_not_type_what_the_referee_does_not_read(tmp_path: Path, insert: str, said: str) -> None:
     text = PANELS_TASK.read_text()
     path = tmp_path / "task.yaml"
     path.write_text(text.replace("  reaction_time: 0.1 ", insert + "  reaction_time: 0.1 ", 1))
     line = path.read_text().splitlines().index(insert.rstrip("\n")) + 1
-    with pytest.raises(TaskError, match=rf"task.yaml:{line}: key '{key}' is not a referee term; expected one of "
-                                        r"reaction_time, intrusion"):
+    with pytest.raises(TaskError, match=rf"task.yaml:{line}: {said}"):
         load_task(path)
 
 
