@@ -17,6 +17,7 @@ from typing import Any
 
 from executive.attempts import DEFAULT_MAX_ATTEMPTS
 from executive.commands import handler
+from executive.commands.viewer_options import add_viewer_options
 
 CAMERAS = ("segmentation", "frustum")
 """The camera models of ``sim.panel_installation.perception.Perception``."""
@@ -126,6 +127,8 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
                         "lets go 1 s into install, for 0.5 s (panel task: suction_loss, blackout, unreachable; "
                         "window_installation: suction_loss)")
     p.add_argument("--log", default="out/run.jsonl", help="run log to write (default out/run.jsonl)")
+    p.add_argument("--mcap", metavar="FILE.mcap", help="after the run, also write its run log as MCAP typed for ROS 2, "
+                                                  "for Foxglove (wrc export-run; needs the [viz] extra)")
     p.add_argument("--takeover", choices=("scripted", "interactive"),
                    help="when the executive is stuck, an operator takes the robot and hands it back once a learned "
                         "state matches again (panel task); the episode is saved as a correction recording")
@@ -143,6 +146,7 @@ def add_run(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--tree", action="store_true", help="print the tree with statuses at every decision change")
     p.add_argument("--gui", action="store_true", help="open the PyBullet GUI")
     p.add_argument("--quiet", action="store_true", help="no live progress line")
+    add_viewer_options(p)
     p.set_defaults(func=handler("sim.taskplugin:run_main"))
     return p
 
