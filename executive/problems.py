@@ -22,6 +22,7 @@ a huge value.
 
 from __future__ import annotations
 
+import difflib
 import json
 import math
 import os
@@ -80,13 +81,11 @@ def in_file_order(problems: Iterable[Problem]) -> list[Problem]:
 class FileProblems(ValueError):
     """A file that cannot be used; ``problems`` holds one :class:`Problem` per problem.
 
-    The message is ``FILE: N problem(s) in WHAT:`` and the problems, one a line. A subclass that sets
-    ``lead_with_first`` starts instead with the first problem, said without its place (``FILE: key 'x' must be a
-    number, got 'three'``), then lists every problem with its place.
+    The message says each problem once, with its place: a single problem is the message (``FILE:LINE: key 'x' must
+    be a number, got 'three'``); several are ``FILE: N problem(s) in WHAT:`` and the problems, one a line.
     """
 
     what = "file"
-    lead_with_first = False
 
     def __init__(self, path: str | os.PathLike[str], problems: Iterable[Problem]) -> None:
         self.path = str(path)
@@ -95,18 +94,51 @@ class FileProblems(ValueError):
 
     def _message(self) -> str:
         n = len(self.problems)
+        if n == 0:
+            return f"{self.path}: unusable {self.what}"
+        if n == 1:
+            return str(self.problems[0])
         listed = self.problems[:MAX_SHOWN]
         more = [f"... and {n - MAX_SHOWN} more"] if n > MAX_SHOWN else []
-        if not self.lead_with_first:
-            return "\n".join([f"{self.path}: {n} problem(s) in {self.what}:", *listed, *more])
-        if not self.problems:
-            return f"{self.path}: unusable {self.what}"
-        first = self.problems[0]
-        located = first.path == self.path and first.line is not None
-        head = f"{self.path}: {first.text}" if located else str(first)
-        if n > 1:
-            head += f" (and {n - 1} more problem(s) in the {self.what})"
-        return "\n".join([head, *listed, *more]) if located or n > 1 else head
+        return "\n".join([f"{self.path}: {n} problem(s) in {self.what}:", *listed, *more])
+
+
+SUGGEST_AMONG = 1000
+"""Close names are looked for among at most this many known names (difflib is slow on more)."""
+
+
+CLOSE = 0.7
+"""How alike (difflib's ratio) a name must be to a known one to be suggested: ``timout`` -> ``timeout`` (0.92),
+``tsk`` -> ``task`` (0.86), not ``dance`` -> ``place`` (0.6)."""
+
+
+def close_names(name: Any, known: Iterable[Any], *, cutoff: float = CLOSE) -> list[str]:
+    """The names of ``known`` close to ``name`` (:mod:`difflib`, at most three, the closest first); none when
+    ``name`` is not a string or there are more than :data:`SUGGEST_AMONG` names."""
+    names = sorted({str(k) for k in known})
+    if not isinstance(name, str) or len(names) > SUGGEST_AMONG:
+        return []
+    return difflib.get_close_matches(name, names, n=3, cutoff=cutoff)
+
+
+def did_you_mean(name: Any, known: Iterable[Any], *, cutoff: float = CLOSE) -> str:
+    """`` (did you mean 'a' or 'b'?)`` for the :func:`close_names` of ``name``; empty when there are none."""
+    close = close_names(name, known, cutoff=cutoff)
+    return f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
+
+
+def unknown_key(key: Any, known: Iterable[Any], where: str = "", *, given: Iterable[Any] = ()) -> str:
+    """The one message of a key a file of a person's may not have: ``unknown key 'timout' (did you mean
+    'timeout'?); expected one of name, timeout, ...`` (the close names, when there are any); ``where`` (``in guard
+    'g'``) follows the key. Every loader of a file people write says it so (task files, strategies, experiment
+    configs, guards, policies, robot descriptions, perception settings). The keys ``given`` beside it are not
+    suggested (the mapping has them already)."""
+    known = list(known)
+    taken = set(given)
+    shown = quoted(key, 80) if isinstance(key, str) else brief(key, 80)
+    return (f"unknown key {shown}" + (f" {where}" if where else "")
+            + did_you_mean(key, [k for k in known if k not in taken])
+            + f"; expected one of {', '.join(str(k) for k in known) or 'none'}")
 
 
 class UnreadableFile(ValueError):

@@ -19,7 +19,8 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
-import pybullet as p
+
+from sim.physics import pybullet as p
 
 Pose = list[float]
 _SHAPES = {p.GEOM_BOX: "box", p.GEOM_CYLINDER: "cylinder", p.GEOM_CAPSULE: "capsule", p.GEOM_SPHERE: "sphere"}
