@@ -156,7 +156,7 @@ models:
       after: [grasp]
     s7:
       parent: s6
-      first_seen: 18.95
+      first_seen: 22.5
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -168,7 +168,7 @@ models:
       after: [position]
     s8:
       parent: s7
-      first_seen: 21.15
+      first_seen: 24.7
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -181,7 +181,7 @@ models:
       after: [position]
     s9:
       parent: s8
-      first_seen: 21.3
+      first_seen: 24.85
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -195,7 +195,7 @@ models:
       after: [position]
     s10:
       parent: s9
-      first_seen: 21.55
+      first_seen: 25.1
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -208,7 +208,7 @@ models:
       after: [position]
     s11:
       parent: s10
-      first_seen: 26.05
+      first_seen: 29.6
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -225,7 +225,7 @@ models:
       after: [position]
     s12:
       parent: s11
-      first_seen: 27.3
+      first_seen: 30.85
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -246,7 +246,7 @@ models:
       after: [position]
     s13:
       parent: s12
-      first_seen: 28.95
+      first_seen: 32.5
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -271,7 +271,7 @@ models:
       after: [position]
     s14:
       parent: s13
-      first_seen: 30.2
+      first_seen: 33.75
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -300,7 +300,7 @@ models:
       after: [position]
     s15:
       parent: s14
-      first_seen: 31.1
+      first_seen: 34.65
       relations:
       - [contact, floor, table]
       - [contact, floor, wall]
@@ -328,7 +328,7 @@ models:
       after: [release]
     s16:
       parent: s15
-      first_seen: 34.6
+      first_seen: 38.2
       relations:
       - [contact, floor, table]
       - [contact, floor, wall]
@@ -355,7 +355,7 @@ models:
       after: [reposition]
     s17:
       parent: s16
-      first_seen: 37.75
+      first_seen: 41.3
       relations:
       - [contact, floor, table]
       - [contact, floor, wall]
@@ -383,7 +383,7 @@ models:
       after: [reposition]
     s18:
       parent: s17
-      first_seen: 37.8
+      first_seen: 41.35
       relations:
       - [contact, floor, table]
       - [contact, floor, wall]
@@ -410,7 +410,7 @@ models:
       after: [reposition]
     s19:
       parent: s18
-      first_seen: 38.2
+      first_seen: 41.75
       relations:
       - [contact, floor, table]
       - [contact, floor, wall]
@@ -543,11 +543,11 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 15.9
+      t: 16.15
     added:
     - [contact, panel_0, wall]
     removed: []
-    dwell: [0.95]
+    dwell: [1.2]
   - id: t8
     from: s7
     to: s8
@@ -556,7 +556,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 21.15
+      t: 24.7
     added:
     - [contact, nail_gun, worker]
     removed: []
@@ -569,7 +569,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 21.3
+      t: 24.85
     added:
     - [holding, worker, nail_gun]
     removed: []
@@ -582,7 +582,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 21.55
+      t: 25.1
     added: []
     removed:
     - [contact, nail_gun, table]
@@ -595,7 +595,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 26.05
+      t: 29.6
     added:
     - [contact, nail_0, panel_0]
     - [contact, nail_0, wall]
@@ -611,7 +611,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 27.3
+      t: 30.85
     added:
     - [contact, nail_1, panel_0]
     - [contact, nail_1, wall]
@@ -627,7 +627,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 28.95
+      t: 32.5
     added:
     - [contact, nail_2, panel_0]
     - [contact, nail_2, wall]
@@ -643,7 +643,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 30.2
+      t: 33.75
     added:
     - [contact, nail_3, panel_0]
     - [contact, nail_3, wall]
@@ -661,7 +661,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 31.05
+      t: 34.6
     added: []
     removed:
     - [attached, robot, panel_0]
@@ -676,7 +676,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 34.3
+      t: 37.85
     added: []
     removed:
     - [contact, panel_0, robot]
@@ -689,11 +689,11 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 37.75
+      t: 41.3
     added:
     - [contact, nail_gun, table]
     removed: []
-    dwell: [3.15]
+    dwell: [3.1]
   - id: t18
     from: s17
     to: s18
@@ -702,7 +702,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 37.8
+      t: 41.35
     added: []
     removed:
     - [holding, worker, nail_gun]
@@ -715,7 +715,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 38.2
+      t: 41.75
     added: []
     removed:
     - [contact, nail_gun, worker]

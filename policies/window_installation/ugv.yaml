@@ -71,7 +71,7 @@ models:
       after: [drive_to]
     s3:
       parent: s2
-      first_seen: 10.3
+      first_seen: 10.4
       relations:
       - [attached, arm, window]
       - [contact, arm, floor]
@@ -93,11 +93,11 @@ models:
       - [within, goal_area, window]
       visits:
       - [0, 10.5]
-      - [0, 12.1]
+      - [0, 12.2]
       after: [drive_to]
     s5:
       parent: s4
-      first_seen: 11.6
+      first_seen: 11.7
       relations:
       - [attached, arm, window]
       - [contact, arm, floor]
@@ -105,12 +105,12 @@ models:
       - [contact, floor, ugv]
       - [contact, floor, wall]
       visits:
-      - [0, 11.6]
-      - [0, 13.0]
+      - [0, 11.7]
+      - [0, 13.2]
       after: [drive_to]
     s6:
       parent: s5
-      first_seen: 17.5
+      first_seen: 17.7
       relations:
       - [attached, arm, window]
       - [contact, arm, floor]
@@ -122,7 +122,7 @@ models:
       after: [drive_to]
     s7:
       parent: s6
-      first_seen: 17.7
+      first_seen: 17.9
       relations:
       - [contact, arm, floor]
       - [contact, arm, window]
@@ -133,7 +133,7 @@ models:
       after: [drive_to]
     s8:
       parent: s7
-      first_seen: 17.9
+      first_seen: 18.1
       relations:
       - [contact, arm, floor]
       - [contact, floor, ugv]
@@ -179,11 +179,11 @@ models:
     guard: null
     provenance:
       recording: policies/window_installation/demonstration.jsonl
-      t: 10.3
+      t: 10.4
     added:
     - [attached, arm, window]
     removed: []
-    dwell: [0.1]
+    dwell: [0.2]
   - id: t3
     from: s3
     to: s4
@@ -196,7 +196,7 @@ models:
     added: []
     removed:
     - [contact, ugv, window]
-    dwell: [0.2]
+    dwell: [0.1]
   - id: t4
     from: s4
     to: s5
@@ -205,14 +205,14 @@ models:
     guard: null
     provenance:
       recording: policies/window_installation/demonstration.jsonl
-      t: 11.6
+      t: 11.7
     added: []
     removed:
     - [within, goal_area, window]
-    dwell: [1.1, 0.9]
+    dwell: [1.2, 1.0]
     seen:
-    - [0, 11.6]
-    - [0, 13.0]
+    - [0, 11.7]
+    - [0, 13.2]
   - id: t5
     from: s5
     to: s4
@@ -221,7 +221,7 @@ models:
     guard: null
     provenance:
       recording: policies/window_installation/demonstration.jsonl
-      t: 12.1
+      t: 12.2
     added:
     - [within, goal_area, window]
     removed: []
@@ -234,7 +234,7 @@ models:
     guard: null
     provenance:
       recording: policies/window_installation/demonstration.jsonl
-      t: 17.5
+      t: 17.7
     added:
     - [contact, wall, window]
     - [fixed, wall, window]
@@ -248,7 +248,7 @@ models:
     guard: null
     provenance:
       recording: policies/window_installation/demonstration.jsonl
-      t: 17.7
+      t: 17.9
     added: []
     removed:
     - [attached, arm, window]
@@ -261,7 +261,7 @@ models:
     guard: null
     provenance:
       recording: policies/window_installation/demonstration.jsonl
-      t: 17.9
+      t: 18.1
     added: []
     removed:
     - [contact, arm, window]
