@@ -9,9 +9,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def readme_test_command() -> str:
-    """The command of the README's block after "Install and run the tests"."""
+    """The command of the README's block after "Install and run the tests" (marked long: docs/writing-docs.md)."""
     text = (ROOT / "README.md").read_text(encoding="utf-8")
-    block = re.search(r"Install and run the tests[^\n]*\n+```bash\n(.+?)\n```", text, re.DOTALL)
+    block = re.search(r"Install and run the tests[^\n]*\n+(?:<!-- long -->\n)?```bash\n(.+?)\n```", text, re.DOTALL)
     assert block is not None, "README.md: no test command after 'Install and run the tests'"
     return block.group(1).strip()
 
