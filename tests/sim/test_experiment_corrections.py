@@ -48,11 +48,10 @@ def succeeds(job: Mapping[str, Any]) -> bool:
 
 
 def correction_of(target: Path) -> None:
-    """A correction recording cut out of the shipped demonstration (its second half, to the end)."""
+    """A correction recording cut out of the shipped demonstration (from the robot's second call to the end)."""
     lines = [json.loads(x) for x in DEMO.read_text(encoding="utf-8").splitlines()]
     header, rest = lines[0], lines[1:]
-    frames = [r for r in rest if r["kind"] == "frame"]
-    t0 = frames[len(frames) // 2]["t"]
+    t0 = [r for r in rest if r["kind"] == "behaviour"][1]["t"]
     kept = [r for r in rest if r.get("t", 0.0) >= t0]
     target.parent.mkdir(parents=True, exist_ok=True)
     target.write_text("\n".join(json.dumps(r) for r in [{**header, "purpose": "correction"}, *kept]) + "\n",
