@@ -157,7 +157,7 @@ models:
       after: [grasp]
     s7:
       parent: s6
-      first_seen: 18.95
+      first_seen: 22.5
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -169,7 +169,7 @@ models:
       after: [position]
     s8:
       parent: s7
-      first_seen: 21.15
+      first_seen: 24.7
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -182,7 +182,7 @@ models:
       after: [position]
     s9:
       parent: s8
-      first_seen: 21.3
+      first_seen: 24.85
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -196,7 +196,7 @@ models:
       after: [position]
     s10:
       parent: s9
-      first_seen: 21.55
+      first_seen: 25.1
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -209,7 +209,7 @@ models:
       after: [position]
     s11:
       parent: s10
-      first_seen: 26.05
+      first_seen: 29.6
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -226,7 +226,7 @@ models:
       after: [position]
     s12:
       parent: s11
-      first_seen: 27.3
+      first_seen: 30.85
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -247,7 +247,7 @@ models:
       after: [position]
     s13:
       parent: s12
-      first_seen: 28.95
+      first_seen: 32.5
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -272,7 +272,7 @@ models:
       after: [position]
     s14:
       parent: s13
-      first_seen: 30.2
+      first_seen: 33.75
       relations:
       - [attached, robot, panel_0]
       - [contact, floor, table]
@@ -301,7 +301,7 @@ models:
       after: [position]
     s15:
       parent: s14
-      first_seen: 31.1
+      first_seen: 34.65
       relations:
       - [contact, floor, table]
       - [contact, floor, wall]
@@ -329,7 +329,7 @@ models:
       after: [release]
     s16:
       parent: s15
-      first_seen: 34.6
+      first_seen: 38.2
       relations:
       - [contact, floor, table]
       - [contact, floor, wall]
@@ -356,7 +356,7 @@ models:
       after: [reposition]
     s17:
       parent: s16
-      first_seen: 37.75
+      first_seen: 41.3
       relations:
       - [contact, floor, table]
       - [contact, floor, wall]
@@ -384,7 +384,7 @@ models:
       after: [reposition]
     s18:
       parent: s17
-      first_seen: 37.8
+      first_seen: 41.35
       relations:
       - [contact, floor, table]
       - [contact, floor, wall]
@@ -411,7 +411,7 @@ models:
       after: [reposition]
     s19:
       parent: s18
-      first_seen: 38.2
+      first_seen: 41.75
       relations:
       - [contact, floor, table]
       - [contact, floor, wall]
@@ -544,11 +544,11 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 15.9
+      t: 16.15
     added:
     - [contact, panel_0, wall]
     removed: []
-    dwell: [0.95]
+    dwell: [1.2]
   - id: t8
     from: s7
     to: s8
@@ -557,7 +557,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 21.15
+      t: 24.7
     added:
     - [contact, nail_gun, worker]
     removed: []
@@ -570,7 +570,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 21.3
+      t: 24.85
     added:
     - [holding, worker, nail_gun]
     removed: []
@@ -583,7 +583,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 21.55
+      t: 25.1
     added: []
     removed:
     - [contact, nail_gun, table]
@@ -596,7 +596,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 26.05
+      t: 29.6
     added:
     - [contact, nail_0, panel_0]
     - [contact, nail_0, wall]
@@ -612,7 +612,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 27.3
+      t: 30.85
     added:
     - [contact, nail_1, panel_0]
     - [contact, nail_1, wall]
@@ -628,7 +628,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 28.95
+      t: 32.5
     added:
     - [contact, nail_2, panel_0]
     - [contact, nail_2, wall]
@@ -644,7 +644,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 30.2
+      t: 33.75
     added:
     - [contact, nail_3, panel_0]
     - [contact, nail_3, wall]
@@ -662,7 +662,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 31.05
+      t: 34.6
     added: []
     removed:
     - [attached, robot, panel_0]
@@ -677,7 +677,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 34.3
+      t: 37.85
     added: []
     removed:
     - [contact, panel_0, robot]
@@ -690,11 +690,11 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 37.75
+      t: 41.3
     added:
     - [contact, nail_gun, table]
     removed: []
-    dwell: [3.15]
+    dwell: [3.1]
   - id: t18
     from: s17
     to: s18
@@ -703,7 +703,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 37.8
+      t: 41.35
     added: []
     removed:
     - [holding, worker, nail_gun]
@@ -716,7 +716,7 @@ models:
     guard: null
     provenance:
       recording: policies/panel_installation/demonstration.jsonl
-      t: 38.2
+      t: 41.75
     added: []
     removed:
     - [contact, nail_gun, worker]
