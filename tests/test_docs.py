@@ -8,6 +8,9 @@ experiment, an installation or the test suite) is skipped unless the environment
 
     WRC_DOCS_LONG=1 python -m pytest -q -p no:xdist tests/test_docs.py
 
+A block that installs packages (its text has ``pip install``) never runs, long or not: it would install the temporary
+copy into the interpreter running the tests.
+
 Where: the blocks of one document run in the order they appear, in one temporary copy of the repository (its files
 without ``.git``, virtual environments and outputs), so a block may read what an earlier block of the same document
 wrote (``out/policy.yaml``) and no block writes into the checkout. In that copy ``.venv/bin/wrc``,
@@ -44,6 +47,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 DOCUMENTS = ["README.md", *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "docs").glob("*.md"))]
 LONG_MARKER = "<!-- long -->"
+INSTALLS = "pip install"
+"""A block with this text is never run (module docstring)."""
 LONG = os.environ.get("WRC_DOCS_LONG") == "1"
 SHELL = {"bash", "sh", "console"}
 RUN = SHELL | {"python"}
@@ -235,6 +240,8 @@ def _check_shown(what: str, shown: str | None, printed: str) -> None:
 @pytest.mark.parametrize("block", BLOCKS, ids=[b.id for b in BLOCKS])
 def test_block_runs_as_written(block: Block, folders: dict[str, Path],
                                tmp_path_factory: pytest.TempPathFactory) -> None:
+    if INSTALLS in block.text:
+        pytest.skip(f"installs packages ({INSTALLS!r}): never run, it would install the copy into this environment")
     if block.long and not LONG:
         pytest.skip(f"marked {LONG_MARKER}: WRC_DOCS_LONG=1 runs it")
     cwd = _folder(folders, block.document, tmp_path_factory)
