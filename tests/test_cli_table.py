@@ -54,7 +54,7 @@ def workdir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
 # argv, a substring of the one-line error on standard error, the exit status
 ROWS: list[tuple[str, list[str], str, int]] = [
     # Silently ignored: a task file, an option the task does not take, a policy of another task.
-    ("run: a task file with a typo", ["run", "--task", "timout.yaml", "--quiet"], "missing key 'timeout'", 2),
+    ("run: a task file with a typo", ["run", "--task", "timout.yaml", "--quiet"], "2 problem(s) in task", 2),
     ("run: a task file with a bad value", ["run", "--task", "heavy.yaml", "--quiet"], "mass", 2),
     ("run: --panels on the window task", ["run", "--task", "window_installation", "--panels", "2"],
      "--panels: task 'window_installation' takes no --panels", 2),
@@ -71,7 +71,7 @@ ROWS: list[tuple[str, list[str], str, int]] = [
     ("record: --panels on the window task", ["record", "--task", "window_installation", "--panels", "2", "-o",
                                             "out/demo.jsonl"], "takes no --panels in wrc record", 2),
     ("record: a task file with a typo", ["record", "--task", "timout.yaml", "-o", "out/demo.jsonl"],
-     "missing key 'timeout'", 2),
+     "2 problem(s) in task", 2),
     # Results destroyed by a rejected command: refused before anything is opened.
     ("run: --tick-hz 0", ["run", "--tick-hz", "0"], "argument --tick-hz: expected a number > 0, got 0", 2),
     ("run: --idle-stop -1", ["run", "--idle-stop", "-1"], "argument --idle-stop: expected a number > 0", 2),
@@ -119,6 +119,9 @@ def test_a_bad_input_is_refused_in_one_line_and_changes_nothing(
     lines = [line for line in captured.err.splitlines() if not line.startswith(("usage:", " "))]
     assert lines and lines[0].startswith(f"wrc {argv[0]}") and ": error: " in lines[0] and error in lines[0], captured.err
     # A task file's problems are listed below its first (the loaders' texts: their own rows in the loaders' tests).
+    if "timout.yaml" in argv:
+        assert "unknown key 'timout' (did you mean 'timeout'?)" in captured.err, captured.err
+        assert captured.err.count("missing key 'timeout'") == 1, captured.err
     assert len(lines) == 1 or "task file" in " ".join(argv) or argv[argv.index("--task") + 1].endswith(".yaml")
     assert "Traceback" not in captured.err and "guards_command" not in captured.err
     assert captured.out == ""

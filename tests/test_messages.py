@@ -48,16 +48,16 @@ BAD_STRATEGY = edited(STRATEGY, "  - walk: [aisle, table]", "  - walkk: [aisle, 
 BAD_TASK = edited(TASK, "\ntimeout:", "\ntimout:")
 CONFIG_TYPOS = [
     ("config_top_key", ("\ndemonstrations:", "\ndemonstration:"),
-     "c.yaml:9: unknown key 'demonstration' (did you mean 'demonstrations'?); expected one of name, "),
+     "c.yaml:10: unknown key 'demonstration' (did you mean 'demonstrations'?); expected one of name, "),
     ("config_task_key", ("\ntask: panel_installation", "\ntsk: panel_installation"),
-     "c.yaml:5: unknown key 'tsk' (did you mean 'task'?)"),
+     "c.yaml:6: unknown key 'tsk' (did you mean 'task'?)"),
     ("config_set_key", ("    seed_start: 7", "    seed_strat: 7"),
-     "c.yaml:22: evaluations.new_subjects: unknown key 'seed_strat' (did you mean 'seed_start'"),
+     "c.yaml:23: evaluations.new_subjects: unknown key 'seed_strat' (did you mean 'seed_start'"),
     ("config_strategy", ("    strategy: two_then_two", "    strategy: two_then_too"),
-     "c.yaml:23: evaluations.new_subjects.strategy: unknown strategy 'two_then_too' (did you mean 'two_then_two'?); "
+     "c.yaml:24: evaluations.new_subjects.strategy: unknown strategy 'two_then_too' (did you mean 'two_then_two'?); "
      "known: panel_and_gun, panel_first, two_then_two (or pass a path to a YAML)"),
     ("config_task_name", ("\ntask: panel_installation", "\ntask: panel_instalation"),
-     "c.yaml:5: task: unknown task 'panel_instalation' (did you mean 'panel_installation'?); known: box_handover, "
+     "c.yaml:6: task: unknown task 'panel_instalation' (did you mean 'panel_installation'?); known: box_handover, "
      "panel_installation, window_installation (or pass a path to a YAML)"),
 ]
 ROWS = [
@@ -68,7 +68,7 @@ ROWS = [
      2, [f"t.yaml:{line_of(BAD_TASK, 'timout:')}: unknown key 'timout' (did you mean 'timeout'?); expected one of ",
          "missing key 'timeout'"]),
     ("learn_a_yaml_file", ["learn", str(POLICY), "-o", "{d}/p.yaml"], {}, 2,
-     [f"{POLICY}:1: not a JSON Lines recording: its first line is '# wrc-executive policy"]),
+     [f"{POLICY}:1: not a JSON Lines recording: its first line is '# yaml-language-server: $schema="]),
     ("run_log_a_yaml_file", ["viz", "run", str(POLICY), "-o", "{d}/run.png"], {}, 2,
      [f"{POLICY}:1: not a JSON Lines run log: its first line is "]),
     *[(name, ["experiment", "{d}/c.yaml", "--check", "-o", "{d}/out"], {"c.yaml": edited(SMOKE, *edit)}, 2, [said])
@@ -111,7 +111,7 @@ def test_a_config_typo_is_not_also_a_missing_key(tmp_path: Path) -> None:
     path.write_text(edited(SMOKE, "\ndemonstrations:", "\ndemonstration:"), encoding="utf-8")
     with pytest.raises(ConfigError) as info:
         load_config(path)
-    assert info.value.problems == [f"{path}:9: unknown key 'demonstration' (did you mean 'demonstrations'?); "
+    assert info.value.problems == [f"{path}:10: unknown key 'demonstration' (did you mean 'demonstrations'?); "
                                    "expected one of name, description, task, guards, perception, representative, "
                                    "limits, robot, demonstrations, policies, evaluations, corrections"]
 
