@@ -18,7 +18,7 @@ from typing import Any
 from executive.attempts import DEFAULT_MAX_ATTEMPTS
 from executive.commands import handler
 
-CAMERAS = ("segmentation", "frustum")
+CAMERAS = ("segmentation", "frustum", "raycast")
 """The camera models of ``sim.panel_installation.perception.Perception``."""
 DEFAULT_TASK = "panel_installation"
 """The task of ``record``, ``snapshot`` and ``run`` without ``--task`` (``wrc tasks`` lists the installed ones)."""

@@ -48,7 +48,7 @@ ANY_TASK = TaskInfo(tick_hz=30.0, demonstrations=True, subjects=True, evaluation
 name does not cascade into a problem for every key that depends on it."""
 INTRUDER_KEYS = ("during", "for", "delay", "route")
 FAULT_KEYS = ("kind", "during", "after", "for")
-CAMERAS = ("segmentation", "frustum")
+CAMERAS = ("segmentation", "frustum", "raycast")
 REPRESENTATIVE = ("first_feasible", "most_successful")
 KEEP_RUNLOGS = ("all", "failures", "none")
 ATTEMPT_SEED_STEP = 1000

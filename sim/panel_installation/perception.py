@@ -3,8 +3,9 @@
 The camera rides on the tool (offset and pitch from the task's ``camera`` section: on a mast above and behind
 the cup, looking down onto the panel it holds and over it). In ``segmentation`` mode it renders a small
 TinyRenderer segmentation image and sees the bodies whose id appears in it (occlusion included;
-docs/sim-stack-notes.md, pitfall 13); ``frustum`` mode tests the entities' bounding boxes against the view frustum
-(cheaper, no occlusion).
+docs/sim-stack-notes.md, pitfall 13); ``raycast`` mode casts the rays of sample pixels of the same image instead
+of rendering it (:mod:`sim.panel_installation.raycast`; occlusion included, see :meth:`Perception.raycast_visible`);
+``frustum`` mode tests the entities' bounding boxes against the view frustum (cheaper, no occlusion).
 
 Nail heads (8 mm) are smaller than a pixel of the 64x48 proxy render, which stands in for a real camera of much
 higher resolution. A fired nail is therefore seen when its head projects inside the image and the rendered depth
@@ -26,6 +27,7 @@ import numpy as np
 import pybullet as p
 
 from executive.world import Relation
+from sim.panel_installation.raycast import RayCaster
 from sim.panel_installation.scene import Scene
 from sim.panel_installation.task import Camera
 
@@ -58,6 +60,33 @@ class Noise:
                 raise ValueError(f"noise rate {name!r} must be within [0, 1], got {value}")
 
 
+SAMPLES = 6
+"""The ``raycast`` mode's samples per body: a grid of at most this many rows and columns of pixels."""
+
+_CORNER_PICK = np.array(list(itertools.product((0, 1), repeat=3)))
+"""The eight corners of a bounding box (lo, hi): which bound each axis takes (corner i's bits, x first)."""
+_AXES = np.arange(3)
+_EDGE_I, _EDGE_J = (np.array(v) for v in zip(*((i, i | bit) for i in range(8) for bit in (1, 2, 4) if not i & bit)))
+"""The twelve edges of a box as pairs of indices of its corners."""
+
+
+def _spread(lo: int, hi: int) -> list[int]:
+    """At most ``SAMPLES`` integers spread evenly over [lo, hi], both ends included."""
+    if hi - lo + 1 <= SAMPLES:
+        return list(range(lo, hi + 1))
+    return sorted({lo + round(k * (hi - lo) / (SAMPLES - 1)) for k in range(SAMPLES)})
+
+MODES = ("segmentation", "frustum", "raycast")
+"""The camera models (see the module)."""
+
+
+def _whole_aabb(body: int, client: int) -> tuple[list[float], list[float]]:
+    """The bounding box of all links of a multi-link body."""
+    boxes = [p.getAABB(body, link, physicsClientId=client)
+             for link in range(-1, p.getNumJoints(body, physicsClientId=client))]
+    return (np.min([b[0] for b in boxes], axis=0).tolist(), np.max([b[1] for b in boxes], axis=0).tolist())
+
+
 class Perception:
     """The robot's tool camera and force sensor.
 
@@ -74,14 +103,15 @@ class Perception:
         self.robot = robot
         self.camera = camera
         self.mode = mode or camera.mode
-        if self.mode not in ("segmentation", "frustum"):
-            raise ValueError(f"perception mode must be 'segmentation' or 'frustum', got {self.mode!r}")
+        if self.mode not in MODES:
+            raise ValueError(f"perception mode must be one of {', '.join(MODES)}, got {self.mode!r}")
         self.noise = noise or Noise()
         self.rng = rng or np.random.default_rng(0)
         self._c = scene.physics.client
         self._aspect = camera.width / camera.height
         self._projection = p.computeProjectionMatrixFOV(camera.fov, self._aspect, camera.near, camera.far,
                                                         physicsClientId=self._c)
+        self.rays = RayCaster(self._c, camera)
 
     # -- camera -------------------------------------------------------------------------------------------------
     def camera_frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -168,7 +198,75 @@ class Perception:
                 if pix is not None and depth[pix[0], pix[1]] >= pix[2] - _HEAD_MARGIN:
                     seen.add(nail)
             return seen
+        if self.mode == "raycast":
+            return self.raycast_visible()
         return self._frustum()
+
+    def raycast_visible(self) -> set[str]:
+        """Entities in view by casting the rays of sample pixels of the camera image (``raycast`` mode; it reads
+        the world and changes nothing in it, so it can run beside the render): an entity is seen when the ray of
+        one of its sample pixels meets it first; a fired nail, as in the render, when the first hit on the ray of
+        its head's pixel is not nearer than the head by more than the margin."""
+        frame = self.camera_frame()
+        scene = self.scene
+        fired = self.fired_nails()
+        parked = frozenset(b for i, b in enumerate(scene.nail_ids) if f"nail_{i}" not in scene.nails.fired)
+        heads: list[tuple[str, int, int, float]] = []
+        for nail in fired:
+            pix = self.project(scene.nail_head(nail), frame)
+            if pix is not None:
+                heads.append((nail, *pix))
+        bodies = {b: e for b, e in scene.entity_of.items() if b not in parked}
+        rows, cols = self.sample_pixels(frame, {b: e for b, e in bodies.items() if e != "robot"})
+        rows = np.concatenate([rows, np.array([h[1] for h in heads], dtype=np.int64)])
+        cols = np.concatenate([cols, np.array([h[2] for h in heads], dtype=np.int64)])
+        hits, depth = self.rays.first_hits(frame, self.rays.directions(frame, rows, cols), bodies)
+        seen = {e for e in hits if e is not None}
+        first_head = len(rows) - len(heads)
+        for k, (nail, _, _, head_depth) in enumerate(heads):
+            if depth[first_head + k] >= head_depth - _HEAD_MARGIN:
+                seen.add(nail)
+        return seen
+
+    def sample_pixels(self, frame: tuple[np.ndarray, np.ndarray, np.ndarray],
+                      bodies: dict[int, str]) -> tuple[np.ndarray, np.ndarray]:
+        """Rows and columns of the pixels whose rays the ``raycast`` mode casts to see ``bodies``: each body's
+        bounding box, clipped by the near plane, projects onto a rectangle of pixels; its samples are a grid of at
+        most ``SAMPLES`` x ``SAMPLES`` pixels spread evenly over that rectangle (every pixel of a smaller one)."""
+        cam = self.camera
+        eye, forward, up = frame
+        right = np.cross(forward, up)
+        tan_v = math.tan(math.radians(cam.fov) / 2)
+        ids = list(bodies)
+        boxes = np.array([p.getAABB(b, -1, physicsClientId=self._c) for b in ids])      # (k, 2, 3)
+        corners = boxes[:, _CORNER_PICK, _AXES] - eye                                      # (k, 8, 3)
+        depth = corners @ forward
+        front = depth > cam.near
+        i, j = _EDGE_I, _EDGE_J
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = (cam.near * (1 + 1e-6) - depth[:, i]) / (depth[:, j] - depth[:, i])
+            crossing = corners[:, i] + s[:, :, None] * (corners[:, j] - corners[:, i])       # (k, 12, 3)
+        keep = np.concatenate([front, front[:, i] != front[:, j]], axis=1)
+        points = np.where(keep[:, :, None], np.concatenate([corners, crossing], axis=1), forward)
+        pdepth = points @ forward
+        x = (points @ right) / (pdepth * tan_v * self._aspect)
+        y = (points @ up) / (pdepth * tan_v)
+        x_lo, x_hi = np.where(keep, x, np.inf).min(axis=1), np.where(keep, x, -np.inf).max(axis=1)
+        y_lo, y_hi = np.where(keep, y, np.inf).min(axis=1), np.where(keep, y, -np.inf).max(axis=1)
+        shown = front.any(axis=1) & ~(depth >= cam.far).all(axis=1) & (x_hi >= -1) & (x_lo <= 1) & (y_hi >= -1) & \
+            (y_lo <= 1)
+        w, h = cam.width, cam.height
+        c0 = np.clip(np.floor((x_lo + 1) / 2 * w), 0, w - 1)
+        c1 = np.clip(np.floor((x_hi + 1) / 2 * w), 0, w - 1)
+        r0 = np.clip(np.floor((1 - y_hi) / 2 * h), 0, h - 1)
+        r1 = np.clip(np.floor((1 - y_lo) / 2 * h), 0, h - 1)
+        picked: set[int] = set()
+        for k in np.flatnonzero(shown).tolist():
+            rows = _spread(int(r0[k]), int(r1[k]))
+            cols = _spread(int(c0[k]), int(c1[k]))
+            picked.update(r * w + c for r in rows for c in cols)
+        flat = np.array(sorted(picked), dtype=np.int64)
+        return flat // w, flat % w
 
     def _frustum(self) -> set[str]:
         eye, forward, up = self.camera_frame()
