@@ -235,7 +235,8 @@ class Perception:
         most ``SAMPLES`` x ``SAMPLES`` pixels spread evenly over that rectangle (every pixel of a smaller one)."""
         cam = self.camera
         eye, forward, up = frame
-        right = np.cross(forward, up)
+        right = np.array([forward[1] * up[2] - forward[2] * up[1], forward[2] * up[0] - forward[0] * up[2],
+                          forward[0] * up[1] - forward[1] * up[0]])
         tan_v = math.tan(math.radians(cam.fov) / 2)
         ids = list(bodies)
         boxes = np.array([p.getAABB(b, -1, physicsClientId=self._c) for b in ids])      # (k, 2, 3)

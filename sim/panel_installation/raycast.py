@@ -69,7 +69,7 @@ class RayCaster:
         """World directions (n, 3) of the rays through the centres of pixels (rows, cols), scaled so that their
         component along the view axis is 1 (a point at ray parameter t is at view depth t)."""
         _, forward, up = frame
-        right = np.cross(forward, up)
+        right = _cross(forward, up)
         x = (2.0 * (cols + 0.5) / self.camera.width - 1.0) * self._tan_h
         y = (1.0 - 2.0 * (rows + 0.5) / self.camera.height) * self._tan_v
         return forward[None, :] + x[:, None] * right[None, :] + y[:, None] * up[None, :]
@@ -175,6 +175,11 @@ class RayCaster:
                 owner[i] = body
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The cross product of two 3-vectors (``np.cross`` costs more for one pair)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _intersect(geometry: int, items: list[tuple[_Shape, Sequence[float], Sequence[float]]], eye: np.ndarray,
                d: np.ndarray) -> np.ndarray:
     """Ray parameter (= view depth) of each ray's entry into each shape of one geometry type, (shapes, rays);
@@ -182,8 +187,8 @@ def _intersect(geometry: int, items: list[tuple[_Shape, Sequence[float], Sequenc
     nine numbers, row by row)."""
     centres = np.array([pos for _, pos, _ in items])
     rot = np.array([matrix for _, _, matrix in items]).reshape(-1, 3, 3)
-    o = np.einsum("mji,mj->mi", rot, eye[None, :] - centres)      # the eye in each shape's frame
-    dl = np.einsum("nj,mji->mni", d, rot)                         # the rays in each shape's frame
+    o = ((eye[None, :] - centres)[:, None, :] @ rot)[:, 0, :]     # the eye in each shape's frame (m, 3)
+    dl = d[None, :, :] @ rot                                      # the rays in each shape's frame (m, n, 3)
     dims = np.array([s.dims[:3] for s, _, _ in items])
     if geometry == p.GEOM_BOX:
         return _box(o, dl, 0.5 * dims)
@@ -210,9 +215,9 @@ def _box(o: np.ndarray, d: np.ndarray, half: np.ndarray) -> np.ndarray:
 
 def _sphere(o: np.ndarray, d: np.ndarray, radius: np.ndarray) -> np.ndarray:
     """Entry into spheres centred at their origins (o: (m, 3) the eye from each centre, d: (m, n, 3))."""
-    a = np.einsum("mnj,mnj->mn", d, d)
-    b = 2.0 * np.einsum("mnj,mj->mn", d, o)
-    c = (np.einsum("mj,mj->m", o, o) - radius * radius)[:, None]
+    a = (d * d).sum(axis=2)
+    b = 2.0 * (d @ o[:, :, None])[:, :, 0]
+    c = ((o * o).sum(axis=1) - radius * radius)[:, None]
     disc = b * b - 4.0 * a * c
     with np.errstate(invalid="ignore"):
         t = (-b - np.sqrt(disc)) / (2.0 * a)
