@@ -1,6 +1,7 @@
 """How often the ray-cast camera model agrees with the segmentation render, over an experiment's episodes.
 
-    python bench/camera_agreement.py [experiments/paper.yaml] [-o FOLDER] [--jobs N] [--worst K]
+    python bench/camera_agreement.py [experiments/paper.yaml] [-o FOLDER] [--jobs N] [--worst K] [--resume]
+    python bench/camera_agreement.py -o FOLDER --report-only      # the figures of the jobs finished so far
 
 Runs the experiment (its demonstrations and evaluation episodes, as ``wrc experiment`` does) with the segmentation
 render driving every episode; at every camera frame the ray-cast model (``Perception.raycast_visible``) is also
@@ -137,7 +138,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--wall-seconds", type=float, default=3600.0,
                         help="a job running longer is killed (a loaded machine needs more than the config's limit)")
     parser.add_argument("--worst", type=int, default=15, help="disagreeing frames to print")
-    parser.add_argument("--report-only", action="store_true", help="print the figures of a finished folder")
+    parser.add_argument("--report-only", action="store_true", help="print the figures of the folder's finished jobs")
+    parser.add_argument("--resume", action="store_true", help="keep the folder's finished jobs, run the rest")
     args = parser.parse_args(argv)
     folder = Path(args.output)
     if not args.report_only:
@@ -148,7 +150,7 @@ def main(argv: list[str] | None = None) -> int:
         config = load_config(args.config)
         sys.path.insert(0, str(Path(__file__).resolve().parent))  # the workers import this module by name
         engine = LocalEngine(args.jobs, args.wall_seconds, target="camera_agreement:agreement_job")
-        runner = Runner(config, folder, engine, progress=Progress(sys.stderr))
+        runner = Runner(config, folder, engine, resume=args.resume, progress=Progress(sys.stderr))
         try:
             runner.run()
         finally:

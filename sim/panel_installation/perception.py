@@ -76,15 +76,9 @@ def _spread(lo: int, hi: int) -> list[int]:
         return list(range(lo, hi + 1))
     return sorted({lo + round(k * (hi - lo) / (SAMPLES - 1)) for k in range(SAMPLES)})
 
+
 MODES = ("segmentation", "frustum", "raycast")
 """The camera models (see the module)."""
-
-
-def _whole_aabb(body: int, client: int) -> tuple[list[float], list[float]]:
-    """The bounding box of all links of a multi-link body."""
-    boxes = [p.getAABB(body, link, physicsClientId=client)
-             for link in range(-1, p.getNumJoints(body, physicsClientId=client))]
-    return (np.min([b[0] for b in boxes], axis=0).tolist(), np.max([b[1] for b in boxes], axis=0).tolist())
 
 
 class Perception:
@@ -238,8 +232,9 @@ class Perception:
         right = np.array([forward[1] * up[2] - forward[2] * up[1], forward[2] * up[0] - forward[0] * up[2],
                           forward[0] * up[1] - forward[1] * up[0]])
         tan_v = math.tan(math.radians(cam.fov) / 2)
-        ids = list(bodies)
-        boxes = np.array([p.getAABB(b, -1, physicsClientId=self._c) for b in ids])      # (k, 2, 3)
+        if not bodies:
+            return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        boxes = np.array([p.getAABB(b, -1, physicsClientId=self._c) for b in bodies])   # (k, 2, 3)
         corners = boxes[:, _CORNER_PICK, _AXES] - eye                                      # (k, 8, 3)
         depth = corners @ forward
         front = depth > cam.near

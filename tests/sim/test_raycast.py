@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 import pybullet as p
 import pytest
 
 from sim.panel_installation.episode import Episode
+from sim.panel_installation.raycast import RayCaster
 from sim.panel_installation.subject import Subject
+from sim.panel_installation.task import Camera
 
 FAR_AWAY = [0.0, -8.0, 0.3]
 """Where a body is put to take it out of the camera's view."""
@@ -85,3 +89,55 @@ def test_raycast_judges_a_nail_head_as_the_render(episode: Episode, hidden: bool
         assert (nail in rays, nail in render) == (seen, seen)
     finally:
         scene.clear()
+
+
+@pytest.fixture(scope="module")
+def bare() -> Iterator[int]:
+    """A physics client with nothing in it but what a test builds (removed after each test)."""
+    client = p.connect(p.DIRECT)
+    yield client
+    p.disconnect(client)
+
+
+def _cube_mesh(client: int, half: float) -> int:
+    """A cube as a convex mesh (a shape the closed forms do not cover: PyBullet's ray test finds it)."""
+    vertices = [[sx * half, sy * half, sz * half] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+    shape = p.createCollisionShape(p.GEOM_MESH, vertices=vertices, physicsClientId=client)
+    return p.createMultiBody(0, shape, -1, physicsClientId=client)
+
+
+# A camera at the origin looking along +x; a sphere (closed form) and a mesh cube (ray test) on the axis at the
+# given distances, or absent; the entity the centre pixel's ray meets first and at what view depth.
+FIRST_HITS = [
+    ("sphere_alone", 2.0, None, "ball", 1.9),
+    ("cube_alone", None, 1.0, "cube", 0.9),
+    ("cube_hides_sphere", 2.0, 1.0, "cube", 0.9),
+    ("sphere_hides_cube", 1.0, 2.0, "ball", 0.9),
+    ("nothing", None, None, None, 6.0),
+]
+
+
+@pytest.mark.parametrize(("ball_at", "cube_at", "first", "depth"), [c[1:] for c in FIRST_HITS],
+                         ids=[c[0] for c in FIRST_HITS])
+def test_first_hits_of_closed_forms_and_the_ray_test(bare: int, ball_at: float | None, cube_at: float | None,
+                                                     first: str | None, depth: float) -> None:
+    camera = Camera(width=5, height=5, fov=20.0, near=0.05, far=6.0, offset=(0.0, 0.0, 0.0), pitch=0.0,
+                    mode="raycast")
+    caster = RayCaster(bare, camera)
+    bodies: dict[int, str] = {}
+    if ball_at is not None:
+        ball = p.createMultiBody(0, -1, p.createVisualShape(p.GEOM_SPHERE, radius=0.1, physicsClientId=bare),
+                                 basePosition=[ball_at, 0, 0], physicsClientId=bare)
+        bodies[ball] = "ball"
+    if cube_at is not None:
+        cube = _cube_mesh(bare, 0.1)
+        p.resetBasePositionAndOrientation(cube, [cube_at, 0, 0], [0, 0, 0, 1], physicsClientId=bare)
+        bodies[cube] = "cube"
+    frame = (np.zeros(3), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]))
+    try:
+        hits, depths = caster.first_hits(frame, caster.directions(frame, np.array([2]), np.array([2])), bodies)
+        assert hits == [first]
+        assert depths[0] == pytest.approx(depth, abs=2e-3)  # a mesh collides 1 mm proud (its collision margin)
+    finally:
+        for body in bodies:
+            p.removeBody(body, physicsClientId=bare)
