@@ -101,8 +101,9 @@ def measure(name: str, camera: str | None) -> dict[str, Any]:
     split = dict(sections.totals)
     split["other"] = total - sum(split.values())
     timestep = 1.0 / 240.0
-    return {"episode": name, "argv": argv, "exit": code, "simulated": steps["n"] * timestep, "total": total,
-            "split": split, "missing": sections.missing, "outcome": out.getvalue().strip().splitlines()[-1:]}
+    return {"episode": name, "python": sys.executable, "argv": argv, "exit": code,
+            "simulated": steps["n"] * timestep, "total": total, "split": split, "missing": sections.missing,
+            "outcome": out.getvalue().strip().splitlines()[-1:]}
 
 
 def run_all(names: list[str], camera: str | None, repeat: int) -> list[dict[str, Any]]:
@@ -138,7 +139,8 @@ def table(columns: list[tuple[str, dict[str, Any]]]) -> str:
     lines.append(f"  {'simulated':20s}" + "".join(f" {r['simulated']:11.1f} s ({r['simulated'] / r['total']:5.1f}x RT)"
                                                  for _, r in columns))
     for label, r in columns:
-        lines.append(f"  {label}: {' '.join(r['argv'])} -> exit {r['exit']}: {' '.join(r['outcome'])}")
+        lines.append(f"  {label} ({r['python']}): wrc {' '.join(r['argv'])} -> exit {r['exit']}: "
+                     f"{' '.join(r['outcome'])[:200]}")
         if r["missing"]:
             lines.append(f"    (not in this code, not timed: {', '.join(r['missing'])})")
     return "\n".join(lines)
@@ -172,8 +174,8 @@ def main(argv: list[str] | None = None) -> int:
         theirs = json.loads(done.stdout.strip().splitlines()[-1])
     for i, r in enumerate(ours):
         print(f"{r['episode']} episode:")
-        columns = [(f"baseline ({args.baseline_venv})", theirs[i])] if theirs else []
-        columns.append((f"this code{' --camera ' + args.camera if args.camera else ''}", r))
+        columns = [("baseline", theirs[i])] if theirs else []
+        columns.append(("this code", r))
         print(table(columns))
     return 0
 

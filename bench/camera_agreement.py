@@ -48,7 +48,8 @@ def _install() -> None:
         _COUNTS["cpu"]["raycast"] += time.process_time() - middle
         scene = self.scene
         parked = {f"nail_{i}" for i in range(len(scene.nail_ids))} - set(scene.nails.fired)
-        held = scene.entity_of.get(self.robot.held_body) if self.robot.suction_holding() else None  # type: ignore[attr-defined]
+        robot: Any = self.robot
+        held = scene.entity_of.get(robot.held_body) if robot.suction_holding() else None
         decided = set(scene.entity_of.values()) - parked - {"robot", held}
         frame = _COUNTS["frames"]
         _COUNTS["frames"] += 1
