@@ -3,7 +3,7 @@ referee, executive; old and new code on the same machine in one run.
 
     python bench/bench_episode.py [--episodes one four window] [--camera MODE] [--baseline-venv /work/venv-base]
 
-Each episode is ``wrc run`` in this process (one panel: subject 4 seed 21; four panels: the same with
+Each episode is ``wrc run`` (its run log written to a temporary folder, then deleted) in a fresh process (one panel: subject 4 seed 21; four panels: the same with
 ``--panels 4``; window: ``--task window_installation --seed 5``) with methods of the code at hand wrapped by a
 light timer (``cputime.Sections``: process CPU time, exclusive of the wrapped calls nested inside; what is
 computed is unchanged). The sections:
@@ -32,9 +32,11 @@ import contextlib
 import io
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from typing import Any
 
@@ -89,7 +91,9 @@ def measure(name: str, camera: str | None) -> dict[str, Any]:
         return timed_step(*args, **kwargs)
 
     pybullet.stepSimulation = counted
-    argv = EPISODES[name] + (["--camera", camera] if camera and name != "window" else [])
+    folder = tempfile.mkdtemp(prefix="bench-episode-")
+    argv = EPISODES[name] + ["--log", os.path.join(folder, "run.jsonl")] + (
+        ["--camera", camera] if camera and name != "window" else [])
     out = io.StringIO()
     try:
         start = time.process_time()
@@ -98,6 +102,7 @@ def measure(name: str, camera: str | None) -> dict[str, Any]:
         total = time.process_time() - start
     finally:
         pybullet.stepSimulation = step_simulation
+        shutil.rmtree(folder, ignore_errors=True)
     split = dict(sections.totals)
     split["other"] = total - sum(split.values())
     timestep = 1.0 / 240.0
