@@ -29,7 +29,7 @@ from executive.commands.options import (Deprecated, add_guards, add_log, add_mod
 from executive.commands.output import check_output, output_type
 from executive.commands.viewer_options import add_viewer_options
 
-CAMERAS = ("segmentation", "frustum")
+CAMERAS = ("segmentation", "frustum", "raycast")
 """The camera models of ``sim.panel_installation.perception.Perception``."""
 DEFAULT_TASK = "panel_installation"
 """The task of ``record``, ``snapshot`` and ``run`` without ``--task`` (``wrc tasks`` lists the installed ones)."""
