@@ -103,9 +103,12 @@ class RecordingWriter:
         entities: Iterable[Entity],
         relations: Mapping[str, str | RelationKind],
         variables: Mapping[str, str],
+        sink: Callable[[Mapping[str, Any]], None] | None = None,
         **extra: Any,
     ) -> None:
+        """``sink``: also called with every record as it is written (a live viewer); ``extra``: header fields."""
         self.path = Path(path)
+        self.sink = sink
         self.vocabulary = Vocabulary.build(entities, relations)
         if robot not in self.vocabulary.entities:
             raise WorldModelError(f"robot {robot!r} is not among the declared entities")
@@ -173,6 +176,8 @@ class RecordingWriter:
             raise ValueError(f"recording {self.path} is closed")
         self._file.write(json.dumps(record, separators=(",", ":")) + "\n")
         self._file.flush()
+        if self.sink is not None:
+            self.sink(record)
 
     def close(self) -> None:
         if self._file is not None:

@@ -280,6 +280,31 @@ class RerunView:
         if handler is not None:
             handler(record)
 
+    def add_recording(self, record: Mapping[str, Any]) -> None:
+        """Log one record of a demonstration recording (``wrc-demo/1``, :mod:`executive.recording`) as the run-log
+        record that says the same: the header as the run's, a frame as a tick (its relations, monitored variables
+        and what the robot saw), a behaviour call as its start, a failed call and the safety layer's holds as events,
+        the outcome as it is. ``scene``, ``poses`` and ``image`` records (:mod:`sim.bodylog`) pass as they are."""
+        kind = record.get("kind")
+        if kind == "header":
+            self.add({**{k: v for k, v in record.items() if k not in ("entities", "relations", "variables")},
+                      "kind": "runlog", "recording": record.get("format")})
+        elif kind == "frame":
+            self.add({"kind": "tick", "t": record.get("t"), "relations": record.get("relations") or [],
+                      "variables": record.get("variables") or {}, "observed": record.get("observed") or [],
+                      "decision": "operator", "worker": record.get("worker")})
+        elif kind == "behaviour":
+            self.add({"kind": "event", "t": record.get("t"), "event": "skill_started", "behaviour": record.get("name"),
+                      "detail": record.get("params") or None, "agent": record.get("agent")})
+        elif kind == "skill_failure":
+            self.add({"kind": "event", "t": record.get("t"), "event": "skill_failed", "behaviour": record.get("skill"),
+                      "detail": record.get("message")})
+        elif kind == "safety":
+            self.add({"kind": "event", "t": record.get("t"), "event": f"safety_{record.get('event')}",
+                      "behaviour": record.get("skill"), "detail": record.get("detail")})
+        else:
+            self.add(record)
+
     def add_all(self, records: Iterable[Mapping[str, Any]]) -> None:
         for record in records:
             self.add(record)

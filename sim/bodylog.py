@@ -208,3 +208,21 @@ class PoseLogger:
             for agent in self.bodies.cameras:
                 self.write(self.bodies.image(t, agent))
             self._next_image = t + self.period
+
+
+class RecordingFeed:
+    """Feeds a live viewer (``executive.rerun_view.RerunView``) a demonstration recording as it is written (a
+    ``RecordingWriter``'s ``sink``): before each frame, the world's poses (and camera images) through the
+    :class:`PoseLogger` that ``poses_of(write)`` makes at the first frame, when the world is reset; then the record."""
+
+    def __init__(self, viewer: Any, poses_of: Any) -> None:
+        self.viewer = viewer
+        self.poses_of = poses_of
+        self._poses: PoseLogger | None = None
+
+    def __call__(self, record: Any) -> None:
+        if record.get("kind") == "frame":
+            if self._poses is None:
+                self._poses = self.poses_of(self.viewer.add)
+            self._poses()
+        self.viewer.add_recording(record)

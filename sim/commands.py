@@ -192,6 +192,7 @@ def add_record(subparsers: Any) -> argparse.ArgumentParser:
     add_panels(rec)
     add_seed(rec)
     add_output(rec, "recording", (".jsonl",))
+    add_viewer_options(rec, log=False)
     rec.add_argument("--interactive", action="store_true",
                      help="you are the operator: type g (grasp), p (position), r (release), b (reposition), "
                           "q (quit), each then Enter; the status line says which keys make sense")

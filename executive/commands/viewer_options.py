@@ -18,9 +18,10 @@ SPAWN = "spawn"
 """``--rerun`` without a file: spawn a viewer."""
 
 
-def add_viewer_options(parser: argparse.ArgumentParser, *, replay: bool = False) -> None:
+def add_viewer_options(parser: argparse.ArgumentParser, *, replay: bool = False, log: bool = True) -> None:
     """Add the viewer's options to ``parser`` (``replay``: a command reading a finished run, which has no
-    ``--log-poses`` and can print what it saved)."""
+    ``--log-poses`` and can print what it saved; ``log=False``: a command whose file has no place for poses,
+    ``wrc record``)."""
     parser.add_argument("--rerun", nargs="?", const=SPAWN, metavar="FILE.rrd",
                         help="show the run in Rerun: spawn a viewer, or save its recording to FILE.rrd (needs the "
                              "[viz] extra)")
@@ -29,7 +30,7 @@ def add_viewer_options(parser: argparse.ArgumentParser, *, replay: bool = False)
     if replay:
         parser.add_argument("--rerun-summary", action="store_true",
                             help="after saving, print each entity path of the recording with its rows")
-    else:
+    elif log:
         parser.add_argument("--log-poses", action="store_true",
                             help="also log the scene, the bodies' poses at the tick rate and the camera image at "
                                  "its rate to the run log (what a replay needs; implied by --rerun)")

@@ -9,13 +9,15 @@ import sys
 from pathlib import Path
 
 from executive.commands.output import writing
+from executive.commands.viewer_options import close_viewer, viewer_of
+from sim.bodylog import RecordingFeed
 from sim.faults import FaultInjector
 from sim.outcome import Outcome, Reason
 from sim.panel_installation.episode import Episode
 from sim.panel_installation.operator import InteractiveOperator, ScriptedOperator, StatusLine
 from sim.panel_installation.perception import Noise
 from sim.panel_installation.recorder import open_writer, record_episode
-from sim.panel_installation.run import check_strategy
+from sim.panel_installation.run import check_strategy, pose_logger
 from sim.panel_installation.worker import Subject
 
 INTERRUPTED = 130
@@ -45,17 +47,23 @@ def record_main(args: argparse.Namespace) -> int:
         episode.reset(subject, seed=args.seed)
         faults = list(args.fault or ())
         episode.faults = FaultInjector.of(faults)
-        with writing(args.output, streamed=True) as path:
-            writer = open_writer(path, episode, seed=args.seed,
-                                 **({"faults": [f.describe() for f in faults]} if faults else {}))
-            if args.interactive:
-                line = StatusLine(sys.stderr)
-                line.say(InteractiveOperator.HELP)
-                outcome = record_episode(
-                    episode, writer, lambda e, on_call: InteractiveOperator(e, on_call, out=line),
-                    observe=not args.no_observation, realtime=True, status=None if args.quiet else line)
-            else:
-                outcome = record_episode(episode, writer, ScriptedOperator, observe=not args.no_observation)
+        viewer = viewer_of(args, name=f"wrc record: subject {args.subject}, seed {args.seed}")
+        feed = RecordingFeed(viewer, lambda write: pose_logger(episode, write, episode.task.perception_hz)) \
+            if viewer is not None else None
+        try:
+            with writing(args.output, streamed=True) as path:
+                writer = open_writer(path, episode, sink=feed, seed=args.seed,
+                                     **({"faults": [f.describe() for f in faults]} if faults else {}))
+                if args.interactive:
+                    line = StatusLine(sys.stderr)
+                    line.say(InteractiveOperator.HELP)
+                    outcome = record_episode(
+                        episode, writer, lambda e, on_call: InteractiveOperator(e, on_call, out=line),
+                        observe=not args.no_observation, realtime=True, status=None if args.quiet else line)
+                else:
+                    outcome = record_episode(episode, writer, ScriptedOperator, observe=not args.no_observation)
+        finally:
+            close_viewer(viewer, args)
     verdict = "success" if outcome.success else f"failure ({outcome.reason.value})"
     by = outcome.details.get("by")
     print(f"{args.output}: subject {subject.index} ({subject.strategy}), {episode.task.panels} panel(s), "

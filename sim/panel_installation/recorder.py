@@ -30,12 +30,13 @@ class Operator(Protocol):
     def tick(self, graph: SemanticGraph) -> None: ...
 
 
-def open_writer(path: str | os.PathLike[str], episode: Episode, **extra: Any) -> RecordingWriter:
-    """A recording writer with this episode's header (entities, relation kinds, variables, subject)."""
+def open_writer(path: str | os.PathLike[str], episode: Episode, *, sink: Any = None, **extra: Any) -> RecordingWriter:
+    """A recording writer with this episode's header (entities, relation kinds, variables, subject); ``sink``: also
+    given every record (a live viewer)."""
     assert episode.subject is not None and episode.strategy is not None
     return RecordingWriter(
         path, task=episode.task.name, robot="robot", entities=episode.entities, relations=episode.relation_kinds,
-        variables=episode.variables_units, subject=episode.subject.describe(), strategy=episode.strategy.name,
+        variables=episode.variables_units, sink=sink, subject=episode.subject.describe(), strategy=episode.strategy.name,
         panels=episode.task.panels, rates={"record_hz": episode.task.record_hz,
                                            "perception_hz": episode.task.perception_hz}, **extra)
 

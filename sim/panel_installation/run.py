@@ -237,7 +237,7 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
         controller = takeover.start(ep, compiled.model) if takeover is not None else None
         hooks = [h for h in (on_tick, IdleStop(idle_stop) if idle_stop else None, controller) if h is not None]
         if log_poses:
-            hooks.append(_pose_logger(ep, log, camera_hz))
+            hooks.append(pose_logger(ep, log.write, camera_hz))
 
         def tick_hooks(rt: Runtime) -> None:
             for hook in hooks:
@@ -256,14 +256,14 @@ def run_episode(compiled: CompiledPolicy, *, subject: Subject, seed: int, panels
             ep.close()
 
 
-def _pose_logger(ep: Episode, log: RunLogWriter, camera_hz: float) -> Any:
+def pose_logger(ep: Episode, write: Any, camera_hz: float) -> Any:
     """The episode's scene now, then its poses every tick and the tool camera's image at ``camera_hz`` (none in a
-    blackout), into ``log`` (:mod:`sim.bodylog`)."""
+    blackout), given to ``write`` (a run log's, a live viewer's: :mod:`sim.bodylog`)."""
     from sim.bodylog import BodyLog, PoseLogger
 
     bodies = BodyLog(ep.physics.client, ep.scene.entity_of, {"robot": (ep.robot.body_id, ep.model.urdf_path)},
                      {"robot": ep.perception})
-    return PoseLogger(bodies, log.write, lambda: ep.time, camera_hz=camera_hz,
+    return PoseLogger(bodies, write, lambda: ep.time, camera_hz=camera_hz,
                       blind=lambda t: ep.faults.active("blackout", t))
 
 

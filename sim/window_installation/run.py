@@ -58,14 +58,16 @@ def shipped(name: str) -> Path:
 # ------------------------------------------------------------------------------------------------ demonstration
 
 
-def record(world: WindowWorld, path: str | Path, *, seed: int, faults: Sequence[Fault] = ()) -> Outcome:
+def record(world: WindowWorld, path: str | Path, *, seed: int, faults: Sequence[Fault] = (),
+           sink: Any = None) -> Outcome:
     """Reset ``world`` to ``seed``, let the scripted operator drive both robots through the task and write the
     demonstration (``wrc-demo/1``: frames at the task's record rate, every call with its ``agent``); ``faults``:
-    what the world injects (:mod:`sim.faults`)."""
+    what the world injects (:mod:`sim.faults`); ``sink``: also given every record as it is written (a live
+    viewer: :class:`sim.bodylog.RecordingFeed`)."""
     world.reset(seed)
     world.faults = FaultInjector.of(check_faults(faults))
     writer = RecordingWriter(path, task=TASK, robot="arm", entities=world.entities, relations=RELATION_KINDS,
-                             variables=VARIABLES, agents=list(world.robots), scene=SCENE, seed=seed)
+                             variables=VARIABLES, sink=sink, agents=list(world.robots), scene=SCENE, seed=seed)
     recovered: list[str] = []
 
     def recover(agent: str, skill: str, message: str) -> list[tuple[str, str, dict[str, Any]]]:
@@ -143,7 +145,7 @@ def run_window(compiled: Mapping[str, CompiledPolicy], *, seed: int, world: Wind
         log = RunLogWriter(log_path, sink=log_sink, task=TASK, agents=list(compiled), seed=seed, tick_hz=hz,
                            **log_header)
         runtimes = {}
-        poses = _pose_logger(w, log) if log_poses else None
+        poses = pose_logger(w, log.write) if log_poses else None
         for agent, policy in compiled.items():
             policy.reset()
             view = AgentWorld(w, agent, policy.maker.observability)
@@ -157,14 +159,15 @@ def run_window(compiled: Mapping[str, CompiledPolicy], *, seed: int, world: Wind
             w.close()
 
 
-def _pose_logger(w: WindowWorld, log: RunLogWriter) -> Any:
-    """The site's scene now, then its poses every time it is called (the first robot's ticks), into ``log``."""
+def pose_logger(w: WindowWorld, write: Any) -> Any:
+    """The site's scene now, then its poses every time it is called (the first robot's ticks, a recording's
+    frames), given to ``write`` (a run log's, a live viewer's)."""
     from sim.bodylog import BodyLog, PoseLogger
 
     named = ((w.physics.floor_id, "floor"), (w.wall_id, "wall"), (w.window_id, "window"))
     names = {body: name for body, name in named if body is not None}
     robots = {agent: (robot.body_id, w.models[agent].urdf_path) for agent, robot in w.robots.items()}
-    return PoseLogger(BodyLog(w.physics.client, names, robots), log.write, lambda: w.time)
+    return PoseLogger(BodyLog(w.physics.client, names, robots), write, lambda: w.time)
 
 
 # ------------------------------------------------------------------------------------------------ CLI
@@ -172,9 +175,17 @@ def _pose_logger(w: WindowWorld, log: RunLogWriter) -> Any:
 
 def record_main(args: argparse.Namespace) -> int:
     """``wrc record --task window_installation``."""
-    with WindowWorld(args.task, gui=getattr(args, "gui", False)) as world, \
-            writing(args.output, streamed=True) as path:
-        outcome = record(world, path, seed=args.seed, faults=getattr(args, "fault", None) or ())
+    from sim.bodylog import RecordingFeed
+
+    with WindowWorld(args.task, gui=getattr(args, "gui", False)) as world:
+        viewer = viewer_of(args, name=f"wrc record --task {TASK}: seed {args.seed}", agents=list(world.robots),
+                           camera=False)
+        feed = RecordingFeed(viewer, lambda write: pose_logger(world, write)) if viewer is not None else None
+        try:
+            with writing(args.output, streamed=True) as path:
+                outcome = record(world, path, seed=args.seed, faults=getattr(args, "fault", None) or (), sink=feed)
+        finally:
+            close_viewer(viewer, args)
     verdict = "success" if outcome.success else f"failure ({outcome.reason})"
     stages = ", ".join(f"{k} {'yes' if v is not None else 'no'}" for k, v in outcome.stages.items())
     print(f"{args.output}: window installation, seed {args.seed}: {verdict} at t={outcome.t:.2f} s ({stages})")

@@ -192,3 +192,44 @@ def test_wrc_viz_run_needs_a_picture_or_a_viewer(tmp_path: Path, capsys: pytest.
     log.write_text('{"kind": "runlog", "format": "wrc-run/1"}\n')
     assert main(["viz", "run", str(log)]) == 2
     assert "give -o PICTURE, --rerun [FILE.rrd] or --rerun-connect ADDR" in capsys.readouterr().err
+
+
+def synthetic_recording() -> list[dict[str, Any]]:
+    """A demonstration recording (wrc-demo/1) as ``RecordingWriter`` writes it, with the poses a live feed adds."""
+    frame = {"kind": "frame", "relations": [["contact", "floor", "wall"]], "observed": ["robot", "wall"]}
+    return [
+        {"kind": "header", "format": "wrc-demo/1", "task": "panel_installation", "robot": "robot",
+         "entities": [{"id": "robot", "category": "agent", "type": "robot"}], "relations": {"contact": "spatial"},
+         "variables": {"worker_robot_distance": "m"}, "subject": {"index": 2}, "seed": 3},
+        {"kind": "scene", "t": 0.0, "bodies": {"wall": {"box": [0.1, 2.5, 1.3], "rgba": [0.8, 0.8, 0.7, 1]}}},
+        {**frame, "t": 0.0, "variables": {"worker_robot_distance": 2.0}},
+        {"kind": "poses", "t": 0.0, "bodies": {"wall": IDENTITY}},
+        {"kind": "behaviour", "t": 0.1, "name": "grasp", "params": {"object": "panel_0"}},
+        {**frame, "t": 0.1, "variables": {"worker_robot_distance": 1.5}},
+        {"kind": "skill_failure", "t": 0.15, "skill": "grasp", "message": "lost the panel"},
+        {"kind": "safety", "t": 0.18, "event": "hold", "skill": "grasp", "detail": "separation"},
+        {"kind": "outcome", "t": 0.2, "success": True, "reason": "success"},
+    ]
+
+
+@pytest.mark.parametrize(("entity", "component", "rows"), [
+    ("/run", "TextDocument:text", 1),
+    ("/world/wall", "Transform3D:translation", 1),
+    ("/plots/separation/robot/worker_robot_distance", "Scalars:scalars", 2),
+    ("/events/robot", "TextLog:text", 3),
+    ("/status/robot", "TextDocument:text", 1),
+    ("/outcome", "TextLog:text", 1),
+])
+def test_a_recording_is_viewed_as_the_run_log_that_says_the_same(tmp_path: Path, entity: str, component: str,
+                                                                   rows: int) -> None:
+    path = tmp_path / "recording.rrd"
+    view = open_view(ViewerTarget(save=str(path)), name="recording")
+    for record in synthetic_recording():
+        view.add_recording(record)
+    close_view(view)
+    summary = rrd_summary(path)
+    assert summary.get(entity, {}).get(component) == rows, summary.get(entity)
+    if entity == "/events/robot":
+        assert _values(path, entity, "TextLog:text") == [
+            "skill_started grasp: {'object': 'panel_0'}", "skill_failed grasp: lost the panel",
+            "safety_hold grasp: separation"]
