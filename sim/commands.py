@@ -29,7 +29,7 @@ from executive.commands.options import (Deprecated, add_guards, add_log, add_mod
 from executive.commands.output import check_output, output_type
 from executive.commands.viewer_options import add_viewer_options
 
-CAMERAS = ("segmentation", "frustum")
+CAMERAS = ("segmentation", "frustum", "raycast")
 """The camera models of ``sim.panel_installation.perception.Perception``."""
 DEFAULT_TASK = "panel_installation"
 """The task of ``record``, ``snapshot`` and ``run`` without ``--task`` (``wrc tasks`` lists the installed ones)."""
@@ -192,6 +192,7 @@ def add_record(subparsers: Any) -> argparse.ArgumentParser:
     add_panels(rec)
     add_seed(rec)
     add_output(rec, "recording", (".jsonl",))
+    add_viewer_options(rec, log=False)
     rec.add_argument("--interactive", action="store_true",
                      help="you are the operator: type g (grasp), p (position), r (release), b (reposition), "
                           "q (quit), each then Enter; the status line says which keys make sense")
