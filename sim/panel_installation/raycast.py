@@ -22,9 +22,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 
 from sim.panel_installation.task import Camera
+from sim.physics import pybullet as p
 
 Frame = tuple[np.ndarray, np.ndarray, np.ndarray]
 """Camera eye, unit view direction, unit up vector (world)."""
