@@ -317,12 +317,12 @@ def _output_folder(text: str) -> str:
     """An argparse ``type``: a folder to write into, existing or one ``executive.commands.output`` may create."""
     from pathlib import Path
 
-    from executive.commands.output import CREATE_RULE
+    from executive.commands.output import CREATE_RULE, creatable
 
     folder = Path(text)
     if folder.exists() and not folder.is_dir():
         raise argparse.ArgumentTypeError(f"{text}: is a file; expected a folder")
-    if not folder.exists() and (folder.is_absolute() or ".." in folder.parts) and not folder.parent.is_dir():
+    if not folder.exists() and not creatable(folder) and not folder.parent.is_dir():
         raise argparse.ArgumentTypeError(f"{text}: no folder {folder.parent}; {CREATE_RULE}")
     return text
 

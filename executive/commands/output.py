@@ -25,13 +25,13 @@ from pathlib import Path
 
 from executive.commands import UsageError
 
-__all__ = ["CREATE_RULE", "check_output", "output_type", "write_text", "writing"]
+__all__ = ["CREATE_RULE", "check_output", "creatable", "output_type", "write_text", "writing"]
 
 CREATE_RULE = "wrc creates a missing folder only inside the working directory (a relative path without '..')"
 """When :func:`check_output` lets a missing parent folder be created."""
 
 
-def _creatable(folder: Path) -> bool:
+def creatable(folder: Path) -> bool:
     """Whether ``folder`` (missing) may be created: a relative path that stays inside the working directory."""
     return not folder.is_absolute() and ".." not in folder.parts
 
@@ -55,7 +55,7 @@ def check_output(path: str | os.PathLike[str], option: str = "-o",
             if not folder.is_dir():
                 raise UsageError(f"{option} {target}: {folder} is a file, not a folder")
             break
-    if not parent.is_dir() and not _creatable(parent):
+    if not parent.is_dir() and not creatable(parent):
         raise UsageError(f"{option} {target}: no folder {parent}; {CREATE_RULE}")
     return target
 
