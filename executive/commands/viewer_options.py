@@ -1,5 +1,6 @@
 """The Rerun viewer's options, one set for every command that runs or replays an episode (``wrc run``, ``wrc record``,
-``wrc viz run``): :func:`add_viewer_options` adds them, :func:`viewer_of` opens the viewer they ask for (or none).
+``wrc viz run``): :func:`add_viewer_options` adds them, :func:`viewing` opens the viewer they ask for (or none) for
+a block and closes it after.
 Light: the viewer (``executive.rerun_view``, the ``[viz]`` extra) is imported only when one is asked for.
 
     --rerun [FILE.rrd]     no file: spawn a viewer; a file: save the recording there
@@ -11,7 +12,8 @@ Light: the viewer (``executive.rerun_view``, the ``[viz]`` extra) is imported on
 from __future__ import annotations
 
 import argparse
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any
 
 SPAWN = "spawn"
@@ -45,28 +47,26 @@ def log_poses(args: argparse.Namespace) -> bool:
     return bool(getattr(args, "log_poses", False)) or wants_viewer(args) or bool(getattr(args, "mcap", None))
 
 
-def viewer_of(args: argparse.Namespace, *, name: str, agents: Sequence[str] = ("robot",), camera: bool = True) -> Any:
-    """The viewer (``executive.rerun_view.RerunView``) the options ask for, or None."""
+@contextmanager
+def viewing(args: argparse.Namespace, *, name: str, agents: Sequence[str] = ("robot",),
+            camera: bool = True) -> Iterator[Any]:
+    """The viewer (``executive.rerun_view.RerunView``) the options ask for, or None, for the block; on leaving it
+    the viewer is flushed and closed, and where its recording went is said."""
     if not wants_viewer(args):
-        return None
-    from executive.rerun_view import ViewerTarget, open_view
+        yield None
+        return
+    from executive.rerun_view import ViewerTarget, close_view, open_view
 
     rerun = getattr(args, "rerun", None)
     target = ViewerTarget(spawn=rerun == SPAWN, save=rerun if rerun not in (None, SPAWN) else None,
                           connect=getattr(args, "rerun_connect", None))
-    return open_view(target, name=name, agents=agents, camera=camera)
-
-
-def close_viewer(viewer: Any, args: argparse.Namespace) -> None:
-    """Flush and close ``viewer`` (None: nothing); say where its recording went."""
-    if viewer is None:
-        return
-    from executive.rerun_view import close_view
-
-    close_view(viewer)
-    rerun = getattr(args, "rerun", None)
-    if rerun not in (None, SPAWN):
-        print(f"rerun recording {rerun}")
+    viewer = open_view(target, name=name, agents=agents, camera=camera)
+    try:
+        yield viewer
+    finally:
+        close_view(viewer)
+        if rerun not in (None, SPAWN):
+            print(f"rerun recording {rerun}")
 
 
 def replay_viewer(args: argparse.Namespace) -> None:
@@ -79,8 +79,7 @@ def replay_viewer(args: argparse.Namespace) -> None:
     log = read_runlog(args.runlog)  # checked whole before anything is logged
     agents = log.agents() or ["robot"]
     camera = bool(log.images)
-    viewer = viewer_of(args, name=f"wrc viz run {args.runlog}", agents=agents, camera=camera)
-    try:
+    with viewing(args, name=f"wrc viz run {args.runlog}", agents=agents, camera=camera) as viewer:
         with open(args.runlog, encoding="utf-8") as lines:
             for line in lines:
                 if line.strip():
@@ -88,8 +87,6 @@ def replay_viewer(args: argparse.Namespace) -> None:
                         viewer.add(json.loads(line))
                     except json.JSONDecodeError:
                         break  # a truncated last line (read_runlog has warned)
-    finally:
-        close_viewer(viewer, args)
     rerun = getattr(args, "rerun", None)
     if getattr(args, "rerun_summary", False) and rerun not in (None, SPAWN):
         from executive.rerun_view import rrd_summary

@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from executive.commands.output import writing
-from executive.commands.viewer_options import close_viewer, viewer_of
+from executive.commands.viewer_options import viewing
 from sim.bodylog import RecordingFeed
 from sim.faults import FaultInjector
 from sim.outcome import Outcome, Reason
@@ -47,10 +47,9 @@ def record_main(args: argparse.Namespace) -> int:
         episode.reset(subject, seed=args.seed)
         faults = list(args.fault or ())
         episode.faults = FaultInjector.of(faults)
-        viewer = viewer_of(args, name=f"wrc record: subject {args.subject}, seed {args.seed}")
-        feed = RecordingFeed(viewer, lambda write: pose_logger(episode, write, episode.task.perception_hz)) \
-            if viewer is not None else None
-        try:
+        with viewing(args, name=f"wrc record: subject {args.subject}, seed {args.seed}") as viewer:
+            feed = RecordingFeed(viewer, lambda write: pose_logger(episode, write, episode.task.perception_hz)) \
+                if viewer is not None else None
             with writing(args.output, streamed=True) as path:
                 writer = open_writer(path, episode, sink=feed, seed=args.seed,
                                      **({"faults": [f.describe() for f in faults]} if faults else {}))
@@ -62,8 +61,6 @@ def record_main(args: argparse.Namespace) -> int:
                         observe=not args.no_observation, realtime=True, status=None if args.quiet else line)
                 else:
                     outcome = record_episode(episode, writer, ScriptedOperator, observe=not args.no_observation)
-        finally:
-            close_viewer(viewer, args)
     verdict = "success" if outcome.success else f"failure ({outcome.reason.value})"
     by = outcome.details.get("by")
     print(f"{args.output}: subject {subject.index} ({subject.strategy}), {episode.task.panels} panel(s), "

@@ -17,7 +17,7 @@ from typing import Any, TextIO
 
 from executive.attempts import DEFAULT_MAX_ATTEMPTS
 from executive.commands.output import writing
-from executive.commands.viewer_options import close_viewer, log_poses, viewer_of
+from executive.commands.viewer_options import log_poses, viewing
 from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default, shipped_policy
 from executive.debounce import Debounce
@@ -361,8 +361,7 @@ def run_main(args: argparse.Namespace) -> int:
                 sys.stderr.flush()
                 last_line[0] = line
 
-    viewer = viewer_of(args, name=f"wrc run: subject {args.subject}, seed {args.seed}")
-    try:
+    with viewing(args, name=f"wrc run: subject {args.subject}, seed {args.seed}") as viewer:
         with writing(args.log, streamed=True) as log_path:
             result = run_episode(compiled, subject=subject, seed=args.seed, panels=panels, task=args.task,
                                  tick_hz=args.tick_hz or DEFAULT_TICK_HZ, log_path=log_path, gui=args.gui,
@@ -372,8 +371,6 @@ def run_main(args: argparse.Namespace) -> int:
                                  faults=getattr(args, "fault", None) or (), log_poses=log_poses(args),
                                  log_sink=viewer.add if viewer is not None else None,
                                  policy=str(policy), guards=str(guards) if guards else None)
-    finally:
-        close_viewer(viewer, args)
     if not args.quiet and sys.stderr.isatty():
         sys.stderr.write("\n")
     if getattr(args, "takeover", None):

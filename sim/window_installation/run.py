@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from executive.commands.output import writing
-from executive.commands.viewer_options import close_viewer, log_poses, viewer_of
+from executive.commands.viewer_options import log_poses, viewing
 from executive.compiler import CompiledPolicy, compile_tree
 from executive.datafiles import policy_default, policy_folders
 from executive.esec import ESECModel
@@ -178,14 +178,11 @@ def record_main(args: argparse.Namespace) -> int:
     from sim.bodylog import RecordingFeed
 
     with WindowWorld(args.task, gui=getattr(args, "gui", False)) as world:
-        viewer = viewer_of(args, name=f"wrc record --task {TASK}: seed {args.seed}", agents=list(world.robots),
-                           camera=False)
-        feed = RecordingFeed(viewer, lambda write: pose_logger(world, write)) if viewer is not None else None
-        try:
+        with viewing(args, name=f"wrc record --task {TASK}: seed {args.seed}", agents=list(world.robots),
+                     camera=False) as viewer:
+            feed = RecordingFeed(viewer, lambda write: pose_logger(world, write)) if viewer is not None else None
             with writing(args.output, streamed=True) as path:
                 outcome = record(world, path, seed=args.seed, faults=getattr(args, "fault", None) or (), sink=feed)
-        finally:
-            close_viewer(viewer, args)
     verdict = "success" if outcome.success else f"failure ({outcome.reason})"
     stages = ", ".join(f"{k} {'yes' if v is not None else 'no'}" for k, v in outcome.stages.items())
     print(f"{args.output}: window installation, seed {args.seed}: {verdict} at t={outcome.t:.2f} s ({stages})")
@@ -217,9 +214,8 @@ def run_main(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     with WindowWorld(args.task, gui=args.gui) as world:
         compiled = load_agents(policies, guards, args.perception, world.task.agents)
-        viewer = viewer_of(args, name=f"wrc run --task {TASK}: seed {args.seed}", agents=list(policies),
-                           camera=False)
-        try:
+        with viewing(args, name=f"wrc run --task {TASK}: seed {args.seed}", agents=list(policies),
+                     camera=False) as viewer:
             with writing(args.log, streamed=True) as log_path:
                 outcome, results = run_window(compiled, seed=args.seed, world=world, log_path=log_path,
                                               tick_hz=getattr(args, "tick_hz", None),
@@ -228,8 +224,6 @@ def run_main(args: argparse.Namespace) -> int:
                                               log_sink=viewer.add if viewer is not None else None,
                                               policies={k: str(v) for k, v in policies.items()},
                                               guards=str(guards) if guards else None)
-        finally:
-            close_viewer(viewer, args)
     wall = time.perf_counter() - start
     verdict = "success" if outcome.success else f"failure ({outcome.reason})"
     stages = ", ".join(f"{k} {'yes' if v is not None else 'no'}" for k, v in outcome.stages.items())
