@@ -9,6 +9,9 @@ import numpy as np
 import pinocchio as pin
 
 
+POSES_KEPT = 8
+"""How many configurations' geometry poses `Kinematics._geometry_poses` keeps."""
+
 REFINE_ABOVE = 0.01
 """m: `Kinematics.stopping_distance` refines the lever-arm bound with forward kinematics only above this."""
 
@@ -93,6 +96,7 @@ class Kinematics:
         self.upper = np.asarray(upper, float) if upper is not None else self.model.upperPositionLimit[self._to_pin]
         self._frames: dict[str, int] = {}
         self._reach: tuple[np.ndarray, np.ndarray, bool] | None = None
+        self._poses: dict[tuple[bytes, Load | None], tuple[np.ndarray, np.ndarray]] = {}
 
     @property
     def n(self) -> int:
@@ -247,13 +251,16 @@ class Kinematics:
         ahead = (np.sqrt(np.sum(base ** 2, axis=1)) if orthogonal else np.sum(base, axis=1)) \
             + moves[:, ~root_prismatic] @ (arms[~root_prismatic] + extra)
         ahead = np.append(ahead, 0.0)
-        best = 0.0
-        for k, row in enumerate(rows):
-            c1, r1 = self._geometry_poses(q0 + row, load)
-            cos = np.clip((np.einsum("gij,gij->g", r1, r0) - 1.0) / 2.0, -1.0, 1.0)  # trace(R1 R0^T) per geometry
-            chord = np.sqrt(np.maximum(0.0, 2.0 - 2.0 * cos))  # 2 sin(angle / 2)
-            shift = float(np.max(np.linalg.norm(c1 - c0, axis=1) + radius * chord))
-            best = max(best, shift + float(ahead[k]))
+        at = q0 + rows
+        first: dict[bytes, int] = {}  # a stop's path repeats rows (its first offset is the previous row's)
+        which = [first.setdefault(row.tobytes(), k) for k, row in enumerate(at)]  # each row's first occurrence
+        distinct = sorted(set(which))
+        c1, r1 = self._poses_of(at[distinct], load)
+        trace = np.stack([np.einsum("gij,gij->g", r, r0) for r in r1])  # trace(R1 R0^T) per geometry
+        cos = np.clip((trace - 1.0) / 2.0, -1.0, 1.0)
+        chord = np.sqrt(np.maximum(0.0, 2.0 - 2.0 * cos))  # 2 sin(angle / 2)
+        shift = np.max(np.linalg.norm(c1 - c0, axis=2) + radius * chord, axis=1)
+        best = max(0.0, float(np.max(shift[[distinct.index(k) for k in which]] + ahead)))
         return min(best, bound)
 
     def fastest_point_speed(self, q: np.ndarray, qd: np.ndarray, load: Load | None = None) -> float:
@@ -269,12 +276,13 @@ class Kinematics:
         frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         twists = np.asarray([pin.getJointJacobian(model, data, j, frame) @ v for j in self._sphere_joints])
         origins = np.asarray([data.oMi[j].translation for j in self._sphere_joints])
-        centres, _ = self._geometry_poses(np.asarray(q, float), load)
+        centres, _ = self._geometry_poses(np.asarray(q, float), load)  # after the Jacobians: data stays at q
         per = twists[self._sphere_joint]  # (g, 6): each geometry's joint twist
         lever = centres[:len(per)] - origins[self._sphere_joint]
         radius = self._sphere_radius
         if load is not None:
             fid = self.frame_id(load.frame)
+            pin.updateFramePlacement(model, data, fid)  # the frame at q (the poses may come from the cache)
             per = np.vstack([per, pin.getFrameJacobian(model, data, fid, frame) @ v])
             lever = np.vstack([lever, centres[-1] - data.oMf[fid].translation])
             radius = np.append(radius, load.radius)
@@ -287,19 +295,45 @@ class Kinematics:
 
     def _geometry_poses(self, q: np.ndarray, load: Load | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Bounding-sphere centres (g, 3) and the rotations of their joints (g, 3, 3) at ``q``: a geometry turns
-        exactly as the joint frame it is fixed to. A ``load`` adds its sphere last (turning with its frame)."""
+        exactly as the joint frame it is fixed to. A ``load`` adds its sphere last (turning with its frame).
+
+        The answers for the latest few configurations are kept: a stop bound, its look-ahead and the speed bound of
+        one instant all start from the same ``q``. The arrays returned are shared: read them, do not write them."""
+        key = (q.tobytes(), load)
+        found = self._poses.get(key)
+        if found is None:
+            centres, rotations = self._poses_of(q[None], load)
+            found = (centres[0], rotations[0])
+            if len(self._poses) >= POSES_KEPT:
+                del self._poses[next(iter(self._poses))]
+            self._poses[key] = found
+        return found
+
+    def _poses_of(self, qs: np.ndarray, load: Load | None) -> tuple[np.ndarray, np.ndarray]:
+        """`_geometry_poses` at each row of ``qs`` (k, n), computed: centres (k, g, 3) and rotations (k, g, 3, 3)
+        (forward kinematics at each row; ``self.data`` is left at the last)."""
         self._reach_bound()  # reads the geometry once
         model, data = self.model, self.data
-        pin.forwardKinematics(model, data, self._pin_q(q))
-        frames = np.asarray([data.oMi[j].homogeneous for j in self._sphere_joints])[self._sphere_joint]
-        rotations = frames[:, :3, :3]
-        centres = frames[:, :3, 3] + np.einsum("gij,gj->gi", rotations, self._sphere_offset)
+        oMi = data.oMi
+        joints = self._sphere_joints
+        fid = self.frame_id(load.frame) if load is not None else -1
+        homogeneous: list[list[np.ndarray]] = []
+        loads: list[np.ndarray] = []
+        for q in qs:
+            pin.forwardKinematics(model, data, self._pin_q(q))
+            homogeneous.append([oMi[j].homogeneous for j in joints])
+            if load is not None:
+                placement = pin.updateFramePlacement(model, data, fid)
+                rotation = np.asarray(placement.rotation, float)
+                loads.append(np.asarray(placement.translation, float) + rotation @ np.asarray(load.centre, float))
+                loads.append(rotation)
+        frames = np.asarray(homogeneous)[:, self._sphere_joint]  # (k, g, 4, 4)
+        rotations = frames[:, :, :3, :3]
+        centres = frames[:, :, :3, 3] + np.einsum("kgij,gj->kgi", rotations, self._sphere_offset)
         if load is None:
             return centres, rotations
-        placement = pin.updateFramePlacement(model, data, self.frame_id(load.frame))
-        rotation = np.asarray(placement.rotation, float)
-        centre = np.asarray(placement.translation, float) + rotation @ np.asarray(load.centre, float)
-        return np.vstack([centres, centre]), np.concatenate([rotations, rotation[None]], axis=0)
+        return (np.concatenate([centres, np.asarray(loads[0::2])[:, None]], axis=1),
+                np.concatenate([rotations, np.asarray(loads[1::2])[:, None]], axis=1))
 
     def _reach_bound(self) -> tuple[np.ndarray, np.ndarray, bool]:
         """(lever arm per joint, which joints are prismatic with only prismatic joints above them, whether those
