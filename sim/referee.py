@@ -116,10 +116,10 @@ class StopBound:
         will reach keeps S_p)."""
         qd = np.asarray(qd, float)
         moving = np.abs(qd) > MOVING_JOINT
-        if not np.any(moving):
+        if not moving.any():
             moving = np.ones_like(moving)
             qd = np.where(qd == 0.0, MOVING_JOINT, qd)
-        if not np.any(moving) or horizon <= 0:
+        if horizon <= 0:
             return self.now(q, qd, load), qd
         sign = np.sign(qd)
         speed = np.abs(qd)
@@ -128,7 +128,10 @@ class StopBound:
         later = np.where(moving, np.minimum(speed + acceleration * horizon, limit), speed)
         travel = sign * (speed + later) / 2.0 * horizon  # the speed grows monotonically meanwhile
         stop = self._planner.plan(sign * later, sign * acceleration)
-        path = np.vstack([np.zeros((1, len(qd))), travel[None], travel[None] + stop.path])
+        path = np.empty((len(stop.path) + 2, len(qd)))  # now, when the stop begins, then the stop's own rows
+        path[0] = 0.0
+        path[1] = travel
+        path[2:] = travel + stop.path
         distance = self.kinematics.stopping_distance(q, path, load)
         return StopEstimate(horizon + stop.duration, distance), sign * later
 

@@ -97,6 +97,7 @@ class Kinematics:
         self._frames: dict[str, int] = {}
         self._reach: tuple[np.ndarray, np.ndarray, bool] | None = None
         self._poses: dict[tuple[bytes, Load | None], tuple[np.ndarray, np.ndarray]] = {}
+        self._arms: dict[float, np.ndarray] = {}
 
     @property
     def n(self) -> int:
@@ -215,12 +216,23 @@ class Kinematics:
         dq = np.abs(np.asarray(travel, float))
         if dq.shape != (self.n,):
             raise ValueError(f"travel must have shape ({self.n},), got {dq.shape}")
-        arms, root_prismatic, orthogonal = self._reach_bound()
-        translation = dq[root_prismatic]
-        base = float(np.sqrt(np.sum(translation ** 2))) if orthogonal else float(np.sum(translation))
-        rest = ~root_prismatic
+        return self._sweep(dq, load)
+
+    def _sweep(self, dq: np.ndarray, load: Load | None) -> float:
+        """`sweep_bound` of non-negative travels ``dq`` (n,)."""
+        _, _, orthogonal = self._reach_bound()
+        translation = dq[self._root_joints]
+        base = float(np.sqrt(np.add.reduce(translation * translation))) if orthogonal \
+            else float(np.add.reduce(translation))
+        return base + float(np.dot(self._arms_with(load), dq[self._other_joints]))
+
+    def _arms_with(self, load: Load | None) -> np.ndarray:
+        """The lever arms of the joints that are not root translations, each ``load.reach`` longer with a load."""
         extra = load.reach if load is not None else 0.0
-        return base + float(np.dot(arms[rest] + extra, dq[rest]))
+        found = self._arms.get(extra)
+        if found is None:
+            found = self._arms[extra] = self._reach_bound()[0][self._other_joints] + extra
+        return found
 
     def stopping_distance(self, q: np.ndarray, path: np.ndarray, load: Load | None = None) -> float:
         """An upper bound (m) on how far any point of the robot gets from where it is at ``q`` while its joints follow
@@ -238,28 +250,28 @@ class Kinematics:
         rows = np.asarray(path, float)
         if q0.shape != (self.n,) or rows.ndim != 2 or rows.shape[1] != self.n or not len(rows):
             raise ValueError(f"q must have shape ({self.n},) and path (k, {self.n}), got {q0.shape} and {rows.shape}")
-        _, root_prismatic, _ = self._reach_bound()
-        bound = self.sweep_bound(np.max(np.abs(rows), axis=0), load)
-        if bound <= REFINE_ABOVE or not np.any(rows[:, ~root_prismatic]):
+        self._reach_bound()
+        bound = self._sweep(np.maximum.reduce(np.abs(rows), axis=0), load)
+        if bound <= REFINE_ABOVE or not rows[:, self._other_joints].any():
             return bound  # small anyway, or a translating base (the bound is then exact)
         c0, r0 = self._geometry_poses(q0, load)
         radius = self._sphere_radius if load is None else np.append(self._sphere_radius, load.radius)
-        moves = np.abs(np.diff(rows, axis=0))  # each joint's travel over each interval (monotone within it)
-        arms, _, orthogonal = self._reach_bound()
-        base = moves[:, root_prismatic]
-        extra = load.reach if load is not None else 0.0
-        ahead = (np.sqrt(np.sum(base ** 2, axis=1)) if orthogonal else np.sum(base, axis=1)) \
-            + moves[:, ~root_prismatic] @ (arms[~root_prismatic] + extra)
-        ahead = np.append(ahead, 0.0)
+        moves = np.abs(rows[1:] - rows[:-1])  # each joint's travel over each interval (monotone within it)
+        base = moves[:, self._root_joints]
+        ahead = np.empty(len(rows))  # how far a point can move after each row until the next
+        ahead[:-1] = (np.sqrt(np.add.reduce(base * base, axis=1)) if self._reach[2] else np.add.reduce(base, axis=1)) \
+            + moves[:, self._other_joints] @ self._arms_with(load)
+        ahead[-1] = 0.0
         at = q0 + rows
         first: dict[bytes, int] = {}  # a stop's path repeats rows (its first offset is the previous row's)
         which = [first.setdefault(row.tobytes(), k) for k, row in enumerate(at)]  # each row's first occurrence
         distinct = sorted(set(which))
         c1, r1 = self._poses_of(at[distinct], load)
         trace = np.stack([np.einsum("gij,gij->g", r, r0) for r in r1])  # trace(R1 R0^T) per geometry
-        cos = np.clip((trace - 1.0) / 2.0, -1.0, 1.0)
+        cos = np.minimum(np.maximum((trace - 1.0) / 2.0, -1.0), 1.0)
         chord = np.sqrt(np.maximum(0.0, 2.0 - 2.0 * cos))  # 2 sin(angle / 2)
-        shift = np.max(np.linalg.norm(c1 - c0, axis=2) + radius * chord, axis=1)
+        offset = c1 - c0
+        shift = np.maximum.reduce(np.sqrt(np.add.reduce(offset * offset, axis=2)) + radius * chord, axis=1)
         best = max(0.0, float(np.max(shift[[distinct.index(k) for k in which]] + ahead)))
         return min(best, bound)
 
@@ -275,7 +287,8 @@ class Kinematics:
         pin.computeJointJacobians(model, data, pq)
         frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         twists = np.asarray([pin.getJointJacobian(model, data, j, frame) @ v for j in self._sphere_joints])
-        origins = np.asarray([data.oMi[j].translation for j in self._sphere_joints])
+        placements = data.oMi.tolist()
+        origins = np.asarray([placements[j].translation for j in self._sphere_joints])
         centres, _ = self._geometry_poses(np.asarray(q, float), load)  # after the Jacobians: data stays at q
         per = twists[self._sphere_joint]  # (g, 6): each geometry's joint twist
         lever = centres[:len(per)] - origins[self._sphere_joint]
@@ -290,8 +303,8 @@ class Kinematics:
         linear = per[:, :3] + np.stack([w[:, 1] * lever[:, 2] - w[:, 2] * lever[:, 1],
                                         w[:, 2] * lever[:, 0] - w[:, 0] * lever[:, 2],
                                         w[:, 0] * lever[:, 1] - w[:, 1] * lever[:, 0]], axis=1)
-        speeds = np.sqrt(np.sum(linear * linear, axis=1)) + np.sqrt(np.sum(w * w, axis=1)) * radius
-        return float(np.max(speeds)) if len(speeds) else 0.0
+        speeds = np.sqrt(np.add.reduce(linear * linear, axis=1)) + np.sqrt(np.add.reduce(w * w, axis=1)) * radius
+        return float(speeds.max()) if len(speeds) else 0.0
 
     def _geometry_poses(self, q: np.ndarray, load: Load | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Bounding-sphere centres (g, 3) and the rotations of their joints (g, 3, 3) at ``q``: a geometry turns
@@ -321,7 +334,8 @@ class Kinematics:
         loads: list[np.ndarray] = []
         for q in qs:
             pin.forwardKinematics(model, data, self._pin_q(q))
-            homogeneous.append([oMi[j].homogeneous for j in joints])
+            placements = oMi.tolist()  # one call; indexing oMi copies an SE3 per access
+            homogeneous.append([placements[j].homogeneous for j in joints])
             if load is not None:
                 placement = pin.updateFramePlacement(model, data, fid)
                 rotation = np.asarray(placement.rotation, float)
@@ -394,5 +408,7 @@ class Kinematics:
             arms[i] = reach
         gram = np.asarray(axes) @ np.asarray(axes).T if axes else np.zeros((0, 0))
         orthogonal = bool(np.allclose(gram, np.eye(len(axes)), atol=1e-9))
+        self._root_joints = np.flatnonzero(root)
+        self._other_joints = np.flatnonzero(~root)
         self._reach = (arms, root, orthogonal)
         return self._reach

@@ -221,14 +221,16 @@ class StopPlanner:
     def plan(self, velocity: np.ndarray, acceleration: np.ndarray | None = None) -> StopEstimate:
         """The stop from joint velocities (and accelerations), shape (n,)."""
         v = np.asarray(velocity, float)
-        if v.shape != (self.n,) or not np.all(np.isfinite(v)):
+        if v.shape != (self.n,) or not np.isfinite(v).all():
             raise ValueError(f"velocity must be {self.n} finite numbers, got {velocity!r}")
         a = np.zeros(self.n) if acceleration is None else np.asarray(acceleration, float)
-        if a.shape != (self.n,) or not np.all(np.isfinite(a)):
+        if a.shape != (self.n,) or not np.isfinite(a).all():
             raise ValueError(f"acceleration must be {self.n} finite numbers, got {acceleration!r}")
-        if not np.any(v):  # at rest: an acceleration alone (starting to move) has no travel to stop yet
+        if not v.any():  # at rest: an acceleration alone (starting to move) has no travel to stop yet
             return StopEstimate(0.0, np.zeros(self.n), np.zeros((1, self.n)))
-        speeding_up = np.sign(v) * np.clip(np.sign(v) * a, 0.0, self._acc)
+        sign = np.sign(v)
+        # the part of a that speeds each joint up, within the stop limits (+ 0.0: a -0.0 becomes 0.0, as clipping)
+        speeding_up = sign * np.minimum(np.maximum(sign * a, 0.0) + 0.0, self._acc)
         inp = self._inp
         inp.current_velocity = v.tolist()
         inp.current_acceleration = speeding_up.tolist()
