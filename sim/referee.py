@@ -24,6 +24,7 @@ moving joints speeding up within the robot's speed override until then) with whi
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -34,6 +35,10 @@ from skills.trajectory import StopPlanner
 
 MOVING_JOINT = 1e-3
 """rad/s or m/s: a joint faster than this is moving (its speed may grow within the look-ahead)."""
+
+REMEMBERED = 32
+"""How many of its latest answers a `StopBound` keeps: a robot at rest often reports the same joint state step after
+step, and a bound is a function of its arguments alone."""
 
 @dataclass(frozen=True)
 class RefereeTerms:
@@ -96,16 +101,30 @@ class StopBound:
         self._planner = StopPlanner(model.stop_acceleration, model.stop_jerk, samples=4)
         self._acceleration = np.asarray(model.acceleration, float)
         self._velocity = np.asarray(model.velocity, float)
+        self._answers: dict[tuple[Any, ...], Any] = {}
+
+    def _remembered(self, key: tuple[Any, ...], compute: Callable[[], Any]) -> Any:
+        """The answer for ``key`` (the method and its arguments), computed once among the latest `REMEMBERED`."""
+        answers = self._answers
+        found = answers.get(key)
+        if found is None:
+            found = compute()
+            if len(answers) >= REMEMBERED:
+                del answers[next(iter(answers))]
+            answers[key] = found
+        return found
 
     def now(self, q: np.ndarray, qd: np.ndarray, load: Load | None = None) -> StopEstimate:
         """A stop begun now at joint positions ``q`` and velocities ``qd``."""
-        qd = np.asarray(qd, float)
+        q, qd = np.asarray(q, float), np.asarray(qd, float)
+        return self._remembered(("now", q.tobytes(), qd.tobytes(), load), lambda: self._now(q, qd, load))
+
+    def _now(self, q: np.ndarray, qd: np.ndarray, load: Load | None) -> StopEstimate:
         moving = np.abs(qd) > MOVING_JOINT  # a joint at rest (measurement noise) is not speeding up
         stop = self._planner.plan(qd, np.where(moving, np.sign(qd) * self._acceleration, 0.0))
         if not stop.duration:
             return StopEstimate(0.0, 0.0)
         return StopEstimate(stop.duration, self.kinematics.stopping_distance(q, stop.path, load))
-
 
     def ahead(self, q: np.ndarray, qd: np.ndarray, horizon: float, cap: float = 1.0,
               load: Load | None = None) -> tuple[StopEstimate, np.ndarray]:
@@ -114,7 +133,13 @@ class StopBound:
         keeps its speed: the override slows it within the motion limits); with the joints' velocities by then (robot
         order). A robot at rest is taken as starting: every joint may start (a motion starts only where the speed it
         will reach keeps S_p)."""
-        qd = np.asarray(qd, float)
+        q, qd = np.asarray(q, float), np.asarray(qd, float)
+        estimate, later = self._remembered(("ahead", q.tobytes(), qd.tobytes(), horizon, cap, load),
+                                           lambda: self._ahead(q, qd, horizon, cap, load))
+        return estimate, later.copy()
+
+    def _ahead(self, q: np.ndarray, qd: np.ndarray, horizon: float, cap: float,
+               load: Load | None) -> tuple[StopEstimate, np.ndarray]:
         moving = np.abs(qd) > MOVING_JOINT
         if not moving.any():
             moving = np.ones_like(moving)
@@ -138,7 +163,9 @@ class StopBound:
     def speed(self, q: np.ndarray, qd: np.ndarray, load: Load | None = None) -> float:
         """The fastest point's speed (m/s) of the robot and its load at joint velocities ``qd`` (frame Jacobians at
         ``q``: ``Kinematics.fastest_point_speed``)."""
-        return self.kinematics.fastest_point_speed(q, qd, load)
+        q, qd = np.asarray(q, float), np.asarray(qd, float)
+        return self._remembered(("speed", q.tobytes(), qd.tobytes(), load),
+                                lambda: self.kinematics.fastest_point_speed(q, qd, load))
 
 
 @dataclass
