@@ -44,13 +44,21 @@ class PerceptibleRule:
 class Observability:
     rules: tuple[PerceptibleRule, ...]
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_answers", {})  # (relation, type, type) -> perceptible: the rules never change
+
     @classmethod
     def everything(cls, relation_types: Iterable[str]) -> Observability:
         """Perfect perception: every relation perceptible (R_u empty)."""
         return cls(tuple(PerceptibleRule(r) for r in relation_types))
 
     def perceptible(self, rtype: str, type_a: str, type_b: str) -> bool:
-        return any(rule.covers(rtype, type_a, type_b) for rule in self.rules)
+        answers: dict[tuple[str, str, str], bool] = self._answers  # type: ignore[attr-defined]
+        key = (rtype, type_a, type_b)
+        found = answers.get(key)
+        if found is None:
+            found = answers[key] = any(rule.covers(rtype, type_a, type_b) for rule in self.rules)
+        return found
 
 
 def load_observability(path: str | os.PathLike[str]) -> Observability:

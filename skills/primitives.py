@@ -60,6 +60,7 @@ class MotionSkill(Skill):
                                      m.position_lower[idx], m.position_upper[idx],
                                      stop_acceleration=m.stop_acceleration[idx], stop_jerk=m.stop_jerk[idx])
         self._hold = self._q()
+        self._overridden = isinstance(self.robot, SpeedOverride)  # once: a protocol check is slow
         try:
             self._traj.start(self._hold[idx], target)
         except TrajectoryError as exc:
@@ -98,8 +99,8 @@ class MotionSkill(Skill):
                                      f"moving to {self._label}")
             return SkillStatus.FAILURE
         if not self._traj.finished:
-            if isinstance(self.robot, SpeedOverride):
-                self._traj.limit_speed(self.robot.speed_override)
+            if self._overridden:
+                self._traj.limit_speed(self.robot.speed_override)  # type: ignore[attr-defined]
             point = self._traj.step()
             self._send(point.position, point.velocity)
             return SkillStatus.RUNNING

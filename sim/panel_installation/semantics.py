@@ -51,6 +51,10 @@ and ``robot_speed_ahead`` the fastest point's speed by then; ``protective_distan
 
 _FAR = 3.0
 
+NEAR = 0.25
+"""m: `Semantics.worker_robot_distance` looks this far beyond its last answer first (people and robots move less
+than that between two measurements)."""
+
 
 class Holder(Protocol):
     """What semantics needs from the worker: which bodies it is made of and what its hands hold."""
@@ -304,19 +308,37 @@ class Semantics:
 
     # -- monitored variables ------------------------------------------------------------------------------------------
     def worker_robot_distance(self) -> float:
-        """Smallest distance (m) between any part of the worker and the robot or its load (capped at 3 m)."""
+        """Smallest distance (m) between any part of the worker and the robot or its load (capped at 3 m).
+
+        Asked first within :data:`NEAR` of the last answer (fewer pairs of links to measure); only when nothing is
+        that close, within the cap. The closest pair is among those either way, measured the same."""
         step = self.scene.physics.steps
-        if self._distance_cache[0] == step:
-            return self._distance_cache[1]
-        best = _FAR
+        last_step, last = self._distance_cache
+        if last_step == step:
+            return last
         load = self.load_body()
-        for body in self.worker.bodies:
-            for other in (self.robot.body_id,) if load is None else (self.robot.body_id, load):
-                for pt in p.getClosestPoints(body, other, _FAR, physicsClientId=self._c):
-                    best = min(best, pt[8])
-        value = max(0.0, float(best))
+        others = (self.robot.body_id,) if load is None else (self.robot.body_id, load)
+        best = None
+        if last_step >= 0 and last + NEAR < _FAR:
+            near = last + NEAR
+            best = self._closest(others, near)
+            if best is not None and not best < near:
+                best = None  # a pair beyond the distance asked for: a closer one may not have been measured
+        if best is None:
+            best = self._closest(others, _FAR)
+        value = max(0.0, float(_FAR if best is None else min(_FAR, best)))
         self._distance_cache = (step, value)
         return value
+
+    def _closest(self, others: tuple[int, ...], within: float) -> float | None:
+        """The smallest distance (m) between a part of the worker and one of ``others`` if one is ``within``."""
+        best = None
+        for body in self.worker.bodies:
+            for other in others:
+                for pt in p.getClosestPoints(body, other, within, physicsClientId=self._c):
+                    if best is None or pt[8] < best:
+                        best = pt[8]
+        return best
 
     def robot_speed(self) -> float:
         """An upper bound (m/s) on the speed of the fastest point of the robot and its load: per link (and the
