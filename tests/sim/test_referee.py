@@ -170,6 +170,45 @@ def test_the_load_counts_in_separation_and_speed(episode: Episode) -> None:
         episode.scene.nails.per_panel.pop(0)
 
 
+@pytest.mark.parametrize("moves", [[0.05, 0.1, -0.05, 0.0], [0.6, -0.4, 1.5, 0.02], [2.5, -2.5, 0.1, 0.3]])
+def test_the_worker_robot_distance_asked_near_its_last_answer_is_the_whole_query(episode: Episode,
+                                                                                 moves: list[float]) -> None:
+    """Asked within NEAR of the last answer first, or within the cap when the worker jumped further: the same
+    figure as the query within the cap, step after step."""
+    episode.reset(Subject.draw(0, 1).plain(), seed=1)
+    episode.worker._program = None
+    c = episode.physics.client
+    body = episode.worker.bodies[0]
+    home, orn = p.getBasePositionAndOrientation(body, physicsClientId=c)
+    others = (episode.robot.body_id,)
+    try:
+        for dx in moves:
+            pos, _ = p.getBasePositionAndOrientation(body, physicsClientId=c)
+            p.resetBasePositionAndOrientation(body, [pos[0] + dx, pos[1], pos[2]], orn, physicsClientId=c)
+            episode.physics.step()
+            whole = min((pt[8] for w in episode.worker.bodies for o in others
+                         for pt in p.getClosestPoints(w, o, 3.0, physicsClientId=c)), default=3.0)
+            assert episode.semantics.worker_robot_distance() == max(0.0, min(3.0, whole))
+    finally:
+        p.resetBasePositionAndOrientation(body, home, orn, physicsClientId=c)
+
+
+def test_the_stop_bound_answers_the_same_arguments_once_and_hands_out_copies(episode: Episode) -> None:
+    bound, fresh = StopBound(episode.model), StopBound(episode.model)
+    q = episode.model.full_configuration("home", "receiving")
+    qd = np.linspace(-0.3, 0.3, 9)
+    first, later = bound.ahead(q, qd, 0.2, 0.5)
+    later[:] = 99.0  # the caller's copy
+    again, later_again = bound.ahead(q, qd, 0.2, 0.5)
+    assert again == first and not np.any(later_again == 99.0)
+    assert (first, bound.now(q, qd), bound.speed(q, qd)) == (fresh.ahead(q, qd, 0.2, 0.5)[0], fresh.now(q, qd),
+                                                             fresh.speed(q, qd))
+    assert bound.ahead(q, qd, 0.2, 1.0)[0].distance > first.distance  # another cap: another answer
+    for k in range(40):  # more arguments than it keeps: the first is computed again, the same
+        bound.now(q, qd * (1.0 + k / 100.0))
+    assert bound.ahead(q, qd, 0.2, 0.5)[0] == first
+
+
 # -- the record ----------------------------------------------------------------------------------------------------
 def _referee() -> Referee:
     return Referee(RefereeTerms(reaction_time=0.1, intrusion=0.2, position_uncertainty=0.1, human_speed=1.6,

@@ -11,7 +11,7 @@ import pytest
 
 from tests.skills.robot_yaml import write_robot_yaml as _write
 from robot_models.model import RobotModel, RobotModelError, load
-from skills.kinematics import Kinematics
+from skills.kinematics import REFINE_ABOVE, Kinematics, Load
 from skills.trajectory import JointTrajectory, StopPlanner
 
 DT = 1.0 / 240.0
@@ -179,6 +179,59 @@ def test_the_arm_s_joints_cancelling_at_the_tool_is_not_counted_twice(model: Rob
     stop = StopPlanner(model.stop_acceleration, model.stop_jerk).plan(v)
     distance = kin.stopping_distance(q, stop.path)
     assert _true_travel(kin, q, stop.path) <= distance < 0.6 * kin.sweep_bound(stop.travel)
+
+
+def _reference_distance(kin: Kinematics, q: np.ndarray, path: np.ndarray, load: Load | None) -> float:
+    """`Kinematics.stopping_distance` as its docstring defines it, row by row, with Pinocchio directly."""
+    import pinocchio as pin
+
+    bound = kin.sweep_bound(np.max(np.abs(path), axis=0), load)
+    if bound <= REFINE_ABOVE:
+        return bound
+
+    def spheres(at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        pq = np.empty(kin.model.nq)
+        pq[kin._to_pin] = at
+        pin.forwardKinematics(kin.model, kin.data, pq)
+        frames = [kin.data.oMi[j] for j in kin._sphere_joints]
+        centres = [frames[k].translation + frames[k].rotation @ kin._sphere_offset[g]
+                   for g, k in enumerate(kin._sphere_joint)]
+        rotations = [frames[k].rotation for k in kin._sphere_joint]
+        if load is not None:
+            tool = pin.updateFramePlacement(kin.model, kin.data, kin.frame_id(load.frame))
+            centres.append(tool.translation + tool.rotation @ np.asarray(load.centre))
+            rotations.append(tool.rotation)
+        return np.asarray(centres), np.asarray(rotations)
+
+    radius = np.append(kin._sphere_radius, load.radius) if load is not None else kin._sphere_radius
+    c0, r0 = spheres(q)
+    best = 0.0
+    for k, row in enumerate(path):
+        c1, r1 = spheres(q + row)
+        angle = np.array([np.arccos(np.clip((np.trace(a @ b.T) - 1.0) / 2.0, -1.0, 1.0)) for a, b in zip(r1, r0)])
+        shift = float(np.max(np.linalg.norm(c1 - c0, axis=1) + radius * 2.0 * np.sin(angle / 2.0)))
+        after = kin.sweep_bound(np.abs(path[k + 1] - row), load) if k + 1 < len(path) else 0.0
+        best = max(best, shift + after)
+    return min(best, bound)
+
+
+@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("held", [False, True])
+def test_stopping_distance_is_its_definition_row_by_row(model: RobotModel, kin: Kinematics, seed: int,
+                                                        held: bool) -> None:
+    """The fast path (forward kinematics once per distinct row, the rows' poses together, the start's poses kept)
+    computes the bound its docstring defines, with repeated rows as a look-ahead path has them, and with a load."""
+    rng = np.random.default_rng(100 + seed)
+    load = Load("tool0", (0.0, 0.05, 0.3), 0.55) if held else None
+    q = rng.uniform(np.maximum(model.position_lower, -2.5), np.minimum(model.position_upper, 2.5))
+    v = rng.uniform(-1.0, 1.0, 9) * model.velocity * (rng.random(9) < 0.7)
+    stop = StopPlanner(model.stop_acceleration, model.stop_jerk, samples=4).plan(v)
+    travel = v * 0.1
+    path = np.vstack([np.zeros((1, 9)), travel[None], travel[None] + stop.path])  # rows 1 and 2 are the same
+    first = kin.stopping_distance(q, path, load)
+    assert first == pytest.approx(_reference_distance(kin, q, path, load), rel=1e-9, abs=1e-7)
+    assert kin.stopping_distance(q, path, load) == first  # again, from the kept poses: the same figure
+    assert kin.stopping_distance(q, path, None if held else Load("tool0", (0.0, 0.0, 0.2), 0.4)) != first
 
 
 def test_stopping_distance_rejects_bad_shapes(kin: Kinematics) -> None:
