@@ -125,6 +125,7 @@ class Semantics:
         self._links = {body: (list(range(-1, p.getNumJoints(body, physicsClientId=self._c)))
                               if p.getNumJoints(body, physicsClientId=self._c) else [-1])
                        for body in scene.entity_of}
+        self._joints_of = {body: list(range(len(links) - 1)) for body, links in self._links.items()}
         self._static_boxes = [(body, entity, self._aabb(body, self.tolerance / 2)) for body, entity in
                               sorted(scene.entity_of.items()) if body in self._statics]
         self._moving = [(body, entity) for body, entity in sorted(scene.entity_of.items())
@@ -169,22 +170,48 @@ class Semantics:
     def contacts(self) -> set[Relation]:
         """Spatial relations now: closest-point queries between the bodies of different entities whose grown
         bounding boxes overlap. Bodies that never move (wall, table, floor, fired nails: massless and left where
-        they were driven) keep their boxes, and their contacts among themselves are computed once."""
+        they were driven) keep their boxes, and their contacts among themselves are computed once. A body where it
+        was at the last call (the same base pose and joint positions) keeps its box, and a pair of such bodies its
+        answer: both are functions of where the bodies are."""
         self._update_fixed()
         out = set(self._static_contacts) | self._fixed_contacts
         half = self.tolerance / 2
-        moving: list[tuple[int, str, tuple[float, ...]]] = [
-            (body, entity, self._aabb(body, half)) for body, entity in self._moving]
-        fixed = self._fixed_boxes
-        for i, (body_a, ea, a) in enumerate(moving):
-            for body_b, eb, b in itertools.chain(moving[i + 1:], fixed):
+        boxes = self._boxes
+        moving: list[tuple[int, str, tuple[float, ...], object]] = []
+        for body, entity in self._moving:
+            where = self._where(body)
+            known = boxes.get(body)
+            if known is None or known[0] != where:
+                known = boxes[body] = (where, self._aabb(body, half))
+            moving.append((body, entity, known[1], where))
+        fixed = [(body, entity, box, None) for body, entity, box in self._fixed_boxes]
+        for i, (body_a, ea, a, where_a) in enumerate(moving):
+            for body_b, eb, b, where_b in itertools.chain(moving[i + 1:], fixed):
                 if ea == eb or (a[0] > b[3] or b[0] > a[3] or a[1] > b[4] or b[1] > a[4] or a[2] > b[5]
                                 or b[2] > a[5]):
                     continue
                 rel = _spatial(ea, eb)
-                if rel not in out and self._touch(body_a, body_b):
+                if rel not in out and self._touch_at(body_a, where_a, body_b, where_b):
                     out.add(rel)
         return out
+
+    def _where(self, body: int) -> object:
+        """Where a body is: its base pose, and its joint positions if it has joints (exactly, as PyBullet says)."""
+        c = self._c
+        base = p.getBasePositionAndOrientation(body, physicsClientId=c)
+        joints = self._joints_of[body]
+        if not joints:
+            return base
+        return base, tuple(state[0] for state in p.getJointStates(body, joints, physicsClientId=c))
+
+    def _touch_at(self, a: int, where_a: object, b: int, where_b: object) -> bool:
+        """`_touch` of two bodies, asked again only when one of them is somewhere else than when last asked."""
+        known = self._touches.get((a, b))
+        if known is not None and known[0] == where_a and known[1] == where_b:
+            return known[2]
+        touching = self._touch(a, b)
+        self._touches[(a, b)] = (where_a, where_b, touching)
+        return touching
 
     def _update_fixed(self) -> None:
         """Take newly fired nails into the fixed set (their box, and their contacts with other fixed bodies)."""
@@ -207,6 +234,8 @@ class Semantics:
         self._fixed_nails = len(fired)
 
     def _reset_fixed(self) -> None:
+        self._boxes: dict[int, tuple[object, tuple[float, ...]]] = {}
+        self._touches: dict[tuple[int, int], tuple[object, object, bool]] = {}
         self._fixed_boxes: list[tuple[int, str, tuple[float, ...]]] = list(self._static_boxes)
         self._fixed_contacts: set[Relation] = set()
         self._fixed_seen: set[str] = set()
