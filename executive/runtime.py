@@ -35,7 +35,7 @@ from executive.observation import Observation
 from executive.oracle import Oracle
 from executive.runlog import FORMAT
 from executive.safety import SafetyLayer
-from executive.statuses import logged_statuses, node_keys
+from executive.statuses import logged_nodes, logged_statuses, node_keys
 
 STARTS = (EventName.SKILL_STARTED, EventName.SKILL_RESUMED)
 """The events after which the world is told a behaviour started (``World.behaviour_started``)."""
@@ -196,6 +196,7 @@ class Runtime:
             compiled.context.event(EventName.UNGUARDED, None, UNGUARDED + (
                 "; only the safety layer's motion guards hold it" if safety is not None else ""))
         self._keys = node_keys(compiled.root)
+        self._nodes = logged_nodes(compiled.root, self._keys)
         """Each node's key in the tick records' ``statuses`` (:mod:`executive.statuses`)."""
         compiled.root.setup_with_descendants()
         for node in compiled.root.iterate():
@@ -248,7 +249,7 @@ class Runtime:
             "active": ctx.active,
             "guards": dict(ctx.guard_values),
             "variables": {k: v for k, v in ctx.variables.items() if isinstance(v, (int, float))},
-            "statuses": logged_statuses(self.root, self._keys),
+            "statuses": logged_statuses(self.root, self._keys, self._nodes),
             "feedback": self._feedback(),
             "worker": self.world.activity(),
         }

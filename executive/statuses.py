@@ -18,7 +18,7 @@ from collections.abc import Mapping
 
 import py_trees
 
-__all__ = ["logged_statuses", "node_keys"]
+__all__ = ["logged_nodes", "logged_statuses", "node_keys"]
 
 
 def node_keys(root: py_trees.behaviour.Behaviour) -> dict[uuid.UUID, str]:
@@ -37,6 +37,15 @@ def node_keys(root: py_trees.behaviour.Behaviour) -> dict[uuid.UUID, str]:
     return keys
 
 
-def logged_statuses(root: py_trees.behaviour.Behaviour, keys: Mapping[uuid.UUID, str]) -> dict[str, str]:
-    """Run-log key -> status value, for every node of the tree (``keys``: :func:`node_keys` of ``root``)."""
-    return {keys[node.id]: node.status.value for node in root.iterate()}
+def logged_nodes(root: py_trees.behaviour.Behaviour,
+                 keys: Mapping[uuid.UUID, str]) -> list[tuple[str, py_trees.behaviour.Behaviour]]:
+    """(run-log key, node) of every node of ``root``, in the tree's order: listed once for a tree that keeps its
+    shape while it runs, as a runtime's does (walking the tree is a good part of a tick's cost)."""
+    return [(keys[node.id], node) for node in root.iterate()]
+
+
+def logged_statuses(root: py_trees.behaviour.Behaviour, keys: Mapping[uuid.UUID, str],
+                    nodes: list[tuple[str, py_trees.behaviour.Behaviour]] | None = None) -> dict[str, str]:
+    """Run-log key -> status value, for every node of the tree (``keys``: :func:`node_keys` of ``root``; ``nodes``:
+    its :func:`logged_nodes`, when listed already)."""
+    return {key: node.status.value for key, node in (logged_nodes(root, keys) if nodes is None else nodes)}

@@ -343,7 +343,7 @@ class Kinematics:
                 loads.append(rotation)
         frames = np.asarray(homogeneous)[:, self._sphere_joint]  # (k, g, 4, 4)
         rotations = frames[:, :, :3, :3]
-        centres = frames[:, :, :3, 3] + np.einsum("kgij,gj->kgi", rotations, self._sphere_offset)
+        centres = frames[:, :, :3, 3] + (rotations @ self._sphere_offset[:, :, None])[..., 0]
         if load is None:
             return centres, rotations
         return (np.concatenate([centres, np.asarray(loads[0::2])[:, None]], axis=1),
