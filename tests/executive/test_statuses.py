@@ -14,7 +14,7 @@ from executive.catalogue import SkillInfo, StaticCatalogue
 from executive.compiler import compile_tree
 from executive.esec import ESECModel
 from executive.runtime import Runtime, RunLogWriter
-from executive.statuses import logged_statuses, node_keys
+from executive.statuses import logged_nodes, logged_statuses, node_keys
 from executive.world import Vocabulary
 from tests.executive.test_compiler import PERCEPTION, SKILLS, FakeSkill, FakeWorld, demo  # noqa: F401 - fixture
 
@@ -43,6 +43,11 @@ def test_repeated_names_are_keyed_by_path_and_repeated_siblings_by_index() -> No
     assert logged_statuses(root, keys) == {"root/decide": "SUCCESS", "x": "RUNNING", "root/act/decide": "RUNNING",
                                            "root/act/wait[1]": "INVALID", "root/act/wait[2]": "INVALID",
                                            "act": "RUNNING", "root": "RUNNING"}
+    nodes = logged_nodes(root, keys)  # listed once, read every tick: the same statuses, in the tree's order
+    assert [key for key, _ in nodes] == list(logged_statuses(root, keys))
+    assert logged_statuses(root, keys, nodes) == logged_statuses(root, keys)
+    root.tick_once()
+    assert logged_statuses(root, keys, nodes) == logged_statuses(root, keys)
 
 
 def renamed(model: ESECModel, old: str, new: str) -> ESECModel:
