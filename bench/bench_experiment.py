@@ -37,7 +37,7 @@ def _first(value: Any, n: int) -> Any:
 
 
 def sliced(config: Path, n: int) -> Path:
-    """A copy of ``config`` beside it with only the first ``n`` subjects of each set."""
+    """A copy of ``config`` beside it (for its relative paths) with only the first ``n`` subjects of each set."""
     text = config.read_text()
     data = yaml.safe_load(text)
     for key in ("evaluations", "demonstrations"):
