@@ -1,6 +1,7 @@
 """Pinocchio kinematics: forward kinematics of named frames, frame Jacobians and damped-least-squares IK."""
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -61,7 +62,7 @@ class Load:
     centre: tuple[float, float, float]
     radius: float
 
-    @property
+    @functools.cached_property
     def reach(self) -> float:
         """How far any point of the load can be from its frame's origin (m)."""
         return float(np.linalg.norm(self.centre)) + self.radius
@@ -92,12 +93,14 @@ class Kinematics:
         if sorted(idx) != list(range(self.model.nq)):
             raise ValueError(f"joint_names {list(joint_names)} must name each of the {self.model.nq} URDF joints once")
         self._to_pin = np.asarray(idx, dtype=int)  # pin_q[_to_pin[i]] = q[i]
+        self._in_pin_order = bool(np.array_equal(self._to_pin, np.arange(len(idx))))
         self.lower = np.asarray(lower, float) if lower is not None else self.model.lowerPositionLimit[self._to_pin]
         self.upper = np.asarray(upper, float) if upper is not None else self.model.upperPositionLimit[self._to_pin]
         self._frames: dict[str, int] = {}
         self._reach: tuple[np.ndarray, np.ndarray, bool] | None = None
         self._poses: dict[tuple[bytes, Load | None], tuple[np.ndarray, np.ndarray]] = {}
         self._arms: dict[float, np.ndarray] = {}
+        self._radii: dict[float, np.ndarray] = {}
 
     @property
     def n(self) -> int:
@@ -115,6 +118,8 @@ class Kinematics:
         return fid
 
     def _pin_q(self, q: np.ndarray) -> np.ndarray:
+        if self._in_pin_order:
+            return q
         pq = np.empty(self.model.nq)
         pq[self._to_pin] = q
         return pq
@@ -226,6 +231,15 @@ class Kinematics:
             else float(np.add.reduce(translation))
         return base + float(np.dot(self._arms_with(load), dq[self._other_joints]))
 
+    def _radii_with(self, load: Load | None) -> np.ndarray:
+        """The bounding spheres' radii, the load's last."""
+        if load is None:
+            return self._sphere_radius
+        found = self._radii.get(load.radius)
+        if found is None:
+            found = self._radii[load.radius] = np.append(self._sphere_radius, load.radius)
+        return found
+
     def _arms_with(self, load: Load | None) -> np.ndarray:
         """The lever arms of the joints that are not root translations, each ``load.reach`` longer with a load."""
         extra = load.reach if load is not None else 0.0
@@ -255,7 +269,7 @@ class Kinematics:
         if bound <= REFINE_ABOVE or not rows[:, self._other_joints].any():
             return bound  # small anyway, or a translating base (the bound is then exact)
         c0, r0 = self._geometry_poses(q0, load)
-        radius = self._sphere_radius if load is None else np.append(self._sphere_radius, load.radius)
+        radius = self._radii_with(load)
         moves = np.abs(rows[1:] - rows[:-1])  # each joint's travel over each interval (monotone within it)
         base = moves[:, self._root_joints]
         ahead = np.empty(len(rows))  # how far a point can move after each row until the next
@@ -330,6 +344,7 @@ class Kinematics:
         oMi = data.oMi
         joints = self._sphere_joints
         fid = self.frame_id(load.frame) if load is not None else -1
+        load_centre = np.asarray(load.centre, float) if load is not None else None
         homogeneous: list[list[np.ndarray]] = []
         loads: list[np.ndarray] = []
         for q in qs:
@@ -339,7 +354,7 @@ class Kinematics:
             if load is not None:
                 placement = pin.updateFramePlacement(model, data, fid)
                 rotation = np.asarray(placement.rotation, float)
-                loads.append(np.asarray(placement.translation, float) + rotation @ np.asarray(load.centre, float))
+                loads.append(np.asarray(placement.translation, float) + rotation @ load_centre)
                 loads.append(rotation)
         frames = np.asarray(homogeneous)[:, self._sphere_joint]  # (k, g, 4, 4)
         rotations = frames[:, :, :3, :3]
