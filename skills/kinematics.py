@@ -118,6 +118,7 @@ class Kinematics:
         return fid
 
     def _pin_q(self, q: np.ndarray) -> np.ndarray:
+        """``q`` in Pinocchio's joint order: ``q`` itself where the orders agree (read it, do not write it)."""
         if self._in_pin_order:
             return q
         pq = np.empty(self.model.nq)
@@ -346,23 +347,24 @@ class Kinematics:
         fid = self.frame_id(load.frame) if load is not None else -1
         load_centre = np.asarray(load.centre, float) if load is not None else None
         homogeneous: list[list[np.ndarray]] = []
-        loads: list[np.ndarray] = []
+        load_centres: list[np.ndarray] = []
+        load_rotations: list[np.ndarray] = []
         for q in qs:
             pin.forwardKinematics(model, data, self._pin_q(q))
             placements = oMi.tolist()  # one call; indexing oMi copies an SE3 per access
             homogeneous.append([placements[j].homogeneous for j in joints])
-            if load is not None:
+            if load_centre is not None:
                 placement = pin.updateFramePlacement(model, data, fid)
                 rotation = np.asarray(placement.rotation, float)
-                loads.append(np.asarray(placement.translation, float) + rotation @ load_centre)
-                loads.append(rotation)
+                load_centres.append(np.asarray(placement.translation, float) + rotation @ load_centre)
+                load_rotations.append(rotation)
         frames = np.asarray(homogeneous)[:, self._sphere_joint]  # (k, g, 4, 4)
         rotations = frames[:, :, :3, :3]
         centres = frames[:, :, :3, 3] + (rotations @ self._sphere_offset[:, :, None])[..., 0]
-        if load is None:
+        if load_centre is None:
             return centres, rotations
-        return (np.concatenate([centres, np.asarray(loads[0::2])[:, None]], axis=1),
-                np.concatenate([rotations, np.asarray(loads[1::2])[:, None]], axis=1))
+        return (np.concatenate([centres, np.asarray(load_centres)[:, None]], axis=1),
+                np.concatenate([rotations, np.asarray(load_rotations)[:, None]], axis=1))
 
     def _reach_bound(self) -> tuple[np.ndarray, np.ndarray, bool]:
         """(lever arm per joint, which joints are prismatic with only prismatic joints above them, whether those
