@@ -53,10 +53,12 @@ def sliced(config: Path, n: int) -> Path:
 
 
 def start(python: str, config: Path, folder: Path) -> subprocess.Popen[bytes]:
-    """``wrc experiment CONFIG -o FOLDER --jobs 1 --quiet`` under ``python`` (its own checkout's code)."""
+    """``wrc experiment CONFIG -o FOLDER --jobs 1 --quiet`` under ``python`` (its own checkout's code); its standard
+    error goes to ``FOLDER.stderr``."""
     code = "import sys; from executive.cli import main; sys.exit(main(sys.argv[1:]))"
-    return subprocess.Popen([python, "-c", code, "experiment", str(config), "-o", str(folder), "--jobs", "1",
-                             "--quiet"], cwd="/tmp", stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)  # --quiet: little
+    with open(f"{folder}.stderr", "wb") as err:
+        return subprocess.Popen([python, "-c", code, "experiment", str(config), "-o", str(folder), "--jobs", "1",
+                                 "--quiet"], cwd=tempfile.gettempdir(), stdout=subprocess.DEVNULL, stderr=err)
 
 
 def _tables(folder: Path) -> str:
@@ -80,6 +82,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--keep", type=Path, help="keep both output folders under this folder")
     args = parser.parse_args(argv)
     config = args.config.resolve()
+    if not config.is_file():
+        parser.error(f"{args.config}: no such experiment config")
+    if args.first is not None and args.first < 1:
+        parser.error(f"--first must be at least 1, got {args.first}")
+    if args.baseline_venv and not (Path(args.baseline_venv) / "bin" / "python").exists():
+        parser.error(f"--baseline-venv {args.baseline_venv}: no bin/python there")
     run_config = sliced(config, args.first) if args.first else config
     root = Path(tempfile.mkdtemp(prefix="bench-experiment-"))
     runs = {"this code": sys.executable}
@@ -96,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
             time.sleep(0.2)
         for label, proc in procs.items():
             if proc.returncode != 0:
-                err = proc.stderr.read().decode() if proc.stderr else ""
+                err = Path(f"{root / label.replace(' ', '_')}.stderr").read_text(errors="replace")
                 print(f"{label}: wrc experiment exited {proc.returncode}:\n{err[-2000:]}")
                 return 1
         jobs = {label: _job_seconds(root / label.replace(" ", "_")) for label in runs}
