@@ -26,7 +26,6 @@ who acts — is :mod:`executive.decision`.
 
 from __future__ import annotations
 
-from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -39,6 +38,7 @@ from executive.matching_prepare import Label, Preparer, Scene
 from executive.matching_search import UNBOUND, BindingSearch, SceneBits
 from executive.observability import Observability
 from executive.observation import Observation
+from executive.recent import Recent
 from executive.world import Category, Relation, RelationKind
 
 _NO_BINDING: Mapping[str, str] = MappingProxyType({})
@@ -127,7 +127,7 @@ class StaticMatcher:
                  entity_index_from: int = ENTITY_INDEX_FROM) -> None:
         self.model = model
         self.observability = observability
-        self.cache_size = cache_size
+        self._cache: Recent[object, StaticMatches] = Recent(max(0, cache_size))
         self.entity_index_from = entity_index_from
         self._prepare = Preparer(model, observability)
         self._kinds = model.vocabulary.relation_kinds
@@ -141,7 +141,15 @@ class StaticMatcher:
                          class_counts({k: v for k, v in required.items() if v}, cs.types))
             for cs, labels, required in compiled])
         self._entities = EntityIndex([(cs.types, required) for cs, _labels, required in compiled])
-        self._cache: OrderedDict[object, StaticMatches] = OrderedDict()
+
+    @property
+    def cache_size(self) -> int:
+        """How many distinct observations' results are kept (0: none from now on)."""
+        return self._cache.size
+
+    @cache_size.setter
+    def cache_size(self, size: int) -> None:
+        self._cache.size = max(0, size)
 
     def consistent(self, state_id: str, obs: Observation, binding: Mapping[str, str]) -> bool:
         """Algorithm 2 between ``obs`` and state ``state_id`` under a given binding (learned -> observed), on the
@@ -200,16 +208,7 @@ class StaticMatcher:
             return self._match(obs)
         key = (obs.graph.entities, obs.graph.relations, frozenset(obs.types.items()),
                frozenset(obs.categories.items()), frozenset(obs.population.items()))
-        cached = self._cache.get(key)
-        if cached is not None:
-            self._cache.move_to_end(key)
-            return cached
-        found = self._match(obs)
-        if self.cache_size > 0:
-            self._cache[key] = found
-            while len(self._cache) > self.cache_size:
-                self._cache.popitem(last=False)
-        return found
+        return self._cache.get(key, lambda: self._match(obs))
 
     def clear_cache(self) -> None:
         """Forget the results kept for the last observations."""

@@ -24,11 +24,11 @@ moving joints speeding up within the robot's speed override until then) with whi
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
+from executive.recent import Recent
 from robot_models.model import RobotModel
 from skills.kinematics import Kinematics, Load
 from skills.trajectory import StopPlanner
@@ -37,8 +37,8 @@ MOVING_JOINT = 1e-3
 """rad/s or m/s: a joint faster than this is moving (its speed may grow within the look-ahead)."""
 
 REMEMBERED = 32
-"""How many of its latest answers a `StopBound` keeps: a robot at rest often reports the same joint state step after
-step, and a bound is a function of its arguments alone."""
+"""How many of its latest answers a `StopBound` keeps (`executive.recent.Recent`): a robot at rest often reports the
+same joint state step after step, and a bound is a function of its arguments alone."""
 
 @dataclass(frozen=True)
 class RefereeTerms:
@@ -101,23 +101,13 @@ class StopBound:
         self._planner = StopPlanner(model.stop_acceleration, model.stop_jerk, samples=4)
         self._acceleration = np.asarray(model.acceleration, float)
         self._velocity = np.asarray(model.velocity, float)
-        self._answers: dict[tuple[Any, ...], Any] = {}
-
-    def _remembered(self, key: tuple[Any, ...], compute: Callable[[], Any]) -> Any:
-        """The answer for ``key`` (the method and its arguments), computed once among the latest `REMEMBERED`."""
-        answers = self._answers
-        found = answers.get(key)
-        if found is None:
-            found = compute()
-            if len(answers) >= REMEMBERED:
-                del answers[next(iter(answers))]
-            answers[key] = found
-        return found
+        self._answers: Recent[tuple[Any, ...], Any] = Recent(REMEMBERED)
+        """The latest answers, each under (method, its arguments)."""
 
     def now(self, q: np.ndarray, qd: np.ndarray, load: Load | None = None) -> StopEstimate:
         """A stop begun now at joint positions ``q`` and velocities ``qd``."""
         q, qd = np.asarray(q, float), np.asarray(qd, float)
-        return self._remembered(("now", q.tobytes(), qd.tobytes(), load), lambda: self._now(q, qd, load))
+        return self._answers.get(("now", q.tobytes(), qd.tobytes(), load), lambda: self._now(q, qd, load))
 
     def _now(self, q: np.ndarray, qd: np.ndarray, load: Load | None) -> StopEstimate:
         moving = np.abs(qd) > MOVING_JOINT  # a joint at rest (measurement noise) is not speeding up
@@ -134,7 +124,7 @@ class StopBound:
         order). A robot at rest is taken as starting: every joint may start (a motion starts only where the speed it
         will reach keeps S_p)."""
         q, qd = np.asarray(q, float), np.asarray(qd, float)
-        estimate, later = self._remembered(("ahead", q.tobytes(), qd.tobytes(), horizon, cap, load),
+        estimate, later = self._answers.get(("ahead", q.tobytes(), qd.tobytes(), horizon, cap, load),
                                            lambda: self._ahead(q, qd, horizon, cap, load))
         return estimate, later.copy()
 
@@ -164,7 +154,7 @@ class StopBound:
         """The fastest point's speed (m/s) of the robot and its load at joint velocities ``qd`` (frame Jacobians at
         ``q``: ``Kinematics.fastest_point_speed``)."""
         q, qd = np.asarray(q, float), np.asarray(qd, float)
-        return self._remembered(("speed", q.tobytes(), qd.tobytes(), load),
+        return self._answers.get(("speed", q.tobytes(), qd.tobytes(), load),
                                 lambda: self.kinematics.fastest_point_speed(q, qd, load))
 
 

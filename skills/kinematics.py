@@ -9,6 +9,8 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
+from executive.recent import Recent
+
 
 POSES_KEPT = 8
 """How many configurations' geometry poses `Kinematics._geometry_poses` keeps."""
@@ -98,7 +100,7 @@ class Kinematics:
         self.upper = np.asarray(upper, float) if upper is not None else self.model.upperPositionLimit[self._to_pin]
         self._frames: dict[str, int] = {}
         self._reach: tuple[np.ndarray, np.ndarray, bool] | None = None
-        self._poses: dict[tuple[bytes, Load | None], tuple[np.ndarray, np.ndarray]] = {}
+        self._poses: Recent[tuple[bytes, Load | None], tuple[np.ndarray, np.ndarray]] = Recent(POSES_KEPT)
         self._arms: dict[float, np.ndarray] = {}
         self._radii: dict[float, np.ndarray] = {}
 
@@ -327,15 +329,11 @@ class Kinematics:
 
         The answers for the latest few configurations are kept: a stop bound, its look-ahead and the speed bound of
         one instant all start from the same ``q``. The arrays returned are shared: read them, do not write them."""
-        key = (q.tobytes(), load)
-        found = self._poses.get(key)
-        if found is None:
+        def compute() -> tuple[np.ndarray, np.ndarray]:
             centres, rotations = self._poses_of(q[None], load)
-            found = (centres[0], rotations[0])
-            if len(self._poses) >= POSES_KEPT:
-                del self._poses[next(iter(self._poses))]
-            self._poses[key] = found
-        return found
+            return centres[0], rotations[0]
+
+        return self._poses.get((q.tobytes(), load), compute)
 
     def _poses_of(self, qs: np.ndarray, load: Load | None) -> tuple[np.ndarray, np.ndarray]:
         """`_geometry_poses` at each row of ``qs`` (k, n), computed: centres (k, g, 3) and rotations (k, g, 3, 3)
