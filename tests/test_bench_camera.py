@@ -3,10 +3,8 @@ change unchanged and restores every colour."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from collections.abc import Iterator
-from pathlib import Path
 from types import ModuleType
 
 import numpy as np
@@ -14,8 +12,8 @@ import pytest
 
 from sim.physics import Physics
 from sim.physics import pybullet as p
+from tests.bench_script import load
 
-ROOT = Path(__file__).resolve().parents[1]
 EYE = np.array([0.0, 0.0, 1.0])
 FORWARD = np.array([1.0, 0.0, 0.0])
 UP = np.array([0.0, 0.0, 1.0])
@@ -24,11 +22,7 @@ TAN = math.tan(math.radians(30.0))      # a 60° field of view both ways
 
 @pytest.fixture(scope="module")
 def bench() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("bench_camera", ROOT / "bench" / "bench_camera.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load("bench_camera")
 
 
 @pytest.mark.parametrize(("lo", "hi", "out"), [

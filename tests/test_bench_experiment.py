@@ -3,7 +3,6 @@ loads as an experiment config."""
 
 from __future__ import annotations
 
-import importlib.util
 import shutil
 from pathlib import Path
 from types import ModuleType
@@ -12,17 +11,14 @@ import pytest
 import yaml
 
 from sim.experiment.config import load_config
+from tests.bench_script import load
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
 def bench() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("bench_experiment", ROOT / "bench" / "bench_experiment.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load("bench_experiment")
 
 
 @pytest.mark.parametrize(("value", "n", "expected"), [("1000..1999", 20, "1000..1019"), ("0..9", 20, "0..9"),

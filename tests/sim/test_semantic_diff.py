@@ -2,21 +2,17 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 from types import ModuleType
 
 import pytest
 
+from tests.bench_script import load
+
 
 def _tool() -> ModuleType:
-    path = Path(__file__).resolve().parents[2] / "bench" / "semantic_diff.py"
-    spec = importlib.util.spec_from_file_location("semantic_diff", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load("semantic_diff")
 
 
 def _write(path: Path, records: list[dict[str, object]]) -> str:
